@@ -1,0 +1,119 @@
+"""The metriplectic servo-motor (MSM) torque of Materassi & Morrison.
+
+The whole control law is :func:`metriplectic_torque` (eq. tau.servo.L)::
+
+    τ_servo = 2kC'(L²) [ω² L − (ω·L) ω],   L = σω
+
+``gain`` is the paper's 2kC'(L²), held constant as in its numerical examples; with ω in
+rad/s and L in N·m·s it carries units of seconds so that τ is in N·m. τ·ω = 0, so the
+servo does no work and H is conserved, while d|L|²/dt = 2·gain·(ω²L² − (ω·L)²) has the
+sign of the gain: a positive gain drives L onto the major principal axis (the largest |L|
+at fixed H), a negative one onto the minor axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from msm_ros.rigid_body import InertiaTensor, cross
+
+__all__ = [
+    'metriplectic_torque', 'metriplectic_torque_jacobian', 'casimir_rate', 'target_axis',
+    'held_torque_work_estimate', 'HeldTorqueField', 'MetriplecticField',
+]
+
+Vector = NDArray[np.float64]
+
+
+def _dot(a: Vector, b: Vector) -> Vector:
+    return (a * b).sum(axis=-1, keepdims=True)
+
+
+def metriplectic_torque(omega: ArrayLike, inertia: InertiaTensor, gain: float) -> Vector:
+    """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m.
+
+    Args:
+        omega: body angular velocity ω, rad/s, shape (3,) or (..., 3).
+        inertia: the body's inertia tensor σ.
+        gain: 2kC'(L²), s; its sign picks the major (> 0) or minor (< 0) axis.
+    """
+    omega = np.asarray(omega, dtype=float)
+    momentum = inertia.angular_momentum(omega)
+    return gain * (_dot(omega, omega) * momentum - _dot(omega, momentum) * omega)
+
+
+def metriplectic_torque_jacobian(momentum: Vector, inertia: InertiaTensor,
+                                 gain: float) -> Vector:
+    """∂τ_servo/∂L at L, shape (3, 3): gain·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹]."""
+    omega = inertia.angular_velocity(momentum)
+    return gain * (2.0 * np.outer(momentum, omega @ inertia.inverse)
+                   + (omega @ omega) * np.eye(3) - 2.0 * np.outer(omega, omega)
+                   - (omega @ momentum) * inertia.inverse)
+
+
+def casimir_rate(momentum: ArrayLike, inertia: InertiaTensor, gain: float) -> Vector:
+    """d|L|²/dt = 2L·τ_servo = 2·gain·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 for gain > 0."""
+    momentum = np.asarray(momentum, dtype=float)
+    omega = inertia.angular_velocity(momentum)
+    return 2.0 * gain * (_dot(omega, omega) * _dot(momentum, momentum)
+                         - _dot(omega, momentum) ** 2)[..., 0]
+
+
+def target_axis(inertia: InertiaTensor, gain: float) -> int | None:
+    """Index into ``inertia.principal_moments`` of the axis the MSM converges to.
+
+    The major axis (largest moment) for gain > 0, the minor axis for gain < 0, None for 0
+    (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable equilibria).
+    """
+    if gain > 0.0:
+        return 2
+    if gain < 0.0:
+        return 0
+    return None
+
+
+def held_torque_work_estimate(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
+                              period: float) -> Vector:
+    """Leading-order energy change, J, when τ is held for ``period`` s from state L.
+
+    Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes because
+    τ·ω(t_k) = 0, leaving ½h² τ·σ⁻¹(L × ω + τ). Summed over a run it predicts the sampled-data
+    energy drift, which is first order in h.
+    """
+    momentum = np.asarray(momentum, dtype=float)
+    torque = np.asarray(torque, dtype=float)
+    omega_dot = inertia.angular_velocity(inertia.euler_rhs(momentum, torque))
+    return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]
+
+
+@dataclass(frozen=True)
+class HeldTorqueField:
+    """Euler's equations dL/dt = L × σ⁻¹L + τ with τ (N·m) held constant (zero-order hold)."""
+
+    inertia: InertiaTensor
+    torque: Vector
+
+    def __call__(self, momentum: Vector) -> Vector:
+        return self.inertia.euler_rhs(momentum, self.torque)
+
+    def jacobian(self, momentum: Vector) -> Vector:
+        return self.inertia.euler_jacobian(momentum)
+
+
+@dataclass(frozen=True)
+class MetriplecticField:
+    """The continuous metriplectic system (eq. MPdotL): dL/dt = L × ω + τ_servo(L)."""
+
+    inertia: InertiaTensor
+    gain: float
+
+    def __call__(self, momentum: Vector) -> Vector:
+        omega = self.inertia.angular_velocity(momentum)
+        return cross(momentum, omega) + metriplectic_torque(omega, self.inertia, self.gain)
+
+    def jacobian(self, momentum: Vector) -> Vector:
+        return (self.inertia.euler_jacobian(momentum)
+                + metriplectic_torque_jacobian(momentum, self.inertia, self.gain))

@@ -1,0 +1,1 @@
+"""ROS 2 shells over the pure core: they convert messages, call the core and publish."""

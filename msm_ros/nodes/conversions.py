@@ -1,0 +1,29 @@
+"""Conversions between ROS messages and numpy vectors (SI units, REP-103 axes)."""
+
+from __future__ import annotations
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Vector3
+
+__all__ = ['from_vector3', 'to_vector3', 'stamp_from_ns', 'stamp_to_ns']
+
+_NS = 1_000_000_000
+
+
+def from_vector3(v: Vector3) -> np.ndarray:
+    return np.array((v.x, v.y, v.z))
+
+
+def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
+    out = Vector3() if out is None else out
+    out.x, out.y, out.z = float(values[0]), float(values[1]), float(values[2])
+    return out
+
+
+def stamp_from_ns(nanoseconds: int) -> Time:
+    return Time(sec=nanoseconds // _NS, nanosec=nanoseconds % _NS)
+
+
+def stamp_to_ns(stamp: Time) -> int:
+    return stamp.sec * _NS + stamp.nanosec

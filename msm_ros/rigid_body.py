@@ -1,0 +1,128 @@
+"""The free rigid body of the paper, in the body frame (SI units).
+
+σ is the inertia tensor (kg·m²) in body-fixed axes, L the body angular momentum (N·m·s),
+ω = σ⁻¹L the body angular velocity (rad/s, eq. omegaL), H = ½ L·σ⁻¹L the kinetic
+energy (J, eq. H.rigidbody.L). Euler's equations with an applied body torque τ (N·m) read
+dL/dt = L × ω + τ (eq. MPdotL without its metriplectic term).
+All functions accept a single vector of shape (3,) or a stack of shape (..., 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from msm_ros.errors import InertiaError
+
+__all__ = ['InertiaTensor', 'as_vector3', 'cross', 'cross_matrix']
+
+Vector = NDArray[np.float64]
+
+#: Relative asymmetry of σ accepted as round-off.
+_SYMMETRY_RTOL = 1e-9
+
+
+def as_vector3(values: ArrayLike, name: str) -> Vector:
+    """Return *values* as a finite float vector of shape (3,), or raise ValueError naming it."""
+    vec = np.asarray(values, dtype=float)
+    if vec.shape != (3,):
+        raise ValueError(f'{name} needs 3 numbers, got shape {vec.shape}')
+    if not np.all(np.isfinite(vec)):
+        raise ValueError(f'{name} must be finite, got {vec.tolist()}')
+    return vec
+
+
+_NEXT, _PREV = [1, 2, 0], [2, 0, 1]
+
+
+def cross(a: Vector, b: Vector) -> Vector:
+    """a × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here."""
+    return a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
+
+
+def cross_matrix(v: Vector) -> Vector:
+    """The matrix [v]× with [v]× u = v × u."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@dataclass(frozen=True)
+class InertiaTensor:
+    """A validated inertia tensor σ (kg·m²) in the body frame, with its principal axes.
+
+    Attributes:
+        matrix: σ, symmetric positive definite, shape (3, 3).
+        inverse: σ⁻¹, shape (3, 3).
+        principal_moments: eigenvalues of σ in ascending order, shape (3,).
+        principal_axes: unit eigenvectors as columns, matching ``principal_moments``.
+    """
+
+    matrix: Vector
+    inverse: Vector
+    principal_moments: Vector
+    principal_axes: Vector
+
+    @classmethod
+    def from_values(cls, values: ArrayLike | Sequence[float]) -> 'InertiaTensor':
+        """Build σ from 3 principal moments or 9 numbers (row-major symmetric tensor).
+
+        Raises:
+            InertiaError: wrong count, a non-finite entry, an asymmetric or a
+                non-positive-definite tensor; the message gives the offending values.
+        """
+        flat = np.asarray(values, dtype=float).ravel()
+        if flat.size == 3:
+            matrix = np.diag(flat)
+        elif flat.size == 9:
+            matrix = flat.reshape(3, 3)
+        else:
+            raise InertiaError(
+                f'inertia needs 3 principal moments or 9 tensor entries, got {flat.size}')
+        if not np.all(np.isfinite(matrix)):
+            raise InertiaError(f'inertia must be finite, got {flat.tolist()}')
+        scale = float(np.max(np.abs(matrix)))
+        if not np.allclose(matrix, matrix.T, rtol=0.0, atol=_SYMMETRY_RTOL * max(scale, 1e-300)):
+            raise InertiaError(f'inertia tensor must be symmetric, got {matrix.tolist()}')
+        matrix = 0.5 * (matrix + matrix.T)
+        moments, axes = np.linalg.eigh(matrix)
+        if moments[0] <= 0.0:
+            raise InertiaError(
+                'inertia tensor must be positive definite (all principal moments > 0 kg·m²), '
+                f'got principal moments {moments.tolist()}')
+        matrix.setflags(write=False)
+        inverse = np.linalg.inv(matrix)
+        inverse = 0.5 * (inverse + inverse.T)
+        for array in (inverse, moments, axes):
+            array.setflags(write=False)
+        return cls(matrix, inverse, moments, axes)
+
+    def angular_velocity(self, momentum: ArrayLike) -> Vector:
+        """ω = σ⁻¹L (eq. omegaL), rad/s."""
+        return np.asarray(momentum, dtype=float) @ self.inverse
+
+    def angular_momentum(self, omega: ArrayLike) -> Vector:
+        """L = σω, N·m·s."""
+        return np.asarray(omega, dtype=float) @ self.matrix
+
+    def hamiltonian(self, momentum: ArrayLike) -> NDArray[np.float64] | float:
+        """Kinetic energy H = ½ L·σ⁻¹L (eq. H.rigidbody.L), J."""
+        momentum = np.asarray(momentum, dtype=float)
+        return 0.5 * np.einsum('...i,...i->...', momentum, momentum @ self.inverse)
+
+    def euler_rhs(self, momentum: ArrayLike, torque: ArrayLike = (0.0, 0.0, 0.0)) -> Vector:
+        """dL/dt = L × ω + τ: Euler's equations in the body frame with applied torque τ."""
+        momentum = np.asarray(momentum, dtype=float)
+        return cross(momentum, momentum @ self.inverse) + np.asarray(torque, dtype=float)
+
+    def euler_jacobian(self, momentum: Vector) -> Vector:
+        """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
+        return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
+
+    def axis_angles(self, momentum: ArrayLike) -> Vector:
+        """Angle (rad, in [0, π/2]) between the line of L and each principal axis."""
+        momentum = np.asarray(momentum, dtype=float)
+        norm = np.linalg.norm(momentum, axis=-1, keepdims=True)
+        cosines = np.abs(momentum @ self.principal_axes) / np.where(norm > 0.0, norm, np.inf)
+        return np.arccos(np.clip(cosines, 0.0, 1.0))

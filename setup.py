@@ -1,0 +1,38 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'msm_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'benchmarks']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    # ROS 2 itself comes from the system (apt/colcon) or from the "ros" extra (PyPI wheels);
+    # keeping it out of install_requires lets the same package build under colcon.
+    install_requires=['setuptools', 'numpy', 'scipy'],
+    extras_require={
+        'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
+        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros'],
+    },
+    zip_safe=True,
+    maintainer='msm_ros developers',
+    maintainer_email='msm_ros@example.org',
+    description='Metriplectic servo-motor (Materassi & Morrison) for rigid-body spin control '
+                'on ROS 2: simulator, controller, MCAP logging and analysis.',
+    license='Apache-2.0',
+    python_requires='>=3.10',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'msm_simulator = msm_ros.nodes.simulator:main',
+            'msm_controller = msm_ros.nodes.controller:main',
+            'msm_graph = msm_ros.nodes.graph:main',
+        ],
+    },
+)
