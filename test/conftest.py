@@ -1,0 +1,73 @@
+"""Shared fixtures. DDS isolation: one random ROS_DOMAIN_ID per test run, localhost only.
+
+Set at import, before any test imports rclpy, so every node and every child process of
+this run shares the domain and no other run (parallel CI jobs, a developer's graph) can
+cross-talk with it.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pytest
+
+os.environ['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 101))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.pop('ROS_STATIC_PEERS', None)
+
+REPO = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+
+
+def executable(name: str) -> str:
+    """Path of a console script installed next to the running interpreter."""
+    path = BIN / name
+    assert path.exists(), f'{name} is not installed in {BIN}; run make venv'
+    return str(path)
+
+
+@pytest.fixture
+def context() -> Iterator['rclpy.context.Context']:
+    """A fresh rclpy Context per test, as rclpy's own tests do."""
+    import rclpy
+    from rclpy.context import Context
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor, predicate: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout`` wall seconds pass."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+@pytest.fixture
+def processes() -> Iterator[Callable[..., subprocess.Popen]]:
+    """Start executables as child processes; any still running at teardown is killed."""
+    started: list[subprocess.Popen] = []
+
+    def start(name: str, *args: str) -> subprocess.Popen:
+        proc = subprocess.Popen([executable(name), *args], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        started.append(proc)
+        return proc
+
+    yield start
+    for proc in started:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
