@@ -1,0 +1,204 @@
+"""Lockstep steps/s against the transport's own limit, measured in one run.
+
+Baseline: raw rclpy ping-pong, Imu → WrenchStamped → back, with the QoS of the MSM topics
+and preallocated messages, the echo doing nothing else. The MSM loop is the same exchange
+with the physics and the torque law in the callbacks. Both are measured
+
+* across two processes (echo / controller in a child process, same executor type), and
+* inside one process (both nodes in one executor: the composition of ``msm_graph``),
+
+and the ratio lockstep ÷ raw is printed for each (target ≥ 0.9, issue 6).
+
+    python benchmarks/pingpong.py [--executor single|events] [--rounds 4000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Imu
+
+from harness import EXECUTORS, emit, isolate_dds, make_executor, percentiles, spawn, spin_while, stop
+from msm_ros.nodes.simulator import RELIABLE
+
+_RESEND = 0.1  # s between re-sends of the first ping until discovery completes
+_TIMEOUT = 120.0
+
+
+class Echo(Node):
+    """The raw controller: copies the Imu stamp into a preallocated WrenchStamped."""
+
+    def __init__(self) -> None:
+        super().__init__('raw_echo')
+        self._out = WrenchStamped()
+        self._out.header.frame_id = 'body'
+        self._pub = self.create_publisher(WrenchStamped, 'ping_wrench', RELIABLE)
+        self.create_subscription(Imu, 'ping_imu', self._on_imu, qos_profile_sensor_data)
+
+    def _on_imu(self, msg: Imu) -> None:
+        self._out.header.stamp = msg.header.stamp
+        self._pub.publish(self._out)
+
+
+class Pinger(Node):
+    """The raw simulator: sends ping k+1 when the reply to ping k arrives; times each trip."""
+
+    def __init__(self, rounds: int) -> None:
+        super().__init__('raw_pinger')
+        self.rounds = rounds
+        self.count = 0
+        self.trips = np.zeros(rounds)
+        self.first = self.last = 0.0
+        self._msg = Imu()
+        self._msg.header.frame_id = 'body'
+        self._pub = self.create_publisher(Imu, 'ping_imu', RELIABLE)
+        self.create_subscription(WrenchStamped, 'ping_wrench', self._on_reply, RELIABLE)
+        self._handshake = self.create_timer(_RESEND, self._send)
+        self._send()
+
+    def _send(self) -> None:
+        self._msg.header.stamp.nanosec = self.count
+        self._sent = time.perf_counter()
+        self._pub.publish(self._msg)
+
+    def _on_reply(self, msg: WrenchStamped) -> None:
+        if msg.header.stamp.nanosec != self.count or self.done:
+            return
+        now = time.perf_counter()
+        if self.count == 0:
+            self._handshake.cancel()
+            self.first = now
+        self.trips[self.count] = now - self._sent
+        self.last = now
+        self.count += 1
+        if not self.done:
+            self._send()
+
+    @property
+    def done(self) -> bool:
+        return self.count >= self.rounds
+
+    def figures(self) -> dict:
+        return {'round_trips_per_s': (self.rounds - 1) / (self.last - self.first),
+                **percentiles(self.trips[1:])}
+
+
+def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
+    """Round trips/s of the raw exchange, echo in a child process or in this executor."""
+    executor = make_executor(kind)
+    nodes = [Pinger(rounds)]
+    child = spawn(sys.executable, __file__, '--role', 'echo', '--executor', kind) \
+        if separate else None
+    if not separate:
+        nodes.append(Echo())
+    try:
+        for node in nodes:
+            executor.add_node(node)
+        spin_while(executor, lambda: not nodes[0].done, _TIMEOUT)
+        return nodes[0].figures()
+    finally:
+        if child is not None:
+            stop(child)
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+
+
+def lockstep(kind: str, steps: int, separate: bool) -> dict:
+    """Lockstep steps/s of SimulatorNode + ControllerNode (paper defaults, control period 0.1 s).
+
+    Timed from the first completed step (after discovery) to the end of ``duration``.
+    """
+    from msm_ros.nodes.controller import ControllerNode
+    from msm_ros.nodes.simulator import SimulatorNode
+    executor = make_executor(kind)
+    simulator = SimulatorNode(parameter_overrides=[
+        Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
+        Parameter('dt', value=0.1)])
+    nodes = [simulator]
+    child = spawn(sys.executable, __file__, '--role', 'controller', '--executor', kind) \
+        if separate else None
+    if not separate:
+        nodes.append(ControllerNode())
+    try:
+        for node in nodes:
+            executor.add_node(node)
+        spin_while(executor, lambda: simulator.steps < 1, _TIMEOUT)
+        start, first = time.perf_counter(), simulator.steps
+        executor.spin_until_future_complete(simulator.finished, timeout_sec=_TIMEOUT)
+        elapsed = time.perf_counter() - start
+        if not simulator.finished.done():
+            raise TimeoutError('lockstep run did not finish')
+        return {'steps_per_s': (simulator.steps - first) / elapsed,
+                'missed_replies': simulator.missed_replies}
+    finally:
+        if child is not None:
+            stop(child)
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+
+
+def serve(role: str, kind: str) -> None:
+    """Child process: run the echo or the MSM controller until terminated."""
+    from msm_ros.nodes.controller import ControllerNode
+    rclpy.init()
+    node = Echo() if role == 'echo' else ControllerNode()
+    executor = make_executor(kind)
+    executor.add_node(node)
+    try:  # spin_once: EventsExecutor.spin() busy-waits without serving callbacks (Jazzy)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):  # SIGTERM from the parent
+        pass
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--executor', choices=EXECUTORS, default='single')
+    parser.add_argument('--rounds', type=int, default=4000,
+                        help='round trips (and lockstep steps) per measurement')
+    parser.add_argument('--role', choices=('echo', 'controller'), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    isolate_dds()
+    if args.role:
+        serve(args.role, args.executor)
+        return
+    rclpy.init(args=['pingpong', '--ros-args', '--log-level', 'warn'])
+    try:
+        raw2 = raw_pingpong(args.executor, args.rounds, separate=True)
+        raw1 = raw_pingpong(args.executor, args.rounds, separate=False)
+        loop2 = lockstep(args.executor, args.rounds, separate=True)
+        loop1 = lockstep(args.executor, args.rounds, separate=False)
+    finally:
+        rclpy.try_shutdown()
+    ratio2 = loop2['steps_per_s'] / raw2['round_trips_per_s']
+    ratio1 = loop1['steps_per_s'] / raw1['round_trips_per_s']
+    print(f'executor {args.executor}, {args.rounds} rounds each')
+    print(f'two processes: raw ping-pong {raw2["round_trips_per_s"]:8.0f} round trips/s '
+          f'(p50 {raw2["p50_ms"]:.3f} ms, p99 {raw2["p99_ms"]:.3f} ms); '
+          f'msm_simulator+msm_controller lockstep {loop2["steps_per_s"]:8.0f} steps/s; '
+          f'ratio {ratio2:.3f}')
+    print(f'one process:   raw ping-pong {raw1["round_trips_per_s"]:8.0f} round trips/s '
+          f'(p50 {raw1["p50_ms"]:.3f} ms, p99 {raw1["p99_ms"]:.3f} ms); '
+          f'msm_graph lockstep               {loop1["steps_per_s"]:8.0f} steps/s; '
+          f'ratio {ratio1:.3f}')
+    emit('pingpong', executor=args.executor, rounds=args.rounds,
+         raw_two_process=raw2, raw_one_process=raw1,
+         lockstep_two_process=loop2, lockstep_graph=loop1,
+         ratio_two_process=ratio2, ratio_graph=ratio1)
+
+
+if __name__ == '__main__':
+    main()
