@@ -19,6 +19,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.metriplectic import metriplectic_torque
 from msm_ros.nodes.conversions import from_vector3, to_vector3
 from msm_ros.nodes.parameters import ParameterSet, Spec, finite
+from msm_ros.nodes.runtime import spin
 from msm_ros.nodes.simulator import RELIABLE
 from msm_ros.rigid_body import InertiaTensor
 
@@ -69,7 +70,7 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = ControllerNode()
     try:
-        rclpy.spin(node)
+        spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -16,10 +16,11 @@ import sys
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 
 from msm_ros.config import default_params_file
 from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.runtime import spin
 from msm_ros.nodes.simulator import SimulatorNode
 
 __all__ = ['main']
@@ -46,13 +47,10 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init(args=['msm_graph', '--ros-args', '--params-file', str(params_file),
                      *ros_args[1:]])
     simulator = controller = None
-    executor = SingleThreadedExecutor()
     try:
         simulator = SimulatorNode()
         controller = ControllerNode()
-        executor.add_node(simulator)
-        executor.add_node(controller)
-        executor.spin_until_future_complete(simulator.finished)
+        spin(simulator, controller, until=simulator.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -66,9 +64,7 @@ def main(argv: list[str] | None = None) -> int:
                      'missed_replies': simulator.missed_replies}, indent=2))
         for node in (controller, simulator):
             if node is not None:
-                executor.remove_node(node)
                 node.destroy_node()
-        executor.shutdown()
         rclpy.try_shutdown()
     return 0
 

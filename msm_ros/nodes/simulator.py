@@ -30,6 +30,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
                                       vector3)
+from msm_ros.nodes.runtime import spin
 from msm_ros.plant import RigidBodyPlant
 from msm_ros.rigid_body import InertiaTensor
 from msm_ros.summary import RunSummary, summarize
@@ -199,7 +200,7 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = SimulatorNode()
     try:
-        rclpy.spin_until_future_complete(node, node.finished)
+        spin(node, until=node.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
