@@ -3,29 +3,64 @@
 R maps body-frame vectors to the inertial frame and obeys dR/dt = R [ω]× with ω in the
 body frame. Over a step the increment is the fourth-order Magnus exponential built from ω
 at the two Gauss points t + (½ ∓ √3/6)h:
-    θ = h/2 (ω₁ + ω₂) + (√3/12) h² (ω₁ × ω₂),   R ← R · exp([θ]×),
-composed with scipy's :class:`~scipy.spatial.transform.Rotation`, so the quaternion stays
-unit by construction.
+    θ = h/2 (ω₁ + ω₂) + (√3/12) h² (ω₁ × ω₂),   R ← R · exp([θ]×).
+The per-step work is done on unit quaternions (x, y, z, w), scipy's scalar-last convention,
+as Python floats: building a scipy :class:`~scipy.spatial.transform.Rotation` costs ~10 µs,
+more than the whole increment. :func:`magnus_increment` gives the same as a Rotation, and
+the tests hold both to scipy's own ``from_rotvec`` and composition.
 """
 
 from __future__ import annotations
+
+import math
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-__all__ = ['magnus_increment', 'gauss2_from_collocation']
+__all__ = ['magnus_increment', 'magnus_quaternion', 'compose', 'gauss2_from_collocation']
 
 Array = NDArray[np.float64]
+Quaternion = tuple[float, float, float, float]
 
 _GAUSS2_NODES = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])
+_COMMUTATOR = math.sqrt(3.0) / 12.0
+_SERIES_BELOW = 1e-4  # rad: sin(θ/2)/θ by its series, exact to round-off below this
+
+
+def magnus_quaternion(omega_1: Sequence[float], omega_2: Sequence[float],
+                      h: float) -> Quaternion:
+    """exp([θ]×) of the Magnus-4 θ over h s from ω (rad/s, body frame) at the Gauss points."""
+    a, b, c = omega_1
+    u, v, w = omega_2
+    k = _COMMUTATOR * h * h
+    x = 0.5 * h * (a + u) + k * (b * w - c * v)
+    y = 0.5 * h * (b + v) + k * (c * u - a * w)
+    z = 0.5 * h * (c + w) + k * (a * v - b * u)
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < _SERIES_BELOW:
+        scale = 0.5 - angle * angle / 48.0
+    else:
+        scale = math.sin(0.5 * angle) / angle
+    return scale * x, scale * y, scale * z, math.cos(0.5 * angle)
 
 
 def magnus_increment(omega_1: Array, omega_2: Array, h: float) -> Rotation:
-    """Rotation over one step of h s from ω (rad/s, body frame) at the two Gauss points."""
-    theta = 0.5 * h * (omega_1 + omega_2) + (np.sqrt(3.0) / 12.0) * h * h * np.cross(
-        omega_1, omega_2)
-    return Rotation.from_rotvec(theta)
+    """:func:`magnus_quaternion` as a scipy Rotation."""
+    return Rotation.from_quat(magnus_quaternion(omega_1, omega_2, h))
+
+
+def compose(p: Quaternion, q: Quaternion) -> Quaternion:
+    """The quaternion of Rotation(p) * Rotation(q) (q applied first), renormalized."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    x = pw * qx + qw * px + py * qz - pz * qy
+    y = pw * qy + qw * py + pz * qx - px * qz
+    z = pw * qz + qw * pz + px * qy - py * qx
+    w = pw * qw - px * qx - py * qy - pz * qz
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    return x / norm, y / norm, z / norm, w / norm
 
 
 def gauss2_from_collocation(y0: Array, nodes: Array, stages: Array) -> Array:

@@ -5,6 +5,13 @@ symplectic and conserves each quadratic first integral exactly. For the metriple
 body both H = ½L·σ⁻¹L (conserved) and |L|² (the Casimir, moved only by the servo) are
 quadratic, so the integrator keeps H to round-off with no projection step. scipy has no
 such method, hence this module; its solvers remain the independent reference in the tests.
+
+Two solvers of the same stage equations: :meth:`GaussLegendre.step` (numpy, simplified
+Newton, any step the method allows) and :meth:`GaussLegendre.step_floats`, the fast path
+for small non-stiff systems such as the 3-vector rigid body: fixed-point iteration on
+Python floats from the previous step's collocation polynomial, ~10× fewer interpreter
+operations than numpy on 3-vectors. It hands over to Newton whenever the iteration stops
+contracting, so both reach the same round-off solution.
 """
 
 from __future__ import annotations
@@ -13,14 +20,22 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Protocol
 
+import math
+from itertools import chain
+from operator import add, mul, sub
+from typing import NamedTuple, Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.errors import IntegrationError
 
-__all__ = ['VectorField', 'GaussLegendre', 'Step']
+__all__ = ['VectorField', 'FloatField', 'GaussLegendre', 'Step', 'FloatStep']
 
 Array = NDArray[np.float64]
+
+#: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
+_STALL = 16.0
 
 
 class VectorField(Protocol):
@@ -31,6 +46,12 @@ class VectorField(Protocol):
     def jacobian(self, y: Array) -> Array: ...
 
 
+class FloatField(VectorField, Protocol):
+    """A :class:`VectorField` that also evaluates f on a tuple of Python floats."""
+
+    def evaluate(self, y: Sequence[float]) -> tuple[float, ...]: ...
+
+
 @dataclass(frozen=True)
 class Step:
     """One accepted step: the new state and the stage values Y_i at t + c_i h."""
@@ -38,6 +59,19 @@ class Step:
     y: Array
     stages: Array
     stage_derivatives: Array
+
+
+class FloatStep(NamedTuple):
+    """:class:`Step` on tuples of floats: y, the stage values Y_i and f(Y_i)."""
+
+    y: tuple[float, ...]
+    stages: tuple[tuple[float, ...], ...]
+    stage_derivatives: tuple[tuple[float, ...], ...]
+
+    @classmethod
+    def from_step(cls, step: Step) -> 'FloatStep':
+        return cls(tuple(step.y.tolist()), tuple(map(tuple, step.stages.tolist())),
+                   tuple(map(tuple, step.stage_derivatives.tolist())))
 
 
 @dataclass(frozen=True)
@@ -80,6 +114,61 @@ class GaussLegendre:
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = self.nodes[:, None] ** powers / powers
         return np.linalg.solve(vandermonde.T, rhs.T).T
+
+    @cached_property
+    def extrapolation(self) -> Array:
+        """E with E_ij = ∫₁^{1+c_i} ℓ_j: the next step's stage increments Z_i ≈ h Σ_j E_ij F_j
+        from this step's stage derivatives F_j (its collocation polynomial continued)."""
+        powers = np.arange(1, self.stages + 1)
+        vandermonde = self.nodes[:, None] ** (powers - 1)
+        rhs = ((1.0 + self.nodes[:, None]) ** powers - 1.0) / powers
+        return np.linalg.solve(vandermonde.T, rhs.T).T
+
+    @cached_property
+    def _float_tables(self) -> tuple[tuple[tuple[float, ...], ...], tuple[float, ...],
+                                     tuple[tuple[float, ...], ...]]:
+        rows = lambda m: tuple(tuple(map(float, row)) for row in m)  # noqa: E731
+        return rows(self.matrix), tuple(map(float, self.weights)), rows(self.extrapolation)
+
+    def predict(self, derivatives: Sequence[Sequence[float]], h: float
+                ) -> list[tuple[float, ...]]:
+        """Stage increments for the step after the one with stage derivatives ``derivatives``."""
+        columns = tuple(zip(*derivatives))
+        return [tuple([h * sum(map(mul, row, column)) for column in columns])
+                for row in self._float_tables[2]]
+
+    def step_floats(self, f: FloatField, y: Sequence[float], h: float,
+                    start: Sequence[Sequence[float]] | None = None) -> FloatStep:
+        """:meth:`step` on floats, solving Z_i = h Σ_j a_ij f(y + Z_j) by fixed-point iteration.
+
+        Args:
+            start: first guess of the stage increments Z_i (e.g. :meth:`predict`); zero if None.
+
+        Stops when the correction is below ``tolerance`` times the state scale (or stalls
+        within a few ulps of it); if it stops contracting before (too stiff or too long a
+        step for fixed point), the step is redone by :meth:`step` (simplified Newton),
+        which raises if that fails too.
+        """
+        matrix, weights, _ = self._float_tables
+        z = [(0.0,) * len(y)] * self.stages if start is None else start
+        scale = self.tolerance * (max(map(abs, y)) + 1e-300)
+        previous = math.inf
+        for _ in range(self.max_iterations):
+            stages = [tuple(map(add, y, zi)) for zi in z]
+            derivatives = [f.evaluate(stage) for stage in stages]
+            columns = tuple(zip(*derivatives))
+            new = [tuple([h * sum(map(mul, row, column)) for column in columns])
+                   for row in matrix]
+            change = max(map(abs, map(sub, chain.from_iterable(new), chain.from_iterable(z))))
+            if change <= scale or (change >= previous and change <= _STALL * scale):
+                # round-off reached: stages (at z) and derivatives agree to it
+                return FloatStep(tuple([yk + h * sum(map(mul, weights, column))
+                                        for yk, column in zip(y, columns)]),
+                                 tuple(stages), tuple(derivatives))
+            if change >= previous:
+                break
+            z, previous = new, change
+        return FloatStep.from_step(self.step(f, np.array(y, dtype=float), h))
 
     def step(self, f: VectorField, y: Array, h: float) -> Step:
         """Advance y' = f(y) by h; raises :class:`IntegrationError` if Newton fails."""

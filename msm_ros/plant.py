@@ -5,6 +5,11 @@ held torque) with Gauss–Legendre steps and the attitude with the Magnus increm
 keeps an exact energy audit: with H quadratic, Gauss–Legendre gives
 H(t+h) − H(t) = h Σ b_i τ·ω(Y_i) to round-off, so ``servo_work`` accounts for every joule
 that the held torque put in or took out.
+
+The step loop runs on Python floats (``GaussLegendre.step_floats``, quaternions from
+:mod:`msm_ros.attitude`) whenever the field can evaluate floats, as the held-torque field
+of :meth:`RigidBodyPlant.advance` can: on 3-vectors that is several times cheaper than
+numpy, and it solves the same stage equations to the same round-off.
 """
 
 from __future__ import annotations
@@ -16,9 +21,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from msm_ros.attitude import gauss2_from_collocation, magnus_increment
-from msm_ros.integrators import GaussLegendre, VectorField
-from msm_ros.metriplectic import HeldTorqueField, held_torque_work_estimate
+from msm_ros.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
+from msm_ros.integrators import FloatStep, GaussLegendre, VectorField
+from msm_ros.metriplectic import HeldTorqueField
 from msm_ros.rigid_body import InertiaTensor, as_vector3
 
 __all__ = ['RigidBodyPlant', 'substeps']
@@ -41,6 +46,8 @@ class RigidBodyPlant:
         momentum: initial body angular momentum L(0).
         max_step: the integration step bound dt, s.
         method: the Gauss–Legendre method (2 stages, order 4, by default).
+        quaternion: initial attitude (body → inertial) as a unit quaternion (x, y, z, w);
+            :attr:`attitude` is the same as a scipy Rotation.
     """
 
     inertia: InertiaTensor
@@ -48,7 +55,7 @@ class RigidBodyPlant:
     max_step: float
     method: GaussLegendre = field(default_factory=GaussLegendre)
     time: float = 0.0
-    attitude: Rotation = field(default_factory=Rotation.identity)
+    quaternion: Quaternion = (0.0, 0.0, 0.0, 1.0)
     servo_work: float = 0.0
     work_estimate: float = 0.0
 
@@ -57,6 +64,16 @@ class RigidBodyPlant:
         if not self.max_step > 0.0:
             raise ValueError(f'dt must be > 0 s, got {self.max_step}')
         self.initial_energy = float(self.inertia.hamiltonian(self.momentum))
+        self._previous: tuple[float, FloatStep] | None = None  # (h, last step): Newton start
+
+    @property
+    def attitude(self) -> Rotation:
+        """Rotation from the body frame to the inertial frame."""
+        return Rotation.from_quat(self.quaternion)
+
+    @attitude.setter
+    def attitude(self, rotation: Rotation) -> None:
+        self.quaternion = tuple(rotation.as_quat().tolist())
 
     @property
     def angular_velocity(self) -> Array:
@@ -69,22 +86,36 @@ class RigidBodyPlant:
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         torque = np.asarray(torque, dtype=float)
-        self.work_estimate += float(held_torque_work_estimate(
-            self.momentum, torque, self.inertia, period))
-        self.integrate(HeldTorqueField(self.inertia, torque), period, torque)
+        held = HeldTorqueField(self.inertia, torque)
+        self.work_estimate += held.work_estimate(tuple(self.momentum.tolist()), period)
+        self.integrate(held, period, torque)
 
     def integrate(self, f: VectorField, period: float, torque: Array | None = None) -> None:
         """Integrate L' = f(L) over ``period`` s, updating attitude and, given τ, the audit."""
         count, h = substeps(period, self.max_step)
-        method = self.method
+        method, inertia = self.method, self.inertia
+        weights = method.weights.tolist()
+        floats = hasattr(f, 'evaluate')
+        tau = None if torque is None else torque.tolist()
+        y, q = tuple(self.momentum.tolist()), self.quaternion
         for _ in range(count):
-            start = self.momentum
-            step = method.step(f, start, h)
-            omegas = self.inertia.angular_velocity(step.stages)
-            if torque is not None:
-                self.servo_work += h * float(method.weights @ (omegas @ torque))
-            gauss = self.inertia.angular_velocity(
-                gauss2_from_collocation(start, method.nodes, step.stages))
-            self.attitude = self.attitude * magnus_increment(gauss[0], gauss[1], h)
-            self.momentum = step.y
+            if floats:
+                previous = self._previous
+                start = method.predict(previous[1].stage_derivatives, h) \
+                    if previous is not None and previous[0] == h else None
+                step = method.step_floats(f, y, h, start)
+                self._previous = h, step
+            else:
+                step = FloatStep.from_step(method.step(f, np.array(y), h))
+            omegas = [inertia.angular_velocity_floats(stage) for stage in step.stages]
+            if tau is not None:
+                self.servo_work += h * sum(b * (tau[0] * w[0] + tau[1] * w[1] + tau[2] * w[2])
+                                           for b, w in zip(weights, omegas))
+            if method.stages != 2:  # Gauss points off the stages: interpolate (rare path)
+                omegas = inertia.angular_velocity(gauss2_from_collocation(
+                    np.array(y), method.nodes, np.array(step.stages))).tolist()
+            q = compose(q, magnus_quaternion(omegas[0], omegas[1], h))
+            y = step.y
+        self.momentum = np.array(y)
+        self.quaternion = q
         self.time += period

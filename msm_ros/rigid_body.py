@@ -10,6 +10,7 @@ All functions accept a single vector of shape (3,) or a stack of shape (..., 3).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -101,6 +102,23 @@ class InertiaTensor:
     def angular_velocity(self, momentum: ArrayLike) -> Vector:
         """ω = σ⁻¹L (eq. omegaL), rad/s."""
         return np.asarray(momentum, dtype=float) @ self.inverse
+
+    @cached_property
+    def _inverse_floats(self) -> tuple[float, ...]:
+        return tuple(self.inverse.ravel().tolist())
+
+    def angular_velocity_floats(self, momentum: Sequence[float]) -> tuple[float, float, float]:
+        """:meth:`angular_velocity` of one vector as 3 Python floats (the integrator fast path)."""
+        a, b, c, d, e, f, g, h, i = self._inverse_floats
+        x, y, z = momentum
+        return a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z
+
+    def euler_rhs_floats(self, momentum: Sequence[float],
+                         torque: Sequence[float]) -> tuple[float, float, float]:
+        """:meth:`euler_rhs` of one vector as 3 Python floats: L × ω + τ."""
+        x, y, z = momentum
+        u, v, w = self.angular_velocity_floats(momentum)
+        return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
 
     def angular_momentum(self, omega: ArrayLike) -> Vector:
         """L = σω, N·m·s."""
