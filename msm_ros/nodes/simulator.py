@@ -120,7 +120,7 @@ class SimulatorNode(Node):
         self.clock_pub.publish(ClockMsg(clock=stamp))
         msg = self._imu
         msg.header.stamp = stamp
-        x, y, z, w = self.plant.attitude.as_quat()
+        x, y, z, w = self.plant.quaternion
         q = msg.orientation
         q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
         to_vector3(self.plant.angular_velocity, msg.angular_velocity)
