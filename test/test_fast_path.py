@@ -1,0 +1,128 @@
+"""The float fast path (fixed-point Gauss–Legendre, quaternion Magnus) equals the numpy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from msm_ros.attitude import compose, magnus_increment, magnus_quaternion
+from msm_ros.integrators import GaussLegendre
+from msm_ros.metriplectic import HeldTorqueField, held_torque_work_estimate, metriplectic_torque
+from msm_ros.plant import RigidBodyPlant
+from msm_ros.rigid_body import InertiaTensor
+
+PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
+TILTED = InertiaTensor.from_values([[4.0, 0.3, -0.2], [0.3, 2.0, 0.1], [-0.2, 0.1, 1.0]])
+
+
+class NumpyOnly:
+    """The same field without ``evaluate``: forces the numpy/Newton path."""
+
+    def __init__(self, field: HeldTorqueField) -> None:
+        self.field = field
+
+    def __call__(self, y):
+        return self.field(y)
+
+    def jacobian(self, y):
+        return self.field.jacobian(y)
+
+
+def _states(count: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    return [(rng.normal(size=3), 0.01 * rng.normal(size=3)) for _ in range(count)]
+
+
+@pytest.mark.parametrize('inertia', [PAPER, TILTED], ids=['diagonal', 'full'])
+@pytest.mark.parametrize('stages', [1, 2, 3])
+def test_fixed_point_step_equals_newton_step_to_round_off(inertia, stages):
+    method = GaussLegendre(stages)
+    for momentum, torque in _states(20, seed=stages):
+        field = HeldTorqueField(inertia, torque)
+        reference = method.step(field, momentum, 0.1)
+        fast = method.step_floats(field, tuple(momentum.tolist()), 0.1)
+        # each solver stops within tolerance (1e-15) × state scale of the exact stages
+        bound = 2.0 * method.tolerance * np.max(np.abs(momentum))
+        assert np.max(np.abs(np.array(fast.y) - reference.y)) <= bound
+        assert np.max(np.abs(np.array(fast.stages) - reference.stages)) <= bound
+
+
+def test_predicted_start_converges_to_the_same_step():
+    method, h = GaussLegendre(2), 0.1
+    field = HeldTorqueField(PAPER, np.array([1e-3, -2e-3, 5e-4]))
+    first = method.step_floats(field, (1.0, 0.1, 0.1), h)
+    cold = method.step_floats(field, first.y, h)
+    warm = method.step_floats(field, first.y, h, method.predict(first.stage_derivatives, h))
+    assert np.allclose(warm.y, cold.y, rtol=0.0, atol=1e-16)
+    # the prediction is the continued collocation polynomial: close to the solved stages
+    predicted = np.array(method.predict(first.stage_derivatives, h))
+    solved = np.array(warm.stages) - np.array(first.y)
+    assert np.max(np.abs(predicted - solved)) < 1e-3 * np.max(np.abs(solved))
+
+
+def test_fixed_point_hands_a_non_contracting_step_to_newton(monkeypatch):
+    method = GaussLegendre(2)
+    field = HeldTorqueField(PAPER, np.zeros(3))
+    momentum = np.array([3.0, 2.0, 1.0])  # h‖J‖ > 1: fixed point diverges, Newton does not
+    reference = method.step(field, momentum, 1.0)
+    newton_calls = []
+    newton = GaussLegendre.step
+    monkeypatch.setattr(GaussLegendre, 'step',
+                        lambda self, *args: newton_calls.append(args) or newton(self, *args))
+    fast = method.step_floats(field, tuple(momentum.tolist()), 1.0)
+    assert len(newton_calls) == 1
+    assert np.array_equal(np.array(fast.y), reference.y)
+    assert field.inertia.hamiltonian(np.array(fast.y)) == pytest.approx(
+        field.inertia.hamiltonian(momentum), rel=1e-14)
+
+
+def test_magnus_quaternion_is_scipys_rotation_vector_exponential():
+    rng = np.random.default_rng(3)
+    for scale in (1e-9, 1e-5, 1e-3, 0.3, 2.0):  # both sides of the small-angle series
+        w1, w2 = scale * rng.normal(size=3), scale * rng.normal(size=3)
+        h = 0.7
+        theta = 0.5 * h * (w1 + w2) + np.sqrt(3.0) / 12.0 * h * h * np.cross(w1, w2)
+        expected = Rotation.from_rotvec(theta).as_quat()
+        assert np.allclose(magnus_quaternion(w1, w2, h), expected, rtol=0.0, atol=2e-16)
+        assert np.allclose(magnus_increment(w1, w2, h).as_quat(), expected, rtol=0.0, atol=2e-16)
+
+
+def test_compose_is_scipy_composition():
+    p, q = Rotation.random(2, random_state=4)
+    expected = (p * q).as_quat()
+    got = np.array(compose(tuple(p.as_quat()), tuple(q.as_quat())))
+    assert np.allclose(got * np.sign(got[3] * expected[3]), expected, rtol=0.0, atol=1e-15)
+
+
+def test_float_work_estimate_equals_the_numpy_estimate():
+    for momentum, torque in _states(10, seed=5):
+        expected = float(held_torque_work_estimate(momentum, torque, TILTED, 0.1))
+        got = HeldTorqueField(TILTED, torque).work_estimate(tuple(momentum), 0.1)
+        assert got == pytest.approx(expected, rel=1e-14, abs=1e-18)
+
+
+def test_plant_fast_path_tracks_the_numpy_path_and_keeps_the_energy_audit():
+    fast = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.05)
+    reference = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.05)
+    for _ in range(200):
+        fast.advance(metriplectic_torque(fast.angular_velocity, PAPER, 0.1), 0.1)
+        torque = metriplectic_torque(reference.angular_velocity, PAPER, 0.1)
+        reference.integrate(NumpyOnly(HeldTorqueField(PAPER, torque)), 0.1, torque)
+    assert np.allclose(fast.momentum, reference.momentum, rtol=0.0, atol=1e-14)
+    assert np.allclose(fast.quaternion, reference.quaternion, rtol=0.0, atol=1e-13)
+    audit = fast.energy - fast.initial_energy - fast.servo_work
+    assert abs(audit) <= 1e-15
+    assert fast.energy != pytest.approx(fast.initial_energy, abs=1e-9)  # the held torque did work
+
+
+def test_attitude_property_round_trips_the_quaternion():
+    plant = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.1)
+    rotation = Rotation.from_rotvec([0.3, -0.2, 0.1])
+    plant.attitude = rotation
+    assert np.allclose(plant.quaternion, rotation.as_quat(), rtol=0.0, atol=1e-16)
+    plant.advance(np.zeros(3), 0.1)
+    omega = plant.inertia.angular_velocity(np.array([1.0, 0.1, 0.1]))
+    turned = rotation.inv() * plant.attitude
+    assert np.linalg.norm(turned.as_rotvec()) == pytest.approx(0.1 * np.linalg.norm(omega),
+                                                               rel=1e-2)
