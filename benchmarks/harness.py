@@ -30,13 +30,13 @@ def isolate_dds() -> None:
 
 
 def make_executor(kind: str, context=None):
-    """``single`` (rclpy SingleThreadedExecutor) or ``events`` (rclpy's EventsExecutor)."""
+    """``single`` (rclpy SingleThreadedExecutor) or ``events`` (msm_ros.nodes.runtime's)."""
     if kind == 'single':
         from rclpy.executors import SingleThreadedExecutor
         return SingleThreadedExecutor(context=context)
     if kind == 'events':
-        from rclpy.experimental.events_executor import EventsExecutor
-        return EventsExecutor(context=context)
+        from msm_ros.nodes.runtime import make_executor as events_executor
+        return events_executor(context)
     raise ValueError(f'executor must be one of {EXECUTORS}, got {kind!r}')
 
 
@@ -61,6 +61,12 @@ def spin_while(executor, keep_going: Callable[[], bool], timeout: float) -> None
         if time.monotonic() > deadline:
             raise TimeoutError(f'benchmark did not finish within {timeout} s')
         executor.spin_once(timeout_sec=0.1)
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of process ``pid`` so far, s (Linux /proc)."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def percentiles(samples_s: list[float] | np.ndarray) -> dict[str, float]:

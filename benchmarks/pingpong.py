@@ -28,6 +28,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 from harness import EXECUTORS, emit, isolate_dds, make_executor, percentiles, spawn, spin_while, stop
+from msm_ros.nodes import runtime
 from msm_ros.nodes.simulator import RELIABLE
 
 _RESEND = 0.1  # s between re-sends of the first ping until discovery completes
@@ -151,17 +152,20 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
 
 
 def serve(role: str, kind: str) -> None:
-    """Child process: run the echo or the MSM controller until terminated."""
+    """Child process: the echo or the MSM controller, spun as the msm_ros mains spin."""
     from msm_ros.nodes.controller import ControllerNode
     rclpy.init()
     node = Echo() if role == 'echo' else ControllerNode()
-    executor = make_executor(kind)
-    executor.add_node(node)
-    try:  # spin_once: EventsExecutor.spin() busy-waits without serving callbacks (Jazzy)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+    try:
+        if kind == 'events':
+            runtime.spin(node)
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):  # SIGTERM from the parent
         pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 def main() -> None:
