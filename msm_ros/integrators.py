@@ -26,7 +26,7 @@ from operator import add, mul, sub
 from typing import NamedTuple, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import IntegrationError
 
@@ -170,23 +170,33 @@ class GaussLegendre:
             z, previous = new, change
         return FloatStep.from_step(self.step(f, np.array(y, dtype=float), h))
 
-    def step(self, f: VectorField, y: Array, h: float) -> Step:
-        """Advance y' = f(y) by h; raises :class:`IntegrationError` if Newton fails."""
+    def step(self, f: VectorField, y: Array, h: float, start: ArrayLike | None = None) -> Step:
+        """Advance y' = f(y) by h; raises :class:`IntegrationError` if Newton fails.
+
+        ``start``: first guess of the stage increments Z_i, shape (s, n) (e.g. :meth:`predict`).
+        """
         s, n = self.stages, y.shape[0]
         a = self.matrix
         # Simplified Newton: one inverse of I − h A⊗J(y) per step, reused in every iteration
         # (for these 6×6 or 9×9 systems an explicit inverse is cheaper than LU calls).
         newton = np.linalg.inv(np.eye(s * n) - h * (
             a[:, None, :, None] * f.jacobian(y)[None, :, None, :]).reshape(s * n, s * n))
-        z = np.zeros((s, n))
+        z = np.zeros((s, n)) if start is None else np.array(start, dtype=float)
         scale = self.tolerance * (np.max(np.abs(y)) + 1e-300)
+        previous = math.inf
         for _ in range(self.max_iterations):
             derivatives = f(y + z)
             residual = z - h * (a @ derivatives)
             delta = newton @ -residual.ravel()
             z += delta.reshape(s, n)
-            if np.max(np.abs(delta)) <= scale:
+            change = float(np.max(np.abs(delta)))
+            # linear convergence at rate θ leaves θ/(1−θ)·change in z (Hairer & Wanner IV.8);
+            # trusting that estimate to a tenth of the tolerance saves the confirming iteration
+            rate = change / previous  # 0 on the first iteration: no estimate yet
+            if change <= scale or (0.0 < rate < 1.0
+                                   and rate / (1.0 - rate) * change <= 0.1 * scale):
                 break
+            previous = change
         else:
             raise IntegrationError(
                 f'Gauss–Legendre stages did not converge in {self.max_iterations} Newton '
