@@ -7,16 +7,20 @@ with the physics and the torque law in the callbacks. Both are measured
 * across two processes (echo / controller in a child process, same executor type), and
 * inside one process (both nodes in one executor: the composition of ``msm_graph``),
 
-and the ratio lockstep ÷ raw is printed for each (target ≥ 0.9, issue 6).
+and the ratio lockstep ÷ raw is printed for each, plus msm_graph ÷ raw two-process
+ping-pong (the issue-6 target, ≥ 0.9). Trials alternate raw and lockstep runs; figures and
+per-trial ratios are medians over the trials.
 
-    python benchmarks/pingpong.py [--executor single|events] [--rounds 4000]
+    python benchmarks/pingpong.py [--executor single|events] [--rounds 2000] [--trials 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 import time
+from typing import Callable
 
 import numpy as np
 import rclpy
@@ -27,7 +31,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
-from harness import EXECUTORS, emit, isolate_dds, make_executor, percentiles, spawn, spin_while, stop
+from harness import (EXECUTORS, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn,
+                     spin_while, stop)
 from msm_ros.nodes import runtime
 from msm_ros.nodes.simulator import RELIABLE
 
@@ -53,9 +58,10 @@ class Echo(Node):
 class Pinger(Node):
     """The raw simulator: sends ping k+1 when the reply to ping k arrives; times each trip."""
 
-    def __init__(self, rounds: int) -> None:
+    def __init__(self, rounds: int, cpu: Callable[[], float]) -> None:
         super().__init__('raw_pinger')
-        self.rounds = rounds
+        self.rounds, self._cpu = rounds, cpu
+        self.cpu_first = self.cpu_last = 0.0
         self.count = 0
         self.trips = np.zeros(rounds)
         self.first = self.last = 0.0
@@ -77,9 +83,11 @@ class Pinger(Node):
         now = time.perf_counter()
         if self.count == 0:
             self._handshake.cancel()
-            self.first = now
+            self.first, self.cpu_first = now, self._cpu()
         self.trips[self.count] = now - self._sent
         self.last = now
+        if self.count == self.rounds - 1:
+            self.cpu_last = self._cpu()
         self.count += 1
         if not self.done:
             self._send()
@@ -90,15 +98,21 @@ class Pinger(Node):
 
     def figures(self) -> dict:
         return {'round_trips_per_s': (self.rounds - 1) / (self.last - self.first),
+                'cpu_us_per_trip': 1e6 * (self.cpu_last - self.cpu_first) / (self.rounds - 1),
                 **percentiles(self.trips[1:])}
+
+
+def _cpu(child: subprocess.Popen | None) -> float:
+    """CPU seconds of this process plus the child's: the cost of the exchange, load aside."""
+    return time.process_time() + (0.0 if child is None else cpu_seconds(child.pid))
 
 
 def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
     """Round trips/s of the raw exchange, echo in a child process or in this executor."""
     executor = make_executor(kind)
-    nodes = [Pinger(rounds)]
     child = spawn(sys.executable, __file__, '--role', 'echo', '--executor', kind) \
         if separate else None
+    nodes = [Pinger(rounds, lambda: _cpu(child))]
     if not separate:
         nodes.append(Echo())
     try:
@@ -135,12 +149,13 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
         for node in nodes:
             executor.add_node(node)
         spin_while(executor, lambda: simulator.steps < 1, _TIMEOUT)
-        start, first = time.perf_counter(), simulator.steps
+        start, first, cpu = time.perf_counter(), simulator.steps, _cpu(child)
         executor.spin_until_future_complete(simulator.finished, timeout_sec=_TIMEOUT)
-        elapsed = time.perf_counter() - start
+        elapsed, cpu = time.perf_counter() - start, _cpu(child) - cpu
         if not simulator.finished.done():
             raise TimeoutError('lockstep run did not finish')
-        return {'steps_per_s': (simulator.steps - first) / elapsed,
+        steps = simulator.steps - first
+        return {'steps_per_s': steps / elapsed, 'cpu_us_per_step': 1e6 * cpu / steps,
                 'missed_replies': simulator.missed_replies}
     finally:
         if child is not None:
@@ -171,8 +186,9 @@ def serve(role: str, kind: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--executor', choices=EXECUTORS, default='single')
-    parser.add_argument('--rounds', type=int, default=4000,
+    parser.add_argument('--rounds', type=int, default=2000,
                         help='round trips (and lockstep steps) per measurement')
+    parser.add_argument('--trials', type=int, default=3, help='interleaved trials per run')
     parser.add_argument('--role', choices=('echo', 'controller'), help=argparse.SUPPRESS)
     args = parser.parse_args()
     isolate_dds()
@@ -180,28 +196,50 @@ def main() -> None:
         serve(args.role, args.executor)
         return
     rclpy.init(args=['pingpong', '--ros-args', '--log-level', 'warn'])
-    try:
-        raw2 = raw_pingpong(args.executor, args.rounds, separate=True)
-        raw1 = raw_pingpong(args.executor, args.rounds, separate=False)
-        loop2 = lockstep(args.executor, args.rounds, separate=True)
-        loop1 = lockstep(args.executor, args.rounds, separate=False)
+    trials: list[dict] = []
+    try:  # interleaved, so that a burst of load on the shared machine hits both sides
+        for _ in range(args.trials):
+            trial = {'raw_two_process': raw_pingpong(args.executor, args.rounds, True),
+                     'lockstep_two_process': lockstep(args.executor, args.rounds, True),
+                     'raw_one_process': raw_pingpong(args.executor, args.rounds, False),
+                     'lockstep_graph': lockstep(args.executor, args.rounds, False)}
+            trial['ratio_two_process'] = (trial['lockstep_two_process']['steps_per_s']
+                                          / trial['raw_two_process']['round_trips_per_s'])
+            trial['ratio_graph'] = (trial['lockstep_graph']['steps_per_s']
+                                    / trial['raw_one_process']['round_trips_per_s'])
+            trial['ratio_graph_vs_raw_two_process'] = (
+                trial['lockstep_graph']['steps_per_s']
+                / trial['raw_two_process']['round_trips_per_s'])
+            trials.append(trial)
     finally:
         rclpy.try_shutdown()
-    ratio2 = loop2['steps_per_s'] / raw2['round_trips_per_s']
-    ratio1 = loop1['steps_per_s'] / raw1['round_trips_per_s']
-    print(f'executor {args.executor}, {args.rounds} rounds each')
-    print(f'two processes: raw ping-pong {raw2["round_trips_per_s"]:8.0f} round trips/s '
+    result = {key: _median(trials, key) for key in trials[0]}
+    raw2, raw1 = result['raw_two_process'], result['raw_one_process']
+    loop2, loop1 = result['lockstep_two_process'], result['lockstep_graph']
+    print(f'executor {args.executor}, median of {args.trials} interleaved trials of '
+          f'{args.rounds} rounds')
+    print(f'two processes: raw ping-pong {raw2["round_trips_per_s"]:6.0f} round trips/s '
           f'(p50 {raw2["p50_ms"]:.3f} ms, p99 {raw2["p99_ms"]:.3f} ms); '
-          f'msm_simulator+msm_controller lockstep {loop2["steps_per_s"]:8.0f} steps/s; '
-          f'ratio {ratio2:.3f}')
-    print(f'one process:   raw ping-pong {raw1["round_trips_per_s"]:8.0f} round trips/s '
+          f'msm_simulator+msm_controller lockstep {loop2["steps_per_s"]:6.0f} steps/s; '
+          f'ratio {result["ratio_two_process"]:.3f}')
+    print(f'one process:   raw ping-pong {raw1["round_trips_per_s"]:6.0f} round trips/s '
           f'(p50 {raw1["p50_ms"]:.3f} ms, p99 {raw1["p99_ms"]:.3f} ms); '
-          f'msm_graph lockstep               {loop1["steps_per_s"]:8.0f} steps/s; '
-          f'ratio {ratio1:.3f}')
-    emit('pingpong', executor=args.executor, rounds=args.rounds,
-         raw_two_process=raw2, raw_one_process=raw1,
-         lockstep_two_process=loop2, lockstep_graph=loop1,
-         ratio_two_process=ratio2, ratio_graph=ratio1)
+          f'msm_graph lockstep {loop1["steps_per_s"]:6.0f} steps/s; '
+          f'ratio {result["ratio_graph"]:.3f}')
+    print(f'msm_graph ÷ raw two-process ping-pong: {result["ratio_graph_vs_raw_two_process"]:.3f}')
+    print(f'CPU per exchange (both sides, load-independent): raw {raw2["cpu_us_per_trip"]:.0f} µs '
+          f'(2 proc) / {raw1["cpu_us_per_trip"]:.0f} µs (1 proc); lockstep '
+          f'{loop2["cpu_us_per_step"]:.0f} µs (2 proc) / {loop1["cpu_us_per_step"]:.0f} µs '
+          f'(msm_graph)')
+    emit('pingpong', executor=args.executor, rounds=args.rounds, trials=args.trials, **result)
+
+
+def _median(trials: list[dict], key: str):
+    """Median over trials of a figure or of each figure of a dict (per-trial ratios kept)."""
+    first = trials[0][key]
+    if isinstance(first, dict):
+        return {name: float(np.median([t[key][name] for t in trials])) for name in first}
+    return float(np.median([t[key] for t in trials]))
 
 
 if __name__ == '__main__':

@@ -1,0 +1,231 @@
+"""``make bench``: every benchmark as a subprocess, medians of repeated runs, one table.
+
+Each figure is computed inside one run against a baseline measured in the same run (the
+machine is shared and noisy); the table shows the median over the repeats and the spread
+(min–max). Benchmarks of other parts of the package (the logger and the decoder) are picked
+up when their scripts exist. Nothing here is a test: targets are reported, not asserted.
+
+    python benchmarks/run_all.py [--repeats 3] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+HERE = Path(__file__).resolve().parent
+
+Extract = Callable[[dict], float | None]
+
+
+def run(script: str, *args: str) -> dict | None:
+    """Run ``script`` and return its last JSON result line (``RESULT {...}`` or ``{...}``)."""
+    proc = subprocess.run([sys.executable, str(HERE / script), *args], capture_output=True,
+                          text=True, timeout=900, cwd=HERE)
+    for line in reversed(proc.stdout.splitlines()):
+        text = line.removeprefix('RESULT ').strip()
+        if text.startswith('{'):
+            try:
+                return json.loads(text)
+            except json.JSONDecodeError:
+                continue
+    print(f'  {script}: no result (exit {proc.returncode}): {proc.stderr.strip()[-300:]}',
+          flush=True)
+    return None
+
+
+def row(metric: str, key: str, unit: str, value: Extract, baseline: Extract | None = None,
+        ratio: Extract | None = None, target: str = '', meets: Callable[[float], bool] | None = None):
+    return {'metric': metric, 'key': key, 'unit': unit, 'value': value, 'baseline': baseline,
+            'ratio': ratio, 'target': target, 'meets': meets}
+
+
+def _latency(rate: float, target: str, field: str) -> Extract:
+    def get(result: dict) -> float | None:
+        for r in result['rows']:
+            if r['rate_hz'] == rate and r['target'] == target:
+                return r[field]
+        return None
+    return get
+
+
+def _gl(stages: str) -> Extract:
+    return lambda r: (r['gauss_legendre'].get(stages) or {}).get('evaluations')
+
+
+def _best_ratio(result: dict) -> float | None:
+    ratios = [v for v in result['evaluation_ratio'].values() if v is not None]
+    return min(ratios) if ratios else None
+
+
+ROWS = [
+    row('lockstep steps/s, msm_graph (one process, EventsExecutor)', 'pingpong', 'steps/s',
+        lambda r: r['lockstep_graph']['steps_per_s'],
+        lambda r: r['raw_two_process']['round_trips_per_s'],
+        lambda r: r['ratio_graph_vs_raw_two_process'],
+        '≥ 0.9 × raw ping-pong (2 proc)', lambda x: x >= 0.9),
+    row('lockstep steps/s, msm_simulator + msm_controller (2 proc)', 'pingpong', 'steps/s',
+        lambda r: r['lockstep_two_process']['steps_per_s'],
+        lambda r: r['raw_two_process']['round_trips_per_s'],
+        lambda r: r['ratio_two_process'], 'like for like (2 proc)'),
+    row('lockstep steps/s, msm_graph vs raw ping-pong in one process', 'pingpong', 'steps/s',
+        lambda r: r['lockstep_graph']['steps_per_s'],
+        lambda r: r['raw_one_process']['round_trips_per_s'],
+        lambda r: r['ratio_graph'], 'like for like (1 proc)'),
+    row('raw ping-pong round trips/s, SingleThreadedExecutor (2 proc)', 'pingpong_single',
+        'trips/s', lambda r: r['raw_two_process']['round_trips_per_s']),
+    row('lockstep steps/s, msm_graph, SingleThreadedExecutor', 'pingpong_single', 'steps/s',
+        lambda r: r['lockstep_graph']['steps_per_s'],
+        lambda r: r['raw_two_process']['round_trips_per_s'],
+        lambda r: r['ratio_graph_vs_raw_two_process']),
+    row('controller IMU→wrench latency p99 at 1 kHz', 'latency', 'ms',
+        _latency(1000.0, 'controller', 'p99_ms'), _latency(1000.0, 'raw', 'p99_ms'),
+        lambda r: r.get('p99_ratio_1khz'), '≤ 1.2 × raw echo p99', lambda x: x <= 1.2),
+    row('controller latency p50 at 1 kHz', 'latency', 'ms',
+        _latency(1000.0, 'controller', 'p50_ms'), _latency(1000.0, 'raw', 'p50_ms')),
+    *[row(f'controller CPU at {rate:g} Hz IMU (baseline: raw rclpy echo)', 'latency',
+          '% core', (lambda rate: lambda r: 100 * _latency(rate, 'controller',
+                                                          'cpu_core_fraction')(r))(rate),
+          (lambda rate: lambda r: 100 * _latency(rate, 'raw', 'cpu_core_fraction')(r))(rate),
+          None, '≤ 25%' if rate == 1000.0 else '', (lambda x: x <= 25.0) if rate == 1000.0
+          else None) for rate in (200.0, 1000.0, 2000.0)],
+    *[row(f'controller latency p99 at {rate:g} Hz', 'latency', 'ms',
+          _latency(rate, 'controller', 'p99_ms'), _latency(rate, 'raw', 'p99_ms'),
+          (lambda rate: lambda r: _latency(rate, 'controller', 'p99_ms')(r)
+           / _latency(rate, 'raw', 'p99_ms')(r))(rate)) for rate in (200.0, 2000.0)],
+    row('publisher max rate, Imu (one reliable subscriber)', 'publisher_rate', 'msg/s',
+        lambda r: r['published_per_s']),
+    row('  received by the subscriber', 'publisher_rate', 'msg/s',
+        lambda r: r['received_per_s']),
+    row('RHS evaluations for 1e-10, best Gauss–Legendre ÷ DOP853', 'integrator', 'ratio',
+        _best_ratio, None, None, '≤ 1', lambda x: x <= 1.0),
+    row('  GL2 (the simulator default) evaluations for 1e-10', 'integrator', 'evals', _gl('2'),
+        lambda r: r['dop853']['evaluations'], lambda r: r['evaluation_ratio']['2']),
+    row('  GL6 evaluations for 1e-10', 'integrator', 'evals', _gl('6'),
+        lambda r: r['dop853']['evaluations'], lambda r: r['evaluation_ratio']['6']),
+    row('|H − H0 − W_servo| after 10⁶ plant steps', 'integrator', 'J',
+        lambda r: r['energy_audit']['audit_residual_J'], None, None, '≤ 1e-12',
+        lambda x: x <= 1e-12),
+    row('  plant step (advance + torque law), µs', 'integrator', 'µs',
+        lambda r: r['energy_audit']['us_per_step']),
+    row("paper's 6 cases through msm_graph, end to end", 'paper_cases', 's',
+        lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
+]
+
+#: key → (script, arguments, repeats in the default run)
+SUITE = {
+    'pingpong': ('pingpong.py', ('--executor', 'events'), 2),
+    'pingpong_single': ('pingpong.py', ('--executor', 'single'), 1),
+    'latency': ('latency.py', ('--seconds', '3'), 3),
+    'publisher_rate': ('publisher_rate.py', (), 3),
+    'integrator': ('integrator.py', (), 1),
+    'paper_cases': ('paper_cases.py', (), 2),
+    'logger_throughput': ('logger_throughput.py', (), 1),
+    'decode_speed': ('decode_speed.py', (), 1),
+}
+QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2')}
+
+
+def _numbers(result: dict, prefix: str = '') -> dict[str, float]:
+    """Top-level (and one level nested) numeric fields of a foreign result line."""
+    out = {}
+    for key, value in result.items():
+        if isinstance(value, bool):
+            continue
+        if isinstance(value, (int, float)):
+            out[prefix + key] = float(value)
+        elif isinstance(value, dict) and not prefix:
+            out.update(_numbers(value, key + '.'))
+    return out
+
+
+def _fmt(x: float | None) -> str:
+    if x is None:
+        return '—'
+    if x != 0 and (abs(x) < 1e-2 or abs(x) >= 1e6):
+        return f'{x:.1e}'
+    return f'{x:.3g}' if abs(x) < 100 else f'{x:.0f}'
+
+
+def _stat(values: list[float]) -> tuple[float | None, str]:
+    values = [v for v in values if v is not None]
+    if not values:
+        return None, ''
+    spread = f'{_fmt(min(values))}–{_fmt(max(values))}' if len(values) > 1 else ''
+    return statistics.median(values), spread
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--repeats', type=int, default=None, help='override every repeat count')
+    parser.add_argument('--quick', action='store_true', help='shorter runs (10⁵ plant steps)')
+    args = parser.parse_args()
+    started = time.time()
+    results: dict[str, list[dict]] = {}
+    for key, (script, script_args, repeats) in SUITE.items():
+        if not (HERE / script).exists():
+            print(f'{script}: not present in this tree (comes with its issue); skipped',
+                  flush=True)
+            continue
+        if args.quick and key in QUICK:
+            script_args = QUICK[key]
+        count = args.repeats or repeats
+        print(f'{script} {" ".join(script_args)} × {count} …', flush=True)
+        results[key] = [r for r in (run(script, *script_args) for _ in range(count)) if r]
+    lines = [f'msm_ros benchmarks — {time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, '
+             f'{platform.node()}, {platform.processor() or platform.machine()}, '
+             f'Python {platform.python_version()}, {_cpus()} CPUs; '
+             f'{time.time() - started:.0f} s; median (min–max) of the repeats',
+             '',
+             '| figure | value | spread | baseline | ratio | target | met |',
+             '|---|---|---|---|---|---|---|']
+    for spec in ROWS:
+        runs = results.get(spec['key'], [])
+        if not runs:
+            continue
+        value, spread = _stat([_safe(spec['value'], r) for r in runs])
+        baseline, _ = _stat([_safe(spec['baseline'], r) for r in runs])
+        ratio, _ = _stat([_safe(spec['ratio'], r) for r in runs])
+        judged = ratio if spec['ratio'] is not None else value
+        met = '' if spec['meets'] is None or judged is None else (
+            'yes' if spec['meets'](judged) else 'NO')
+        lines.append(f'| {spec["metric"]} ({spec["unit"]}) | {_fmt(value)} | {spread} | '
+                     f'{_fmt(baseline)} | {_fmt(ratio)} | {spec["target"]} | {met} |')
+    for key in ('logger_throughput', 'decode_speed'):
+        for name, values in _merged(results.get(key, [])).items():
+            value, spread = _stat(values)
+            lines.append(f'| {key}: {name} | {_fmt(value)} | {spread} | | | | |')
+    print('\n'.join(lines), flush=True)
+
+
+def _safe(extract: Extract | None, result: dict) -> float | None:
+    if extract is None:
+        return None
+    try:
+        return extract(result)
+    except (KeyError, TypeError, ZeroDivisionError):
+        return None
+
+
+def _merged(runs: list[dict]) -> dict[str, list[float]]:
+    merged: dict[str, list[float]] = {}
+    for result in runs:
+        for name, value in _numbers(result).items():
+            merged.setdefault(name, []).append(value)
+    return merged
+
+
+def _cpus() -> int:
+    import os
+    return os.cpu_count() or 0
+
+
+if __name__ == '__main__':
+    main()
