@@ -20,12 +20,13 @@ import argparse
 import subprocess
 import sys
 import time
-from typing import Callable
+from contextlib import contextmanager
+from typing import Callable, Iterator
 
 import numpy as np
 import rclpy
 from geometry_msgs.msg import WrenchStamped
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -58,9 +59,10 @@ class Echo(Node):
 class Pinger(Node):
     """The raw simulator: sends ping k+1 when the reply to ping k arrives; times each trip."""
 
-    def __init__(self, rounds: int, cpu: Callable[[], float]) -> None:
+    def __init__(self, rounds: int) -> None:
         super().__init__('raw_pinger')
-        self.rounds, self._cpu = rounds, cpu
+        self.rounds = rounds
+        self.cpu: Callable[[], float] = time.process_time  # CPU clock of the whole exchange
         self.cpu_first = self.cpu_last = 0.0
         self.count = 0
         self.trips = np.zeros(rounds)
@@ -83,11 +85,11 @@ class Pinger(Node):
         now = time.perf_counter()
         if self.count == 0:
             self._handshake.cancel()
-            self.first, self.cpu_first = now, self._cpu()
+            self.first, self.cpu_first = now, self.cpu()
         self.trips[self.count] = now - self._sent
         self.last = now
         if self.count == self.rounds - 1:
-            self.cpu_last = self._cpu()
+            self.cpu_last = self.cpu()
         self.count += 1
         if not self.done:
             self._send()
@@ -107,19 +109,17 @@ def _cpu(child: subprocess.Popen | None) -> float:
     return time.process_time() + (0.0 if child is None else cpu_seconds(child.pid))
 
 
-def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
-    """Round trips/s of the raw exchange, echo in a child process or in this executor."""
+@contextmanager
+def _exchange(kind: str, nodes: list[Node], child_role: str | None
+              ) -> Iterator[tuple[Executor, subprocess.Popen | None]]:
+    """``nodes`` in one executor of ``kind``, the far end in a child process if ``child_role``."""
     executor = make_executor(kind)
-    child = spawn(sys.executable, __file__, '--role', 'echo', '--executor', kind) \
-        if separate else None
-    nodes = [Pinger(rounds, lambda: _cpu(child))]
-    if not separate:
-        nodes.append(Echo())
+    child = None if child_role is None else spawn(
+        sys.executable, __file__, '--role', child_role, '--executor', kind)
     try:
         for node in nodes:
             executor.add_node(node)
-        spin_while(executor, lambda: not nodes[0].done, _TIMEOUT)
-        return nodes[0].figures()
+        yield executor, child
     finally:
         if child is not None:
             stop(child)
@@ -127,6 +127,16 @@ def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
+
+
+def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
+    """Round trips/s of the raw exchange, echo in a child process or in this executor."""
+    pinger = Pinger(rounds)
+    with _exchange(kind, [pinger] if separate else [pinger, Echo()],
+                   'echo' if separate else None) as (executor, child):
+        pinger.cpu = lambda: _cpu(child)
+        spin_while(executor, lambda: not pinger.done, _TIMEOUT)
+        return pinger.figures()
 
 
 def lockstep(kind: str, steps: int, separate: bool) -> dict:
@@ -136,18 +146,11 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
     """
     from msm_ros.nodes.controller import ControllerNode
     from msm_ros.nodes.simulator import SimulatorNode
-    executor = make_executor(kind)
     simulator = SimulatorNode(parameter_overrides=[
         Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
         Parameter('dt', value=0.1)])
-    nodes = [simulator]
-    child = spawn(sys.executable, __file__, '--role', 'controller', '--executor', kind) \
-        if separate else None
-    if not separate:
-        nodes.append(ControllerNode())
-    try:
-        for node in nodes:
-            executor.add_node(node)
+    with _exchange(kind, [simulator] if separate else [simulator, ControllerNode()],
+                   'controller' if separate else None) as (executor, child):
         spin_while(executor, lambda: simulator.steps < 1, _TIMEOUT)
         start, first, cpu = time.perf_counter(), simulator.steps, _cpu(child)
         executor.spin_until_future_complete(simulator.finished, timeout_sec=_TIMEOUT)
@@ -157,13 +160,6 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
         steps = simulator.steps - first
         return {'steps_per_s': steps / elapsed, 'cpu_us_per_step': 1e6 * cpu / steps,
                 'missed_replies': simulator.missed_replies}
-    finally:
-        if child is not None:
-            stop(child)
-        for node in nodes:
-            executor.remove_node(node)
-            node.destroy_node()
-        executor.shutdown()
 
 
 def serve(role: str, kind: str) -> None:
