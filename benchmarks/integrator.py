@@ -6,8 +6,9 @@
    with s stages at several fixed h (simplified Newton started from the previous step's
    collocation polynomial; the Jacobian, once per step, is counted separately) against
    DOP853 at several rtol. Reference: DOP853 at rtol 2.3e-14, checked against 4-stage GL.
-2. H over 10⁶ steps: the simulator's own loop (``RigidBodyPlant.advance`` with the MSM
-   torque, dt = control period = 0.1 s): the energy-audit residual |H − H₀ − W_servo|.
+2. H over 10⁶ steps of ``RigidBodyPlant`` (the float fast path, GL2, dt = 0.1 s): the free
+   body (H conserved: |H − H₀|), and the simulator's own loop with the MSM torque held
+   over each 0.1 s control period (the energy-audit residual |H − H₀ − W_servo|).
 
     python benchmarks/integrator.py [--horizon 200] [--steps 1000000]
 """
@@ -76,15 +77,20 @@ def cheapest(runs: list[dict], reference: np.ndarray) -> dict | None:
 
 
 def energy_audit(steps: int) -> dict:
-    plant = RigidBodyPlant(PAPER, L0, 0.1)
+    free, loop = RigidBodyPlant(PAPER, L0, 0.1), RigidBodyPlant(PAPER, L0, 0.1)
+    zero = np.zeros(3)
     start = time.perf_counter()
     for _ in range(steps):
-        plant.advance(metriplectic_torque(plant.angular_velocity, PAPER, GAIN), 0.1)
-    elapsed = time.perf_counter() - start
-    return {'steps': steps, 'audit_residual_J': abs(plant.energy - plant.initial_energy
-                                                    - plant.servo_work),
-            'energy_change_J': plant.energy - plant.initial_energy,
-            'us_per_step': 1e6 * elapsed / steps}
+        free.advance(zero, 0.1)
+    middle = time.perf_counter()
+    for _ in range(steps):
+        loop.advance(metriplectic_torque(loop.angular_velocity, PAPER, GAIN), 0.1)
+    end = time.perf_counter()
+    return {'steps': steps, 'free_energy_error_J': abs(free.energy - free.initial_energy),
+            'free_us_per_step': 1e6 * (middle - start) / steps,
+            'audit_residual_J': abs(loop.energy - loop.initial_energy - loop.servo_work),
+            'energy_change_J': loop.energy - loop.initial_energy,
+            'us_per_step': 1e6 * (end - middle) / steps}
 
 
 def main() -> None:
@@ -116,6 +122,8 @@ def main() -> None:
         print(f'1e-10 at T={T:g} s: GL{s} needs {ratio:.2f}× the evaluations of DOP853'
               if ratio else f'GL{s}: no step in the grid reaches 1e-10')
     audit = energy_audit(args.steps)
+    print(f'{audit["steps"]} free-body plant steps (dt 0.1 s): |H − H0| = '
+          f'{audit["free_energy_error_J"]:.1e} J, {audit["free_us_per_step"]:.1f} µs/step')
     print(f'{audit["steps"]} plant steps (dt 0.1 s, MSM torque): |H − H0 − W| = '
           f'{audit["audit_residual_J"]:.1e} J (H − H0 = {audit["energy_change_J"]:+.2e} J), '
           f'{audit["us_per_step"]:.1f} µs/step')

@@ -161,9 +161,13 @@ class GaussLegendre:
                    for row in matrix]
             change = max(map(abs, map(sub, chain.from_iterable(new), chain.from_iterable(z))))
             if change <= scale or (change >= previous and change <= _STALL * scale):
-                # round-off reached: stages (at z) and derivatives agree to it
+                # converged: the new stages are a contraction factor closer still; as in
+                # step(), y is advanced with f at the final stages (any leftover in the
+                # stage equations would drift H by ~h·|∇H|·change per step)
+                stages = [tuple(map(add, y, zi)) for zi in new]
+                derivatives = [f.evaluate(stage) for stage in stages]
                 return FloatStep(tuple([yk + h * sum(map(mul, weights, column))
-                                        for yk, column in zip(y, columns)]),
+                                        for yk, column in zip(y, zip(*derivatives))]),
                                  tuple(stages), tuple(derivatives))
             if change >= previous:
                 break

@@ -126,3 +126,13 @@ def test_attitude_property_round_trips_the_quaternion():
     turned = rotation.inv() * plant.attitude
     assert np.linalg.norm(turned.as_rotvec()) == pytest.approx(0.1 * np.linalg.norm(omega),
                                                                rel=1e-2)
+
+
+def test_free_body_energy_stays_at_round_off_over_many_fast_steps():
+    # a stage solve stopped short of round-off drifts H by ~1e-18 J per step (2e-14 here)
+    plant = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.1)
+    zero = np.zeros(3)
+    for _ in range(20_000):
+        plant.advance(zero, 0.1)
+    assert abs(plant.energy - plant.initial_energy) <= 4e-15
+    assert plant.time == pytest.approx(2000.0)
