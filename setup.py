@@ -18,6 +18,7 @@ setup(
     install_requires=['setuptools', 'numpy', 'scipy'],
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
+        'paper': ['matplotlib'],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros'],
     },
     zip_safe=True,
@@ -33,6 +34,7 @@ setup(
             'msm_simulator = msm_ros.nodes.simulator:main',
             'msm_controller = msm_ros.nodes.controller:main',
             'msm_graph = msm_ros.nodes.graph:main',
+            'msm_paper = msm_ros.paper:main',
         ],
     },
 )

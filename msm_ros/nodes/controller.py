@@ -18,9 +18,10 @@ from sensor_msgs.msg import Imu
 
 from msm_ros.metriplectic import metriplectic_torque
 from msm_ros.nodes.conversions import from_vector3, to_vector3
-from msm_ros.nodes.parameters import ParameterSet, Spec, finite
+from msm_ros.nodes.parameters import ParameterSet, Spec, finite, positive
 from msm_ros.nodes.simulator import RELIABLE
 from msm_ros.rigid_body import InertiaTensor
+from msm_ros.sampled_data import energy_conserving_torque
 
 __all__ = ['ControllerNode', 'main']
 
@@ -32,6 +33,13 @@ def specs() -> list[Spec]:
              'positive definite) in the body frame', InertiaTensor.from_values),
         Spec('gain', 0.1, "The paper's 2kC'(L²), s: > 0 aligns L with the major principal "
              'axis, < 0 with the minor one', finite),
+        Spec('energy_conserving_hold', False, 'Project τ so that, held for hold_period, it does '
+             'no work on the predicted body (msm_ros.sampled_data): no sampled-data H drift',
+             bool),
+        Spec('hold_period', 0.1, 'Hold interval the wrench is applied for, s (the simulator '
+             'control_period)', positive, floating_point_range=(1e-6, 10.0)),
+        Spec('hold_step', 0.1, 'Integration step of the hold prediction, s (the simulator dt '
+             'for an exact match)', positive, floating_point_range=(1e-6, 10.0)),
         Spec('imu_frame_id', 'body', 'frame_id expected on imu; empty accepts any', str,
              read_only=True),
         Spec('body_frame_id', 'body', 'frame_id of the published wrench', str, read_only=True),
@@ -58,7 +66,11 @@ class ControllerNode(Node):
                                    f'expected {expected!r}', throttle_duration_sec=5.0)
             return
         omega = from_vector3(msg.angular_velocity)
-        torque = metriplectic_torque(omega, self.params['inertia'], self.params['gain'])
+        p = self.params
+        torque = metriplectic_torque(omega, p['inertia'], p['gain'])
+        if p['energy_conserving_hold']:
+            torque = energy_conserving_torque(p['inertia'].angular_momentum(omega), torque,
+                                              p['inertia'], p['hold_period'], p['hold_step'])
         out = self._wrench
         out.header.stamp = msg.header.stamp
         to_vector3(torque, out.wrench.torque)

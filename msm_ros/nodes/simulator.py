@@ -27,6 +27,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.canonical import CanonicalPlant
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
                                       vector3)
@@ -56,6 +57,9 @@ def specs() -> list[Spec]:
         Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
              '(wall-clock paced, torque held from the latest wrench)',
              one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
+        Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
+             'conjugate momenta (χ, p), eq022; msm_ros.canonical)',
+             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
         Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
              read_only=True, floating_point_range=(1e-6, 10.0)),
         Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', positive,
@@ -78,8 +82,8 @@ class SimulatorNode(Node):
         super().__init__('simulator', **kwargs)
         self.params = ParameterSet(self, specs())
         p = self.params
-        self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
-                                    p['dt'])
+        plant = CanonicalPlant if p['model'] == 'canonical' else RigidBodyPlant
+        self.plant = plant(p['inertia'], np.array(p['initial_angular_momentum']), p['dt'])
         self.period_ns = _seconds_to_ns(p['control_period'])
         self.end_ns = _seconds_to_ns(p['duration'])
         self.frame_id = p['body_frame_id']

@@ -1,0 +1,242 @@
+"""``msm_paper``: the paper's six numerical examples (Figs 1–12), as figures and a table.
+
+Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1, 1, .1),
+(.1, .1, 1). Each case is run two ways:
+
+- **continuous**: eq. MPdotL (:class:`msm_ros.metriplectic.MetriplecticField`) inside the
+  3-stage Gauss–Legendre method (order 6), which keeps H and |L|² (both quadratic) exactly
+  up to the servo: the reference (|L| → √(2H₀·I_target) to ≤ 1e-6, H drift at round-off);
+- **graph**: the real DDS graph in lockstep (``msm_graph`` as a subprocess, sampled data:
+  τ held over each control period), with or without the energy-conserving hold
+  (:mod:`msm_ros.sampled_data`).
+
+Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
+L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
+of the Casimir deficit against the linear prediction r (:mod:`msm_ros.stability`) and the
+relative H drift. Time-series metrics come from the continuous run; the graph gives its
+end-of-run summary.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msm_ros.convergence import alignment_angles, casimir_deficit, fitted_decay_rate, time_to_align
+from msm_ros.integrators import GaussLegendre
+from msm_ros.metriplectic import MetriplecticField, target_axis
+from msm_ros.rigid_body import InertiaTensor
+from msm_ros.stability import predicted_decay_rate
+
+__all__ = ['Case', 'CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
+           'run_graph', 'main']
+
+Array = NDArray[np.float64]
+
+PAPER_INERTIA = (10.0, 5.0, 1.0)
+_INITIAL = ((1.0, 0.1, 0.1), (0.1, 1.0, 0.1), (0.1, 0.1, 1.0))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One numerical example: figure numbers, gain 2kC' (s) and L(0) (N·m·s)."""
+
+    figures: tuple[int, int]
+    gain: float
+    initial: tuple[float, float, float]
+
+    @property
+    def name(self) -> str:
+        sign = '+' if self.gain > 0 else '-'
+        return f'fig{self.figures[0]:02d}_gain{sign}_L0_' + '_'.join(f'{v:g}' for v in self.initial)
+
+
+CASES = tuple(Case((2 * i + 1, 2 * i + 2), gain, initial)
+              for i, (gain, initial) in enumerate((g, l) for g in (0.1, -0.1) for l in _INITIAL))
+
+
+def run_continuous(inertia: InertiaTensor, gain: float, initial: Array, duration: float,
+                   step: float = 0.1, method: GaussLegendre = GaussLegendre(3)
+                   ) -> tuple[Array, Array]:
+    """Sample times (s) and L (N·m·s) of eq. MPdotL, one sample per ``step``."""
+    field = MetriplecticField(inertia, gain)
+    count = int(round(duration / step))
+    momenta = np.empty((count + 1, 3))
+    momenta[0] = initial
+    for k in range(count):
+        momenta[k + 1] = method.step(field, momenta[k], step).y
+    return step * np.arange(count + 1), momenta
+
+
+def case_metrics(times: Array, momenta: Array, inertia: InertiaTensor, gain: float) -> dict:
+    """The table row of one run: final state, alignment times, decay rates, H drift."""
+    axis = target_axis(inertia, gain)
+    energies = inertia.hamiltonian(momenta)
+    target_norm = math.sqrt(2.0 * energies[0] * inertia.principal_moments[axis])
+    angles = np.degrees(alignment_angles(momenta, inertia, axis))
+    norm = float(np.linalg.norm(momenta[-1]))
+    return {
+        'final_L': momenta[-1].tolist(),
+        'norm_L': norm,
+        'target_norm': target_norm,
+        'norm_relative_error': norm / target_norm - 1.0,
+        'target_axis': axis,
+        'paper_label': 'L(1)' if axis == 2 else 'L(3)',
+        'final_alignment_deg': float(angles[-1]),
+        'time_to_1deg': time_to_align(times, angles, 1.0),
+        'time_to_0.1deg': time_to_align(times, angles, 0.1),
+        'fitted_rate': fitted_decay_rate(times, casimir_deficit(momenta, inertia, axis)),
+        'predicted_rate': predicted_decay_rate(inertia, gain, axis, target_norm),
+        'max_relative_energy_drift': float(np.max(np.abs(energies / energies[0] - 1.0))),
+    }
+
+
+def graph_params(case: Case, duration: float, control_period: float, dt: float,
+                 energy_conserving_hold: bool = False, model: str = 'reduced') -> str:
+    """A params file (YAML text) for ``msm_graph`` running ``case``."""
+    return f"""/**:
+  ros__parameters:
+    inertia: {list(PAPER_INERTIA)}
+/simulator:
+  ros__parameters:
+    initial_angular_momentum: {list(case.initial)}
+    mode: lockstep
+    model: {model}
+    dt: {dt}
+    control_period: {control_period}
+    duration: {duration}
+/msm_controller:
+  ros__parameters:
+    gain: {case.gain}
+    energy_conserving_hold: {str(energy_conserving_hold).lower()}
+    hold_period: {control_period}
+    hold_step: {dt}
+"""
+
+
+def run_graph(params: str, workdir: Path, name: str, timeout: float = 3600.0) -> dict:
+    """Run ``msm_graph --params-file … --summary-json …`` and return its JSON summary."""
+    params_file, summary_file = workdir / f'{name}.yaml', workdir / f'{name}.json'
+    params_file.write_text(params)
+    executable = Path(sys.executable).parent / 'msm_graph'
+    command = [str(executable) if executable.exists() else 'msm_graph',
+               '--params-file', str(params_file), '--summary-json', str(summary_file)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                            env=os.environ.copy())
+    if result.returncode != 0 or not summary_file.exists():
+        raise RuntimeError(f'{" ".join(command)} failed ({result.returncode}):\n'
+                           f'{result.stdout[-2000:]}\n{result.stderr[-2000:]}')
+    return json.loads(summary_file.read_text())
+
+
+def _plot(case: Case, times: Array, momenta: Array, output: Path) -> list[str]:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    title = f"2kC' = {case.gain:+g}, L(0) = {case.initial}"
+    names = [f'figure{case.figures[0]:02d}.png', f'figure{case.figures[1]:02d}.png']
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i in range(3):
+        ax.plot(times, momenta[:, i], label=f'L{i + 1}')
+    ax.set(xlabel='t [s]', ylabel='L [N·m·s]', title=title)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(output / names[0], dpi=120)
+    plt.close(fig)
+    fig = plt.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection='3d')
+    ax.plot(*momenta.T, lw=0.8)
+    ax.scatter(*momenta[0], color='green', label='L(0)')
+    ax.scatter(*momenta[-1], color='red', label='L(end)')
+    ax.set(xlabel='L1', ylabel='L2', zlabel='L3', title='phase portrait, ' + title)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(output / names[1], dpi=120)
+    plt.close(fig)
+    return names
+
+
+def _fmt(value: float | None, spec: str) -> str:
+    return '—' if value is None else format(value, spec)
+
+
+def _table(rows: list[dict]) -> str:
+    lines = ['| fig | 2kC\' | L(0) | way | final L | \\|L\\| / √(2H₀I) − 1 | target | '
+             't(1°) s | t(0.1°) s | fitted r 1/s | predicted r 1/s | H drift |',
+             '|' + '---|' * 12]
+    for row in rows:
+        for way in ('continuous', 'graph', 'graph_energy_conserving'):
+            m = row.get(way)
+            if m is None:
+                continue
+            lines.append(
+                f"| {row['figures']} | {row['gain']:+g} | {tuple(row['initial'])} | {way} | "
+                + '(' + ', '.join(f'{v:.6f}' for v in m['final_L']) + ') | '
+                f"{m['norm_relative_error']:+.2e} | {m['paper_label']} | "
+                f"{_fmt(m.get('time_to_1deg'), '.1f')} | {_fmt(m.get('time_to_0.1deg'), '.1f')} | "
+                f"{_fmt(m.get('fitted_rate'), '.5f')} | {_fmt(m.get('predicted_rate'), '.5f')} | "
+                f"{m['max_relative_energy_drift']:.1e} |")
+    return '\n'.join(lines) + '\n'
+
+
+def _graph_metrics(summary: dict) -> dict:
+    return {
+        'final_L': summary['angular_momentum'],
+        'norm_relative_error': summary['momentum_norm'] / summary['target_momentum_norm'] - 1.0,
+        'paper_label': 'L(1)' if summary['target_axis'] == 2 else 'L(3)',
+        'final_alignment_deg': summary['alignment_deg'],
+        'max_relative_energy_drift': abs(summary['relative_energy_drift']),
+        'missed_replies': summary.get('missed_replies'),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='msm_paper', description=__doc__.split('\n')[0])
+    parser.add_argument('--output-dir', type=Path, required=True)
+    parser.add_argument('--duration', type=float, default=1500.0, help='sim time per case, s')
+    parser.add_argument('--step', type=float, default=0.1,
+                        help='continuous run: Gauss–Legendre step and sample period, s')
+    parser.add_argument('--graph', choices=('none', 'plain', 'both'), default='both',
+                        help='DDS graph runs: none, plain hold, or plain and energy-conserving')
+    parser.add_argument('--control-period', type=float, default=0.1)
+    parser.add_argument('--dt', type=float, default=0.1)
+    options = parser.parse_args(argv)
+    output = options.output_dir
+    output.mkdir(parents=True, exist_ok=True)
+    inertia = InertiaTensor.from_values(PAPER_INERTIA)
+    rows = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for case in CASES:
+            times, momenta = run_continuous(inertia, case.gain, np.array(case.initial),
+                                            options.duration, options.step)
+            row = {'figures': f'{case.figures[0]}–{case.figures[1]}', 'gain': case.gain,
+                   'initial': case.initial,
+                   'continuous': case_metrics(times, momenta, inertia, case.gain),
+                   'figure_files': _plot(case, times, momenta, output)}
+            holds = {'none': (), 'plain': (False,), 'both': (False, True)}[options.graph]
+            for conserving in holds:
+                summary = run_graph(graph_params(case, options.duration, options.control_period,
+                                                 options.dt, conserving),
+                                    Path(scratch), case.name)
+                row['graph_energy_conserving' if conserving else 'graph'] = \
+                    _graph_metrics(summary)
+            rows.append(row)
+            print(f'{case.name}: done', flush=True)
+    (output / 'table.json').write_text(json.dumps(rows, indent=2))
+    (output / 'table.md').write_text(_table(rows))
+    print(_table(rows))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""Sampled-data MSM without energy drift: the held torque projected so it does no work.
+
+**The drift.** A digital controller samples ω(t_k) and holds τ_k = τ_servo(ω(t_k))
+(eq. tau.servo.L) for the hold interval h. The servo does no work only instantaneously
+(τ·ω = 0); over the hold the body turns, and the energy changes by
+
+    ΔH_k = τ_k · W_k,   W_k = ∫_{t_k}^{t_k+h} ω dt = ω_k h + ½h² ω̇_k + O(h³),
+
+i.e. ½h² τ_k·ω̇_k per period (:func:`msm_ros.metriplectic.held_torque_work_estimate`),
+a relative drift O(h) over a fixed time.
+
+**The option.** Predict W_k from the body model — Euler's equations with the held torque
+itself (the torque changes ω during the hold, ω̇ = σ⁻¹(L × ω + τ)) — and hold instead
+
+    τ̃_k = τ_k − (τ_k·Ŵ_k) Ŵ_k,   Ŵ_k = W_k(τ̃_k)/|W_k(τ̃_k)|,
+
+so τ̃_k·W_k = 0: the held torque does no work over the interval. W depends on τ̃ only at
+O(h²), so the fixed point is found by a few substitutions (:func:`energy_conserving_torque`).
+W is computed as the plant computes its work: Gauss–Legendre steps no longer than
+``max_step`` and W = Σ h Σ_i b_i ω(Y_i), for which H(t+h) − H(t) = τ·W holds exactly for a
+quadratic H. With the controller's steps equal to the plant's, the simulated drift is at
+round-off. Against an exact (continuous) body the residual is the quadrature error of W:
+O(h·h_s^{2s}) per period, a global relative drift O(h_s^{2s}) (fourth order in the
+prediction step h_s for s = 2), instead of first order in h.
+
+**Metriplectic character.** The correction is along Ŵ = ω̂ + O(h), and τ·Ŵ = O(h)|τ|, so
+L·τ̃ = L·τ − O(h)·(τ·Ŵ)(L·Ŵ): the Casimir |L|² still moves with the sign of the gain at the
+rate of eq. tau.servo.L up to O(h) (checked in the tests), and the equilibria are unchanged
+(τ = 0 there, so τ̃ = 0).
+
+**Latency.** If the torque computed from the sample at t_k is applied only from t_k + d
+(transport latency d ≤ h), the previous torque τ_{k−1} acts on [t_k, t_k + d] and τ_k on
+[t_k + d, t_k + d + h]. Uncompensated this adds τ_k·ω̇ d h per period, O(d) drift even
+with the projection. Given ``latency`` and the ``pending`` torque, the prediction first
+propagates L over d under τ_{k−1}, then integrates W over the shifted window (split at the
+next sample, t_k + h, as a plant stepping at sample times does), so the drift returns to
+round-off for a known, constant d.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from msm_ros.integrators import GaussLegendre
+from msm_ros.metriplectic import HeldTorqueField
+from msm_ros.plant import substeps
+from msm_ros.rigid_body import InertiaTensor
+
+__all__ = ['propagate', 'hold_integral', 'energy_conserving_torque']
+
+Array = NDArray[np.float64]
+
+_DEFAULT_METHOD = GaussLegendre()
+
+
+def propagate(momentum: Array, torque: Array, inertia: InertiaTensor, duration: float,
+              max_step: float, method: GaussLegendre = _DEFAULT_METHOD) -> tuple[Array, Array]:
+    """L after ``duration`` s under the held τ, and ∫ω dt over it (Gauss quadrature)."""
+    integral = np.zeros(3)
+    if duration <= 0.0:
+        return momentum, integral
+    field = HeldTorqueField(inertia, torque)
+    count, h = substeps(duration, max_step)
+    for _ in range(count):
+        step = method.step(field, momentum, h)
+        integral += h * (method.weights @ inertia.angular_velocity(step.stages))
+        momentum = step.y
+    return momentum, integral
+
+
+def hold_integral(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
+                  period: float, max_step: float, latency: float = 0.0,
+                  pending: ArrayLike = (0.0, 0.0, 0.0),
+                  method: GaussLegendre = _DEFAULT_METHOD) -> Array:
+    """W = ∫ω dt (rad) over the window in which ``torque`` is held, from the sample L.
+
+    The window is [d, d + h] after the sample (d = ``latency``), the ``pending`` torque
+    acting over [0, d].
+    """
+    if not 0.0 <= latency <= period:
+        raise ValueError(f'latency must be in [0, hold period {period}] s, got {latency}')
+    torque = np.asarray(torque, dtype=float)
+    start, _ = propagate(np.asarray(momentum, dtype=float), np.asarray(pending, dtype=float),
+                         inertia, latency, max_step, method)
+    middle, first = propagate(start, torque, inertia, period - latency, max_step, method)
+    _, second = propagate(middle, torque, inertia, latency, max_step, method)
+    return first + second
+
+
+def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
+                             period: float, max_step: float | None = None,
+                             latency: float = 0.0, pending: ArrayLike = (0.0, 0.0, 0.0),
+                             method: GaussLegendre = _DEFAULT_METHOD,
+                             max_iterations: int = 20) -> Array:
+    """τ̃ ⟂ W(τ̃): the torque to hold for ``period`` s so that it does no work, N·m.
+
+    Args:
+        momentum: L at the sample, N·m·s (body frame).
+        torque: the servo torque τ_servo(ω) of eq. tau.servo.L at the sample, N·m.
+        period: the hold interval h, s.
+        max_step: the prediction step h_s (default h); equal to the plant's dt for an
+            exact match with :class:`msm_ros.plant.RigidBodyPlant`.
+        latency, pending: transport latency d (0 ≤ d ≤ h, s) and the torque held before.
+    """
+    torque = np.asarray(torque, dtype=float)
+    max_step = period if max_step is None else max_step
+    scale = np.max(np.abs(torque))
+    if scale == 0.0:
+        return torque
+    held = torque
+    for _ in range(max_iterations):
+        window = hold_integral(momentum, held, inertia, period, max_step, latency, pending,
+                               method)
+        unit = window / np.linalg.norm(window)
+        updated = torque - (torque @ unit) * unit
+        converged = np.max(np.abs(updated - held)) <= 1e-12 * scale
+        held = updated
+        if converged:
+            break
+    return held
