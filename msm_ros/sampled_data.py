@@ -43,11 +43,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import HeldTorqueField
-from msm_ros.plant import substeps
+from msm_ros.metriplectic import HeldTorqueField, metriplectic_torque
+from msm_ros.plant import RigidBodyPlant, substeps
 from msm_ros.rigid_body import InertiaTensor
 
-__all__ = ['propagate', 'hold_integral', 'energy_conserving_torque']
+__all__ = ['propagate', 'hold_integral', 'energy_conserving_torque', 'simulate_hold']
 
 Array = NDArray[np.float64]
 
@@ -119,3 +119,33 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
         if converged:
             break
     return held
+
+
+def simulate_hold(inertia: InertiaTensor, gain: float, initial: ArrayLike, duration: float,
+                  period: float, dt: float, energy_conserving: bool = False,
+                  hold_step: float | None = None, latency: float = 0.0,
+                  compensate_latency: bool = True) -> tuple[RigidBodyPlant, Array]:
+    """Offline sampled-data loop, the lockstep graph without DDS: sample, τ, hold.
+
+    The torque computed at t_k is applied from t_k + ``latency``; with the option on, the
+    prediction knows the latency if ``compensate_latency``; the last torque finishes its
+    window. Returns the plant and |L| at each sample (N·m·s).
+    """
+    plant = RigidBodyPlant(inertia, np.asarray(initial, dtype=float), dt)
+    hold_step = dt if hold_step is None else hold_step
+    pending = np.zeros(3)
+    norms = [float(np.linalg.norm(plant.momentum))]
+    for _ in range(int(round(duration / period))):
+        torque = metriplectic_torque(plant.angular_velocity, inertia, gain)
+        if energy_conserving:
+            known = latency if compensate_latency else 0.0
+            torque = energy_conserving_torque(plant.momentum, torque, inertia, period,
+                                              hold_step, known, pending)
+        if latency > 0.0:
+            plant.advance(pending, latency)
+        plant.advance(torque, period - latency)
+        pending = torque
+        norms.append(float(np.linalg.norm(plant.momentum)))
+    if latency > 0.0:  # let the last torque finish its hold window
+        plant.advance(pending, latency)
+    return plant, np.array(norms)
