@@ -49,10 +49,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import MsmError
-from msm_ros.integrators import GaussLegendre
 from msm_ros.metriplectic import held_torque_work_estimate, metriplectic_torque
-from msm_ros.plant import substeps
-from msm_ros.rigid_body import InertiaTensor, as_vector3
+from msm_ros.plant import RigidBodyPlant, substeps
+from msm_ros.rigid_body import InertiaTensor
 
 __all__ = ['EulerSingularityError', 'SINGULAR_SIN', 'RECHART_SIN', 'euler_matrix',
            'euler_matrix_inverse', 'momentum_from_canonical', 'canonical_from_momentum',
@@ -187,53 +186,28 @@ class CanonicalField:
 
 
 @dataclass
-class CanonicalPlant:
-    """The simulated body integrated in (χ, p); same interface as :class:`RigidBodyPlant`.
+class CanonicalPlant(RigidBodyPlant):
+    """The simulated body integrated in (χ, p) (eq022 with Δp = Dᵀτ), a :class:`RigidBodyPlant`.
 
-    The body starts at the attitude ``attitude`` (identity by default) in the chart whose
-    Euler angles there are (π/2, 0, 0); see the module docstring on re-charting.
+    ``momentum`` and ``attitude`` are kept in step with the canonical ``state``; the body
+    starts at the identity attitude, in the chart where its Euler angles are (π/2, 0, 0)
+    (see the module docstring on re-charting).
     """
 
-    inertia: InertiaTensor
-    momentum_0: Array
-    max_step: float
-    method: GaussLegendre = field(default_factory=GaussLegendre)
-    time: float = 0.0
-    servo_work: float = 0.0
-    work_estimate: float = 0.0
     recharts: int = 0
 
     def __post_init__(self) -> None:
-        momentum = as_vector3(self.momentum_0, 'initial_angular_momentum')
-        if not self.max_step > 0.0:
-            raise ValueError(f'dt must be > 0 s, got {self.max_step}')
+        super().__post_init__()
         chi = np.array([np.pi / 2.0, 0.0, 0.0])  # D(χ) = 𝟙 here, so p = L
-        self.chart = euler_attitude(chi).inv()
-        self.state = np.concatenate([chi, canonical_from_momentum(chi, momentum)])
-        self.initial_energy = self.energy
-
-    @property
-    def momentum(self) -> Array:
-        return momentum_from_canonical(self.state[:3], self.state[3:])
-
-    @property
-    def angular_velocity(self) -> Array:
-        return self.inertia.angular_velocity(self.momentum)
-
-    @property
-    def energy(self) -> float:
-        return float(self.inertia.hamiltonian(self.momentum))
-
-    @property
-    def attitude(self) -> Rotation:
-        return self.chart * euler_attitude(self.state[:3])
+        self.chart = self.attitude * euler_attitude(chi).inv()
+        self.state = np.concatenate([chi, canonical_from_momentum(chi, self.momentum)])
 
     def _rechart(self) -> None:
         """New reference frame R₀ with χ = (π/2, 0, 0) at the current attitude; p = L there."""
-        attitude, momentum = self.attitude, self.momentum
         chi = np.array([np.pi / 2.0, 0.0, 0.0])
-        self.chart = attitude * euler_attitude(chi).inv()
-        self.state = np.concatenate([chi, canonical_from_momentum(chi, momentum)])
+        self.chart = self.attitude * euler_attitude(chi).inv()
+        self.state = np.concatenate([chi, canonical_from_momentum(chi, self.momentum)])
+        self.recharts += 1
 
     def advance(self, torque: ArrayLike, period: float, gain: float = 0.0) -> None:
         """Integrate ``period`` s with τ (N·m) held, plus the continuous servo of ``gain``."""
@@ -245,10 +219,11 @@ class CanonicalPlant:
         for _ in range(count):
             if abs(np.sin(self.state[0])) < RECHART_SIN:
                 self._rechart()
-                self.recharts += 1
             step = self.method.step(f, self.state, h)
             omegas = self.inertia.angular_velocity(
                 momentum_from_canonical(step.stages[:, :3], step.stages[:, 3:]))
             self.servo_work += h * float(self.method.weights @ (omegas @ torque))
             self.state = step.y
+            self.momentum = momentum_from_canonical(self.state[:3], self.state[3:])
+            self.attitude = self.chart * euler_attitude(self.state[:3])
         self.time += period

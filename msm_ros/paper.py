@@ -111,6 +111,7 @@ def graph_params(case: Case, duration: float, control_period: float, dt: float,
   ros__parameters:
     initial_angular_momentum: {list(case.initial)}
     mode: lockstep
+    lockstep_timeout: 30.0
     model: {model}
     dt: {dt}
     control_period: {control_period}

@@ -107,3 +107,23 @@ def test_canonical_plant_recharts_and_tracks_the_reduced_plant():
     assert canonical.recharts > 0
     assert np.max(np.abs(canonical.momentum - reduced.momentum)) < 1e-7
     assert (canonical.attitude.inv() * reduced.attitude).magnitude() < 1e-6
+
+
+@pytest.mark.dds
+def test_simulator_canonical_model_runs_the_graph_like_the_reduced_model(tmp_path):
+    import json
+    import subprocess
+
+    from conftest import executable
+    from msm_ros.paper import CASES, graph_params
+    finals = {}
+    for model in ('reduced', 'canonical'):
+        params, summary = tmp_path / f'{model}.yaml', tmp_path / f'{model}.json'
+        params.write_text(graph_params(CASES[0], 20.0, 0.1, 0.05, model=model))
+        subprocess.run([executable('msm_graph'), '--params-file', str(params), '--summary-json',
+                        str(summary)], check=True, capture_output=True, timeout=300)
+        result = json.loads(summary.read_text())
+        assert result['steps'] == 200 and result['missed_replies'] == 0
+        finals[model] = np.array(result['angular_momentum'])
+    assert np.max(np.abs(finals['canonical'] - finals['reduced'])) < 1e-7
+    assert np.max(np.abs(finals['reduced'] - CASES[0].initial)) > 1e-3  # it did move

@@ -1,0 +1,49 @@
+"""The paper's six cases: continuous-law reference against scipy, table and figures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from msm_ros.convergence import fitted_decay_rate, time_to_align
+from msm_ros.metriplectic import MetriplecticField
+from msm_ros.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
+from msm_ros.rigid_body import InertiaTensor
+
+SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
+
+
+@pytest.mark.parametrize('case', CASES, ids=[case.name for case in CASES])
+def test_continuous_reproduction_matches_dop853_and_converges_to_the_target(case):
+    times, momenta = run_continuous(SIGMA, case.gain, np.array(case.initial), 1500.0)
+    field = MetriplecticField(SIGMA, case.gain)
+    reference = solve_ivp(lambda t, y: field(y), (0.0, 1500.0), case.initial, method='DOP853',
+                          rtol=1e-11, atol=1e-13, t_eval=times[::50])
+    assert np.max(np.abs(reference.y.T - momenta[::50])) < 1e-6
+    metrics = case_metrics(times, momenta, SIGMA, case.gain)
+    assert metrics['target_axis'] == (2 if case.gain > 0 else 0)
+    assert abs(metrics['norm_relative_error']) < 1e-6
+    assert metrics['max_relative_energy_drift'] < 1e-12
+    assert metrics['time_to_0.1deg'] is not None
+    assert metrics['fitted_rate'] == pytest.approx(metrics['predicted_rate'], rel=0.05)
+
+
+def test_time_to_align_is_the_last_entry_below_threshold():
+    times = np.arange(6.0)
+    assert time_to_align(times, np.array([5, 3, 0.5, 2, 0.5, 0.2]), 1.0) == 4.0
+    assert time_to_align(times, np.array([5, 3, 0.5, 2, 0.5, 2.0]), 1.0) is None
+
+
+def test_fitted_decay_rate_recovers_an_exponential_with_ripple():
+    times = np.linspace(0.0, 400.0, 4001)
+    deficit = 1e-2 * np.exp(-0.03 * times) * (1.0 + 0.3 * np.cos(0.6 * times))
+    assert fitted_decay_rate(times, deficit) == pytest.approx(0.03, rel=0.01)
+
+
+def test_msm_paper_writes_twelve_figures_and_the_table(tmp_path):
+    assert main(['--output-dir', str(tmp_path), '--duration', '20', '--graph', 'none']) == 0
+    assert sorted(p.name for p in tmp_path.glob('figure*.png')) == [
+        f'figure{i:02d}.png' for i in range(1, 13)]
+    table = (tmp_path / 'table.md').read_text()
+    assert table.count('| continuous |') == 6
