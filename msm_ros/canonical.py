@@ -209,12 +209,12 @@ class CanonicalPlant(RigidBodyPlant):
         self.state = np.concatenate([chi, canonical_from_momentum(chi, self.momentum)])
         self.recharts += 1
 
-    def advance(self, torque: ArrayLike, period: float, gain: float = 0.0) -> None:
-        """Integrate ``period`` s with τ (N·m) held, plus the continuous servo of ``gain``."""
+    def advance(self, torque: ArrayLike, period: float) -> None:
+        """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         torque = np.asarray(torque, dtype=float)
         self.work_estimate += float(held_torque_work_estimate(
             self.momentum, torque, self.inertia, period))
-        f = CanonicalField(self.inertia, gain, torque)
+        f = CanonicalField(self.inertia, torque=torque)
         count, h = substeps(period, self.max_step)
         for _ in range(count):
             if abs(np.sin(self.state[0])) < RECHART_SIN:
