@@ -190,10 +190,15 @@ def _table(rows: list[dict]) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def _graph_metrics(summary: dict) -> dict:
+def _graph_metrics(summary: dict, inertia: InertiaTensor) -> dict:
+    """Table row from ``msm_graph``'s JSON summary; |L| against √(2H₀·I_target) as above."""
+    target = math.sqrt(2.0 * summary['initial_energy']
+                       * inertia.principal_moments[summary['target_axis']])
     return {
         'final_L': summary['angular_momentum'],
-        'norm_relative_error': summary['momentum_norm'] / summary['target_momentum_norm'] - 1.0,
+        'norm_L': summary['momentum_norm'],
+        'target_norm': target,
+        'norm_relative_error': summary['momentum_norm'] / target - 1.0,
         'paper_label': 'L(1)' if summary['target_axis'] == 2 else 'L(3)',
         'final_alignment_deg': summary['alignment_deg'],
         'max_relative_energy_drift': abs(summary['relative_energy_drift']),
@@ -230,7 +235,7 @@ def main(argv: list[str] | None = None) -> int:
                                                  options.dt, conserving),
                                     Path(scratch), case.name)
                 row['graph_energy_conserving' if conserving else 'graph'] = \
-                    _graph_metrics(summary)
+                    _graph_metrics(summary, inertia)
             rows.append(row)
             print(f'{case.name}: done', flush=True)
     (output / 'table.json').write_text(json.dumps(rows, indent=2))
