@@ -17,6 +17,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import from_vector3, to_vector3
 from msm_ros.nodes.parameters import ParameterSet, Spec, finite
 from msm_ros.nodes.simulator import RELIABLE
@@ -66,13 +67,16 @@ class ControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = ControllerNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        runtime.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 

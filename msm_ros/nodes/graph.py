@@ -16,9 +16,10 @@ import sys
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 
 from msm_ros.config import default_params_file
+from msm_ros.nodes import runtime
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.simulator import SimulatorNode
 
@@ -43,16 +44,15 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
 def main(argv: list[str] | None = None) -> int:
     options, ros_args = _parse(sys.argv[1:] if argv is None else argv)
     params_file = options.params_file or default_params_file()
-    rclpy.init(args=['msm_graph', '--ros-args', '--params-file', str(params_file),
-                     *ros_args[1:]])
+    runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
     simulator = controller = None
-    executor = SingleThreadedExecutor()
+    executor = runtime.make_executor()
     try:
         simulator = SimulatorNode()
         controller = ControllerNode()
         executor.add_node(simulator)
         executor.add_node(controller)
-        executor.spin_until_future_complete(simulator.finished)
+        runtime.spin(executor, simulator.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -61,9 +61,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f'msm_graph summary (params {params_file}, {simulator.steps} steps, '
                   f'{simulator.missed_replies} missed replies):\n{summary.format()}', flush=True)
             if options.summary_json is not None:
-                options.summary_json.write_text(json.dumps(
-                    {**summary.as_dict(), 'steps': simulator.steps,
-                     'missed_replies': simulator.missed_replies}, indent=2))
+                options.summary_json.write_text(json.dumps(simulator.report(summary), indent=2))
         for node in (controller, simulator):
             if node is not None:
                 executor.remove_node(node)

@@ -27,6 +27,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
                                       vector3)
@@ -141,16 +142,18 @@ class SimulatorNode(Node):
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
-        self.get_logger().info('reached duration %.3f s after %d steps (%d missed replies, '
-                               '%d stale, %d rejected frames)\n%s' % (
-                                   self.sim_ns / _NS, self.steps, self.missed_replies,
-                                   self.stale_replies, self.rejected_frames, summary.format()))
-        self.get_logger().info('summary: ' + json.dumps(summary.as_dict()))
+        self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n{summary.format()}')
+        self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
         return summarize(self.plant, gain, time=self.sim_ns / _NS)
+
+    def report(self, summary: RunSummary) -> dict:
+        """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
+        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
+                'stale_replies': self.stale_replies, 'rejected_frames': self.rejected_frames}
 
     # -- callbacks --------------------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -196,13 +199,16 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = SimulatorNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin_until_future_complete(node, node.finished)
+        runtime.spin(executor, node.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 

@@ -1,0 +1,53 @@
+"""Node parameters: declared with descriptors; bad values rejected with the reason."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.parameter import Parameter
+
+from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.simulator import SimulatorNode
+
+
+def test_controller_rejects_invalid_values_with_reasons_and_keeps_the_old_ones(context):
+    node = ControllerNode(context=context)
+    try:
+        cases = {
+            'gain': (math.nan, 'finite'),
+            'inertia': ([10.0, -5.0, 1.0], 'positive definite'),
+        }
+        for name, (value, reason) in cases.items():
+            result = node.set_parameters([Parameter(name, value=value)])[0]
+            assert not result.successful and reason in result.reason
+        asym = [1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        result = node.set_parameters([Parameter('inertia', value=asym)])[0]
+        assert not result.successful and 'symmetric' in result.reason
+        assert node.params['gain'] == 0.1
+        assert list(node.params['inertia'].principal_moments) == [1.0, 5.0, 10.0]
+        assert node.set_parameters([Parameter('gain', value=-0.2)])[0].successful
+        assert node.params['gain'] == -0.2
+    finally:
+        node.destroy_node()
+
+
+def test_simulator_refuses_to_start_with_an_invalid_initial_value(context):
+    with pytest.raises(InvalidParameterValueException, match='positive definite'):
+        SimulatorNode(context=context,
+                      parameter_overrides=[Parameter('inertia', value=[1.0, 0.0, 1.0])])
+    with pytest.raises(InvalidParameterValueException, match='lockstep'):
+        SimulatorNode(context=context, parameter_overrides=[Parameter('mode', value='fast')])
+
+
+def test_simulator_structure_parameters_are_read_only_and_described(context):
+    node = SimulatorNode(context=context)
+    try:
+        result = node.set_parameters([Parameter('dt', value=0.01)])[0]
+        assert not result.successful and 'read-only' in result.reason
+        descriptor = node.describe_parameter('control_period')
+        assert 's' in descriptor.description and descriptor.read_only
+        assert descriptor.floating_point_range[0].from_value > 0.0
+    finally:
+        node.destroy_node()

@@ -1,0 +1,96 @@
+"""The simulator's lockstep protocol over DDS: pairing by stamp, timeouts, frame check."""
+
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu
+
+from conftest import spin_until
+from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.conversions import stamp_to_ns
+from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
+from msm_ros.plant import RigidBodyPlant
+from msm_ros.rigid_body import InertiaTensor
+
+TORQUE = np.array([0.0, 0.002, -0.001])
+
+
+class ScriptedController(Node):
+    """Answers each imu sample with TORQUE, except the stamps in ``drop``."""
+
+    def __init__(self, context, drop=(), wrong_frame_from=None):
+        super().__init__('scripted_controller', context=context)
+        self.drop, self.wrong_frame_from, self.stamps = set(drop), wrong_frame_from, []
+        self.pub = self.create_publisher(WrenchStamped, 'wrench', RELIABLE)
+        self.create_subscription(Imu, 'imu', self.on_imu, RELIABLE)
+
+    def on_imu(self, msg: Imu) -> None:
+        step = stamp_to_ns(msg.header.stamp) // 100_000_000
+        self.stamps.append(step)
+        if step in self.drop:
+            return
+        out = WrenchStamped()
+        wrong = self.wrong_frame_from is not None and step >= self.wrong_frame_from
+        out.header.stamp, out.header.frame_id = msg.header.stamp, 'imu' if wrong else 'body'
+        out.wrench.torque.x, out.wrench.torque.y, out.wrench.torque.z = TORQUE.tolist()
+        self.pub.publish(out)
+
+
+def _simulator(context, **overrides):
+    params = {'control_period': 0.1, 'dt': 0.05, 'lockstep_timeout': 0.3, **overrides}
+    return SimulatorNode(context=context, parameter_overrides=[
+        Parameter(name, value=value) for name, value in params.items()])
+
+
+def _run(context, nodes, simulator, timeout=60.0):
+    executor = SingleThreadedExecutor(context=context)
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, simulator.finished.done, timeout)
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+
+
+def test_missing_replies_are_counted_and_step_with_zero_torque(context):
+    simulator = _simulator(context, duration=2.0)
+    controller = ScriptedController(context, drop={3, 7})
+    _run(context, [simulator, controller], simulator)
+    assert simulator.missed_replies == 2
+    expected = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                              np.array([1.0, 0.1, 0.1]), 0.05)
+    for step in range(20):
+        expected.advance(np.zeros(3) if step in (3, 7) else TORQUE, 0.1)
+    np.testing.assert_array_equal(simulator.plant.momentum, expected.momentum)
+
+
+def test_wrench_in_another_frame_is_rejected_and_never_applied(context):
+    simulator = _simulator(context, duration=0.5)
+    controller = ScriptedController(context, wrong_frame_from=1)
+    _run(context, [simulator, controller], simulator)
+    assert simulator.rejected_frames == 4  # steps 1..4 answered in frame 'imu'
+    assert simulator.missed_replies == 4  # so each of them stepped with zero torque
+    free = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                          np.array([1.0, 0.1, 0.1]), 0.05)
+    free.advance(TORQUE, 0.1)
+    for _ in range(4):
+        free.advance(np.zeros(3), 0.1)
+    np.testing.assert_array_equal(simulator.plant.momentum, free.momentum)
+
+
+def test_lockstep_closed_loop_is_deterministic(context):
+    finals = []
+    for _ in range(2):
+        simulator = _simulator(context, duration=30.0)
+        controller = ControllerNode(context=context)
+        _run(context, [simulator, controller], simulator)
+        assert simulator.missed_replies == 0 and simulator.steps == 300
+        finals.append(simulator.plant.momentum.copy())
+    np.testing.assert_array_equal(finals[0], finals[1])
+    assert np.linalg.norm(finals[0] - [1.0, 0.1, 0.1]) > 1e-3  # the servo acted
