@@ -97,3 +97,15 @@ def test_target_axis_is_major_for_positive_and_minor_for_negative_gain():
     assert inertia.principal_moments[target_axis(inertia, 0.1)] == 10.0
     assert inertia.principal_moments[target_axis(inertia, -0.1)] == 1.0
     assert target_axis(inertia, 0.0) is None
+
+
+def test_closed_loop_with_a_full_tensor_aligns_with_its_principal_axis():
+    from msm_ros.plant import RigidBodyPlant
+    inertia = _body([10.0, 5.0, 1.0], [0.5, -0.4, 1.2])
+    plant = RigidBodyPlant(inertia, np.array([0.4, 0.9, -0.3]), max_step=0.1)
+    for _ in range(4000):
+        plant.advance(metriplectic_torque(plant.angular_velocity, inertia, 0.5), 0.1)
+    major = inertia.principal_axes[:, 2]
+    cosine = abs(plant.momentum @ major) / np.linalg.norm(plant.momentum)
+    assert np.degrees(np.arccos(min(cosine, 1.0))) < 0.01
+    assert min(abs(plant.momentum)) > 0.05  # not a coordinate axis of the body frame

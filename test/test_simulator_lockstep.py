@@ -94,3 +94,24 @@ def test_lockstep_closed_loop_is_deterministic(context):
         finals.append(simulator.plant.momentum.copy())
     np.testing.assert_array_equal(finals[0], finals[1])
     assert np.linalg.norm(finals[0] - [1.0, 0.1, 0.1]) > 1e-3  # the servo acted
+
+
+def test_realtime_mode_holds_the_latest_torque_and_publishes_the_clock(context):
+    from rclpy.clock import ClockType
+    from rosgraph_msgs.msg import Clock as ClockMsg
+    simulator = _simulator(context, mode='realtime', real_time_factor=20.0, duration=2.0)
+    controller = ScriptedController(context)
+    ticks: list[ClockMsg] = []
+    controller.create_subscription(ClockMsg, '/clock', ticks.append, 10)
+    _run(context, [simulator, controller], simulator)
+    assert simulator.steps == 20
+    clock = [stamp_to_ns(t.clock) for t in ticks]
+    assert clock[-1] >= 1_500_000_000  # the last ticks may still be in flight at the end
+    assert set(np.diff(clock)) == {100_000_000}  # one tick per control period
+    assert simulator.plant.time == simulator.sim_ns / 1e9
+    # the torque was applied: the body left the free-body trajectory
+    free = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                          np.array([1.0, 0.1, 0.1]), 0.05)
+    free.advance(np.zeros(3), 2.0)
+    assert np.linalg.norm(simulator.plant.momentum - free.momentum) > 1e-3
+    assert simulator.get_clock().clock_type == ClockType.ROS_TIME
