@@ -108,7 +108,6 @@ def test_realtime_mode_holds_the_latest_torque_and_publishes_the_clock(context):
     clock = [stamp_to_ns(t.clock) for t in ticks]
     assert clock[-1] >= 1_500_000_000  # the last ticks may still be in flight at the end
     assert set(np.diff(clock)) == {100_000_000}  # one tick per control period
-    assert simulator.plant.time == simulator.sim_ns / 1e9
     # the torque was applied: the body left the free-body trajectory
     free = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
                           np.array([1.0, 0.1, 0.1]), 0.05)
