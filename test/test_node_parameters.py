@@ -51,3 +51,16 @@ def test_simulator_structure_parameters_are_read_only_and_described(context):
         assert descriptor.floating_point_range[0].from_value > 0.0
     finally:
         node.destroy_node()
+
+
+def test_simulator_pacing_changes_take_effect_at_run_time(context):
+    node = SimulatorNode(context=context, parameter_overrides=[
+        Parameter('mode', value='realtime'), Parameter('control_period', value=0.1)])
+    try:
+        assert node.pacing_timer.timer_period_ns == 100_000_000
+        assert node.set_parameters([Parameter('real_time_factor', value=4.0)])[0].successful
+        assert node.pacing_timer.timer_period_ns == 25_000_000
+        result = node.set_parameters([Parameter('real_time_factor', value=-1.0)])[0]
+        assert not result.successful and node.pacing_timer.timer_period_ns == 25_000_000
+    finally:
+        node.destroy_node()

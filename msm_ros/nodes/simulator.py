@@ -77,7 +77,7 @@ class SimulatorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
-        self.params = ParameterSet(self, specs())
+        self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
         p = self.params
         self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
                                     p['dt'])
@@ -104,15 +104,23 @@ class SimulatorNode(Node):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if p['mode'] == 'lockstep':
-            self.create_timer(min(_HANDSHAKE_PERIOD, p['lockstep_timeout'] / 4.0),
-                              self._check_lockstep, clock=steady)
-            self._lockstep = True
+        self._lockstep = p['mode'] == 'lockstep'
+        if self._lockstep:
+            self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
+                                            clock=steady)
         else:
-            self._lockstep = False
-            self.create_timer(p['control_period'] / p['real_time_factor'], self._tick,
-                              clock=steady)
+            self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
+
+    def _lockstep_poll(self) -> float:
+        return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
+
+    def _tick_period(self) -> float:
+        return self.params['control_period'] / self.params['real_time_factor']
+
+    def _on_parameters(self, changed: set[str]) -> None:
+        period = self._lockstep_poll() if self._lockstep else self._tick_period()
+        self.pacing_timer.timer_period_ns = _seconds_to_ns(period)
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
