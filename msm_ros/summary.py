@@ -21,6 +21,9 @@ class RunSummary:
     held torque did (equal to H − H₀ up to round-off); ``work_estimate`` is the sampling
     prediction Σ ½h² τ·ω̇ (see :func:`msm_ros.metriplectic.held_torque_work_estimate`).
     ``target_momentum_norm`` is √(2H·I_target), the |L| of the aligned state at this H.
+    Axes are indexed like ``principal_moments`` (ascending): for a positive gain the target is
+    the last (major) axis, for a negative gain the first (minor); ``target_direction`` is that
+    axis as a unit vector in the body frame.
     """
 
     time: float
@@ -31,8 +34,10 @@ class RunSummary:
     relative_energy_drift: float
     servo_work: float
     work_estimate: float
+    principal_moments: list[float]
     axis_angles_deg: list[float]
     target_axis: int | None
+    target_direction: list[float] | None
     alignment_deg: float | None
     target_momentum_norm: float | None
 
@@ -48,14 +53,23 @@ class RunSummary:
             f'H = {self.energy:.12g} J (H0 = {self.initial_energy:.12g} J, relative drift '
             f'{self.relative_energy_drift:+.3e}; servo work {self.servo_work:+.3e} J, '
             f'sampling estimate {self.work_estimate:+.3e} J)',
-            'angle to principal axes (ascending moments) = '
-            '[{:.4f}, {:.4f}, {:.4f}] deg'.format(*self.axis_angles_deg),
+            'angle of L to the principal axes I = [{:g}, {:g}, {:g}] kg·m²: '.format(
+                *self.principal_moments)
+            + '[{:.4f}, {:.4f}, {:.4f}] deg'.format(*self.axis_angles_deg),
         ]
         if self.target_axis is not None:
-            lines.append(f'target axis {self.target_axis}: alignment {self.alignment_deg:.4f} '
-                         f'deg, |L|/sqrt(2H I) = '
-                         f'{self.momentum_norm / self.target_momentum_norm:.9f}')
+            name = 'major' if self.target_axis == 2 else 'minor'
+            lines.append(
+                f'target: {name} axis (I = {self.principal_moments[self.target_axis]:g} kg·m², '
+                'body direction [{:.3f}, {:.3f}, {:.3f}]): '.format(*self.target_direction)
+                + f'alignment {self.alignment_deg:.4f} deg, |L|/sqrt(2H I) = '
+                f'{self.momentum_norm / self.target_momentum_norm:.9f}')
         return '\n'.join(lines)
+
+
+def _sign_fixed(axis: np.ndarray) -> np.ndarray:
+    """The eigenvector with its largest component positive (eigh leaves the sign free)."""
+    return axis if axis[np.argmax(np.abs(axis))] > 0 else -axis
 
 
 def summarize(plant: RigidBodyPlant, gain: float | None = None,
@@ -77,8 +91,11 @@ def summarize(plant: RigidBodyPlant, gain: float | None = None,
         relative_energy_drift=(energy - plant.initial_energy) / plant.initial_energy,
         servo_work=plant.servo_work,
         work_estimate=plant.work_estimate,
+        principal_moments=plant.inertia.principal_moments.tolist(),
         axis_angles_deg=angles.tolist(),
         target_axis=axis,
+        target_direction=None if axis is None else _sign_fixed(
+            plant.inertia.principal_axes[:, axis]).tolist(),
         alignment_deg=None if axis is None else float(angles[axis]),
         target_momentum_norm=None if axis is None else math.sqrt(
             2.0 * energy * plant.inertia.principal_moments[axis]),

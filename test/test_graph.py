@@ -21,7 +21,7 @@ def test_graph_runs_the_paper_scenario_to_its_duration_and_writes_the_summary(tm
         [executable('msm_graph'), '--summary-json', str(out), '--ros-args',
          '-p', 'simulator:duration:=100.0'], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert 'msm_graph summary' in result.stdout and 'target axis 2' in result.stdout
+    assert 'msm_graph summary' in result.stdout and 'target: major axis (I = 10 kg·m²' in result.stdout
     summary = json.loads(out.read_text())
     assert summary['time'] == 100.0 and summary['steps'] == 1000
     assert summary['missed_replies'] == 0

@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     simulator = controller = None
     executor = runtime.make_executor()
     try:
-        simulator = SimulatorNode()
+        simulator = SimulatorNode(log_summary=False)
         controller = ControllerNode()
         executor.add_node(simulator)
         executor.add_node(controller)

@@ -73,10 +73,14 @@ def specs() -> list[Spec]:
 
 
 class SimulatorNode(Node):
-    """The simulated body; :attr:`finished` completes when ``duration`` is reached."""
+    """The simulated body; :attr:`finished` completes when ``duration`` is reached.
 
-    def __init__(self, **kwargs) -> None:
+    ``log_summary=False`` leaves the end-of-run summary to the caller (msm_graph prints one).
+    """
+
+    def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
+        self._log_summary = log_summary
         self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
         p = self.params
         self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
@@ -150,8 +154,10 @@ class SimulatorNode(Node):
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
-        self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n{summary.format()}')
-        self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
+        if self._log_summary:
+            self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n'
+                                   f'{summary.format()}')
+            self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
