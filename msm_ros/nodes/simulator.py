@@ -28,6 +28,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
 from msm_ros.canonical import CanonicalPlant
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
                                       vector3)
@@ -76,11 +77,15 @@ def specs() -> list[Spec]:
 
 
 class SimulatorNode(Node):
-    """The simulated body; :attr:`finished` completes when ``duration`` is reached."""
+    """The simulated body; :attr:`finished` completes when ``duration`` is reached.
 
-    def __init__(self, **kwargs) -> None:
+    ``log_summary=False`` leaves the end-of-run summary to the caller (msm_graph prints one).
+    """
+
+    def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
-        self.params = ParameterSet(self, specs())
+        self._log_summary = log_summary
+        self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
         p = self.params
         plant = CanonicalPlant if p['model'] == 'canonical' else RigidBodyPlant
         self.plant = plant(p['inertia'], np.array(p['initial_angular_momentum']), p['dt'])
@@ -107,15 +112,23 @@ class SimulatorNode(Node):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if p['mode'] == 'lockstep':
-            self.create_timer(min(_HANDSHAKE_PERIOD, p['lockstep_timeout'] / 4.0),
-                              self._check_lockstep, clock=steady)
-            self._lockstep = True
+        self._lockstep = p['mode'] == 'lockstep'
+        if self._lockstep:
+            self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
+                                            clock=steady)
         else:
-            self._lockstep = False
-            self.create_timer(p['control_period'] / p['real_time_factor'], self._tick,
-                              clock=steady)
+            self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
+
+    def _lockstep_poll(self) -> float:
+        return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
+
+    def _tick_period(self) -> float:
+        return self.params['control_period'] / self.params['real_time_factor']
+
+    def _on_parameters(self, changed: set[str]) -> None:
+        period = self._lockstep_poll() if self._lockstep else self._tick_period()
+        self.pacing_timer.timer_period_ns = _seconds_to_ns(period)
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
@@ -145,16 +158,20 @@ class SimulatorNode(Node):
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
-        self.get_logger().info('reached duration %.3f s after %d steps (%d missed replies, '
-                               '%d stale, %d rejected frames)\n%s' % (
-                                   self.sim_ns / _NS, self.steps, self.missed_replies,
-                                   self.stale_replies, self.rejected_frames, summary.format()))
-        self.get_logger().info('summary: ' + json.dumps(summary.as_dict()))
+        if self._log_summary:
+            self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n'
+                                   f'{summary.format()}')
+            self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
         return summarize(self.plant, gain, time=self.sim_ns / _NS)
+
+    def report(self, summary: RunSummary) -> dict:
+        """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
+        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
+                'stale_replies': self.stale_replies, 'rejected_frames': self.rejected_frames}
 
     # -- callbacks --------------------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -200,13 +217,16 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = SimulatorNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin_until_future_complete(node, node.finished)
+        runtime.spin(executor, node.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 
