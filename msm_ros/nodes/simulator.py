@@ -9,10 +9,21 @@ wall time, with zero torque, counted and logged). Until the first reply it re-se
 first sample, so start-up order and DDS discovery do not matter.
 ``realtime``: a wall-clock timer at ``control_period / real_time_factor`` steps with the
 latest torque held.
+
+Sensor and actuator options (all off by default; pure models in :mod:`msm_ros.sensor` and
+:mod:`msm_ros.actuator`): the gyro can report ω with white noise, bias and quantization in
+a sensor frame rotated by ``sensor_to_body`` (published as ``imu_frame_id``, with the
+sensor frame's attitude), and the applied torque can saturate, lag and suffer viscous
+friction. These work in both modes. ``imu_rate``, ``dropout_probability`` and ``latency``
+need ``realtime``: lockstep pairs every sample with its wrench, so a lost or late sample
+would only stall it for ``lockstep_timeout``. In realtime mode with ``imu_rate`` the timer
+runs at ``imu_rate · real_time_factor`` and each tick advances 1/``imu_rate`` s of sim time
+with the latest torque held; latency is rounded to whole IMU periods.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 
@@ -27,11 +38,14 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.actuator import ActuatorModel
+from msm_ros.errors import ConfigError
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
-from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
-                                      vector3)
+from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
+                                      positive, vector3)
 from msm_ros.plant import RigidBodyPlant
 from msm_ros.rigid_body import InertiaTensor
+from msm_ros.sensor import DelayLine, GyroModel, Mounting
 from msm_ros.summary import RunSummary, summarize
 
 __all__ = ['SimulatorNode', 'main', 'RELIABLE']
@@ -68,6 +82,44 @@ def specs() -> list[Spec]:
              'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
         Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
              str, read_only=True),
+        *sensor_specs(),
+    ]
+
+
+def _seed(value: int) -> int:
+    if int(value) < 0:
+        raise ValueError(f'must be >= 0, got {value}')
+    return int(value)
+
+
+def sensor_specs() -> list[Spec]:
+    """Options that make the simulator publish like a real IMU and act like a real actuator."""
+    return [
+        Spec('imu_frame_id', '', 'frame_id of imu; empty = body_frame_id (use another name '
+             'when sensor_to_body is not the identity)', str, read_only=True),
+        Spec('sensor_to_body', [0.0, 0.0, 0.0, 1.0], 'Rotation of the simulated IMU frame '
+             'into the body frame, ω_body = R ω_sensor: quaternion x, y, z, w',
+             Mounting.from_quaternion, read_only=True),
+        Spec('gyro_noise_std', 0.0, 'Gyro white noise per sample and axis, rad/s', non_negative,
+             read_only=True),
+        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias, rad/s, sensor frame', vector3,
+             read_only=True),
+        Spec('gyro_quantization', 0.0, 'Gyro resolution, rad/s per LSB; 0 = exact',
+             non_negative, read_only=True),
+        Spec('imu_rate', 0.0, 'realtime: IMU samples per sim second (each one a step with '
+             'the torque held); 0 = one per control_period', non_negative, read_only=True,
+             floating_point_range=(0.0, 1e5)),
+        Spec('dropout_probability', 0.0, 'realtime: probability that a sample is lost',
+             number_range(0.0, 1.0), read_only=True, floating_point_range=(0.0, 1.0)),
+        Spec('latency', 0.0, 'realtime: transport delay of imu, s (whole IMU periods)',
+             non_negative, read_only=True),
+        Spec('seed', 0, 'Seed of the noise and dropout generator', _seed, read_only=True),
+        Spec('actuator_torque_limit', 0.0, 'Actuator saturation of |τ|, N·m; 0 = none',
+             non_negative, read_only=True),
+        Spec('actuator_time_constant', 0.0, 'Actuator first-order lag, s; 0 = none',
+             non_negative, read_only=True),
+        Spec('viscous_friction', 0.0, 'Viscous friction c, N·m·s: τ_f = −c ω is added to the '
+             'applied torque (breaks H conservation)', non_negative, read_only=True),
     ]
 
 
@@ -80,9 +132,23 @@ class SimulatorNode(Node):
         p = self.params
         self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
                                     p['dt'])
-        self.period_ns = _seconds_to_ns(p['control_period'])
+        self._lockstep = p['mode'] == 'lockstep'
+        realtime_only = [name for name in ('imu_rate', 'dropout_probability', 'latency')
+                         if p[name]]
+        if self._lockstep and realtime_only:
+            raise ConfigError(f'{", ".join(realtime_only)} need mode realtime (lockstep pairs '
+                              'every sample with its wrench)')
+        sample_period = 1.0 / p['imu_rate'] if p['imu_rate'] else p['control_period']
+        self.period_ns = _seconds_to_ns(sample_period)
         self.end_ns = _seconds_to_ns(p['duration'])
         self.frame_id = p['body_frame_id']
+        self.gyro = GyroModel(p['sensor_to_body'], p['gyro_noise_std'], np.array(p['gyro_bias']),
+                              p['gyro_quantization'], p['dropout_probability'],
+                              np.random.default_rng(p['seed']))
+        self.actuator = ActuatorModel(p['actuator_torque_limit'], p['actuator_time_constant'],
+                                      p['viscous_friction'])
+        self._delay: DelayLine[Imu] = DelayLine(round(p['latency'] / sample_period))
+        self.dropped = 0
         self.sim_ns = 0
         self.torque = np.zeros(3)
         self.missed_replies = 0
@@ -95,41 +161,58 @@ class SimulatorNode(Node):
         self._last_wait_log = time.monotonic()
 
         self._imu = Imu()
-        self._imu.header.frame_id = self.frame_id
+        self._imu.header.frame_id = p['imu_frame_id'] or self.frame_id
         # REP-145 / Imu.msg: no linear acceleration is produced (element 0 = -1); orientation
-        # and angular velocity are exact, their covariance left zero.
+        # is exact (covariance zero), angular velocity has the gyro noise variance.
         self._imu.linear_acceleration_covariance[0] = -1.0
+        for i in (0, 4, 8):
+            self._imu.angular_velocity_covariance[i] = p['gyro_noise_std'] ** 2
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if p['mode'] == 'lockstep':
+        if self._lockstep:
             self.create_timer(min(_HANDSHAKE_PERIOD, p['lockstep_timeout'] / 4.0),
                               self._check_lockstep, clock=steady)
-            self._lockstep = True
         else:
-            self._lockstep = False
-            self.create_timer(p['control_period'] / p['real_time_factor'], self._tick,
-                              clock=steady)
+            self.create_timer(sample_period / p['real_time_factor'], self._tick, clock=steady)
         self._publish_state()
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp = stamp_from_ns(self.sim_ns)
         self.clock_pub.publish(ClockMsg(clock=stamp))
-        msg = self._imu
-        msg.header.stamp = stamp
-        x, y, z, w = self.plant.attitude.as_quat()
-        q = msg.orientation
-        q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
-        to_vector3(self.plant.angular_velocity, msg.angular_velocity)
-        self.imu_pub.publish(msg)
+        self._publish_imu(stamp)
         self._sent_at = time.monotonic()
         self._waiting = True
 
+    def _publish_imu(self, stamp) -> None:
+        """One gyro sample of the current state, as the configured sensor reports it."""
+        gyro = self.gyro
+        omega = self.plant.angular_velocity
+        if not gyro.exact:
+            omega = gyro.measure(omega)
+            if omega is None:
+                self.dropped += 1
+                return
+        msg = self._imu if self._delay.length == 0 else copy.deepcopy(self._imu)
+        msg.header.stamp = stamp
+        attitude = self.plant.attitude
+        x, y, z, w = (attitude if gyro.mounting.identity
+                      else attitude * gyro.mounting.rotation).as_quat()
+        q = msg.orientation
+        q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
+        to_vector3(omega, msg.angular_velocity)
+        msg = self._delay.push(msg)
+        if msg is not None:
+            self.imu_pub.publish(msg)
+
     def _step(self, torque: np.ndarray) -> None:
         self.torque = torque
-        self.plant.advance(torque, self.period_ns / _NS)
+        period = self.period_ns / _NS
+        if not self.actuator.ideal:
+            torque = self.actuator.apply(torque, self.plant.angular_velocity, period)
+        self.plant.advance(torque, period)
         self.sim_ns += self.period_ns
         self.steps += 1
         self._publish_state()

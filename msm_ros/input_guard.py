@@ -1,0 +1,113 @@
+"""Validation of IMU samples and the IMU watchdog of the controller (pure, no rclpy).
+
+A sample the controller cannot trust must not produce a torque: :class:`SampleGuard`
+names the cause (:class:`Rejection`) and counts it. :class:`Watchdog` notices a silent IMU
+so the actuator is zeroed once instead of holding the last torque forever.
+Stamps are integer nanoseconds; ω is rad/s in the sensor frame.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import Counter
+
+__all__ = ['Rejection', 'SampleGuard', 'WatchdogState', 'Watchdog']
+
+
+class Rejection(str, enum.Enum):
+    """Why a sample was rejected (the values are the diagnostics keys)."""
+
+    NON_FINITE = 'non_finite'
+    ABSURD_RATE = 'absurd_rate'
+    ZERO_STAMP = 'zero_stamp'
+    DUPLICATE_STAMP = 'duplicate_stamp'
+    OUT_OF_ORDER = 'out_of_order'
+    WRONG_FRAME = 'wrong_frame'
+
+
+class SampleGuard:
+    """Accepts a sample only if its frame, stamp and ω are plausible.
+
+    Args:
+        frame_id: the expected ``header.frame_id``; empty accepts any.
+        max_angular_rate: largest plausible |ω| component, rad/s.
+
+    Stamps must increase within a stream. Stamp 0 is accepted only as the first sample of a
+    stream (:meth:`restart`): simulated time starts there, and a lockstep simulator's first
+    sample is stamped 0; later, 0 means a driver that stopped stamping.
+    """
+
+    def __init__(self, frame_id: str, max_angular_rate: float) -> None:
+        self.frame_id = frame_id
+        self.max_angular_rate = max_angular_rate
+        self.last_stamp: int | None = None
+        self.counts: Counter[Rejection] = Counter()
+        self.accepted = 0
+
+    def check(self, stamp: int, frame_id: str, x: float, y: float, z: float) -> Rejection | None:
+        """Classify one sample; an accepted one becomes the newest stamp."""
+        cause = self._cause(stamp, frame_id, x, y, z)
+        if cause is None:
+            self.last_stamp = stamp
+            self.accepted += 1
+        else:
+            self.counts[cause] += 1
+        return cause
+
+    def restart(self) -> None:
+        """Forget the stream's stamps (after a silence: a restarted driver or simulator)."""
+        self.last_stamp = None
+
+    def _cause(self, stamp: int, frame_id: str, x: float, y: float,
+               z: float) -> Rejection | None:
+        if self.frame_id and frame_id != self.frame_id:
+            return Rejection.WRONG_FRAME
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            return Rejection.NON_FINITE
+        limit = self.max_angular_rate
+        if abs(x) > limit or abs(y) > limit or abs(z) > limit:
+            return Rejection.ABSURD_RATE
+        last = self.last_stamp
+        if last is None:
+            return None
+        if stamp == last:
+            return Rejection.DUPLICATE_STAMP
+        if stamp == 0:
+            return Rejection.ZERO_STAMP
+        return Rejection.OUT_OF_ORDER if stamp < last else None
+
+
+class WatchdogState(str, enum.Enum):
+    WAITING = 'waiting'      # no sample yet
+    ACTIVE = 'active'        # samples arrive within the timeout
+    TIMED_OUT = 'timed_out'  # silent for longer than the timeout; torque zeroed
+
+
+class Watchdog:
+    """No sample for ``timeout`` s → zero the torque once, then stay quiet until data returns.
+
+    Times are seconds of a monotonic clock. :meth:`poll` returns True exactly once per
+    silence, at the first poll after the timeout: the caller publishes zero torque then.
+    """
+
+    def __init__(self, timeout: float) -> None:
+        self.timeout = timeout
+        self.state = WatchdogState.WAITING
+        self.last_sample: float | None = None
+        self.trips = 0
+
+    def feed(self, now: float) -> None:
+        self.last_sample = now
+        self.state = WatchdogState.ACTIVE
+
+    def poll(self, now: float) -> bool:
+        if self.state is WatchdogState.ACTIVE and now - self.last_sample > self.timeout:
+            self.state = WatchdogState.TIMED_OUT
+            self.trips += 1
+            return True
+        return False
+
+    def silence(self, now: float) -> float | None:
+        """Seconds since the last sample, None before the first."""
+        return None if self.last_sample is None else now - self.last_sample
