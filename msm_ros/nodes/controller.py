@@ -173,6 +173,7 @@ class ControllerNode(Node):
             self.bias_estimator = RestBiasEstimator(p['rest_bias_samples'])
         if 'lowpass_cutoff_hz' in changed:
             self.lowpass.cutoff = p['lowpass_cutoff_hz']
+            self.lowpass.reset()
         if 'max_angular_rate' in changed:
             self.guard.max_angular_rate = p['max_angular_rate']
         if 'imu_timeout' in changed:
