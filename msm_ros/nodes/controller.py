@@ -126,6 +126,7 @@ class ControllerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('msm_controller', **kwargs)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._clock = self.get_clock()  # ROS time (sim time under use_sim_time), for latency
         self._watchdog_timer = None
         self.params = ParameterSet(self, specs(), on_change=self._configure)
         p = self.params
@@ -209,7 +210,7 @@ class ControllerNode(Node):
             self._estimate_bias(raw)
             torque, saturated = np.zeros(3), False
         else:
-            p = self.params
+            p = self.params.values
             omega = self.lowpass(self.mounting.to_body(raw - self.bias), dt)
             torque = metriplectic_torque(omega, self.inertia, p['gain'])
             torque = limit_slew(torque, self.torque, p['slew_rate_limit'], dt)
@@ -218,7 +219,12 @@ class ControllerNode(Node):
         self.torque = torque
         to_vector3(torque, out.wrench.torque)
         self.wrench_pub.publish(out)
-        self.window.add(self.get_clock().now().nanoseconds / _NS - stamp / _NS, saturated)
+        self.window.add((self._receive_ns() - stamp) / _NS, saturated)
+
+    def _receive_ns(self) -> int:
+        """ROS time now, ns: the system clock unless simulated time is active (cheaper)."""
+        clock = self._clock
+        return clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
 
     def _reject(self, cause: Rejection, msg: Imu, now: float,
                 sample: tuple[int, float, float, float]) -> None:
