@@ -35,6 +35,7 @@ from msm_ros.actuator import limit_norm, limit_slew
 from msm_ros.diagnostics import ControllerState, InputWindow, assess
 from msm_ros.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
 from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, finite, non_negative, one_of,
                                       positive, vector3)
@@ -285,13 +286,16 @@ class ControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = ControllerNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        runtime.spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 

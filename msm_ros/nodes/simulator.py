@@ -40,6 +40,7 @@ from sensor_msgs.msg import Imu
 
 from msm_ros.actuator import ActuatorModel
 from msm_ros.errors import ConfigError
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
                                       positive, vector3)
@@ -128,7 +129,7 @@ class SimulatorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
-        self.params = ParameterSet(self, specs())
+        self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
         p = self.params
         self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
                                     p['dt'])
@@ -172,11 +173,21 @@ class SimulatorNode(Node):
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self._lockstep:
-            self.create_timer(min(_HANDSHAKE_PERIOD, p['lockstep_timeout'] / 4.0),
-                              self._check_lockstep, clock=steady)
+            self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
+                                            clock=steady)
         else:
-            self.create_timer(sample_period / p['real_time_factor'], self._tick, clock=steady)
+            self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
+
+    def _lockstep_poll(self) -> float:
+        return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
+
+    def _tick_period(self) -> float:
+        return self.period_ns / _NS / self.params['real_time_factor']
+
+    def _on_parameters(self, changed: set[str]) -> None:
+        period = self._lockstep_poll() if self._lockstep else self._tick_period()
+        self.pacing_timer.timer_period_ns = _seconds_to_ns(period)
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
@@ -224,16 +235,18 @@ class SimulatorNode(Node):
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
-        self.get_logger().info('reached duration %.3f s after %d steps (%d missed replies, '
-                               '%d stale, %d rejected frames)\n%s' % (
-                                   self.sim_ns / _NS, self.steps, self.missed_replies,
-                                   self.stale_replies, self.rejected_frames, summary.format()))
-        self.get_logger().info('summary: ' + json.dumps(summary.as_dict()))
+        self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n{summary.format()}')
+        self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
         return summarize(self.plant, gain, time=self.sim_ns / _NS)
+
+    def report(self, summary: RunSummary) -> dict:
+        """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
+        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
+                'stale_replies': self.stale_replies, 'rejected_frames': self.rejected_frames}
 
     # -- callbacks --------------------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -279,13 +292,16 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = SimulatorNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin_until_future_complete(node, node.finished)
+        runtime.spin(executor, node.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 
