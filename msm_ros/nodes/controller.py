@@ -165,8 +165,6 @@ class ControllerNode(Node):
     def _configure(self, changed: set[str]) -> None:
         """Apply changed parameters at once (called at start-up and on every accepted set)."""
         p = self.params
-        if not hasattr(self, 'guard'):  # still declaring; __init__ configures everything
-            return
         if changed & {'inertia', 'inertia_frame'}:
             self.inertia = self.mounting.inertia_in_body(p['inertia'], p['inertia_frame'])
         if 'gyro_bias' in changed:
