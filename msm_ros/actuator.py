@@ -1,4 +1,4 @@
-"""Actuator limits (controller side) and an actuator model (simulator side); torques in N·m, body frame.
+"""Actuator limits (controller) and an actuator model (simulator); torques in N·m, body frame.
 
 The MSM torque is perpendicular to ω (eq. tau.servo.L: τ·ω = 0, the servo does no work).
 A torque limit must keep that: :func:`limit_norm` scales the whole vector, which keeps its

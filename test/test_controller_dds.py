@@ -100,6 +100,15 @@ def start_controller(processes, *params: str):
                      *[arg for p in params for arg in ('-p', p)])
 
 
+def _set(peer: Peer, client, **values) -> list:
+    request = SetParameters.Request(
+        parameters=[Parameter(name, value=value).to_parameter_msg()
+                    for name, value in values.items()])
+    future = client.call_async(request)
+    assert spin_until(peer.executor, future.done, 10.0)
+    return future.result().results
+
+
 BAD = {  # cause → (stamp offset from the last good sample in ms, ω, frame_id)
     'non_finite': (1, (math.nan, 0.0, 0.0), 'body'),
     'absurd_rate': (1, (0.0, 1e6, 0.0), 'body'),
@@ -155,9 +164,13 @@ def test_exact_resend_of_the_last_sample_gets_the_same_answer_again(context,
 def test_watchdog_zeroes_the_torque_once_within_twice_the_timeout_and_resumes(
         context, processes) -> None:
     timeout = 0.5
-    start_controller(processes, f'imu_timeout:={timeout}')
+    start_controller(processes, 'imu_timeout:=30.0')
     peer = Peer(context)
     answer = peer.connect(time.time_ns())
+    client = peer.node.create_client(SetParameters, '/msm_controller/set_parameters')
+    assert client.wait_for_service(timeout_sec=20.0)
+    [result] = _set(peer, client, imu_timeout=timeout)  # takes effect at run time
+    assert result.successful
     for _ in range(10):  # a live stream stamped with the system clock, as a driver does
         peer.send(stamp := time.time_ns())
         answer = peer.answer(stamp, 0.2) or answer
@@ -174,15 +187,6 @@ def test_watchdog_zeroes_the_torque_once_within_twice_the_timeout_and_resumes(
     resumed = peer.connect(time.time_ns())
     assert np.linalg.norm(torque(resumed)) > 0.0
     assert peer.status(lambda v: v['state'] == 'active')['level'] == 0
-
-
-def _set(peer: Peer, client, **values) -> list:
-    request = SetParameters.Request(
-        parameters=[Parameter(name, value=value).to_parameter_msg()
-                    for name, value in values.items()])
-    future = client.call_async(request)
-    assert spin_until(peer.executor, future.done, 10.0)
-    return future.result().results
 
 
 def test_runtime_parameter_updates_change_the_torque_and_rejections_leave_it(

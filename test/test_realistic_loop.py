@@ -14,7 +14,6 @@ from msm_ros.errors import ConfigError
 from msm_ros.input_guard import WatchdogState
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.simulator import SimulatorNode
-from conftest import spin_until
 
 pytestmark = pytest.mark.dds
 
