@@ -43,9 +43,16 @@ def limit_norm(torque: Vector, limit: float) -> tuple[Vector, bool]:
 
 def limit_slew(torque: Vector, previous: Vector | None, max_rate: float,
                dt: float) -> Vector:
-    """Limit |τ − τ_prev| to ``max_rate``·dt (N·m/s; 0 = off) by scaling the change."""
-    if max_rate <= 0.0 or previous is None or dt <= 0.0:
+    """Limit |τ − τ_prev| to ``max_rate``·dt (N·m/s; 0 or inf = off) by scaling the change.
+
+    ``previous`` None is an actuator at rest (zero torque); with no elapsed time (dt ≤ 0,
+    e.g. the first sample of a stream) the previous torque is held.
+    """
+    if not 0.0 < max_rate < math.inf:
         return torque
+    previous = np.zeros(3) if previous is None else previous
+    if dt <= 0.0:
+        return previous
     change = torque - previous
     step = math.sqrt(float(change @ change))
     allowed = max_rate * dt

@@ -238,3 +238,17 @@ def test_incompatible_imu_qos_is_reported(context, processes) -> None:
     peer = Peer(context, imu_qos=qos_profile_sensor_data)  # best effort: never delivered
     status = peer.status(lambda v: v['qos incompatible events'] != '0', timeout=30.0)
     assert status['level'] == 2 and 'incompatible QoS' in status['message']
+
+
+def test_bias_estimated_at_rest_is_subtracted_from_later_samples(context, processes) -> None:
+    bias = np.array([0.01, -0.02, 0.005])
+    start_controller(processes, 'imu_timeout:=30.0', 'estimate_bias_at_rest:=true',
+                     'rest_bias_samples:=5')
+    peer = Peer(context)
+    stamp = stamp_to_ns(peer.connect(1000 * MS, omega=tuple(bias)).header.stamp)
+    for _ in range(4):  # the body is at rest: zero torque while the bias is averaged
+        stamp = stamp_to_ns(peer.connect(stamp + MS, omega=tuple(bias)).header.stamp)
+    assert all(np.all(torque(w) == 0.0) for w in peer.wrenches)
+    moving = peer.connect(stamp + MS, omega=tuple(bias + np.array(OMEGA)))
+    np.testing.assert_allclose(torque(moving), metriplectic_torque(np.array(OMEGA), SIGMA, 0.1),
+                               atol=1e-15)

@@ -141,7 +141,9 @@ def test_slew_limit_bounds_the_change_per_period() -> None:
     limited = limit_slew(command, previous, max_rate=10.0, dt=0.1)
     np.testing.assert_allclose(limited, [0.6, 0.8, 0.0])
     assert limit_slew(command, previous, 0.0, 0.1) is command
-    assert limit_slew(command, None, 10.0, 0.1) is command
+    assert limit_slew(command, previous, math.inf, 0.1) is command
+    np.testing.assert_allclose(limit_slew(command, None, 10.0, 0.1), [0.6, 0.8, 0.0])  # at rest
+    np.testing.assert_array_equal(limit_slew(command, previous, 10.0, 0.0), previous)  # no time
 
 
 def test_actuator_model_saturates_lags_and_adds_friction() -> None:
