@@ -6,14 +6,17 @@ import math
 
 import numpy as np
 import pytest
+import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Imu
 
 from msm_ros.errors import ConfigError
 from msm_ros.input_guard import WatchdogState
 from msm_ros.nodes.controller import ControllerNode
-from msm_ros.nodes.simulator import SimulatorNode
+from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
+from conftest import spin_until
 
 pytestmark = pytest.mark.dds
 
@@ -87,3 +90,25 @@ def test_realtime_imu_with_its_own_rate_dropouts_latency_and_a_lagging_actuator(
 def test_lockstep_refuses_the_realtime_only_sensor_options(context) -> None:
     with pytest.raises(ConfigError, match='need mode realtime'):
         SimulatorNode(context=context, parameter_overrides=_params({'latency': 0.1}))
+
+
+def test_lockstep_handshake_resends_the_same_noisy_sample(context) -> None:
+    """A controller that answered the first sample must see its re-sends as exact duplicates."""
+    listener = rclpy.create_node('listener', context=context)
+    samples: list[Imu] = []
+    listener.create_subscription(Imu, 'imu', samples.append, RELIABLE)
+    sim = SimulatorNode(context=context, parameter_overrides=_params(
+        {'gyro_noise_std': NOISE, 'lockstep_timeout': 0.2}))
+    executor = SingleThreadedExecutor(context=context)
+    for node in (sim, listener):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: len(samples) >= 3, 20.0)
+    finally:
+        executor.shutdown()
+        sim.destroy_node()
+        listener.destroy_node()
+    first = samples[0].angular_velocity
+    assert all(s.angular_velocity == first and s.header.stamp == samples[0].header.stamp
+               for s in samples)
+    assert first.x != sim.plant.angular_velocity[0]  # the noise is really on

@@ -201,6 +201,13 @@ class SimulatorNode(Node):
         self._sent_at = time.monotonic()
         self._waiting = True
 
+    def _resend(self) -> None:
+        """Handshake: the very same first sample (same noise draw), so a controller that
+        already answered it recognises the re-send (lockstep has no delay or dropout)."""
+        self.clock_pub.publish(ClockMsg(clock=self._imu.header.stamp))
+        self.imu_pub.publish(self._imu)
+        self._sent_at = time.monotonic()
+
     def _publish_imu(self, stamp) -> None:
         """One gyro sample of the current state, as the configured sensor reports it."""
         gyro = self.gyro
@@ -284,7 +291,7 @@ class SimulatorNode(Node):
             if time.monotonic() - self._last_wait_log > 5.0:
                 self._last_wait_log = time.monotonic()
                 self.get_logger().info('waiting for a controller to answer on wrench')
-            self._publish_state()
+            self._resend()
         elif waited > self.params['lockstep_timeout']:
             self.missed_replies += 1
             self.get_logger().warn(
