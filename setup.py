@@ -15,11 +15,12 @@ setup(
     ],
     # ROS 2 itself comes from the system (apt/colcon) or from the "ros" extra (PyPI wheels);
     # keeping it out of install_requires lets the same package build under colcon.
-    install_requires=['setuptools', 'numpy', 'scipy'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'mcap>=1.1', 'mcap-ros2-support>=0.5',
+                      'zstandard', 'lz4', 'matplotlib', 'PyYAML'],
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],
-        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros'],
+        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros', 'rosbags>=0.11'],
     },
     zip_safe=True,
     maintainer='msm_ros developers',
@@ -35,6 +36,8 @@ setup(
             'msm_controller = msm_ros.nodes.controller:main',
             'msm_graph = msm_ros.nodes.graph:main',
             'msm_paper = msm_ros.paper:main',
+            'msm_logger = msm_ros.nodes.logger:main',
+            'msm_analyze = msm_ros.bag.cli:main',
         ],
     },
 )

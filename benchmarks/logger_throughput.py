@@ -1,0 +1,115 @@
+"""Benchmark: sustained sensor_msgs/Imu messages/s that msm_logger records with zero loss.
+
+One run: the publisher (a child process, pre-serialized messages with the sequence number
+in header.stamp) first measures its own maximum rate for ``--probe`` s with the logger
+recording, then publishes at ``--rate`` msgs/s (default: the larger of 20,000 and 0.8× that
+maximum) for ``--duration`` s. The logger (``msm_logger``, a separate process) is stopped
+with SIGINT; the file is decoded with :mod:`msm_ros.bag.cdr` and the loss is counted by
+sequence number. Prints one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+_PROBE_BASE = 1 << 40  # sequence numbers of the probe phase start here
+
+
+def publish(rate: float, duration: float, probe: float, out: Path) -> None:
+    """Child process: probe the maximum rate, then publish at ``rate`` for ``duration`` s."""
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
+
+    rclpy.init()
+    node = rclpy.create_node('throughput_publisher')
+    pub = node.create_publisher(Imu, 'imu', QoSProfile(depth=1000,
+                                                       reliability=ReliabilityPolicy.RELIABLE))
+    msg = Imu()
+    msg.header.frame_id = 'body'
+    data = bytearray(serialize_message(msg))
+    while pub.get_subscription_count() == 0:
+        time.sleep(0.05)
+    time.sleep(1.0)
+
+    def send(seq: int) -> None:
+        data[4:8] = (seq // 1_000_000_000).to_bytes(4, 'little')  # header.stamp.sec
+        data[8:12] = (seq % 1_000_000_000).to_bytes(4, 'little')  # header.stamp.nanosec
+        pub.publish(bytes(data))
+
+    seq, start = _PROBE_BASE, time.perf_counter()
+    while time.perf_counter() - start < probe:
+        send(seq)
+        seq += 1
+    max_rate = (seq - _PROBE_BASE) / (time.perf_counter() - start)
+    rate = rate or max(20_000.0, 0.8 * max_rate)
+    time.sleep(1.0)
+    count, start = int(rate * duration), time.perf_counter()
+    for seq in range(count):
+        while time.perf_counter() - start < seq / rate:
+            pass
+        send(seq)
+    elapsed = time.perf_counter() - start
+    time.sleep(2.0)
+    out.write_text(json.dumps({'publisher_max_rate': max_rate, 'rate': rate, 'sent': count,
+                               'achieved_rate': count / elapsed}))
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--rate', type=float, default=0.0, help='msgs/s; 0 = auto')
+    parser.add_argument('--duration', type=float, default=30.0)
+    parser.add_argument('--probe', type=float, default=3.0)
+    parser.add_argument('--child', type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        return publish(args.rate, args.duration, args.probe, args.child)
+
+    from msm_ros.bag.reader import read_bag
+
+    os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(102, 200)))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    with tempfile.TemporaryDirectory() as tmp:
+        bag, result = Path(tmp) / 'throughput.mcap', Path(tmp) / 'publisher.json'
+        logger = subprocess.Popen([str(Path(sys.executable).parent / 'msm_logger'), '--ros-args',
+                                   '-p', f'output:={bag}', '-p', 'topics:=[/imu]'],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        subprocess.run([sys.executable, __file__, '--child', str(result), '--rate',
+                        str(args.rate), '--duration', str(args.duration), '--probe',
+                        str(args.probe)], check=True)
+        logger.send_signal(signal.SIGINT)
+        logger.wait(timeout=60)
+        published = json.loads(result.read_text())
+        imu = read_bag(bag).imu()
+    seq = imu.stamp_ns
+    sustained = seq[seq < _PROBE_BASE]
+    received = np.unique(sustained).size
+    lost = published['sent'] - received
+    print(json.dumps({
+        'benchmark': 'logger_throughput', 'rate_msgs_per_s': round(published['achieved_rate']),
+        'requested_rate': round(published['rate']), 'duration_s': args.duration,
+        'sent': published['sent'], 'recorded': received, 'lost': lost,
+        'duplicates': int(sustained.size - received),
+        'publisher_max_rate': round(published['publisher_max_rate']),
+        'ratio_to_publisher_max': round(published['achieved_rate']
+                                        / published['publisher_max_rate'], 3),
+        'pass': lost == 0 and published['achieved_rate'] >= 20_000
+        and published['achieved_rate'] >= 0.8 * published['publisher_max_rate']}))
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,36 @@
+"""Errors of the bag modules; each names the file or the topic it is about."""
+
+from __future__ import annotations
+
+from msm_ros.errors import MsmError
+
+__all__ = ['BagError', 'BagWriteError', 'SchemaNotFoundError', 'TruncatedBagError',
+           'MissingTopicError', 'UnknownSchemaError']
+
+
+class BagError(MsmError):
+    """Base class of the bag errors."""
+
+
+class BagWriteError(BagError, OSError):
+    """The bag file could not be opened or written (unwritable path, disk full)."""
+
+
+class SchemaNotFoundError(BagError, LookupError):
+    """No installed ``share/<pkg>/msg/<Type>.msg`` for a message type."""
+
+
+class TruncatedBagError(BagError):
+    """A file ended or broke off mid-record; ``messages`` says how much could be read."""
+
+    def __init__(self, message: str, messages: int = 0) -> None:
+        super().__init__(message)
+        self.messages = messages
+
+
+class MissingTopicError(BagError, LookupError):
+    """The bag has no channel for a topic the analysis needs."""
+
+
+class UnknownSchemaError(BagError, ValueError):
+    """A channel's schema is not the type the analysis expects."""

@@ -1,0 +1,61 @@
+"""Offered QoS profiles as rosbag2 stores them in the channel metadata ``offered_qos_profiles``.
+
+The YAML is a list with one mapping per publisher (rosbag2_storage ``qos.cpp``, bag version
+9: policies as strings, durations as ``{sec, nsec}``). :func:`adapted_request` is rosbag2's
+``adapt_request_to_offers``: request reliable only if every publisher offers it (else best
+effort, which connects to all), transient-local only if every publisher offers it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+import yaml
+
+__all__ = ['QosOffer', 'offered_qos_yaml', 'adapted_request', 'INFINITE_NS']
+
+#: RMW_DURATION_INFINITE, ns.
+INFINITE_NS = 9_223_372_036_854_775_807
+_NS = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class QosOffer:
+    """One publisher's QoS; policies as rmw's strings (``reliable``, ``keep_last``…)."""
+
+    history: str = 'keep_last'
+    depth: int = 10
+    reliability: str = 'reliable'
+    durability: str = 'volatile'
+    deadline_ns: int = INFINITE_NS
+    lifespan_ns: int = INFINITE_NS
+    liveliness: str = 'automatic'
+    liveliness_lease_duration_ns: int = INFINITE_NS
+    avoid_ros_namespace_conventions: bool = False
+
+
+def _duration(nanoseconds: int) -> dict[str, int]:
+    sec, nsec = divmod(int(nanoseconds), _NS)
+    return {'sec': sec, 'nsec': nsec}
+
+
+def offered_qos_yaml(offers: Iterable[QosOffer]) -> str:
+    """rosbag2's ``offered_qos_profiles`` YAML for the publishers' offers."""
+    return yaml.safe_dump([{
+        'history': o.history, 'depth': o.depth, 'reliability': o.reliability,
+        'durability': o.durability, 'deadline': _duration(o.deadline_ns),
+        'lifespan': _duration(o.lifespan_ns), 'liveliness': o.liveliness,
+        'liveliness_lease_duration': _duration(o.liveliness_lease_duration_ns),
+        'avoid_ros_namespace_conventions': o.avoid_ros_namespace_conventions,
+    } for o in offers], sort_keys=False)
+
+
+def adapted_request(offers: Sequence[QosOffer]) -> tuple[str, str]:
+    """(reliability, durability) a recorder should request to hear every publisher."""
+    if not offers:
+        return 'reliable', 'volatile'
+    reliable = all(o.reliability == 'reliable' for o in offers)
+    latched = all(o.durability == 'transient_local' for o in offers)
+    return ('reliable' if reliable else 'best_effort',
+            'transient_local' if latched else 'volatile')

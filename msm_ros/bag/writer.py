@@ -1,0 +1,245 @@
+"""MCAP files as rosbag2's mcap storage plugin writes them, split like ``ros2 bag record``.
+
+:class:`BagWriter` wraps :class:`mcap.writer.Writer`: header profile ``ros2``, one schema
+per type (``pkg/msg/Type``, ``ros2msg``, :func:`~msm_ros.bag.schema.schema_text`), channels
+with encoding ``cdr`` and metadata ``offered_qos_profiles``/``topic_type_hash``, messages
+written as the serialized bytes received. Chunks are compressed with zstd or lz4.
+
+Output naming: a path ending in ``.mcap`` without splitting is that file; otherwise the
+files are ``<stem>_0.mcap``, ``<stem>_1.mcap``… — in a bag directory (a path without
+``.mcap``, whose name is the stem) that also gets rosbag2's ``metadata.yaml`` on close, or
+next to the ``.mcap`` path. Each file is finalized (summary, indexes, footer) when it is
+closed, so every split file is readable on its own.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+from mcap.writer import CompressionType, Writer
+
+from msm_ros.bag.errors import BagWriteError
+from msm_ros.bag.schema import schema_text
+
+__all__ = ['BagWriter', 'COMPRESSIONS', 'TopicStats']
+
+COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
+                'none': CompressionType.NONE}
+_LIBRARY = 'msm_ros mcap_logger'
+
+
+class _DirectFile:
+    """An unbuffered file for mcap's Writer: each finished chunk reaches the OS at once,
+    so it survives a SIGKILL (io.FileIO itself would be wrapped in a BufferedWriter)."""
+
+    def __init__(self, path: Path) -> None:
+        self._raw = open(path, 'wb', buffering=0)
+
+    def write(self, data: bytes) -> int:
+        view = memoryview(data)
+        while view:
+            view = view[self._raw.write(view):]
+        return len(data)
+
+    def tell(self) -> int:
+        return self._raw.tell()
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self._raw.close()
+
+
+@dataclass
+class _Channel:
+    topic: str
+    type_name: str
+    metadata: dict[str, str]
+    qos_yaml: str
+    count: int = 0
+
+
+@dataclass
+class TopicStats:
+    """Messages written per topic, and the time span (log_time, ns) over all files."""
+
+    counts: dict[str, int] = field(default_factory=dict)
+    start_ns: int | None = None
+    end_ns: int | None = None
+
+
+class BagWriter:
+    """Write a recording; add channels with :meth:`add_channel`, messages with :meth:`write`.
+
+    Args:
+        output: a ``.mcap`` file or a bag directory (see the module docstring).
+        compression: ``zstd``, ``lz4`` or ``none``.
+        chunk_size: bytes of uncompressed messages per chunk.
+        split_size: start a new file after this many bytes; 0 never.
+        split_duration_ns: start a new file after this span of log_time; 0 never.
+
+    Raises:
+        BagWriteError: the output cannot be created or written; the message names the path
+            and the OS reason. After it, the writer refuses further messages and what it had
+            written (complete chunks; whole files before a split) stays readable.
+    """
+
+    def __init__(self, output: str | os.PathLike, *, compression: str = 'zstd',
+                 chunk_size: int = 1 << 20, split_size: int = 0,
+                 split_duration_ns: int = 0) -> None:
+        if compression not in COMPRESSIONS:
+            raise ValueError(f'compression must be one of {", ".join(COMPRESSIONS)}, '
+                             f'got {compression!r}')
+        output = Path(output)
+        self._compression = COMPRESSIONS[compression]
+        self._chunk_size = int(chunk_size)
+        self._split_size = int(split_size)
+        self._split_ns = int(split_duration_ns)
+        self._directory = output.suffix != '.mcap'
+        splitting = self._directory or self._split_size > 0 or self._split_ns > 0
+        self._folder = output if self._directory else output.parent
+        self._stem = output.name if self._directory else output.stem
+        self._single = None if splitting else output
+        self.paths: list[Path] = []
+        self.stats = TopicStats()
+        self.failed: BagWriteError | None = None
+        self._channels: list[_Channel] = []
+        self._schemas: dict[str, bytes] = {}
+        self._writer: Writer | None = None
+        self._stream: _DirectFile | None = None
+        self._file_bytes = 0
+        self._file_start_ns: int | None = None
+        self._closed = False
+        self._guard(self._open, 'create')
+
+    # -- files ------------------------------------------------------------------------
+    def _guard(self, action, what: str):
+        try:
+            return action()
+        except OSError as err:
+            path = self.paths[-1] if self.paths else self._folder
+            self.failed = BagWriteError(f'cannot {what} bag file {path}: {err.strerror or err}')
+            self._abandon()
+            raise self.failed from err
+
+    def _open(self) -> None:
+        path = self._single or self._folder / f'{self._stem}_{len(self.paths)}.mcap'
+        self.paths.append(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._stream = _DirectFile(path)
+        self._writer = Writer(self._stream, chunk_size=self._chunk_size,
+                              compression=self._compression)
+        self._writer.start(profile='ros2', library=_LIBRARY)
+        self._file_bytes = 0
+        self._file_start_ns = None
+        schema_ids: dict[str, int] = {}
+        for channel in self._channels:
+            self._register(channel, schema_ids)
+        self._schema_ids = schema_ids
+
+    def _register(self, channel: _Channel, schema_ids: dict[str, int]) -> int:
+        if channel.type_name not in schema_ids:
+            schema_ids[channel.type_name] = self._writer.register_schema(
+                channel.type_name, 'ros2msg', self._schemas[channel.type_name])
+        return self._writer.register_channel(channel.topic, 'cdr',
+                                             schema_ids[channel.type_name], channel.metadata)
+
+    def _finish_file(self) -> None:
+        if self._writer is not None:
+            self._writer.finish()
+            self._stream.close()
+            self._writer = self._stream = None
+
+    def _abandon(self) -> None:
+        """After a write error: close the stream without finishing (that would fail too)."""
+        self._writer = None
+        if self._stream is not None:
+            try:
+                self._stream.close()
+            except OSError:
+                pass
+            self._stream = None
+
+    # -- public -----------------------------------------------------------------------
+    def add_channel(self, topic: str, type_name: str, offered_qos_yaml: str = '',
+                    type_hash: str = '') -> int:
+        """Register ``topic`` of ``type_name`` (``pkg/msg/Type``); returns the channel id."""
+        self._check()
+        if type_name not in self._schemas:
+            self._schemas[type_name] = schema_text(type_name).encode()
+        channel = _Channel(topic, type_name, {'offered_qos_profiles': offered_qos_yaml,
+                                              'topic_type_hash': type_hash}, offered_qos_yaml)
+        self._channels.append(channel)
+        self.stats.counts.setdefault(topic, 0)
+        return self._guard(lambda: self._register(channel, self._schema_ids), 'write')
+
+    def write(self, channel_id: int, data: bytes, log_time: int, publish_time: int) -> None:
+        """Append one serialized message (CDR bytes); times in ns."""
+        self._check()
+        if self._file_start_ns is None:
+            self._file_start_ns = log_time
+        elif ((self._split_size and self._file_bytes >= self._split_size)
+              or (self._split_ns and log_time - self._file_start_ns >= self._split_ns)):
+            self._guard(self._split, 'write')
+            self._file_start_ns = log_time
+        self._guard(lambda: self._writer.add_message(channel_id, log_time, data, publish_time),
+                    'write')
+        self._file_bytes += len(data) + 31  # record header + message fields
+        channel = self._channels[channel_id - 1]
+        channel.count += 1
+        stats = self.stats
+        stats.counts[channel.topic] += 1
+        stats.start_ns = log_time if stats.start_ns is None else min(stats.start_ns, log_time)
+        stats.end_ns = log_time if stats.end_ns is None else max(stats.end_ns, log_time)
+
+    def _split(self) -> None:
+        self._finish_file()
+        self._open()
+
+    def _check(self) -> None:
+        if self.failed is not None:
+            raise self.failed
+        if self._closed:
+            raise BagWriteError(f'bag {self.paths[-1]} is closed')
+
+    def close(self) -> None:
+        """Finalize the current file (and write metadata.yaml for a directory); idempotent."""
+        if self._closed or self.failed is not None:
+            self._closed = True
+            return
+        self._closed = True
+        self._guard(self._finish_file, 'finish')
+        if self._directory:
+            self._guard(self._write_metadata, 'write metadata.yaml of')
+
+    def __enter__(self) -> 'BagWriter':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _write_metadata(self) -> None:
+        """rosbag2's ``metadata.yaml`` (version 9) so rosbag2 tools open the directory."""
+        stats = self.stats
+        start = stats.start_ns or 0
+        info = {'rosbag2_bagfile_information': {
+            'version': 9, 'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': (stats.end_ns or 0) - start},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': sum(stats.counts.values()),
+            'topics_with_message_count': [{
+                'topic_metadata': {'name': c.topic, 'type': c.type_name,
+                                   'serialization_format': 'cdr',
+                                   'offered_qos_profiles': c.qos_yaml,
+                                   'type_description_hash': c.metadata['topic_type_hash']},
+                'message_count': c.count} for c in self._channels],
+            'compression_format': '', 'compression_mode': '',
+            'relative_file_paths': [p.name for p in self.paths],
+            'files': [],
+            'custom_data': {}, 'ros_distro': 'jazzy',
+        }}
+        (self._folder / 'metadata.yaml').write_text(yaml.safe_dump(info, sort_keys=False))

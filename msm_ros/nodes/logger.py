@@ -1,0 +1,214 @@
+"""Node ``mcap_logger`` (executable ``msm_logger``): record topics to MCAP as rosbag2 does.
+
+Subscriptions are raw (``raw=True``): the serialized CDR bytes go straight into the file,
+with log_time = the receive time (the node clock under ``use_sim_time``) and publish_time =
+the publisher's source timestamp. Topics are discovered every ``discovery_period`` s, so an
+empty ``topics`` records every topic that has a publisher, including ones that appear later.
+Each subscription requests what every publisher offers (rosbag2's adapted QoS), and the
+publishers' QoS goes into the channel metadata. The file layout, splitting and error
+behaviour are :class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM finalize the file.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import time
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+
+from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError
+from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
+from msm_ros.bag.writer import COMPRESSIONS, BagWriter
+from msm_ros.nodes.parameters import ParameterSet, Spec, non_negative, one_of, positive
+
+__all__ = ['LoggerNode', 'main', 'qos_offer']
+
+_MIB = 1 << 20
+_DRAIN = 10_000  # messages taken per callback at most
+
+
+def _topics(value: list[str] | None) -> list[str]:
+    names = list(value or [])
+    if any(not name for name in names):
+        raise ValueError('topic names must not be empty')
+    return names
+
+
+def _whole(value: int) -> int:
+    value = int(value)
+    if value < 0:
+        raise ValueError(f'must be >= 0, got {value}')
+    return value
+
+
+def specs() -> list[Spec]:
+    return [
+        Spec('topics', Parameter.Type.STRING_ARRAY, 'Topics to record (names as given, '
+             'relative names resolved in the node namespace); empty records every topic '
+             'with a publisher, including ones that appear later', _topics, read_only=True),
+        Spec('output', 'recording.mcap', 'A .mcap file, or a bag directory that gets '
+             '<name>_0.mcap, <name>_1.mcap… and metadata.yaml', str, read_only=True),
+        Spec('compression', 'zstd', 'Chunk compression: ' + ' | '.join(COMPRESSIONS),
+             one_of(*COMPRESSIONS), read_only=True, constraints=' | '.join(COMPRESSIONS)),
+        Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', _whole, read_only=True),
+        Spec('split_size', 0, 'Start a new file after this many bytes; 0 never', _whole,
+             read_only=True),
+        Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
+             'log time; 0 never', non_negative, read_only=True),
+        Spec('queue_depth', 10000, 'Subscription history depth (keep last)', _whole,
+             read_only=True),
+        Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
+             positive, read_only=True, floating_point_range=(0.01, 60.0)),
+    ]
+
+
+def qos_offer(profile: QoSProfile) -> QosOffer:
+    """The rclpy QoS profile of a publisher as :class:`~msm_ros.bag.qos.QosOffer`."""
+    return QosOffer(
+        history=profile.history.name.lower(), depth=int(profile.depth),
+        reliability=profile.reliability.name.lower(),
+        durability=profile.durability.name.lower(),
+        deadline_ns=profile.deadline.nanoseconds, lifespan_ns=profile.lifespan.nanoseconds,
+        liveliness=profile.liveliness.name.lower(),
+        liveliness_lease_duration_ns=profile.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
+
+
+def _message_class(type_name: str):
+    package, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class LoggerNode(Node):
+    """Records to :attr:`writer`; :attr:`failed` completes if the file cannot be written.
+
+    Raises:
+        BagWriteError: at construction, when the output cannot be created.
+    """
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('mcap_logger', **kwargs)
+        self.params = p = ParameterSet(self, specs())
+        self.writer = BagWriter(p['output'], compression=p['compression'],
+                                chunk_size=p['chunk_size'], split_size=p['split_size'],
+                                split_duration_ns=int(p['split_duration'] * 1e9))
+        self.failed = Future()
+        self._wanted = {self.resolve_topic_name(name) for name in p['topics']}
+        self._recording: dict[str, object] = {}
+        self._skipped: set[str] = set()
+        self._sim_time = self.get_parameter('use_sim_time').value
+        self._timer = self.create_timer(p['discovery_period'], self.discover)
+        self.discover()
+        self.get_logger().info(f'recording to {self.writer.paths[0]} ('
+                               + (', '.join(sorted(self._wanted)) or 'all topics') + ')')
+
+    def discover(self) -> None:
+        """Subscribe to every wanted topic that has appeared since the last pass."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recording or topic in self._skipped:
+                continue
+            if self._wanted and topic not in self._wanted:
+                continue
+            if not self._wanted and any(part.startswith('_') for part in topic.split('/')):
+                continue  # hidden topics, as ros2 bag record --all
+            publishers = self.get_publishers_info_by_topic(topic)
+            if publishers:
+                self._subscribe(topic, types[0], publishers)
+
+    def _subscribe(self, topic: str, type_name: str, publishers) -> None:
+        offers = [qos_offer(info.qos_profile) for info in publishers]
+        try:
+            msg_class = _message_class(type_name)
+            channel = self.writer.add_channel(topic, type_name, offered_qos_yaml(offers),
+                                              str(publishers[0].topic_type_hash))
+        except (ImportError, AttributeError, ValueError, SchemaNotFoundError) as err:
+            self._skipped.add(topic)
+            self.get_logger().warn(f'not recording {topic} ({type_name}): {err}')
+            return
+        except BagWriteError as err:
+            self._fail(err)
+            return
+        reliability, durability = adapted_request(offers)
+        qos = QoSProfile(depth=self.params['queue_depth'],
+                         reliability=ReliabilityPolicy[reliability.upper()],
+                         durability=DurabilityPolicy[durability.upper()])
+        write = self.writer.write
+        clock = self.get_clock()
+        subscription = None
+
+        def record(data: bytes, info: dict) -> None:
+            received = (clock.now().nanoseconds if self._sim_time
+                        else info['received_timestamp'] or time.time_ns())
+            write(channel, data, received, info['source_timestamp'])
+
+        def on_message(data: bytes, info: dict) -> None:
+            # The executor rebuilds its wait set for every message it hands over; taking
+            # the rest of the queue here (bounded, so timers still run) costs one take each.
+            try:
+                record(data, info)
+                handle = subscription.handle
+                with handle:
+                    for _ in range(_DRAIN):
+                        taken = handle.take_message(msg_class, True)
+                        if taken is None:
+                            break
+                        record(*taken)
+            except BagWriteError as err:
+                self._fail(err)
+
+        subscription = self.create_subscription(msg_class, topic, on_message, qos, raw=True)
+        self._recording[topic] = subscription
+        self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
+
+    def _fail(self, err: BagWriteError) -> None:
+        """One clear error, then stop recording; what is on disk stays readable."""
+        if self.failed.done():
+            return
+        self.get_logger().error(f'{err}; recording stopped')
+        self._timer.cancel()
+        for subscription in self._recording.values():
+            self.destroy_subscription(subscription)
+        self._recording.clear()
+        self.failed.set_result(err)
+
+    @property
+    def message_count(self) -> int:
+        return sum(self.writer.stats.counts.values())
+
+    def destroy_node(self) -> None:
+        """Finalize the bag (summary, indexes, metadata.yaml) before the node goes."""
+        try:
+            self.writer.close()
+        except BagWriteError as err:
+            self.get_logger().error(str(err))
+        self.get_logger().info(f'wrote {self.message_count} messages to '
+                               + ', '.join(map(str, self.writer.paths)))
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = LoggerNode()
+    except BagWriteError as err:
+        print(f'msm_logger: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 1
+    try:
+        rclpy.spin_until_future_complete(node, node.failed)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 1 if node.failed.done() else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
