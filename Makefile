@@ -15,8 +15,14 @@ $(STAMP): setup.py setup.cfg package.xml
 
 venv: $(STAMP)
 
+DEMO := output/demo
+
+# The paper's scenario recorded to MCAP, then analysed: bag, summary, CSV and plots in $(DEMO).
 demo: $(STAMP)
-	$(BIN)/msm_graph
+	$(BIN)/msm_graph --bag $(DEMO)/paper.mcap
+	$(BIN)/msm_analyze $(DEMO)/paper.mcap --output $(DEMO) --replay
+	@echo "demo: bag $(DEMO)/paper.mcap; summary $(DEMO)/summary.json; time series" \
+	  "$(DEMO)/timeseries.csv; plots $(DEMO)/momentum.png, phase_portrait.png, invariants.png, power.png"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

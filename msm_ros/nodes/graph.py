@@ -6,6 +6,10 @@ buys no parallelism; one process saves a wake-up per hop, lets Ctrl-C/SIGTERM st
 nodes together, and lets the graph read the final state and the controller's gain for the
 summary. The messages still cross DDS, exactly as between two processes. For separate
 processes run ``msm_simulator`` and ``msm_controller``.
+
+The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor and records every
+topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
+``imu`` and ``wrench``, so the bag holds the whole run.
 """
 
 from __future__ import annotations
@@ -13,14 +17,17 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.parameter import Parameter
 
 from msm_ros.config import default_params_file
 from msm_ros.nodes import runtime
 from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.logger import LoggerNode
 from msm_ros.nodes.simulator import SimulatorNode
 
 __all__ = ['main']
@@ -38,6 +45,10 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                         help='ROS params file (default: the installed config/msm.yaml)')
     parser.add_argument('--summary-json', type=Path, default=None,
                         help='also write the final summary to this JSON file')
+    parser.add_argument('--bag', type=Path, default=None,
+                        help='MCAP file or bag directory to record to (default: '
+                        'output/msm_graph_<UTC time>.mcap)')
+    parser.add_argument('--no-record', action='store_true', help='do not start the logger')
     return parser.parse_args(argv), ros_args
 
 
@@ -45,14 +56,21 @@ def main(argv: list[str] | None = None) -> int:
     options, ros_args = _parse(sys.argv[1:] if argv is None else argv)
     params_file = options.params_file or default_params_file()
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
-    simulator = controller = None
+    simulator = controller = logger = None
     executor = runtime.make_executor()
     try:
         simulator = SimulatorNode(log_summary=False)
         controller = ControllerNode()
+        if not options.no_record:
+            bag = options.bag or Path('output') / time.strftime(
+                'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
+            logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
+            executor.add_node(logger)
+            _until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
         executor.add_node(simulator)
         executor.add_node(controller)
-        runtime.spin(executor, simulator.finished)
+        if runtime.spin(executor, simulator.finished) is None and logger is not None:
+            _drain(executor, logger)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -62,13 +80,29 @@ def main(argv: list[str] | None = None) -> int:
                   f'{simulator.missed_replies} missed replies):\n{summary.format()}', flush=True)
             if options.summary_json is not None:
                 options.summary_json.write_text(json.dumps(simulator.report(summary), indent=2))
-        for node in (controller, simulator):
+        for node in (logger, controller, simulator):
             if node is not None:
                 executor.remove_node(node)
                 node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
     return 0
+
+
+def _until(executor: Executor, done, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+
+
+def _drain(executor: Executor, logger: LoggerNode, quiet: float = 0.3) -> None:
+    """Spin until the logger has heard nothing for ``quiet`` s: the last messages are in."""
+    count, changed = logger.message_count, time.monotonic()
+    deadline = changed + 5.0
+    while time.monotonic() - changed < quiet and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if logger.message_count != count:
+            count, changed = logger.message_count, time.monotonic()
 
 
 if __name__ == '__main__':

@@ -177,6 +177,11 @@ class LoggerNode(Node):
         self._recording.clear()
         self.failed.set_result(err)
 
+    def hears(self, *topics: str) -> bool:
+        """True once each topic is subscribed and matched with a publisher."""
+        subs = [self._recording.get(topic) for topic in topics]
+        return all(sub is not None and sub.get_publisher_count() > 0 for sub in subs)
+
     @property
     def message_count(self) -> int:
         return sum(self.writer.stats.counts.values())

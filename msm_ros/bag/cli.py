@@ -1,0 +1,176 @@
+"""``msm_analyze BAG``: summary JSON, time-series CSV and the paper's plots of a recording.
+
+BAG is a ``.mcap`` file or a bag directory (rosbag2's, with metadata.yaml, or split files).
+σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
+installed config/msm.yaml). ``--replay`` runs the torque law on the recorded IMU and
+compares it with the recorded wrench. Exit status: 0 done (also for a damaged file, which
+is analysed as far as it could be read and flagged in the summary), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from msm_ros.bag.analysis import analyze, replay, time_series
+from msm_ros.bag.errors import BagError, MissingTopicError
+from msm_ros.config import default_params_file
+from msm_ros.errors import MsmError
+from msm_ros.rigid_body import InertiaTensor
+
+__all__ = ['main', 'parameters_from_file']
+
+
+def parameters_from_file(path: Path) -> dict:
+    """``inertia`` and ``gain`` from a ROS params file: the controller's section first, then
+    the wildcard ``/**`` and any other node's section."""
+    try:
+        document = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as err:
+        raise BagError(f'cannot read params file {path}: {err}') from err
+    sections = sorted(document.items(), key=lambda item: (
+        item[0].strip('/') != 'msm_controller', item[0] != '/**'))
+    found: dict = {}
+    for _, section in sections:
+        params = (section or {}).get('ros__parameters', {})
+        for name in ('inertia', 'gain'):
+            if name in params and name not in found:
+                found[name] = params[name]
+    return found
+
+
+class _ProgressBar:
+    """A one-line bar on stderr, shown only for bags that take a while to read."""
+
+    def __init__(self, enabled: bool | None, threshold: int = 32 << 20) -> None:
+        self._enabled, self._threshold, self._shown = enabled, threshold, False
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._enabled is False or (self._enabled is None and total < self._threshold):
+            return
+        filled = int(30 * done / max(total, 1))
+        sys.stderr.write(f'\rreading bag [{"#" * filled}{"." * (30 - filled)}] '
+                         f'{done / 2**20:.1f}/{total / 2**20:.1f} MiB')
+        self._shown = True
+        if done >= total:
+            sys.stderr.write('\n')
+        sys.stderr.flush()
+
+
+def _parse(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog='msm_analyze', description=__doc__.split('\n')[0])
+    parser.add_argument('bag', type=Path, help='.mcap file or bag directory')
+    parser.add_argument('--output', '-o', type=Path, default=None,
+                        help='folder for summary.json, timeseries.csv and plots '
+                        '(default: <bag>_analysis next to the bag)')
+    parser.add_argument('--params-file', type=Path, default=None,
+                        help='ROS params file with inertia and gain (default: installed '
+                        'config/msm.yaml)')
+    parser.add_argument('--inertia', type=float, nargs='+', default=None,
+                        help='σ, kg·m²: 3 principal moments or 9 entries')
+    parser.add_argument('--gain', type=float, default=None, help="the paper's 2kC', s")
+    parser.add_argument('--imu-topic', default='/imu')
+    parser.add_argument('--wrench-topic', default='/wrench')
+    parser.add_argument('--tolerance-deg', type=float, default=1.0,
+                        help='alignment below which the target axis counts as reached')
+    parser.add_argument('--replay', action='store_true',
+                        help='compare the torque law on the recorded IMU with the recorded '
+                        'torque, matched by stamp')
+    parser.add_argument('--no-plots', action='store_true')
+    progress = parser.add_mutually_exclusive_group()
+    progress.add_argument('--progress', dest='progress', action='store_true', default=None)
+    progress.add_argument('--no-progress', dest='progress', action='store_false')
+    return parser.parse_args(argv)
+
+
+def run(options: argparse.Namespace) -> dict:
+    """Analyse ``options.bag``; returns the summary that was written."""
+    from msm_ros.bag.reader import read_bag
+    params = parameters_from_file(options.params_file or default_params_file())
+    inertia = InertiaTensor.from_values(options.inertia or params.get('inertia', []))
+    gain = options.gain if options.gain is not None else params.get('gain')
+    if gain is None:
+        raise BagError('no gain: give --gain or a params file that sets it')
+    gain = float(gain)
+    started = time.monotonic()
+    bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic],
+                   progress=_ProgressBar(options.progress))
+    for damage in bag.damage:
+        print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
+    imu = bag.imu(options.imu_topic)
+    try:
+        wrench = bag.wrench(options.wrench_topic)
+    except MissingTopicError:
+        if options.replay:
+            raise
+        wrench = None  # an IMU-only bag: no torque, no power
+    series = time_series(imu, wrench, inertia)
+    result = analyze(series, inertia, gain, options.tolerance_deg)
+    summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
+               'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
+               **result.as_dict()}
+    if options.replay:
+        summary['replay'] = replay(imu, wrench, inertia, gain).as_dict()
+    folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
+    columns = series.columns()
+    np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
+               delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
+    outputs = [folder / 'summary.json', folder / 'timeseries.csv']
+    if not options.no_plots:
+        from msm_ros.bag.plots import plot_all
+        outputs += plot_all(series, inertia, folder, result.target_moment)
+    summary['outputs'] = [str(p) for p in outputs]
+    summary['seconds'] = time.monotonic() - started
+    return summary
+
+
+def _report(summary: dict) -> str:
+    lines = [f"{summary['samples']} IMU samples, t = {summary['start_time']:.3f} … "
+             f"{summary['final_time']:.3f} s" + ('' if summary['complete'] else
+                                                 ' (damaged file: partial)'),
+             'final L = [{:.9f}, {:.9f}, {:.9f}] N·m·s'.format(
+                 *summary['final_angular_momentum'])]
+    if summary['target_axis'] is not None:
+        def fmt(value, unit=' s', missing='never'):
+            return missing if value is None else f'{value:.4g}{unit}'
+        lines += [
+            f"target axis {summary['target_axis']} (I = {summary['target_moment']:g} kg·m²): "
+            f"alignment {summary['alignment_deg']:.4g} deg, "
+            f"{'reached' if summary['target_reached'] else 'NOT reached'} "
+            f"(tolerance {summary['tolerance_deg']:g} deg)",
+            f"within 1 deg from {fmt(summary['convergence_time_1deg'])}, "
+            f"within 0.1 deg from {fmt(summary['convergence_time_0p1deg'])}",
+            f"gap decay rate {fmt(summary['measured_gap_decay_rate'], ' 1/s', 'n/a')} "
+            f"measured vs {fmt(summary['predicted_gap_decay_rate'], ' 1/s', 'n/a')} "
+            'linear prediction']
+    lines.append(f"energy drift {summary['energy_drift_rate']:+.3e} J/s "
+                 f"({summary['relative_energy_drift_rate']:+.3e} /s relative)")
+    if 'replay' in summary:
+        r = summary['replay']
+        lines.append(f"replay: {r['matched']} samples, |Δτ| max {r['max_abs_difference']:.3e}"
+                     f" N·m, RMS {r['rms_difference']:.3e} N·m")
+    lines.append('wrote ' + ', '.join(summary['outputs']))
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    options = _parse(sys.argv[1:] if argv is None else argv)
+    try:
+        summary = run(options)
+    except (MsmError, ValueError, OSError) as err:
+        print(f'msm_analyze: error: {err}', file=sys.stderr)
+        return 2
+    print(_report(summary))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""PNG plots of a recording in the style of the paper's figures (matplotlib, Agg backend).
+
+:func:`plot_momentum` — L components against time (Figs 1, 3, 5, …);
+:func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
+final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
+:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+
+from msm_ros.bag.analysis import TimeSeries  # noqa: E402
+from msm_ros.rigid_body import InertiaTensor  # noqa: E402
+
+__all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
+           'plot_power']
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_momentum(series: TimeSeries, path: Path, title: str = '') -> Path:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in range(3):
+        ax.plot(series.time, series.angular_momentum[:, k], label=f'$L_{k + 1}$')
+    ax.set(xlabel='t [s]', ylabel='L [N·m·s] (body frame)', title=title or 'Angular momentum')
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def _surface(ax, axes_matrix: np.ndarray, radii: np.ndarray, color: str, label: str) -> None:
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(0, np.pi, 20))
+    unit = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
+    points = (unit * radii) @ axes_matrix.T
+    ax.plot_wireframe(points[..., 0], points[..., 1], points[..., 2], color=color,
+                      linewidth=0.3, alpha=0.4, label=label)
+
+
+def plot_phase_portrait(series: TimeSeries, inertia: InertiaTensor, path: Path,
+                        title: str = '') -> Path:
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection='3d')
+    energy = float(series.energy[0])
+    _surface(ax, inertia.principal_axes, np.sqrt(2.0 * energy * inertia.principal_moments),
+             'tab:orange', f'energy ellipsoid H = {energy:.4g} J')
+    radius = float(np.sqrt(series.momentum_norm_sq[-1]))
+    _surface(ax, np.eye(3), np.full(3, radius), 'tab:blue', f'momentum sphere |L| = {radius:.4g}')
+    L = series.angular_momentum
+    ax.plot(L[:, 0], L[:, 1], L[:, 2], color='black', linewidth=0.8, label='L(t)')
+    ax.scatter(*L[0], color='green', s=30, label='start')
+    ax.scatter(*L[-1], color='red', s=30, label='end')
+    ax.set(xlabel='$L_1$', ylabel='$L_2$', zlabel='$L_3$', title=title or 'Phase portrait')
+    ax.set_box_aspect((1, 1, 1))
+    ax.legend(loc='upper left', fontsize='small')
+    return _save(fig, path)
+
+
+def plot_invariants(series: TimeSeries, path: Path, target_level: float | None = None) -> Path:
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    top.plot(series.time, series.relative_energy_drift)
+    top.set(ylabel='(H − H₀)/H₀', title='Energy (conserved by the MSM) and |L|² (its Casimir)')
+    bottom.plot(series.time, series.momentum_norm_sq, label='|L|²')
+    if target_level is not None:
+        bottom.axhline(target_level, color='gray', linestyle='--', label='2H·I_target')
+    bottom.set(xlabel='t [s]', ylabel='|L|² [N²·m²·s²]')
+    bottom.legend()
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_power(series: TimeSeries, path: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(series.time, series.power)
+    ax.set(xlabel='t [s]', ylabel='τ·ω [W]', title='Servo power (zero for eq. tau.servo.L)')
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_all(series: TimeSeries, inertia: InertiaTensor, folder: Path,
+             target_moment: float | None = None) -> list[Path]:
+    """Write the four plots into ``folder``; returns their paths."""
+    level = None if target_moment is None else 2.0 * float(series.energy[0]) * target_moment
+    return [plot_momentum(series, folder / 'momentum.png'),
+            plot_phase_portrait(series, inertia, folder / 'phase_portrait.png'),
+            plot_invariants(series, folder / 'invariants.png', level),
+            plot_power(series, folder / 'power.png')]
