@@ -45,17 +45,17 @@ def wrench_message(i: int) -> WrenchStamped:
     return msg
 
 
-def test_round_trip_through_dds_is_read_by_mcap_ros2_and_rosbags(context, tmp_path):
+def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context, tmp_path):
     from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     output = tmp_path / 'round_trip.mcap'
     args = ['--ros-args', '-p', f'output:={output}', '-p', 'discovery_period:=0.1']
-    source = rclpy.create_node('source', context=context)
+    logger = LoggerNode(context=context, cli_args=args)  # topics: [] records all of them
+    source = rclpy.create_node('source', context=context)  # topics that appear later
     imu_pub = source.create_publisher(Imu, 'imu', RELIABLE)
     wrench_pub = source.create_publisher(WrenchStamped, 'wrench', RELIABLE)
-    logger = LoggerNode(context=context, cli_args=args)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(source)
     executor.add_node(logger)

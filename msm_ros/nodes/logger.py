@@ -41,10 +41,7 @@ def _topics(value: list[str] | None) -> list[str]:
 
 
 def _whole(value: int) -> int:
-    value = int(value)
-    if value < 0:
-        raise ValueError(f'must be >= 0, got {value}')
-    return value
+    return int(non_negative(value))
 
 
 def specs() -> list[Spec]:
