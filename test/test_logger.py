@@ -64,8 +64,8 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
     for i in range(COUNT):
         imu_pub.publish(imu_message(i))
         wrench_pub.publish(wrench_message(i))
-    assert spin_until(executor, lambda: logger.writer.stats.counts.get('/imu') == COUNT
-                      and logger.writer.stats.counts.get('/wrench') == COUNT, 20.0)
+    assert spin_until(executor, lambda: logger.writer.counts.get('/imu') == COUNT
+                      and logger.writer.counts.get('/wrench') == COUNT, 20.0)
     executor.shutdown()
     logger.destroy_node()
     source.destroy_node()

@@ -15,7 +15,7 @@ closed, so every split file is readable on its own.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
@@ -24,7 +24,7 @@ from mcap.writer import CompressionType, Writer
 from msm_ros.bag.errors import BagWriteError
 from msm_ros.bag.schema import schema_text
 
-__all__ = ['BagWriter', 'COMPRESSIONS', 'TopicStats']
+__all__ = ['BagWriter', 'COMPRESSIONS']
 
 COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}
@@ -63,15 +63,6 @@ class _Channel:
     count: int = 0
 
 
-@dataclass
-class TopicStats:
-    """Messages written per topic, and the time span (log_time, ns) over all files."""
-
-    counts: dict[str, int] = field(default_factory=dict)
-    start_ns: int | None = None
-    end_ns: int | None = None
-
-
 class BagWriter:
     """Write a recording; add channels with :meth:`add_channel`, messages with :meth:`write`.
 
@@ -105,7 +96,8 @@ class BagWriter:
         self._stem = output.name if self._directory else output.stem
         self._single = None if splitting else output
         self.paths: list[Path] = []
-        self.stats = TopicStats()
+        self.start_ns: int | None = None  # log time span over all files, ns
+        self.end_ns: int | None = None
         self.failed: BagWriteError | None = None
         self._channels: list[_Channel] = []
         self._schemas: dict[str, bytes] = {}
@@ -117,14 +109,18 @@ class BagWriter:
         self._guard(self._open, 'create')
 
     # -- files ------------------------------------------------------------------------
+    def _failure(self, err: OSError, what: str) -> BagWriteError:
+        """Record the first write error; the stream is dropped, the file keeps its chunks."""
+        path = self.paths[-1] if self.paths else self._folder
+        self.failed = BagWriteError(f'cannot {what} bag file {path}: {err.strerror or err}')
+        self._abandon()
+        return self.failed
+
     def _guard(self, action, what: str):
         try:
             return action()
         except OSError as err:
-            path = self.paths[-1] if self.paths else self._folder
-            self.failed = BagWriteError(f'cannot {what} bag file {path}: {err.strerror or err}')
-            self._abandon()
-            raise self.failed from err
+            raise self._failure(err, what) from err
 
     def _open(self) -> None:
         path = self._single or self._folder / f'{self._stem}_{len(self.paths)}.mcap'
@@ -174,27 +170,39 @@ class BagWriter:
         channel = _Channel(topic, type_name, {'offered_qos_profiles': offered_qos_yaml,
                                               'topic_type_hash': type_hash}, offered_qos_yaml)
         self._channels.append(channel)
-        self.stats.counts.setdefault(topic, 0)
         return self._guard(lambda: self._register(channel, self._schema_ids), 'write')
 
     def write(self, channel_id: int, data: bytes, log_time: int, publish_time: int) -> None:
-        """Append one serialized message (CDR bytes); times in ns."""
-        self._check()
+        """Append one serialized message (CDR bytes); times in ns. The recording hot path."""
+        if self._writer is None:
+            self._check()
         if self._file_start_ns is None:
             self._file_start_ns = log_time
+            if self.start_ns is None:
+                self.start_ns = self.end_ns = log_time
         elif ((self._split_size and self._file_bytes >= self._split_size)
               or (self._split_ns and log_time - self._file_start_ns >= self._split_ns)):
             self._guard(self._split, 'write')
             self._file_start_ns = log_time
-        self._guard(lambda: self._writer.add_message(channel_id, log_time, data, publish_time),
-                    'write')
+        try:
+            self._writer.add_message(channel_id, log_time, data, publish_time)
+        except OSError as err:
+            raise self._failure(err, 'write') from err
         self._file_bytes += len(data) + 31  # record header + message fields
-        channel = self._channels[channel_id - 1]
-        channel.count += 1
-        stats = self.stats
-        stats.counts[channel.topic] += 1
-        stats.start_ns = log_time if stats.start_ns is None else min(stats.start_ns, log_time)
-        stats.end_ns = log_time if stats.end_ns is None else max(stats.end_ns, log_time)
+        self._channels[channel_id - 1].count += 1
+        if log_time > self.end_ns:
+            self.end_ns = log_time
+        elif log_time < self.start_ns:
+            self.start_ns = log_time
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Messages written per topic."""
+        return {channel.topic: channel.count for channel in self._channels}
+
+    @property
+    def message_count(self) -> int:
+        return sum(channel.count for channel in self._channels)
 
     def _split(self) -> None:
         self._finish_file()
@@ -224,13 +232,12 @@ class BagWriter:
 
     def _write_metadata(self) -> None:
         """rosbag2's ``metadata.yaml`` (version 9) so rosbag2 tools open the directory."""
-        stats = self.stats
-        start = stats.start_ns or 0
+        start = self.start_ns or 0
         info = {'rosbag2_bagfile_information': {
             'version': 9, 'storage_identifier': 'mcap',
-            'duration': {'nanoseconds': (stats.end_ns or 0) - start},
+            'duration': {'nanoseconds': (self.end_ns or 0) - start},
             'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': sum(stats.counts.values()),
+            'message_count': self.message_count,
             'topics_with_message_count': [{
                 'topic_metadata': {'name': c.topic, 'type': c.type_name,
                                    'serialization_format': 'cdr',

@@ -181,7 +181,7 @@ class LoggerNode(Node):
 
     @property
     def message_count(self) -> int:
-        return sum(self.writer.stats.counts.values())
+        return self.writer.message_count
 
     def destroy_node(self) -> None:
         """Finalize the bag (summary, indexes, metadata.yaml) before the node goes."""
