@@ -2,7 +2,7 @@
 
 One run: the publisher (a child process, pre-serialized messages with the sequence number
 in header.stamp) first measures its own maximum rate for ``--probe`` s with the logger
-recording, then publishes at ``--rate`` msgs/s (default: the larger of 20,000 and 0.8× that
+recording, then publishes at ``--rate`` msgs/s (default: the larger of 20,000 and 0.82× that
 maximum) for ``--duration`` s. The logger (``msm_logger``, a separate process) is stopped
 with SIGINT; the file is decoded with :mod:`msm_ros.bag.cdr` and the loss is counted by
 sequence number. Prints one JSON line.
@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 
 _PROBE_BASE = 1 << 40  # sequence numbers of the probe phase start here
+#: Reliable keep-last history of the publisher.
+PUBLISHER_DEPTH = 5000
 
 
 def publish(rate: float, duration: float, probe: float, out: Path) -> None:
@@ -35,7 +37,7 @@ def publish(rate: float, duration: float, probe: float, out: Path) -> None:
 
     rclpy.init()
     node = rclpy.create_node('throughput_publisher')
-    pub = node.create_publisher(Imu, 'imu', QoSProfile(depth=1000,
+    pub = node.create_publisher(Imu, 'imu', QoSProfile(depth=PUBLISHER_DEPTH,
                                                        reliability=ReliabilityPolicy.RELIABLE))
     msg = Imu()
     msg.header.frame_id = 'body'
@@ -54,14 +56,19 @@ def publish(rate: float, duration: float, probe: float, out: Path) -> None:
         send(seq)
         seq += 1
     max_rate = (seq - _PROBE_BASE) / (time.perf_counter() - start)
-    rate = rate or max(20_000.0, 0.8 * max_rate)
+    rate = rate or max(20_000.0, 0.82 * max_rate)  # a margin over the 0.8× target
     time.sleep(1.0)
-    count, start = int(rate * duration), time.perf_counter()
-    for seq in range(count):
-        while time.perf_counter() - start < seq / rate:
-            pass
-        send(seq)
-    elapsed = time.perf_counter() - start
+    # Paced like a driver, not a spin loop: every millisecond send what is due, then sleep,
+    # so the publisher leaves the logger's process (and its DDS threads) the other core.
+    count, start, seq = int(rate * duration), time.perf_counter(), 0
+    while seq < count:
+        due = min(count, int((time.perf_counter() - start) * rate) + 1)
+        while seq < due:
+            send(seq)
+            seq += 1
+        last = time.perf_counter()
+        time.sleep(0.001)
+    elapsed = (last - start) * count / (count - 1)  # the pace up to the last message sent
     time.sleep(2.0)
     out.write_text(json.dumps({'publisher_max_rate': max_rate, 'rate': rate, 'sent': count,
                                'achieved_rate': count / elapsed}))
