@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
+from mcap.reader import make_reader
 from scipy.integrate import solve_ivp
 
 from conftest import executable
@@ -120,12 +121,20 @@ def test_outputs_csv_json_and_the_four_plots(major, tmp_path):
     assert summary['samples'] == table.size
 
 
-def test_truncated_file_is_analysed_as_far_as_it_reads(major, tmp_path, capsys):
+@pytest.mark.parametrize('damage', ['truncated', 'corrupted'])
+def test_damaged_file_is_analysed_as_far_as_it_reads(major, tmp_path, capsys, damage):
     _, momentum, bag = major
-    data = bag.read_bytes()
-    cut = tmp_path / 'cut.mcap'
-    cut.write_bytes(data[:len(data) // 2])
-    summary = analyse(cut, tmp_path / 'out', '--gain', '0.1', '--no-plots')
+    data = bytearray(bag.read_bytes())
+    if damage == 'truncated':
+        data = data[:len(data) // 2]
+    else:  # flip bytes inside the third chunk: its CRC (or lz4 frame) no longer checks out
+        with open(bag, 'rb') as f:
+            chunk = make_reader(f).get_summary().chunk_indexes[2]
+        middle = chunk.chunk_start_offset + chunk.chunk_length // 2
+        data[middle:middle + 16] = bytes(b ^ 0xFF for b in data[middle:middle + 16])
+    broken = tmp_path / f'{damage}.mcap'
+    broken.write_bytes(bytes(data))
+    summary = analyse(broken, tmp_path / 'out', '--gain', '0.1', '--no-plots')
     assert summary['complete'] is False and 'broke off after byte' in summary['damage'][0]
     assert 0 < summary['samples'] < len(momentum)
     np.testing.assert_allclose(summary['final_angular_momentum'],

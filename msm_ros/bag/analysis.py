@@ -50,9 +50,10 @@ def match_stamps(a: NDArray[np.int64], b: NDArray[np.int64]) -> tuple[NDArray, N
 
 @dataclass(frozen=True)
 class TimeSeries:
-    """Per-sample quantities; shapes (N,) or (N, 3); ``torque``/``power`` NaN where no
-    wrench carries the sample's stamp."""
+    """Per-sample quantities; shapes (N,) or (N, 3); ``time`` in s since the first sample
+    (stamped ``start_stamp`` s); ``torque``/``power`` NaN where no wrench has the stamp."""
 
+    start_stamp: float
     time: Array
     angular_velocity: Array
     angular_momentum: Array
@@ -92,7 +93,8 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         ia, ib = match_stamps(stamps, wrench.stamp_ns)
         torque[ia] = wrench.torque[ib]
     return TimeSeries(
-        time=stamps / _NS, angular_velocity=omega, angular_momentum=momentum, energy=energy,
+        start_stamp=stamps[0] / _NS if stamps.size else 0.0,
+        time=(stamps - stamps[:1]) / _NS, angular_velocity=omega, angular_momentum=momentum, energy=energy,
         momentum_norm_sq=norm_sq, casimir=0.5 * norm_sq,
         axis_angles=inertia.axis_angles(momentum),
         torque=torque, power=np.einsum('ij,ij->i', torque, omega),
@@ -123,10 +125,11 @@ def settling_time(time: Array, angle: Array, threshold: float) -> float | None:
 
 @dataclass(frozen=True)
 class Analysis:
-    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹)."""
+    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹); times are
+    seconds since the first IMU sample, whose header stamp is ``start_stamp`` s."""
 
     samples: int
-    start_time: float
+    start_stamp: float
     final_time: float
     final_angular_momentum: list[float]
     final_momentum_norm: float
@@ -185,7 +188,7 @@ def analyze(series: TimeSeries, inertia: InertiaTensor, gain: float,
     drift_rate = _slope(t, energy)
     power = series.power[np.isfinite(series.power)]
     return Analysis(
-        samples=int(t.size), start_time=float(t[0]), final_time=float(t[-1]),
+        samples=int(t.size), start_stamp=float(series.start_stamp), final_time=float(t[-1]),
         final_angular_momentum=series.angular_momentum[-1].tolist(),
         final_momentum_norm=float(np.sqrt(series.momentum_norm_sq[-1])),
         initial_energy=float(energy[0]), final_energy=float(energy[-1]),

@@ -133,8 +133,8 @@ def run(options: argparse.Namespace) -> dict:
 
 
 def _report(summary: dict) -> str:
-    lines = [f"{summary['samples']} IMU samples, t = {summary['start_time']:.3f} … "
-             f"{summary['final_time']:.3f} s" + ('' if summary['complete'] else
+    lines = [f"{summary['samples']} IMU samples over {summary['final_time']:.3f} s from "
+             f"stamp {summary['start_stamp']:.3f} s" + ('' if summary['complete'] else
                                                  ' (damaged file: partial)'),
              'final L = [{:.9f}, {:.9f}, {:.9f}] N·m·s'.format(
                  *summary['final_angular_momentum'])]

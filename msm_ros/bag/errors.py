@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from msm_ros.errors import MsmError
 
-__all__ = ['BagError', 'BagWriteError', 'SchemaNotFoundError', 'TruncatedBagError',
-           'MissingTopicError', 'UnknownSchemaError']
+__all__ = ['BagError', 'BagWriteError', 'SchemaNotFoundError', 'MissingTopicError',
+           'UnknownSchemaError']
 
 
 class BagError(MsmError):
@@ -18,14 +18,6 @@ class BagWriteError(BagError, OSError):
 
 class SchemaNotFoundError(BagError, LookupError):
     """No installed ``share/<pkg>/msg/<Type>.msg`` for a message type."""
-
-
-class TruncatedBagError(BagError):
-    """A file ended or broke off mid-record; ``messages`` says how much could be read."""
-
-    def __init__(self, message: str, messages: int = 0) -> None:
-        super().__init__(message)
-        self.messages = messages
 
 
 class MissingTopicError(BagError, LookupError):

@@ -2,8 +2,8 @@
 
 A bag directory is read through its ``metadata.yaml`` (``relative_file_paths``) or, without
 one, as its ``*.mcap`` files in name order. Every file is scanned linearly with mcap's
-stream reader, which needs no summary, so a file cut short (SIGKILL, disk full) or broken
-mid-record yields every message before the break; :attr:`Bag.damage` says where it stopped.
+stream reader, which needs no summary and checks the chunk CRCs, so a file cut short
+(SIGKILL, disk full) or corrupted yields every message before the break; :attr:`Bag.damage` says where it stopped.
 Payloads stay as bytes until :meth:`Bag.imu` / :meth:`Bag.wrench` decode them vectorized.
 """
 
@@ -142,7 +142,7 @@ def _read_file(file: Path, bag: Bag, wanted: set[str] | None, progress: Progress
     last_time = None
     good = 0  # end of the last record read whole
     with open(file, 'rb') as stream:
-        reader = StreamReader(stream, emit_chunks=False)
+        reader = StreamReader(stream, emit_chunks=False, validate_crcs=True)
         try:
             for index, record in enumerate(reader.records):
                 if isinstance(record, Message):
