@@ -185,7 +185,7 @@ def analyze(series: TimeSeries, inertia: InertiaTensor, gain: float,
         if inside is not None and np.count_nonzero(inside) >= 10:
             measured = -_slope(t[inside], np.log(relative_gap[inside]))
             window = [float(t[inside][0]), float(t[inside][-1])]
-    drift_rate = _slope(t, energy)
+    drift_rate = float(energy[-1] - energy[0]) / float(t[-1] - t[0])  # mean ΔH/Δt, J/s
     power = series.power[np.isfinite(series.power)]
     return Analysis(
         samples=int(t.size), start_stamp=float(series.start_stamp), final_time=float(t[-1]),
