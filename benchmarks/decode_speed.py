@@ -38,8 +38,9 @@ def main() -> None:
     parser.add_argument('--count', type=int, default=1_000_000)
     count = parser.parse_args().count
     data = payloads(count)
-    decoder = DecoderFactory().decoder_for(
-        'cdr', Schema(id=1, name=IMU_TYPE, encoding='ros2msg', data=schema_text(IMU_TYPE).encode()))
+    schema = Schema(id=1, name=IMU_TYPE, encoding='ros2msg',
+                    data=schema_text(IMU_TYPE).encode())
+    decoder = DecoderFactory().decoder_for('cdr', schema)
 
     start = time.perf_counter()
     series = decode_imu(data)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import resource
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +44,8 @@ def wrench_message(i: int) -> WrenchStamped:
     return msg
 
 
-def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context, tmp_path):
+def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context,
+                                                                                 tmp_path):
     from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore

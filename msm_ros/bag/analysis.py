@@ -94,7 +94,8 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         torque[ia] = wrench.torque[ib]
     return TimeSeries(
         start_stamp=stamps[0] / _NS if stamps.size else 0.0,
-        time=(stamps - stamps[:1]) / _NS, angular_velocity=omega, angular_momentum=momentum, energy=energy,
+        time=(stamps - stamps[:1]) / _NS, angular_velocity=omega, angular_momentum=momentum,
+        energy=energy,
         momentum_norm_sq=norm_sq, casimir=0.5 * norm_sq,
         axis_angles=inertia.axis_angles(momentum),
         torque=torque, power=np.einsum('ij,ij->i', torque, omega),

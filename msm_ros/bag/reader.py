@@ -3,7 +3,8 @@
 A bag directory is read through its ``metadata.yaml`` (``relative_file_paths``) or, without
 one, as its ``*.mcap`` files in name order. Every file is scanned linearly with mcap's
 stream reader, which needs no summary and checks the chunk CRCs, so a file cut short
-(SIGKILL, disk full) or corrupted yields every message before the break; :attr:`Bag.damage` says where it stopped.
+(SIGKILL, disk full) or corrupted yields every message before the break;
+:attr:`Bag.damage` says where it stopped.
 Payloads stay as bytes until :meth:`Bag.imu` / :meth:`Bag.wrench` decode them vectorized.
 """
 
