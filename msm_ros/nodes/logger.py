@@ -6,7 +6,8 @@ the publisher's source timestamp. Topics are discovered every ``discovery_period
 empty ``topics`` records every topic that has a publisher, including ones that appear later.
 Each subscription requests what every publisher offers (rosbag2's adapted QoS), and the
 publishers' QoS goes into the channel metadata. The file layout, splitting and error
-behaviour are :class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM finalize the file.
+behaviour are :class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM end the spin
+(:mod:`msm_ros.nodes.runtime`) and the file is finalized with every message taken.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from rclpy.task import Future
 from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError
 from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
 from msm_ros.bag.writer import COMPRESSIONS, BagWriter
+from msm_ros.nodes import runtime
 from msm_ros.nodes.parameters import ParameterSet, Spec, non_negative, one_of, positive
 
 __all__ = ['LoggerNode', 'main', 'qos_offer']
@@ -195,18 +197,21 @@ class LoggerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
+    runtime.init(args)
     try:
         node = LoggerNode()
     except BagWriteError as err:
         print(f'msm_logger: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 1
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        rclpy.spin_until_future_complete(node, node.failed)
+        runtime.spin(executor, node.failed)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 1 if node.failed.done() else 0
