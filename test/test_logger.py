@@ -203,3 +203,17 @@ def test_disk_full_stops_recording_once_and_keeps_what_was_written(context, tmp_
     bag = read_bag(output)
     stamps = bag.imu().stamp_ns // 1_000_000_000
     assert 0 < stamps.size < 1000 and stamps.tolist() == list(range(stamps.size))
+
+
+def test_msm_graph_records_by_default_and_not_with_no_record(tmp_path):
+    for flag, expect_bag in (([], True), (['--no-record'], False)):
+        folder = tmp_path / ('on' if expect_bag else 'off')
+        folder.mkdir()
+        subprocess.run([executable('msm_graph'), *flag, '--ros-args', '-p',
+                        'simulator:duration:=1.0'], cwd=folder, check=True,
+                       capture_output=True, timeout=120)
+        bags = list(folder.glob('output/msm_graph_*.mcap'))
+        assert len(bags) == (1 if expect_bag else 0)
+        if expect_bag:  # the whole run: every sample from t = 0 to 1 s and its reply
+            stamps = read_bag(bags[0]).wrench().stamp_ns
+            assert np.unique(stamps).tolist() == [k * 100_000_000 for k in range(11)]
