@@ -49,7 +49,7 @@ class _ProgressBar:
     """A one-line bar on stderr, shown only for bags that take a while to read."""
 
     def __init__(self, enabled: bool | None, threshold: int = 32 << 20) -> None:
-        self._enabled, self._threshold, self._shown = enabled, threshold, False
+        self._enabled, self._threshold = enabled, threshold
 
     def __call__(self, done: int, total: int) -> None:
         if self._enabled is False or (self._enabled is None and total < self._threshold):
@@ -57,7 +57,6 @@ class _ProgressBar:
         filled = int(30 * done / max(total, 1))
         sys.stderr.write(f'\rreading bag [{"#" * filled}{"." * (30 - filled)}] '
                          f'{done / 2**20:.1f}/{total / 2**20:.1f} MiB')
-        self._shown = True
         if done >= total:
             sys.stderr.write('\n')
         sys.stderr.flush()

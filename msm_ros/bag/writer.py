@@ -58,8 +58,7 @@ class _DirectFile:
 class _Channel:
     topic: str
     type_name: str
-    metadata: dict[str, str]
-    qos_yaml: str
+    metadata: dict[str, str]  # offered_qos_profiles, topic_type_hash
     count: int = 0
 
 
@@ -112,7 +111,10 @@ class BagWriter:
     def _failure(self, err: OSError, what: str) -> BagWriteError:
         """Record the first write error; the stream is dropped, the file keeps its chunks."""
         path = self.paths[-1] if self.paths else self._folder
-        self.failed = BagWriteError(f'cannot {what} bag file {path}: {err.strerror or err}')
+        reason = err.strerror or str(err)
+        if err.filename and str(err.filename) != str(path):
+            reason += f' ({err.filename})'
+        self.failed = BagWriteError(f'cannot {what} bag file {path}: {reason}')
         self._abandon()
         return self.failed
 
@@ -168,7 +170,7 @@ class BagWriter:
         if type_name not in self._schemas:
             self._schemas[type_name] = schema_text(type_name).encode()
         channel = _Channel(topic, type_name, {'offered_qos_profiles': offered_qos_yaml,
-                                              'topic_type_hash': type_hash}, offered_qos_yaml)
+                                              'topic_type_hash': type_hash})
         self._channels.append(channel)
         return self._guard(lambda: self._register(channel, self._schema_ids), 'write')
 
@@ -241,7 +243,7 @@ class BagWriter:
             'topics_with_message_count': [{
                 'topic_metadata': {'name': c.topic, 'type': c.type_name,
                                    'serialization_format': 'cdr',
-                                   'offered_qos_profiles': c.qos_yaml,
+                                   'offered_qos_profiles': c.metadata['offered_qos_profiles'],
                                    'type_description_hash': c.metadata['topic_type_hash']},
                 'message_count': c.count} for c in self._channels],
             'compression_format': '', 'compression_mode': '',

@@ -24,6 +24,7 @@ import rclpy
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.parameter import Parameter
 
+from msm_ros.bag.errors import BagWriteError
 from msm_ros.config import default_params_file
 from msm_ros.nodes import runtime
 from msm_ros.nodes.controller import ControllerNode
@@ -57,14 +58,16 @@ def main(argv: list[str] | None = None) -> int:
     params_file = options.params_file or default_params_file()
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
     simulator = controller = logger = None
+    status = 0
     executor = runtime.make_executor()
     try:
-        simulator = SimulatorNode(log_summary=False)
-        controller = ControllerNode()
         if not options.no_record:
             bag = options.bag or Path('output') / time.strftime(
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
             logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
+        simulator = SimulatorNode(log_summary=False)
+        controller = ControllerNode()
+        if logger is not None:
             executor.add_node(logger)
             _until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
         executor.add_node(simulator)
@@ -73,6 +76,9 @@ def main(argv: list[str] | None = None) -> int:
             _drain(executor, logger)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except BagWriteError as err:  # an unwritable --bag: say so once, run nothing
+        print(f'msm_graph: {err}', file=sys.stderr)
+        status = 1
     finally:
         if simulator is not None and controller is not None:
             summary = simulator.summary(controller.params['gain'])
@@ -86,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
                 node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-    return 0
+    return status
 
 
 def _until(executor: Executor, done, timeout: float) -> None:
