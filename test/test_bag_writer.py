@@ -116,3 +116,19 @@ def test_writer_names_the_path_it_cannot_create(tmp_path):
     blocker.write_text('x')
     with pytest.raises(BagWriteError, match='cannot create bag file'):
         BagWriter(blocker / 'sub' / 'bag.mcap')
+
+
+def test_offered_qos_yaml_and_adapted_request_follow_rosbag2():
+    from rosbags.rosbag2.metadata import parse_qos
+    from msm_ros.bag.qos import INFINITE_NS, QosOffer, adapted_request, offered_qos_yaml
+    reliable = QosOffer(depth=7, durability='transient_local', deadline_ns=1_500_000_000)
+    best_effort = QosOffer(reliability='best_effort')
+    profiles = yaml.safe_load(offered_qos_yaml([reliable, best_effort]))
+    assert profiles[0]['deadline'] == {'sec': 1, 'nsec': 500_000_000}
+    assert profiles[1]['lifespan'] == {'sec': INFINITE_NS // 10**9, 'nsec': INFINITE_NS % 10**9}
+    assert [p['reliability'] for p in profiles] == ['reliable', 'best_effort']
+    parsed = parse_qos(offered_qos_yaml([reliable]))  # what rosbags reads back
+    assert parsed[0].depth == 7 and parsed[0].durability.name == 'TRANSIENT_LOCAL'
+    # Request only what every publisher offers, so the recorder hears all of them.
+    assert adapted_request([reliable, best_effort]) == ('best_effort', 'volatile')
+    assert adapted_request([reliable, reliable]) == ('reliable', 'transient_local')
