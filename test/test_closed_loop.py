@@ -1,7 +1,8 @@
 """The paper's six cases through real DDS, simulator and controller as separate processes.
 
 Each case runs msm_simulator (lockstep) and msm_controller as child processes with a params
-file; this test listens on ``imu`` like any other node and checks the final state itself:
+file (a generous lockstep timeout: on a loaded machine a late reply must wait, not count as
+missed); this test listens on ``imu`` like any other node and checks the final state itself:
 alignment with the axis the gain selects within 0.1°, |L| = √(2H·I_target) to 1e-4, and
 the reported H drift against the exact energy audit and the sampling estimate.
 """
@@ -44,6 +45,7 @@ def write_params(path, gain, momentum, duration):
     dt: 0.1
     control_period: 0.1
     duration: {duration}
+    lockstep_timeout: 30.0
 /msm_controller:
   ros__parameters:
     gain: {gain}

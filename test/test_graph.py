@@ -19,9 +19,11 @@ def test_graph_runs_the_paper_scenario_to_its_duration_and_writes_the_summary(tm
     out = tmp_path / 'summary.json'
     result = subprocess.run(
         [executable('msm_graph'), '--summary-json', str(out), '--ros-args',
-         '-p', 'simulator:duration:=100.0'], capture_output=True, text=True, timeout=300)
+         '-p', 'simulator:duration:=100.0'], capture_output=True, text=True, timeout=300,
+        cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert 'msm_graph summary' in result.stdout and 'target: major axis (I = 10 kg·m²' in result.stdout
+    assert 'msm_graph summary' in result.stdout
+    assert 'target: major axis (I = 10 kg·m²' in result.stdout
     summary = json.loads(out.read_text())
     assert summary['time'] == 100.0 and summary['steps'] == 1000
     assert summary['missed_replies'] == 0
@@ -34,10 +36,10 @@ def test_graph_runs_the_paper_scenario_to_its_duration_and_writes_the_summary(tm
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
-def test_graph_stops_on_a_signal_with_exit_code_zero_and_a_summary(signum):
+def test_graph_stops_on_a_signal_with_exit_code_zero_and_a_summary(signum, tmp_path):
     proc = subprocess.Popen([executable('msm_graph'), '--ros-args', '-p',
                              'simulator:duration:=0.0'], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+                            stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
     try:
         time.sleep(4.0)  # start-up and some lockstep steps
         assert proc.poll() is None
