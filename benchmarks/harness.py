@@ -29,14 +29,14 @@ def isolate_dds() -> None:
     os.environ.pop('ROS_STATIC_PEERS', None)
 
 
-def make_executor(kind: str, context=None):
+def make_executor(kind: str):
     """``single`` (rclpy SingleThreadedExecutor) or ``events`` (msm_ros.nodes.runtime's)."""
     if kind == 'single':
         from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
+        return SingleThreadedExecutor()
     if kind == 'events':
         from msm_ros.nodes.runtime import make_executor as events_executor
-        return events_executor(context)
+        return events_executor()
     raise ValueError(f'executor must be one of {EXECUTORS}, got {kind!r}')
 
 

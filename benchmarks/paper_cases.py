@@ -1,7 +1,8 @@
 """The paper's six cases (Figs 1–12: 2kC' = ±0.1 s, three L(0)) through the DDS graph, end to end.
 
-Each case is one ``msm_graph`` process (config/msm.yaml: lockstep, dt = control period
-= 0.1 s, 1500 s of sim time = 15,000 closed-loop steps through DDS), on its own
+Each case is one ``msm_graph`` process as a user runs it (config/msm.yaml: lockstep,
+dt = control period = 0.1 s, 1500 s of sim time = 15,000 closed-loop steps through DDS,
+recorded to an MCAP bag by the logger, which is the default), on its own
 ROS_DOMAIN_ID, ``--jobs`` at a time. The figure is the wall time from the first start to
 the last exit, start-up and discovery included.
 
@@ -31,7 +32,8 @@ def run_case(index: int, gain: float, momentum: tuple, folder: Path, domain: int
     env = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     start = time.perf_counter()
-    subprocess.run([str(BIN / 'msm_graph'), '--summary-json', str(summary), '--ros-args',
+    subprocess.run([str(BIN / 'msm_graph'), '--summary-json', str(summary),
+                    '--bag', str(folder / f'case{index}.mcap'), '--ros-args',
                     '--log-level', 'warn',
                     '-p', 'simulator:initial_angular_momentum:=[%s]' % ','.join(map(str, momentum)),
                     '-p', f'msm_controller:gain:={gain}'],

@@ -26,7 +26,7 @@ from typing import Callable, Iterator
 import numpy as np
 import rclpy
 from geometry_msgs.msg import WrenchStamped
-from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -165,17 +165,16 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
 def serve(role: str, kind: str) -> None:
     """Child process: the echo or the MSM controller, spun as the msm_ros mains spin."""
     from msm_ros.nodes.controller import ControllerNode
-    rclpy.init()
+    runtime.init()
     node = Echo() if role == 'echo' else ControllerNode()
+    executor = make_executor(kind)
+    executor.add_node(node)
     try:
-        if kind == 'events':
-            runtime.spin(node)
-        else:
-            rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):  # SIGTERM from the parent
-        pass
+        runtime.spin(executor)  # until SIGTERM from the parent
     finally:
+        executor.remove_node(node)
         node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
 
 

@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
@@ -28,18 +27,20 @@ _QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 def count(path: Path) -> None:
     """Child: count Imu messages on ``rate_imu`` until terminated, then write the count."""
-    rclpy.init()
+    runtime.init()
     node = Node('imu_counter')
     received = [0]
     node.create_subscription(Imu, 'rate_imu', lambda _: received.__setitem__(0, received[0] + 1),
                              _QOS)
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        runtime.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        runtime.spin(executor)  # until SIGTERM from the parent
     finally:
         path.write_text(str(received[0]))
+        executor.remove_node(node)
         node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
 
 

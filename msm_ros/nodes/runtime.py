@@ -1,48 +1,57 @@
-"""The executor every msm_ros process spins with, chosen once here.
+"""Start-up and spinning shared by the executables.
 
-rclpy's EventsExecutor (``rclpy.experimental``, C++ event queue) runs the Imu → wrench
-ping-pong about 2-4× faster than SingleThreadedExecutor and has the better latency tail
-(benchmarks/pingpong.py, benchmarks/latency.py). In Jazzy its ``spin()`` serves no
-callbacks and its C++ wait neither returns on Ctrl-C nor on SIGTERM, so :func:`spin` runs
-``spin_until_future_complete`` in short slices and gives the interpreter the signals in
-between, behaving like ``rclpy.spin`` (KeyboardInterrupt, ExternalShutdownException).
+rclpy's own signal handler shuts the context down from under a running executor, which can
+surface as an exception in the middle of taking a message; here SIGINT and SIGTERM instead
+resolve a future, the executor loop returns, and the node is torn down in order, so every
+executable stops with exit code 0 and can still report its final state.
+
+The executor is rclpy's EventsExecutor (``rclpy.experimental``, a C++ event queue): it runs
+the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor, with the better tail
+(benchmarks/pingpong.py, docs/performance.md). Its ``spin()`` serves no callbacks in Jazzy,
+so :func:`spin` serves them with ``spin_until_future_complete`` in slices of ``_POLL``
+seconds and looks at the signals in between.
 """
 
 from __future__ import annotations
 
-from rclpy.context import Context
-from rclpy.executors import Executor, ExternalShutdownException
+import signal
+from typing import Sequence
+
+import rclpy
+from rclpy.executors import Executor
 from rclpy.experimental.events_executor import EventsExecutor
-from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-__all__ = ['make_executor', 'spin']
+__all__ = ['init', 'make_executor', 'spin']
 
-_SLICE = 0.1  # s of C++ waiting between two returns to the interpreter (signal latency)
-
-
-def make_executor(context: Context | None = None) -> Executor:
-    """A new EventsExecutor on ``context`` (the default context if None)."""
-    return EventsExecutor(context=context)
+#: Longest wait in the executor, s: how late a signal may be noticed on an idle graph.
+_POLL = 0.1
 
 
-def spin(*nodes: Node, until: Future | None = None) -> None:
-    """Serve ``nodes`` (one context) until ``until`` completes or the context shuts down.
+def init(args: Sequence[str] | None = None) -> None:
+    """``rclpy.init`` without rclpy's signal handlers (see :func:`spin`)."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
-    Exceptions (KeyboardInterrupt, ExternalShutdownException) propagate to the caller,
-    as with ``rclpy.spin``.
-    """
+
+def make_executor() -> Executor:
+    """A new EventsExecutor on the default context."""
+    return EventsExecutor()
+
+
+def spin(executor: Executor, until: Future | None = None) -> int | None:
+    """Spin until ``until`` completes or SIGINT/SIGTERM arrives; returns the signal, if any."""
+    received: list[int] = []
+
+    def on_signal(signum, _frame) -> None:
+        received.append(signum)
+
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     until = Future() if until is None else until
-    context = nodes[0].context
-    executor = make_executor(context)
-    for node in nodes:
-        executor.add_node(node)
     try:
-        while not until.done():
-            if not context.ok():
-                raise ExternalShutdownException()
-            executor.spin_until_future_complete(until, timeout_sec=_SLICE)
+        while not received and not until.done() and executor.context.ok():
+            executor.spin_until_future_complete(until, timeout_sec=_POLL)
     finally:
-        for node in nodes:
-            executor.remove_node(node)
-        executor.shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return received[0] if received else None

@@ -9,10 +9,21 @@ wall time, with zero torque, counted and logged). Until the first reply it re-se
 first sample, so start-up order and DDS discovery do not matter.
 ``realtime``: a wall-clock timer at ``control_period / real_time_factor`` steps with the
 latest torque held.
+
+Sensor and actuator options (all off by default; pure models in :mod:`msm_ros.sensor` and
+:mod:`msm_ros.actuator`): the gyro can report ω with white noise, bias and quantization in
+a sensor frame rotated by ``sensor_to_body`` (published as ``imu_frame_id``, with the
+sensor frame's attitude), and the applied torque can saturate, lag and suffer viscous
+friction. These work in both modes. ``imu_rate``, ``dropout_probability`` and ``latency``
+need ``realtime``: lockstep pairs every sample with its wrench, so a lost or late sample
+would only stall it for ``lockstep_timeout``. In realtime mode with ``imu_rate`` the timer
+runs at ``imu_rate · real_time_factor`` and each tick advances 1/``imu_rate`` s of sim time
+with the latest torque held; latency is rounded to whole IMU periods.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 
@@ -27,12 +38,16 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.actuator import ActuatorModel
+from msm_ros.canonical import CanonicalPlant
+from msm_ros.errors import ConfigError
+from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
-from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, one_of, positive,
-                                      vector3)
-from msm_ros.nodes.runtime import spin
+from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
+                                      positive, vector3)
 from msm_ros.plant import RigidBodyPlant
 from msm_ros.rigid_body import InertiaTensor
+from msm_ros.sensor import DelayLine, GyroModel, Mounting
 from msm_ros.summary import RunSummary, summarize
 
 __all__ = ['SimulatorNode', 'main', 'RELIABLE']
@@ -57,6 +72,9 @@ def specs() -> list[Spec]:
         Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
              '(wall-clock paced, torque held from the latest wrench)',
              one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
+        Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
+             'conjugate momenta (χ, p), eq022; msm_ros.canonical)',
+             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
         Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
              read_only=True, floating_point_range=(1e-6, 10.0)),
         Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', positive,
@@ -69,21 +87,77 @@ def specs() -> list[Spec]:
              'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
         Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
              str, read_only=True),
+        *sensor_specs(),
+    ]
+
+
+def _seed(value: int) -> int:
+    if int(value) < 0:
+        raise ValueError(f'must be >= 0, got {value}')
+    return int(value)
+
+
+def sensor_specs() -> list[Spec]:
+    """Options that make the simulator publish like a real IMU and act like a real actuator."""
+    return [
+        Spec('imu_frame_id', '', 'frame_id of imu; empty = body_frame_id (use another name '
+             'when sensor_to_body is not the identity)', str, read_only=True),
+        Spec('sensor_to_body', [0.0, 0.0, 0.0, 1.0], 'Rotation of the simulated IMU frame '
+             'into the body frame, ω_body = R ω_sensor: quaternion x, y, z, w',
+             Mounting.from_quaternion, read_only=True),
+        Spec('gyro_noise_std', 0.0, 'Gyro white noise per sample and axis, rad/s', non_negative,
+             read_only=True),
+        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias, rad/s, sensor frame', vector3,
+             read_only=True),
+        Spec('gyro_quantization', 0.0, 'Gyro resolution, rad/s per LSB; 0 = exact',
+             non_negative, read_only=True),
+        Spec('imu_rate', 0.0, 'realtime: IMU samples per sim second (each one a step with '
+             'the torque held); 0 = one per control_period', non_negative, read_only=True,
+             floating_point_range=(0.0, 1e5)),
+        Spec('dropout_probability', 0.0, 'realtime: probability that a sample is lost',
+             number_range(0.0, 1.0), read_only=True, floating_point_range=(0.0, 1.0)),
+        Spec('latency', 0.0, 'realtime: transport delay of imu, s (whole IMU periods)',
+             non_negative, read_only=True),
+        Spec('seed', 0, 'Seed of the noise and dropout generator', _seed, read_only=True),
+        Spec('actuator_torque_limit', 0.0, 'Actuator saturation of |τ|, N·m; 0 = none',
+             non_negative, read_only=True),
+        Spec('actuator_time_constant', 0.0, 'Actuator first-order lag, s; 0 = none',
+             non_negative, read_only=True),
+        Spec('viscous_friction', 0.0, 'Viscous friction c, N·m·s: τ_f = −c ω is added to the '
+             'applied torque (breaks H conservation)', non_negative, read_only=True),
     ]
 
 
 class SimulatorNode(Node):
-    """The simulated body; :attr:`finished` completes when ``duration`` is reached."""
+    """The simulated body; :attr:`finished` completes when ``duration`` is reached.
 
-    def __init__(self, **kwargs) -> None:
+    ``log_summary=False`` leaves the end-of-run summary to the caller (msm_graph prints one).
+    """
+
+    def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
-        self.params = ParameterSet(self, specs())
+        self._log_summary = log_summary
+        self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
         p = self.params
-        self.plant = RigidBodyPlant(p['inertia'], np.array(p['initial_angular_momentum']),
-                                    p['dt'])
-        self.period_ns = _seconds_to_ns(p['control_period'])
+        plant = CanonicalPlant if p['model'] == 'canonical' else RigidBodyPlant
+        self.plant = plant(p['inertia'], np.array(p['initial_angular_momentum']), p['dt'])
+        self._lockstep = p['mode'] == 'lockstep'
+        realtime_only = [name for name in ('imu_rate', 'dropout_probability', 'latency')
+                         if p[name]]
+        if self._lockstep and realtime_only:
+            raise ConfigError(f'{", ".join(realtime_only)} need mode realtime (lockstep pairs '
+                              'every sample with its wrench)')
+        sample_period = 1.0 / p['imu_rate'] if p['imu_rate'] else p['control_period']
+        self.period_ns = _seconds_to_ns(sample_period)
         self.end_ns = _seconds_to_ns(p['duration'])
         self.frame_id = p['body_frame_id']
+        self.gyro = GyroModel(p['sensor_to_body'], p['gyro_noise_std'], np.array(p['gyro_bias']),
+                              p['gyro_quantization'], p['dropout_probability'],
+                              np.random.default_rng(p['seed']))
+        self.actuator = ActuatorModel(p['actuator_torque_limit'], p['actuator_time_constant'],
+                                      p['viscous_friction'])
+        self._delay: DelayLine[Imu] = DelayLine(round(p['latency'] / sample_period))
+        self.dropped = 0
         self.sim_ns = 0
         self.torque = np.zeros(3)
         self.missed_replies = 0
@@ -96,41 +170,76 @@ class SimulatorNode(Node):
         self._last_wait_log = time.monotonic()
 
         self._imu = Imu()
-        self._imu.header.frame_id = self.frame_id
+        self._imu.header.frame_id = p['imu_frame_id'] or self.frame_id
         # REP-145 / Imu.msg: no linear acceleration is produced (element 0 = -1); orientation
-        # and angular velocity are exact, their covariance left zero.
+        # is exact (covariance zero), angular velocity has the gyro noise variance.
         self._imu.linear_acceleration_covariance[0] = -1.0
+        for i in (0, 4, 8):
+            self._imu.angular_velocity_covariance[i] = p['gyro_noise_std'] ** 2
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if p['mode'] == 'lockstep':
-            self.create_timer(min(_HANDSHAKE_PERIOD, p['lockstep_timeout'] / 4.0),
-                              self._check_lockstep, clock=steady)
-            self._lockstep = True
+        if self._lockstep:
+            self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
+                                            clock=steady)
         else:
-            self._lockstep = False
-            self.create_timer(p['control_period'] / p['real_time_factor'], self._tick,
-                              clock=steady)
+            self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
+
+    def _lockstep_poll(self) -> float:
+        return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
+
+    def _tick_period(self) -> float:
+        return self.period_ns / _NS / self.params['real_time_factor']
+
+    def _on_parameters(self, changed: set[str]) -> None:
+        period = self._lockstep_poll() if self._lockstep else self._tick_period()
+        self.pacing_timer.timer_period_ns = _seconds_to_ns(period)
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp = stamp_from_ns(self.sim_ns)
         self.clock_pub.publish(ClockMsg(clock=stamp))
-        msg = self._imu
-        msg.header.stamp = stamp
-        x, y, z, w = self.plant.quaternion
-        q = msg.orientation
-        q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
-        to_vector3(self.plant.angular_velocity, msg.angular_velocity)
-        self.imu_pub.publish(msg)
+        self._publish_imu(stamp)
         self._sent_at = time.monotonic()
         self._waiting = True
 
+    def _resend(self) -> None:
+        """Handshake: the very same first sample (same noise draw), so a controller that
+        already answered it recognises the re-send (lockstep has no delay or dropout)."""
+        self.clock_pub.publish(ClockMsg(clock=self._imu.header.stamp))
+        self.imu_pub.publish(self._imu)
+        self._sent_at = time.monotonic()
+
+    def _publish_imu(self, stamp) -> None:
+        """One gyro sample of the current state, as the configured sensor reports it."""
+        gyro = self.gyro
+        omega = self.plant.angular_velocity
+        if not gyro.exact:
+            omega = gyro.measure(omega)
+            if omega is None:
+                self.dropped += 1
+                return
+        msg = self._imu if self._delay.length == 0 else copy.deepcopy(self._imu)
+        msg.header.stamp = stamp
+        if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
+            x, y, z, w = self.plant.quaternion
+        else:
+            x, y, z, w = (self.plant.attitude * gyro.mounting.rotation).as_quat()
+        q = msg.orientation
+        q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
+        to_vector3(omega, msg.angular_velocity)
+        msg = self._delay.push(msg)
+        if msg is not None:
+            self.imu_pub.publish(msg)
+
     def _step(self, torque: np.ndarray) -> None:
         self.torque = torque
-        self.plant.advance(torque, self.period_ns / _NS)
+        period = self.period_ns / _NS
+        if not self.actuator.ideal:
+            torque = self.actuator.apply(torque, self.plant.angular_velocity, period)
+        self.plant.advance(torque, period)
         self.sim_ns += self.period_ns
         self.steps += 1
         self._publish_state()
@@ -142,16 +251,20 @@ class SimulatorNode(Node):
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
-        self.get_logger().info('reached duration %.3f s after %d steps (%d missed replies, '
-                               '%d stale, %d rejected frames)\n%s' % (
-                                   self.sim_ns / _NS, self.steps, self.missed_replies,
-                                   self.stale_replies, self.rejected_frames, summary.format()))
-        self.get_logger().info('summary: ' + json.dumps(summary.as_dict()))
+        if self._log_summary:
+            self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n'
+                                   f'{summary.format()}')
+            self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
         return summarize(self.plant, gain, time=self.sim_ns / _NS)
+
+    def report(self, summary: RunSummary) -> dict:
+        """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
+        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
+                'stale_replies': self.stale_replies, 'rejected_frames': self.rejected_frames}
 
     # -- callbacks --------------------------------------------------------------------
     def _on_wrench(self, msg: WrenchStamped) -> None:
@@ -183,7 +296,7 @@ class SimulatorNode(Node):
             if time.monotonic() - self._last_wait_log > 5.0:
                 self._last_wait_log = time.monotonic()
                 self.get_logger().info('waiting for a controller to answer on wrench')
-            self._publish_state()
+            self._resend()
         elif waited > self.params['lockstep_timeout']:
             self.missed_replies += 1
             self.get_logger().warn(
@@ -197,13 +310,16 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    runtime.init(args)
     node = SimulatorNode()
+    executor = runtime.make_executor()
+    executor.add_node(node)
     try:
-        spin(node, until=node.finished)
+        runtime.spin(executor, node.finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 
