@@ -36,7 +36,7 @@ def make_executor(kind: str):
         return SingleThreadedExecutor()
     if kind == 'events':
         from msm_ros.nodes.runtime import make_executor as events_executor
-        return events_executor()
+        return events_executor(events=True)
     raise ValueError(f'executor must be one of {EXECUTORS}, got {kind!r}')
 
 

@@ -2,7 +2,7 @@
 
 Each case is one ``msm_graph`` process as a user runs it (config/msm.yaml: lockstep,
 dt = control period = 0.1 s, 1500 s of sim time = 15,000 closed-loop steps through DDS,
-recorded to an MCAP bag by the logger, which is the default), on its own
+with ``--record`` also written to an MCAP bag by the logger, msm_graph's default), on its own
 ROS_DOMAIN_ID, ``--jobs`` at a time. The figure is the wall time from the first start to
 the last exit, start-up and discovery included.
 
@@ -27,13 +27,15 @@ CASES = [(gain, momentum) for gain in (0.1, -0.1)
          for momentum in ((1.0, 0.1, 0.1), (0.1, 1.0, 0.1), (0.1, 0.1, 1.0))]
 
 
-def run_case(index: int, gain: float, momentum: tuple, folder: Path, domain: int) -> dict:
+def run_case(index: int, gain: float, momentum: tuple, folder: Path, domain: int,
+             recording: bool) -> dict:
     summary = folder / f'case{index}.json'
     env = {**os.environ, 'ROS_DOMAIN_ID': str(domain),
            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     start = time.perf_counter()
-    subprocess.run([str(BIN / 'msm_graph'), '--summary-json', str(summary),
-                    '--bag', str(folder / f'case{index}.mcap'), '--ros-args',
+    record = ['--bag', str(folder / f'case{index}.mcap')] if recording else ['--no-record']
+    subprocess.run([str(BIN / 'msm_graph'), '--summary-json', str(summary), *record,
+                    '--ros-args',
                     '--log-level', 'warn',
                     '-p', 'simulator:initial_angular_momentum:=[%s]' % ','.join(map(str, momentum)),
                     '-p', f'msm_controller:gain:={gain}'],
@@ -50,11 +52,13 @@ def run_case(index: int, gain: float, momentum: tuple, folder: Path, domain: int
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--jobs', type=int, default=2, help='cases run at the same time')
+    parser.add_argument('--record', action='store_true', help='record each case to MCAP')
     args = parser.parse_args()
     base = random.SystemRandom().randint(120, 200)
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
         start = time.perf_counter()
-        futures = [pool.submit(run_case, i, gain, momentum, Path(tmp), (base + i) % 230 + 1)
+        futures = [pool.submit(run_case, i, gain, momentum, Path(tmp), (base + i) % 230 + 1,
+                               args.record)
                    for i, (gain, momentum) in enumerate(CASES)]
         cases = [future.result() for future in futures]
         total = time.perf_counter() - start
@@ -63,9 +67,10 @@ def main() -> None:
               f'{case["steps"]} steps in {case["wall_s"]:.1f} s '
               f'({case["steps"] / case["wall_s"]:.0f} steps/s), alignment '
               f'{case["alignment_deg"]:.3f} deg, missed {case["missed_replies"]}')
-    print(f'six paper cases end to end: {total:.1f} s with {args.jobs} at a time '
+    print(f'six paper cases end to end{" (recorded)" if args.record else ""}: {total:.1f} s '
+          f'with {args.jobs} at a time '
           f'({sum(c["steps"] for c in cases)} lockstep steps)')
-    emit('paper_cases', total_s=total, jobs=args.jobs, cases=cases)
+    emit('paper_cases', total_s=total, jobs=args.jobs, recorded=args.record, cases=cases)
 
 
 if __name__ == '__main__':

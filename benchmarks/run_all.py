@@ -118,8 +118,10 @@ ROWS = [
         lambda x: x <= 1e-12),
     row('  closed-loop plant step (advance + torque law)', 'integrator', 'µs',
         lambda r: r['energy_audit']['us_per_step']),
-    row("paper's 6 cases through msm_graph, end to end", 'paper_cases', 's',
+    row("paper's 6 cases through msm_graph --no-record, end to end", 'paper_cases', 's',
         lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
+    row("paper's 6 cases through msm_graph, recorded to MCAP (default)", 'paper_cases_recorded',
+        's', lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
 ]
 
 #: key → (script, arguments, repeats in the default run)
@@ -130,6 +132,7 @@ SUITE = {
     'publisher_rate': ('publisher_rate.py', (), 3),
     'integrator': ('integrator.py', (), 1),
     'paper_cases': ('paper_cases.py', (), 2),
+    'paper_cases_recorded': ('paper_cases.py', ('--record',), 1),
     'logger_throughput': ('logger_throughput.py', (), 1),
     'decode_speed': ('decode_speed.py', (), 1),
 }

@@ -297,7 +297,7 @@ class ControllerNode(Node):
 def main(args: list[str] | None = None) -> None:
     runtime.init(args)
     node = ControllerNode()
-    executor = runtime.make_executor()
+    executor = runtime.make_executor(events=True)
     executor.add_node(node)
     try:
         runtime.spin(executor)

@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
     simulator = controller = logger = None
     status = 0
-    executor = runtime.make_executor()
+    executor = runtime.make_executor(events=options.no_record)  # see runtime
     try:
         if not options.no_record:
             bag = options.bag or Path('output') / time.strftime(

@@ -5,11 +5,13 @@ surface as an exception in the middle of taking a message; here SIGINT and SIGTE
 resolve a future, the executor loop returns, and the node is torn down in order, so every
 executable stops with exit code 0 and can still report its final state.
 
-The executor is rclpy's EventsExecutor (``rclpy.experimental``, a C++ event queue): it runs
-the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor, with the better tail
-(benchmarks/pingpong.py, docs/performance.md). Its ``spin()`` serves no callbacks in Jazzy,
-so :func:`spin` serves them with ``spin_until_future_complete`` in slices of ``_POLL``
-seconds and looks at the signals in between.
+The simulator and the controller spin rclpy's EventsExecutor (``rclpy.experimental``, a C++
+event queue): it runs the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor,
+with the better tail (benchmarks/pingpong.py, docs/performance.md). In Jazzy it cannot
+serve a subscription whose callback also takes the MessageInfo (the logger's raw
+subscriptions: SystemError), so a process with the logger stays on SingleThreadedExecutor.
+Its ``spin()`` serves no callbacks either, hence :func:`spin` serves them with
+``spin_until_future_complete`` in slices of ``_POLL`` seconds, the signals looked at between.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import signal
 from typing import Sequence
 
 import rclpy
-from rclpy.executors import Executor
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
@@ -34,9 +36,9 @@ def init(args: Sequence[str] | None = None) -> None:
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
 
-def make_executor() -> Executor:
-    """A new EventsExecutor on the default context."""
-    return EventsExecutor()
+def make_executor(events: bool = False) -> Executor:
+    """SingleThreadedExecutor, or the EventsExecutor for a process without the logger."""
+    return EventsExecutor() if events else SingleThreadedExecutor()
 
 
 def spin(executor: Executor, until: Future | None = None) -> int | None:

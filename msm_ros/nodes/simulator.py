@@ -312,7 +312,7 @@ class SimulatorNode(Node):
 def main(args: list[str] | None = None) -> None:
     runtime.init(args)
     node = SimulatorNode()
-    executor = runtime.make_executor()
+    executor = runtime.make_executor(events=True)
     executor.add_node(node)
     try:
         runtime.spin(executor, node.finished)
