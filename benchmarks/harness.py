@@ -54,6 +54,22 @@ def stop(proc: subprocess.Popen) -> None:
         proc.wait(timeout=5)
 
 
+def serve(node, kind: str = 'events') -> None:
+    """Child-process body: spin ``node`` (rclpy initialized by the caller with runtime.init)
+    until SIGINT/SIGTERM from the parent, then tear down."""
+    import rclpy
+    from msm_ros.nodes import runtime
+    executor = make_executor(kind)
+    executor.add_node(node)
+    try:
+        runtime.spin(executor)
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+
+
 def spin_while(executor, keep_going: Callable[[], bool], timeout: float) -> None:
     """Spin until ``keep_going()`` is false; raise TimeoutError after ``timeout`` s."""
     deadline = time.monotonic() + timeout

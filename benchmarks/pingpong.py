@@ -32,6 +32,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
+import harness
 from harness import (EXECUTORS, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn,
                      spin_while, stop)
 from msm_ros.nodes import runtime
@@ -166,16 +167,7 @@ def serve(role: str, kind: str) -> None:
     """Child process: the echo or the MSM controller, spun as the msm_ros mains spin."""
     from msm_ros.nodes.controller import ControllerNode
     runtime.init()
-    node = Echo() if role == 'echo' else ControllerNode()
-    executor = make_executor(kind)
-    executor.add_node(node)
-    try:
-        runtime.spin(executor)  # until SIGTERM from the parent
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown()
+    harness.serve(Echo() if role == 'echo' else ControllerNode(), kind)
 
 
 def main() -> None:
