@@ -42,7 +42,8 @@ def run(script: str, *args: str) -> dict | None:
 
 
 def row(metric: str, key: str, unit: str, value: Extract, baseline: Extract | None = None,
-        ratio: Extract | None = None, target: str = '', meets: Callable[[float], bool] | None = None):
+        ratio: Extract | None = None, target: str = '',
+        meets: Callable[[float], bool] | None = None) -> dict:
     return {'metric': metric, 'key': key, 'unit': unit, 'value': value, 'baseline': baseline,
             'ratio': ratio, 'target': target, 'meets': meets}
 

@@ -1,4 +1,4 @@
-"""The float fast path (fixed-point Gauss–Legendre, quaternion Magnus) equals the numpy reference."""
+"""The float fast path (fixed-point Gauss–Legendre, quaternion Magnus) equals the numpy path."""
 
 from __future__ import annotations
 
