@@ -195,8 +195,9 @@ def test_runtime_parameter_updates_change_the_torque_and_rejections_leave_it(
     peer = Peer(context)
     client = peer.node.create_client(SetParameters, '/msm_controller/set_parameters')
     assert client.wait_for_service(timeout_sec=20.0)
-    stamp = 1000 * MS
-    reference = torque(peer.connect(stamp))
+    first = peer.connect(1000 * MS)  # may re-send under later stamps until discovered
+    stamp = stamp_to_ns(first.header.stamp)  # the last stamp sent: fresh ones come after it
+    reference = torque(first)
 
     def answer() -> np.ndarray:
         nonlocal stamp
