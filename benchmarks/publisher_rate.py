@@ -19,7 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
-from harness import emit, isolate_dds, serve, spawn, stop
+from harness import emit, isolate_dds, spawn, stop
 from msm_ros.nodes import runtime
 
 _QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)

@@ -13,9 +13,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import TYPE_CHECKING, Callable, Iterator
 
 import pytest
+
+if TYPE_CHECKING:
+    from rclpy.context import Context
 
 os.environ['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 101))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -33,7 +36,7 @@ def executable(name: str) -> str:
 
 
 @pytest.fixture
-def context() -> Iterator['rclpy.context.Context']:
+def context() -> Iterator['Context']:
     """A fresh rclpy Context per test, as rclpy's own tests do."""
     import rclpy
     from rclpy.context import Context
