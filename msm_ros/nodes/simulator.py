@@ -182,7 +182,7 @@ class SimulatorNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self._lockstep:
             self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
-                                            clock=steady)
+                                                  clock=steady)
         else:
             self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
