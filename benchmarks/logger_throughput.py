@@ -28,8 +28,10 @@ _PROBE_BASE = 1 << 40  # sequence numbers of the probe phase start here
 PUBLISHER_DEPTH = 5000
 
 
-def publish(rate: float, duration: float, probe: float, out: Path) -> None:
-    """Child process: probe the maximum rate, then publish at ``rate`` for ``duration`` s."""
+def publish(rate: float, duration: float, probe: float, out: Path,
+            topics: tuple[str, ...] = ('imu',)) -> None:
+    """Child process: probe the maximum rate, then publish at ``rate`` for ``duration`` s,
+    message ``seq`` on ``topics[seq % len(topics)]`` (the total rate is ``rate``)."""
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
@@ -37,25 +39,25 @@ def publish(rate: float, duration: float, probe: float, out: Path) -> None:
 
     rclpy.init()
     node = rclpy.create_node('throughput_publisher')
-    pub = node.create_publisher(Imu, 'imu', QoSProfile(depth=PUBLISHER_DEPTH,
-                                                       reliability=ReliabilityPolicy.RELIABLE))
+    qos = QoSProfile(depth=PUBLISHER_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = [node.create_publisher(Imu, topic, qos) for topic in topics]
     msg = Imu()
     msg.header.frame_id = 'body'
     data = bytearray(serialize_message(msg))
-    while pub.get_subscription_count() == 0:
+    while any(pub.get_subscription_count() == 0 for pub in pubs):
         time.sleep(0.05)
     time.sleep(1.0)
 
     def send(seq: int) -> None:
         data[4:8] = (seq // 1_000_000_000).to_bytes(4, 'little')  # header.stamp.sec
         data[8:12] = (seq % 1_000_000_000).to_bytes(4, 'little')  # header.stamp.nanosec
-        pub.publish(bytes(data))
+        pubs[seq % len(pubs)].publish(bytes(data))
 
     seq, start = _PROBE_BASE, time.perf_counter()
     while time.perf_counter() - start < probe:
         send(seq)
         seq += 1
-    max_rate = (seq - _PROBE_BASE) / (time.perf_counter() - start)
+    max_rate = (seq - _PROBE_BASE) / max(time.perf_counter() - start, 1e-9)
     rate = rate or max(20_000.0, 0.82 * max_rate)  # a margin over the 0.8× target
     time.sleep(1.0)
     # Paced like a driver, not a spin loop: every millisecond send what is due, then sleep,
@@ -71,9 +73,43 @@ def publish(rate: float, duration: float, probe: float, out: Path) -> None:
     elapsed = (last - start) * count / (count - 1)  # the pace up to the last message sent
     time.sleep(2.0)
     out.write_text(json.dumps({'publisher_max_rate': max_rate, 'rate': rate, 'sent': count,
-                               'achieved_rate': count / elapsed}))
+                               'achieved_rate': count / elapsed, 'publish_s': elapsed}))
     node.destroy_node()
     rclpy.try_shutdown()
+
+
+def record(rate: float, duration: float, probe: float, topics: tuple[str, ...] = ('imu',)
+           ) -> dict:
+    """Run ``msm_logger`` on ``topics`` against the publisher child; the publisher's figures
+    plus ``recorded`` (distinct sequence numbers in the bag, over all topics), ``lost``,
+    ``duplicates`` and ``logger_cpu_s`` (the logger's CPU while the publisher ran)."""
+    from harness import cpu_seconds
+    from msm_ros.bag.reader import read_bag
+
+    os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(102, 200)))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    names = ['/' + topic for topic in topics]
+    with tempfile.TemporaryDirectory() as tmp:
+        bag, result = Path(tmp) / 'throughput.mcap', Path(tmp) / 'publisher.json'
+        logger = subprocess.Popen([str(Path(sys.executable).parent / 'msm_logger'), '--ros-args',
+                                   '-p', f'output:={bag}', '-p', f'topics:=[{",".join(names)}]'],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(1.0)  # the logger's start-up is not part of its recording cost
+        cpu = cpu_seconds(logger.pid)
+        subprocess.run([sys.executable, __file__, '--child', str(result), '--rate',
+                        str(rate), '--duration', str(duration), '--probe', str(probe),
+                        '--topics', *topics], check=True)
+        cpu = cpu_seconds(logger.pid) - cpu
+        logger.send_signal(signal.SIGINT)
+        logger.wait(timeout=60)
+        published = json.loads(result.read_text())
+        recording = read_bag(bag)
+        seq = np.concatenate([recording.imu(name).stamp_ns for name in names
+                              if name in recording.topics] or [np.empty(0, np.int64)])
+    sustained = seq[seq < _PROBE_BASE]
+    received = np.unique(sustained).size
+    return {**published, 'recorded': received, 'lost': published['sent'] - received,
+            'duplicates': int(sustained.size - received), 'logger_cpu_s': cpu}
 
 
 def main() -> None:
@@ -81,41 +117,22 @@ def main() -> None:
     parser.add_argument('--rate', type=float, default=0.0, help='msgs/s; 0 = auto')
     parser.add_argument('--duration', type=float, default=30.0)
     parser.add_argument('--probe', type=float, default=3.0)
+    parser.add_argument('--topics', nargs='+', default=['imu'], help=argparse.SUPPRESS)
     parser.add_argument('--child', type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        return publish(args.rate, args.duration, args.probe, args.child)
-
-    from msm_ros.bag.reader import read_bag
-
-    os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(102, 200)))
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    with tempfile.TemporaryDirectory() as tmp:
-        bag, result = Path(tmp) / 'throughput.mcap', Path(tmp) / 'publisher.json'
-        logger = subprocess.Popen([str(Path(sys.executable).parent / 'msm_logger'), '--ros-args',
-                                   '-p', f'output:={bag}', '-p', 'topics:=[/imu]'],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        subprocess.run([sys.executable, __file__, '--child', str(result), '--rate',
-                        str(args.rate), '--duration', str(args.duration), '--probe',
-                        str(args.probe)], check=True)
-        logger.send_signal(signal.SIGINT)
-        logger.wait(timeout=60)
-        published = json.loads(result.read_text())
-        imu = read_bag(bag).imu()
-    seq = imu.stamp_ns
-    sustained = seq[seq < _PROBE_BASE]
-    received = np.unique(sustained).size
-    lost = published['sent'] - received
+        return publish(args.rate, args.duration, args.probe, args.child, tuple(args.topics))
+    run = record(args.rate, args.duration, args.probe)
+    lost = run['lost']
     print(json.dumps({
-        'benchmark': 'logger_throughput', 'rate_msgs_per_s': round(published['achieved_rate']),
-        'requested_rate': round(published['rate']), 'duration_s': args.duration,
-        'sent': published['sent'], 'recorded': received, 'lost': lost,
-        'duplicates': int(sustained.size - received),
-        'publisher_max_rate': round(published['publisher_max_rate']),
-        'ratio_to_publisher_max': round(published['achieved_rate']
-                                        / published['publisher_max_rate'], 3),
-        'pass': lost == 0 and published['achieved_rate'] >= 20_000
-        and published['achieved_rate'] >= 0.8 * published['publisher_max_rate']}))
+        'benchmark': 'logger_throughput', 'rate_msgs_per_s': round(run['achieved_rate']),
+        'requested_rate': round(run['rate']), 'duration_s': args.duration,
+        'sent': run['sent'], 'recorded': run['recorded'], 'lost': lost,
+        'duplicates': run['duplicates'],
+        'publisher_max_rate': round(run['publisher_max_rate']),
+        'ratio_to_publisher_max': round(run['achieved_rate'] / run['publisher_max_rate'], 3),
+        'pass': lost == 0 and run['achieved_rate'] >= 20_000
+        and run['achieved_rate'] >= 0.8 * run['publisher_max_rate']}))
 
 
 if __name__ == '__main__':

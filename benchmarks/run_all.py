@@ -66,6 +66,18 @@ def _best_ratio(result: dict) -> float | None:
     return min(ratios) if ratios else None
 
 
+_LENGTHS = {10_000: '10⁴', 100_000: '10⁵', 1_000_000: '10⁶'}
+_TOPICS = (1, 4, 16)
+
+
+def _scaled(result: dict, figure: str, key: str, at: int, field: str) -> float | None:
+    """``field`` of the ``figure`` entry (of scaling.py) whose ``key`` is ``at``."""
+    for entry in result[figure]:
+        if entry[key] == at:
+            return entry[field]
+    return None
+
+
 ROWS = [
     row('lockstep steps/s, msm_graph (one process, EventsExecutor)', 'pingpong', 'steps/s',
         lambda r: r['lockstep_graph']['steps_per_s'],
@@ -123,6 +135,20 @@ ROWS = [
         lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
     row("paper's 6 cases through msm_graph, recorded to MCAP (default)", 'paper_cases_recorded',
         's', lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
+    *[row(f'read + decode + analyse a bag of {name} Imu (msm_analyze\'s path)', 'scaling',
+          's', (lambda count: lambda r: _scaled(r, 'bag_length', 'messages', count,
+                                                'total_s'))(count))
+      for count, name in _LENGTHS.items()],
+    *[row(f'  peak RSS reading {name} Imu', 'scaling', 'MiB',
+          (lambda count: lambda r: _scaled(r, 'bag_length', 'messages', count,
+                                           'peak_rss_mib'))(count))
+      for count, name in _LENGTHS.items()],
+    *[row(f'msm_logger, {n} Imu topic(s), 10,000 msgs/s in all: lost', 'scaling', 'msgs',
+          (lambda n: lambda r: _scaled(r, 'logged_topics', 'topics', n, 'lost'))(n),
+          None, None, '0', lambda x: x == 0) for n in _TOPICS],
+    *[row(f'  logger CPU, {n} topic(s)', 'scaling', '% core',
+          (lambda n: lambda r: _scaled(r, 'logged_topics', 'topics', n,
+                                       'logger_cpu_percent'))(n)) for n in _TOPICS],
 ]
 
 #: key → (script, arguments, repeats in the default run)
@@ -136,8 +162,10 @@ SUITE = {
     'paper_cases_recorded': ('paper_cases.py', ('--record',), 1),
     'logger_throughput': ('logger_throughput.py', (), 1),
     'decode_speed': ('decode_speed.py', (), 1),
+    'scaling': ('scaling.py', (), 1),
 }
-QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2')}
+QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
+         'scaling': ('--max', '100000', '--duration', '5')}
 
 
 def _numbers(result: dict, prefix: str = '') -> dict[str, float]:
