@@ -8,10 +8,12 @@ executable stops with exit code 0 and can still report its final state.
 The simulator and the controller spin rclpy's EventsExecutor (``rclpy.experimental``, a C++
 event queue): it runs the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor,
 with the better tail (benchmarks/pingpong.py, docs/performance.md). In Jazzy it cannot
-serve a subscription whose callback also takes the MessageInfo (the logger's raw
-subscriptions: SystemError), so a process with the logger stays on SingleThreadedExecutor.
-Its ``spin()`` serves no callbacks either, hence :func:`spin` serves them with
-``spin_until_future_complete`` in slices of ``_POLL`` seconds, the signals looked at between.
+serve a subscription whose callback also takes the MessageInfo (SystemError), so
+``msm_graph`` runs the logger without it (``LoggerNode(message_info=False)``) and
+``msm_logger`` alone stays on SingleThreadedExecutor. The EventsExecutor's ``spin()``
+serves no callbacks, and while events keep coming it runs past the timeout of
+``spin_until_future_complete``; hence :func:`spin` spins on a future that the signal
+handlers (or ``until``) complete, in slices of ``_POLL`` seconds.
 """
 
 from __future__ import annotations
@@ -44,15 +46,21 @@ def make_executor(events: bool = False) -> Executor:
 def spin(executor: Executor, until: Future | None = None) -> int | None:
     """Spin until ``until`` completes or SIGINT/SIGTERM arrives; returns the signal, if any."""
     received: list[int] = []
+    stop = Future()  # done on ``until`` or on a signal: a busy EventsExecutor keeps
+    # running past its timeout while events keep coming, but returns when the future it
+    # spins on completes (a signal handler runs between two Python callbacks)
 
     def on_signal(signum, _frame) -> None:
         received.append(signum)
+        if not stop.done():
+            stop.set_result(signum)
 
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-    until = Future() if until is None else until
+    if until is not None:
+        until.add_done_callback(lambda _: stop.done() or stop.set_result(None))
     try:
-        while not received and not until.done() and executor.context.ok():
-            executor.spin_until_future_complete(until, timeout_sec=_POLL)
+        while not received and not stop.done() and executor.context.ok():
+            executor.spin_until_future_complete(stop, timeout_sec=_POLL)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
