@@ -111,7 +111,7 @@ def logged_topics(topics: int, total_rate: float, duration: float) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--max', type=int, default=1_000_000,
-                        help='longest bag, messages (10⁷ needs ≈ … GB and minutes)')
+                        help='longest bag, messages (10⁷: ≈ 9 GB of RAM, ≈ 3.5 min)')
     parser.add_argument('--topics', type=int, nargs='*', default=[1, 4, 16])
     parser.add_argument('--total-rate', type=float, default=10_000.0)
     parser.add_argument('--duration', type=float, default=10.0)

@@ -39,7 +39,7 @@ def init(args: Sequence[str] | None = None) -> None:
 
 
 def make_executor(events: bool = False) -> Executor:
-    """SingleThreadedExecutor, or the EventsExecutor for a process without the logger."""
+    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks)."""
     return EventsExecutor() if events else SingleThreadedExecutor()
 
 
