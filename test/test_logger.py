@@ -44,23 +44,19 @@ def wrench_message(i: int) -> WrenchStamped:
     return msg
 
 
-@pytest.mark.parametrize('message_info', [True, False], ids=['single', 'events_executor'])
-def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(
-        context, tmp_path, message_info):
-    from rclpy.experimental.events_executor import EventsExecutor
-
+def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context,
+                                                                                 tmp_path):
     from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     output = tmp_path / 'round_trip.mcap'
     args = ['--ros-args', '-p', f'output:={output}', '-p', 'discovery_period:=0.1']
-    # topics: [] records all of them; without MessageInfo it runs under the EventsExecutor
-    logger = LoggerNode(message_info, context=context, cli_args=args)
+    logger = LoggerNode(context=context, cli_args=args)  # topics: [] records all of them
     source = rclpy.create_node('source', context=context)  # topics that appear later
     imu_pub = source.create_publisher(Imu, 'imu', RELIABLE)
     wrench_pub = source.create_publisher(WrenchStamped, 'wrench', RELIABLE)
-    executor = (SingleThreadedExecutor if message_info else EventsExecutor)(context=context)
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(source)
     executor.add_node(logger)
     assert spin_until(executor, lambda: imu_pub.get_subscription_count() > 0

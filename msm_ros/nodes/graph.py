@@ -7,11 +7,9 @@ nodes together, and lets the graph read the final state and the controller's gai
 summary. The messages still cross DDS, exactly as between two processes. For separate
 processes run ``msm_simulator`` and ``msm_controller``.
 
-The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same EventsExecutor and records
-every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger
-hears ``imu`` and ``wrench``, so the bag holds the whole run. Without the MessageInfo (see
-:mod:`msm_ros.nodes.runtime`) a message's publish_time is its receipt by the logger, not
-the publisher's source timestamp that ``ros2 bag record`` writes.
+The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor and records every
+topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
+``imu`` and ``wrench``, so the bag holds the whole run.
 """
 
 from __future__ import annotations
@@ -61,13 +59,12 @@ def main(argv: list[str] | None = None) -> int:
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
     simulator = controller = logger = None
     status = 0
-    executor = runtime.make_executor(events=True)  # see runtime
+    executor = runtime.make_executor(events=options.no_record)  # see runtime
     try:
         if not options.no_record:
             bag = options.bag or Path('output') / time.strftime(
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
-            logger = LoggerNode(message_info=False,  # EventsExecutor: see LoggerNode
-                                parameter_overrides=[Parameter('output', value=str(bag))])
+            logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
         simulator = SimulatorNode(log_summary=False)
         controller = ControllerNode()
         if logger is not None:

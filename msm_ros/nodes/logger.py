@@ -2,12 +2,8 @@
 
 Subscriptions are raw (``raw=True``): the serialized CDR bytes go straight into the file,
 with log_time = the receive time (the node clock under ``use_sim_time``) and publish_time =
-the publisher's source timestamp (without the MessageInfo, ``message_info=False``: the
-rmw receipt is unknown, so log_time is the node's clock at the take, and publish_time is
-that too for the message the executor hands over; the rest of the queue, taken with
-their MessageInfo, keep the source timestamp). Topics are discovered every
-``discovery_period`` s, so an empty ``topics`` records every topic that has a publisher,
-including ones that appear later.
+the publisher's source timestamp. Topics are discovered every ``discovery_period`` s, so an
+empty ``topics`` records every topic that has a publisher, including ones that appear later.
 Each subscription requests what every publisher offers (rosbag2's adapted QoS), and the
 publishers' QoS goes into the channel metadata. The file layout, splitting and error
 behaviour are :class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM end the spin
@@ -91,17 +87,12 @@ def _message_class(type_name: str):
 class LoggerNode(Node):
     """Records to :attr:`writer`; :attr:`failed` completes if the file cannot be written.
 
-    ``message_info=False`` makes it servable by rclpy's EventsExecutor, which in Jazzy
-    fails on callbacks that take the MessageInfo: a message the executor hands over is
-    then stamped log_time = publish_time = its receipt (module docstring).
-
     Raises:
         BagWriteError: at construction, when the output cannot be created.
     """
 
-    def __init__(self, message_info: bool = True, **kwargs) -> None:
+    def __init__(self, **kwargs) -> None:
         super().__init__('mcap_logger', **kwargs)
-        self._message_info = message_info
         self.params = p = ParameterSet(self, specs())
         self.writer = BagWriter(p['output'], compression=p['compression'],
                                 chunk_size=p['chunk_size'], split_size=p['split_size'],
@@ -150,22 +141,16 @@ class LoggerNode(Node):
         clock = self.get_clock()
         subscription = None
 
-        rmw_receipt = self._message_info  # else every log_time from one clock, in order
-
         def record(data: bytes, info: dict) -> None:
             received = (clock.now().nanoseconds if self._sim_time
-                        else rmw_receipt and info['received_timestamp'] or time.time_ns())
+                        else info['received_timestamp'] or time.time_ns())
             write(channel, data, received, info['source_timestamp'])
 
-        def on_message(data: bytes, info: dict | None) -> None:
+        def on_message(data: bytes, info: dict) -> None:
             # The executor rebuilds its wait set for every message it hands over; taking
             # the rest of the queue here (bounded, so timers still run) costs one take each.
             try:
-                if info is None:  # no MessageInfo (EventsExecutor): both times = receipt
-                    received = clock.now().nanoseconds if self._sim_time else time.time_ns()
-                    write(channel, data, received, received)
-                else:
-                    record(data, info)
+                record(data, info)
                 handle = subscription.handle
                 with handle:
                     for _ in range(_DRAIN):
@@ -176,9 +161,7 @@ class LoggerNode(Node):
             except BagWriteError as err:
                 self._fail(err)
 
-        # rclpy passes the MessageInfo to a callback that cannot be called with one argument
-        callback = on_message if self._message_info else (lambda data: on_message(data, None))
-        subscription = self.create_subscription(msg_class, topic, callback, qos, raw=True)
+        subscription = self.create_subscription(msg_class, topic, on_message, qos, raw=True)
         self._recording[topic] = subscription
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
 
