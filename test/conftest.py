@@ -7,6 +7,7 @@ cross-talk with it.
 
 from __future__ import annotations
 
+import gc
 import os
 import random
 import subprocess
@@ -45,7 +46,25 @@ def context() -> Iterator['Context']:
     try:
         yield ctx
     finally:
+        _destroy_nodes_of(ctx)
         rclpy.try_shutdown(context=ctx)
+
+
+def _destroy_nodes_of(ctx) -> None:
+    """Destroy every node a test left alive in ``ctx``.
+
+    A shut-down context does not destroy its nodes: a forgotten node keeps its DDS
+    participant (and e.g. a best-effort ``/imu`` publisher) discoverable on this run's domain
+    until garbage collection, where later tests would see it.
+    """
+    from rclpy.node import Node
+    gc.collect()
+    for obj in gc.get_objects():
+        if isinstance(obj, Node) and obj.context is ctx:
+            try:
+                obj.destroy_node()
+            except Exception:  # already destroyed
+                pass
 
 
 def spin_until(executor, predicate: Callable[[], bool], timeout: float) -> bool:
