@@ -6,8 +6,8 @@ at the two Gauss points t + (½ ∓ √3/6)h:
     θ = h/2 (ω₁ + ω₂) + (√3/12) h² (ω₁ × ω₂),   R ← R · exp([θ]×).
 The per-step work is done on unit quaternions (x, y, z, w), scipy's scalar-last convention,
 as Python floats: building a scipy :class:`~scipy.spatial.transform.Rotation` costs ~10 µs,
-more than the whole increment. :func:`magnus_increment` gives the same as a Rotation, and
-the tests hold both to scipy's own ``from_rotvec`` and composition.
+more than the whole increment; the tests hold both functions to scipy's own ``from_rotvec``
+and composition.
 """
 
 from __future__ import annotations
@@ -17,9 +17,8 @@ from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
-__all__ = ['magnus_increment', 'magnus_quaternion', 'compose', 'gauss2_from_collocation']
+__all__ = ['magnus_quaternion', 'compose', 'gauss2_from_collocation']
 
 Array = NDArray[np.float64]
 Quaternion = tuple[float, float, float, float]
@@ -44,11 +43,6 @@ def magnus_quaternion(omega_1: Sequence[float], omega_2: Sequence[float],
     else:
         scale = math.sin(0.5 * angle) / angle
     return scale * x, scale * y, scale * z, math.cos(0.5 * angle)
-
-
-def magnus_increment(omega_1: Array, omega_2: Array, h: float) -> Rotation:
-    """:func:`magnus_quaternion` as a scipy Rotation."""
-    return Rotation.from_quat(magnus_quaternion(omega_1, omega_2, h))
 
 
 def compose(p: Quaternion, q: Quaternion) -> Quaternion:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from msm_ros.attitude import compose, magnus_increment, magnus_quaternion
+from msm_ros.attitude import compose, magnus_quaternion
 from msm_ros.integrators import GaussLegendre
 from msm_ros.metriplectic import HeldTorqueField, held_torque_work_estimate, metriplectic_torque
 from msm_ros.plant import RigidBodyPlant
@@ -85,7 +85,7 @@ def test_magnus_quaternion_is_scipys_rotation_vector_exponential():
         theta = 0.5 * h * (w1 + w2) + np.sqrt(3.0) / 12.0 * h * h * np.cross(w1, w2)
         expected = Rotation.from_rotvec(theta).as_quat()
         assert np.allclose(magnus_quaternion(w1, w2, h), expected, rtol=0.0, atol=2e-16)
-        assert np.allclose(magnus_increment(w1, w2, h).as_quat(), expected, rtol=0.0, atol=2e-16)
+        assert np.allclose(Rotation.from_quat(magnus_quaternion(w1, w2, h)).as_quat(), expected, rtol=0.0, atol=2e-16)
 
 
 def test_compose_is_scipy_composition():
