@@ -21,8 +21,6 @@ from functools import cached_property
 from typing import Protocol
 
 import math
-from itertools import chain
-from operator import add, mul, sub
 from typing import NamedTuple, Sequence
 
 import numpy as np
@@ -33,6 +31,7 @@ from msm_ros.errors import IntegrationError
 __all__ = ['VectorField', 'FloatField', 'GaussLegendre', 'Step', 'FloatStep']
 
 Array = NDArray[np.float64]
+Vector3 = tuple[float, float, float]
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
@@ -47,9 +46,19 @@ class VectorField(Protocol):
 
 
 class FloatField(VectorField, Protocol):
-    """A :class:`VectorField` that also evaluates f on a tuple of Python floats."""
+    """A :class:`VectorField` of 3-vectors that also evaluates f on 3 Python floats."""
 
-    def evaluate(self, y: Sequence[float]) -> tuple[float, ...]: ...
+    def evaluate(self, y: Vector3) -> Vector3: ...
+
+
+def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
+    """h Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
+    a = b = c = 0.0
+    for w, (u, v, x) in zip(weights, vectors):
+        a += w * u
+        b += w * v
+        c += w * x
+    return h * a, h * b, h * c
 
 
 @dataclass(frozen=True)
@@ -130,47 +139,50 @@ class GaussLegendre:
         rows = lambda m: tuple(tuple(map(float, row)) for row in m)  # noqa: E731
         return rows(self.matrix), tuple(map(float, self.weights)), rows(self.extrapolation)
 
-    def predict(self, derivatives: Sequence[Sequence[float]], h: float
-                ) -> list[tuple[float, ...]]:
+    def predict(self, derivatives: Sequence[Vector3], h: float) -> list[Vector3]:
         """Stage increments for the step after the one with stage derivatives ``derivatives``."""
-        columns = tuple(zip(*derivatives))
-        return [tuple([h * sum(map(mul, row, column)) for column in columns])
-                for row in self._float_tables[2]]
+        return [_combine(row, derivatives, h) for row in self._float_tables[2]]
 
-    def step_floats(self, f: FloatField, y: Sequence[float], h: float,
-                    start: Sequence[Sequence[float]] | None = None) -> FloatStep:
-        """:meth:`step` on floats, solving Z_i = h Σ_j a_ij f(y + Z_j) by fixed-point iteration.
+    def step_floats(self, f: FloatField, y: Vector3, h: float,
+                    start: Sequence[Vector3] | None = None) -> FloatStep:
+        """:meth:`step` for a 3-vector on floats: Z_i = h Σ_j a_ij f(y + Z_j) by fixed point.
 
         Args:
             start: first guess of the stage increments Z_i (e.g. :meth:`predict`); zero if None.
 
-        Stops when the correction is below ``tolerance`` times the state scale (or stalls
-        within a few ulps of it); if it stops contracting before (too stiff or too long a
-        step for fixed point), the step is redone by :meth:`step` (simplified Newton),
-        which raises if that fails too.
+        Stops when the remaining error of the stages is below ``tolerance`` times the state
+        scale: after a correction Δ at contraction rate θ (the largest ratio of successive
+        corrections seen in this step) it is θ/(1−θ)·Δ (Banach), which saves the confirming
+        iteration; or when Δ itself is below that bound, or stalls within a few ulps of it.
+        If the iteration stops contracting before (too stiff or too long a step for fixed
+        point), the step is redone by :meth:`step` (simplified Newton), which raises if that
+        fails too.
         """
         matrix, weights, _ = self._float_tables
-        z = [(0.0,) * len(y)] * self.stages if start is None else start
-        scale = self.tolerance * (max(map(abs, y)) + 1e-300)
-        previous = math.inf
+        evaluate = f.evaluate
+        y1, y2, y3 = y
+        z = [(0.0, 0.0, 0.0)] * self.stages if start is None else start
+        scale = self.tolerance * (max(abs(y1), abs(y2), abs(y3)) + 1e-300)
+        previous, rate = math.inf, 0.0
         for _ in range(self.max_iterations):
-            stages = [tuple(map(add, y, zi)) for zi in z]
-            derivatives = [f.evaluate(stage) for stage in stages]
-            columns = tuple(zip(*derivatives))
-            new = [tuple([h * sum(map(mul, row, column)) for column in columns])
-                   for row in matrix]
-            change = max(map(abs, map(sub, chain.from_iterable(new), chain.from_iterable(z))))
-            if change <= scale or (change >= previous and change <= _STALL * scale):
-                # converged: the new stages are a contraction factor closer still; as in
-                # step(), y is advanced with f at the final stages (any leftover in the
-                # stage equations would drift H by ~h·|∇H|·change per step)
-                stages = [tuple(map(add, y, zi)) for zi in new]
-                derivatives = [f.evaluate(stage) for stage in stages]
-                return FloatStep(tuple([yk + h * sum(map(mul, weights, column))
-                                        for yk, column in zip(y, zip(*derivatives))]),
-                                 tuple(stages), tuple(derivatives))
-            if change >= previous:
-                break
+            derivatives = [evaluate((y1 + a, y2 + b, y3 + c)) for a, b, c in z]
+            new = [_combine(row, derivatives, h) for row in matrix]
+            change = max([max(abs(a - p), abs(b - q), abs(c - r))
+                          for (a, b, c), (p, q, r) in zip(new, z)])
+            if change < previous:
+                rate = max(rate, change / previous)  # 0 after the first iteration: unknown
+                done = change <= scale or 0.0 < rate and rate * change <= (1.0 - rate) * scale
+            elif change > _STALL * scale:
+                break  # not contracting: hand over to Newton
+            else:
+                done = True  # stalled within a few ulps of the tolerance: round-off
+            if done:
+                # converged; as in step(), y is advanced with f at the final stages (any
+                # leftover in the stage equations would drift H by ~h·|∇H|·change per step)
+                stages = tuple([(y1 + a, y2 + b, y3 + c) for a, b, c in new])
+                derivatives = tuple([evaluate(stage) for stage in stages])
+                a, b, c = _combine(weights, derivatives, h)
+                return FloatStep((y1 + a, y2 + b, y3 + c), stages, derivatives)
             z, previous = new, change
         return FloatStep.from_step(self.step(f, np.array(y, dtype=float), h))
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -95,23 +96,24 @@ class HeldTorqueField:
     """Euler's equations dL/dt = L × σ⁻¹L + τ with τ (N·m) held constant (zero-order hold)."""
 
     inertia: InertiaTensor
-    torque: Vector
+    torque: ArrayLike
 
     def __call__(self, momentum: Vector) -> Vector:
         return self.inertia.euler_rhs(momentum, self.torque)
 
-    def evaluate(self, momentum: tuple[float, float, float]) -> tuple[float, float, float]:
+    def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
         """The same field on Python floats (``GaussLegendre.step_floats``)."""
-        return self.inertia.euler_rhs_floats(momentum, self._torque_floats)
+        return self.inertia.euler_rhs_floats(momentum, self.torque_floats)
 
-    def work_estimate(self, momentum: tuple[float, float, float], period: float) -> float:
+    def work_estimate(self, momentum: Sequence[float], period: float) -> float:
         """:func:`held_torque_work_estimate` of one state on floats: ½h² τ·σ⁻¹(L × ω + τ), J."""
-        t = self._torque_floats
+        t = self.torque_floats
         a, b, c = self.inertia.angular_velocity_floats(self.evaluate(momentum))
         return 0.5 * period ** 2 * (t[0] * a + t[1] * b + t[2] * c)
 
     @cached_property
-    def _torque_floats(self) -> tuple[float, float, float]:
+    def torque_floats(self) -> tuple[float, float, float]:
+        """τ as 3 Python floats."""
         return tuple(np.asarray(self.torque, dtype=float).tolist())
 
     def jacobian(self, momentum: Vector) -> Vector:

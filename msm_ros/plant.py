@@ -85,18 +85,18 @@ class RigidBodyPlant:
 
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
-        torque = np.asarray(torque, dtype=float)
         held = HeldTorqueField(self.inertia, torque)
-        self.work_estimate += held.work_estimate(tuple(self.momentum.tolist()), period)
-        self.integrate(held, period, torque)
+        tau = held.torque_floats
+        self.work_estimate += held.work_estimate(self.momentum.tolist(), period)
+        self.integrate(held, period, tau)
 
-    def integrate(self, f: VectorField, period: float, torque: Array | None = None) -> None:
+    def integrate(self, f: VectorField, period: float, torque: ArrayLike | None = None) -> None:
         """Integrate L' = f(L) over ``period`` s, updating attitude and, given τ, the audit."""
         count, h = substeps(period, self.max_step)
-        method, inertia = self.method, self.inertia
+        method, omega_of = self.method, self.inertia.angular_velocity_floats
         weights = method.weights.tolist()
         floats = hasattr(f, 'evaluate')
-        tau = None if torque is None else torque.tolist()
+        tau = None if torque is None else np.asarray(torque, dtype=float).tolist()
         y, q = tuple(self.momentum.tolist()), self.quaternion
         for _ in range(count):
             if floats:
@@ -107,12 +107,13 @@ class RigidBodyPlant:
                 self._previous = h, step
             else:
                 step = FloatStep.from_step(method.step(f, np.array(y), h))
-            omegas = [inertia.angular_velocity_floats(stage) for stage in step.stages]
-            if tau is not None:
-                self.servo_work += h * sum(b * (tau[0] * w[0] + tau[1] * w[1] + tau[2] * w[2])
-                                           for b, w in zip(weights, omegas))
+            omegas = [omega_of(stage) for stage in step.stages]
+            if tau is not None:  # the exact audit: h Σ b_i τ·ω(Y_i)
+                t1, t2, t3 = tau
+                self.servo_work += h * sum([b * (t1 * w1 + t2 * w2 + t3 * w3)
+                                            for b, (w1, w2, w3) in zip(weights, omegas)])
             if method.stages != 2:  # Gauss points off the stages: interpolate (rare path)
-                omegas = inertia.angular_velocity(gauss2_from_collocation(
+                omegas = self.inertia.angular_velocity(gauss2_from_collocation(
                     np.array(y), method.nodes, np.array(step.stages))).tolist()
             q = compose(q, magnus_quaternion(omegas[0], omegas[1], h))
             y = step.y

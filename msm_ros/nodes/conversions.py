@@ -1,4 +1,4 @@
-"""Conversions between ROS messages and numpy vectors (SI units, REP-103 axes)."""
+"""Conversions between ROS messages and vectors (SI units, REP-103 axes) and stamps (ns)."""
 
 from __future__ import annotations
 
@@ -6,13 +6,9 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3
 
-__all__ = ['from_vector3', 'to_vector3', 'stamp_from_ns', 'stamp_to_ns']
+__all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns']
 
 _NS = 1_000_000_000
-
-
-def from_vector3(v: Vector3) -> np.ndarray:
-    return np.array((v.x, v.y, v.z))
 
 
 def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
@@ -23,6 +19,11 @@ def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
 
 def stamp_from_ns(nanoseconds: int) -> Time:
     return Time(sec=nanoseconds // _NS, nanosec=nanoseconds % _NS)
+
+
+def set_stamp(stamp: Time, nanoseconds: int) -> None:
+    """Restamp a message's Time in place: per sample, cheaper than building a new Time."""
+    stamp.sec, stamp.nanosec = divmod(nanoseconds, _NS)
 
 
 def stamp_to_ns(stamp: Time) -> int:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import time
 
 import numpy as np
@@ -42,7 +43,7 @@ from msm_ros.actuator import ActuatorModel
 from msm_ros.canonical import CanonicalPlant
 from msm_ros.errors import ConfigError
 from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import from_vector3, stamp_from_ns, stamp_to_ns, to_vector3
+from msm_ros.nodes.conversions import set_stamp, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
                                       positive, vector3)
 from msm_ros.plant import RigidBodyPlant
@@ -156,10 +157,11 @@ class SimulatorNode(Node):
                               np.random.default_rng(p['seed']))
         self.actuator = ActuatorModel(p['actuator_torque_limit'], p['actuator_time_constant'],
                                       p['viscous_friction'])
+        self._ideal_actuator = self.actuator.ideal
         self._delay: DelayLine[Imu] = DelayLine(round(p['latency'] / sample_period))
         self.dropped = 0
         self.sim_ns = 0
-        self.torque = np.zeros(3)
+        self.torque = (0.0, 0.0, 0.0)
         self.missed_replies = 0
         self.rejected_frames = 0
         self.stale_replies = 0
@@ -169,6 +171,8 @@ class SimulatorNode(Node):
         self._sent_at = 0.0
         self._last_wait_log = time.monotonic()
 
+        self._exact_gyro = self.gyro.exact  # the options are read-only: decided once
+        self._clock_msg = ClockMsg()  # both messages are reused, restamped in place per sample
         self._imu = Imu()
         self._imu.header.frame_id = p['imu_frame_id'] or self.frame_id
         # REP-145 / Imu.msg: no linear acceleration is produced (element 0 = -1); orientation
@@ -199,46 +203,54 @@ class SimulatorNode(Node):
 
     # -- publishing -------------------------------------------------------------------
     def _publish_state(self) -> None:
-        stamp = stamp_from_ns(self.sim_ns)
-        self.clock_pub.publish(ClockMsg(clock=stamp))
-        self._publish_imu(stamp)
+        set_stamp(self._clock_msg.clock, self.sim_ns)
+        self._publish_clock()
+        self._publish_imu()
         self._sent_at = time.monotonic()
         self._waiting = True
+
+    def _publish_clock(self) -> None:
+        # /clock is volatile: DDS hands a sample only to readers matched now, so with none
+        # (no node on use_sim_time) the publish would be pure cost, ≈ 10–20 µs per step
+        if self.clock_pub.get_subscription_count():
+            self.clock_pub.publish(self._clock_msg)
 
     def _resend(self) -> None:
         """Handshake: the very same first sample (same noise draw), so a controller that
         already answered it recognises the re-send (lockstep has no delay or dropout)."""
-        self.clock_pub.publish(ClockMsg(clock=self._imu.header.stamp))
+        self._publish_clock()
         self.imu_pub.publish(self._imu)
         self._sent_at = time.monotonic()
 
-    def _publish_imu(self, stamp) -> None:
+    def _publish_imu(self) -> None:
         """One gyro sample of the current state, as the configured sensor reports it."""
-        gyro = self.gyro
-        omega = self.plant.angular_velocity
-        if not gyro.exact:
-            omega = gyro.measure(omega)
+        gyro, plant = self.gyro, self.plant
+        if self._exact_gyro:  # ω = σ⁻¹L on floats: no numpy per sample
+            omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
+        else:
+            omega = gyro.measure(plant.angular_velocity)
             if omega is None:
                 self.dropped += 1
                 return
         msg = self._imu if self._delay.length == 0 else copy.deepcopy(self._imu)
-        msg.header.stamp = stamp
+        set_stamp(msg.header.stamp, self.sim_ns)
         if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
-            x, y, z, w = self.plant.quaternion
+            x, y, z, w = plant.quaternion
         else:
-            x, y, z, w = (self.plant.attitude * gyro.mounting.rotation).as_quat()
+            x, y, z, w = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
         q = msg.orientation
-        q.x, q.y, q.z, q.w = float(x), float(y), float(z), float(w)
+        q.x, q.y, q.z, q.w = x, y, z, w
         to_vector3(omega, msg.angular_velocity)
         msg = self._delay.push(msg)
         if msg is not None:
             self.imu_pub.publish(msg)
 
-    def _step(self, torque: np.ndarray) -> None:
+    def _step(self, torque: tuple[float, float, float]) -> None:
+        """Advance one sample period with the body torque τ (N·m) held, then publish."""
         self.torque = torque
         period = self.period_ns / _NS
-        if not self.actuator.ideal:
-            torque = self.actuator.apply(torque, self.plant.angular_velocity, period)
+        if not self._ideal_actuator:
+            torque = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
         self.plant.advance(torque, period)
         self.sim_ns += self.period_ns
         self.steps += 1
@@ -275,8 +287,10 @@ class SimulatorNode(Node):
                 f'{self.frame_id!r} (torque must be given in body axes)',
                 throttle_duration_sec=5.0)
             return
-        torque = from_vector3(msg.wrench.torque)
-        if not np.all(np.isfinite(torque)):
+        t = msg.wrench.torque
+        torque = t.x, t.y, t.z
+        if not (math.isfinite(torque[0]) and math.isfinite(torque[1])
+                and math.isfinite(torque[2])):
             self.get_logger().warn('wrench rejected: non-finite torque',
                                    throttle_duration_sec=5.0)
             return
@@ -303,7 +317,7 @@ class SimulatorNode(Node):
                 f'no wrench for t = {self.sim_ns / _NS:.3f} s within '
                 f'{self.params["lockstep_timeout"]} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=5.0)
-            self._step(np.zeros(3))
+            self._step((0.0, 0.0, 0.0))
 
     def _tick(self) -> None:
         self._step(self.torque)
