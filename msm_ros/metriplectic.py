@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from msm_ros.rigid_body import InertiaTensor, cross
 
 __all__ = [
-    'metriplectic_torque', 'metriplectic_torque_jacobian', 'casimir_rate', 'target_axis',
+    'metriplectic_torque', 'metriplectic_torque_floats', 'metriplectic_torque_jacobian', 'casimir_rate', 'target_axis',
     'held_torque_work_estimate', 'HeldTorqueField', 'MetriplecticField',
 ]
 
@@ -45,6 +45,20 @@ def metriplectic_torque(omega: ArrayLike, inertia: InertiaTensor, gain: float) -
     omega = np.asarray(omega, dtype=float)
     momentum = inertia.angular_momentum(omega)
     return gain * (_dot(omega, omega) * momentum - _dot(omega, momentum) * omega)
+
+
+def metriplectic_torque_floats(omega: Sequence[float], inertia: InertiaTensor,
+                               gain: float) -> tuple[float, float, float]:
+    """:func:`metriplectic_torque` of one ω as 3 Python floats (eq. tau.servo.L), N·m.
+
+    The controller's per-sample path: on a 3-vector, ~10× cheaper than the numpy calls.
+    """
+    u, v, w = omega
+    a, b, c = inertia.angular_momentum_floats(omega)
+    square = u * u + v * v + w * w
+    along = u * a + v * b + w * c
+    return gain * (square * a - along * u), gain * (square * b - along * v), \
+        gain * (square * c - along * w)
 
 
 def metriplectic_torque_jacobian(momentum: Vector, inertia: InertiaTensor,

@@ -44,6 +44,13 @@ def cross(a: Vector, b: Vector) -> Vector:
     return a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
 
 
+def _matvec_floats(m: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """M v for a symmetric 3×3 M given row-major as 9 floats (v·M = M v), on Python floats."""
+    a, b, c, d, e, f, g, h, i = m
+    x, y, z = v
+    return a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z
+
+
 def cross_matrix(v: Vector) -> Vector:
     """The matrix [v]× with [v]× u = v × u."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
@@ -107,11 +114,17 @@ class InertiaTensor:
     def _inverse_floats(self) -> tuple[float, ...]:
         return tuple(self.inverse.ravel().tolist())
 
+    @cached_property
+    def _matrix_floats(self) -> tuple[float, ...]:
+        return tuple(self.matrix.ravel().tolist())
+
     def angular_velocity_floats(self, momentum: Sequence[float]) -> tuple[float, float, float]:
         """:meth:`angular_velocity` of one vector as 3 Python floats (the integrator fast path)."""
-        a, b, c, d, e, f, g, h, i = self._inverse_floats
-        x, y, z = momentum
-        return a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z
+        return _matvec_floats(self._inverse_floats, momentum)
+
+    def angular_momentum_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
+        """:meth:`angular_momentum` of one vector as 3 Python floats (the controller's path)."""
+        return _matvec_floats(self._matrix_floats, omega)
 
     def euler_rhs_floats(self, momentum: Sequence[float],
                          torque: Sequence[float]) -> tuple[float, float, float]:

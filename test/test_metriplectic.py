@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from msm_ros.metriplectic import (MetriplecticField, casimir_rate, metriplectic_torque,
-                                  metriplectic_torque_jacobian, target_axis)
+                                  metriplectic_torque_floats, metriplectic_torque_jacobian,
+                                  target_axis)
 from msm_ros.rigid_body import InertiaTensor
 
 moments = st.lists(st.floats(0.05, 50.0), min_size=3, max_size=3)
@@ -33,6 +34,22 @@ def test_servo_torque_does_no_work(principal, euler, omega, gain):
     # relative to the size of the terms that cancel: |gain| ω² |L| |ω|
     scale = abs(gain) * (omega @ omega) * np.linalg.norm(inertia.angular_momentum(omega))
     assert abs(torque @ omega) <= 1e-12 * scale * np.linalg.norm(omega)
+
+
+@settings(max_examples=300, deadline=None)
+@given(moments, angles, vectors, gains)
+def test_float_torque_law_is_the_numpy_torque_law_to_round_off(principal, euler, omega, gain):
+    inertia = _body(principal, euler)
+    expected = metriplectic_torque(np.array(omega), inertia, gain)
+    got = metriplectic_torque_floats(tuple(omega), inertia, gain)
+    assert all(type(value) is float for value in got)
+    # both evaluate gain·(ω² L − (ω·L) ω): round-off of the terms before they cancel
+    scale = abs(gain) * float(np.dot(omega, omega)) * np.linalg.norm(
+        inertia.angular_momentum(omega))
+    np.testing.assert_allclose(got, expected, rtol=0.0, atol=4e-16 * scale)
+    np.testing.assert_allclose(inertia.angular_momentum_floats(omega),
+                               inertia.angular_momentum(omega), rtol=0.0,
+                               atol=1e-15 * np.abs(inertia.matrix).max() * np.linalg.norm(omega))
 
 
 @settings(max_examples=300, deadline=None)

@@ -8,6 +8,11 @@ stamp, so a lockstep simulator can pair them. Per accepted sample (pure pieces i
 
     ω_body = R (ω_sensor − bias) → low-pass → τ_servo (eq. tau.servo.L) → slew → |τ| limit
 
+Stages that are off (the default: identity mounting, zero bias, no filter, no limits) are
+skipped, and then the sample stays 3 Python floats from Imu to wrench (the torque law by
+:func:`~msm_ros.metriplectic.metriplectic_torque_floats`), which saves ≈ 10–20 µs of numpy
+calls per sample.
+
 A rejected sample (:class:`~msm_ros.input_guard.Rejection`) publishes nothing, except an
 exact re-send of the last answered sample (same stamp, same ω), which gets the same wrench
 again: a lockstep simulator re-sends its first sample until it hears an answer. A silent
@@ -19,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Sequence
 
 import numpy as np
 import rclpy
@@ -34,7 +40,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.actuator import limit_norm, limit_slew
 from msm_ros.diagnostics import ControllerState, InputWindow, assess
 from msm_ros.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.metriplectic import metriplectic_torque_floats
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, finite, non_negative, one_of,
@@ -123,6 +129,10 @@ def specs() -> list[Spec]:
     ]
 
 
+def _array(vector: Sequence[float] | None) -> np.ndarray | None:
+    return None if vector is None else np.array(vector)
+
+
 def _qos(reliability: str, depth: int) -> QoSProfile:
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if reliability == 'reliable'
@@ -147,8 +157,8 @@ class ControllerNode(Node):
         self.qos_incompatible = 0
         self.bias = np.zeros(3)
         self.bias_estimator: RestBiasEstimator | None = None
-        self.omega: np.ndarray | None = None
-        self.torque: np.ndarray | None = None
+        self.omega: Sequence[float] | None = None  # the latest accepted sample, body frame
+        self.torque: tuple[float, float, float] | None = None
         self._answered: tuple[int, float, float, float] | None = None
         self._last_log: dict[Rejection, float] = {}
         self._rejected_reported = 0
@@ -191,6 +201,16 @@ class ControllerNode(Node):
             # polled 4× per timeout: the zero torque follows the last sample within 1.25×
             self._watchdog_timer = self.create_timer(
                 p['imu_timeout'] / 4.0, self._check_watchdog, clock=self._steady)
+        self._plan()
+
+    def _plan(self) -> None:
+        """Decide which optional stages run per sample: with all of them off (the default)
+        ω and τ stay 3 Python floats, with no numpy call per sample."""
+        p = self.params
+        self._correct_omega = (not self.mounting.identity or bool(np.any(self.bias))
+                               or self.lowpass.cutoff > 0.0)
+        self._shape_torque = bool(p['slew_rate_limit'] or p['torque_limit']
+                                  or p['energy_conserving_hold'])
 
     # -- callbacks ------------------------------------------------------------------------
     def _on_imu(self, msg: Imu) -> None:
@@ -210,21 +230,28 @@ class ControllerNode(Node):
         self._answered = (stamp, x, y, z)
         self.watchdog.feed(now)
         dt = (stamp - previous[0]) / _NS if previous is not None else 0.0
-        raw = np.array((x, y, z))
         out = self._wrench
         out.header.stamp = msg.header.stamp
+        saturated = False
         if self.bias_estimator is not None:
-            self._estimate_bias(raw)
-            torque, saturated = np.zeros(3), False
+            self._estimate_bias(np.array((x, y, z)))
+            torque = (0.0, 0.0, 0.0)
         else:
             p = self.params.values
-            omega = self.lowpass(self.mounting.to_body(raw - self.bias), dt)
-            torque = metriplectic_torque(omega, self.inertia, p['gain'])
-            torque = limit_slew(torque, self.torque, p['slew_rate_limit'], dt)
-            torque, saturated = limit_norm(torque, p['torque_limit'])
-            if p['energy_conserving_hold']:  # last: a projection never raises |τ|
-                torque = energy_conserving_torque(self.inertia.angular_momentum(omega), torque,
-                                                  self.inertia, p['hold_period'], p['hold_step'])
+            omega = x, y, z
+            if self._correct_omega:
+                omega = self.lowpass(self.mounting.to_body(np.array(omega) - self.bias),
+                                     dt).tolist()
+            torque = metriplectic_torque_floats(omega, self.inertia, p['gain'])
+            if self._shape_torque:  # slew, |τ| limit and hold projection work on numpy
+                previous = None if self.torque is None else np.array(self.torque)
+                shaped = limit_slew(np.array(torque), previous, p['slew_rate_limit'], dt)
+                shaped, saturated = limit_norm(shaped, p['torque_limit'])
+                if p['energy_conserving_hold']:  # last: a projection never raises |τ|
+                    shaped = energy_conserving_torque(
+                        self.inertia.angular_momentum(omega), shaped, self.inertia,
+                        p['hold_period'], p['hold_step'])
+                torque = tuple(shaped.tolist())
             self.omega = omega
         self.torque = torque
         to_vector3(torque, out.wrench.torque)
@@ -253,6 +280,7 @@ class ControllerNode(Node):
         if estimate is not None:
             self.bias = estimate
             self.bias_estimator = None
+            self._plan()
             self.get_logger().info(f'gyro bias estimated at rest: {estimate.tolist()} rad/s '
                                    '(sensor frame)')
 
@@ -260,7 +288,7 @@ class ControllerNode(Node):
         if self.watchdog.poll(time.monotonic()):
             self._zero.header.stamp = self.get_clock().now().to_msg()
             self.wrench_pub.publish(self._zero)
-            self.torque = np.zeros(3)
+            self.torque = (0.0, 0.0, 0.0)
             self.get_logger().warn(f'no imu for {self.watchdog.timeout} s: zero torque '
                                    'published; waiting for fresh data')
 
@@ -279,7 +307,8 @@ class ControllerNode(Node):
             imu_timeout=self.watchdog.timeout, rejected=dict(self.guard.counts),
             rejected_in_window=rejected - self._rejected_reported,
             qos_incompatible=self.qos_incompatible, inertia=self.inertia,
-            gain=self.params['gain'], omega=self.omega, torque=self.torque, bias=self.bias,
+            gain=self.params['gain'], omega=_array(self.omega), torque=_array(self.torque),
+            bias=self.bias,
             estimating_bias=self.bias_estimator is not None)
         level, message, values = assess(state)
         self.window = InputWindow()
