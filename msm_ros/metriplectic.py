@@ -128,7 +128,7 @@ class HeldTorqueField:
     @cached_property
     def torque_floats(self) -> tuple[float, float, float]:
         """τ as 3 Python floats."""
-        return tuple(np.asarray(self.torque, dtype=float).tolist())
+        return tuple(map(float, self.torque))
 
     def jacobian(self, momentum: Vector) -> Vector:
         return self.inertia.euler_jacobian(momentum)

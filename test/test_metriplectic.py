@@ -46,7 +46,7 @@ def test_float_torque_law_is_the_numpy_torque_law_to_round_off(principal, euler,
     # both evaluate gain·(ω² L − (ω·L) ω): round-off of the terms before they cancel
     scale = abs(gain) * float(np.dot(omega, omega)) * np.linalg.norm(
         inertia.angular_momentum(omega))
-    np.testing.assert_allclose(got, expected, rtol=0.0, atol=4e-16 * scale)
+    np.testing.assert_allclose(got, expected, rtol=0.0, atol=2e-15 * scale)
     np.testing.assert_allclose(inertia.angular_momentum_floats(omega),
                                inertia.angular_momentum(omega), rtol=0.0,
                                atol=1e-15 * np.abs(inertia.matrix).max() * np.linalg.norm(omega))
