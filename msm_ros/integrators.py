@@ -8,10 +8,11 @@ such method, hence this module; its solvers remain the independent reference in 
 
 Two solvers of the same stage equations: :meth:`GaussLegendre.step` (numpy, simplified
 Newton, any step the method allows) and :meth:`GaussLegendre.step_floats`, the fast path
-for small non-stiff systems such as the 3-vector rigid body: fixed-point iteration on
+for a non-stiff 3-vector system such as the rigid body's L: fixed-point iteration on
 Python floats from the previous step's collocation polynomial, ~10× fewer interpreter
-operations than numpy on 3-vectors. It hands over to Newton whenever the iteration stops
-contracting, so both reach the same round-off solution.
+operations than numpy on 3-vectors, stopped by the contraction's own error bound. It hands
+over to Newton whenever the iteration stops contracting, so both reach the same round-off
+solution.
 """
 
 from __future__ import annotations

@@ -23,8 +23,9 @@ from numpy.typing import ArrayLike, NDArray
 from msm_ros.rigid_body import InertiaTensor, cross
 
 __all__ = [
-    'metriplectic_torque', 'metriplectic_torque_floats', 'metriplectic_torque_jacobian', 'casimir_rate', 'target_axis',
-    'held_torque_work_estimate', 'HeldTorqueField', 'MetriplecticField',
+    'metriplectic_torque', 'metriplectic_torque_floats', 'metriplectic_torque_jacobian',
+    'casimir_rate', 'target_axis', 'held_torque_work_estimate', 'HeldTorqueField',
+    'MetriplecticField',
 ]
 
 Vector = NDArray[np.float64]
