@@ -10,8 +10,8 @@ stamp, so a lockstep simulator can pair them. Per accepted sample (pure pieces i
 
 Stages that are off (the default: identity mounting, zero bias, no filter, no limits) are
 skipped, and then the sample stays 3 Python floats from Imu to wrench (the torque law by
-:func:`~msm_ros.metriplectic.metriplectic_torque_floats`), which saves ≈ 10–20 µs of numpy
-calls per sample.
+:func:`~msm_ros.metriplectic.metriplectic_torque_floats`): ≈ 40–60 µs less CPU per sample
+than the numpy pipeline in the running node (benchmarks/latency.py, docs/performance.md).
 
 A rejected sample (:class:`~msm_ros.input_guard.Rejection`) publishes nothing, except an
 exact re-send of the last answered sample (same stamp, same ω), which gets the same wrench

@@ -211,7 +211,8 @@ class SimulatorNode(Node):
 
     def _publish_clock(self) -> None:
         # /clock is volatile: DDS hands a sample only to readers matched now, so with none
-        # (no node on use_sim_time) the publish would be pure cost, ≈ 10–20 µs per step
+        # (no node on use_sim_time, no logger) publishing is pure cost: 10–20 µs of CPU per
+        # step in the running loop, against < 1 µs for the count
         if self.clock_pub.get_subscription_count():
             self.clock_pub.publish(self._clock_msg)
 
