@@ -44,8 +44,13 @@ def wrench_message(i: int) -> WrenchStamped:
     return msg
 
 
-def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context,
-                                                                                 tmp_path):
+@pytest.mark.parametrize('events', [False, True], ids=['single_threaded', 'events'])
+def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(
+        events, context, tmp_path):
+    """Under either executor: every message, with rosbag2's times (publish_time = the
+    source timestamp, before log_time = the receipt)."""
+    from rclpy.experimental.events_executor import EventsExecutor
+
     from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
@@ -56,7 +61,7 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
     source = rclpy.create_node('source', context=context)  # topics that appear later
     imu_pub = source.create_publisher(Imu, 'imu', RELIABLE)
     wrench_pub = source.create_publisher(WrenchStamped, 'wrench', RELIABLE)
-    executor = SingleThreadedExecutor(context=context)
+    executor = (EventsExecutor if events else SingleThreadedExecutor)(context=context)
     executor.add_node(source)
     executor.add_node(logger)
     assert spin_until(executor, lambda: imu_pub.get_subscription_count() > 0
@@ -86,7 +91,7 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
         for _, channel, message, ros_msg in reader.iter_decoded_messages():
             if channel.topic in decoded:
                 decoded[channel.topic].append(ros_msg)
-                assert message.publish_time <= message.log_time
+                assert 0 < message.log_time - message.publish_time < 10**9
     assert [m.header.stamp.sec for m in decoded['/imu']] == list(range(COUNT))
     assert [m.angular_velocity.y for m in decoded['/imu']] == [
         imu_message(i).angular_velocity.y for i in range(COUNT)]

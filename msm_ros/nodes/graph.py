@@ -7,8 +7,9 @@ nodes together, and lets the graph read the final state and the controller's gai
 summary. The messages still cross DDS, exactly as between two processes. For separate
 processes run ``msm_simulator`` and ``msm_controller``.
 
-The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor and records every
-topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
+The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor (its drain timer
+takes the queued messages every few ms, so the loop is not woken per logged message) and
+records every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
 ``imu`` and ``wrench``, so the bag holds the whole run.
 """
 
@@ -59,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
     simulator = controller = logger = None
     status = 0
-    executor = runtime.make_executor(events=options.no_record)  # see runtime
+    executor = runtime.make_executor(events=True)  # see runtime
     try:
         if not options.no_record:
             bag = options.bag or Path('output') / time.strftime(

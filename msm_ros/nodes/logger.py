@@ -1,8 +1,15 @@
 """Node ``mcap_logger`` (executable ``msm_logger``): record topics to MCAP as rosbag2 does.
 
 Subscriptions are raw (``raw=True``): the serialized CDR bytes go straight into the file,
-with log_time = the receive time (the node clock under ``use_sim_time``) and publish_time =
-the publisher's source timestamp. Topics are discovered every ``discovery_period`` s, so an
+with log_time = the receive time (rmw's received timestamp; the node clock at the take
+under ``use_sim_time``) and publish_time = the publisher's source timestamp.
+
+No executor dispatches the subscriptions: they belong to a companion node that is never
+spun (``<name>_reader``), and a steady timer of the logger takes everything queued every
+``drain_period`` s. A recording then costs one take and one write per message instead of
+an executor wake-up each, the take hands over the MessageInfo under any executor (the
+EventsExecutor cannot), and a process that also runs the MSM loop (``msm_graph``) is not
+woken per logged message. Topics are discovered every ``discovery_period`` s, so an
 empty ``topics`` records every topic that has a publisher, including ones that appear later.
 Each subscription requests what every publisher offers (rosbag2's adapted QoS), and the
 publishers' QoS goes into the channel metadata. The file layout, splitting and error
@@ -15,12 +22,15 @@ from __future__ import annotations
 import importlib
 import sys
 import time
+from typing import Callable
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 from rclpy.task import Future
 
 from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError
@@ -32,7 +42,6 @@ from msm_ros.nodes.parameters import ParameterSet, Spec, non_negative, one_of, p
 __all__ = ['LoggerNode', 'main', 'qos_offer']
 
 _MIB = 1 << 20
-_DRAIN = 10_000  # messages taken per callback at most
 
 
 def _topics(value: list[str] | None) -> list[str]:
@@ -60,8 +69,10 @@ def specs() -> list[Spec]:
              read_only=True),
         Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
              'log time; 0 never', non_negative, read_only=True),
-        Spec('queue_depth', 10000, 'Subscription history depth (keep last)', _whole,
-             read_only=True),
+        Spec('queue_depth', 10000, 'Subscription history depth (keep last): the messages '
+             'that may arrive between two drains without loss', _whole, read_only=True),
+        Spec('drain_period', 0.005, 'Wall seconds between two takes of everything queued',
+             positive, read_only=True, floating_point_range=(1e-4, 1.0)),
         Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
              positive, read_only=True, floating_point_range=(0.01, 60.0)),
     ]
@@ -77,6 +88,11 @@ def qos_offer(profile: QoSProfile) -> QosOffer:
         liveliness=profile.liveliness.name.lower(),
         liveliness_lease_duration_ns=profile.liveliness_lease_duration.nanoseconds,
         avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
+
+
+def _undispatched(_message) -> None:
+    """The reader node is never spun: its subscriptions are drained by the logger."""
+    raise RuntimeError('the logger reader node must not be added to an executor')
 
 
 def _message_class(type_name: str):
@@ -99,10 +115,17 @@ class LoggerNode(Node):
                                 split_duration_ns=int(p['split_duration'] * 1e9))
         self.failed = Future()
         self._wanted = {self.resolve_topic_name(name) for name in p['topics']}
-        self._recording: dict[str, object] = {}
+        self._recording: dict[str, Subscription] = {}
+        self._drains: list[Callable[[], None]] = []
         self._skipped: set[str] = set()
         self._sim_time = self.get_parameter('use_sim_time').value
-        self._timer = self.create_timer(p['discovery_period'], self.discover)
+        # Topic names are resolved here already, hence no global remapping in the reader.
+        self._reader = Node(f'{self.get_name()}_reader', namespace=self.get_namespace(),
+                            context=self.context, use_global_arguments=False,
+                            start_parameter_services=False, enable_rosout=False)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = self.create_timer(p['discovery_period'], self.discover, clock=steady)
+        self._drain_timer = self.create_timer(p['drain_period'], self.drain, clock=steady)
         self.discover()
         self.get_logger().info(f'recording to {self.writer.paths[0]} ('
                                + (', '.join(sorted(self._wanted)) or 'all topics') + ')')
@@ -137,33 +160,37 @@ class LoggerNode(Node):
         qos = QoSProfile(depth=self.params['queue_depth'],
                          reliability=ReliabilityPolicy[reliability.upper()],
                          durability=DurabilityPolicy[durability.upper()])
-        write = self.writer.write
-        clock = self.get_clock()
-        subscription = None
-
-        def record(data: bytes, info: dict) -> None:
-            received = (clock.now().nanoseconds if self._sim_time
-                        else info['received_timestamp'] or time.time_ns())
-            write(channel, data, received, info['source_timestamp'])
-
-        def on_message(data: bytes, info: dict) -> None:
-            # The executor rebuilds its wait set for every message it hands over; taking
-            # the rest of the queue here (bounded, so timers still run) costs one take each.
-            try:
-                record(data, info)
-                handle = subscription.handle
-                with handle:
-                    for _ in range(_DRAIN):
-                        taken = handle.take_message(msg_class, True)
-                        if taken is None:
-                            break
-                        record(*taken)
-            except BagWriteError as err:
-                self._fail(err)
-
-        subscription = self.create_subscription(msg_class, topic, on_message, qos, raw=True)
+        subscription = self._reader.create_subscription(msg_class, topic, _undispatched, qos,
+                                                        raw=True)
         self._recording[topic] = subscription
+        self._drains.append(self._drainer(subscription, channel, qos.depth))
         self.get_logger().info(f'recording {topic} ({type_name}, {reliability}, {durability})')
+
+    def _drainer(self, subscription: Subscription, channel: int, limit: int
+                 ) -> Callable[[], None]:
+        """Take and write up to ``limit`` queued messages of ``subscription`` (the hot path)."""
+        handle, msg_class, write = subscription.handle, subscription.msg_type, self.writer.write
+        clock, sim_time = self.get_clock(), self._sim_time
+
+        def drain() -> None:
+            with handle:
+                for _ in range(limit):  # bounded: a flood cannot starve the other topics
+                    taken = handle.take_message(msg_class, True)
+                    if taken is None:
+                        return
+                    data, info = taken
+                    received = (clock.now().nanoseconds if sim_time
+                                else info['received_timestamp'] or time.time_ns())
+                    write(channel, data, received, info['source_timestamp'])
+        return drain
+
+    def drain(self) -> None:
+        """Write every message queued on the recorded topics."""
+        try:
+            for drain in self._drains:
+                drain()
+        except BagWriteError as err:
+            self._fail(err)
 
     def _fail(self, err: BagWriteError) -> None:
         """One clear error, then stop recording; what is on disk stays readable."""
@@ -171,9 +198,11 @@ class LoggerNode(Node):
             return
         self.get_logger().error(f'{err}; recording stopped')
         self._timer.cancel()
+        self._drain_timer.cancel()
         for subscription in self._recording.values():
-            self.destroy_subscription(subscription)
+            self._reader.destroy_subscription(subscription)
         self._recording.clear()
+        self._drains.clear()
         self.failed.set_result(err)
 
     def hears(self, *topics: str) -> bool:
@@ -186,7 +215,10 @@ class LoggerNode(Node):
         return self.writer.message_count
 
     def destroy_node(self) -> None:
-        """Finalize the bag (summary, indexes, metadata.yaml) before the node goes."""
+        """Take what is queued, finalize the bag (summary, indexes, metadata.yaml), go."""
+        if self.context.ok():
+            self.drain()
+        self._reader.destroy_node()
         try:
             self.writer.close()
         except BagWriteError as err:
@@ -204,7 +236,7 @@ def main(args: list[str] | None = None) -> int:
         print(f'msm_logger: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 1
-    executor = runtime.make_executor()
+    executor = runtime.make_executor(events=True)
     executor.add_node(node)
     try:
         runtime.spin(executor, node.failed)

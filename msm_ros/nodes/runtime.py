@@ -5,15 +5,13 @@ surface as an exception in the middle of taking a message; here SIGINT and SIGTE
 resolve a future, the executor loop returns, and the node is torn down in order, so every
 executable stops with exit code 0 and can still report its final state.
 
-The simulator and the controller spin rclpy's EventsExecutor (``rclpy.experimental``, a C++
-event queue): it runs the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor,
-with the better tail (benchmarks/pingpong.py, docs/performance.md). In Jazzy it cannot
-serve a subscription whose callback also takes the MessageInfo (SystemError), which the
-logger needs for rosbag2's publish_time (the source timestamp), so a process with the
-logger (``msm_logger``, ``msm_graph`` while recording) stays on SingleThreadedExecutor.
-The EventsExecutor's ``spin()``
-serves no callbacks, and while events keep coming it runs past the timeout of
-``spin_until_future_complete``; hence :func:`spin` spins on a future that the signal
+Every executable spins rclpy's EventsExecutor (``rclpy.experimental``, a C++ event queue):
+it runs the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor, with the better
+tail (benchmarks/pingpong.py, docs/performance.md). In Jazzy it cannot serve a subscription
+whose callback also takes the MessageInfo (SystemError); the logger, which needs it for
+rosbag2's publish_time, takes its messages itself (:mod:`msm_ros.nodes.logger`). The
+EventsExecutor's ``spin()`` serves no callbacks, and while events keep coming it runs past
+the timeout of ``spin_until_future_complete``; hence :func:`spin` spins on a future that the signal
 handlers (or ``until``) complete, in slices of ``_POLL`` seconds.
 """
 
