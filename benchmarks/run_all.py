@@ -2,8 +2,7 @@
 
 Each figure is computed inside one run against a baseline measured in the same run (the
 machine is shared and noisy); the table shows the median over the repeats and the spread
-(min–max). Benchmarks of other parts of the package (the logger and the decoder) are picked
-up when their scripts exist. Nothing here is a test: targets are reported, not asserted.
+(min–max). Nothing here is a test: targets are reported, not asserted.
 
     python benchmarks/run_all.py [--repeats 3] [--quick]
 """
@@ -117,6 +116,18 @@ ROWS = [
         lambda r: r['published_per_s']),
     row('  received by the subscriber', 'publisher_rate', 'msg/s',
         lambda r: r['received_per_s']),
+    row('msm_logger sustained Imu rate, 30 s (baseline: publisher max of the same run)',
+        'logger_throughput', 'msg/s', lambda r: r['rate_msgs_per_s'],
+        lambda r: r['publisher_max_rate'], lambda r: r['ratio_to_publisher_max'],
+        '≥ 0.8 × publisher max', lambda x: x >= 0.8),
+    row('  the same rate against the absolute target', 'logger_throughput', 'msg/s',
+        lambda r: r['rate_msgs_per_s'], None, None, '≥ 20,000', lambda x: x >= 20_000),
+    row('  messages lost at that rate', 'logger_throughput', 'msgs', lambda r: r['lost'],
+        None, None, '0', lambda x: x == 0),
+    row('decode 10⁶ Imu, vectorized (baseline: mcap_ros2 per message)', 'decode_speed',
+        'msg/s', lambda r: r['vectorized_msgs_per_s'], lambda r: r['mcap_ros2_msgs_per_s'],
+        lambda r: r['mcap_ros2_msgs_per_s'] / r['vectorized_msgs_per_s'],
+        '≤ 0.1 (time ratio)', lambda x: x <= 0.1),
     row('RHS evaluations for 1e-10, best Gauss–Legendre ÷ DOP853', 'integrator', 'ratio',
         _best_ratio, None, None, '≤ 1', lambda x: x <= 1.0),
     row('  GL2 (the simulator default) evaluations for 1e-10', 'integrator', 'evals', _gl('2'),
@@ -166,19 +177,6 @@ SUITE = {
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5')}
-
-
-def _numbers(result: dict, prefix: str = '') -> dict[str, float]:
-    """Top-level (and one level nested) numeric fields of a foreign result line."""
-    out = {}
-    for key, value in result.items():
-        if isinstance(value, bool):
-            continue
-        if isinstance(value, (int, float)):
-            out[prefix + key] = float(value)
-        elif isinstance(value, dict) and not prefix:
-            out.update(_numbers(value, key + '.'))
-    return out
 
 
 def _fmt(x: float | None) -> str:
@@ -233,10 +231,6 @@ def main() -> None:
             'yes' if spec['meets'](judged) else 'NO')
         lines.append(f'| {spec["metric"]} ({spec["unit"]}) | {_fmt(value)} | {spread} | '
                      f'{_fmt(baseline)} | {_fmt(ratio)} | {spec["target"]} | {met} |')
-    for key in ('logger_throughput', 'decode_speed'):
-        for name, values in _merged(results.get(key, [])).items():
-            value, spread = _stat(values)
-            lines.append(f'| {key}: {name} | {_fmt(value)} | {spread} | | | | |')
     print('\n'.join(lines), flush=True)
 
 
@@ -247,14 +241,6 @@ def _safe(extract: Extract | None, result: dict) -> float | None:
         return extract(result)
     except (KeyError, TypeError, ZeroDivisionError):
         return None
-
-
-def _merged(runs: list[dict]) -> dict[str, list[float]]:
-    merged: dict[str, list[float]] = {}
-    for result in runs:
-        for name, value in _numbers(result).items():
-            merged.setdefault(name, []).append(value)
-    return merged
 
 
 def _cpus() -> int:
