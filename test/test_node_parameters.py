@@ -64,3 +64,19 @@ def test_simulator_pacing_changes_take_effect_at_run_time(context):
         assert not result.successful and node.pacing_timer.timer_period_ns == 25_000_000
     finally:
         node.destroy_node()
+
+
+def test_logger_refuses_a_drain_period_outside_its_range(context, tmp_path):
+    from msm_ros.nodes.logger import LoggerNode
+    for bad in (0.0, 5.0):
+        with pytest.raises(InvalidParameterValueException):
+            LoggerNode(context=context, parameter_overrides=[
+                Parameter('output', value=str(tmp_path / 'x.mcap')),
+                Parameter('drain_period', value=bad)])
+    node = LoggerNode(context=context, parameter_overrides=[
+        Parameter('output', value=str(tmp_path / 'y.mcap'))])
+    try:
+        descriptor = node.describe_parameter('drain_period')
+        assert descriptor.read_only and descriptor.floating_point_range[0].to_value == 1.0
+    finally:
+        node.destroy_node()
