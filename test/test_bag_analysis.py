@@ -165,17 +165,18 @@ def test_replay_is_zero_on_a_clean_bag_and_finds_a_tampered_torque(tmp_path):
     assert clean['replay']['matched'] == 31
     assert clean['replay']['max_abs_difference'] == 0.0
 
-    recording = read_bag(bag)
-    payloads = recording.topics['/wrench'].payloads
-    tampered = bytearray(payloads[10])
-    tampered[-8:] = np.float64(np.frombuffer(tampered[-8:]) [0] + 1e-4).tobytes()  # torque.z
-    with BagWriter(tmp_path / 'tampered.mcap') as writer:
-        for topic, data in recording.topics.items():
-            channel = writer.add_channel(topic, data.type_name)
-            for k, (payload, stamp) in enumerate(zip(data.payloads, data.log_time_ns)):
-                if topic == '/wrench' and k == 10:
-                    payload = bytes(tampered)
-                writer.write(channel, payload, stamp, stamp)
+    with open(bag, 'rb') as stream, BagWriter(tmp_path / 'tampered.mcap') as writer:
+        channels, wrenches = {}, 0
+        for schema, channel, message in make_reader(stream).iter_messages():
+            if channel.topic not in channels:
+                channels[channel.topic] = writer.add_channel(channel.topic, schema.name)
+            payload = message.data
+            if channel.topic == '/wrench':
+                wrenches += 1
+                if wrenches == 11:
+                    torque_z = np.frombuffer(payload[-8:])[0] + 1e-4
+                    payload = payload[:-8] + np.float64(torque_z).tobytes()
+            writer.write(channels[channel.topic], payload, message.log_time, message.log_time)
     result = analyse(tmp_path / 'tampered.mcap', tmp_path / 'tampered', '--gain', '0.1',
                      '--replay', '--no-plots')
     assert result['replay']['max_abs_difference'] == pytest.approx(1e-4, rel=1e-6)

@@ -15,6 +15,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from conftest import executable, spin_until
@@ -166,7 +167,7 @@ def test_after_sigkill_every_complete_chunk_stays_readable(context, tmp_path):
     bag = read_bag(output)
     assert bag.damage, 'a killed recording has no summary, the reader must say so'
     stamps = bag.imu().stamp_ns // 1_000_000_000
-    per_chunk = 4096 // len(bag.topics['/imu'].payloads[0]) + 1
+    per_chunk = 4096 // len(serialize_message(imu_message(0))) + 1
     assert stamps.tolist() == list(range(stamps.size))  # a prefix, nothing garbled
     assert COUNT - per_chunk <= stamps.size < COUNT  # only the open chunk is lost
 

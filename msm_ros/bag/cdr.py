@@ -4,16 +4,20 @@ Both types are a std_msgs/Header followed by float64 fields only. In XCDR1 (what
 writes, a 4-byte encapsulation header first) the body is: ``stamp.sec`` int32 at body
 offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a uint32 length (NUL included) at
 8 and its bytes at 12, then the float64 fields, aligned to 8 in the body. The frame_id
-makes the length vary between messages, but the doubles always fill the last
-8·n bytes, so messages are grouped by total length: each group is one (m, length) byte
-matrix whose column slices are the fields. No Python object is made per message; only
-the fields used are copied out (covariances are skipped).
+makes the length vary between messages, but the doubles always fill the last 8·n bytes of
+a message, so each field sits at a fixed distance from the message's end.
+
+Messages are taken :class:`Packed`: one buffer (a decompressed MCAP chunk, say) and each
+message's start and length. Every field is gathered straight out of the buffer through a
+typed view of it, one view per byte phase (messages do not start 8-aligned in a chunk), so
+no Python object and no byte copy is made per message; only the fields used are read
+(covariances are skipped). Work goes in blocks of :data:`BLOCK` messages, which bounds the
+index arrays however many messages are decoded at once.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from operator import itemgetter
 from typing import Sequence
 
 import numpy as np
@@ -21,11 +25,13 @@ from numpy.typing import NDArray
 
 from msm_ros.bag.errors import UnknownSchemaError
 
-__all__ = ['ImuSeries', 'WrenchSeries', 'decode_imu', 'decode_wrench_stamped', 'IMU_TYPE',
-           'WRENCH_TYPE']
+__all__ = ['ImuSeries', 'WrenchSeries', 'Packed', 'gather', 'decode_imu',
+           'decode_wrench_stamped', 'IMU_TYPE', 'WRENCH_TYPE', 'BLOCK']
 
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+#: Messages decoded per block.
+BLOCK = 1 << 16
 _NS = 1_000_000_000
 _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
 # Encapsulation identifiers: CDR_BE / PL_CDR_BE are 0x0000 / 0x0002, CDR_LE / PL_CDR_LE
@@ -33,6 +39,7 @@ _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
 _LITTLE = 1
 
 Array = NDArray[np.float64]
+Index = NDArray[np.int64]
 
 
 @dataclass(frozen=True)
@@ -57,52 +64,101 @@ class WrenchSeries:
     frame_ids: tuple[str, ...]
 
 
-def _rows(payloads: Sequence[bytes], index: NDArray[np.int64], length: int) -> NDArray:
-    """The payloads at ``index`` (all ``length`` bytes) as one (n, length) uint8 matrix."""
-    picked = payloads if index.size == len(payloads) else (
-        itemgetter(*index.tolist())(payloads) if index.size > 1 else [payloads[index[0]]])
-    return np.frombuffer(b''.join(picked), dtype=np.uint8).reshape(index.size, length)
+@dataclass(frozen=True)
+class Packed:
+    """Serialized messages in one buffer: message k is ``buffer[start[k]:start[k] + length[k]]``.
+    ``first`` is the index of message 0 in its topic, for error messages."""
+
+    buffer: bytes
+    start: Index
+    length: Index
+    first: int = 0
+
+    @classmethod
+    def of(cls, payloads: Sequence[bytes], first: int = 0) -> Packed:
+        """Separate payloads joined into one buffer."""
+        length = np.fromiter(map(len, payloads), dtype=np.int64, count=len(payloads))
+        start = np.zeros_like(length)
+        np.cumsum(length[:-1], out=start[1:])
+        return cls(b''.join(payloads), start, length, first)
 
 
-def _decode(payloads: Sequence[bytes], doubles: int, fields: dict[str, tuple[int, int]],
-            type_name: str) -> tuple[NDArray[np.int64], dict[str, Array], tuple[str, ...]]:
+def gather(buffer: bytes, at: Index, dtype: np.dtype | str,
+           columns: int | Sequence[int] = 1) -> NDArray:
+    """Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns``
+    (a count n: 0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read
+    through one view of ``buffer`` per phase ``at % itemsize``."""
+    dtype = np.dtype(dtype)
+    size = dtype.itemsize
+    columns = np.arange(columns) if isinstance(columns, int) else np.asarray(columns)
+    out = np.empty((at.size, columns.size), dtype)
+    phase = at % size
+    phases = np.flatnonzero(np.bincount(phase, minlength=size))
+    for r in phases.tolist():
+        view = np.frombuffer(buffer, dtype, (len(buffer) - r) // size, r)
+        rows = slice(None) if phases.size == 1 else np.flatnonzero(phase == r)
+        out[rows] = view[(at[rows] // size)[:, None] + columns]
+    return out
+
+
+def _decode(payloads: Sequence[bytes] | Packed, doubles: int,
+            fields: dict[str, tuple[int, int]], type_name: str
+            ) -> tuple[NDArray[np.int64], dict[str, Array], tuple[str, ...]]:
     """Stamps, the float64 ``fields`` (name: first double, count) and distinct frame_ids."""
-    count = len(payloads)
+    packed = payloads if isinstance(payloads, Packed) else Packed.of(payloads)
+    count = packed.start.size
     stamps = np.empty(count, dtype=np.int64)
     out = {name: np.empty((count, n)) for name, (_, n) in fields.items()}
     frames: set[str] = set()
-    lengths = np.fromiter(map(len, payloads), dtype=np.int64, count=count)
     tail = 8 * doubles
-    for length in np.unique(lengths).tolist():
-        index = np.flatnonzero(lengths == length)
-        if length < _HEAD + 1 + tail:
-            raise UnknownSchemaError(f'{type_name}: message {index[0]} has {length} bytes, '
-                                     f'fewer than the {_HEAD + 1 + tail} of the type')
-        rows = _rows(payloads, index, length)
-        little = (rows[:, 1] & _LITTLE).astype(bool)
+    columns = [first + k for first, n in fields.values() for k in range(n)]
+    for low in range(0, count, BLOCK):
+        start, length = packed.start[low:low + BLOCK], packed.length[low:low + BLOCK]
+        short = np.flatnonzero(length < _HEAD + 1 + tail)
+        if short.size:
+            raise UnknownSchemaError(
+                f'{type_name}: message {packed.first + low + short[0]} has '
+                f'{length[short[0]]} bytes, fewer than the {_HEAD + 1 + tail} of the type')
+        little = (gather(packed.buffer, start + 1, np.uint8)[:, 0] & _LITTLE).astype(bool)
         for order, mask in (('<', little), ('>', ~little)):
-            if not mask.any():
+            at = np.flatnonzero(mask)
+            if at.size == 0:
                 continue
-            part = rows if mask.all() else rows[mask]
-            at = index if mask.all() else index[mask]
-            head = np.ascontiguousarray(part[:, 4:_HEAD]).view(order + 'u4')
+            whole = at.size == start.size  # the usual case: one byte order, no selection
+            begin = start if whole else start[at]
+            end = begin + (length if whole else length[at])
+            head = gather(packed.buffer, begin + 4, order + 'u4', 3)
             aligned = (12 + head[:, 2].astype(np.int64) + 7) // 8 * 8  # body end of frame_id
-            if np.any(aligned + 4 + tail != length):
-                bad = at[np.flatnonzero(aligned + 4 + tail != length)[0]]
-                raise UnknownSchemaError(f'{type_name}: message {bad} ({length} bytes) does '
-                                         'not have the CDR layout of the type')
-            stamps[at] = head[:, 0].view(order + 'i4') * np.int64(_NS) + head[:, 1]
-            for name, (first, n) in fields.items():
-                offset = length - tail + 8 * first
-                out[name][at] = np.ascontiguousarray(
-                    part[:, offset:offset + 8 * n]).view(order + 'f8')
-            names = np.ascontiguousarray(part[:, _HEAD:length - tail])
-            for raw in np.unique(names.view(f'V{names.shape[1]}').ravel()):
-                frames.add(raw.tobytes().split(b'\0', 1)[0].decode('utf-8', 'replace'))
+            bad = np.flatnonzero(begin + aligned + 4 + tail != end)
+            if bad.size:
+                raise UnknownSchemaError(
+                    f'{type_name}: message {packed.first + low + at[bad[0]]} '
+                    f'({end[bad[0]] - begin[bad[0]]} bytes) does not have the CDR layout '
+                    'of the type')
+            rows = slice(low, low + at.size) if whole else low + at
+            stamps[rows] = head[:, 0].view(order + 'i4') * np.int64(_NS) + head[:, 1]
+            values = gather(packed.buffer, end - tail, order + 'f8', columns)
+            done = 0
+            for name, (_, n) in fields.items():
+                out[name][rows] = values[:, done:done + n]
+                done += n
+            frames.update(_frame_ids(packed.buffer, begin + _HEAD, end - tail))
     return stamps, out, tuple(sorted(frames))
 
 
-def decode_imu(payloads: Sequence[bytes]) -> ImuSeries:
+def _frame_ids(buffer: bytes, begin: Index, end: Index) -> set[str]:
+    """The distinct NUL-terminated strings at buffer[begin:end] (padding included)."""
+    names: set[str] = set()
+    width = end - begin
+    for w in np.unique(width).tolist():
+        raw = gather(buffer, begin[width == w], np.uint8, w)
+        distinct = raw[:1] if (raw == raw[0]).all() else np.unique(raw.view(f'V{w}').ravel())
+        for name in distinct:
+            names.add(name.tobytes().split(b'\0', 1)[0].decode('utf-8', 'replace'))
+    return names
+
+
+def decode_imu(payloads: Sequence[bytes] | Packed) -> ImuSeries:
     """Decode serialized sensor_msgs/Imu messages (CDR, either byte order)."""
     # orientation 0:4, its covariance 4:13, angular velocity 13:16, covariance 16:25,
     # linear acceleration 25:28, covariance 28:37
@@ -111,7 +167,7 @@ def decode_imu(payloads: Sequence[bytes]) -> ImuSeries:
     return ImuSeries(stamps, v['q'], v['w'], v['a'], frames)
 
 
-def decode_wrench_stamped(payloads: Sequence[bytes]) -> WrenchSeries:
+def decode_wrench_stamped(payloads: Sequence[bytes] | Packed) -> WrenchSeries:
     """Decode serialized geometry_msgs/WrenchStamped messages (CDR, either byte order)."""
     stamps, v, frames = _decode(payloads, 6, {'f': (0, 3), 't': (3, 3)}, WRENCH_TYPE)
     return WrenchSeries(stamps, v['f'], v['t'], frames)

@@ -5,40 +5,73 @@ one, as its ``*.mcap`` files in name order. Every file is scanned linearly with 
 stream reader, which needs no summary and checks the chunk CRCs, so a file cut short
 (SIGKILL, disk full) or corrupted yields every message before the break;
 :attr:`Bag.damage` says where it stopped.
-Payloads stay as bytes until :meth:`Bag.imu` / :meth:`Bag.wrench` decode them vectorized.
+
+Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
+messages are decoded chunk by chunk straight out of the decompressed chunk
+(:class:`~msm_ros.bag.cdr.Packed`, vectorized, no object per message) and only the decoded
+arrays and log times are kept; payloads are not. Messages outside chunks are decoded in
+batches of :data:`BATCH`. Per-message Python work (mcap's ``Message`` records, or
+``make_reader().iter_messages()``) would cost 5–10 µs a message, so the records inside a
+chunk are located by a walk over their 9-byte headers and the Message Index records after
+each chunk are skipped unparsed.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+import struct
+from collections import Counter
+from dataclasses import dataclass, field, fields
+from io import BytesIO
 from pathlib import Path
 from typing import Callable, Iterable
 
+import numpy as np
 import yaml
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, McapRecord, Message, Schema
+from mcap.stream_reader import StreamReader, get_chunk_data_stream
+from numpy.typing import NDArray
 
-from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, WrenchSeries, decode_imu,
-                             decode_wrench_stamped)
+from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
+                             decode_imu, decode_wrench_stamped, gather)
 from msm_ros.bag.errors import BagError, MissingTopicError, UnknownSchemaError
 
-__all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files']
+__all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH']
 
 #: progress(bytes_read, bytes_total)
 Progress = Callable[[int, int], None]
+Series = ImuSeries | WrenchSeries
+#: Messages outside chunks decoded together.
+BATCH = 4096
+_DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
+                                               WRENCH_TYPE: decode_wrench_stamped}
+_ROS2_SCHEMAS = ('ros2msg', 'ros2idl')
+_RECORD = struct.Struct('<BQ')  # opcode, length: every record's header
+# Message record after its header: channel_id u16, sequence u32, log_time u64,
+# publish_time u64, then the payload.
+_CHANNEL_AT, _LOG_TIME_AT, _PAYLOAD_AT = 9, 15, 31
+_IN_CHUNK = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel}
 
 
 @dataclass
 class TopicData:
-    """One topic's messages: type, schema text, serialized payloads and log times (ns)."""
+    """One topic: type, schema text and log times (ns); for Imu and WrenchStamped the
+    decoded messages, ``series``, or ``error``, why they do not decode."""
 
     topic: str
     type_name: str
     schema_encoding: str
     schema_text: str
-    payloads: list[bytes] = field(default_factory=list)
-    log_time_ns: list[int] = field(default_factory=list)
+    log_time_ns: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, np.int64))
+    series: Series | None = None
+    error: UnknownSchemaError | None = None
+
+    @property
+    def count(self) -> int:
+        return int(self.log_time_ns.size)
 
 
 @dataclass
@@ -64,16 +97,29 @@ class Bag:
         if data.type_name != type_name:
             raise UnknownSchemaError(f'topic {data.topic} has type {data.type_name!r}, '
                                      f'expected {type_name}')
-        if data.schema_encoding not in ('ros2msg', 'ros2idl'):
+        if data.schema_encoding not in _ROS2_SCHEMAS:
             raise UnknownSchemaError(f'topic {data.topic}: schema encoding '
                                      f'{data.schema_encoding!r} is not a ROS 2 one')
         return data
 
+    def _series(self, name: str, type_name: str) -> Series:
+        data = self.topic(name, type_name)
+        if data.error is not None:
+            raise data.error
+        return data.series
+
     def imu(self, name: str = '/imu') -> ImuSeries:
-        return decode_imu(self.topic(name, IMU_TYPE).payloads)
+        """The decoded sensor_msgs/Imu messages of ``name``.
+
+        Raises:
+            MissingTopicError, UnknownSchemaError: as :meth:`topic`, or a message that does
+                not have the CDR layout of the type.
+        """
+        return self._series(name, IMU_TYPE)
 
     def wrench(self, name: str = '/wrench') -> WrenchSeries:
-        return decode_wrench_stamped(self.topic(name, WRENCH_TYPE).payloads)
+        """The decoded geometry_msgs/WrenchStamped messages of ``name`` (raises as :meth:`imu`)."""
+        return self._series(name, WRENCH_TYPE)
 
     def describe(self) -> str:
         return ', '.join(map(str, self.paths))
@@ -123,71 +169,263 @@ def read_bag(path: str | os.PathLike, topics: Iterable[str] | None = None,
     files = bag_files(path)
     wanted = None if topics is None else {'/' + t.lstrip('/') for t in topics}
     bag = Bag(files, {})
+    columns: dict[str, _Columns] = {}
+    expected = _expected_counts(files)
     total = sum(f.stat().st_size for f in files)
     done = 0
     for file in files:
-        _read_file(file, bag, wanted, progress, done, total)
+        _FileScan(file, bag, columns, wanted, expected).run(progress, done, total)
         done += file.stat().st_size
-    count = sum(len(t.payloads) for t in bag.topics.values())
-    if bag.damage and count == 0:
+    for topic in columns.values():
+        topic.finish()
+    if bag.damage and sum(t.count for t in bag.topics.values()) == 0:
         raise BagError('no message could be read: ' + '; '.join(bag.damage))
     return bag
 
 
-def _read_file(file: Path, bag: Bag, wanted: set[str] | None, progress: Progress | None,
-               offset: int, total: int) -> None:
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, TopicData | None] = {}
-    size = file.stat().st_size
-    messages = 0
-    last_time = None
-    good = 0  # end of the last record read whole
-    with open(file, 'rb') as stream:
-        reader = StreamReader(stream, emit_chunks=False, validate_crcs=True)
+class _Columns:
+    """One topic while it is read: log times and decoded fields in arrays preallocated to
+    the summary's message count and grown in place (realloc, no copy of what is there)."""
+
+    def __init__(self, data: TopicData, expected: int) -> None:
+        self.data = data
+        self.decoder = (_DECODERS.get(data.type_name)
+                        if data.schema_encoding in _ROS2_SCHEMAS else None)
+        self.count = 0
+        self.capacity = expected
+        self.arrays: dict[str, NDArray] = {'log_time_ns': np.empty(expected, np.int64)}
+        self.frames: set[str] = set()
+        self.kind: type | None = None
+        self.pending: list[bytes] = []  # messages outside chunks, not yet decoded
+        self.pending_times: list[int] = []
+
+    def add(self, buffer: bytes, start: NDArray[np.int64], length: NDArray[np.int64],
+            log_time: NDArray[np.int64]) -> None:
+        """Messages at ``buffer[start:start + length]`` (a chunk's), in order."""
+        self.flush()
+        self._decode(Packed(buffer, start, length, self.count), log_time)
+
+    def add_message(self, data: bytes, log_time: int) -> None:
+        self.pending.append(data)
+        self.pending_times.append(log_time)
+        if len(self.pending) >= BATCH:
+            self.flush()
+
+    def flush(self) -> None:
+        if self.pending:
+            packed = Packed.of(self.pending, self.count)
+            times = np.array(self.pending_times, dtype=np.int64)
+            self.pending, self.pending_times = [], []
+            self._decode(packed, times)
+
+    def _decode(self, packed: Packed, log_time: NDArray[np.int64]) -> None:
+        columns = {'log_time_ns': log_time}
+        if self.decoder is not None and self.data.error is None:
+            try:
+                series = self.decoder(packed)
+            except UnknownSchemaError as err:  # the topic does not decode: say so when asked
+                self.data.error = err
+                self.arrays = {'log_time_ns': self.arrays['log_time_ns']}
+            else:
+                self.kind = type(series)
+                self.frames.update(series.frame_ids)
+                columns.update((f.name, getattr(series, f.name)) for f in fields(series)
+                               if f.name != 'frame_ids')
+        end = self.count + log_time.size
+        if end > self.capacity:
+            self._resize(max(end, self.capacity * 3 // 2))
+        for name, values in columns.items():
+            if name not in self.arrays:
+                self.arrays[name] = np.empty((self.capacity, *values.shape[1:]), values.dtype)
+            self.arrays[name][self.count:end] = values
+        self.count = end
+
+    def _resize(self, capacity: int) -> None:
+        for array in self.arrays.values():  # no views of them exist
+            array.resize((capacity, *array.shape[1:]), refcheck=False)
+        self.capacity = capacity
+
+    def finish(self) -> None:
+        """Trim the arrays to the messages read and hand them to :class:`TopicData`."""
+        self.flush()
+        self._resize(self.count)
+        self.data.log_time_ns = self.arrays.pop('log_time_ns')
+        if self.decoder is None or self.data.error is not None:
+            return
+        if self.kind is None:
+            self.data.series = self.decoder([])
+        else:
+            self.data.series = self.kind(**self.arrays, frame_ids=tuple(sorted(self.frames)))
+        self.arrays = {}
+
+
+def _expected_counts(files: list[Path]) -> Counter[str]:
+    """Messages per topic in the files' summaries: the columns' initial capacity. A file
+    without a readable summary (cut short, say) adds nothing; the columns grow then."""
+    counts: Counter[str] = Counter()
+    for file in files:
         try:
-            for index, record in enumerate(reader.records):
-                if isinstance(record, Message):
-                    data = channels.get(record.channel_id)
-                    if data is not None:
-                        data.payloads.append(record.data)
-                        data.log_time_ns.append(record.log_time)
-                    messages += 1
-                    last_time = record.log_time
-                elif isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = _channel(record, schemas, bag, wanted, file)
-                elif hasattr(record, 'profile'):
-                    bag.profile = record.profile
-                good = stream.tell()
-                if progress is not None and index % 4096 == 0:
-                    progress(offset + good, total)
-        except BagError:
-            raise
-        except Exception as err:  # noqa: BLE001 - any decoding failure marks the break
-            bag.damage.append(
-                f'{file}: read {messages} messages, then broke off after byte {good} of {size} '
-                f'({type(err).__name__}: {err})' + ('' if last_time is None
-                                          else f' (last log time {last_time} ns)'))
-    if progress is not None:
-        progress(offset + size, total)
+            with open(file, 'rb') as stream:
+                summary = make_reader(stream).get_summary()
+        except Exception:  # noqa: BLE001 - only a hint; the scan reports real damage
+            continue
+        if summary is not None and summary.statistics is not None:
+            for channel_id, count in summary.statistics.channel_message_counts.items():
+                if channel_id in summary.channels:
+                    counts[summary.channels[channel_id].topic] += count
+    return counts
 
 
-def _channel(record: Channel, schemas: dict[int, Schema], bag: Bag, wanted: set[str] | None,
-             file: Path) -> TopicData | None:
-    if wanted is not None and record.topic not in wanted:
+class _IndexSkippingReader(StreamReader):
+    """mcap's stream reader, skipping Message Index records unparsed: a linear scan does
+    not need them and mcap parses them entry by entry (≈ 1 µs per message)."""
+
+    def _read_record(self, opcode: int, length: int) -> McapRecord | None:
+        if opcode == Opcode.MESSAGE_INDEX:
+            self._stream.read(length)  # through the stream: the data-section CRC sees it
+            return None
+        return super()._read_record(opcode, length)
+
+
+def _chunk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                                         list[tuple[int, int, int]]]:
+    """Start and length of each Message record in a chunk's records, and the other records
+    as (opcode, start, length)."""
+    return _uniform_records(data) or _walk_records(data)
+
+
+def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64], list] | None:
+    """The usual chunk, one topic with messages of one size, without a walk: if each
+    stride-th byte starts a Message record of the first one's length, those are the records.
+    None for any other chunk."""
+    if len(data) < _RECORD.size:
         return None
-    schema = schemas.get(record.schema_id)
-    if schema is None:
-        raise UnknownSchemaError(f'{file}: channel {record.topic} has no schema '
-                                 f'(id {record.schema_id})')
-    existing = bag.topics.get(record.topic)
-    if existing is not None:
-        if existing.type_name != schema.name:
-            raise UnknownSchemaError(f'{file}: topic {record.topic} changes type from '
-                                     f'{existing.type_name} to {schema.name}')
-        return existing
-    data = TopicData(record.topic, schema.name, schema.encoding,
-                     schema.data.decode('utf-8', 'replace'))
-    bag.topics[record.topic] = data
-    return data
+    opcode, length = _RECORD.unpack_from(data)
+    stride = _RECORD.size + length
+    if opcode != Opcode.MESSAGE or len(data) % stride:
+        return None
+    table = np.frombuffer(data, np.uint8).reshape(-1, stride)
+    if not ((table[:, 0] == opcode).all() and (table[:, 1:9] == table[0, 1:9]).all()):
+        return None
+    count = len(data) // stride
+    return (np.arange(count, dtype=np.int64) * stride, np.full(count, length, dtype=np.int64),
+            [])
+
+
+def _walk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                                        list[tuple[int, int, int]]]:
+    """:func:`_chunk_records` by a walk over the records' 9-byte headers."""
+    starts, lengths, others = [], [], []
+    at = 0
+    while at < len(data):
+        opcode, length = _RECORD.unpack_from(data, at)
+        if opcode == Opcode.MESSAGE:
+            starts.append(at)
+            lengths.append(length)
+        else:
+            others.append((opcode, at, length))
+        at += _RECORD.size + length
+    if at != len(data):
+        raise ValueError(f'the last record of a chunk runs {at - len(data)} bytes past its end')
+    return np.array(starts, dtype=np.int64), np.array(lengths, dtype=np.int64), others
+
+
+class _FileScan:
+    """One file read linearly into ``bag`` and the topics' ``columns``."""
+
+    def __init__(self, file: Path, bag: Bag, columns: dict[str, _Columns],
+                 wanted: set[str] | None, expected: Counter[str]) -> None:
+        self.file, self.bag, self.columns, self.wanted = file, bag, columns, wanted
+        self.expected = expected
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, _Columns | None] = {}
+        self.messages = 0
+        self.last_time: int | None = None
+
+    def run(self, progress: Progress | None, offset: int, total: int) -> None:
+        size = self.file.stat().st_size
+        good = 0  # end of the last record read whole
+        with open(self.file, 'rb') as stream:
+            reader = _IndexSkippingReader(stream, emit_chunks=True, validate_crcs=True)
+            try:
+                for index, record in enumerate(reader.records):
+                    if isinstance(record, Chunk):
+                        self.chunk(record)
+                    elif isinstance(record, Message):
+                        self.message(record)
+                    else:
+                        self.record(record)
+                    good = stream.tell()
+                    if progress is not None and (index % 4096 == 0
+                                                 or isinstance(record, Chunk)):
+                        progress(offset + good, total)
+            except BagError:
+                raise
+            except Exception as err:  # noqa: BLE001 - any decoding failure marks the break
+                self.bag.damage.append(
+                    f'{self.file}: read {self.messages} messages, then broke off after byte '
+                    f'{good} of {size} ({type(err).__name__}: {err})'
+                    + ('' if self.last_time is None
+                       else f' (last log time {self.last_time} ns)'))
+        if progress is not None:
+            progress(offset + size, total)
+
+    def record(self, record: McapRecord) -> None:
+        if isinstance(record, Schema):
+            self.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self.channels[record.id] = self.channel(record)
+        elif hasattr(record, 'profile'):
+            self.bag.profile = record.profile
+
+    def message(self, record: Message) -> None:
+        topic = self.channels.get(record.channel_id)
+        if topic is not None:
+            topic.add_message(record.data, record.log_time)
+        self.messages += 1
+        self.last_time = record.log_time
+
+    def chunk(self, chunk: Chunk) -> None:
+        """A chunk's messages, decoded per topic from the decompressed chunk (CRC checked)."""
+        stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+        data = stream.read(size)
+        starts, lengths, others = _chunk_records(data)
+        for opcode, at, length in others:
+            if opcode in _IN_CHUNK:
+                content = data[at + _RECORD.size:at + _RECORD.size + length]
+                self.record(_IN_CHUNK[opcode].read(ReadDataStream(BytesIO(content))))
+        if starts.size == 0:
+            return
+        if np.any(lengths < _PAYLOAD_AT - _RECORD.size):
+            raise ValueError('a Message record is shorter than its fields')
+        channel = gather(data, starts + _CHANNEL_AT, '<u2')[:, 0]
+        log_time = gather(data, starts + _LOG_TIME_AT, '<u8')[:, 0].astype(np.int64)
+        ids = np.unique(channel)
+        for channel_id in ids.tolist():
+            topic = self.channels.get(channel_id)
+            if topic is None:
+                continue
+            rows = slice(None) if ids.size == 1 else np.flatnonzero(channel == channel_id)
+            topic.add(data, starts[rows] + _PAYLOAD_AT,
+                      lengths[rows] - (_PAYLOAD_AT - _RECORD.size), log_time[rows])
+        self.messages += starts.size
+        self.last_time = int(log_time[-1])
+
+    def channel(self, record: Channel) -> _Columns | None:
+        if self.wanted is not None and record.topic not in self.wanted:
+            return None
+        schema = self.schemas.get(record.schema_id)
+        if schema is None:
+            raise UnknownSchemaError(f'{self.file}: channel {record.topic} has no schema '
+                                     f'(id {record.schema_id})')
+        existing = self.columns.get(record.topic)
+        if existing is not None:
+            if existing.data.type_name != schema.name:
+                raise UnknownSchemaError(f'{self.file}: topic {record.topic} changes type '
+                                         f'from {existing.data.type_name} to {schema.name}')
+            return existing
+        data = TopicData(record.topic, schema.name, schema.encoding,
+                         schema.data.decode('utf-8', 'replace'))
+        self.bag.topics[record.topic] = data
+        self.columns[record.topic] = columns = _Columns(data, self.expected[record.topic])
+        return columns
