@@ -5,9 +5,10 @@ Bag length: Imu-only bags of 10⁴ … ``--max`` messages, written with
 1 kHz, a slowly turning ω), then read, decoded and analysed as ``msm_analyze`` does
 (:func:`~msm_ros.bag.reader.read_bag`, :meth:`Bag.imu`, :func:`~msm_ros.bag.analysis.time_series`,
 :func:`~msm_ros.bag.analysis.analyze`; no CSV, no plots) in a fresh process each, which
-reports its wall time per stage and its peak RSS. Topics: ``msm_logger`` recording 1, 4 and
-16 Imu topics at ``--total-rate`` msgs/s in all (:func:`logger_throughput.record`): messages
-recorded, lost, and the logger's CPU. One JSON line per figure, then a ``RESULT`` line.
+reports its wall time per stage (``read_bag`` decodes as it reads, so ``decode_s`` is
+≈ 0), its RSS once the bag is read and decoded, and its peak RSS. Topics: ``msm_logger``
+recording 1, 4 and 16 Imu topics at ``--total-rate`` msgs/s in all
+(:func:`logger_throughput.record`): messages recorded, lost, and the logger's CPU. One JSON line per figure, then a ``RESULT`` line.
 
     python benchmarks/scaling.py [--max 1000000] [--topics 1 4 16] [--total-rate 10000]
 """
@@ -73,11 +74,12 @@ def analyse(path: Path) -> dict:
     t1 = time.perf_counter()
     imu = bag.imu()
     t2 = time.perf_counter()
+    rss_read = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     result = analyze(time_series(imu, None, inertia), inertia, GAIN)
     t3 = time.perf_counter()
     return {'samples': result.samples, 'read_s': t1 - t0, 'decode_s': t2 - t1,
             'analysis_s': t3 - t2, 'total_s': t3 - t0,
-            'baseline_rss_mib': rss_before / 1024,
+            'baseline_rss_mib': rss_before / 1024, 'read_rss_mib': rss_read / 1024,
             'peak_rss_mib': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
@@ -93,7 +95,9 @@ def bag_length(count: int) -> dict:
             'write_s': written, **figures,
             'us_per_message': 1e6 * figures['total_s'] / count,
             'bytes_per_message_rss': (figures['peak_rss_mib'] - figures['baseline_rss_mib'])
-            * 2**20 / count}
+            * 2**20 / count,
+            'bytes_per_message_read_rss': (figures['read_rss_mib']
+                                           - figures['baseline_rss_mib']) * 2**20 / count}
 
 
 def logged_topics(topics: int, total_rate: float, duration: float) -> dict:
@@ -111,7 +115,7 @@ def logged_topics(topics: int, total_rate: float, duration: float) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--max', type=int, default=1_000_000,
-                        help='longest bag, messages (10⁷: ≈ 9 GB of RAM, ≈ 3.5 min)')
+                        help='longest bag, messages (10⁷: ≈ 3 GB of RAM, ≈ 2.5 min)')
     parser.add_argument('--topics', type=int, nargs='*', default=[1, 4, 16])
     parser.add_argument('--total-rate', type=float, default=10_000.0)
     parser.add_argument('--duration', type=float, default=10.0)
