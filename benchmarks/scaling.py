@@ -8,7 +8,8 @@ Bag length: Imu-only bags of 10⁴ … ``--max`` messages, written with
 reports its wall time per stage (``read_bag`` decodes as it reads, so ``decode_s`` is
 ≈ 0), its RSS once the bag is read and decoded, and its peak RSS. Topics: ``msm_logger``
 recording 1, 4 and 16 Imu topics at ``--total-rate`` msgs/s in all
-(:func:`logger_throughput.record`): messages recorded, lost, and the logger's CPU. One JSON line per figure, then a ``RESULT`` line.
+(:func:`logger_throughput.record`): messages recorded, lost, and the logger's CPU. One JSON
+line per figure, then a ``RESULT`` line.
 
     python benchmarks/scaling.py [--max 1000000] [--topics 1 4 16] [--total-rate 10000]
 """

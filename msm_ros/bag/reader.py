@@ -287,17 +287,10 @@ class _IndexSkippingReader(StreamReader):
         return super()._read_record(opcode, length)
 
 
-def _chunk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
-                                         list[tuple[int, int, int]]]:
-    """Start and length of each Message record in a chunk's records, and the other records
-    as (opcode, start, length)."""
-    return _uniform_records(data) or _walk_records(data)
-
-
 def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64], list] | None:
-    """The usual chunk, one topic with messages of one size, without a walk: if each
-    stride-th byte starts a Message record of the first one's length, those are the records.
-    None for any other chunk."""
+    """:func:`_walk_records` of the usual chunk, one topic with messages of one size, without
+    the walk: if each stride-th byte starts a Message record of the first one's length, those
+    are the records. None for any other chunk."""
     if len(data) < _RECORD.size:
         return None
     opcode, length = _RECORD.unpack_from(data)
@@ -314,7 +307,8 @@ def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
 
 def _walk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                         list[tuple[int, int, int]]]:
-    """:func:`_chunk_records` by a walk over the records' 9-byte headers."""
+    """Start and length of each Message record in a chunk's records, and the other records
+    as (opcode, start, length), by a walk over the records' 9-byte headers."""
     starts, lengths, others = [], [], []
     at = 0
     while at < len(data):
@@ -389,7 +383,7 @@ class _FileScan:
         """A chunk's messages, decoded per topic from the decompressed chunk (CRC checked)."""
         stream, size = get_chunk_data_stream(chunk, validate_crc=True)
         data = stream.read(size)
-        starts, lengths, others = _chunk_records(data)
+        starts, lengths, others = _uniform_records(data) or _walk_records(data)
         for opcode, at, length in others:
             if opcode in _IN_CHUNK:
                 content = data[at + _RECORD.size:at + _RECORD.size + length]
