@@ -15,6 +15,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from conftest import executable, spin_until
@@ -44,8 +45,13 @@ def wrench_message(i: int) -> WrenchStamped:
     return msg
 
 
-def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(context,
-                                                                                 tmp_path):
+@pytest.mark.parametrize('events', [False, True], ids=['single_threaded', 'events'])
+def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags(
+        events, context, tmp_path):
+    """Under either executor: every message, with rosbag2's times (publish_time = the
+    source timestamp, before log_time = the receipt)."""
+    from rclpy.experimental.events_executor import EventsExecutor
+
     from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
@@ -56,7 +62,7 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
     source = rclpy.create_node('source', context=context)  # topics that appear later
     imu_pub = source.create_publisher(Imu, 'imu', RELIABLE)
     wrench_pub = source.create_publisher(WrenchStamped, 'wrench', RELIABLE)
-    executor = SingleThreadedExecutor(context=context)
+    executor = (EventsExecutor if events else SingleThreadedExecutor)(context=context)
     executor.add_node(source)
     executor.add_node(logger)
     assert spin_until(executor, lambda: imu_pub.get_subscription_count() > 0
@@ -86,7 +92,7 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
         for _, channel, message, ros_msg in reader.iter_decoded_messages():
             if channel.topic in decoded:
                 decoded[channel.topic].append(ros_msg)
-                assert message.publish_time <= message.log_time
+                assert 0 < message.log_time - message.publish_time < 10**9
     assert [m.header.stamp.sec for m in decoded['/imu']] == list(range(COUNT))
     assert [m.angular_velocity.y for m in decoded['/imu']] == [
         imu_message(i).angular_velocity.y for i in range(COUNT)]
@@ -166,7 +172,7 @@ def test_after_sigkill_every_complete_chunk_stays_readable(context, tmp_path):
     bag = read_bag(output)
     assert bag.damage, 'a killed recording has no summary, the reader must say so'
     stamps = bag.imu().stamp_ns // 1_000_000_000
-    per_chunk = 4096 // len(bag.topics['/imu'].payloads[0]) + 1
+    per_chunk = 4096 // len(serialize_message(imu_message(0))) + 1
     assert stamps.tolist() == list(range(stamps.size))  # a prefix, nothing garbled
     assert COUNT - per_chunk <= stamps.size < COUNT  # only the open chunk is lost
 
