@@ -32,7 +32,7 @@ def count(path: Path) -> None:
     received = [0]
     node.create_subscription(Imu, 'rate_imu', lambda _: received.__setitem__(0, received[0] + 1),
                              _QOS)
-    executor = runtime.make_executor()
+    executor = runtime.make_executor(events=True)  # as the msm_ros executables spin
     executor.add_node(node)
     try:
         runtime.spin(executor)  # until SIGTERM from the parent
