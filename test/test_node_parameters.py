@@ -66,13 +66,14 @@ def test_simulator_pacing_changes_take_effect_at_run_time(context):
         node.destroy_node()
 
 
-def test_logger_refuses_a_drain_period_outside_its_range(context, tmp_path):
+def test_logger_refuses_a_drain_period_outside_its_range_and_an_empty_queue(context,
+                                                                           tmp_path):
     from msm_ros.nodes.logger import LoggerNode
-    for bad in (0.0, 5.0):
+    for name, bad in (('drain_period', 0.0), ('drain_period', 5.0), ('queue_depth', 0)):
         with pytest.raises(InvalidParameterValueException):
             LoggerNode(context=context, parameter_overrides=[
                 Parameter('output', value=str(tmp_path / 'x.mcap')),
-                Parameter('drain_period', value=bad)])
+                Parameter(name, value=bad)])
     node = LoggerNode(context=context, parameter_overrides=[
         Parameter('output', value=str(tmp_path / 'y.mcap'))])
     try:

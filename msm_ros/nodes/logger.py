@@ -55,6 +55,12 @@ def _whole(value: int) -> int:
     return int(non_negative(value))
 
 
+def _depth(value: int) -> int:
+    if int(value) < 1:
+        raise ValueError(f'must be >= 1, got {value}')
+    return int(value)
+
+
 def specs() -> list[Spec]:
     return [
         Spec('topics', Parameter.Type.STRING_ARRAY, 'Topics to record (names as given, '
@@ -70,7 +76,7 @@ def specs() -> list[Spec]:
         Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
              'log time; 0 never', non_negative, read_only=True),
         Spec('queue_depth', 10000, 'Subscription history depth (keep last): the messages '
-             'that may arrive between two drains without loss', _whole, read_only=True),
+             'that may arrive between two drains without loss', _depth, read_only=True),
         Spec('drain_period', 0.005, 'Wall seconds between two takes of everything queued',
              positive, read_only=True, floating_point_range=(1e-4, 1.0)),
         Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
