@@ -110,7 +110,7 @@ def test_minor_axis_gap_decays_at_the_derived_rate(tmp_path):
     assert summary['predicted_gap_decay_rate'] == pytest.approx(fitted, rel=0.03)
 
 
-def test_outputs_csv_json_and_the_four_plots(major, tmp_path):
+def test_outputs_csv_json_and_the_four_plots_and_only_the_json_without_them(major, tmp_path):
     _, momentum, bag = major
     summary = analyse(bag, tmp_path, '--gain', '0.1')
     for name in ('summary.json', 'timeseries.csv', 'momentum.png', 'phase_portrait.png',
@@ -119,6 +119,9 @@ def test_outputs_csv_json_and_the_four_plots(major, tmp_path):
     table = np.genfromtxt(tmp_path / 'timeseries.csv', delimiter=',', names=True)
     np.testing.assert_allclose(table['L_x'], momentum[:, 0], rtol=1e-12)
     assert summary['samples'] == table.size
+    lean = analyse(bag, tmp_path / 'lean', '--gain', '0.1', '--no-csv', '--no-plots')
+    assert sorted(p.name for p in (tmp_path / 'lean').iterdir()) == ['summary.json']
+    assert lean['samples'] == summary['samples']
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'corrupted'])
@@ -238,3 +241,22 @@ def test_vectorized_decode_equals_rosbags_deserialization(little_endian):
         np.testing.assert_array_equal(wrench.force[k], [f.x, f.y, f.z])
         np.testing.assert_array_equal(wrench.torque[k], [tq.x, tq.y, tq.z])
     assert set(imu.frame_ids) <= {'f' * n for n in range(20)}
+
+
+def test_plot_envelope_keeps_every_bins_extremes_the_ends_and_time_order():
+    from msm_ros.bag.plots import envelope
+    rng = np.random.default_rng(3)
+    n, bins = 10_003, 100
+    time = np.cumsum(rng.uniform(0.5, 1.5, n))
+    values = np.sin(time / 50.0) + rng.normal(0.0, 0.3, n)
+    t, v = envelope(time, values, bins)
+    assert t.size <= 2 * bins + n % bins + 2
+    assert np.all(np.diff(t) > 0) and t[0] == time[0] and t[-1] == time[-1]
+    width = n // bins
+    for k in range(bins):  # each bin's extremes are drawn, at their own times
+        block = slice(k * width, (k + 1) * width)
+        for i in (np.argmin(values[block]), np.argmax(values[block])):
+            j = k * width + i
+            assert np.any((t == time[j]) & (v == values[j]))
+    short = time[:150], values[:150]
+    assert all(np.array_equal(a, b) for a, b in zip(envelope(*short, bins), short))

@@ -82,6 +82,8 @@ def _parse(argv: list[str]) -> argparse.Namespace:
                         help='compare the torque law on the recorded IMU with the recorded '
                         'torque, matched by stamp')
     parser.add_argument('--no-plots', action='store_true')
+    parser.add_argument('--no-csv', action='store_true',
+                        help='skip timeseries.csv (about 250 bytes and 10 µs per sample)')
     progress = parser.add_mutually_exclusive_group()
     progress.add_argument('--progress', dest='progress', action='store_true', default=None)
     progress.add_argument('--no-progress', dest='progress', action='store_false')
@@ -119,10 +121,12 @@ def run(options: argparse.Namespace) -> dict:
     folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
-    columns = series.columns()
-    np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
-               delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
-    outputs = [folder / 'summary.json', folder / 'timeseries.csv']
+    outputs = [folder / 'summary.json']
+    if not options.no_csv:
+        columns = series.columns()
+        np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
+                   delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
+        outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
         from msm_ros.bag.plots import plot_all
         outputs += plot_all(series, inertia, folder, result.target_moment)

@@ -20,7 +20,33 @@ from msm_ros.bag.analysis import TimeSeries  # noqa: E402
 from msm_ros.rigid_body import InertiaTensor  # noqa: E402
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power']
+           'plot_power', 'envelope']
+
+#: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
+BINS = 2000
+#: Most points of the 3-D L(t) curve (a smooth curve: a stride loses nothing visible).
+CURVE_POINTS = 20_000
+
+
+def envelope(time: np.ndarray, values: np.ndarray, bins: int = BINS
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """What a line plot of a long series can show, in ≈ 2·bins points: the first and last
+    sample and each bin's minimum and maximum, in time order. matplotlib would otherwise
+    draw every sample (≈ 6 s for 10⁶ samples and four figures). Short series unchanged."""
+    n = time.size
+    width = n // bins
+    if width < 2:
+        return time, values
+    blocks = values[:width * bins].reshape(bins, width)
+    start = np.arange(bins)[:, None] * width
+    pair = np.sort(np.stack([blocks.argmin(axis=1), blocks.argmax(axis=1)], axis=1), axis=1)
+    index = np.concatenate([[0], (pair + start).ravel(), np.arange(width * bins, n), [n - 1]])
+    index = index[np.concatenate([[True], np.diff(index) > 0])]  # each sample once
+    return time[index], values[index]
+
+
+def _line(ax, time: np.ndarray, values: np.ndarray, **style) -> None:
+    ax.plot(*envelope(time, values), **style)
 
 
 def _save(fig, path: Path) -> Path:
@@ -33,7 +59,7 @@ def _save(fig, path: Path) -> Path:
 def plot_momentum(series: TimeSeries, path: Path, title: str = '') -> Path:
     fig, ax = plt.subplots(figsize=(7, 4))
     for k in range(3):
-        ax.plot(series.time, series.angular_momentum[:, k], label=f'$L_{k + 1}$')
+        _line(ax, series.time, series.angular_momentum[:, k], label=f'$L_{k + 1}$')
     ax.set(xlabel='t [s]', ylabel='L [N·m·s] (body frame)', title=title or 'Angular momentum')
     ax.legend()
     ax.grid(alpha=0.3)
@@ -58,7 +84,9 @@ def plot_phase_portrait(series: TimeSeries, inertia: InertiaTensor, path: Path,
     radius = float(np.sqrt(series.momentum_norm_sq[-1]))
     _surface(ax, np.eye(3), np.full(3, radius), 'tab:blue', f'momentum sphere |L| = {radius:.4g}')
     L = series.angular_momentum
-    ax.plot(L[:, 0], L[:, 1], L[:, 2], color='black', linewidth=0.8, label='L(t)')
+    curve = L[::-(-len(L) // CURVE_POINTS)] if len(L) else L
+    curve = np.vstack([curve, L[-1:]])
+    ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], color='black', linewidth=0.8, label='L(t)')
     ax.scatter(*L[0], color='green', s=30, label='start')
     ax.scatter(*L[-1], color='red', s=30, label='end')
     ax.set(xlabel='$L_1$', ylabel='$L_2$', zlabel='$L_3$', title=title or 'Phase portrait')
@@ -69,9 +97,9 @@ def plot_phase_portrait(series: TimeSeries, inertia: InertiaTensor, path: Path,
 
 def plot_invariants(series: TimeSeries, path: Path, target_level: float | None = None) -> Path:
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
-    top.plot(series.time, series.relative_energy_drift)
+    _line(top, series.time, series.relative_energy_drift)
     top.set(ylabel='(H − H₀)/H₀', title='Energy (conserved by the MSM) and |L|² (its Casimir)')
-    bottom.plot(series.time, series.momentum_norm_sq, label='|L|²')
+    _line(bottom, series.time, series.momentum_norm_sq, label='|L|²')
     if target_level is not None:
         bottom.axhline(target_level, color='gray', linestyle='--', label='2H·I_target')
     bottom.set(xlabel='t [s]', ylabel='|L|² [N²·m²·s²]')
@@ -83,7 +111,7 @@ def plot_invariants(series: TimeSeries, path: Path, target_level: float | None =
 
 def plot_power(series: TimeSeries, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(series.time, series.power)
+    _line(ax, series.time, series.power)
     ax.set(xlabel='t [s]', ylabel='τ·ω [W]', title='Servo power (zero for eq. tau.servo.L)')
     ax.grid(alpha=0.3)
     return _save(fig, path)
