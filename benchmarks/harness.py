@@ -57,17 +57,8 @@ def stop(proc: subprocess.Popen) -> None:
 def serve(node, kind: str = 'events') -> None:
     """Child-process body: spin ``node`` (rclpy initialized by the caller with runtime.init)
     until SIGINT/SIGTERM from the parent, then tear down."""
-    import rclpy
     from msm_ros.nodes import runtime
-    executor = make_executor(kind)
-    executor.add_node(node)
-    try:
-        runtime.spin(executor)
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown()
+    runtime.run(node, events=kind == 'events')
 
 
 def spin_while(executor, keep_going: Callable[[], bool], timeout: float) -> None:

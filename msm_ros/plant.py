@@ -86,9 +86,8 @@ class RigidBodyPlant:
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         held = HeldTorqueField(self.inertia, torque)
-        tau = held.torque_floats
         self.work_estimate += held.work_estimate(self.momentum.tolist(), period)
-        self.integrate(held, period, tau)
+        self.integrate(held, period, held.torque_floats)
 
     def integrate(self, f: VectorField, period: float, torque: ArrayLike | None = None) -> None:
         """Integrate L' = f(L) over ``period`` s, updating attitude and, given τ, the audit."""
@@ -96,7 +95,7 @@ class RigidBodyPlant:
         method, omega_of = self.method, self.inertia.angular_velocity_floats
         weights = method.weights.tolist()
         floats = hasattr(f, 'evaluate')
-        tau = None if torque is None else np.asarray(torque, dtype=float).tolist()
+        tau = None if torque is None else tuple(map(float, torque))
         y, q = tuple(self.momentum.tolist()), self.quaternion
         for _ in range(count):
             if floats:

@@ -27,12 +27,10 @@ import time
 from typing import Sequence
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
@@ -325,17 +323,7 @@ class ControllerNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     runtime.init(args)
-    node = ControllerNode()
-    executor = runtime.make_executor(events=True)
-    executor.add_node(node)
-    try:
-        runtime.spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    runtime.run(ControllerNode())
 
 
 if __name__ == '__main__':

@@ -26,7 +26,6 @@ from typing import Callable
 
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -242,16 +241,7 @@ def main(args: list[str] | None = None) -> int:
         print(f'msm_logger: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 1
-    executor = runtime.make_executor(events=True)
-    executor.add_node(node)
-    try:
-        runtime.spin(executor, node.failed)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    runtime.run(node, node.failed)
     return 1 if node.failed.done() else 0
 
 

@@ -12,7 +12,8 @@ whose callback also takes the MessageInfo (SystemError); the logger, which needs
 rosbag2's publish_time, takes its messages itself (:mod:`msm_ros.nodes.logger`). The
 EventsExecutor's ``spin()`` serves no callbacks, and while events keep coming it runs past
 the timeout of ``spin_until_future_complete``; hence :func:`spin` spins on a future that the signal
-handlers (or ``until``) complete, in slices of ``_POLL`` seconds.
+handlers (or ``until``) complete, in slices of ``_POLL`` seconds. :func:`run` is the rest of
+every executable's ``main``.
 """
 
 from __future__ import annotations
@@ -21,12 +22,13 @@ import signal
 from typing import Sequence
 
 import rclpy
-from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-__all__ = ['init', 'make_executor', 'spin']
+__all__ = ['init', 'make_executor', 'spin', 'run']
 
 #: Longest wait in the executor, s: how late a signal may be noticed on an idle graph.
 _POLL = 0.1
@@ -64,3 +66,18 @@ def spin(executor: Executor, until: Future | None = None) -> int | None:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return received[0] if received else None
+
+
+def run(node: Node, until: Future | None = None, *, events: bool = True) -> None:
+    """An executable's whole life after start-up, as Jazzy's demo_nodes_py mains: ``node``
+    alone in an executor, spun until ``until`` or a signal, then torn down in order."""
+    executor = make_executor(events)
+    executor.add_node(node)
+    try:
+        spin(executor, until)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

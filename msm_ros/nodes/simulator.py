@@ -29,10 +29,8 @@ import math
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
@@ -327,16 +325,7 @@ class SimulatorNode(Node):
 def main(args: list[str] | None = None) -> None:
     runtime.init(args)
     node = SimulatorNode()
-    executor = runtime.make_executor(events=True)
-    executor.add_node(node)
-    try:
-        runtime.spin(executor, node.finished)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    runtime.run(node, node.finished)
 
 
 if __name__ == '__main__':
