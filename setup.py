@@ -35,9 +35,9 @@ setup(
             'msm_simulator = msm_ros.nodes.simulator:main',
             'msm_controller = msm_ros.nodes.controller:main',
             'msm_graph = msm_ros.nodes.graph:main',
-            'msm_paper = msm_ros.paper:main',
+            'msm_paper = msm_ros.apps.paper:main',
             'msm_logger = msm_ros.nodes.logger:main',
-            'msm_analyze = msm_ros.bag.cli:main',
+            'msm_analyze = msm_ros.apps.analyze:main',
         ],
     },
 )

@@ -15,9 +15,9 @@ import rclpy
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import metriplectic_torque
 from msm_ros.nodes.controller import ControllerNode
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 SAMPLES, REPEATS = 20_000, 5
 FEATURES = {'sensor_to_body': [0.5, 0.5, 0.5, 0.5], 'gyro_bias': [0.01, -0.02, 0.015],

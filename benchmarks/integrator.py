@@ -22,10 +22,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from harness import emit
-from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import MetriplecticField, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.metriplectic import MetriplecticField, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
 GAIN, L0, TARGET = 0.1, np.array([1.0, 0.1, 0.1]), 1e-10

@@ -66,7 +66,7 @@ def analyse(path: Path) -> dict:
     """Child process: msm_analyze's read → decode → time series → analysis, timed."""
     from msm_ros.bag.analysis import analyze, time_series
     from msm_ros.bag.reader import read_bag
-    from msm_ros.rigid_body import InertiaTensor
+    from msm_ros.physics.rigid_body import InertiaTensor
 
     inertia = InertiaTensor.from_values(list(INERTIA))
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

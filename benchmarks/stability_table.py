@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.stability import (eq023_matrix, is_stable, linear_decay_rate, orbit_jacobian,
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.stability import (eq023_matrix, is_stable, linear_decay_rate, orbit_jacobian,
                                orbit_transverse_block, transverse_eigenvalues)
 
 

@@ -1,12 +1,13 @@
 """msm_ros: the metriplectic servo-motor (Materassi & Morrison) on a ROS 2 graph.
 
-The pure core (no rclpy): :mod:`msm_ros.rigid_body` (inertia tensor σ, H, Euler's
-equations), :mod:`msm_ros.metriplectic` (the servo torque, eq. tau.servo.L),
-:mod:`msm_ros.integrators` (Gauss–Legendre), :mod:`msm_ros.attitude`,
-:mod:`msm_ros.plant` and :mod:`msm_ros.summary`; beyond the paper :mod:`msm_ros.canonical`
-((χ, p) model), :mod:`msm_ros.stability`, :mod:`msm_ros.sampled_data` (energy-conserving
-hold), :mod:`msm_ros.convergence` and :mod:`msm_ros.paper` (``msm_paper``).
-ROS shells live in :mod:`msm_ros.nodes`.
+Layers, each importing only those before it:
+
+1. :mod:`msm_ros.errors`, :mod:`msm_ros.units`, :mod:`msm_ros.config`: foundations;
+2. :mod:`msm_ros.physics`: the rigid body, the law (eq. tau.servo.L), integrators, plant;
+3. :mod:`msm_ros.servo`: sensing and actuation, the controller's per-sample pipeline;
+4. :mod:`msm_ros.bag`: MCAP writing, reading, decoding and analysis;
+5. :mod:`msm_ros.nodes`: the ROS 2 shells (the only layer that imports rclpy);
+6. :mod:`msm_ros.apps`: ``msm_paper`` and ``msm_analyze``.
 """
 
 __all__ = ['__version__']

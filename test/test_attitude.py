@@ -7,10 +7,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from msm_ros.attitude import gauss2_from_collocation
-from msm_ros.integrators import GaussLegendre
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.attitude import gauss2_from_collocation
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 BODY = InertiaTensor.from_values([10.0, 5.0, 1.0])
 

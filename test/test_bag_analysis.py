@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 
 from conftest import executable
 from msm_ros.bag.cdr import decode_imu, decode_wrench_stamped
-from msm_ros.bag.cli import main
+from msm_ros.apps.analyze import main
 from msm_ros.bag.reader import read_bag
 from msm_ros.bag.writer import BagWriter
 

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.canonical import (CanonicalField, CanonicalPlant, EulerSingularityError,
+from msm_ros.physics.canonical import (CanonicalField, CanonicalPlant, EulerSingularityError,
                                canonical_from_momentum, check_chart, euler_attitude,
                                euler_matrix, euler_matrix_inverse, momentum_from_canonical, orbit)
-from msm_ros.metriplectic import MetriplecticField, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.metriplectic import MetriplecticField, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 RNG = np.random.default_rng(5)
@@ -115,7 +115,7 @@ def test_simulator_canonical_model_runs_the_graph_like_the_reduced_model(tmp_pat
     import subprocess
 
     from conftest import executable
-    from msm_ros.paper import CASES, graph_params
+    from msm_ros.apps.paper import CASES, graph_params
     finals = {}
     for model in ('reduced', 'canonical'):
         params, summary = tmp_path / f'{model}.yaml', tmp_path / f'{model}.json'

@@ -17,9 +17,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
-from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import metriplectic_torque
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 from conftest import spin_until
 
 pytestmark = pytest.mark.dds

@@ -6,7 +6,7 @@ import numpy as np
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import metriplectic_torque
 from msm_ros.nodes.controller import ControllerNode
 
 MS = 1_000_000

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from msm_ros.attitude import compose, magnus_quaternion
-from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import HeldTorqueField, held_torque_work_estimate, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.attitude import compose, magnus_quaternion
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.metriplectic import HeldTorqueField, held_torque_work_estimate, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
 TILTED = InertiaTensor.from_values([[4.0, 0.3, -0.2], [0.3, 2.0, 0.1], [-0.2, 0.1, 1.0]])

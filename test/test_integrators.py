@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import HeldTorqueField, MetriplecticField, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticField, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
 

@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from msm_ros.metriplectic import (MetriplecticField, casimir_rate, metriplectic_torque,
+from msm_ros.physics.metriplectic import (MetriplecticField, casimir_rate, metriplectic_torque,
                                   metriplectic_torque_floats, metriplectic_torque_jacobian,
                                   target_axis)
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 moments = st.lists(st.floats(0.05, 50.0), min_size=3, max_size=3)
 vectors = st.lists(st.floats(-10.0, 10.0), min_size=3, max_size=3).filter(
@@ -117,7 +117,7 @@ def test_target_axis_is_major_for_positive_and_minor_for_negative_gain():
 
 
 def test_closed_loop_with_a_full_tensor_aligns_with_its_principal_axis():
-    from msm_ros.plant import RigidBodyPlant
+    from msm_ros.physics.plant import RigidBodyPlant
     inertia = _body([10.0, 5.0, 1.0], [0.5, -0.4, 1.2])
     plant = RigidBodyPlant(inertia, np.array([0.4, 0.9, -0.3]), max_step=0.1)
     for _ in range(4000):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.convergence import fitted_decay_rate, time_to_align
-from msm_ros.metriplectic import MetriplecticField
-from msm_ros.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.convergence import fitted_decay_rate, time_to_align
+from msm_ros.physics.metriplectic import MetriplecticField
+from msm_ros.apps.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
+from msm_ros.physics.rigid_body import InertiaTensor
 
 SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
 

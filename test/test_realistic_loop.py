@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 
 from msm_ros.errors import ConfigError
-from msm_ros.input_guard import WatchdogState
+from msm_ros.servo.input_guard import WatchdogState
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
 from conftest import spin_until

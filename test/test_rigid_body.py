@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import InertiaError
-from msm_ros.rigid_body import InertiaTensor, cross
+from msm_ros.physics.rigid_body import InertiaTensor, cross
 
 
 @pytest.mark.parametrize('values, match', [

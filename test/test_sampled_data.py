@@ -1,4 +1,4 @@
-"""The energy-conserving hold (msm_ros.sampled_data): drift, order, Casimir sign, latency."""
+"""The energy-conserving hold (msm_ros.physics.sampled_data): drift, order, Casimir sign, latency."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from conftest import executable
-from msm_ros.metriplectic import metriplectic_torque
-from msm_ros.paper import CASES, graph_params, run_continuous
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
+from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.apps.paper import CASES, graph_params, run_continuous
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 INITIAL = (0.1, 0.1, 1.0)  # the issue's measurement case

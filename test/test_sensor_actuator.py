@@ -10,13 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from msm_ros.actuator import (ActuatorModel, friction_energy_decay_time, friction_power,
+from msm_ros.servo.actuator import (ActuatorModel, friction_energy_decay_time, friction_power,
                               limit_norm, limit_slew)
 from msm_ros.errors import ConfigError
-from msm_ros.metriplectic import metriplectic_torque
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.sensor import (DelayLine, GyroModel, LowPass, Mounting, RestBiasEstimator,
+from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.sensor import (DelayLine, GyroModel, LowPass, Mounting, RestBiasEstimator,
                             lowpass_delay, lowpass_phase_lag)
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])

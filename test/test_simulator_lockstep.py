@@ -13,8 +13,8 @@ from conftest import spin_until
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.conversions import stamp_to_ns
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
 
 TORQUE = np.array([0.0, 0.002, -0.001])
 

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.canonical import CanonicalField, momentum_from_canonical, orbit
-from msm_ros.convergence import casimir_deficit, fitted_decay_rate
-from msm_ros.metriplectic import target_axis
-from msm_ros.paper import run_continuous
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.stability import (eq023_matrix, linear_decay_rate, orbit_jacobian,
+from msm_ros.physics.canonical import CanonicalField, momentum_from_canonical, orbit
+from msm_ros.physics.convergence import casimir_deficit, fitted_decay_rate
+from msm_ros.physics.metriplectic import target_axis
+from msm_ros.apps.paper import run_continuous
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.stability import (eq023_matrix, linear_decay_rate, orbit_jacobian,
                                orbit_transverse_block, predicted_decay_rate, stable_axes,
                                transverse_eigenvalues)
 

@@ -29,14 +29,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries
-from msm_ros.metriplectic import metriplectic_torque, target_axis
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.metriplectic import metriplectic_torque, target_axis
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.units import NS_PER_S
 
 __all__ = ['TimeSeries', 'Analysis', 'ReplayComparison', 'time_series', 'analyze', 'replay',
            'predicted_gap_decay_rate', 'settling_time', 'match_stamps']
 
 Array = NDArray[np.float64]
-_NS = 1e9
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
 #: bottom the gap is well clear of float64 round-off in |L|² and 2H·I_t.
 GAP_FIT_WINDOW = (1e-12, 1e-3)
@@ -93,8 +93,8 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         ia, ib = match_stamps(stamps, wrench.stamp_ns)
         torque[ia] = wrench.torque[ib]
     return TimeSeries(
-        start_stamp=stamps[0] / _NS if stamps.size else 0.0,
-        time=(stamps - stamps[:1]) / _NS, angular_velocity=omega, angular_momentum=momentum,
+        start_stamp=stamps[0] / NS_PER_S if stamps.size else 0.0,
+        time=(stamps - stamps[:1]) / NS_PER_S, angular_velocity=omega, angular_momentum=momentum,
         energy=energy,
         momentum_norm_sq=norm_sq, casimir=0.5 * norm_sq,
         axis_angles=inertia.axis_angles(momentum),
@@ -221,7 +221,7 @@ class ReplayComparison:
 
 def replay(imu: ImuSeries, wrench: WrenchSeries, inertia: InertiaTensor,
            gain: float) -> ReplayComparison:
-    """Run eq. tau.servo.L (:func:`~msm_ros.metriplectic.metriplectic_torque`) on each IMU
+    """Run eq. tau.servo.L (:func:`~msm_ros.physics.metriplectic.metriplectic_torque`) on each IMU
     sample and compare with the wrench that carries the same stamp: ‖Δτ‖ max and RMS."""
     imu_stamps, imu_first = np.unique(imu.stamp_ns, return_index=True)
     wrench_stamps, wrench_first = np.unique(wrench.stamp_ns, return_index=True)

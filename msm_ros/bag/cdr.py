@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.errors import UnknownSchemaError
+from msm_ros.units import NS_PER_S
 
 __all__ = ['ImuSeries', 'WrenchSeries', 'Packed', 'gather', 'decode_imu',
            'decode_wrench_stamped', 'IMU_TYPE', 'WRENCH_TYPE', 'BLOCK']
@@ -32,7 +33,6 @@ IMU_TYPE = 'sensor_msgs/msg/Imu'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
 #: Messages decoded per block.
 BLOCK = 1 << 16
-_NS = 1_000_000_000
 _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
 # Encapsulation identifiers: CDR_BE / PL_CDR_BE are 0x0000 / 0x0002, CDR_LE / PL_CDR_LE
 # 0x0001 / 0x0003; byte 1 bit 0 is the endianness.
@@ -136,7 +136,7 @@ def _decode(payloads: Sequence[bytes] | Packed, doubles: int,
                     f'({end[bad[0]] - begin[bad[0]]} bytes) does not have the CDR layout '
                     'of the type')
             rows = slice(low, low + at.size) if whole else low + at
-            stamps[rows] = head[:, 0].view(order + 'i4') * np.int64(_NS) + head[:, 1]
+            stamps[rows] = head[:, 0].view(order + 'i4') * np.int64(NS_PER_S) + head[:, 1]
             values = gather(packed.buffer, end - tail, order + 'f8', columns)
             done = 0
             for name, (_, n) in fields.items():

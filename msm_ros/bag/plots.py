@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import numpy as np  # noqa: E402
 
 from msm_ros.bag.analysis import TimeSeries  # noqa: E402
-from msm_ros.rigid_body import InertiaTensor  # noqa: E402
+from msm_ros.physics.rigid_body import InertiaTensor  # noqa: E402
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
            'plot_power', 'envelope']

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import yaml
+from msm_ros.units import NS_PER_S
 
 __all__ = ['QosOffer', 'offered_qos_yaml', 'adapted_request', 'INFINITE_NS']
 
 #: RMW_DURATION_INFINITE, ns.
 INFINITE_NS = 9_223_372_036_854_775_807
-_NS = 1_000_000_000
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,7 @@ class QosOffer:
 
 
 def _duration(nanoseconds: int) -> dict[str, int]:
-    sec, nsec = divmod(int(nanoseconds), _NS)
+    sec, nsec = divmod(int(nanoseconds), NS_PER_S)
     return {'sec': sec, 'nsec': nsec}
 
 

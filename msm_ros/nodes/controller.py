@@ -4,16 +4,16 @@ Subscribes ``imu`` (sensor_msgs/Imu; only ``angular_velocity`` is used, rad/s, i
 sensor frame ``imu_frame_id``) and publishes ``wrench`` (geometry_msgs/WrenchStamped:
 torque in N·m in the body frame ``body_frame_id``, force zero) with the IMU sample's
 stamp, so a lockstep simulator can pair them. Per accepted sample (pure pieces in
-:mod:`msm_ros.input_guard`, :mod:`msm_ros.sensor`, :mod:`msm_ros.actuator`):
+:mod:`msm_ros.servo.input_guard`, :mod:`msm_ros.servo.sensor`, :mod:`msm_ros.servo.actuator`):
 
     ω_body = R (ω_sensor − bias) → low-pass → τ_servo (eq. tau.servo.L) → slew → |τ| limit
 
 Stages that are off (the default: identity mounting, zero bias, no filter, no limits) are
 skipped, and then the sample stays 3 Python floats from Imu to wrench (the torque law by
-:func:`~msm_ros.metriplectic.metriplectic_torque_floats`): ≈ 40–60 µs less CPU per sample
+:func:`~msm_ros.physics.metriplectic.metriplectic_torque_floats`): ≈ 40–60 µs less CPU per sample
 than the numpy pipeline in the running node (benchmarks/latency.py, docs/performance.md).
 
-A rejected sample (:class:`~msm_ros.input_guard.Rejection`) publishes nothing, except an
+A rejected sample (:class:`~msm_ros.servo.input_guard.Rejection`) publishes nothing, except an
 exact re-send of the last answered sample (same stamp, same ω), which gets the same wrench
 again: a lockstep simulator re-sends its first sample until it hears an answer. A silent
 IMU trips the watchdog: one zero torque, then nothing until data returns. ``/diagnostics``
@@ -35,21 +35,21 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
-from msm_ros.actuator import limit_norm, limit_slew
-from msm_ros.diagnostics import ControllerState, InputWindow, assess
-from msm_ros.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.metriplectic import metriplectic_torque_floats
+from msm_ros.servo.actuator import limit_norm, limit_slew
+from msm_ros.servo.diagnostics import ControllerState, InputWindow, assess
+from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
+from msm_ros.physics.metriplectic import metriplectic_torque_floats
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, finite, non_negative, one_of,
                                       positive, vector3)
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.sampled_data import energy_conserving_torque
-from msm_ros.sensor import LowPass, Mounting, RestBiasEstimator
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.sampled_data import energy_conserving_torque
+from msm_ros.servo.sensor import LowPass, Mounting, RestBiasEstimator
+from msm_ros.units import NS_PER_S
 
 __all__ = ['ControllerNode', 'main']
 
-_NS = 1_000_000_000
 _LOG_PERIOD = 5.0  # s between two log lines about the same rejection cause
 
 
@@ -87,7 +87,7 @@ def specs() -> list[Spec]:
         Spec('gain', 0.1, "The paper's 2kC'(L²), s: > 0 aligns L with the major principal "
              'axis, < 0 with the minor one', finite),
         Spec('energy_conserving_hold', False, 'Project τ so that, held for hold_period, it does '
-             'no work on the predicted body (msm_ros.sampled_data): no sampled-data H drift',
+             'no work on the predicted body (msm_ros.physics.sampled_data): no sampled-data H drift',
              bool),
         Spec('hold_period', 0.1, 'Hold interval the wrench is applied for, s (the simulator '
              'control_period)', positive, floating_point_range=(1e-6, 10.0)),
@@ -212,7 +212,7 @@ class ControllerNode(Node):
 
     # -- callbacks ------------------------------------------------------------------------
     def _on_imu(self, msg: Imu) -> None:
-        stamp = msg.header.stamp.sec * _NS + msg.header.stamp.nanosec
+        stamp = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
         w = msg.angular_velocity
         x, y, z = w.x, w.y, w.z
         now = time.monotonic()
@@ -227,7 +227,7 @@ class ControllerNode(Node):
         previous = self._answered
         self._answered = (stamp, x, y, z)
         self.watchdog.feed(now)
-        dt = (stamp - previous[0]) / _NS if previous is not None else 0.0
+        dt = (stamp - previous[0]) / NS_PER_S if previous is not None else 0.0
         out = self._wrench
         out.header.stamp = msg.header.stamp
         saturated = False
@@ -254,7 +254,7 @@ class ControllerNode(Node):
         self.torque = torque
         to_vector3(torque, out.wrench.torque)
         self.wrench_pub.publish(out)
-        self.window.add((self._receive_ns() - stamp) / _NS, saturated)
+        self.window.add((self._receive_ns() - stamp) / NS_PER_S, saturated)
 
     def _receive_ns(self) -> int:
         """ROS time now, ns: the system clock unless simulated time is active (cheaper)."""

@@ -10,8 +10,8 @@ first sample, so start-up order and DDS discovery do not matter.
 ``realtime``: a wall-clock timer at ``control_period / real_time_factor`` steps with the
 latest torque held.
 
-Sensor and actuator options (all off by default; pure models in :mod:`msm_ros.sensor` and
-:mod:`msm_ros.actuator`): the gyro can report ω with white noise, bias and quantization in
+Sensor and actuator options (all off by default; pure models in :mod:`msm_ros.servo.sensor` and
+:mod:`msm_ros.servo.actuator`): the gyro can report ω with white noise, bias and quantization in
 a sensor frame rotated by ``sensor_to_body`` (published as ``imu_frame_id``, with the
 sensor frame's attitude), and the applied torque can saturate, lag and suffer viscous
 friction. These work in both modes. ``imu_rate``, ``dropout_probability`` and ``latency``
@@ -37,28 +37,28 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
-from msm_ros.actuator import ActuatorModel
-from msm_ros.canonical import CanonicalPlant
+from msm_ros.servo.actuator import ActuatorModel
+from msm_ros.physics.canonical import CanonicalPlant
 from msm_ros.errors import ConfigError
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import set_stamp, stamp_to_ns, to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
                                       positive, vector3)
-from msm_ros.plant import RigidBodyPlant
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.sensor import DelayLine, GyroModel, Mounting
-from msm_ros.summary import RunSummary, summarize
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.sensor import DelayLine, GyroModel, Mounting
+from msm_ros.physics.summary import RunSummary, summarize
+from msm_ros.units import NS_PER_S
 
 __all__ = ['SimulatorNode', 'main', 'RELIABLE']
 
 #: QoS of the lockstep topics: reliable, keep last 10, volatile.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-_NS = 1_000_000_000
 _HANDSHAKE_PERIOD = 0.1  # s of wall time between re-sends of the first sample
 
 
 def _seconds_to_ns(seconds: float) -> int:
-    return int(round(seconds * _NS))
+    return int(round(seconds * NS_PER_S))
 
 
 def specs() -> list[Spec]:
@@ -72,7 +72,7 @@ def specs() -> list[Spec]:
              '(wall-clock paced, torque held from the latest wrench)',
              one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
         Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
-             'conjugate momenta (χ, p), eq022; msm_ros.canonical)',
+             'conjugate momenta (χ, p), eq022; msm_ros.physics.canonical)',
              one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
         Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
              read_only=True, floating_point_range=(1e-6, 10.0)),
@@ -193,7 +193,7 @@ class SimulatorNode(Node):
         return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
 
     def _tick_period(self) -> float:
-        return self.period_ns / _NS / self.params['real_time_factor']
+        return self.period_ns / NS_PER_S / self.params['real_time_factor']
 
     def _on_parameters(self, changed: set[str]) -> None:
         period = self._lockstep_poll() if self._lockstep else self._tick_period()
@@ -247,7 +247,7 @@ class SimulatorNode(Node):
     def _step(self, torque: tuple[float, float, float]) -> None:
         """Advance one sample period with the body torque τ (N·m) held, then publish."""
         self.torque = torque
-        period = self.period_ns / _NS
+        period = self.period_ns / NS_PER_S
         if not self._ideal_actuator:
             torque = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
         self.plant.advance(torque, period)
@@ -263,14 +263,14 @@ class SimulatorNode(Node):
             timer.cancel()
         summary = self.summary()
         if self._log_summary:
-            self.get_logger().info(f'reached duration {self.sim_ns / _NS:.3f} s\n'
+            self.get_logger().info(f'reached duration {self.sim_ns / NS_PER_S:.3f} s\n'
                                    f'{summary.format()}')
             self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
-        return summarize(self.plant, gain, time=self.sim_ns / _NS)
+        return summarize(self.plant, gain, time=self.sim_ns / NS_PER_S)
 
     def report(self, summary: RunSummary) -> dict:
         """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
@@ -313,7 +313,7 @@ class SimulatorNode(Node):
         elif waited > self.params['lockstep_timeout']:
             self.missed_replies += 1
             self.get_logger().warn(
-                f'no wrench for t = {self.sim_ns / _NS:.3f} s within '
+                f'no wrench for t = {self.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.params["lockstep_timeout"]} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=5.0)
             self._step((0.0, 0.0, 0.0))

@@ -18,9 +18,9 @@ from typing import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.input_guard import Rejection, WatchdogState
-from msm_ros.metriplectic import target_axis
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.servo.input_guard import Rejection, WatchdogState
+from msm_ros.physics.metriplectic import target_axis
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['Level', 'InputWindow', 'ControllerState', 'assess']
 

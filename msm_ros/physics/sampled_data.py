@@ -6,7 +6,7 @@
 
     ΔH_k = τ_k · W_k,   W_k = ∫_{t_k}^{t_k+h} ω dt = ω_k h + ½h² ω̇_k + O(h³),
 
-i.e. ½h² τ_k·ω̇_k per period (:func:`msm_ros.metriplectic.held_torque_work_estimate`),
+i.e. ½h² τ_k·ω̇_k per period (:func:`msm_ros.physics.metriplectic.held_torque_work_estimate`),
 a relative drift O(h) over a fixed time.
 
 **The option.** Predict W_k from the body model — Euler's equations with the held torque
@@ -42,10 +42,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import HeldTorqueField, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant, substeps
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.metriplectic import HeldTorqueField, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant, substeps
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['propagate', 'hold_integral', 'energy_conserving_torque', 'simulate_hold']
 
@@ -100,7 +100,7 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
         torque: the servo torque τ_servo(ω) of eq. tau.servo.L at the sample, N·m.
         period: the hold interval h, s.
         max_step: the prediction step h_s (default h); equal to the plant's dt for an
-            exact match with :class:`msm_ros.plant.RigidBodyPlant`.
+            exact match with :class:`msm_ros.physics.plant.RigidBodyPlant`.
         latency, pending: transport latency d (0 ≤ d ≤ h, s) and the torque held before.
     """
     torque = np.asarray(torque, dtype=float)

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['limit_norm', 'limit_slew', 'ActuatorModel', 'friction_power',
            'friction_energy_decay_time']

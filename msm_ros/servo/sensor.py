@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['quaternion', 'Mounting', 'RestBiasEstimator', 'LowPass', 'lowpass_phase_lag',
            'lowpass_delay', 'GyroModel', 'DelayLine']

@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from msm_ros.metriplectic import target_axis
-from msm_ros.plant import RigidBodyPlant
+from msm_ros.physics.metriplectic import target_axis
+from msm_ros.physics.plant import RigidBodyPlant
 
 __all__ = ['RunSummary', 'summarize']
 
@@ -19,7 +19,7 @@ class RunSummary:
 
     ``relative_energy_drift`` is (H − H₀)/H₀ as integrated; ``servo_work`` is the work the
     held torque did (equal to H − H₀ up to round-off); ``work_estimate`` is the sampling
-    prediction Σ ½h² τ·ω̇ (see :func:`msm_ros.metriplectic.held_torque_work_estimate`).
+    prediction Σ ½h² τ·ω̇ (see :func:`msm_ros.physics.metriplectic.held_torque_work_estimate`).
     ``target_momentum_norm`` is √(2H·I_target), the |L| of the aligned state at this H.
     Axes are indexed like ``principal_moments`` (ascending): for a positive gain the target is
     the last (major) axis, for a negative gain the first (minor); ``target_direction`` is that

@@ -20,12 +20,12 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from msm_ros.rigid_body import InertiaTensor, cross
+from msm_ros.physics.rigid_body import InertiaTensor, cross
 
 __all__ = [
     'metriplectic_torque', 'metriplectic_torque_floats', 'metriplectic_torque_jacobian',
     'casimir_rate', 'target_axis', 'held_torque_work_estimate', 'HeldTorqueField',
-    'MetriplecticField',
+    'MetriplecticField', 'MetriplecticLaw',
 ]
 
 Vector = NDArray[np.float64]
@@ -149,3 +149,84 @@ class MetriplecticField:
     def jacobian(self, momentum: Vector) -> Vector:
         return (self.inertia.euler_jacobian(momentum)
                 + metriplectic_torque_jacobian(momentum, self.inertia, self.gain))
+
+
+@dataclass(frozen=True)
+class MetriplecticLaw:
+    """The MSM control law of one body: inertia tensor σ and gain 2kC' → torque (eq. tau.servo.L).
+
+    Every method takes the state first (ω for the torque, L for the rest; body frame, SI) and
+    accepts one vector of shape (3,) or a stack (..., 3), except the ``*_floats`` fast paths,
+    which take and return 3 Python floats and must agree with the numpy path to round-off.
+
+    Attributes:
+        inertia: σ in the body frame, kg·m².
+        gain: the paper's 2kC'(L²), s, held constant as in its numerical examples; > 0 drives
+            L onto the major principal axis (the paper's L(1)), < 0 onto the minor one, L(3).
+    """
+
+    inertia: InertiaTensor
+    gain: float
+
+    def torque(self, omega: ArrayLike) -> Vector:
+        """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m."""
+        omega = np.asarray(omega, dtype=float)
+        momentum = self.inertia.angular_momentum(omega)
+        return self.gain * (_dot(omega, omega) * momentum - _dot(omega, momentum) * omega)
+
+    def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
+        """:meth:`torque` of one ω on 3 Python floats (the controller's per-sample path), N·m.
+
+        On a 3-vector this is ~10× cheaper than the numpy calls.
+        """
+        u, v, w = omega
+        a, b, c = self.inertia.angular_momentum_floats(omega)
+        square = u * u + v * v + w * w
+        along = u * a + v * b + w * c
+        g = self.gain
+        return g * (square * a - along * u), g * (square * b - along * v), \
+            g * (square * c - along * w)
+
+    def torque_of_momentum(self, momentum: ArrayLike) -> Vector:
+        """τ_servo as a function of L (ω = σ⁻¹L, eq. omegaL), N·m."""
+        return self.torque(self.inertia.angular_velocity(momentum))
+
+    def jacobian(self, momentum: Vector) -> Vector:
+        """∂τ_servo/∂L at L, shape (3, 3): gain·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹], 1/s."""
+        inverse = self.inertia.inverse
+        omega = self.inertia.angular_velocity(momentum)
+        return self.gain * (2.0 * np.outer(momentum, omega @ inverse)
+                            + (omega @ omega) * np.eye(3) - 2.0 * np.outer(omega, omega)
+                            - (omega @ momentum) * inverse)
+
+    def casimir_rate(self, momentum: ArrayLike) -> Vector:
+        """d|L|²/dt = 2L·τ_servo = 2·gain·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 for gain > 0."""
+        momentum = np.asarray(momentum, dtype=float)
+        omega = self.inertia.angular_velocity(momentum)
+        return 2.0 * self.gain * (_dot(omega, omega) * _dot(momentum, momentum)
+                                  - _dot(omega, momentum) ** 2)[..., 0]
+
+    @property
+    def target_axis(self) -> int | None:
+        """Index into ``inertia.principal_moments`` (ascending) of the axis the MSM reaches.
+
+        2 (the major axis, the paper's L(1)) for gain > 0, 0 (the minor axis, L(3)) for
+        gain < 0, None for 0 (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable
+        equilibria).
+        """
+        if self.gain > 0.0:
+            return 2
+        if self.gain < 0.0:
+            return 0
+        return None
+
+    def work_estimate(self, momentum: ArrayLike, torque: ArrayLike, period: float) -> Vector:
+        """Leading-order energy change, J, when τ is held for ``period`` s from state L.
+
+        Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes
+        because τ·ω(t_k) = 0, leaving ½h² τ·σ⁻¹(L × ω + τ). Summed over a run it predicts
+        the sampled-data energy drift, which is first order in h.
+        """
+        torque = np.asarray(torque, dtype=float)
+        omega_dot = self.inertia.angular_velocity(self.inertia.euler_rhs(momentum, torque))
+        return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]

@@ -3,16 +3,16 @@
 Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1, 1, .1),
 (.1, .1, 1). Each case is run two ways:
 
-- **continuous**: eq. MPdotL (:class:`msm_ros.metriplectic.MetriplecticField`) inside the
+- **continuous**: eq. MPdotL (:class:`msm_ros.physics.metriplectic.MetriplecticField`) inside the
   3-stage Gauss–Legendre method (order 6), which keeps H and |L|² (both quadratic) exactly
   up to the servo: the reference (|L| → √(2H₀·I_target) to ≤ 1e-6, H drift at round-off);
 - **graph**: the real DDS graph in lockstep (``msm_graph`` as a subprocess, sampled data:
   τ held over each control period), with or without the energy-conserving hold
-  (:mod:`msm_ros.sampled_data`).
+  (:mod:`msm_ros.physics.sampled_data`).
 
 Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
 L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
-of the Casimir deficit against the linear prediction r (:mod:`msm_ros.stability`) and the
+of the Casimir deficit against the linear prediction r (:mod:`msm_ros.physics.stability`) and the
 relative H drift. Time-series metrics come from the continuous run; the graph gives its
 end-of-run summary.
 """
@@ -32,11 +32,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.convergence import alignment_angles, casimir_deficit, fitted_decay_rate, time_to_align
-from msm_ros.integrators import GaussLegendre
-from msm_ros.metriplectic import MetriplecticField, target_axis
-from msm_ros.rigid_body import InertiaTensor
-from msm_ros.stability import predicted_decay_rate
+from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fitted_decay_rate, time_to_align
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.metriplectic import MetriplecticField, target_axis
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.stability import predicted_decay_rate
 
 __all__ = ['Case', 'CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
            'run_graph', 'main']

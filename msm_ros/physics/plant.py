@@ -7,7 +7,7 @@ H(t+h) − H(t) = h Σ b_i τ·ω(Y_i) to round-off, so ``servo_work`` accounts 
 that the held torque put in or took out.
 
 The step loop runs on Python floats (``GaussLegendre.step_floats``, quaternions from
-:mod:`msm_ros.attitude`) whenever the field can evaluate floats, as the held-torque field
+:mod:`msm_ros.physics.attitude`) whenever the field can evaluate floats, as the held-torque field
 of :meth:`RigidBodyPlant.advance` can: on 3-vectors that is several times cheaper than
 numpy, and it solves the same stage equations to the same round-off.
 """
@@ -21,10 +21,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from msm_ros.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
-from msm_ros.integrators import FloatStep, GaussLegendre, VectorField
-from msm_ros.metriplectic import HeldTorqueField
-from msm_ros.rigid_body import InertiaTensor, as_vector3
+from msm_ros.physics.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
+from msm_ros.physics.integrators import FloatStep, GaussLegendre, VectorField
+from msm_ros.physics.metriplectic import HeldTorqueField
+from msm_ros.physics.rigid_body import InertiaTensor, as_vector3
 
 __all__ = ['RigidBodyPlant', 'substeps']
 

@@ -1,10 +1,10 @@
 """Convergence of a sampled L(t) series to a principal axis: alignment time and decay rate.
 
 Pure helpers on arrays (times in s, body angular momenta in N·m·s), used by
-:mod:`msm_ros.paper` and the stability tests. The decay is measured on the Casimir deficit
+:mod:`msm_ros.apps.paper` and the stability tests. The decay is measured on the Casimir deficit
 δ = 1 − |L|²/(2H·I_k): Euler's equations conserve both H and |L|², so δ moves only through
 the servo and, near L(k), decays as exp(−r t) up to a ripple at twice the nutation frequency
-(:func:`msm_ros.stability.linear_decay_rate`); the angle to the axis goes as √δ.
+(:func:`msm_ros.physics.stability.linear_decay_rate`); the angle to the axis goes as √δ.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['alignment_angles', 'casimir_deficit', 'time_to_align', 'fitted_decay_rate']
 

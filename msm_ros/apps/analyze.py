@@ -22,7 +22,7 @@ from msm_ros.bag.analysis import analyze, replay, time_series
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['main', 'parameters_from_file']
 

@@ -27,7 +27,7 @@ but drops the two factors σ⁻¹ of ∂/∂L = σ⁻¹∂/∂ω on either side 
 energy degeneracy: ω·σΓσ²ω ≠ 0, so H is not conserved. It vanishes on the orbit too, which
 is why the paper's orbit argument holds for both. Its linearization is exactly eq023 (the
 dissipative entries 2β(I₁²−I₂²)Ω², 2β(I₃²−I₂²)Ω², 2βI₂(I₁²−I₂²)Ω³ come from σ²), see
-:mod:`msm_ros.stability`; the derived Δp gives 2β(I₁−I₂)Ω²/I₁ and 2β(I₃−I₂)Ω²/I₃ instead.
+:mod:`msm_ros.physics.stability`; the derived Δp gives 2β(I₁−I₂)Ω²/I₁ and 2β(I₃−I₂)Ω²/I₃ instead.
 Both printed and derived forms are available (``dissipation='printed'``) so the tests show
 the printed one failing the reduction check.
 
@@ -49,9 +49,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import MsmError
-from msm_ros.metriplectic import held_torque_work_estimate, metriplectic_torque
-from msm_ros.plant import RigidBodyPlant, substeps
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.metriplectic import held_torque_work_estimate, metriplectic_torque
+from msm_ros.physics.plant import RigidBodyPlant, substeps
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['EulerSingularityError', 'SINGULAR_SIN', 'RECHART_SIN', 'euler_matrix',
            'euler_matrix_inverse', 'momentum_from_canonical', 'canonical_from_momentum',

@@ -6,7 +6,7 @@ into itself. With Ω = |L|/I_k and g = 2kC', the servo part of J there is
 g Ω² diag((I_j − I_k)/I_j)_{j≠k} and the Euler part has eigenvalues ±iν with
 ν² = Ω²(I_k − I_i)(I_k − I_j)/(I_i I_j) (k major or minor) or a real saddle (k intermediate).
 So L(k) is asymptotically stable iff k is the major axis and g > 0 or the minor axis and
-g < 0 (:func:`msm_ros.metriplectic.target_axis`). Near it the Casimir deficit
+g < 0 (:func:`msm_ros.physics.metriplectic.target_axis`). Near it the Casimir deficit
 2H·I_k − |L|² ∝ (misalignment angle)² is conserved by the Euler part and decays at
 
     r = −tr J⊥ = g Ω² Σ_{j≠k} (I_k − I_j)/I_j,
@@ -23,7 +23,7 @@ perturbations of ω decay (axis 2 the target axis) or grow (otherwise); the cyli
 ω but is only neutrally stable in the direction of L in space.
 The printed eq023 differs from this block in two ways, shown by :func:`eq023_matrix`:
 its dissipative entries are those of the printed eq021.Delta.p (σ² where σ⁻¹ and σ belong,
-see :mod:`msm_ros.canonical`), and the Hamiltonian entries of δṗ₁ have the wrong sign
+see :mod:`msm_ros.physics.canonical`), and the Hamiltonian entries of δṗ₁ have the wrong sign
 (it should read δṗ₁ = −I₂Ω²δχ₁ − Ωδp₃ + …). With it, the paper's own claim fails: for
 I₂ the major axis and β > 0 eq023 has an eigenvalue with positive real part.
 """
@@ -35,9 +35,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.canonical import CanonicalField, orbit
-from msm_ros.metriplectic import MetriplecticField, target_axis
-from msm_ros.rigid_body import InertiaTensor
+from msm_ros.physics.canonical import CanonicalField, orbit
+from msm_ros.physics.metriplectic import MetriplecticField, target_axis
+from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['equilibrium', 'reduced_jacobian', 'transverse_jacobian', 'transverse_eigenvalues',
            'is_stable', 'stable_axes', 'linear_decay_rate', 'predicted_decay_rate',
