@@ -211,7 +211,7 @@ def test_runtime_parameter_updates_change_the_torque_and_rejections_leave_it(
                            ({'inertia': [1.0, 2.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]},
                             'symmetric'),
                            ({'gain': math.nan}, 'finite'),
-                           ({'torque_limit': -1.0}, '>= 0'),
+                           ({'torque_limit': -1.0}, 'out of range'),  # its descriptor range
                            ({'imu_timeout': 0.0}, 'out of range'),
                            ({'imu_frame_id': 'other'}, 'read-only')]:
         [result] = _set(peer, client, **values)

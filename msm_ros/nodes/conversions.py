@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Vector3
+from geometry_msgs.msg import Vector3, WrenchStamped
+from sensor_msgs.msg import Imu
 from msm_ros.units import NS_PER_S
 
-__all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns']
-
+__all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns', 'imu_sample',
+           'set_wrench']
 
 
 def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
@@ -28,3 +29,17 @@ def set_stamp(stamp: Time, nanoseconds: int) -> None:
 
 def stamp_to_ns(stamp: Time) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+# -- the controller's per sample conversions (a raw-bytes CDR path may replace them) ------
+def imu_sample(msg: Imu) -> tuple[int, str, tuple[float, float, float]]:
+    """(stamp in ns, frame_id, ω in rad/s) of a sensor_msgs/Imu."""
+    stamp, w = msg.header.stamp, msg.angular_velocity
+    return stamp.sec * NS_PER_S + stamp.nanosec, msg.header.frame_id, (w.x, w.y, w.z)
+
+
+def set_wrench(out: WrenchStamped, stamp: Time, torque: tuple[float, float, float]) -> None:
+    """Restamp ``out`` with ``stamp`` and set its torque, N·m (force stays as it is)."""
+    out.header.stamp = stamp
+    t = out.wrench.torque
+    t.x, t.y, t.z = torque

@@ -27,61 +27,18 @@ from typing import Callable
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
 from rclpy.task import Future
 
 from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError
 from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
-from msm_ros.bag.writer import COMPRESSIONS, BagWriter
+from msm_ros.bag.writer import BagWriter
 from msm_ros.nodes import runtime
-from msm_ros.nodes.parameters import ParameterSet, Spec, non_negative, one_of, positive
+from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.servo.parameters import logger_specs
 
 __all__ = ['LoggerNode', 'main', 'qos_offer']
-
-_MIB = 1 << 20
-
-
-def _topics(value: list[str] | None) -> list[str]:
-    names = list(value or [])
-    if any(not name for name in names):
-        raise ValueError('topic names must not be empty')
-    return names
-
-
-def _whole(value: int) -> int:
-    return int(non_negative(value))
-
-
-def _depth(value: int) -> int:
-    if int(value) < 1:
-        raise ValueError(f'must be >= 1, got {value}')
-    return int(value)
-
-
-def specs() -> list[Spec]:
-    return [
-        Spec('topics', Parameter.Type.STRING_ARRAY, 'Topics to record (names as given, '
-             'relative names resolved in the node namespace); empty records every topic '
-             'with a publisher, including ones that appear later', _topics, read_only=True),
-        Spec('output', 'recording.mcap', 'A .mcap file, or a bag directory that gets '
-             '<name>_0.mcap, <name>_1.mcap… and metadata.yaml', str, read_only=True),
-        Spec('compression', 'zstd', 'Chunk compression: ' + ' | '.join(COMPRESSIONS),
-             one_of(*COMPRESSIONS), read_only=True, constraints=' | '.join(COMPRESSIONS)),
-        Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', _whole, read_only=True),
-        Spec('split_size', 0, 'Start a new file after this many bytes; 0 never', _whole,
-             read_only=True),
-        Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
-             'log time; 0 never', non_negative, read_only=True),
-        Spec('queue_depth', 10000, 'Subscription history depth (keep last): the messages '
-             'that may arrive between two drains without loss', _depth, read_only=True),
-        Spec('drain_period', 0.005, 'Wall seconds between two takes of everything queued',
-             positive, read_only=True, floating_point_range=(1e-4, 1.0)),
-        Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
-             positive, read_only=True, floating_point_range=(0.01, 60.0)),
-    ]
-
 
 def qos_offer(profile: QoSProfile) -> QosOffer:
     """The rclpy QoS profile of a publisher as :class:`~msm_ros.bag.qos.QosOffer`."""
@@ -114,7 +71,7 @@ class LoggerNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('mcap_logger', **kwargs)
-        self.params = p = ParameterSet(self, specs())
+        self.params = p = ParameterSet(self, logger_specs())
         self.writer = BagWriter(p['output'], compression=p['compression'],
                                 chunk_size=p['chunk_size'], split_size=p['split_size'],
                                 split_duration_ns=int(p['split_duration'] * 1e9))

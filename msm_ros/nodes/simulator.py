@@ -42,11 +42,11 @@ from msm_ros.physics.canonical import CanonicalPlant
 from msm_ros.errors import ConfigError
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import set_stamp, stamp_to_ns, to_vector3
-from msm_ros.nodes.parameters import (ParameterSet, Spec, non_negative, number_range, one_of,
-                                      positive, vector3)
+from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.physics.plant import RigidBodyPlant
-from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.sensor import DelayLine, GyroModel, Mounting
+from msm_ros.servo.lockstep import Lockstep, Poll
+from msm_ros.servo.parameters import simulator_specs
+from msm_ros.servo.sensor import DelayLine, GyroModel
 from msm_ros.physics.summary import RunSummary, summarize
 from msm_ros.units import NS_PER_S
 
@@ -54,77 +54,10 @@ __all__ = ['SimulatorNode', 'main', 'RELIABLE']
 
 #: QoS of the lockstep topics: reliable, keep last 10, volatile.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-_HANDSHAKE_PERIOD = 0.1  # s of wall time between re-sends of the first sample
 
 
 def _seconds_to_ns(seconds: float) -> int:
     return int(round(seconds * NS_PER_S))
-
-
-def specs() -> list[Spec]:
-    return [
-        Spec('inertia', [10.0, 5.0, 1.0],
-             'Inertia tensor σ, kg·m²: 3 principal moments or 9 entries (row-major, symmetric '
-             'positive definite) in the body frame', InertiaTensor.from_values, read_only=True),
-        Spec('initial_angular_momentum', [1.0, 0.1, 0.1],
-             'L(0) in the body frame, N·m·s', vector3, read_only=True),
-        Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
-             '(wall-clock paced, torque held from the latest wrench)',
-             one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
-        Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
-             'conjugate momenta (χ, p), eq022; msm_ros.physics.canonical)',
-             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
-        Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
-             read_only=True, floating_point_range=(1e-6, 10.0)),
-        Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', positive,
-             read_only=True, floating_point_range=(1e-6, 10.0)),
-        Spec('duration', 0.0, 'Sim time to run, s; 0 runs forever', non_negative,
-             read_only=True),
-        Spec('real_time_factor', 1.0, 'realtime mode: sim seconds per wall second', positive,
-             floating_point_range=(1e-3, 1e3)),
-        Spec('lockstep_timeout', 1.0, 'lockstep: wall seconds to wait for a wrench before '
-             'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
-        Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
-             str, read_only=True),
-        *sensor_specs(),
-    ]
-
-
-def _seed(value: int) -> int:
-    if int(value) < 0:
-        raise ValueError(f'must be >= 0, got {value}')
-    return int(value)
-
-
-def sensor_specs() -> list[Spec]:
-    """Options that make the simulator publish like a real IMU and act like a real actuator."""
-    return [
-        Spec('imu_frame_id', '', 'frame_id of imu; empty = body_frame_id (use another name '
-             'when sensor_to_body is not the identity)', str, read_only=True),
-        Spec('sensor_to_body', [0.0, 0.0, 0.0, 1.0], 'Rotation of the simulated IMU frame '
-             'into the body frame, ω_body = R ω_sensor: quaternion x, y, z, w',
-             Mounting.from_quaternion, read_only=True),
-        Spec('gyro_noise_std', 0.0, 'Gyro white noise per sample and axis, rad/s', non_negative,
-             read_only=True),
-        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias, rad/s, sensor frame', vector3,
-             read_only=True),
-        Spec('gyro_quantization', 0.0, 'Gyro resolution, rad/s per LSB; 0 = exact',
-             non_negative, read_only=True),
-        Spec('imu_rate', 0.0, 'realtime: IMU samples per sim second (each one a step with '
-             'the torque held); 0 = one per control_period', non_negative, read_only=True,
-             floating_point_range=(0.0, 1e5)),
-        Spec('dropout_probability', 0.0, 'realtime: probability that a sample is lost',
-             number_range(0.0, 1.0), read_only=True, floating_point_range=(0.0, 1.0)),
-        Spec('latency', 0.0, 'realtime: transport delay of imu, s (whole IMU periods)',
-             non_negative, read_only=True),
-        Spec('seed', 0, 'Seed of the noise and dropout generator', _seed, read_only=True),
-        Spec('actuator_torque_limit', 0.0, 'Actuator saturation of |τ|, N·m; 0 = none',
-             non_negative, read_only=True),
-        Spec('actuator_time_constant', 0.0, 'Actuator first-order lag, s; 0 = none',
-             non_negative, read_only=True),
-        Spec('viscous_friction', 0.0, 'Viscous friction c, N·m·s: τ_f = −c ω is added to the '
-             'applied torque (breaks H conservation)', non_negative, read_only=True),
-    ]
 
 
 class SimulatorNode(Node):
@@ -136,7 +69,7 @@ class SimulatorNode(Node):
     def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
         self._log_summary = log_summary
-        self.params = ParameterSet(self, specs(), on_change=self._on_parameters)
+        self.params = ParameterSet(self, simulator_specs(), on_change=self._on_parameters)
         p = self.params
         plant = CanonicalPlant if p['model'] == 'canonical' else RigidBodyPlant
         self.plant = plant(p['inertia'], np.array(p['initial_angular_momentum']), p['dt'])
@@ -160,14 +93,10 @@ class SimulatorNode(Node):
         self.dropped = 0
         self.sim_ns = 0
         self.torque = (0.0, 0.0, 0.0)
-        self.missed_replies = 0
         self.rejected_frames = 0
-        self.stale_replies = 0
         self.steps = 0
         self.finished = Future()
-        self._waiting = True  # lockstep: a sample is out and its wrench has not come back
-        self._sent_at = 0.0
-        self._last_wait_log = time.monotonic()
+        self.lockstep = Lockstep(p['lockstep_timeout'], now=time.monotonic())
 
         self._exact_gyro = self.gyro.exact  # the options are read-only: decided once
         self._clock_msg = ClockMsg()  # both messages are reused, restamped in place per sample
@@ -183,20 +112,26 @@ class SimulatorNode(Node):
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self._lockstep:
-            self.pacing_timer = self.create_timer(self._lockstep_poll(), self._check_lockstep,
-                                                  clock=steady)
+            self.pacing_timer = self.create_timer(self.lockstep.poll_period,
+                                                  self._check_lockstep, clock=steady)
         else:
             self.pacing_timer = self.create_timer(self._tick_period(), self._tick, clock=steady)
         self._publish_state()
 
-    def _lockstep_poll(self) -> float:
-        return min(_HANDSHAKE_PERIOD, self.params['lockstep_timeout'] / 4.0)
-
     def _tick_period(self) -> float:
         return self.period_ns / NS_PER_S / self.params['real_time_factor']
 
+    @property
+    def missed_replies(self) -> int:
+        return self.lockstep.missed
+
+    @property
+    def stale_replies(self) -> int:
+        return self.lockstep.stale
+
     def _on_parameters(self, changed: set[str]) -> None:
-        period = self._lockstep_poll() if self._lockstep else self._tick_period()
+        self.lockstep.timeout = self.params['lockstep_timeout']
+        period = self.lockstep.poll_period if self._lockstep else self._tick_period()
         self.pacing_timer.timer_period_ns = _seconds_to_ns(period)
 
     # -- publishing -------------------------------------------------------------------
@@ -204,8 +139,7 @@ class SimulatorNode(Node):
         set_stamp(self._clock_msg.clock, self.sim_ns)
         self._publish_clock()
         self._publish_imu()
-        self._sent_at = time.monotonic()
-        self._waiting = True
+        self.lockstep.sent(self.sim_ns, time.monotonic())
 
     def _publish_clock(self) -> None:
         # /clock is volatile: DDS hands a sample only to readers matched now, so with none
@@ -219,7 +153,7 @@ class SimulatorNode(Node):
         already answered it recognises the re-send (lockstep has no delay or dropout)."""
         self._publish_clock()
         self.imu_pub.publish(self._imu)
-        self._sent_at = time.monotonic()
+        self.lockstep.resent(time.monotonic())
 
     def _publish_imu(self) -> None:
         """One gyro sample of the current state, as the configured sensor reports it."""
@@ -258,7 +192,7 @@ class SimulatorNode(Node):
             self._finish()
 
     def _finish(self) -> None:
-        self._waiting = False
+        self.lockstep.stop()
         for timer in list(self.timers):
             timer.cancel()
         summary = self.summary()
@@ -295,26 +229,19 @@ class SimulatorNode(Node):
             return
         if not self._lockstep:
             self.torque = torque
-            return
-        if not self._waiting or stamp_to_ns(msg.header.stamp) != self.sim_ns:
-            self.stale_replies += 1
-            return
-        self._step(torque)
+        elif self.lockstep.reply(stamp_to_ns(msg.header.stamp)):
+            self._step(torque)
 
     def _check_lockstep(self) -> None:
-        if not self._waiting:
-            return
-        waited = time.monotonic() - self._sent_at
-        if self.steps == 0:  # handshake: re-send the first sample until a controller answers
-            if time.monotonic() - self._last_wait_log > 5.0:
-                self._last_wait_log = time.monotonic()
-                self.get_logger().info('waiting for a controller to answer on wrench')
+        poll = self.lockstep.poll(time.monotonic())
+        if poll is Poll.RESEND_AND_LOG:
+            self.get_logger().info('waiting for a controller to answer on wrench')
+        if poll in (Poll.RESEND, Poll.RESEND_AND_LOG):
             self._resend()
-        elif waited > self.params['lockstep_timeout']:
-            self.missed_replies += 1
+        elif poll is Poll.TIMEOUT:
             self.get_logger().warn(
                 f'no wrench for t = {self.sim_ns / NS_PER_S:.3f} s within '
-                f'{self.params["lockstep_timeout"]} s; stepping with zero torque '
+                f'{self.lockstep.timeout} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=5.0)
             self._step((0.0, 0.0, 0.0))
 

@@ -22,7 +22,7 @@ from msm_ros.servo.input_guard import Rejection, WatchdogState
 from msm_ros.physics.metriplectic import target_axis
 from msm_ros.physics.rigid_body import InertiaTensor
 
-__all__ = ['Level', 'InputWindow', 'ControllerState', 'assess']
+__all__ = ['Level', 'InputWindow', 'ControllerState', 'assess', 'LATENCY_BOUND']
 
 Vector = NDArray[np.float64]
 
@@ -35,21 +35,47 @@ class Level(enum.IntEnum):
     ERROR = 2
 
 
+#: Largest |receive time − stamp|, s, still taken for a latency: beyond it the stamps come
+#: from another clock than the node's (sim-time stamps on a wall-clock node, a device clock).
+LATENCY_BOUND = 10.0
+
+
 @dataclass
 class InputWindow:
-    """Figures of the samples accepted since the last report."""
+    """Figures of the samples accepted since the last report; a latency (s) of NaN is a
+    sample without a receive time."""
 
     samples: int = 0
     saturated: int = 0
+    latency_samples: int = 0
     latency_sum: float = 0.0
     latency_max: float = -math.inf
+    latency_min: float = math.inf
 
     def add(self, latency: float, saturated: bool) -> None:
         self.samples += 1
         self.saturated += saturated
-        self.latency_sum += latency
-        if latency > self.latency_max:
-            self.latency_max = latency
+        if latency == latency:  # not NaN
+            self.latency_samples += 1
+            self.latency_sum += latency
+            if latency > self.latency_max:
+                self.latency_max = latency
+            if latency < self.latency_min:
+                self.latency_min = latency
+
+
+def _latency(window: InputWindow) -> list[tuple[str, str]]:
+    """Mean and max latency, or 'n/a' and why: no sample, or stamps of another clock."""
+    if not window.latency_samples:
+        why = 'n/a' if not window.samples else 'n/a (no receive times)'
+        return [('latency mean [s]', why), ('latency max [s]', why)]
+    if max(window.latency_max, -window.latency_min) > LATENCY_BOUND:
+        offset = window.latency_sum / window.latency_samples
+        why = (f'n/a (stamps are {offset:.4g} s off the node clock: another clock, e.g. '
+               'sim-time stamps on a node without use_sim_time)')
+        return [('latency mean [s]', why), ('latency max [s]', why)]
+    return [('latency mean [s]', f'{window.latency_sum / window.latency_samples:.6g}'),
+            ('latency max [s]', f'{window.latency_max:.6g}')]
 
 
 @dataclass
@@ -115,9 +141,7 @@ def assess(state: ControllerState) -> tuple[Level, str, list[tuple[str, str]]]:
     values = [
         ('state', state.watchdog.value),
         ('input rate [Hz]', f'{window.samples / state.window_seconds:.6g}'),
-        ('latency mean [s]', f'{window.latency_sum / window.samples:.6g}'
-         if window.samples else 'n/a'),
-        ('latency max [s]', f'{window.latency_max:.6g}' if window.samples else 'n/a'),
+        *_latency(window),
         ('saturation ratio', f'{ratio:.6g}'),
         ('silence [s]', 'n/a' if state.silence is None else f'{state.silence:.6g}'),
         ('qos incompatible events', str(state.qos_incompatible)),

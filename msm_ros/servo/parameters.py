@@ -1,0 +1,335 @@
+"""The parameters of the three nodes (pure, no rclpy): specs, validators and a parser.
+
+Each :class:`Spec` is one parameter: name, default, description (with units), a parser that
+turns the raw value into what the core uses or raises ValueError with the reason, and the
+range shown by ``ros2 param describe``. :func:`controller_specs`, :func:`simulator_specs`
+and :func:`logger_specs` list the nodes' parameters (the docs' parameter tables are
+generated from them); :func:`parse_parameters` applies defaults and overrides through the
+same parsers, as the nodes do at start-up, so the replay of a recording
+(:mod:`msm_ros.bag.replay`) builds the controller exactly as the node did.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+from msm_ros.errors import ConfigError
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.sensor import Mounting
+
+__all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'logger_specs',
+           'parse_parameters', 'finite', 'positive', 'non_negative', 'limit', 'count',
+           'integer_range', 'number_range', 'one_of', 'vector3', 'topics', 'STRING_ARRAY',
+           'COMPRESSIONS', 'parameters_json', 'parameters_from_json']
+
+#: Default of a parameter whose type is a string array with no values (rclpy declares it
+#: by type: ``Parameter.Type.STRING_ARRAY``); :mod:`msm_ros.nodes.parameters` maps it.
+STRING_ARRAY = 'string_array'
+#: Chunk compressions of the MCAP writer (msm_ros.bag.writer.COMPRESSIONS, repeated here so
+#: that this module does not import the mcap package).
+COMPRESSIONS = ('zstd', 'lz4', 'none')
+_INT_MAX = 2 ** 63 - 1
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One parameter: name, default, description (with units), parser and ranges.
+
+    ``floating_point_range``/``integer_range`` (inclusive bounds) are shown in the
+    parameter descriptor; the parser enforces them (and may enforce more: ``constraints``
+    says what in words).
+    """
+
+    name: str
+    default: Any
+    description: str
+    parse: Callable[[Any], Any] = lambda value: value
+    read_only: bool = False
+    constraints: str = ''
+    floating_point_range: tuple[float, float] | None = None
+    integer_range: tuple[int, int] | None = None
+
+
+# -- validators: each returns the parsed value or raises ValueError naming it ---------------
+def finite(value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f'must be finite, got {value}')
+    return value
+
+
+def positive(value: float) -> float:
+    value = finite(value)
+    if value <= 0.0:
+        raise ValueError(f'must be > 0, got {value}')
+    return value
+
+
+def non_negative(value: float) -> float:
+    value = finite(value)
+    if value < 0.0:
+        raise ValueError(f'must be >= 0, got {value}')
+    return value
+
+
+def limit(value: float) -> float:
+    """A limit: ≥ 0, NaN rejected; 0 or inf switches it off."""
+    value = float(value)
+    if math.isnan(value) or value < 0.0:
+        raise ValueError(f'must be >= 0 (0 or inf = off), got {value}')
+    return value
+
+
+def integer_range(low: int, high: int = _INT_MAX) -> Callable[[int], int]:
+    def parse(value: int) -> int:
+        if not low <= int(value) <= high:
+            raise ValueError(f'must be in [{low}, {high}], got {value}' if high < _INT_MAX
+                             else f'must be >= {low}, got {value}')
+        return int(value)
+    return parse
+
+
+count = integer_range(1)
+
+
+def number_range(low: float, high: float) -> Callable[[float], float]:
+    def parse(value: float) -> float:
+        value = finite(value)
+        if not low <= value <= high:
+            raise ValueError(f'must be in [{low}, {high}], got {value}')
+        return value
+    return parse
+
+
+def one_of(*choices: str) -> Callable[[str], str]:
+    def parse(value: str) -> str:
+        if value not in choices:
+            raise ValueError(f'must be one of {", ".join(choices)}, got {value!r}')
+        return value
+    return parse
+
+
+def vector3(value: Sequence[float]) -> list[float]:
+    values = [finite(v) for v in value]
+    if len(values) != 3:
+        raise ValueError(f'needs 3 numbers, got {len(values)}')
+    return values
+
+
+def topics(value: Sequence[str] | None) -> list[str]:
+    names = list(value or [])
+    if any(not name for name in names):
+        raise ValueError('topic names must not be empty')
+    return names
+
+
+# -- the nodes' parameters ---------------------------------------------------------------
+_RELIABILITY = one_of('best_effort', 'reliable')
+_DEPTH = (1, 1000)
+_MIB = 1 << 20
+
+
+def _inertia(frame: str, **options) -> Spec:
+    return Spec('inertia', [10.0, 5.0, 1.0],
+                'Inertia tensor σ, kg·m²: 3 principal moments or 9 entries (row-major, '
+                f'symmetric positive definite) in the {frame}', InertiaTensor.from_values,
+                **options)
+
+
+def _sensor_to_body(what: str) -> Spec:
+    return Spec('sensor_to_body', [0.0, 0.0, 0.0, 1.0], f'Rotation R of the {what} frame '
+                'into the body frame, ω_body = R ω_sensor: quaternion x, y, z, w',
+                Mounting.from_quaternion, read_only=True)
+
+
+def controller_specs() -> list[Spec]:
+    """The parameters of ``msm_controller`` (:mod:`msm_ros.servo.pipeline`)."""
+    return [
+        _inertia('frame inertia_frame'),
+        Spec('inertia_frame', 'body', 'Frame inertia is given in: body, or sensor (rotated '
+             'to the body frame with sensor_to_body)', one_of('body', 'sensor'),
+             read_only=True, constraints='body | sensor'),
+        Spec('gain', 0.1, "The paper's 2kC'(L²), s: > 0 aligns L with the major principal "
+             'axis, < 0 with the minor one', finite),
+        Spec('energy_conserving_hold', False, 'Project τ so that, held for hold_period, it '
+             'does no work on the predicted body (msm_ros.physics.sampled_data): no '
+             'sampled-data H drift', bool),
+        Spec('hold_period', 0.1, 'Hold interval the wrench is applied for, s (the simulator '
+             'control_period)', positive, floating_point_range=(1e-6, 10.0)),
+        Spec('hold_step', 0.1, 'Integration step of the hold prediction, s (the simulator '
+             'dt for an exact match)', positive, floating_point_range=(1e-6, 10.0)),
+        Spec('imu_frame_id', 'body', 'frame_id expected on imu (the sensor frame); empty '
+             'accepts any', str, read_only=True),
+        Spec('body_frame_id', 'body', 'frame_id of the published wrench', str, read_only=True),
+        _sensor_to_body('IMU'),
+        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias subtracted from ω, rad/s, sensor frame',
+             vector3),
+        Spec('estimate_bias_at_rest', False, 'When set (at start-up or later) the body is '
+             'known to be at rest: average rest_bias_samples samples into gyro bias, '
+             'publishing zero torque meanwhile', bool),
+        Spec('rest_bias_samples', 200, 'Samples averaged by estimate_bias_at_rest', count,
+             integer_range=(1, _INT_MAX)),
+        Spec('lowpass_cutoff_hz', 0.0, 'First-order low-pass cutoff on ω, Hz; 0 = off. Adds '
+             'a delay ≈ 1/(2π f_c) s', non_negative, floating_point_range=(0.0, 1e4)),
+        Spec('torque_limit', 0.0, '|τ| limit, N·m, applied by scaling the norm (τ·ω = 0 '
+             'kept); 0 or inf = off', limit, floating_point_range=(0.0, math.inf)),
+        Spec('slew_rate_limit', 0.0, '|dτ/dt| limit, N·m/s; 0 or inf = off', limit,
+             floating_point_range=(0.0, math.inf)),
+        Spec('imu_timeout', 0.5, 'Watchdog: no imu for this long (s) publishes zero torque '
+             'once', positive, floating_point_range=(1e-3, 60.0)),
+        Spec('max_angular_rate', 100.0, 'Largest plausible |ω| component, rad/s; larger '
+             'samples are rejected', positive, floating_point_range=(1e-3, 1e4)),
+        Spec('imu_qos_reliability', 'best_effort', 'imu subscription reliability '
+             '(sensor-data QoS by default)', _RELIABILITY, read_only=True,
+             constraints='best_effort | reliable'),
+        Spec('imu_qos_depth', 5, 'imu subscription keep-last depth', integer_range(*_DEPTH),
+             read_only=True, integer_range=_DEPTH),
+        Spec('wrench_qos_reliability', 'reliable', 'wrench publisher reliability',
+             _RELIABILITY, read_only=True, constraints='best_effort | reliable'),
+        Spec('wrench_qos_depth', 10, 'wrench publisher keep-last depth',
+             integer_range(*_DEPTH), read_only=True, integer_range=_DEPTH),
+        Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
+             floating_point_range=(0.01, 60.0)),
+    ]
+
+
+def simulator_specs() -> list[Spec]:
+    """The parameters of ``simulator``, including :func:`sensor_specs`."""
+    return [
+        _inertia('body frame', read_only=True),
+        Spec('initial_angular_momentum', [1.0, 0.1, 0.1],
+             'L(0) in the body frame, N·m·s', vector3, read_only=True),
+        Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
+             '(wall-clock paced, torque held from the latest wrench)',
+             one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
+        Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
+             'conjugate momenta (χ, p), eq022; msm_ros.physics.canonical)',
+             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
+        Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
+             read_only=True, floating_point_range=(1e-6, 10.0)),
+        Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', positive,
+             read_only=True, floating_point_range=(1e-6, 10.0)),
+        Spec('duration', 0.0, 'Sim time to run, s; 0 runs forever', non_negative,
+             read_only=True, floating_point_range=(0.0, math.inf)),
+        Spec('real_time_factor', 1.0, 'realtime mode: sim seconds per wall second', positive,
+             floating_point_range=(1e-3, 1e3)),
+        Spec('lockstep_timeout', 1.0, 'lockstep: wall seconds to wait for a wrench before '
+             'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
+        Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
+             str, read_only=True),
+        *sensor_specs(),
+    ]
+
+
+def sensor_specs() -> list[Spec]:
+    """Options that make the simulator publish like a real IMU and act like a real actuator."""
+    unbounded = (0.0, math.inf)
+    return [
+        Spec('imu_frame_id', '', 'frame_id of imu; empty = body_frame_id (use another name '
+             'when sensor_to_body is not the identity)', str, read_only=True),
+        _sensor_to_body('simulated IMU'),
+        Spec('gyro_noise_std', 0.0, 'Gyro white noise per sample and axis, rad/s',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias, rad/s, sensor frame', vector3,
+             read_only=True),
+        Spec('gyro_quantization', 0.0, 'Gyro resolution, rad/s per LSB; 0 = exact',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('imu_rate', 0.0, 'realtime: IMU samples per sim second (each one a step with '
+             'the torque held); 0 = one per control_period', non_negative, read_only=True,
+             floating_point_range=(0.0, 1e5)),
+        Spec('dropout_probability', 0.0, 'realtime: probability that a sample is lost',
+             number_range(0.0, 1.0), read_only=True, floating_point_range=(0.0, 1.0)),
+        Spec('latency', 0.0, 'realtime: transport delay of imu, s (whole IMU periods)',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('seed', 0, 'Seed of the noise and dropout generator', integer_range(0),
+             read_only=True, integer_range=(0, _INT_MAX)),
+        Spec('actuator_torque_limit', 0.0, 'Actuator saturation of |τ|, N·m; 0 = none',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('actuator_time_constant', 0.0, 'Actuator first-order lag, s; 0 = none',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('viscous_friction', 0.0, 'Viscous friction c, N·m·s: τ_f = −c ω is added to '
+             'the applied torque (breaks H conservation)', non_negative, read_only=True,
+             floating_point_range=unbounded),
+    ]
+
+
+def logger_specs() -> list[Spec]:
+    """The parameters of ``mcap_logger`` (executable ``msm_logger``)."""
+    return [
+        Spec('topics', STRING_ARRAY, 'Topics to record (names as given, relative names '
+             'resolved in the node namespace); empty records every topic with a publisher, '
+             'including ones that appear later', topics, read_only=True),
+        Spec('output', 'recording.mcap', 'A .mcap file, or a bag directory that gets '
+             '<name>_0.mcap, <name>_1.mcap… and metadata.yaml', str, read_only=True),
+        Spec('compression', 'zstd', 'Chunk compression: ' + ' | '.join(COMPRESSIONS),
+             one_of(*COMPRESSIONS), read_only=True, constraints=' | '.join(COMPRESSIONS)),
+        Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', integer_range(0),
+             read_only=True, integer_range=(0, _INT_MAX)),
+        Spec('split_size', 0, 'Start a new file after this many bytes; 0 never',
+             integer_range(0), read_only=True, integer_range=(0, _INT_MAX)),
+        Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
+             'log time; 0 never', non_negative, read_only=True,
+             floating_point_range=(0.0, math.inf)),
+        Spec('queue_depth', 10000, 'Subscription history depth (keep last): the messages '
+             'that may arrive between two drains without loss', count, read_only=True,
+             integer_range=(1, _INT_MAX)),
+        Spec('drain_period', 0.005, 'Wall seconds between two takes of everything queued',
+             positive, read_only=True, floating_point_range=(1e-4, 1.0)),
+        Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
+             positive, read_only=True, floating_point_range=(0.01, 60.0)),
+    ]
+
+
+def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None = None
+                     ) -> dict[str, Any]:
+    """Defaults of ``specs`` with ``overrides`` (raw values, as in a params file), parsed.
+
+    Raises:
+        ConfigError: an override names no parameter of ``specs``, or a value its parser
+            refuses; the message names the parameter and the reason.
+    """
+    specs = {spec.name: spec for spec in specs}
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - set(specs))
+    if unknown:
+        raise ConfigError(f'unknown parameter {", ".join(unknown)}; known: '
+                          + ', '.join(specs))
+    values = {}
+    for name, spec in specs.items():
+        raw = overrides.get(name, spec.default)
+        if raw == STRING_ARRAY:
+            raw = []
+        try:
+            values[name] = spec.parse(raw)
+        except (TypeError, ValueError) as err:
+            raise ConfigError(f'{name}: {err}') from err
+    return values
+
+
+def _plain(value: Any) -> Any:
+    """A raw parameter value as JSON can hold it (rclpy hands arrays as array.array)."""
+    return value if isinstance(value, (str, bool, int, float)) or value is None \
+        else [_plain(v) for v in value]
+
+
+def parameters_json(raw: Mapping[str, Any], changed: Iterable[str], *, node: str) -> str:
+    """The record of a node's parameters: every raw value and the names just set, as JSON
+    (what ``msm_controller`` latches on ``~/parameters``; inf/NaN as JSON's Infinity/NaN)."""
+    return json.dumps({'node': node, 'parameters': {k: _plain(v) for k, v in raw.items()},
+                       'changed': sorted(changed)})
+
+
+def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str]]:
+    """The raw values and the changed names of a :func:`parameters_json` record.
+
+    Raises:
+        ConfigError: ``text`` is not such a record.
+    """
+    try:
+        record = json.loads(text)
+        return dict(record['parameters']), set(record['changed'])
+    except (ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f'not a parameters record ({err}): {text[:80]!r}') from err

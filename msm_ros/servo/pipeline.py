@@ -1,0 +1,227 @@
+"""The controller's whole per-sample logic (pure, no rclpy): IMU sample in, wrench decision out.
+
+:class:`ServoPipeline` is what ``msm_controller`` does with each IMU sample (stamp in ns,
+``frame_id``, ω in rad/s in the sensor frame); the node only converts messages and
+publishes, and :mod:`msm_ros.bag.replay` runs the very same object over a recording:
+
+    guard → (rest-bias estimation: τ = 0) → ω_body = R (ω_sensor − bias) → low-pass
+          → τ_servo (eq. tau.servo.L) → slew → |τ| limit → energy-conserving hold
+
+Rules, in order:
+
+* after a watchdog silence a sample starts a new stream: the guard forgets the stamps,
+  the low-pass its state, and the last answer is forgotten;
+* a sample the :class:`~msm_ros.servo.input_guard.SampleGuard` rejects gets no torque,
+  except an exact re-send of the last answered sample (same stamp, same ω), which gets
+  the same torque again (:attr:`Action.RESEND`): a lockstep simulator re-sends its first
+  sample until it hears an answer; a rejection is worth a log line at most every
+  :data:`LOG_PERIOD` s per cause;
+* while ``estimate_bias_at_rest`` collects samples the torque is zero;
+* with every stage off (identity mounting, zero bias, no filter, no limits, no hold) ω and
+  τ stay 3 Python floats (:meth:`MetriplecticLaw.torque_floats`): no numpy per sample.
+
+Times: ``now`` is a monotonic clock in s (watchdog, log throttling, diagnostics windows);
+``received_ns`` is the node clock at reception in ns, for the latency figure only.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from typing import Any, Mapping, NamedTuple, Sequence
+
+import numpy as np
+
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.sampled_data import energy_conserving_torque
+from msm_ros.servo.actuator import limit_norm, limit_slew
+from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
+from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
+from msm_ros.servo.sensor import LowPass, Mounting, RestBiasEstimator
+from msm_ros.units import NS_PER_S
+
+__all__ = ['Action', 'Reply', 'ServoPipeline', 'LOG_PERIOD']
+
+#: s between two log lines about the same rejection cause.
+LOG_PERIOD = 5.0
+Torque = tuple[float, float, float]
+_ZERO: Torque = (0.0, 0.0, 0.0)
+
+
+class Action(str, enum.Enum):
+    """What the node does with a sample (or a watchdog poll)."""
+
+    PUBLISH = 'publish'  # a new torque for this sample
+    RESEND = 'resend'    # the last answer again (an exact re-send of its sample)
+    REJECT = 'reject'    # nothing
+    ZERO = 'zero'        # the watchdog tripped: zero torque, stamped with the node clock
+
+
+class Reply(NamedTuple):
+    """The decision on one sample: the torque to publish (N·m, body frame) unless
+    :attr:`Action.REJECT`, the rejection cause, and a line for the node's log (or None)."""
+
+    action: Action
+    torque: Torque | None = None
+    cause: Rejection | None = None
+    log: str | None = None
+
+
+class ServoPipeline:
+    """Everything ``msm_controller`` does per sample; build it with :meth:`from_parameters`.
+
+    Attributes (read by the node and by tests): ``guard``, ``watchdog``, ``inertia`` (σ in
+    the body frame), ``law``, ``bias`` (sensor frame, rad/s), ``bias_estimator`` (None
+    unless estimating), ``omega``/``torque`` (the latest body ω and torque), ``window``.
+    """
+
+    def __init__(self, mounting: Mounting, frame_id: str, *, now: float = 0.0) -> None:
+        self.mounting = mounting
+        self.guard = SampleGuard(frame_id, 100.0)
+        self.watchdog = Watchdog(0.5)
+        self.lowpass = LowPass()
+        self.window = InputWindow()
+        self.bias = np.zeros(3)
+        self.bias_estimator: RestBiasEstimator | None = None
+        self.inertia: InertiaTensor | None = None
+        self.law: MetriplecticLaw | None = None
+        self.omega: Sequence[float] | None = None
+        self.torque: Torque | None = None
+        self._answered: tuple[int, float, float, float] | None = None
+        self._answer: Torque = _ZERO
+        self._last_log: dict[Rejection, float] = {}
+        self._window_start = now
+        self._rejected_reported = 0
+        self._values: Mapping[str, Any] = {}
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any], *, now: float = 0.0) -> ServoPipeline:
+        """The pipeline of parsed controller parameters
+        (:func:`~msm_ros.servo.parameters.parse_parameters` of ``controller_specs()``)."""
+        pipeline = cls(values['sensor_to_body'], values['imu_frame_id'], now=now)
+        pipeline.configure(values, set(values))
+        return pipeline
+
+    # -- configuration ------------------------------------------------------------------
+    def configure(self, values: Mapping[str, Any], changed: set[str]) -> None:
+        """Apply the parsed ``values``, of which ``changed`` were just set (at start-up: all
+        of them): a set ``estimate_bias_at_rest`` starts a new estimate, a changed cutoff
+        resets the filter; the next sample sees the new values."""
+        self._values = values
+        if changed & {'inertia', 'inertia_frame'}:
+            self.inertia = self.mounting.inertia_in_body(values['inertia'],
+                                                         values['inertia_frame'])
+        self.law = MetriplecticLaw(self.inertia, values['gain'])
+        if 'gyro_bias' in changed:
+            self.bias = np.array(values['gyro_bias'])
+        if 'estimate_bias_at_rest' in changed and values['estimate_bias_at_rest']:
+            self.bias_estimator = RestBiasEstimator(values['rest_bias_samples'])
+        if 'lowpass_cutoff_hz' in changed:
+            self.lowpass.cutoff = values['lowpass_cutoff_hz']
+            self.lowpass.reset()
+        self.guard.max_angular_rate = values['max_angular_rate']
+        self.watchdog.timeout = values['imu_timeout']
+        self._slew, self._limit = values['slew_rate_limit'], values['torque_limit']
+        self._hold = values['energy_conserving_hold']
+        self._hold_period, self._hold_step = values['hold_period'], values['hold_step']
+        self._plan()
+
+    def _plan(self) -> None:
+        """Decide which optional stages run per sample: with all of them off (the default)
+        ω and τ stay 3 Python floats, with no numpy call per sample."""
+        self.corrects_omega = (not self.mounting.identity or bool(np.any(self.bias))
+                               or self.lowpass.cutoff > 0.0)
+        self.shapes_torque = bool(self._slew or self._limit or self._hold)
+
+    # -- per sample -----------------------------------------------------------------------
+    def on_sample(self, stamp_ns: int, frame_id: str, omega: Sequence[float], *,
+                  now: float, received_ns: int | None = None) -> Reply:
+        """Decide on one IMU sample (ω in rad/s, sensor frame) received at ``now`` (s)."""
+        x, y, z = omega
+        if self.watchdog.state is not WatchdogState.ACTIVE:  # a new stream after silence
+            self.guard.restart()
+            self.lowpass.reset()
+            self._answered = None
+        cause = self.guard.check(stamp_ns, frame_id, x, y, z)
+        if cause is not None:
+            return self._reject(cause, (stamp_ns, x, y, z), frame_id, now)
+        previous = self._answered
+        self._answered = (stamp_ns, x, y, z)
+        self.watchdog.feed(now)
+        dt = (stamp_ns - previous[0]) / NS_PER_S if previous is not None else 0.0
+        saturated, log = False, None
+        if self.bias_estimator is not None:
+            log = self._estimate_bias(np.array((x, y, z)))
+            torque = _ZERO
+        else:
+            omega = x, y, z
+            if self.corrects_omega:
+                omega = self.lowpass(self.mounting.to_body(np.array(omega) - self.bias),
+                                     dt).tolist()
+            torque = self.law.torque_floats(omega)
+            if self.shapes_torque:  # slew, |τ| limit and hold projection work on numpy
+                previous = None if self.torque is None else np.array(self.torque)
+                shaped = limit_slew(np.array(torque), previous, self._slew, dt)
+                shaped, saturated = limit_norm(shaped, self._limit)
+                if self._hold:  # last: a projection never raises |τ|
+                    shaped = energy_conserving_torque(
+                        self.inertia.angular_momentum(omega), shaped, self.inertia,
+                        self._hold_period, self._hold_step)
+                torque = tuple(shaped.tolist())
+            self.omega = omega
+        self.torque = self._answer = torque
+        latency = math.nan if received_ns is None else (received_ns - stamp_ns) / NS_PER_S
+        self.window.add(latency, saturated)
+        return Reply(Action.PUBLISH, torque, None, log)
+
+    def _reject(self, cause: Rejection, sample: tuple[int, float, float, float],
+                frame_id: str, now: float) -> Reply:
+        if cause is Rejection.DUPLICATE_STAMP and sample == self._answered:
+            return Reply(Action.RESEND, self._answer)  # the same answer, not a new torque
+        log = None
+        if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
+            self._last_log[cause] = now
+            log = (f'imu rejected ({cause.value}): stamp {sample[0]} ns, frame_id '
+                   f'{frame_id!r} (expected {self.guard.frame_id or "any"!r}), '
+                   f'ω = {list(sample[1:])} rad/s; {self.guard.counts[cause]} so far')
+        return Reply(Action.REJECT, None, cause, log)
+
+    def _estimate_bias(self, raw: np.ndarray) -> str | None:
+        estimate = self.bias_estimator.add(raw)
+        if estimate is None:
+            return None
+        self.bias = estimate
+        self.bias_estimator = None
+        self._plan()
+        return f'gyro bias estimated at rest: {estimate.tolist()} rad/s (sensor frame)'
+
+    def poll(self, now: float) -> Reply | None:
+        """The watchdog at ``now`` (s): :attr:`Action.ZERO` once per silence, else None."""
+        if not self.watchdog.poll(now):
+            return None
+        self.torque = _ZERO
+        return Reply(Action.ZERO, _ZERO, None, f'no imu for {self.watchdog.timeout} s: zero '
+                     'torque published; waiting for fresh data')
+
+    # -- diagnostics ----------------------------------------------------------------------
+    def diagnostics(self, now: float, *, qos_incompatible: int = 0
+                    ) -> tuple[Level, str, list[tuple[str, str]]]:
+        """One ``/diagnostics`` report of the window since the last one (which it closes)."""
+        rejected = sum(self.guard.counts.values())
+        state = ControllerState(
+            window=self.window, window_seconds=max(now - self._window_start, 1e-9),
+            watchdog=self.watchdog.state, silence=self.watchdog.silence(now),
+            imu_timeout=self.watchdog.timeout, rejected=dict(self.guard.counts),
+            rejected_in_window=rejected - self._rejected_reported,
+            qos_incompatible=qos_incompatible, inertia=self.inertia,
+            gain=self._values['gain'], omega=_array(self.omega), torque=_array(self.torque),
+            bias=self.bias, estimating_bias=self.bias_estimator is not None)
+        self.window = InputWindow()
+        self._window_start = now
+        self._rejected_reported = rejected
+        return assess(state)
+
+
+def _array(vector: Sequence[float] | None) -> np.ndarray | None:
+    return None if vector is None else np.array(vector)
