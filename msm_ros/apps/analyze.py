@@ -2,9 +2,14 @@
 
 BAG is a ``.mcap`` file or a bag directory (rosbag2's, with metadata.yaml, or split files).
 σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
-installed config/msm.yaml). ``--replay`` runs the torque law on the recorded IMU and
-compares it with the recorded wrench. Exit status: 0 done (also for a damaged file, which
-is analysed as far as it could be read and flagged in the summary), 2 bad input.
+installed config/msm.yaml). ``--replay`` runs the controller's own pipeline
+(:mod:`msm_ros.bag.replay`) on the recorded IMU and compares each torque bit for bit with
+the recorded wrench of the same stamp; the controller's parameters come from the params
+file (its ``msm_controller`` section, then ``/**``), overridden by the run's own parameters
+when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overridden by
+``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
+damaged file, which is analysed as far as it could be read and flagged in the summary,
+and for a replay with mismatches, which the summary and the report name), 2 bad input.
 """
 
 from __future__ import annotations
@@ -18,31 +23,56 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from msm_ros.bag.analysis import analyze, replay, time_series
+from msm_ros.bag.analysis import analyze, time_series
+from msm_ros.bag.cdr import IMU_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
+from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
 from msm_ros.physics.rigid_body import InertiaTensor
 
-__all__ = ['main', 'parameters_from_file']
+__all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
 
-def parameters_from_file(path: Path) -> dict:
-    """``inertia`` and ``gain`` from a ROS params file: the controller's section first, then
-    the wildcard ``/**`` and any other node's section."""
+def _sections(path: Path) -> list[tuple[str, dict]]:
+    """(node name, ros__parameters) of a ROS params file: the controller's section first,
+    then the wildcard ``/**``, then any other node's."""
     try:
         document = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as err:
         raise BagError(f'cannot read params file {path}: {err}') from err
     sections = sorted(document.items(), key=lambda item: (
         item[0].strip('/') != 'msm_controller', item[0] != '/**'))
+    return [(name, (section or {}).get('ros__parameters', {})) for name, section in sections]
+
+
+def _first(sections: list[tuple[str, dict]], names: list[str]) -> dict:
     found: dict = {}
-    for _, section in sections:
-        params = (section or {}).get('ros__parameters', {})
-        for name in ('inertia', 'gain'):
+    for _, params in sections:
+        for name in names:
             if name in params and name not in found:
                 found[name] = params[name]
     return found
+
+
+def parameters_from_file(path: Path) -> dict:
+    """``inertia`` and ``gain`` from a ROS params file: the controller's section first, then
+    the wildcard ``/**`` and any other node's section."""
+    return _first(_sections(path), ['inertia', 'gain'])
+
+
+def controller_parameters_from_file(path: Path) -> dict:
+    """The controller's parameters in a ROS params file: its section, then ``/**``."""
+    sections = [(name, params) for name, params in _sections(path)
+                if name.strip('/') == 'msm_controller' or name == '/**']
+    return _first(sections, controller_parameter_names())
+
+
+def _assignment(text: str) -> tuple[str, object]:
+    name, sep, value = text.partition('=')
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f'expected NAME=VALUE, got {text!r}')
+    return name, yaml.safe_load(value)
 
 
 class _ProgressBar:
@@ -80,7 +110,11 @@ def _parse(argv: list[str]) -> argparse.Namespace:
                         help='alignment below which the target axis counts as reached')
     parser.add_argument('--replay', action='store_true',
                         help='compare the torque law on the recorded IMU with the recorded '
-                        'torque, matched by stamp')
+                        'torque bit for bit, matched by stamp, through the controller\'s '
+                        'pipeline with its parameters (params file < bag < flags)')
+    parser.add_argument('--param', type=_assignment, action='append', default=[],
+                        metavar='NAME=VALUE', help='a controller parameter for --replay '
+                        '(YAML value), over the params file and the bag')
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--no-csv', action='store_true',
                         help='skip timeseries.csv (about 250 bytes and 10 µs per sample)')
@@ -93,7 +127,8 @@ def _parse(argv: list[str]) -> argparse.Namespace:
 def run(options: argparse.Namespace) -> dict:
     """Analyse ``options.bag``; returns the summary that was written."""
     from msm_ros.bag.reader import read_bag
-    params = parameters_from_file(options.params_file or default_params_file())
+    params_file = options.params_file or default_params_file()
+    params = parameters_from_file(params_file)
     inertia = InertiaTensor.from_values(options.inertia or params.get('inertia', []))
     gain = options.gain if options.gain is not None else params.get('gain')
     if gain is None:
@@ -117,7 +152,13 @@ def run(options: argparse.Namespace) -> dict:
                'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
                **result.as_dict()}
     if options.replay:
-        summary['replay'] = replay(imu, wrench, inertia, gain).as_dict()
+        flags = {**({'inertia': options.inertia} if options.inertia else {}),
+                 **({'gain': options.gain} if options.gain is not None else {}),
+                 **dict(options.param)}
+        summary['replay'] = replay(
+            imu, wrench, parameters=controller_parameters_from_file(params_file),
+            records=recorded_parameters(bag.paths), overrides=flags,
+            imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns).as_dict()
     folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
@@ -158,8 +199,13 @@ def _report(summary: dict) -> str:
                  f"({summary['relative_energy_drift_rate']:+.3e} /s relative)")
     if 'replay' in summary:
         r = summary['replay']
-        lines.append(f"replay: {r['matched']} samples, |Δτ| max {r['max_abs_difference']:.3e}"
-                     f" N·m, RMS {r['rms_difference']:.3e} N·m")
+        lines.append(f"replay: {r['matched']} samples, {r['mismatches']} mismatches, |Δτ| max "
+                     f"{r['max_abs_difference']:.3e} N·m, RMS {r['rms_difference']:.3e} N·m "
+                     f"({r['parameter_records']} parameter records in the bag)")
+        if r['first_mismatch'] is not None:
+            m = r['first_mismatch']
+            lines.append(f"replay: first mismatch at stamp {m['stamp_ns']} ns: recorded "
+                         f"{m['recorded']} N·m, replayed {m['replayed']} N·m")
     lines.append('wrote ' + ', '.join(summary['outputs']))
     return '\n'.join(lines)
 

@@ -1,4 +1,4 @@
-"""What a recording says about the MSM: invariants, alignment, gap decay, energy drift, replay.
+"""What a recording says about the MSM: invariants, alignment, gap decay, energy drift.
 
 Per IMU sample (body frame, SI units): L = σω, H = ½L·σ⁻¹L (eq. H.rigidbody.L), |L|², the
 Casimir C(L²) (with the paper's constant 2kC' = gain, C is linear in L²; it is reported as
@@ -29,12 +29,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries
-from msm_ros.physics.metriplectic import metriplectic_torque, target_axis
+from msm_ros.physics.metriplectic import target_axis
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.units import NS_PER_S
 
-__all__ = ['TimeSeries', 'Analysis', 'ReplayComparison', 'time_series', 'analyze', 'replay',
-           'predicted_gap_decay_rate', 'settling_time', 'match_stamps']
+__all__ = ['TimeSeries', 'Analysis', 'time_series', 'analyze', 'predicted_gap_decay_rate',
+           'settling_time', 'match_stamps']
 
 Array = NDArray[np.float64]
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
@@ -202,38 +202,3 @@ def analyze(series: TimeSeries, inertia: InertiaTensor, gain: float,
         final_relative_energy_drift=float(series.relative_energy_drift[-1]),
         max_abs_power=float(np.max(np.abs(power))) if power.size else None,
         torque_samples=int(power.size))
-
-
-@dataclass(frozen=True)
-class ReplayComparison:
-    """Recorded torque vs the torque law replayed on the recorded IMU (N·m)."""
-
-    matched: int
-    imu_without_wrench: int
-    wrench_without_imu: int
-    max_abs_difference: float
-    rms_difference: float
-    max_recorded_torque: float
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-
-def replay(imu: ImuSeries, wrench: WrenchSeries, inertia: InertiaTensor,
-           gain: float) -> ReplayComparison:
-    """Run eq. tau.servo.L (:func:`~msm_ros.physics.metriplectic.metriplectic_torque`) on each IMU
-    sample and compare with the wrench that carries the same stamp: ‖Δτ‖ max and RMS."""
-    imu_stamps, imu_first = np.unique(imu.stamp_ns, return_index=True)
-    wrench_stamps, wrench_first = np.unique(wrench.stamp_ns, return_index=True)
-    ia, ib = match_stamps(imu_stamps, wrench_stamps)
-    if ia.size == 0:
-        raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
-    recorded = wrench.torque[wrench_first[ib]]
-    replayed = metriplectic_torque(imu.angular_velocity[imu_first[ia]], inertia, gain)
-    difference = np.linalg.norm(replayed - recorded, axis=1)
-    return ReplayComparison(
-        matched=int(ia.size), imu_without_wrench=int(imu_stamps.size - ia.size),
-        wrench_without_imu=int(wrench_stamps.size - ib.size),
-        max_abs_difference=float(difference.max()),
-        rms_difference=float(np.sqrt(np.mean(difference ** 2))),
-        max_recorded_torque=float(np.linalg.norm(recorded, axis=1).max()))

@@ -27,10 +27,12 @@ from msm_ros.bag.errors import UnknownSchemaError
 from msm_ros.units import NS_PER_S
 
 __all__ = ['ImuSeries', 'WrenchSeries', 'Packed', 'gather', 'decode_imu',
-           'decode_wrench_stamped', 'IMU_TYPE', 'WRENCH_TYPE', 'BLOCK']
+           'decode_wrench_stamped', 'decode_string', 'IMU_TYPE', 'WRENCH_TYPE',
+           'STRING_TYPE', 'BLOCK']
 
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+STRING_TYPE = 'std_msgs/msg/String'
 #: Messages decoded per block.
 BLOCK = 1 << 16
 _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
@@ -171,3 +173,15 @@ def decode_wrench_stamped(payloads: Sequence[bytes] | Packed) -> WrenchSeries:
     """Decode serialized geometry_msgs/WrenchStamped messages (CDR, either byte order)."""
     stamps, v, frames = _decode(payloads, 6, {'f': (0, 3), 't': (3, 3)}, WRENCH_TYPE)
     return WrenchSeries(stamps, v['f'], v['t'], frames)
+
+
+def decode_string(payload: bytes) -> str:
+    """The ``data`` of one serialized std_msgs/String (CDR, either byte order)."""
+    if len(payload) < 8:
+        raise UnknownSchemaError(f'{STRING_TYPE}: {len(payload)} bytes, fewer than 8')
+    order = '<' if payload[1] & _LITTLE else '>'
+    size = int(np.frombuffer(payload, order + 'u4', 1, 4)[0])
+    if size < 1 or 8 + size > len(payload):
+        raise UnknownSchemaError(f'{STRING_TYPE}: a string of {size} bytes does not fit '
+                                 f'in {len(payload)}')
+    return payload[8:8 + size - 1].decode('utf-8', 'replace')

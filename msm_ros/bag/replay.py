@@ -1,0 +1,179 @@
+"""Replay a recording through the controller's own pipeline and compare torques bit for bit.
+
+:func:`replay` feeds the recorded IMU samples (stamp, frame_id, ω, in recording order,
+handshake re-sends included) to a :class:`~msm_ros.servo.pipeline.ServoPipeline` built
+from the controller's parameters, exactly as ``msm_controller`` did, with the samples' log
+times (receive times, ns) as its clock for the watchdog. Each stamp's first answer
+(a published torque or an exact re-send) is compared with the first recorded wrench of the
+same stamp: with the parameters of the run every torque agrees to the last bit, whatever
+the mounting, bias estimation, low-pass, slew and torque limits or energy-conserving hold.
+
+The parameters of a run: ``msm_controller`` latches them on ``/msm_controller/parameters``
+(std_msgs/String, JSON of :func:`~msm_ros.servo.parameters.parameters_json`), re-published
+on every accepted change, and ``msm_logger`` records that topic
+(:func:`recorded_parameters` reads it back). The first record applies from the first
+sample, each later one from the first IMU sample logged after it. Limits: the watchdog is
+polled once per sample (the node polls every imu_timeout/4 s), and the IMU frame_id must
+be one value for the whole recording (per-sample frame ids are not decoded).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msm_ros.bag.cdr import ImuSeries, WrenchSeries, decode_string
+from msm_ros.errors import ConfigError
+from msm_ros.servo.parameters import controller_specs, parameters_from_json, parse_parameters
+from msm_ros.servo.pipeline import Action, ServoPipeline
+from msm_ros.units import NS_PER_S
+
+__all__ = ['ParameterRecord', 'ReplayComparison', 'replay', 'recorded_parameters',
+           'controller_parameter_names', 'PARAMETERS_TOPIC']
+
+#: Where msm_controller latches its parameters.
+PARAMETERS_TOPIC = '/msm_controller/parameters'
+
+
+def controller_parameter_names() -> list[str]:
+    return [spec.name for spec in controller_specs()]
+
+
+@dataclass(frozen=True)
+class ParameterRecord:
+    """The controller's raw parameter values as of log time ``log_time_ns``; ``changed``
+    are the names that were just set (at start-up: all)."""
+
+    log_time_ns: int
+    values: Mapping[str, Any]
+    changed: frozenset[str]
+
+
+@dataclass(frozen=True)
+class ReplayComparison:
+    """Recorded torque vs the controller pipeline replayed on the recorded IMU (N·m).
+
+    ``matched`` stamps carry both a replayed answer and a recorded wrench; ``mismatches``
+    of them differ in at least one bit; ``first_mismatch`` is the first of those in
+    recording order: {stamp_ns, recorded, replayed}.
+    """
+
+    samples: int
+    answers: int
+    rejected: dict[str, int]
+    matched: int
+    imu_without_wrench: int
+    wrench_without_imu: int
+    mismatches: int
+    max_abs_difference: float
+    rms_difference: float
+    max_recorded_torque: float
+    first_mismatch: dict | None
+    parameter_records: int
+    parameters: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def recorded_parameters(paths: Iterable[Path], topic: str = PARAMETERS_TOPIC
+                        ) -> list[ParameterRecord]:
+    """The parameter records of ``topic`` in the MCAP files ``paths``, by log time; none if
+    the topic is missing. A file cut short yields the records before the break."""
+    from mcap.reader import make_reader
+    records = []
+    for path in paths:
+        with open(path, 'rb') as stream:
+            try:
+                for _, _, message in make_reader(stream).iter_messages(topics=[topic]):
+                    values, changed = parameters_from_json(decode_string(message.data))
+                    records.append(ParameterRecord(int(message.log_time), values,
+                                                   frozenset(changed)))
+            except ConfigError:
+                raise
+            except Exception:  # noqa: BLE001 - a damaged file: keep what came before
+                pass
+    return sorted(records, key=lambda record: record.log_time_ns)
+
+
+def _parsed(raw: Mapping[str, Any]) -> dict[str, Any]:
+    known = set(controller_parameter_names())
+    return parse_parameters(controller_specs(), {k: v for k, v in raw.items() if k in known})
+
+
+def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any],
+           records: Sequence[ParameterRecord] = (), overrides: Mapping[str, Any] | None = None,
+           imu_log_time_ns: NDArray[np.int64] | None = None) -> ReplayComparison:
+    """Run the controller's pipeline over ``imu`` and compare with ``wrench`` by stamp.
+
+    Args:
+        parameters: raw controller parameter values to start from (a params file's);
+            names that are not the controller's are ignored.
+        records: the run's own parameter records (:func:`recorded_parameters`); their
+            values win over ``parameters``.
+        overrides: raw values that win over both (explicit command-line flags).
+        imu_log_time_ns: receive time of each IMU sample (the watchdog's clock); without
+            it the stamps serve.
+
+    Raises:
+        ConfigError: a parameter value the controller would refuse, or IMU samples of more
+            than one frame_id.
+        ValueError: no wrench carries the stamp of an IMU sample.
+    """
+    overrides = dict(overrides or {})
+    if len(imu.frame_ids) > 1:
+        raise ConfigError(f'the IMU has {len(imu.frame_ids)} frame_ids '
+                          f'({", ".join(imu.frame_ids)}); replay needs one')
+    frame_id = imu.frame_ids[0] if imu.frame_ids else ''
+    records = sorted(records, key=lambda record: record.log_time_ns)
+    first = {**parameters, **(records[0].values if records else {}), **overrides}
+    values = _parsed(first)
+    pipeline = ServoPipeline.from_parameters(values)
+    stamps = imu.stamp_ns.tolist()
+    times = (imu.stamp_ns if imu_log_time_ns is None else imu_log_time_ns).tolist()
+    omegas = imu.angular_velocity.tolist()
+    pending = [r for r in records[1:]]
+    answers: dict[int, tuple[float, float, float]] = {}
+    order: list[int] = []
+    count = 0
+    for stamp, log_time, omega in zip(stamps, times, omegas):
+        while pending and pending[0].log_time_ns <= log_time:
+            record = pending.pop(0)
+            values = _parsed({**parameters, **record.values, **overrides})
+            pipeline.configure(values, set(record.changed) - set(overrides))
+        now = log_time / NS_PER_S
+        pipeline.poll(now)
+        reply = pipeline.on_sample(stamp, frame_id, omega, now=now)
+        if reply.action is Action.PUBLISH or reply.action is Action.RESEND:
+            count += 1
+            if stamp not in answers:
+                answers[stamp] = reply.torque
+                order.append(stamp)
+    recorded_stamps, first_wrench = np.unique(wrench.stamp_ns, return_index=True)
+    recorded = dict(zip(recorded_stamps.tolist(), wrench.torque[first_wrench]))
+    both = [stamp for stamp in order if stamp in recorded]
+    if not both:
+        raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
+    replayed = np.array([answers[stamp] for stamp in both])
+    reference = np.array([recorded[stamp] for stamp in both])
+    differs = np.flatnonzero((replayed.view(np.int64) != reference.view(np.int64)).any(1))
+    difference = np.linalg.norm(replayed - reference, axis=1)
+    first_mismatch = None
+    if differs.size:
+        k = int(differs[0])
+        first_mismatch = {'stamp_ns': both[k], 'recorded': reference[k].tolist(),
+                          'replayed': replayed[k].tolist()}
+    return ReplayComparison(
+        samples=len(stamps), answers=count,
+        rejected={cause.value: n for cause, n in pipeline.guard.counts.items() if n},
+        matched=len(both), imu_without_wrench=len(order) - len(both),
+        wrench_without_imu=len(recorded) - len(both), mismatches=int(differs.size),
+        max_abs_difference=float(difference.max()),
+        rms_difference=float(np.sqrt(np.mean(difference ** 2))),
+        max_recorded_torque=float(np.linalg.norm(reference, axis=1).max()),
+        first_mismatch=first_mismatch, parameter_records=len(records),
+        parameters={k: v for k, v in first.items() if k in set(controller_parameter_names())})
