@@ -81,3 +81,24 @@ def test_logger_refuses_a_drain_period_outside_its_range_and_an_empty_queue(cont
         assert descriptor.read_only and descriptor.floating_point_range[0].to_value == 1.0
     finally:
         node.destroy_node()
+
+
+def test_ros_param_describe_shows_the_ranges_of_the_limits_and_the_integers(context):
+    node = ControllerNode(context=context)
+    try:
+        [limit] = node.describe_parameter('torque_limit').floating_point_range
+        assert (limit.from_value, limit.to_value) == (0.0, math.inf)
+        [depth] = node.describe_parameter('imu_qos_depth').integer_range
+        assert (depth.from_value, depth.to_value) == (1, 1000)
+        [samples] = node.describe_parameter('rest_bias_samples').integer_range
+        assert samples.from_value == 1
+        result = node.set_parameters([Parameter('rest_bias_samples', value=0)])[0]
+        assert not result.successful and 'out of range' in result.reason
+    finally:
+        node.destroy_node()
+    simulator = SimulatorNode(context=context)
+    try:
+        [seed] = simulator.describe_parameter('seed').integer_range
+        assert seed.from_value == 0
+    finally:
+        simulator.destroy_node()

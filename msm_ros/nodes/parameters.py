@@ -68,7 +68,7 @@ class ParameterSet:
             if spec is None:
                 continue
             try:
-                parsed[parameter.name] = spec.parse(parameter.value)
+                parsed[parameter.name] = spec.check(parameter.value)
             except (TypeError, ValueError) as err:
                 return SetParametersResult(successful=False, reason=f'{parameter.name}: {err}')
         self.values.update(parsed)

@@ -52,6 +52,18 @@ class Spec:
     floating_point_range: tuple[float, float] | None = None
     integer_range: tuple[int, int] | None = None
 
+    def check(self, raw: Any) -> Any:
+        """``raw`` parsed, and within the declared range (as rclpy checks it on a node).
+
+        Raises:
+            ValueError: with the reason (TypeError for a value of the wrong type).
+        """
+        value = self.parse(raw)
+        bounds = self.integer_range or self.floating_point_range
+        if bounds is not None and not bounds[0] <= value <= bounds[1]:
+            raise ValueError(f'must be in [{bounds[0]}, {bounds[1]}], got {value}')
+        return value
+
 
 # -- validators: each returns the parsed value or raises ValueError naming it ---------------
 def finite(value: float) -> float:
@@ -303,7 +315,7 @@ def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None 
         if raw == STRING_ARRAY:
             raw = []
         try:
-            values[name] = spec.parse(raw)
+            values[name] = spec.check(raw)
         except (TypeError, ValueError) as err:
             raise ConfigError(f'{name}: {err}') from err
     return values

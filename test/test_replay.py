@@ -1,0 +1,82 @@
+"""msm_analyze --replay reproduces a recorded DDS run bit for bit through the controller's
+own pipeline, with the parameters the run recorded, and names the first stamp that differs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import executable
+from msm_ros.apps.analyze import main
+from msm_ros.bag.reader import read_bag
+from msm_ros.bag.replay import recorded_parameters
+
+MOUNT = [0.0, 0.0, 0.7071067811865476, 0.7071067811865476]  # IMU turned 90° about z
+REST_SAMPLES = 10
+TORQUE_LIMIT = 2e-3
+PARAMS = {
+    '/**': {'ros__parameters': {'inertia': [10.0, 5.0, 1.0]}},
+    '/simulator': {'ros__parameters': {
+        'duration': 6.0, 'control_period': 0.1, 'dt': 0.1, 'imu_frame_id': 'imu',
+        'sensor_to_body': list(MOUNT), 'gyro_bias': [0.004, -0.002, 0.001],
+        'gyro_noise_std': 1e-4, 'seed': 7}},
+    '/msm_controller': {'ros__parameters': {
+        'gain': 0.1, 'imu_frame_id': 'imu', 'sensor_to_body': list(MOUNT),
+        'estimate_bias_at_rest': True, 'rest_bias_samples': REST_SAMPLES,
+        'lowpass_cutoff_hz': 3.0, 'slew_rate_limit': 0.05, 'torque_limit': TORQUE_LIMIT,
+        'energy_conserving_hold': True, 'hold_period': 0.1, 'hold_step': 0.1}},
+}
+
+
+@pytest.fixture(scope='module')
+def recording(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp('replay')
+    params = folder / 'params.yaml'
+    params.write_text(yaml.safe_dump(PARAMS))
+    bag = folder / 'run.mcap'
+    subprocess.run([executable('msm_graph'), '--params-file', str(params), '--bag', str(bag)],
+                   check=True, capture_output=True, timeout=180)
+    return bag
+
+
+def _replay(bag: Path, out: Path, *extra: str, capsys=None) -> dict:
+    assert main([str(bag), '--output', str(out), '--replay', '--no-plots', '--no-csv',
+                 *extra]) == 0
+    return json.loads((out / 'summary.json').read_text())['replay']
+
+
+@pytest.mark.dds
+def test_replay_of_a_dds_run_with_every_stage_on_reproduces_every_torque_bit_for_bit(
+        recording, tmp_path):
+    [record] = recorded_parameters(read_bag(recording, topics=['/imu']).paths)
+    assert record.values['energy_conserving_hold'] is True
+    assert record.values['sensor_to_body'] == MOUNT
+    result = _replay(recording, tmp_path / 'a')  # the default params file has none of them
+    assert result['parameter_records'] == 1
+    assert result['matched'] == 61 and result['imu_without_wrench'] == 0
+    assert result['mismatches'] == 0 and result['first_mismatch'] is None
+    assert result['max_abs_difference'] == 0.0
+    wrench = read_bag(recording, topics=['/wrench']).wrench('/wrench')
+    norms = np.linalg.norm(wrench.torque, axis=1)
+    assert np.all(norms[:REST_SAMPLES] == 0.0)  # the stages really were on: rest bias,
+    assert np.all(norms <= TORQUE_LIMIT * (1 + 1e-12))  # the |τ| limit
+    assert np.count_nonzero(norms > 0.0) > 40
+
+
+@pytest.mark.dds
+def test_replay_with_a_changed_parameter_names_the_first_differing_stamp(recording, tmp_path,
+                                                                        capsys):
+    # one more rest sample: the first torque after the estimate (stamp 1.0 s) becomes zero
+    result = _replay(recording, tmp_path / 'b', '--param', f'rest_bias_samples={REST_SAMPLES + 1}')
+    assert result['mismatches'] > 0
+    first = result['first_mismatch']
+    assert first['stamp_ns'] == REST_SAMPLES * 100_000_000
+    assert first['replayed'] == [0.0, 0.0, 0.0] and np.linalg.norm(first['recorded']) > 0.0
+    report = capsys.readouterr().out
+    assert f'first mismatch at stamp {REST_SAMPLES * 100_000_000} ns' in report
+    assert str(first['recorded']) in report
