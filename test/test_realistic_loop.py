@@ -81,7 +81,7 @@ def test_realtime_imu_with_its_own_rate_dropouts_latency_and_a_lagging_actuator(
     }, {'lowpass_cutoff_hz': 20.0, 'torque_limit': 0.04, 'imu_timeout': 0.5, 'gain': 1.0},
         wall_timeout=30.0)
     assert sim.steps == 300  # 1/imu_rate sim seconds per tick
-    assert 0 < sim.dropped < sim.steps
+    assert 0 < sim.body.dropped < sim.steps
     assert ctrl.pipeline.guard.accepted > 0 and not ctrl.pipeline.guard.counts
     assert ctrl.pipeline.watchdog.state is WatchdogState.ACTIVE
     assert np.linalg.norm(ctrl.pipeline.torque) <= 0.04 * (1 + 1e-12)

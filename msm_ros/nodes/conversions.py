@@ -9,7 +9,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.units import NS_PER_S
 
 __all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns', 'imu_sample',
-           'set_wrench']
+           'set_wrench', 'imu_message', 'set_imu']
 
 
 def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
@@ -43,3 +43,23 @@ def set_wrench(out: WrenchStamped, stamp: Time, torque: tuple[float, float, floa
     out.header.stamp = stamp
     t = out.wrench.torque
     t.x, t.y, t.z = torque
+
+
+# -- the simulator's --------------------------------------------------------------------
+def imu_message(frame_id: str, angular_velocity_variance: float) -> Imu:
+    """An Imu to restamp per sample: REP-145 / Imu.msg, no linear acceleration (element 0 =
+    -1), exact orientation (covariance zero), the gyro noise variance on ω, (rad/s)²."""
+    msg = Imu()
+    msg.header.frame_id = frame_id
+    msg.linear_acceleration_covariance[0] = -1.0
+    for i in (0, 4, 8):
+        msg.angular_velocity_covariance[i] = angular_velocity_variance
+    return msg
+
+
+def set_imu(msg: Imu, stamp_ns: int, omega, quaternion) -> None:
+    """Restamp ``msg`` in place with ω (rad/s) and the orientation quaternion x, y, z, w."""
+    set_stamp(msg.header.stamp, stamp_ns)
+    q, w = msg.orientation, msg.angular_velocity
+    q.x, q.y, q.z, q.w = quaternion
+    w.x, w.y, w.z = omega

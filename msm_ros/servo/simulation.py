@@ -1,0 +1,118 @@
+"""The simulator's body (pure, no rclpy): plant, gyro model, actuator and IMU delay.
+
+:class:`SimulatedBody` is what the ``simulator`` node advances: the free rigid body
+(eq. MPdotL, :class:`~msm_ros.physics.plant.RigidBodyPlant`, or the canonical model of
+eq022) under a torque held for one sample period, seen through the gyro model
+(:class:`~msm_ros.servo.sensor.GyroModel`: mounting, bias, noise, quantization, dropout)
+and the transport delay, driven through the actuator model
+(:class:`~msm_ros.servo.actuator.ActuatorModel`). Stamps are sim time in ns; ω is rad/s
+in the sensor frame, the attitude that of the sensor frame in the inertial frame.
+
+The options are off by default and work in both modes of the node, except
+:data:`REALTIME_ONLY`: lockstep pairs every sample with its wrench, so a lost or late
+sample would only stall it for ``lockstep_timeout``. With ``imu_rate`` each sample period
+is 1/``imu_rate`` s of sim time with the latest torque held; ``latency`` is rounded to
+whole IMU periods.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, NamedTuple, Sequence
+
+import numpy as np
+
+from msm_ros.errors import ConfigError
+from msm_ros.physics.canonical import CanonicalPlant
+from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.summary import RunSummary, summarize
+from msm_ros.servo.actuator import ActuatorModel
+from msm_ros.servo.sensor import DelayLine, GyroModel
+from msm_ros.units import NS_PER_S
+
+__all__ = ['ImuSample', 'SimulatedBody', 'REALTIME_ONLY']
+
+#: Options that need mode realtime: lockstep pairs every sample with its wrench, so a lost
+#: or late sample would only stall it for lockstep_timeout.
+REALTIME_ONLY = ('imu_rate', 'dropout_probability', 'latency')
+
+
+class ImuSample(NamedTuple):
+    """One published gyro sample: stamp (ns), ω (rad/s, sensor frame), quaternion x, y, z, w."""
+
+    stamp_ns: int
+    omega: Sequence[float]
+    quaternion: Sequence[float]
+
+
+def _seconds_to_ns(seconds: float) -> int:
+    return int(round(seconds * NS_PER_S))
+
+
+class SimulatedBody:
+    """The body of the parsed simulator parameters ``values`` (``simulator_specs()``).
+
+    Raises:
+        ConfigError: a realtime-only option (:data:`REALTIME_ONLY`) with ``lockstep``.
+    """
+
+    def __init__(self, values: Mapping[str, Any], *, lockstep: bool) -> None:
+        realtime_only = [name for name in REALTIME_ONLY if values[name]]
+        if lockstep and realtime_only:
+            raise ConfigError(f'{", ".join(realtime_only)} need mode realtime (lockstep pairs '
+                              'every sample with its wrench)')
+        plant = CanonicalPlant if values['model'] == 'canonical' else RigidBodyPlant
+        self.plant = plant(values['inertia'], np.array(values['initial_angular_momentum']),
+                           values['dt'])
+        period = 1.0 / values['imu_rate'] if values['imu_rate'] else values['control_period']
+        self.period_ns = _seconds_to_ns(period)
+        self.end_ns = _seconds_to_ns(values['duration'])
+        self.gyro = GyroModel(values['sensor_to_body'], values['gyro_noise_std'],
+                              np.array(values['gyro_bias']), values['gyro_quantization'],
+                              values['dropout_probability'],
+                              np.random.default_rng(values['seed']))
+        self.actuator = ActuatorModel(values['actuator_torque_limit'],
+                                      values['actuator_time_constant'],
+                                      values['viscous_friction'])
+        self._ideal_actuator = self.actuator.ideal  # the options are read-only: decided once
+        self._exact_gyro = self.gyro.exact
+        self._delay: DelayLine[ImuSample] = DelayLine(round(values['latency'] / period))
+        self.sim_ns = 0
+        self.steps = 0
+        self.dropped = 0
+        self.torque = (0.0, 0.0, 0.0)
+
+    @property
+    def done(self) -> bool:
+        """True once ``duration`` (if any) is reached."""
+        return bool(self.end_ns) and self.sim_ns >= self.end_ns
+
+    def measure(self) -> ImuSample | None:
+        """The gyro sample of the current state to publish now: None when it is lost
+        (dropout) or still in the delay line."""
+        gyro, plant = self.gyro, self.plant
+        if self._exact_gyro:  # ω = σ⁻¹L on floats: no numpy per sample
+            omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
+        else:
+            omega = gyro.measure(plant.angular_velocity)
+            if omega is None:
+                self.dropped += 1
+                return None
+            omega = omega.tolist()
+        if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
+            quaternion = plant.quaternion
+        else:
+            quaternion = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
+        return self._delay.push(ImuSample(self.sim_ns, omega, quaternion))
+
+    def step(self, torque: tuple[float, float, float]) -> None:
+        """Advance one sample period with the commanded body torque τ (N·m) held."""
+        self.torque = torque
+        period = self.period_ns / NS_PER_S
+        if not self._ideal_actuator:
+            torque = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
+        self.plant.advance(torque, period)
+        self.sim_ns += self.period_ns
+        self.steps += 1
+
+    def summary(self, gain: float | None = None) -> RunSummary:
+        return summarize(self.plant, gain, time=self.sim_ns / NS_PER_S)

@@ -1,0 +1,45 @@
+"""The simulator's body without ROS (msm_ros.servo.simulation)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from msm_ros.errors import ConfigError
+from msm_ros.servo.parameters import parse_parameters, simulator_specs
+from msm_ros.servo.simulation import SimulatedBody
+
+
+def body(*, lockstep: bool = True, **overrides) -> SimulatedBody:
+    return SimulatedBody(parse_parameters(simulator_specs(), overrides), lockstep=lockstep)
+
+
+def test_the_exact_gyro_reports_sigma_inverse_L_stamped_with_the_sim_time():
+    sim = body(duration=0.3)
+    first = sim.measure()
+    assert first.stamp_ns == 0 and first.omega == pytest.approx([0.1, 0.02, 0.1], rel=1e-15)
+    sim.step((0.0, 0.0, 0.0))
+    assert sim.measure().stamp_ns == 100_000_000 and not sim.done
+    sim.step((0.0, 0.0, 0.0))
+    sim.step((0.0, 0.0, 0.0))
+    assert sim.done and sim.steps == 3
+
+
+def test_latency_delays_samples_by_whole_periods_and_lockstep_refuses_it():
+    with pytest.raises(ConfigError, match='latency need mode realtime'):
+        body(latency=0.2)
+    sim = body(lockstep=False, mode='realtime', latency=0.2)
+    stamps = []
+    for _ in range(4):
+        sample = sim.measure()
+        stamps.append(None if sample is None else sample.stamp_ns)
+        sim.step((0.0, 0.0, 0.0))
+    assert stamps == [None, None, 0, 100_000_000]
+
+
+def test_a_rotated_biased_gyro_reports_in_the_sensor_frame():
+    quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]  # 90° about z
+    sim = body(sensor_to_body=quarter, gyro_bias=[0.01, 0.0, 0.0])
+    omega = np.array([0.1, 0.02, 0.1])  # body frame: σ⁻¹L of the default L(0)
+    expected = np.array([omega[1], -omega[0], omega[2]]) + [0.01, 0.0, 0.0]
+    np.testing.assert_allclose(sim.measure().omega, expected, rtol=1e-12)
