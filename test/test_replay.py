@@ -80,3 +80,50 @@ def test_replay_with_a_changed_parameter_names_the_first_differing_stamp(recordi
     report = capsys.readouterr().out
     assert f'first mismatch at stamp {REST_SAMPLES * 100_000_000} ns' in report
     assert str(first['recorded']) in report
+
+
+@pytest.mark.dds
+def test_a_parameter_set_during_the_run_is_recorded_and_replayed_from_the_right_sample(
+        context, tmp_path):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from conftest import spin_until
+    from msm_ros.nodes.controller import ControllerNode
+    from msm_ros.nodes.logger import LoggerNode
+    from msm_ros.nodes.simulator import SimulatorNode
+    bag = tmp_path / 'changed.mcap'
+    logger = LoggerNode(context=context, parameter_overrides=[
+        Parameter('output', value=str(bag))])
+    simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
+        Parameter('duration', value=4.0), Parameter('gyro_noise_std', value=1e-4)])
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('slew_rate_limit', value=0.05), Parameter('lowpass_cutoff_hz', value=3.0)])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(logger)
+    try:
+        assert spin_until(executor, lambda: logger.hears(
+            '/imu', '/wrench', '/msm_controller/parameters'), 20.0)
+        executor.add_node(simulator)
+        executor.add_node(controller)
+        assert spin_until(executor, lambda: simulator.steps >= 15, 30.0)
+        assert controller.set_parameters([Parameter('gain', value=0.3),
+                                          Parameter('torque_limit', value=1e-3)])[0].successful
+        assert spin_until(executor, simulator.finished.done, 60.0)
+    finally:
+        executor.shutdown()
+        for node in (logger, controller, simulator):
+            node.destroy_node()
+    records = recorded_parameters([bag])
+    assert [sorted(r.changed) for r in records[1:]] == [['gain'], ['torque_limit']]
+    assert records[1].after_stamp_ns == records[2].after_stamp_ns  # the sample answered last:
+    assert records[1].after_stamp_ns in (14 * 100_000_000, 15 * 100_000_000)  # or in flight
+    result = _replay(bag, tmp_path / 'c')
+    assert result['parameter_records'] == 3 and result['mismatches'] == 0
+    assert result['matched'] + result['imu_without_wrench'] == 41  # the last may be unsent
+    # the same bag with only the first record (the change ignored) differs from there on
+    from msm_ros.bag.replay import replay
+    data = read_bag(bag, topics=['/imu', '/wrench'])
+    ignored = replay(data.imu('/imu'), data.wrench('/wrench'), parameters={},
+                     records=records[:1])
+    assert ignored.first_mismatch['stamp_ns'] == records[1].after_stamp_ns + 100_000_000

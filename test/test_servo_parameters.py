@@ -60,9 +60,10 @@ def test_the_inertia_spec_is_shared_and_the_logger_knows_the_writers_compression
 
 def test_a_parameters_record_round_trips_raw_values_including_infinity():
     raw = {'torque_limit': math.inf, 'inertia': (1.0, 2.0, 3.0), 'imu_frame_id': 'imu'}
-    values, changed = parameters_from_json(parameters_json(raw, {'torque_limit'}, node='/c'))
+    values, changed, after = parameters_from_json(parameters_json(
+        raw, {'torque_limit'}, node='/c', after_stamp_ns=5))
     assert values == {'torque_limit': math.inf, 'inertia': [1.0, 2.0, 3.0],
                       'imu_frame_id': 'imu'}
-    assert changed == {'torque_limit'}
+    assert changed == {'torque_limit'} and after == 5
     with pytest.raises(ConfigError, match='not a parameters record'):
         parameters_from_json('{"node": "/c"}')

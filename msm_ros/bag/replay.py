@@ -8,13 +8,16 @@ times (receive times, ns) as its clock for the watchdog. Each stamp's first answ
 same stamp: with the parameters of the run every torque agrees to the last bit, whatever
 the mounting, bias estimation, low-pass, slew and torque limits or energy-conserving hold.
 
-The parameters of a run: ``msm_controller`` latches them on ``/msm_controller/parameters``
-(std_msgs/String, JSON of :func:`~msm_ros.servo.parameters.parameters_json`), re-published
-on every accepted change, and ``msm_logger`` records that topic
+The parameters of a run: ``msm_controller`` publishes them on ``/msm_controller/parameters``
+(std_msgs/String, JSON of :func:`~msm_ros.servo.parameters.parameters_json`) at start-up,
+on every accepted change and to every new subscriber, and ``msm_logger`` records that topic
 (:func:`recorded_parameters` reads it back). The first record applies from the first
-sample, each later one from the first IMU sample logged after it. Limits: the watchdog is
-polled once per sample (the node polls every imu_timeout/4 s), and the IMU frame_id must
-be one value for the whole recording (per-sample frame ids are not decoded).
+sample; a later one names the stamp of the last sample the controller had accepted when
+it took effect (None: none yet), and applies from the sample after that stamp's next
+occurrence in the recording.
+Limits: the watchdog is polled once per sample (the node polls every imu_timeout/4 s),
+and the IMU frame_id must be one value for the whole recording (per-sample frame ids are
+not decoded).
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from msm_ros.units import NS_PER_S
 __all__ = ['ParameterRecord', 'ReplayComparison', 'replay', 'recorded_parameters',
            'controller_parameter_names', 'PARAMETERS_TOPIC']
 
-#: Where msm_controller latches its parameters.
+#: Where msm_controller publishes its parameters.
 PARAMETERS_TOPIC = '/msm_controller/parameters'
 
 
@@ -46,11 +49,13 @@ def controller_parameter_names() -> list[str]:
 @dataclass(frozen=True)
 class ParameterRecord:
     """The controller's raw parameter values as of log time ``log_time_ns``; ``changed``
-    are the names that were just set (at start-up: all)."""
+    are the names that were just set (at start-up: all), after the sample stamped
+    ``after_stamp_ns`` (None: before any sample)."""
 
     log_time_ns: int
     values: Mapping[str, Any]
     changed: frozenset[str]
+    after_stamp_ns: int | None = None
 
 
 @dataclass(frozen=True)
@@ -82,27 +87,40 @@ class ReplayComparison:
 
 def recorded_parameters(paths: Iterable[Path], topic: str = PARAMETERS_TOPIC
                         ) -> list[ParameterRecord]:
-    """The parameter records of ``topic`` in the MCAP files ``paths``, by log time; none if
-    the topic is missing. A file cut short yields the records before the break."""
+    """The parameter records of ``topic`` in the MCAP files ``paths``, by log time, each
+    repeat of the one before dropped; none if the topic is missing. A file cut short
+    yields the records before the break."""
     from mcap.reader import make_reader
     records = []
     for path in paths:
         with open(path, 'rb') as stream:
             try:
                 for _, _, message in make_reader(stream).iter_messages(topics=[topic]):
-                    values, changed = parameters_from_json(decode_string(message.data))
+                    values, changed, after = parameters_from_json(decode_string(message.data))
                     records.append(ParameterRecord(int(message.log_time), values,
-                                                   frozenset(changed)))
+                                                   frozenset(changed), after))
             except ConfigError:
                 raise
             except Exception:  # noqa: BLE001 - a damaged file: keep what came before
                 pass
-    return sorted(records, key=lambda record: record.log_time_ns)
+    records.sort(key=lambda record: record.log_time_ns)
+    return [r for k, r in enumerate(records)  # a record re-sent to a new subscriber: once
+            if k == 0 or _content(r) != _content(records[k - 1])]
+
+
+def _content(record: ParameterRecord) -> tuple:
+    return record.values, record.changed, record.after_stamp_ns
 
 
 def _parsed(raw: Mapping[str, Any]) -> dict[str, Any]:
     known = set(controller_parameter_names())
     return parse_parameters(controller_specs(), {k: v for k, v in raw.items() if k in known})
+
+
+def _due(record: ParameterRecord, previous_stamp: int | None) -> bool:
+    """Whether ``record`` applies before the sample after the one stamped ``previous_stamp``
+    (None: before the first)."""
+    return record.after_stamp_ns is None or previous_stamp == record.after_stamp_ns
 
 
 def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any],
@@ -136,15 +154,18 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     stamps = imu.stamp_ns.tolist()
     times = (imu.stamp_ns if imu_log_time_ns is None else imu_log_time_ns).tolist()
     omegas = imu.angular_velocity.tolist()
-    pending = [r for r in records[1:]]
+    pending = list(reversed(records[1:]))  # the next one last
     answers: dict[int, tuple[float, float, float]] = {}
     order: list[int] = []
-    count = 0
+    count, previous, raw = 0, None, first
     for stamp, log_time, omega in zip(stamps, times, omegas):
-        while pending and pending[0].log_time_ns <= log_time:
-            record = pending.pop(0)
-            values = _parsed({**parameters, **record.values, **overrides})
-            pipeline.configure(values, set(record.changed) - set(overrides))
+        while pending and _due(pending[-1], previous):
+            record = pending.pop()
+            now_raw = {**parameters, **record.values, **overrides}
+            changed = set(record.changed) | {k for k in now_raw if now_raw[k] != raw.get(k)}
+            pipeline.configure(_parsed(now_raw), changed - set(overrides))
+            raw = now_raw
+        previous = stamp
         now = log_time / NS_PER_S
         pipeline.poll(now)
         reply = pipeline.on_sample(stamp, frame_id, omega, now=now)

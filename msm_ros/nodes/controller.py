@@ -10,10 +10,10 @@ shell converts messages, wires parameters and publishes. With every stage off th
 stays 3 Python floats from Imu to wrench (benchmarks/latency.py, docs/performance.md).
 
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) reports the state every
-``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable, transient local,
-depth 1) latches every parameter value as JSON (:func:`~msm_ros.servo.parameters.
-parameters_json`), re-published after each accepted change: ``msm_logger`` records it, and
-``msm_analyze --replay`` rebuilds this very pipeline from it.
+``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable) carries every
+parameter value as JSON (:func:`~msm_ros.servo.parameters.parameters_json`), published at
+start-up, after each accepted change and to each new subscriber: ``msm_logger`` records
+it, and ``msm_analyze --replay`` rebuilds this very pipeline from it.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
@@ -37,9 +37,10 @@ from msm_ros.servo.pipeline import Action, ServoPipeline
 
 __all__ = ['ControllerNode', 'main', 'PARAMETERS_QOS']
 
-#: QoS of ``~/parameters``: a late subscriber (the logger) still gets the latest record.
-PARAMETERS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: QoS of ``~/parameters``. Not transient local: with rmw_fastrtps in one process (msm_graph)
+#: such a writer at times delivers nothing at all; a new subscriber gets the latest record
+#: re-sent instead, at the next watchdog poll (the EventsExecutor serves no matched events).
+PARAMETERS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def _qos(reliability: str, depth: int) -> QoSProfile:
@@ -68,6 +69,7 @@ class ControllerNode(Node):
             Imu, 'imu', self._on_imu, _qos(p['imu_qos_reliability'], p['imu_qos_depth']),
             event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._record, self._subscribers = String(), 0
         self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=self._steady)
@@ -89,8 +91,18 @@ class ControllerNode(Node):
             self.params['imu_timeout'] / 4.0, self._check_watchdog, clock=self._steady)
 
     def _publish_parameters(self, changed: set[str]) -> None:
-        self.parameters_pub.publish(String(data=parameters_json(
-            self.params.raw, changed, node=self.get_fully_qualified_name())))
+        self._record = String(data=parameters_json(
+            self.params.raw, changed, node=self.get_fully_qualified_name(),
+            after_stamp_ns=self.pipeline.guard.last_stamp))
+        self.parameters_pub.publish(self._record)
+
+    def _announce(self) -> None:
+        """A new subscriber (the logger) gets the latest record; the others get it twice,
+        which :func:`~msm_ros.bag.replay.recorded_parameters` drops."""
+        subscribers = self.parameters_pub.get_subscription_count()
+        if subscribers > self._subscribers:
+            self.parameters_pub.publish(self._record)
+        self._subscribers = subscribers
 
     def _on_imu(self, msg: Imu) -> None:
         stamp, frame_id, omega = imu_sample(msg)
@@ -109,6 +121,7 @@ class ControllerNode(Node):
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
 
     def _check_watchdog(self) -> None:
+        self._announce()
         reply = self.pipeline.poll(time.monotonic())
         if reply is not None:
             self._zero.header.stamp = self.get_clock().now().to_msg()

@@ -327,21 +327,26 @@ def _plain(value: Any) -> Any:
         else [_plain(v) for v in value]
 
 
-def parameters_json(raw: Mapping[str, Any], changed: Iterable[str], *, node: str) -> str:
-    """The record of a node's parameters: every raw value and the names just set, as JSON
-    (what ``msm_controller`` latches on ``~/parameters``; inf/NaN as JSON's Infinity/NaN)."""
+def parameters_json(raw: Mapping[str, Any], changed: Iterable[str], *, node: str,
+                    after_stamp_ns: int | None = None) -> str:
+    """The record of a node's parameters: every raw value, the names just set and the stamp
+    (ns) of the last sample accepted before they took effect (None: before any), as JSON
+    (what ``msm_controller`` publishes on ``~/parameters``; inf/NaN as JSON's Infinity/NaN)."""
     return json.dumps({'node': node, 'parameters': {k: _plain(v) for k, v in raw.items()},
-                       'changed': sorted(changed)})
+                       'changed': sorted(changed), 'after_stamp_ns': after_stamp_ns})
 
 
-def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str]]:
-    """The raw values and the changed names of a :func:`parameters_json` record.
+def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str], int | None]:
+    """The raw values, the changed names and ``after_stamp_ns`` of a
+    :func:`parameters_json` record.
 
     Raises:
         ConfigError: ``text`` is not such a record.
     """
     try:
         record = json.loads(text)
-        return dict(record['parameters']), set(record['changed'])
-    except (ValueError, KeyError, TypeError) as err:
+        after = record.get('after_stamp_ns')
+        return (dict(record['parameters']), set(record['changed']),
+                None if after is None else int(after))
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
         raise ConfigError(f'not a parameters record ({err}): {text[:80]!r}') from err
