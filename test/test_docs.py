@@ -168,3 +168,10 @@ def test_parameters_set_in_the_documented_commands_exist():
             assert name in known, f'{page.name}: -p {prefix + ":" if prefix else ""}{name}'
             found += 1
     assert found > 20
+
+
+def test_performance_page_keeps_one_bench_table_between_its_markers():
+    text = (DOCS / 'performance.md').read_text(encoding='utf-8')
+    assert text.count('<!-- bench:begin -->') == text.count('<!-- bench:end -->') == 1
+    table = text[text.index('<!-- bench:begin -->'):text.index('<!-- bench:end -->')]
+    assert '| figure | value | spread | baseline | ratio | target | met |' in table
