@@ -104,10 +104,15 @@ def test_equation_table_lists_the_papers_36_numbers_in_order():
     assert [row.number for row in _equation_rows()] == list(range(1, 37))
 
 
-@pytest.mark.skipif(not os.environ.get('MSM_PAPER_TEX'),
-                    reason="set MSM_PAPER_TEX to the paper's LaTeX source to check the numbers")
+#: The paper's LaTeX source: $MSM_PAPER_TEX, else the project's shared/seed copy beside the
+#: repository (where CI lays it).
+PAPER_TEX = Path(os.environ.get('MSM_PAPER_TEX')
+                 or REPO.parent / 'shared' / 'seed' / '000_25a6ef6ce81c2a32.txt')
+
+
+@pytest.mark.skipif(not PAPER_TEX.is_file(), reason=f'no paper source at {PAPER_TEX}')
 def test_equation_table_numbers_are_those_of_the_latex_source():
-    tex = Path(os.environ['MSM_PAPER_TEX']).read_text(encoding='utf-8')
+    tex = PAPER_TEX.read_text(encoding='utf-8')
     expected = {label: eq.number for eq in docs.numbered_equations(tex) for label in eq.labels}
     assert {row.label: row.number for row in _equation_rows() if row.label} == expected
 
