@@ -15,7 +15,7 @@ import rclpy
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -57,7 +57,7 @@ def main() -> None:
     try:
         sigma = InertiaTensor.from_values([10.0, 5.0, 1.0])
         omega = np.array([0.1, 0.01, 0.1])
-        law = best_of(lambda _: metriplectic_torque(omega, sigma, 0.1))
+        law = best_of(lambda _: MetriplecticLaw(sigma, 0.1).torque(omega))
         default = callback_cost({})
         featured = callback_cost(FEATURES)
     finally:

@@ -19,6 +19,7 @@ import tempfile
 from pathlib import Path
 
 from msm_ros.apps.paper import CASES, PAPER_INERTIA, graph_params, run_graph
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.sampled_data import simulate_hold
 
@@ -36,7 +37,7 @@ def main() -> None:
     parser.add_argument('--markdown', type=Path, default=None)
     options = parser.parse_args()
     case = CASES[2]
-    inertia = InertiaTensor.from_values(PAPER_INERTIA)
+    law = MetriplecticLaw(InertiaTensor.from_values(PAPER_INERTIA), case.gain)
     lines = [f'Relative H drift after {options.duration:g} s, L(0) = {case.initial}, '
              f"2kC' = {case.gain:+g}:", '',
              '| h s | graph plain | graph energy-conserving | offline option, plant dt = h/10 '
@@ -51,10 +52,11 @@ def main() -> None:
                     summary = run_graph(graph_params(case, options.duration, h, dt, conserving),
                                         Path(scratch), f'h{h:g}_{conserving}')
                     graph[i] = f"{summary['relative_energy_drift']:+.2e}"
-            fine, _ = simulate_hold(inertia, case.gain, case.initial, options.duration, h,
-                                    h / 10.0, True, hold_step=dt)
-            latency = [simulate_hold(inertia, case.gain, case.initial, options.duration, h, dt,
-                                     conserving, latency=h / 2.0, compensate_latency=known)[0]
+            fine, _ = simulate_hold(case.initial, law, options.duration, h, h / 10.0,
+                                    energy_conserving=True, hold_step=dt)
+            latency = [simulate_hold(case.initial, law, options.duration, h, dt,
+                                     energy_conserving=conserving, latency=h / 2.0,
+                                     compensate_latency=known)[0]
                        for conserving, known in ((False, False), (True, False), (True, True))]
             lines.append(f'| {h:g} | {graph[0]} | {graph[1]} | {_drift(fine):+.2e} | '
                          + ' | '.join(f'{_drift(p):+.2e}' for p in latency) + ' |')

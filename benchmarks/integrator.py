@@ -23,7 +23,7 @@ from scipy.integrate import solve_ivp
 
 from harness import emit
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticField, metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -35,7 +35,7 @@ class Counted:
     """The MSM field, counting evaluations (a stack of s stages counts s)."""
 
     def __init__(self) -> None:
-        self.field = MetriplecticField(PAPER, GAIN)
+        self.field = MetriplecticLaw(PAPER, GAIN).field
         self.evaluations = self.jacobians = 0
 
     def __call__(self, y):
@@ -83,8 +83,9 @@ def energy_audit(steps: int) -> dict:
     for _ in range(steps):
         free.advance(zero, 0.1)
     middle = time.perf_counter()
+    law = MetriplecticLaw(PAPER, GAIN)
     for _ in range(steps):
-        loop.advance(metriplectic_torque(loop.angular_velocity, PAPER, GAIN), 0.1)
+        loop.advance(law.torque(loop.angular_velocity), 0.1)
     end = time.perf_counter()
     return {'steps': steps, 'free_energy_error_J': abs(free.energy - free.initial_energy),
             'free_us_per_step': 1e6 * (middle - start) / steps,

@@ -66,6 +66,7 @@ def analyse(path: Path) -> dict:
     """Child process: msm_analyze's read → decode → time series → analysis, timed."""
     from msm_ros.bag.analysis import analyze, time_series
     from msm_ros.bag.reader import read_bag
+    from msm_ros.physics.metriplectic import MetriplecticLaw
     from msm_ros.physics.rigid_body import InertiaTensor
 
     inertia = InertiaTensor.from_values(list(INERTIA))
@@ -76,7 +77,7 @@ def analyse(path: Path) -> dict:
     imu = bag.imu()
     t2 = time.perf_counter()
     rss_read = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    result = analyze(time_series(imu, None, inertia), inertia, GAIN)
+    result = analyze(time_series(imu, None, inertia), MetriplecticLaw(inertia, GAIN))
     t3 = time.perf_counter()
     return {'samples': result.samples, 'read_s': t1 - t0, 'decode_s': t2 - t1,
             'analysis_s': t3 - t2, 'total_s': t3 - t0,

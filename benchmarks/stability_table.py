@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import (eq023_matrix, is_stable, linear_decay_rate, orbit_jacobian,
-                               orbit_transverse_block, transverse_eigenvalues)
+from msm_ros.physics.stability import (eq023_matrix, is_stable, linear_decay_rate,
+                                       orbit_jacobian, orbit_transverse_block,
+                                       transverse_eigenvalues)
 
 
 def _complex(values) -> str:
@@ -18,21 +20,22 @@ def _complex(values) -> str:
 
 def main() -> None:
     sigma = InertiaTensor.from_values([10.0, 5.0, 1.0])
-    print("| 2kC' | axis (moment) | transverse eigenvalues 1/s | stable | r = −tr J⊥ 1/s |")
+    print("| 2kC' | axis | transverse eigenvalues 1/s | stable | r = −tr J⊥ 1/s |")
     print('|---|---|---|---|---|')
     for gain in (0.1, -0.1):
-        for axis in (2, 1, 0):
-            print(f'| {gain:+g} | {axis} (I = {sigma.principal_moments[axis]:g}) | '
-                  f'{_complex(transverse_eigenvalues(sigma, gain, axis, 1.0))} | '
-                  f'{is_stable(sigma, gain, axis, 1.0)} | '
-                  f'{linear_decay_rate(sigma, gain, axis, 1.0):+.5f} |')
+        law = MetriplecticLaw(sigma, gain)
+        for axis in sigma.paper_axes:
+            k = axis.index
+            print(f'| {gain:+g} | {axis.label} | '
+                  f'{_complex(transverse_eigenvalues(1.0, law, k))} | '
+                  f'{is_stable(1.0, law, k)} | {linear_decay_rate(1.0, law, k):+.5f} |')
     print('\nOrbit χ* = (π/2, Ωt, 0), Ω = 0.3 rad/s: (δχ₁, δχ₃, δp₁, δp₃) eigenvalues\n')
     print("| I | 2kC' | derived Δp | printed eq023 |")
     print('|---|---|---|---|')
     for moments in ((5.0, 10.0, 1.0), (10.0, 1.0, 5.0), (10.0, 5.0, 1.0)):
         for gain in (0.1, -0.1):
-            block = orbit_transverse_block(orbit_jacobian(InertiaTensor.from_values(moments),
-                                                          gain, 0.3))
+            law = MetriplecticLaw(InertiaTensor.from_values(moments), gain)
+            block = orbit_transverse_block(orbit_jacobian(0.3, law))
             paper = eq023_matrix(np.array(moments), gain / 2.0, 0.3)
             print(f'| {moments} | {gain:+g} | {_complex(np.linalg.eigvals(block))} | '
                   f'{_complex(np.linalg.eigvals(paper))} |')

@@ -12,7 +12,6 @@ import os
 import random
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Iterator
 
@@ -65,16 +64,6 @@ def _destroy_nodes_of(ctx) -> None:
                 obj.destroy_node()
             except Exception:  # already destroyed
                 pass
-
-
-def spin_until(executor, predicate: Callable[[], bool], timeout: float) -> bool:
-    """Spin ``executor`` until ``predicate()`` is true or ``timeout`` wall seconds pass."""
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            return False
-        executor.spin_once(timeout_sec=0.05)
-    return True
 
 
 @pytest.fixture

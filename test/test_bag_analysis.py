@@ -100,7 +100,7 @@ def test_minor_axis_gap_decays_at_the_derived_rate(tmp_path):
     t, momentum = trajectory([0.03, 0.03, 1.0], gain, 500.0)
     bag = write_recording(tmp_path / 'minor.mcap', t, momentum, gain)
     summary = analyse(bag, tmp_path / 'out', '--gain', str(gain), '--no-plots')
-    assert summary['target_axis'] == 0 and summary['target_reached'] is True
+    assert summary['target_axis'] == 'L(3)' and summary['target_reached'] is True
     # Gap fit done here: ln(|L|² − 2H·I3) against t over the linear regime.
     energy = 0.5 * np.sum(momentum ** 2 / MOMENTS, axis=1)
     gap = np.sum(momentum ** 2, axis=1) - 2.0 * energy * MOMENTS[2]
@@ -118,6 +118,11 @@ def test_outputs_csv_json_and_the_four_plots_and_only_the_json_without_them(majo
         assert (tmp_path / name).stat().st_size > 0
     table = np.genfromtxt(tmp_path / 'timeseries.csv', delimiter=',', names=True)
     np.testing.assert_allclose(table['L_x'], momentum[:, 0], rtol=1e-12)
+    # the angle columns name the paper's axes, major first: body x is L(1) (I = 10 kg·m²)
+    angle = np.degrees(np.arccos(np.abs(momentum[:, 0]) / np.linalg.norm(momentum, axis=1)))
+    np.testing.assert_allclose(table['angle_L1_deg'], angle, rtol=1e-9, atol=1e-9)
+    assert [n for n in table.dtype.names if n.startswith('angle')] == [
+        'angle_L1_deg', 'angle_L2_deg', 'angle_L3_deg']
     assert summary['samples'] == table.size
     lean = analyse(bag, tmp_path / 'lean', '--gain', '0.1', '--no-csv', '--no-plots')
     assert sorted(p.name for p in (tmp_path / 'lean').iterdir()) == ['summary.json']

@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 from msm_ros.physics.canonical import (CanonicalField, CanonicalPlant, EulerSingularityError,
                                canonical_from_momentum, check_chart, euler_attitude,
                                euler_matrix, euler_matrix_inverse, momentum_from_canonical, orbit)
-from msm_ros.physics.metriplectic import MetriplecticField, metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -37,7 +37,7 @@ def test_derived_delta_p_maps_to_the_servo_torque_exactly(gain):
     y = _states(20)
     delta_p = CanonicalField(SIGMA, gain)(y) - CanonicalField(SIGMA, 0.0)(y)
     momenta = momentum_from_canonical(y[:, :3], y[:, 3:])
-    torque = metriplectic_torque(SIGMA.angular_velocity(momenta), SIGMA, gain)
+    torque = MetriplecticLaw(SIGMA, gain).torque(SIGMA.angular_velocity(momenta))
     assert np.allclose(momentum_from_canonical(y[:, :3], delta_p[:, 3:]), torque,
                        rtol=0, atol=1e-14)
     assert np.allclose(delta_p[:, :3], 0.0)  # dissipation only in ṗ
@@ -50,7 +50,7 @@ def _reduction_residual(field: CanonicalField, y: np.ndarray) -> float:
     rate = (momentum_from_canonical(forward[:, :3], forward[:, 3:])
             - momentum_from_canonical(backward[:, :3], backward[:, 3:])) / (2 * eps)
     momenta = momentum_from_canonical(y[:, :3], y[:, 3:])
-    return float(np.max(np.abs(rate - MetriplecticField(SIGMA, field.gain)(momenta))))
+    return float(np.max(np.abs(rate - MetriplecticLaw(SIGMA, field.gain).field(momenta))))
 
 
 def test_canonical_system_with_derived_delta_p_reduces_to_mpdotl():
@@ -72,7 +72,7 @@ def test_six_dimensional_run_tracks_the_reduced_run_to_1e_9():
     times = np.linspace(0.0, 40.0, 401)
     options = dict(method='DOP853', rtol=1e-12, atol=1e-14, t_eval=times)
     full = solve_ivp(lambda t, y: CanonicalField(SIGMA, 0.1)(y), (0, 40), y0, **options)
-    reduced = solve_ivp(lambda t, y: MetriplecticField(SIGMA, 0.1)(y), (0, 40), initial_l,
+    reduced = solve_ivp(lambda t, y: MetriplecticLaw(SIGMA, 0.1).field(y), (0, 40), initial_l,
                         **options)
     assert np.min(np.abs(np.sin(full.y[0]))) > 0.3  # away from the singularity
     omega_full = SIGMA.angular_velocity(momentum_from_canonical(full.y[:3].T, full.y[3:].T))
@@ -82,7 +82,7 @@ def test_six_dimensional_run_tracks_the_reduced_run_to_1e_9():
 @pytest.mark.parametrize('gain', [0.1, -0.1, 0.0])
 def test_paper_orbit_solves_eq022_with_zero_dissipation(gain):
     rate, times = 0.3, np.array([0.0, 1.7, 12.0])
-    states = orbit(SIGMA, rate, times, precession_0=0.4)
+    states = orbit(times, rate, SIGMA, precession_0=0.4)
     derivative = CanonicalField(SIGMA, gain)(states)
     assert np.allclose(derivative[:, :3], [0.0, rate, 0.0], atol=1e-15)  # χ̇* of eq. 019
     assert np.allclose(derivative[:, 3:], 0.0, atol=1e-15)  # ṗ* = 0: Δp vanishes there
@@ -101,7 +101,7 @@ def test_canonical_plant_recharts_and_tracks_the_reduced_plant():
     canonical = CanonicalPlant(SIGMA, np.array([1.0, 0.1, 0.1]), 0.02)
     reduced = RigidBodyPlant(SIGMA, np.array([1.0, 0.1, 0.1]), 0.02)
     for _ in range(300):
-        torque = metriplectic_torque(reduced.angular_velocity, SIGMA, 0.1)
+        torque = MetriplecticLaw(SIGMA, 0.1).torque(reduced.angular_velocity)
         canonical.advance(torque, 0.1)
         reduced.advance(torque, 0.1)
     assert canonical.recharts > 0

@@ -18,7 +18,7 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Imu
 
-from conftest import spin_until
+from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.simulator import RELIABLE
 
 MOMENTS = np.array([10.0, 5.0, 1.0])

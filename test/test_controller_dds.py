@@ -17,10 +17,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
-from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.physics.rigid_body import InertiaTensor
-from conftest import spin_until
+from msm_ros.nodes.runtime import spin_until
 
 pytestmark = pytest.mark.dds
 
@@ -128,7 +128,7 @@ def test_bad_imu_sample_publishes_no_torque_is_diagnosed_and_the_node_lives_on(
     assert np.linalg.norm(torque(first)) == pytest.approx(LIMIT)  # norm-limited ...
     omega = np.array(OMEGA)
     assert torque(first) @ omega == pytest.approx(0.0, abs=1e-12)  # ... and still τ·ω = 0
-    np.testing.assert_allclose(np.cross(torque(first), metriplectic_torque(omega, SIGMA, 0.1)),
+    np.testing.assert_allclose(np.cross(torque(first), MetriplecticLaw(SIGMA, 0.1).torque(omega)),
                                0.0, atol=1e-12)
     last = stamp_to_ns(first.header.stamp)
     offset, bad_omega, frame = BAD[cause]
@@ -251,5 +251,5 @@ def test_bias_estimated_at_rest_is_subtracted_from_later_samples(context, proces
         stamp = stamp_to_ns(peer.connect(stamp + MS, omega=tuple(bias)).header.stamp)
     assert all(np.all(torque(w) == 0.0) for w in peer.wrenches)
     moving = peer.connect(stamp + MS, omega=tuple(bias + np.array(OMEGA)))
-    np.testing.assert_allclose(torque(moving), metriplectic_torque(np.array(OMEGA), SIGMA, 0.1),
+    np.testing.assert_allclose(torque(moving), MetriplecticLaw(SIGMA, 0.1).torque(np.array(OMEGA)),
                                atol=1e-15)

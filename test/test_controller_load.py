@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from msm_ros.nodes.conversions import stamp_to_ns
-from conftest import spin_until
+from msm_ros.nodes.runtime import spin_until
 from test_controller_dds import MS, Peer, start_controller, torque
 
 pytestmark = pytest.mark.dds

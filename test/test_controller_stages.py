@@ -6,7 +6,7 @@ import numpy as np
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes.controller import ControllerNode
 
 MS = 1_000_000
@@ -46,7 +46,7 @@ def test_neutral_stages_on_the_numpy_path_give_the_float_paths_torques(context):
         fast, numpy_path = _torques(plain, samples), _torques(staged, samples)
         omegas = np.array([(m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z)
                            for m in samples])
-        expected = metriplectic_torque(omegas, plain.inertia, plain.params['gain'])
+        expected = MetriplecticLaw(plain.inertia, plain.params['gain']).torque(omegas)
         scale = np.abs(expected).max()
         np.testing.assert_allclose(fast, expected, rtol=0.0, atol=1e-15 * scale)
         np.testing.assert_allclose(numpy_path, fast, rtol=0.0, atol=1e-15 * scale)

@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from msm_ros.physics.attitude import compose, magnus_quaternion
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, held_torque_work_estimate, metriplectic_torque
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -95,19 +95,12 @@ def test_compose_is_scipy_composition():
     assert np.allclose(got * np.sign(got[3] * expected[3]), expected, rtol=0.0, atol=1e-15)
 
 
-def test_float_work_estimate_equals_the_numpy_estimate():
-    for momentum, torque in _states(10, seed=5):
-        expected = float(held_torque_work_estimate(momentum, torque, TILTED, 0.1))
-        got = HeldTorqueField(TILTED, torque).work_estimate(tuple(momentum), 0.1)
-        assert got == pytest.approx(expected, rel=1e-14, abs=1e-18)
-
-
 def test_plant_fast_path_tracks_the_numpy_path_and_keeps_the_energy_audit():
     fast = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.05)
     reference = RigidBodyPlant(PAPER, np.array([1.0, 0.1, 0.1]), 0.05)
     for _ in range(200):
-        fast.advance(metriplectic_torque(fast.angular_velocity, PAPER, 0.1), 0.1)
-        torque = metriplectic_torque(reference.angular_velocity, PAPER, 0.1)
+        fast.advance(MetriplecticLaw(PAPER, 0.1).torque(fast.angular_velocity), 0.1)
+        torque = MetriplecticLaw(PAPER, 0.1).torque(reference.angular_velocity)
         reference.integrate(NumpyOnly(HeldTorqueField(PAPER, torque)), 0.1, torque)
     assert np.allclose(fast.momentum, reference.momentum, rtol=0.0, atol=1e-14)
     assert np.allclose(fast.quaternion, reference.quaternion, rtol=0.0, atol=1e-13)

@@ -23,11 +23,13 @@ def test_graph_runs_the_paper_scenario_to_its_duration_and_writes_the_summary(tm
         cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
     assert 'msm_graph summary' in result.stdout
-    assert 'target: major axis (I = 10 kg·m²' in result.stdout
+    assert 'target L(1) (major, I = 10 kg·m²)' in result.stdout
     summary = json.loads(out.read_text())
     assert summary['time'] == 100.0 and summary['steps'] == 1000
     assert summary['missed_replies'] == 0
-    assert summary['target_axis'] == 2  # gain +0.1 from config/msm.yaml: the major axis
+    assert summary['target_axis'] == 'L(1)'  # gain +0.1 from config/msm.yaml: the major axis
+    assert list(summary['principal_moments'].items()) == [('L(1)', 10.0), ('L(2)', 5.0),
+                                                          ('L(3)', 1.0)]
     # |L| grows monotonically towards √(2H·I₁) (the Casimir is the Lyapunov function; the
     # angle itself oscillates with the precession): from L(0) = (1, .1, .1) the gap shrinks
     gap0 = math.sqrt(2.0 * 0.056 * 10.0) - math.sqrt(1.02)

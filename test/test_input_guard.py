@@ -66,7 +66,7 @@ def test_diagnostics_report_rate_saturation_and_the_physics_of_the_last_sample()
     assert float(values['saturation ratio']) == 0.25
     assert float(values['H [J]']) == pytest.approx(0.5 * 10.0 * 0.1**2)
     assert float(values['|L|^2 [N^2 m^2 s^2]']) == pytest.approx(1.0)
-    assert float(values['alignment to axis 2 [deg]']) == pytest.approx(0.0, abs=1e-9)
+    assert float(values['alignment to L(1) [deg]']) == pytest.approx(0.0, abs=1e-9)
     assert float(values['servo power tau.omega [W]']) == 0.0
 
 

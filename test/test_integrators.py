@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticField, metriplectic_torque
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -25,7 +25,7 @@ def test_butcher_tableau_is_the_gauss_legendre_collocation(stages):
 
 
 def test_energy_is_conserved_to_round_off_over_1e5_steps():
-    field = MetriplecticField(PAPER, 0.1)
+    field = MetriplecticLaw(PAPER, 0.1).field
     method = GaussLegendre(2)
     momentum = np.array([0.1, 0.1, 1.0])
     energy0 = PAPER.hamiltonian(momentum)
@@ -42,7 +42,7 @@ def test_energy_is_conserved_to_round_off_over_1e5_steps():
 
 @pytest.mark.parametrize('gain', [0.3, -0.3])
 def test_midpoint_rule_moves_casimir_monotonically_with_the_gain(gain):
-    field = MetriplecticField(PAPER, gain)
+    field = MetriplecticLaw(PAPER, gain).field
     method = GaussLegendre(1)
     momentum = np.array([0.6, 0.7, 0.4])
     casimir = [momentum @ momentum]
@@ -56,7 +56,7 @@ def test_midpoint_rule_moves_casimir_monotonically_with_the_gain(gain):
 
 @pytest.mark.parametrize('stages, h', [(2, 0.02), (3, 0.1)])
 def test_matches_scipy_dop853_on_the_paper_case(stages, h):
-    field = MetriplecticField(PAPER, 0.1)
+    field = MetriplecticLaw(PAPER, 0.1).field
     momentum0 = np.array([1.0, 0.1, 0.1])
     end = 200.0
     reference = solve_ivp(lambda t, y: field(y), (0.0, end), momentum0, method='DOP853',
@@ -69,7 +69,7 @@ def test_matches_scipy_dop853_on_the_paper_case(stages, h):
 
 @pytest.mark.parametrize('stages', [1, 2])
 def test_convergence_order_is_twice_the_stage_count(stages):
-    field = MetriplecticField(PAPER, 0.5)
+    field = MetriplecticLaw(PAPER, 0.5).field
     momentum0 = np.array([0.5, 0.8, 0.3])
     end = 4.0
     reference = solve_ivp(lambda t, y: field(y), (0.0, end), momentum0, method='DOP853',
@@ -98,7 +98,7 @@ def test_held_torque_drift_is_first_order_in_the_period():
     for period in (0.1, 0.01):
         plant = RigidBodyPlant(PAPER, np.array([0.1, 0.1, 1.0]), max_step=period)
         for _ in range(int(round(400.0 / period))):
-            plant.advance(metriplectic_torque(plant.angular_velocity, PAPER, 0.1), period)
+            plant.advance(MetriplecticLaw(PAPER, 0.1).torque(plant.angular_velocity), period)
         drifts.append((plant.energy - plant.initial_energy) / plant.initial_energy)
         # the leading-order sampling estimate predicts the drift within 20 %
         assert plant.work_estimate == pytest.approx(plant.energy - plant.initial_energy, rel=0.2)

@@ -18,7 +18,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
-from conftest import executable, spin_until
+from conftest import executable
+from msm_ros.nodes.runtime import spin_until
 from msm_ros.bag.reader import read_bag
 from msm_ros.bag.schema import schema_text
 

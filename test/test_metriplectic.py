@@ -1,4 +1,5 @@
-"""The metriplectic torque (eq. tau.servo.L): no power, Casimir moved with the gain's sign."""
+"""The law object (eq. tau.servo.L): no power, Casimir moved with the gain's sign, its float
+fast paths equal to the numpy ones, target axis, decay rate and the paper's axis names."""
 
 from __future__ import annotations
 
@@ -7,9 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from msm_ros.physics.metriplectic import (MetriplecticField, casimir_rate, metriplectic_torque,
-                                  metriplectic_torque_floats, metriplectic_torque_jacobian,
-                                  target_axis)
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticField, MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 moments = st.lists(st.floats(0.05, 50.0), min_size=3, max_size=3)
@@ -30,7 +29,7 @@ def _body(principal, euler) -> InertiaTensor:
 def test_servo_torque_does_no_work(principal, euler, omega, gain):
     inertia = _body(principal, euler)
     omega = np.array(omega)
-    torque = metriplectic_torque(omega, inertia, gain)
+    torque = MetriplecticLaw(inertia, gain).torque(omega)
     # relative to the size of the terms that cancel: |gain| ω² |L| |ω|
     scale = abs(gain) * (omega @ omega) * np.linalg.norm(inertia.angular_momentum(omega))
     assert abs(torque @ omega) <= 1e-12 * scale * np.linalg.norm(omega)
@@ -40,8 +39,9 @@ def test_servo_torque_does_no_work(principal, euler, omega, gain):
 @given(moments, angles, vectors, gains)
 def test_float_torque_law_is_the_numpy_torque_law_to_round_off(principal, euler, omega, gain):
     inertia = _body(principal, euler)
-    expected = metriplectic_torque(np.array(omega), inertia, gain)
-    got = metriplectic_torque_floats(tuple(omega), inertia, gain)
+    law = MetriplecticLaw(inertia, gain)
+    expected = law.torque(np.array(omega))
+    got = law.torque_floats(tuple(omega))
     assert all(type(value) is float for value in got)
     # both evaluate gain·(ω² L − (ω·L) ω): round-off of the terms before they cancel
     scale = abs(gain) * float(np.dot(omega, omega)) * np.linalg.norm(
@@ -58,7 +58,7 @@ def test_metriplectic_flow_conserves_energy(principal, euler, momentum, gain):
     inertia = _body(principal, euler)
     momentum = np.array(momentum)
     omega = inertia.angular_velocity(momentum)
-    rate = MetriplecticField(inertia, gain)(momentum)
+    rate = MetriplecticField(MetriplecticLaw(inertia, gain))(momentum)
     size = np.linalg.norm(momentum) * np.linalg.norm(omega) * (1.0 + abs(gain) * omega @ omega)
     assert abs(rate @ omega) <= 1e-12 * size * np.linalg.norm(omega)  # dH/dt = ω·dL/dt
 
@@ -68,11 +68,12 @@ def test_metriplectic_flow_conserves_energy(principal, euler, momentum, gain):
 def test_casimir_rate_has_the_sign_of_the_gain(principal, euler, momentum, gain):
     inertia = _body(principal, euler)
     momentum = np.array(momentum)
-    rate = MetriplecticField(inertia, gain)(momentum)
+    law = MetriplecticLaw(inertia, gain)
+    rate = law.field(momentum)
     d_casimir = 2.0 * momentum @ rate
     omega = inertia.angular_velocity(momentum)
     size = abs(gain) * (omega @ omega) * (momentum @ momentum)  # before the cancellation
-    assert d_casimir == pytest.approx(float(casimir_rate(momentum, inertia, gain)),
+    assert d_casimir == pytest.approx(float(law.casimir_rate(momentum)),
                                       abs=1e-12 * size + 1e-12 * np.linalg.norm(rate) *
                                       np.linalg.norm(momentum))
     assert np.sign(gain) * d_casimir >= -1e-12 * (size + np.linalg.norm(rate) *
@@ -81,7 +82,7 @@ def test_casimir_rate_has_the_sign_of_the_gain(principal, euler, momentum, gain)
 
 def test_principal_axis_states_are_equilibria():
     inertia = _body([10.0, 5.0, 1.0], [0.4, -0.2, 0.9])
-    field = MetriplecticField(inertia, 0.1)
+    field = MetriplecticLaw(inertia, 0.1).field
     for k in range(3):
         momentum = 1.7 * inertia.principal_axes[:, k]
         np.testing.assert_allclose(field(momentum), 0.0, atol=1e-14)
@@ -93,36 +94,98 @@ def test_torque_is_the_papers_formula_on_the_paper_body():
     omega = np.array([0.1, 0.02, 0.1])  # L(0) = (1, 0.1, 0.1)
     momentum = np.array([1.0, 0.1, 0.1])
     expected = 0.1 * ((omega @ omega) * momentum - (omega @ momentum) * omega)
-    np.testing.assert_allclose(metriplectic_torque(omega, inertia, 0.1), expected, rtol=1e-15)
+    law = MetriplecticLaw(inertia, 0.1)
+    np.testing.assert_allclose(law.torque(omega), expected, rtol=1e-15)
+    np.testing.assert_allclose(law.torque_of_momentum(momentum), expected, rtol=1e-14)
 
 
 def test_torque_jacobian_matches_finite_differences():
     inertia = _body([4.0, 2.0, 1.0], [0.1, 0.2, 0.3])
     momentum = np.array([0.3, -0.8, 0.5])
-
-    def torque(m):
-        return metriplectic_torque(inertia.angular_velocity(m), inertia, -0.3)
+    law = MetriplecticLaw(inertia, -0.3)
+    torque = law.torque_of_momentum
     eps = 1e-6
     numeric = np.column_stack([(torque(momentum + eps * e) - torque(momentum - eps * e))
                                / (2 * eps) for e in np.eye(3)])
-    np.testing.assert_allclose(metriplectic_torque_jacobian(momentum, inertia, -0.3), numeric,
-                               atol=1e-9)
+    np.testing.assert_allclose(law.jacobian(momentum), numeric, atol=1e-9)
 
 
 def test_target_axis_is_major_for_positive_and_minor_for_negative_gain():
     inertia = InertiaTensor.from_values([10.0, 5.0, 1.0])
-    assert inertia.principal_moments[target_axis(inertia, 0.1)] == 10.0
-    assert inertia.principal_moments[target_axis(inertia, -0.1)] == 1.0
-    assert target_axis(inertia, 0.0) is None
+    assert inertia.principal_moments[MetriplecticLaw(inertia, 0.1).target_axis] == 10.0
+    assert inertia.principal_moments[MetriplecticLaw(inertia, -0.1).target_axis] == 1.0
+    assert MetriplecticLaw(inertia, 0.0).target_axis is None
+    assert MetriplecticLaw(inertia, 0.1).target.label == 'L(1) (major, I = 10 kg·m²)'
+    assert MetriplecticLaw(inertia, -0.1).target.label == 'L(3) (minor, I = 1 kg·m²)'
+    assert MetriplecticLaw(inertia, 0.0).target is None
 
 
 def test_closed_loop_with_a_full_tensor_aligns_with_its_principal_axis():
     from msm_ros.physics.plant import RigidBodyPlant
     inertia = _body([10.0, 5.0, 1.0], [0.5, -0.4, 1.2])
     plant = RigidBodyPlant(inertia, np.array([0.4, 0.9, -0.3]), max_step=0.1)
+    law = MetriplecticLaw(inertia, 0.5)
     for _ in range(4000):
-        plant.advance(metriplectic_torque(plant.angular_velocity, inertia, 0.5), 0.1)
+        plant.advance(law.torque(plant.angular_velocity), 0.1)
     major = inertia.principal_axes[:, 2]
     cosine = abs(plant.momentum @ major) / np.linalg.norm(plant.momentum)
     assert np.degrees(np.arccos(min(cosine, 1.0))) < 0.01
     assert min(abs(plant.momentum)) > 0.05  # not a coordinate axis of the body frame
+
+
+def test_float_work_estimate_equals_the_numpy_estimate():
+    tilted = InertiaTensor.from_values([[4.0, 0.3, -0.2], [0.3, 2.0, 0.1], [-0.2, 0.1, 1.0]])
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        momentum, torque = rng.normal(size=3), 0.01 * rng.normal(size=3)
+        held = HeldTorqueField(tilted, torque)
+        expected = float(held.work_estimate(momentum, 0.1))
+        got = held.work_estimate_floats(tuple(momentum.tolist()), 0.1)
+        assert type(got) is float
+        assert got == pytest.approx(expected, rel=1e-14, abs=1e-18)
+
+
+def test_law_work_estimate_predicts_the_energy_error_of_one_held_step():
+    from msm_ros.physics.plant import RigidBodyPlant
+    inertia = _body([10.0, 5.0, 1.0], [0.3, 0.2, -0.5])
+    law = MetriplecticLaw(inertia, 0.4)
+    momentum = np.array([0.8, -0.5, 0.3])
+    for period in (0.02, 0.01):
+        plant = RigidBodyPlant(inertia, momentum, max_step=period / 20)
+        plant.advance(law.torque_of_momentum(momentum), period)
+        predicted = float(law.work_estimate(momentum, period))
+        assert plant.work_estimate == pytest.approx(predicted, rel=1e-12)
+        # ΔH = ½h² τ·ω̇ + O(h³): the prediction carries the energy error to a few percent
+        assert plant.energy - plant.initial_energy == pytest.approx(predicted, rel=0.05)
+
+
+@pytest.mark.parametrize('gain', [0.1, -0.1])
+def test_decay_rate_in_momentum_and_in_energy_form_agree(gain):
+    """ω_f² = (|L_f|/I_t)² with |L_f|² = 2H·I_t is the bag analysis' ω_f² = 2H/I_t."""
+    inertia = InertiaTensor.from_values([10.0, 5.0, 1.0])
+    law = MetriplecticLaw(inertia, gain)
+    energy = 0.056
+    moment = law.target.moment
+    others = [m for m in (10.0, 5.0, 1.0) if m != moment]
+    energy_form = abs(gain) * 2.0 * energy / moment * sum(abs(moment - m) / m for m in others)
+    assert law.target_momentum_norm(energy) == pytest.approx(np.sqrt(2.0 * energy * moment))
+    assert law.decay_rate(law.target_momentum_norm(energy)) == pytest.approx(energy_form,
+                                                                             rel=1e-12)
+    assert MetriplecticLaw(inertia, 0.0).decay_rate(1.0) is None
+
+
+def test_axes_are_named_as_in_the_paper_major_first_with_ties_sharing_a_role():
+    tilted = _body([1.0, 10.0, 5.0], [0.4, -0.2, 0.9])
+    assert [(a.name, a.role, round(a.moment, 9)) for a in tilted.paper_axes] == [
+        ('L(1)', 'major', 10.0), ('L(2)', 'intermediate', 5.0), ('L(3)', 'minor', 1.0)]
+    assert [a.index for a in tilted.paper_axes] == [2, 1, 0]
+    assert tilted.by_paper_axis([0.1, 0.2, 0.3]) == {'L(1)': 0.3, 'L(2)': 0.2, 'L(3)': 0.1}
+    oblate = InertiaTensor.from_values([5.0, 1.0, 5.0])
+    assert [(a.name, a.role) for a in oblate.paper_axes] == [
+        ('L(1)', 'major'), ('L(2)', 'major'), ('L(3)', 'minor')]
+    prolate = InertiaTensor.from_values([1.0, 5.0, 1.0])
+    assert [a.role for a in prolate.paper_axes] == ['major', 'minor', 'minor']
+    assert {a.role for a in InertiaTensor.from_values([2.0, 2.0, 2.0]).paper_axes} == {
+        'isotropic'}
+    with pytest.raises(IndexError, match='got 3'):
+        tilted.principal_axis(3)

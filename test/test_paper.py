@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.physics.convergence import fitted_decay_rate, time_to_align
-from msm_ros.physics.metriplectic import MetriplecticField
+from msm_ros.physics.convergence import fit_decay, settling_time
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.apps.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -16,29 +16,36 @@ SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
 
 @pytest.mark.parametrize('case', CASES, ids=[case.name for case in CASES])
 def test_continuous_reproduction_matches_dop853_and_converges_to_the_target(case):
-    times, momenta = run_continuous(SIGMA, case.gain, np.array(case.initial), 1500.0)
-    field = MetriplecticField(SIGMA, case.gain)
+    law = MetriplecticLaw(SIGMA, case.gain)
+    times, momenta = run_continuous(np.array(case.initial), law, 1500.0)
+    field = law.field
     reference = solve_ivp(lambda t, y: field(y), (0.0, 1500.0), case.initial, method='DOP853',
                           rtol=1e-11, atol=1e-13, t_eval=times[::50])
     assert np.max(np.abs(reference.y.T - momenta[::50])) < 1e-6
-    metrics = case_metrics(times, momenta, SIGMA, case.gain)
-    assert metrics['target_axis'] == (2 if case.gain > 0 else 0)
+    metrics = case_metrics(times, momenta, law)
+    assert metrics['target_axis'] == ('L(1)' if case.gain > 0 else 'L(3)')
+    assert metrics['target_moment'] == (10.0 if case.gain > 0 else 1.0)
     assert abs(metrics['norm_relative_error']) < 1e-6
     assert metrics['max_relative_energy_drift'] < 1e-12
     assert metrics['time_to_0.1deg'] is not None
     assert metrics['fitted_rate'] == pytest.approx(metrics['predicted_rate'], rel=0.05)
 
 
-def test_time_to_align_is_the_last_entry_below_threshold():
+def test_settling_time_is_the_last_entry_below_threshold():
     times = np.arange(6.0)
-    assert time_to_align(times, np.array([5, 3, 0.5, 2, 0.5, 0.2]), 1.0) == 4.0
-    assert time_to_align(times, np.array([5, 3, 0.5, 2, 0.5, 2.0]), 1.0) is None
+    assert settling_time(times, np.array([5, 3, 0.5, 2, 0.5, 0.2]), 1.0) == 4.0
+    assert settling_time(times, np.array([5, 3, 0.5, 2, 0.5, 2.0]), 1.0) is None
+    # a sample at the threshold has not settled; all below from the start: the first time
+    assert settling_time(times, np.array([5, 3, 0.5, 1.0, 0.5, 0.2]), 1.0) == 4.0
+    assert settling_time(times, np.full(6, 0.5), 1.0) == 0.0
 
 
 def test_fitted_decay_rate_recovers_an_exponential_with_ripple():
     times = np.linspace(0.0, 400.0, 4001)
     deficit = 1e-2 * np.exp(-0.03 * times) * (1.0 + 0.3 * np.cos(0.6 * times))
-    assert fitted_decay_rate(times, deficit) == pytest.approx(0.03, rel=0.01)
+    fit = fit_decay(times, deficit)
+    assert fit.rate == pytest.approx(0.03, rel=0.01)
+    assert fit.end == 400.0 and 0.0 < fit.start < 100.0  # |δ| < 1e-3 from t ≈ 77 s
 
 
 def test_msm_paper_writes_twelve_figures_and_the_table(tmp_path):

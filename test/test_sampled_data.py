@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from conftest import executable
-from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.apps.paper import CASES, graph_params, run_continuous
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
+LAW = MetriplecticLaw(SIGMA, 0.1)
 INITIAL = (0.1, 0.1, 1.0)  # the issue's measurement case
 
 
@@ -24,7 +25,7 @@ def _drift(plant) -> float:
 
 def test_projected_torque_does_no_work_over_the_predicted_hold():
     momentum = np.array([0.3, -0.8, 1.1])
-    torque = metriplectic_torque(SIGMA.angular_velocity(momentum), SIGMA, 0.1)
+    torque = LAW.torque_of_momentum(momentum)
     held = energy_conserving_torque(momentum, torque, SIGMA, 0.1)
     window = hold_integral(momentum, held, SIGMA, 0.1, 0.1)
     assert abs(held @ window) < 1e-16 * np.linalg.norm(held) * np.linalg.norm(window) * 10
@@ -33,37 +34,40 @@ def test_projected_torque_does_no_work_over_the_predicted_hold():
 
 
 def test_plain_hold_drift_is_first_order_in_the_period():
-    coarse, _ = simulate_hold(SIGMA, 0.1, INITIAL, 30.0, 0.1, 0.1)
-    fine, _ = simulate_hold(SIGMA, 0.1, INITIAL, 30.0, 0.05, 0.05)
+    coarse, _ = simulate_hold(INITIAL, LAW, 30.0, 0.1, 0.1)
+    fine, _ = simulate_hold(INITIAL, LAW, 30.0, 0.05, 0.05)
     assert _drift(coarse) > 1e-4
     assert 1.6 < _drift(coarse) / _drift(fine) < 2.4
 
 
 @pytest.mark.parametrize('gain', [0.1, -0.1])
 def test_option_removes_the_drift_and_keeps_the_casimir_moving_with_the_gain(gain):
-    plant, norms = simulate_hold(SIGMA, gain, INITIAL, 60.0, 0.1, 0.1, energy_conserving=True)
+    law = MetriplecticLaw(SIGMA, gain)
+    plant, norms = simulate_hold(INITIAL, law, 60.0, 0.1, 0.1, energy_conserving=True)
     assert abs(_drift(plant)) <= 1e-9
     steps = np.diff(norms)
     assert np.all(np.sign(gain) * steps >= -1e-15)  # |L|² moves with the sign of the gain
-    _, continuous = run_continuous(SIGMA, gain, np.array(INITIAL), 60.0)
+    _, continuous = run_continuous(np.array(INITIAL), law, 60.0)
     reference = np.linalg.norm(continuous[-1])  # the continuous law's |L| at 60 s
     assert abs(norms[-1] - reference) < 0.01 * abs(reference - norms[0])
 
 
 def test_option_residual_against_a_finer_plant_is_fourth_order_in_the_prediction_step():
     """The plant steps 0.01 s; the controller predicts with 0.1 s or 0.05 s steps."""
-    coarse, _ = simulate_hold(SIGMA, 0.1, INITIAL, 20.0, 0.1, 0.01, True, hold_step=0.1)
-    fine, _ = simulate_hold(SIGMA, 0.1, INITIAL, 20.0, 0.1, 0.01, True, hold_step=0.05)
-    plain, _ = simulate_hold(SIGMA, 0.1, INITIAL, 20.0, 0.1, 0.01)
+    coarse, _ = simulate_hold(INITIAL, LAW, 20.0, 0.1, 0.01, energy_conserving=True,
+                              hold_step=0.1)
+    fine, _ = simulate_hold(INITIAL, LAW, 20.0, 0.1, 0.01, energy_conserving=True,
+                            hold_step=0.05)
+    plain, _ = simulate_hold(INITIAL, LAW, 20.0, 0.1, 0.01)
     assert abs(_drift(coarse)) < 1e-3 * abs(_drift(plain))
     assert 11.0 < _drift(coarse) / _drift(fine) < 22.0
 
 
 def test_known_latency_is_compensated_and_unknown_latency_drifts():
     d = 0.05
-    unaware, _ = simulate_hold(SIGMA, 0.1, INITIAL, 30.0, 0.1, 0.1, True, latency=d,
-                               compensate_latency=False)
-    aware, _ = simulate_hold(SIGMA, 0.1, INITIAL, 30.0, 0.1, 0.1, True, latency=d)
+    unaware, _ = simulate_hold(INITIAL, LAW, 30.0, 0.1, 0.1, energy_conserving=True,
+                               latency=d, compensate_latency=False)
+    aware, _ = simulate_hold(INITIAL, LAW, 30.0, 0.1, 0.1, energy_conserving=True, latency=d)
     assert abs(_drift(unaware)) > 1e-4
     assert abs(_drift(aware)) <= 1e-9
 

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from msm_ros.servo.actuator import (ActuatorModel, friction_energy_decay_time, friction_power,
                               limit_norm, limit_slew)
 from msm_ros.errors import ConfigError
-from msm_ros.physics.metriplectic import metriplectic_torque
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.sensor import (DelayLine, GyroModel, LowPass, Mounting, RestBiasEstimator,
@@ -49,8 +49,8 @@ def test_inertia_given_in_the_sensor_frame_has_the_body_principal_axes() -> None
     # the same torque law in either frame: τ_body = R τ(ω_sensor; σ_sensor)
     omega_sensor = np.array([0.05, 0.1, -0.02])
     np.testing.assert_allclose(
-        metriplectic_torque(mounting.to_body(omega_sensor), body, 0.3),
-        mounting.to_body(metriplectic_torque(omega_sensor, sensor_sigma, 0.3)), atol=1e-15)
+        MetriplecticLaw(body, 0.3).torque(mounting.to_body(omega_sensor)),
+        mounting.to_body(MetriplecticLaw(sensor_sigma, 0.3).torque(omega_sensor)), atol=1e-15)
 
 
 def test_rest_bias_estimate_is_the_mean_within_its_standard_error() -> None:
@@ -116,7 +116,7 @@ def test_gyro_dropouts_and_delay_line() -> None:
 @given(omega=vectors, limit=st.floats(1e-3, 10.0))
 def test_norm_limit_keeps_the_direction_so_the_servo_still_does_no_work(
         omega: np.ndarray, limit: float) -> None:
-    torque = metriplectic_torque(omega, SIGMA, 1.0)
+    torque = MetriplecticLaw(SIGMA, 1.0).torque(omega)
     limited, saturated = limit_norm(torque, limit)
     assert np.linalg.norm(limited) <= limit * (1 + 1e-12)
     # round-off of τ is relative to its terms ω²|L| ≤ 10|ω|³, not to |τ| (which can cancel)
@@ -128,7 +128,7 @@ def test_norm_limit_keeps_the_direction_so_the_servo_still_does_no_work(
 
 def test_component_clipping_would_break_the_zero_power_of_the_servo() -> None:
     omega = np.array([0.3, -0.7, 0.5])
-    torque = metriplectic_torque(omega, SIGMA, 1.0)
+    torque = MetriplecticLaw(SIGMA, 1.0).torque(omega)
     limit = 0.5 * np.abs(torque).max()
     assert abs(np.clip(torque, -limit, limit) @ omega) > 1e-3 * np.linalg.norm(torque)
     assert abs(limit_norm(torque, limit)[0] @ omega) < 1e-15
@@ -163,7 +163,7 @@ def _servo_run(friction: float, momentum: tuple[float, float, float] = (1.0, 0.1
     for _ in range(steps):
         omega = plant.angular_velocity
         predicted += friction_power(omega, friction) * period
-        plant.advance(actuator.apply(metriplectic_torque(omega, SIGMA, 1.0), omega, period),
+        plant.advance(actuator.apply(MetriplecticLaw(SIGMA, 1.0).torque(omega), omega, period),
                       period)
     return plant.energy - plant.initial_energy, predicted
 

@@ -9,7 +9,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from conftest import spin_until
+from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.conversions import stamp_to_ns
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode

@@ -22,7 +22,8 @@ from msm_ros.bag.analysis import analyze, replay, time_series
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
-from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor, axis_label
 
 __all__ = ['main', 'parameters_from_file']
 
@@ -112,7 +113,8 @@ def run(options: argparse.Namespace) -> dict:
             raise
         wrench = None  # an IMU-only bag: no torque, no power
     series = time_series(imu, wrench, inertia)
-    result = analyze(series, inertia, gain, options.tolerance_deg)
+    law = MetriplecticLaw(inertia, gain)
+    result = analyze(series, law, tolerance_deg=options.tolerance_deg)
     summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
                'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
                **result.as_dict()}
@@ -129,7 +131,7 @@ def run(options: argparse.Namespace) -> dict:
         outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
         from msm_ros.bag.plots import plot_all
-        outputs += plot_all(series, inertia, folder, result.target_moment)
+        outputs += plot_all(series, folder, law.target)
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
@@ -144,9 +146,10 @@ def _report(summary: dict) -> str:
     if summary['target_axis'] is not None:
         def fmt(value, unit=' s', missing='never'):
             return missing if value is None else f'{value:.4g}{unit}'
+        target = axis_label(summary['target_axis'], summary['target_role'],
+                            summary['target_moment'])
         lines += [
-            f"target axis {summary['target_axis']} (I = {summary['target_moment']:g} kg·m²): "
-            f"alignment {summary['alignment_deg']:.4g} deg, "
+            f"target {target}: alignment {summary['alignment_deg']:.4g} deg, "
             f"{'reached' if summary['target_reached'] else 'NOT reached'} "
             f"(tolerance {summary['tolerance_deg']:g} deg)",
             f"within 1 deg from {fmt(summary['convergence_time_1deg'])}, "

@@ -12,9 +12,9 @@ Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1,
 
 Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
 L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
-of the Casimir deficit against the linear prediction r (:mod:`msm_ros.physics.stability`) and the
-relative H drift. Time-series metrics come from the continuous run; the graph gives its
-end-of-run summary.
+of the Casimir deficit against the linear prediction r
+(:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`) and the relative H drift.
+Time-series metrics come from the continuous run; the graph gives its end-of-run summary.
 """
 
 from __future__ import annotations
@@ -32,11 +32,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fitted_decay_rate, time_to_align
+from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fit_decay, settling_time
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticField, target_axis
-from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import predicted_decay_rate
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor, axis_label
 
 __all__ = ['Case', 'CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
            'run_graph', 'main']
@@ -65,11 +64,11 @@ CASES = tuple(Case((2 * i + 1, 2 * i + 2), gain, initial)
               for i, (gain, initial) in enumerate((g, l) for g in (0.1, -0.1) for l in _INITIAL))
 
 
-def run_continuous(inertia: InertiaTensor, gain: float, initial: Array, duration: float,
+def run_continuous(initial: Array, law: MetriplecticLaw, duration: float, *,
                    step: float = 0.1, method: GaussLegendre = GaussLegendre(3)
                    ) -> tuple[Array, Array]:
-    """Sample times (s) and L (N·m·s) of eq. MPdotL, one sample per ``step``."""
-    field = MetriplecticField(inertia, gain)
+    """Sample times (s) and L (N·m·s) of eq. MPdotL from L(0) = ``initial``, one per ``step``."""
+    field = law.field
     count = int(round(duration / step))
     momenta = np.empty((count + 1, 3))
     momenta[0] = initial
@@ -78,25 +77,27 @@ def run_continuous(inertia: InertiaTensor, gain: float, initial: Array, duration
     return step * np.arange(count + 1), momenta
 
 
-def case_metrics(times: Array, momenta: Array, inertia: InertiaTensor, gain: float) -> dict:
+def case_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict:
     """The table row of one run: final state, alignment times, decay rates, H drift."""
-    axis = target_axis(inertia, gain)
+    inertia, target = law.inertia, law.target
     energies = inertia.hamiltonian(momenta)
-    target_norm = math.sqrt(2.0 * energies[0] * inertia.principal_moments[axis])
-    angles = np.degrees(alignment_angles(momenta, inertia, axis))
+    target_norm = law.target_momentum_norm(energies[0])
+    angles = np.degrees(alignment_angles(momenta, inertia, target.index))
     norm = float(np.linalg.norm(momenta[-1]))
+    fit = fit_decay(times, casimir_deficit(momenta, inertia, target.index))
     return {
         'final_L': momenta[-1].tolist(),
         'norm_L': norm,
         'target_norm': target_norm,
         'norm_relative_error': norm / target_norm - 1.0,
-        'target_axis': axis,
-        'paper_label': 'L(1)' if axis == 2 else 'L(3)',
+        'target_axis': target.name,
+        'target_role': target.role,
+        'target_moment': target.moment,
         'final_alignment_deg': float(angles[-1]),
-        'time_to_1deg': time_to_align(times, angles, 1.0),
-        'time_to_0.1deg': time_to_align(times, angles, 0.1),
-        'fitted_rate': fitted_decay_rate(times, casimir_deficit(momenta, inertia, axis)),
-        'predicted_rate': predicted_decay_rate(inertia, gain, axis, target_norm),
+        'time_to_1deg': settling_time(times, angles, 1.0),
+        'time_to_0.1deg': settling_time(times, angles, 0.1),
+        'fitted_rate': None if fit is None else fit.rate,
+        'predicted_rate': law.decay_rate(target_norm),
         'max_relative_energy_drift': float(np.max(np.abs(energies / energies[0] - 1.0))),
     }
 
@@ -140,15 +141,17 @@ def run_graph(params: str, workdir: Path, name: str, timeout: float = 3600.0) ->
     return json.loads(summary_file.read_text())
 
 
-def _plot(case: Case, times: Array, momenta: Array, output: Path) -> list[str]:
+def _plot(case: Case, times: Array, momenta: Array, inertia: InertiaTensor,
+          output: Path) -> list[str]:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     title = f"2kC' = {case.gain:+g}, L(0) = {case.initial}"
     names = [f'figure{case.figures[0]:02d}.png', f'figure{case.figures[1]:02d}.png']
     fig, ax = plt.subplots(figsize=(6, 4))
-    for i in range(3):
-        ax.plot(times, momenta[:, i], label=f'L{i + 1}')
+    for i in range(3):  # the paper's σ is diagonal: body axis i is a principal axis
+        axis = inertia.principal_axis(int(np.argmax(np.abs(inertia.principal_axes[i]))))
+        ax.plot(times, momenta[:, i], label=f'L{"xyz"[i]}, along {axis.label}')
     ax.set(xlabel='t [s]', ylabel='L [N·m·s]', title=title)
     ax.legend()
     fig.tight_layout()
@@ -159,7 +162,7 @@ def _plot(case: Case, times: Array, momenta: Array, output: Path) -> list[str]:
     ax.plot(*momenta.T, lw=0.8)
     ax.scatter(*momenta[0], color='green', label='L(0)')
     ax.scatter(*momenta[-1], color='red', label='L(end)')
-    ax.set(xlabel='L1', ylabel='L2', zlabel='L3', title='phase portrait, ' + title)
+    ax.set(xlabel='Lx', ylabel='Ly', zlabel='Lz', title='phase portrait, ' + title)
     ax.legend()
     fig.tight_layout()
     fig.savefig(output / names[1], dpi=120)
@@ -183,23 +186,25 @@ def _table(rows: list[dict]) -> str:
             lines.append(
                 f"| {row['figures']} | {row['gain']:+g} | {tuple(row['initial'])} | {way} | "
                 + '(' + ', '.join(f'{v:.6f}' for v in m['final_L']) + ') | '
-                f"{m['norm_relative_error']:+.2e} | {m['paper_label']} | "
+                f"{m['norm_relative_error']:+.2e} | "
+                f"{axis_label(m['target_axis'], m['target_role'], m['target_moment'])} | "
                 f"{_fmt(m.get('time_to_1deg'), '.1f')} | {_fmt(m.get('time_to_0.1deg'), '.1f')} | "
                 f"{_fmt(m.get('fitted_rate'), '.5f')} | {_fmt(m.get('predicted_rate'), '.5f')} | "
                 f"{m['max_relative_energy_drift']:.1e} |")
     return '\n'.join(lines) + '\n'
 
 
-def _graph_metrics(summary: dict, inertia: InertiaTensor) -> dict:
+def _graph_metrics(summary: dict, law: MetriplecticLaw) -> dict:
     """Table row from ``msm_graph``'s JSON summary; |L| against √(2H₀·I_target) as above."""
-    target = math.sqrt(2.0 * summary['initial_energy']
-                       * inertia.principal_moments[summary['target_axis']])
+    target = law.target_momentum_norm(summary['initial_energy'])
     return {
         'final_L': summary['angular_momentum'],
         'norm_L': summary['momentum_norm'],
         'target_norm': target,
         'norm_relative_error': summary['momentum_norm'] / target - 1.0,
-        'paper_label': 'L(1)' if summary['target_axis'] == 2 else 'L(3)',
+        'target_axis': summary['target_axis'],
+        'target_role': summary['target_role'],
+        'target_moment': summary['target_moment'],
         'final_alignment_deg': summary['alignment_deg'],
         'max_relative_energy_drift': abs(summary['relative_energy_drift']),
         'missed_replies': summary.get('missed_replies'),
@@ -223,19 +228,20 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
         for case in CASES:
-            times, momenta = run_continuous(inertia, case.gain, np.array(case.initial),
-                                            options.duration, options.step)
+            law = MetriplecticLaw(inertia, case.gain)
+            times, momenta = run_continuous(np.array(case.initial), law, options.duration,
+                                            step=options.step)
             row = {'figures': f'{case.figures[0]}–{case.figures[1]}', 'gain': case.gain,
                    'initial': case.initial,
-                   'continuous': case_metrics(times, momenta, inertia, case.gain),
-                   'figure_files': _plot(case, times, momenta, output)}
+                   'continuous': case_metrics(times, momenta, law),
+                   'figure_files': _plot(case, times, momenta, inertia, output)}
             holds = {'none': (), 'plain': (False,), 'both': (False, True)}[options.graph]
             for conserving in holds:
                 summary = run_graph(graph_params(case, options.duration, options.control_period,
                                                  options.dt, conserving),
                                     Path(scratch), case.name)
                 row['graph_energy_conserving' if conserving else 'graph'] = \
-                    _graph_metrics(summary, inertia)
+                    _graph_metrics(summary, law)
             rows.append(row)
             print(f'{case.name}: done', flush=True)
     (output / 'table.json').write_text(json.dumps(rows, indent=2))

@@ -7,18 +7,15 @@ continuous law eq. tau.servo.L; the held torque of a sampled controller makes it
 not zero) and the relative energy drift (H − H₀)/H₀.
 
 Gap decay. At fixed H the target state has |L|² = 2H·I_t (I_t the target principal moment),
-so the gap G = |2H·I_t − |L|²| measures the distance to the target. Linearizing eq. MPdotL
-about L = L_t e_t, the Hamiltonian part moves the small transverse components l_k on the
-ellipse Σ a_k l_k² = G with a_k = |I_t − I_k|/I_k (so G is its constant), while
-dG/dt = −2|g|·|ω × L|² = −2|g|ω_f² Σ a_k² l_k², ω_f = L_t/I_t. Averaged over one precession
-(⟨l_k²⟩ = G/(2a_k)) this gives dG/dt = −r·G with
+so the relative gap |δ| = |2H·I_t − |L|²|/(2H·I_t) (the Casimir deficit of
+:func:`msm_ros.physics.convergence.casimir_deficit`) measures the distance to the target.
+Near the target it decays as exp(−r t) with the linear rate r of
+:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` (derivation there), evaluated
+at the |L| of the aligned state at the mean H; :func:`analyze` compares it with the
+least-squares slope of ln|δ| (:func:`msm_ros.physics.convergence.fit_decay`).
 
-    r = |g| ω_f² Σ_{k≠t} |I_t − I_k| / I_k,    ω_f² = 2H / I_t,
-
-i.e. r = g ω_f² [(I₁−I₂)/I₂ + (I₁−I₃)/I₃] for the major axis I₁ (g > 0) and, for the minor
-axis I₃ (g < 0), r = |g| ω_f² [(I₁−I₃)/I₁ + (I₂−I₃)/I₂]. The averaging needs r well below
-the precession frequency, which holds for the paper's scenario (r ≈ 0.011 s⁻¹ vs ≈ 0.3
-rad/s). :func:`analyze` compares it with the least-squares slope of ln G.
+Axes are named as in the paper (L(1) major, L(2), L(3) minor, with their moments) in every
+field and CSV column users read; see :meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`.
 """
 
 from __future__ import annotations
@@ -29,12 +26,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries
-from msm_ros.physics.metriplectic import metriplectic_torque, target_axis
+from msm_ros.physics.convergence import casimir_deficit, fit_decay, settling_time
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.units import NS_PER_S
 
 __all__ = ['TimeSeries', 'Analysis', 'ReplayComparison', 'time_series', 'analyze', 'replay',
-           'predicted_gap_decay_rate', 'settling_time', 'match_stamps']
+           'match_stamps']
 
 Array = NDArray[np.float64]
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
@@ -54,6 +52,7 @@ class TimeSeries:
     (stamped ``start_stamp`` s); ``torque``/``power`` NaN where no wrench has the stamp."""
 
     start_stamp: float
+    inertia: InertiaTensor
     time: Array
     angular_velocity: Array
     angular_momentum: Array
@@ -66,15 +65,15 @@ class TimeSeries:
     relative_energy_drift: Array
 
     def columns(self) -> dict[str, Array]:
-        """Named 1-D columns (angles in degrees) for a CSV file."""
+        """Named 1-D columns (angles in degrees, one per axis L(1), L(2), L(3)) for a CSV file."""
         out = {'t_s': self.time}
         for name, block in (('omega', self.angular_velocity), ('L', self.angular_momentum),
                             ('tau', self.torque)):
             for k, axis in enumerate('xyz'):
                 out[f'{name}_{axis}'] = block[:, k]
         out.update(H_J=self.energy, L2=self.momentum_norm_sq, casimir=self.casimir)
-        for k in range(3):
-            out[f'angle_axis{k}_deg'] = np.degrees(self.axis_angles[:, k])
+        for axis in self.inertia.paper_axes:  # L(1) → angle_L1_deg
+            out[f'angle_{axis.key}_deg'] = np.degrees(self.axis_angles[:, axis.index])
         out.update(power_W=self.power, relative_H_drift=self.relative_energy_drift)
         return out
 
@@ -93,7 +92,7 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         ia, ib = match_stamps(stamps, wrench.stamp_ns)
         torque[ia] = wrench.torque[ib]
     return TimeSeries(
-        start_stamp=stamps[0] / NS_PER_S if stamps.size else 0.0,
+        start_stamp=stamps[0] / NS_PER_S if stamps.size else 0.0, inertia=inertia,
         time=(stamps - stamps[:1]) / NS_PER_S, angular_velocity=omega, angular_momentum=momentum,
         energy=energy,
         momentum_norm_sq=norm_sq, casimir=0.5 * norm_sq,
@@ -102,32 +101,12 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         relative_energy_drift=(energy - energy[0]) / energy[0] if energy.size else energy)
 
 
-def predicted_gap_decay_rate(inertia: InertiaTensor, gain: float, energy: float
-                             ) -> float | None:
-    """r = |g| ω_f² Σ_{k≠t} |I_t − I_k|/I_k (s⁻¹) near the target axis (module docstring)."""
-    axis = target_axis(inertia, gain)
-    if axis is None:
-        return None
-    moments = inertia.principal_moments
-    target = moments[axis]
-    others = np.delete(moments, axis)
-    return float(abs(gain) * 2.0 * energy / target * np.sum(np.abs(target - others) / others))
-
-
-def settling_time(time: Array, angle: Array, threshold: float) -> float | None:
-    """The first time after which ``angle`` stays below ``threshold``; None if it ends above."""
-    above = np.flatnonzero(angle >= threshold)
-    if above.size == 0:
-        return float(time[0])
-    if above[-1] == angle.size - 1:
-        return None
-    return float(time[above[-1] + 1])
-
-
 @dataclass(frozen=True)
 class Analysis:
     """The summary of a recording (SI units, angles in degrees, rates in s⁻¹); times are
-    seconds since the first IMU sample, whose header stamp is ``start_stamp`` s."""
+    seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
+    figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis``
+    is the name of the axis the gain selects, ``target_role`` its role."""
 
     samples: int
     start_stamp: float
@@ -136,8 +115,10 @@ class Analysis:
     final_momentum_norm: float
     initial_energy: float
     final_energy: float
-    final_axis_angles_deg: list[float]
-    target_axis: int | None
+    principal_moments: dict[str, float]
+    final_axis_angles_deg: dict[str, float]
+    target_axis: str | None
+    target_role: str | None
     target_moment: float | None
     alignment_deg: float | None
     tolerance_deg: float
@@ -157,35 +138,26 @@ class Analysis:
         return asdict(self)
 
 
-def _slope(x: Array, y: Array) -> float:
-    return float(np.polyfit(x, y, 1)[0])
-
-
-def analyze(series: TimeSeries, inertia: InertiaTensor, gain: float,
+def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
-    """Summarize ``series`` for a controller of ``gain`` (its sign picks the target axis)."""
+    """Summarize ``series`` for the controller's ``law`` (its gain's sign picks the target)."""
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')
+    inertia = law.inertia
     t, energy = series.time, series.energy
-    axis = target_axis(inertia, gain)
+    target = law.target
     angles = np.degrees(series.axis_angles)
-    target = measured = window = None
-    settle_1 = settle_01 = alignment = reached = None
-    predicted = predicted_gap_decay_rate(inertia, gain, float(np.mean(energy)))
-    if axis is not None:
-        target = float(inertia.principal_moments[axis])
-        alignment = float(angles[-1, axis])
+    fit = settle_1 = settle_01 = alignment = reached = None
+    aligned_norm = law.target_momentum_norm(float(np.mean(energy)))
+    predicted = None if aligned_norm is None else law.decay_rate(aligned_norm)
+    if target is not None:
+        alignment = float(angles[-1, target.index])
         reached = alignment < tolerance_deg
-        settle_1 = settling_time(t, angles[:, axis], 1.0)
-        settle_01 = settling_time(t, angles[:, axis], 0.1)
-        scale = 2.0 * energy * target
-        relative_gap = np.abs(scale - series.momentum_norm_sq) / scale
+        settle_1 = settling_time(t, angles[:, target.index], 1.0)
+        settle_01 = settling_time(t, angles[:, target.index], 0.1)
         low, high = GAP_FIT_WINDOW
-        start = settling_time(t, relative_gap, high)  # from when the gap stays small
-        inside = (t >= start) & (relative_gap > low) if start is not None else None
-        if inside is not None and np.count_nonzero(inside) >= 10:
-            measured = -_slope(t[inside], np.log(relative_gap[inside]))
-            window = [float(t[inside][0]), float(t[inside][-1])]
+        fit = fit_decay(t, casimir_deficit(series.angular_momentum, inertia, target.index),
+                        upper=high, lower=low)
     drift_rate = float(energy[-1] - energy[0]) / float(t[-1] - t[0])  # mean ΔH/Δt, J/s
     power = series.power[np.isfinite(series.power)]
     return Analysis(
@@ -193,11 +165,17 @@ def analyze(series: TimeSeries, inertia: InertiaTensor, gain: float,
         final_angular_momentum=series.angular_momentum[-1].tolist(),
         final_momentum_norm=float(np.sqrt(series.momentum_norm_sq[-1])),
         initial_energy=float(energy[0]), final_energy=float(energy[-1]),
-        final_axis_angles_deg=angles[-1].tolist(), target_axis=axis, target_moment=target,
+        principal_moments=inertia.by_paper_axis(inertia.principal_moments),
+        final_axis_angles_deg=inertia.by_paper_axis(angles[-1]),
+        target_axis=None if target is None else target.name,
+        target_role=None if target is None else target.role,
+        target_moment=None if target is None else target.moment,
         alignment_deg=alignment, tolerance_deg=tolerance_deg, target_reached=reached,
         convergence_time_1deg=settle_1, convergence_time_0p1deg=settle_01,
-        measured_gap_decay_rate=measured, predicted_gap_decay_rate=predicted,
-        gap_fit_window=window, energy_drift_rate=drift_rate,
+        measured_gap_decay_rate=None if fit is None else fit.rate,
+        predicted_gap_decay_rate=predicted,
+        gap_fit_window=None if fit is None else [fit.start, fit.end],
+        energy_drift_rate=drift_rate,
         relative_energy_drift_rate=drift_rate / float(energy[0]),
         final_relative_energy_drift=float(series.relative_energy_drift[-1]),
         max_abs_power=float(np.max(np.abs(power))) if power.size else None,
@@ -221,7 +199,7 @@ class ReplayComparison:
 
 def replay(imu: ImuSeries, wrench: WrenchSeries, inertia: InertiaTensor,
            gain: float) -> ReplayComparison:
-    """Run eq. tau.servo.L (:func:`~msm_ros.physics.metriplectic.metriplectic_torque`) on each IMU
+    """Run eq. tau.servo.L (:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.torque`) on each IMU
     sample and compare with the wrench that carries the same stamp: ‖Δτ‖ max and RMS."""
     imu_stamps, imu_first = np.unique(imu.stamp_ns, return_index=True)
     wrench_stamps, wrench_first = np.unique(wrench.stamp_ns, return_index=True)
@@ -229,7 +207,7 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, inertia: InertiaTensor,
     if ia.size == 0:
         raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
     recorded = wrench.torque[wrench_first[ib]]
-    replayed = metriplectic_torque(imu.angular_velocity[imu_first[ia]], inertia, gain)
+    replayed = MetriplecticLaw(inertia, gain).torque(imu.angular_velocity[imu_first[ia]])
     difference = np.linalg.norm(replayed - recorded, axis=1)
     return ReplayComparison(
         matched=int(ia.size), imu_without_wrench=int(imu_stamps.size - ia.size),

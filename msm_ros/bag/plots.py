@@ -4,6 +4,8 @@
 :func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
 :func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time.
+Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
+L(2), L(3) (minor) with their moments (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 import numpy as np  # noqa: E402
 
 from msm_ros.bag.analysis import TimeSeries  # noqa: E402
-from msm_ros.physics.rigid_body import InertiaTensor  # noqa: E402
+from msm_ros.physics.rigid_body import PrincipalAxis  # noqa: E402
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
            'plot_power', 'envelope']
@@ -58,8 +60,8 @@ def _save(fig, path: Path) -> Path:
 
 def plot_momentum(series: TimeSeries, path: Path, title: str = '') -> Path:
     fig, ax = plt.subplots(figsize=(7, 4))
-    for k in range(3):
-        _line(ax, series.time, series.angular_momentum[:, k], label=f'$L_{k + 1}$')
+    for k, name in enumerate('xyz'):
+        _line(ax, series.time, series.angular_momentum[:, k], label=f'$L_{name}$')
     ax.set(xlabel='t [s]', ylabel='L [N·m·s] (body frame)', title=title or 'Angular momentum')
     ax.legend()
     ax.grid(alpha=0.3)
@@ -74,8 +76,8 @@ def _surface(ax, axes_matrix: np.ndarray, radii: np.ndarray, color: str, label: 
                       linewidth=0.3, alpha=0.4, label=label)
 
 
-def plot_phase_portrait(series: TimeSeries, inertia: InertiaTensor, path: Path,
-                        title: str = '') -> Path:
+def plot_phase_portrait(series: TimeSeries, path: Path, title: str = '') -> Path:
+    inertia = series.inertia
     fig = plt.figure(figsize=(6, 6))
     ax = fig.add_subplot(projection='3d')
     energy = float(series.energy[0])
@@ -89,19 +91,25 @@ def plot_phase_portrait(series: TimeSeries, inertia: InertiaTensor, path: Path,
     ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], color='black', linewidth=0.8, label='L(t)')
     ax.scatter(*L[0], color='green', s=30, label='start')
     ax.scatter(*L[-1], color='red', s=30, label='end')
-    ax.set(xlabel='$L_1$', ylabel='$L_2$', zlabel='$L_3$', title=title or 'Phase portrait')
+    for axis, style in zip(inertia.paper_axes, ('-', '--', ':')):
+        end = radius * inertia.principal_axes[:, axis.index]
+        ax.plot(*np.stack([-end, end]).T, color='gray', linestyle=style, linewidth=0.8,
+                label=axis.label)
+    ax.set(xlabel='$L_x$', ylabel='$L_y$', zlabel='$L_z$', title=title or 'Phase portrait')
     ax.set_box_aspect((1, 1, 1))
     ax.legend(loc='upper left', fontsize='small')
     return _save(fig, path)
 
 
-def plot_invariants(series: TimeSeries, path: Path, target_level: float | None = None) -> Path:
+def plot_invariants(series: TimeSeries, path: Path, target: PrincipalAxis | None = None) -> Path:
+    """(H − H₀)/H₀ and |L|², with the aligned level 2H₀·I of the ``target`` axis if given."""
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     _line(top, series.time, series.relative_energy_drift)
     top.set(ylabel='(H − H₀)/H₀', title='Energy (conserved by the MSM) and |L|² (its Casimir)')
     _line(bottom, series.time, series.momentum_norm_sq, label='|L|²')
-    if target_level is not None:
-        bottom.axhline(target_level, color='gray', linestyle='--', label='2H·I_target')
+    if target is not None:
+        bottom.axhline(2.0 * float(series.energy[0]) * target.moment, color='gray',
+                       linestyle='--', label=f'2H·I, target {target.label}')
     bottom.set(xlabel='t [s]', ylabel='|L|² [N²·m²·s²]')
     bottom.legend()
     for ax in (top, bottom):
@@ -117,11 +125,10 @@ def plot_power(series: TimeSeries, path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_all(series: TimeSeries, inertia: InertiaTensor, folder: Path,
-             target_moment: float | None = None) -> list[Path]:
+def plot_all(series: TimeSeries, folder: Path,
+             target: PrincipalAxis | None = None) -> list[Path]:
     """Write the four plots into ``folder``; returns their paths."""
-    level = None if target_moment is None else 2.0 * float(series.energy[0]) * target_moment
     return [plot_momentum(series, folder / 'momentum.png'),
-            plot_phase_portrait(series, inertia, folder / 'phase_portrait.png'),
-            plot_invariants(series, folder / 'invariants.png', level),
+            plot_phase_portrait(series, folder / 'phase_portrait.png'),
+            plot_invariants(series, folder / 'invariants.png', target),
             plot_power(series, folder / 'power.png')]

@@ -10,7 +10,7 @@ stamp, so a lockstep simulator can pair them. Per accepted sample (pure pieces i
 
 Stages that are off (the default: identity mounting, zero bias, no filter, no limits) are
 skipped, and then the sample stays 3 Python floats from Imu to wrench (the torque law by
-:func:`~msm_ros.physics.metriplectic.metriplectic_torque_floats`): ≈ 40–60 µs less CPU per sample
+:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.torque_floats`): ≈ 40–60 µs less CPU per sample
 than the numpy pipeline in the running node (benchmarks/latency.py, docs/performance.md).
 
 A rejected sample (:class:`~msm_ros.servo.input_guard.Rejection`) publishes nothing, except an
@@ -38,7 +38,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.servo.actuator import limit_norm, limit_slew
 from msm_ros.servo.diagnostics import ControllerState, InputWindow, assess
 from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.physics.metriplectic import metriplectic_torque_floats
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, finite, non_negative, one_of,
@@ -240,7 +240,7 @@ class ControllerNode(Node):
             if self._correct_omega:
                 omega = self.lowpass(self.mounting.to_body(np.array(omega) - self.bias),
                                      dt).tolist()
-            torque = metriplectic_torque_floats(omega, self.inertia, p['gain'])
+            torque = MetriplecticLaw(self.inertia, p['gain']).torque_floats(omega)
             if self._shape_torque:  # slew, |τ| limit and hold projection work on numpy
                 previous = None if self.torque is None else np.array(self.torque)
                 shaped = limit_slew(np.array(torque), previous, p['slew_rate_limit'], dt)

@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         controller = ControllerNode()
         if logger is not None:
             executor.add_node(logger)
-            _until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
+            runtime.spin_until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
         executor.add_node(simulator)
         executor.add_node(controller)
         if runtime.spin(executor, simulator.finished) is None and logger is not None:
@@ -94,12 +94,6 @@ def main(argv: list[str] | None = None) -> int:
         executor.shutdown()
         rclpy.try_shutdown()
     return status
-
-
-def _until(executor: Executor, done, timeout: float) -> None:
-    deadline = time.monotonic() + timeout
-    while not done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
 
 
 def _drain(executor: Executor, logger: LoggerNode, quiet: float = 0.3) -> None:

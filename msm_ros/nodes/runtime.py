@@ -81,3 +81,19 @@ def run(node: Node, until: Future | None = None, *, events: bool = True) -> None
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+import time  # noqa: E402
+from typing import Callable  # noqa: E402
+
+
+def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` in slices of 50 ms until ``predicate()`` is true or ``timeout`` wall
+    seconds pass; returns whether it became true (the start-up waits of msm_graph and the
+    tests)."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True

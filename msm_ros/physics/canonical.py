@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import MsmError
-from msm_ros.physics.metriplectic import held_torque_work_estimate, metriplectic_torque
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant, substeps
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -118,7 +118,7 @@ def check_chart(chi: ArrayLike) -> None:
             '(D(χ) is not invertible at χ₁ = 0 or π); re-chart, see CanonicalPlant')
 
 
-def orbit(inertia: InertiaTensor, rate: float, time: ArrayLike,
+def orbit(time: ArrayLike, rate: float, inertia: InertiaTensor, *,
           precession_0: float = 0.0) -> Array:
     """The paper's orbit (eqs. 019, 020): χ* = (π/2, Ωt + χ₂(0), 0), p* = (0, I₂Ω, 0).
 
@@ -170,7 +170,7 @@ class CanonicalField:
     def _dissipative_torque(self, omega: Array) -> Array:
         """D⁻ᵀΔp: τ_servo (derived) or 2kC'σ(ω²𝟙 − ω⊗ω)σ²ω (printed eq021)."""
         if self.dissipation == 'derived':
-            return metriplectic_torque(omega, self.inertia, self.gain)
+            return MetriplecticLaw(self.inertia, self.gain).torque(omega)
         sigma = self.inertia.matrix
         s2w = omega @ sigma @ sigma
         projected = ((omega * omega).sum(-1, keepdims=True) * s2w
@@ -212,8 +212,8 @@ class CanonicalPlant(RigidBodyPlant):
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         torque = np.asarray(torque, dtype=float)
-        self.work_estimate += float(held_torque_work_estimate(
-            self.momentum, torque, self.inertia, period))
+        self.work_estimate += float(HeldTorqueField(self.inertia, torque).work_estimate(
+            self.momentum, period))
         f = CanonicalField(self.inertia, torque=torque)
         count, h = substeps(period, self.max_step)
         for _ in range(count):

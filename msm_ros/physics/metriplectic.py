@@ -1,6 +1,6 @@
 """The metriplectic servo-motor (MSM) torque of Materassi & Morrison.
 
-The whole control law is :func:`metriplectic_torque` (eq. tau.servo.L)::
+The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::
 
     τ_servo = 2kC'(L²) [ω² L − (ω·L) ω],   L = σω
 
@@ -20,90 +20,15 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from msm_ros.physics.rigid_body import InertiaTensor, cross
+from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross
 
-__all__ = [
-    'metriplectic_torque', 'metriplectic_torque_floats', 'metriplectic_torque_jacobian',
-    'casimir_rate', 'target_axis', 'held_torque_work_estimate', 'HeldTorqueField',
-    'MetriplecticField', 'MetriplecticLaw',
-]
+__all__ = ['HeldTorqueField', 'MetriplecticField', 'MetriplecticLaw']
 
 Vector = NDArray[np.float64]
 
 
 def _dot(a: Vector, b: Vector) -> Vector:
     return (a * b).sum(axis=-1, keepdims=True)
-
-
-def metriplectic_torque(omega: ArrayLike, inertia: InertiaTensor, gain: float) -> Vector:
-    """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m.
-
-    Args:
-        omega: body angular velocity ω, rad/s, shape (3,) or (..., 3).
-        inertia: the body's inertia tensor σ.
-        gain: 2kC'(L²), s; its sign picks the major (> 0) or minor (< 0) axis.
-    """
-    omega = np.asarray(omega, dtype=float)
-    momentum = inertia.angular_momentum(omega)
-    return gain * (_dot(omega, omega) * momentum - _dot(omega, momentum) * omega)
-
-
-def metriplectic_torque_floats(omega: Sequence[float], inertia: InertiaTensor,
-                               gain: float) -> tuple[float, float, float]:
-    """:func:`metriplectic_torque` of one ω as 3 Python floats (eq. tau.servo.L), N·m.
-
-    The controller's per-sample path: on a 3-vector, ~10× cheaper than the numpy calls.
-    """
-    u, v, w = omega
-    a, b, c = inertia.angular_momentum_floats(omega)
-    square = u * u + v * v + w * w
-    along = u * a + v * b + w * c
-    return gain * (square * a - along * u), gain * (square * b - along * v), \
-        gain * (square * c - along * w)
-
-
-def metriplectic_torque_jacobian(momentum: Vector, inertia: InertiaTensor,
-                                 gain: float) -> Vector:
-    """∂τ_servo/∂L at L, shape (3, 3): gain·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹]."""
-    omega = inertia.angular_velocity(momentum)
-    return gain * (2.0 * np.outer(momentum, omega @ inertia.inverse)
-                   + (omega @ omega) * np.eye(3) - 2.0 * np.outer(omega, omega)
-                   - (omega @ momentum) * inertia.inverse)
-
-
-def casimir_rate(momentum: ArrayLike, inertia: InertiaTensor, gain: float) -> Vector:
-    """d|L|²/dt = 2L·τ_servo = 2·gain·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 for gain > 0."""
-    momentum = np.asarray(momentum, dtype=float)
-    omega = inertia.angular_velocity(momentum)
-    return 2.0 * gain * (_dot(omega, omega) * _dot(momentum, momentum)
-                         - _dot(omega, momentum) ** 2)[..., 0]
-
-
-def target_axis(inertia: InertiaTensor, gain: float) -> int | None:
-    """Index into ``inertia.principal_moments`` of the axis the MSM converges to.
-
-    The major axis (largest moment) for gain > 0, the minor axis for gain < 0, None for 0
-    (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable equilibria).
-    """
-    if gain > 0.0:
-        return 2
-    if gain < 0.0:
-        return 0
-    return None
-
-
-def held_torque_work_estimate(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
-                              period: float) -> Vector:
-    """Leading-order energy change, J, when τ is held for ``period`` s from state L.
-
-    Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes because
-    τ·ω(t_k) = 0, leaving ½h² τ·σ⁻¹(L × ω + τ). Summed over a run it predicts the sampled-data
-    energy drift, which is first order in h.
-    """
-    momentum = np.asarray(momentum, dtype=float)
-    torque = np.asarray(torque, dtype=float)
-    omega_dot = inertia.angular_velocity(inertia.euler_rhs(momentum, torque))
-    return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]
 
 
 @dataclass(frozen=True)
@@ -120,8 +45,20 @@ class HeldTorqueField:
         """The same field on Python floats (``GaussLegendre.step_floats``)."""
         return self.inertia.euler_rhs_floats(momentum, self.torque_floats)
 
-    def work_estimate(self, momentum: Sequence[float], period: float) -> float:
-        """:func:`held_torque_work_estimate` of one state on floats: ½h² τ·σ⁻¹(L × ω + τ), J."""
+    def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
+        """Leading-order energy change, J, when τ is held for ``period`` s from state L.
+
+        Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes for
+        the servo torque (τ·ω(t_k) = 0, eq. tau.servo.L), leaving ½h² τ·σ⁻¹(L × ω + τ).
+        Summed over a run it predicts the sampled-data energy drift, first order in h.
+        L of shape (3,) or (..., 3), with τ of the same shape or (3,).
+        """
+        torque = np.asarray(self.torque, dtype=float)
+        omega_dot = self.inertia.angular_velocity(self(momentum))
+        return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]
+
+    def work_estimate_floats(self, momentum: Sequence[float], period: float) -> float:
+        """:meth:`work_estimate` of one state on Python floats (the plant's per-step path)."""
         t = self.torque_floats
         a, b, c = self.inertia.angular_velocity_floats(self.evaluate(momentum))
         return 0.5 * period ** 2 * (t[0] * a + t[1] * b + t[2] * c)
@@ -136,28 +73,13 @@ class HeldTorqueField:
 
 
 @dataclass(frozen=True)
-class MetriplecticField:
-    """The continuous metriplectic system (eq. MPdotL): dL/dt = L × ω + τ_servo(L)."""
-
-    inertia: InertiaTensor
-    gain: float
-
-    def __call__(self, momentum: Vector) -> Vector:
-        omega = self.inertia.angular_velocity(momentum)
-        return cross(momentum, omega) + metriplectic_torque(omega, self.inertia, self.gain)
-
-    def jacobian(self, momentum: Vector) -> Vector:
-        return (self.inertia.euler_jacobian(momentum)
-                + metriplectic_torque_jacobian(momentum, self.inertia, self.gain))
-
-
-@dataclass(frozen=True)
 class MetriplecticLaw:
     """The MSM control law of one body: inertia tensor σ and gain 2kC' → torque (eq. tau.servo.L).
 
     Every method takes the state first (ω for the torque, L for the rest; body frame, SI) and
     accepts one vector of shape (3,) or a stack (..., 3), except the ``*_floats`` fast paths,
-    which take and return 3 Python floats and must agree with the numpy path to round-off.
+    which take and return Python floats and agree with the numpy path to round-off
+    (test/test_metriplectic.py).
 
     Attributes:
         inertia: σ in the body frame, kg·m².
@@ -212,7 +134,7 @@ class MetriplecticLaw:
 
         2 (the major axis, the paper's L(1)) for gain > 0, 0 (the minor axis, L(3)) for
         gain < 0, None for 0 (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable
-        equilibria).
+        equilibria). Users read it as :attr:`target`.
         """
         if self.gain > 0.0:
             return 2
@@ -220,13 +142,78 @@ class MetriplecticLaw:
             return 0
         return None
 
-    def work_estimate(self, momentum: ArrayLike, torque: ArrayLike, period: float) -> Vector:
-        """Leading-order energy change, J, when τ is held for ``period`` s from state L.
+    @property
+    def target(self) -> PrincipalAxis | None:
+        """The target axis with the paper's name, role and moment; None for gain 0."""
+        axis = self.target_axis
+        return None if axis is None else self.inertia.principal_axis(axis)
 
-        Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes
-        because τ·ω(t_k) = 0, leaving ½h² τ·σ⁻¹(L × ω + τ). Summed over a run it predicts
-        the sampled-data energy drift, which is first order in h.
+    def target_momentum_norm(self, energy: ArrayLike) -> Vector | float | None:
+        """|L| = √(2H·I_t) of the state aligned with the target axis at energy H (J), N·m·s.
+
+        The MSM keeps H and moves |L|² monotonically to this value (the energy ellipsoid
+        touches the sphere there); None for gain 0.
         """
-        torque = np.asarray(torque, dtype=float)
-        omega_dot = self.inertia.angular_velocity(self.inertia.euler_rhs(momentum, torque))
-        return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]
+        axis = self.target_axis
+        if axis is None:
+            return None
+        norm = np.sqrt(2.0 * np.asarray(energy, dtype=float) * self.inertia.principal_moments[axis])
+        return float(norm) if norm.ndim == 0 else norm
+
+    def decay_rate(self, momentum_norm: float, axis: int | None = None) -> float | None:
+        """Linear rate r (1/s) at which the Casimir deficit decays near L(k) with |L| given.
+
+        ``axis`` (index into ascending moments) defaults to the target axis (None for gain 0);
+        r < 0 means growth (an unstable equilibrium). With Ω = |L|/I_k and g = 2kC'::
+
+            r = g Ω² Σ_{j≠k} (I_k − I_j)/I_j
+
+        **Derivation** (the one place it is written; :mod:`msm_ros.physics.stability`, the
+        bag analysis and msm_paper refer here). Linearize eq. MPdotL about L = |L| e_k. The
+        Euler part of the Jacobian on the plane ⟂ e_k has trace 0 (eigenvalues ±iν, or a
+        saddle at the intermediate axis); the servo part (:meth:`jacobian`) there is
+        g Ω² diag((I_j − I_k)/I_j)_{j≠k}. So r = −tr J⊥ (checked against the numeric
+        trace, :func:`msm_ros.physics.stability.linear_decay_rate`), and the deficit
+        2H·I_k − |L|² ∝ (angle to the axis)², conserved by the Euler part, decays as
+        exp(−r t); the angle decays at r/2. Averaging the exact dG/dt = −2|g||ω × L|² over
+        one precession gives the same r. At fixed H the aligned state has
+        |L|² = 2H·I_k (:meth:`target_momentum_norm`), i.e. Ω² = 2H/I_k: for the target
+        axis r = |g|(2H/I_t) Σ_{j≠t}|I_t − I_j|/I_j, e.g. gΩ²[(I₁−I₂)/I₂ + (I₁−I₃)/I₃] for
+        the major axis of I₁ > I₂ > I₃. The averaging needs r well below the precession
+        frequency (paper scenario: r ≈ 0.011 s⁻¹ vs ≈ 0.3 rad/s).
+        """
+        axis = self.target_axis if axis is None else axis
+        if axis is None:
+            return None
+        moments = self.inertia.principal_moments
+        rate = momentum_norm / moments[axis]
+        others = np.delete(moments, axis)
+        return float(self.gain * rate ** 2 * np.sum((moments[axis] - others) / others))
+
+    def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
+        """Energy change, J, when this law's torque τ_servo(L) is held for ``period`` s from L.
+
+        :meth:`HeldTorqueField.work_estimate` with τ = :meth:`torque_of_momentum`: ½h² τ·ω̇.
+        """
+        return HeldTorqueField(self.inertia, self.torque_of_momentum(momentum)).work_estimate(
+            momentum, period)
+
+    @property
+    def field(self) -> 'MetriplecticField':
+        """The continuous closed loop of this law, eq. MPdotL."""
+        return MetriplecticField(self)
+
+
+@dataclass(frozen=True)
+class MetriplecticField:
+    """The continuous metriplectic system (eq. MPdotL): dL/dt = L × ω + τ_servo(L)."""
+
+    law: MetriplecticLaw
+
+    def __call__(self, momentum: Vector) -> Vector:
+        inertia = self.law.inertia
+        omega = inertia.angular_velocity(momentum)
+        return cross(momentum, omega) + self.law.torque(omega)
+
+    def jacobian(self, momentum: Vector) -> Vector:
+        return self.law.inertia.euler_jacobian(momentum) + self.law.jacobian(momentum)

@@ -86,7 +86,7 @@ class RigidBodyPlant:
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         held = HeldTorqueField(self.inertia, torque)
-        self.work_estimate += held.work_estimate(self.momentum.tolist(), period)
+        self.work_estimate += held.work_estimate_floats(self.momentum.tolist(), period)
         self.integrate(held, period, held.torque_floats)
 
     def integrate(self, f: VectorField, period: float, torque: ArrayLike | None = None) -> None:

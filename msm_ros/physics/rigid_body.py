@@ -5,6 +5,15 @@
 energy (J, eq. H.rigidbody.L). Euler's equations with an applied body torque τ (N·m) read
 dL/dt = L × ω + τ (eq. MPdotL without its metriplectic term).
 All functions accept a single vector of shape (3,) or a stack of shape (..., 3).
+
+**Axis names.** Code indexes the principal axes like ``principal_moments`` (ascending, 0 the
+minor axis); users read the paper's names (§3, eq. rigidbody.CMS.equilibrium): L(1) the
+major axis (largest moment), L(2) the intermediate, L(3) the minor, each with its moment
+(:meth:`InertiaTensor.principal_axis`). Equal moments (relative difference ≤ 1e-9): eigh's
+order still numbers them, so every name stays distinct, and they share the role of the
+largest (or smallest) one: for I = (5, 5, 1) kg·m² L(1) and L(2) are both "major" (any two
+orthogonal directions of the degenerate plane are principal axes, so which one is called
+L(1) is a choice, not a property); for a sphere all three are "isotropic".
 """
 
 from __future__ import annotations
@@ -18,12 +27,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import InertiaError
 
-__all__ = ['InertiaTensor', 'as_vector3', 'cross', 'cross_matrix']
+__all__ = ['InertiaTensor', 'PrincipalAxis', 'axis_label', 'as_vector3', 'cross', 'cross_matrix']
 
 Vector = NDArray[np.float64]
 
 #: Relative asymmetry of σ accepted as round-off.
 _SYMMETRY_RTOL = 1e-9
+#: Relative difference below which two principal moments count as equal (axis roles).
+_EQUAL_MOMENTS_RTOL = 1e-9
 
 
 def as_vector3(values: ArrayLike, name: str) -> Vector:
@@ -49,6 +60,38 @@ def _matvec_floats(m: Sequence[float], v: Sequence[float]) -> tuple[float, float
     a, b, c, d, e, f, g, h, i = m
     x, y, z = v
     return a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z
+
+
+def axis_label(name: str, role: str, moment: float) -> str:
+    """What users read for a principal axis, e.g. ``L(1) (major, I = 10 kg·m²)``."""
+    return f'{name} ({role}, I = {moment:g} kg·m²)'
+
+
+@dataclass(frozen=True)
+class PrincipalAxis:
+    """A principal axis as the paper names it (module docstring, "Axis names").
+
+    Attributes:
+        index: position in ``InertiaTensor.principal_moments`` (ascending): code only.
+        name: ``'L(1)'`` (major), ``'L(2)'`` or ``'L(3)'`` (minor).
+        role: ``'major'``, ``'intermediate'``, ``'minor'`` or, all moments equal, ``'isotropic'``.
+        moment: the principal moment, kg·m².
+    """
+
+    index: int
+    name: str
+    role: str
+    moment: float
+
+    @property
+    def key(self) -> str:
+        """The name without parentheses, for column names: ``'L1'``."""
+        return f'L{3 - self.index}'
+
+    @property
+    def label(self) -> str:
+        """E.g. ``L(1) (major, I = 10 kg·m²)``."""
+        return axis_label(self.name, self.role, self.moment)
 
 
 def cross_matrix(v: Vector) -> Vector:
@@ -150,6 +193,36 @@ class InertiaTensor:
     def euler_jacobian(self, momentum: Vector) -> Vector:
         """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
         return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
+
+    def principal_axis(self, axis: int) -> PrincipalAxis:
+        """The paper's name, role and moment of ``principal_moments[axis]`` (module docstring)."""
+        moments = self.principal_moments
+        if not 0 <= axis <= 2:
+            raise IndexError(f'principal axis index must be 0, 1 or 2, got {axis}')
+        moment = float(moments[axis])
+
+        def equal(other: float) -> bool:
+            return abs(moment - other) <= _EQUAL_MOMENTS_RTOL * moments[2]
+
+        if equal(moments[0]) and equal(moments[2]):
+            role = 'isotropic'
+        elif equal(moments[2]):
+            role = 'major'
+        elif equal(moments[0]):
+            role = 'minor'
+        else:
+            role = 'intermediate'
+        return PrincipalAxis(axis, f'L({3 - axis})', role, moment)
+
+    @property
+    def paper_axes(self) -> tuple[PrincipalAxis, PrincipalAxis, PrincipalAxis]:
+        """The principal axes in the paper's order L(1), L(2), L(3) (major first)."""
+        return tuple(self.principal_axis(k) for k in (2, 1, 0))
+
+    def by_paper_axis(self, values: ArrayLike) -> dict[str, float]:
+        """Per-axis ``values`` (indexed like ``principal_moments``) keyed L(1), L(2), L(3)."""
+        values = np.asarray(values, dtype=float)
+        return {axis.name: float(values[axis.index]) for axis in self.paper_axes}
 
     def axis_angles(self, momentum: ArrayLike) -> Vector:
         """Angle (rad, in [0, π/2]) between the line of L and each principal axis."""

@@ -6,7 +6,7 @@
 
     ΔH_k = τ_k · W_k,   W_k = ∫_{t_k}^{t_k+h} ω dt = ω_k h + ½h² ω̇_k + O(h³),
 
-i.e. ½h² τ_k·ω̇_k per period (:func:`msm_ros.physics.metriplectic.held_torque_work_estimate`),
+i.e. ½h² τ_k·ω̇_k per period (:meth:`msm_ros.physics.metriplectic.HeldTorqueField.work_estimate`),
 a relative drift O(h) over a fixed time.
 
 **The option.** Predict W_k from the body model — Euler's equations with the held torque
@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, metriplectic_torque
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant, substeps
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -55,7 +55,8 @@ _DEFAULT_METHOD = GaussLegendre()
 
 
 def propagate(momentum: Array, torque: Array, inertia: InertiaTensor, duration: float,
-              max_step: float, method: GaussLegendre = _DEFAULT_METHOD) -> tuple[Array, Array]:
+              max_step: float, *, method: GaussLegendre = _DEFAULT_METHOD
+              ) -> tuple[Array, Array]:
     """L after ``duration`` s under the held τ, and ∫ω dt over it (Gauss quadrature)."""
     integral = np.zeros(3)
     if duration <= 0.0:
@@ -70,7 +71,7 @@ def propagate(momentum: Array, torque: Array, inertia: InertiaTensor, duration: 
 
 
 def hold_integral(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
-                  period: float, max_step: float, latency: float = 0.0,
+                  period: float, max_step: float, *, latency: float = 0.0,
                   pending: ArrayLike = (0.0, 0.0, 0.0),
                   method: GaussLegendre = _DEFAULT_METHOD) -> Array:
     """W = ∫ω dt (rad) over the window in which ``torque`` is held, from the sample L.
@@ -82,14 +83,14 @@ def hold_integral(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor
         raise ValueError(f'latency must be in [0, hold period {period}] s, got {latency}')
     torque = np.asarray(torque, dtype=float)
     start, _ = propagate(np.asarray(momentum, dtype=float), np.asarray(pending, dtype=float),
-                         inertia, latency, max_step, method)
-    middle, first = propagate(start, torque, inertia, period - latency, max_step, method)
-    _, second = propagate(middle, torque, inertia, latency, max_step, method)
+                         inertia, latency, max_step, method=method)
+    middle, first = propagate(start, torque, inertia, period - latency, max_step, method=method)
+    _, second = propagate(middle, torque, inertia, latency, max_step, method=method)
     return first + second
 
 
 def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: InertiaTensor,
-                             period: float, max_step: float | None = None,
+                             period: float, max_step: float | None = None, *,
                              latency: float = 0.0, pending: ArrayLike = (0.0, 0.0, 0.0),
                              method: GaussLegendre = _DEFAULT_METHOD,
                              max_iterations: int = 20) -> Array:
@@ -110,8 +111,8 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
         return torque
     held = torque
     for _ in range(max_iterations):
-        window = hold_integral(momentum, held, inertia, period, max_step, latency, pending,
-                               method)
+        window = hold_integral(momentum, held, inertia, period, max_step, latency=latency,
+                               pending=pending, method=method)
         unit = window / np.linalg.norm(window)
         updated = torque - (torque @ unit) * unit
         converged = np.max(np.abs(updated - held)) <= 1e-12 * scale
@@ -121,8 +122,8 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
     return held
 
 
-def simulate_hold(inertia: InertiaTensor, gain: float, initial: ArrayLike, duration: float,
-                  period: float, dt: float, energy_conserving: bool = False,
+def simulate_hold(initial: ArrayLike, law: MetriplecticLaw, duration: float, period: float,
+                  dt: float, *, energy_conserving: bool = False,
                   hold_step: float | None = None, latency: float = 0.0,
                   compensate_latency: bool = True) -> tuple[RigidBodyPlant, Array]:
     """Offline sampled-data loop, the lockstep graph without DDS: sample, τ, hold.
@@ -131,16 +132,17 @@ def simulate_hold(inertia: InertiaTensor, gain: float, initial: ArrayLike, durat
     prediction knows the latency if ``compensate_latency``; the last torque finishes its
     window. Returns the plant and |L| at each sample (N·m·s).
     """
+    inertia = law.inertia
     plant = RigidBodyPlant(inertia, np.asarray(initial, dtype=float), dt)
     hold_step = dt if hold_step is None else hold_step
     pending = np.zeros(3)
     norms = [float(np.linalg.norm(plant.momentum))]
     for _ in range(int(round(duration / period))):
-        torque = metriplectic_torque(plant.angular_velocity, inertia, gain)
+        torque = law.torque(plant.angular_velocity)
         if energy_conserving:
             known = latency if compensate_latency else 0.0
             torque = energy_conserving_torque(plant.momentum, torque, inertia, period,
-                                              hold_step, known, pending)
+                                              hold_step, latency=known, pending=pending)
         if latency > 0.0:
             plant.advance(pending, latency)
         plant.advance(torque, period - latency)

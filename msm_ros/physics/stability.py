@@ -2,17 +2,14 @@
 
 **Reduced system** (eq. MPdotL). Every L on a principal axis e_k is an equilibrium; along
 e_k itself the Jacobian J has a zero eigenvalue (|L| is free), and J maps the plane ⟂ e_k
-into itself. With Ω = |L|/I_k and g = 2kC', the servo part of J there is
-g Ω² diag((I_j − I_k)/I_j)_{j≠k} and the Euler part has eigenvalues ±iν with
-ν² = Ω²(I_k − I_i)(I_k − I_j)/(I_i I_j) (k major or minor) or a real saddle (k intermediate).
-So L(k) is asymptotically stable iff k is the major axis and g > 0 or the minor axis and
-g < 0 (:func:`msm_ros.physics.metriplectic.target_axis`). Near it the Casimir deficit
-2H·I_k − |L|² ∝ (misalignment angle)² is conserved by the Euler part and decays at
-
-    r = −tr J⊥ = g Ω² Σ_{j≠k} (I_k − I_j)/I_j,
-
-e.g. r = gΩ²[(I₁−I₂)/I₂ + (I₁−I₃)/I₃] for the major axis of I₁ > I₂ > I₃ (the angle itself
-decays at r/2, the real part of the complex pair).
+into itself. There, with Ω = |L|/I_k, the Euler part of J has eigenvalues ±iν with
+ν² = Ω²(I_k − I_i)(I_k − I_j)/(I_i I_j) (k major or minor) or a real saddle (k
+intermediate), and the servo part is diagonal with trace −r, the rate of
+:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` (closed form and derivation
+there; :func:`linear_decay_rate` is its numeric check). So L(k) is asymptotically stable iff
+k is the major axis and g > 0 or the minor axis and g < 0
+(:attr:`~msm_ros.physics.metriplectic.MetriplecticLaw.target_axis`); near it the Casimir
+deficit 2H·I_k − |L|² ∝ (misalignment angle)² decays as exp(−r t).
 
 **Canonical orbit** (eq023). On χ* = (π/2, Ωt + χ₂(0), 0), p* = (0, I₂Ω, 0) the linearization
 of eq022 does not depend on t (χ₂ is cyclic). (δχ₂, δp₂) decouple with zero eigenvalues,
@@ -36,12 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.physics.canonical import CanonicalField, orbit
-from msm_ros.physics.metriplectic import MetriplecticField, target_axis
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['equilibrium', 'reduced_jacobian', 'transverse_jacobian', 'transverse_eigenvalues',
-           'is_stable', 'stable_axes', 'linear_decay_rate', 'predicted_decay_rate',
-           'orbit_jacobian', 'orbit_transverse_block', 'eq023_matrix', 'ORBIT_TRANSVERSE']
+           'is_stable', 'stable_axes', 'linear_decay_rate', 'orbit_jacobian',
+           'orbit_transverse_block', 'eq023_matrix', 'ORBIT_TRANSVERSE']
 
 Array = NDArray[np.float64]
 
@@ -49,65 +46,51 @@ Array = NDArray[np.float64]
 ORBIT_TRANSVERSE = [0, 2, 3, 5]
 
 
-def equilibrium(inertia: InertiaTensor, axis: int, momentum_norm: float) -> Array:
+def equilibrium(momentum_norm: float, inertia: InertiaTensor, axis: int) -> Array:
     """L(k) = |L| times principal axis ``axis`` (index into ascending moments), N·m·s."""
     return momentum_norm * inertia.principal_axes[:, axis]
 
 
-def reduced_jacobian(inertia: InertiaTensor, gain: float, axis: int,
-                     momentum_norm: float) -> Array:
+def reduced_jacobian(momentum_norm: float, law: MetriplecticLaw, axis: int) -> Array:
     """∂(dL/dt)/∂L of eq. MPdotL at L(k), shape (3, 3), 1/s."""
-    return MetriplecticField(inertia, gain).jacobian(equilibrium(inertia, axis, momentum_norm))
+    return law.field.jacobian(equilibrium(momentum_norm, law.inertia, axis))
 
 
-def transverse_jacobian(inertia: InertiaTensor, gain: float, axis: int,
-                        momentum_norm: float) -> Array:
+def transverse_jacobian(momentum_norm: float, law: MetriplecticLaw, axis: int) -> Array:
     """J restricted to the plane ⟂ the axis, in the other two principal axes (2 × 2)."""
-    others = inertia.principal_axes[:, [j for j in range(3) if j != axis]]
-    return others.T @ reduced_jacobian(inertia, gain, axis, momentum_norm) @ others
+    others = law.inertia.principal_axes[:, [j for j in range(3) if j != axis]]
+    return others.T @ reduced_jacobian(momentum_norm, law, axis) @ others
 
 
-def transverse_eigenvalues(inertia: InertiaTensor, gain: float, axis: int,
-                           momentum_norm: float) -> NDArray[np.complex128]:
+def transverse_eigenvalues(momentum_norm: float, law: MetriplecticLaw,
+                           axis: int) -> NDArray[np.complex128]:
     """The two eigenvalues of J off the line of equilibria, 1/s."""
-    return np.linalg.eigvals(transverse_jacobian(inertia, gain, axis, momentum_norm))
+    return np.linalg.eigvals(transverse_jacobian(momentum_norm, law, axis))
 
 
-def is_stable(inertia: InertiaTensor, gain: float, axis: int, momentum_norm: float) -> bool:
+def is_stable(momentum_norm: float, law: MetriplecticLaw, axis: int) -> bool:
     """Asymptotic stability of L(k) transversally to the line of equilibria."""
-    return bool(np.max(transverse_eigenvalues(inertia, gain, axis, momentum_norm).real) < 0.0)
+    return bool(np.max(transverse_eigenvalues(momentum_norm, law, axis).real) < 0.0)
 
 
-def stable_axes(inertia: InertiaTensor, gain: float, momentum_norm: float = 1.0) -> list[int]:
+def stable_axes(law: MetriplecticLaw, *, momentum_norm: float = 1.0) -> list[int]:
     """Principal axes (ascending moments) whose equilibria are asymptotically stable."""
-    return [k for k in range(3) if is_stable(inertia, gain, k, momentum_norm)]
+    return [k for k in range(3) if is_stable(momentum_norm, law, k)]
 
 
-def linear_decay_rate(inertia: InertiaTensor, gain: float, axis: int,
-                      momentum_norm: float) -> float:
-    """Decay rate of the Casimir deficit near L(k): −tr J⊥ = −2 Re λ, 1/s (> 0 if stable)."""
-    return float(-np.trace(transverse_jacobian(inertia, gain, axis, momentum_norm)))
+def linear_decay_rate(momentum_norm: float, law: MetriplecticLaw, axis: int) -> float:
+    """Decay rate of the Casimir deficit near L(k): −tr J⊥ = −2 Re λ, 1/s (> 0 if stable).
 
-
-def predicted_decay_rate(inertia: InertiaTensor, gain: float, axis: int | None = None,
-                         momentum_norm: float = 1.0) -> float:
-    """The closed form r = g Ω² Σ_{j≠k}(I_k − I_j)/I_j with Ω = |L|/I_k, 1/s.
-
-    ``axis`` defaults to the target axis of the gain; ``momentum_norm`` is the final |L|
-    (√(2H₀·I_k) for the continuous law).
+    The numeric counterpart of the closed form :meth:`MetriplecticLaw.decay_rate`.
     """
-    axis = target_axis(inertia, gain) if axis is None else axis
-    moments = inertia.principal_moments
-    rate = momentum_norm / moments[axis]
-    others = np.delete(moments, axis)
-    return float(gain * rate ** 2 * np.sum((moments[axis] - others) / others))
+    return float(-np.trace(transverse_jacobian(momentum_norm, law, axis)))
 
 
-def orbit_jacobian(inertia: InertiaTensor, gain: float, rate: float,
+def orbit_jacobian(rate: float, law: MetriplecticLaw, *,
                    dissipation: Literal['derived', 'printed'] = 'derived') -> Array:
-    """6 × 6 Jacobian of eq022 on the orbit (χ*, p*) (eqs. 019, 020), 1/s or so."""
-    field = CanonicalField(inertia, gain, dissipation=dissipation)
-    return field.jacobian(orbit(inertia, rate, 0.0))
+    """6 × 6 Jacobian of eq022 on the orbit (χ*, p*) (eqs. 019, 020) of rate Ω, 1/s or so."""
+    field = CanonicalField(law.inertia, law.gain, dissipation=dissipation)
+    return field.jacobian(orbit(0.0, rate, law.inertia))
 
 
 def orbit_transverse_block(jacobian: Array) -> Array:

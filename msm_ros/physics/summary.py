@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from msm_ros.physics.metriplectic import target_axis
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.rigid_body import axis_label
 
 __all__ = ['RunSummary', 'summarize']
 
@@ -19,11 +19,13 @@ class RunSummary:
 
     ``relative_energy_drift`` is (H − H₀)/H₀ as integrated; ``servo_work`` is the work the
     held torque did (equal to H − H₀ up to round-off); ``work_estimate`` is the sampling
-    prediction Σ ½h² τ·ω̇ (see :func:`msm_ros.physics.metriplectic.held_torque_work_estimate`).
+    prediction Σ ½h² τ·ω̇ (see :meth:`msm_ros.physics.metriplectic.HeldTorqueField.work_estimate`).
     ``target_momentum_norm`` is √(2H·I_target), the |L| of the aligned state at this H.
-    Axes are indexed like ``principal_moments`` (ascending): for a positive gain the target is
-    the last (major) axis, for a negative gain the first (minor); ``target_direction`` is that
-    axis as a unit vector in the body frame.
+    Axes carry the paper's names (:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`):
+    ``principal_moments`` and ``axis_angles_deg`` map L(1) (major), L(2), L(3) (minor), in
+    that order, to their values; ``target_axis`` is the name of the axis the gain selects
+    (L(1) for a positive gain, L(3) for a negative one), ``target_role`` its role and
+    ``target_direction`` that axis as a unit vector in the body frame.
     """
 
     time: float
@@ -34,9 +36,11 @@ class RunSummary:
     relative_energy_drift: float
     servo_work: float
     work_estimate: float
-    principal_moments: list[float]
-    axis_angles_deg: list[float]
-    target_axis: int | None
+    principal_moments: dict[str, float]
+    axis_angles_deg: dict[str, float]
+    target_axis: str | None
+    target_role: str | None
+    target_moment: float | None
     target_direction: list[float] | None
     alignment_deg: float | None
     target_momentum_norm: float | None
@@ -53,15 +57,14 @@ class RunSummary:
             f'H = {self.energy:.12g} J (H0 = {self.initial_energy:.12g} J, relative drift '
             f'{self.relative_energy_drift:+.3e}; servo work {self.servo_work:+.3e} J, '
             f'sampling estimate {self.work_estimate:+.3e} J)',
-            'angle of L to the principal axes I = [{:g}, {:g}, {:g}] kg·m²: '.format(
-                *self.principal_moments)
-            + '[{:.4f}, {:.4f}, {:.4f}] deg'.format(*self.axis_angles_deg),
+            'angle of L to the principal axes: ' + ', '.join(
+                f'{name} (I = {self.principal_moments[name]:g} kg·m²) {angle:.4f} deg'
+                for name, angle in self.axis_angles_deg.items()),
         ]
         if self.target_axis is not None:
-            name = 'major' if self.target_axis == 2 else 'minor'
             lines.append(
-                f'target: {name} axis (I = {self.principal_moments[self.target_axis]:g} kg·m², '
-                'body direction [{:.3f}, {:.3f}, {:.3f}]): '.format(*self.target_direction)
+                f'target {axis_label(self.target_axis, self.target_role, self.target_moment)}, '
+                'body direction [{:.3f}, {:.3f}, {:.3f}]: '.format(*self.target_direction)
                 + f'alignment {self.alignment_deg:.4f} deg, |L|/sqrt(2H I) = '
                 f'{self.momentum_norm / self.target_momentum_norm:.9f}')
         return '\n'.join(lines)
@@ -72,16 +75,19 @@ def _sign_fixed(axis: np.ndarray) -> np.ndarray:
     return axis if axis[np.argmax(np.abs(axis))] > 0 else -axis
 
 
-def summarize(plant: RigidBodyPlant, gain: float | None = None,
+def summarize(plant: RigidBodyPlant, gain: float | None = None, *,
               time: float | None = None) -> RunSummary:
-    """Summarize ``plant``; with the controller's ``gain`` the target axis is known too.
+    """Summarize ``plant``; with the controller's ``gain`` (the law is then
+    ``MetriplecticLaw(plant.inertia, gain)``) the target axis is known too.
 
     ``time`` overrides ``plant.time`` (the nodes count sim time in integer nanoseconds).
     """
+    inertia = plant.inertia
     momentum = plant.momentum
     energy = plant.energy
-    angles = np.degrees(plant.inertia.axis_angles(momentum))
-    axis = None if gain is None else target_axis(plant.inertia, gain)
+    angles = np.degrees(inertia.axis_angles(momentum))
+    law = None if gain is None else MetriplecticLaw(inertia, gain)
+    target = None if law is None else law.target
     return RunSummary(
         time=plant.time if time is None else time,
         angular_momentum=momentum.tolist(),
@@ -91,12 +97,13 @@ def summarize(plant: RigidBodyPlant, gain: float | None = None,
         relative_energy_drift=(energy - plant.initial_energy) / plant.initial_energy,
         servo_work=plant.servo_work,
         work_estimate=plant.work_estimate,
-        principal_moments=plant.inertia.principal_moments.tolist(),
-        axis_angles_deg=angles.tolist(),
-        target_axis=axis,
-        target_direction=None if axis is None else _sign_fixed(
-            plant.inertia.principal_axes[:, axis]).tolist(),
-        alignment_deg=None if axis is None else float(angles[axis]),
-        target_momentum_norm=None if axis is None else math.sqrt(
-            2.0 * energy * plant.inertia.principal_moments[axis]),
+        principal_moments=inertia.by_paper_axis(inertia.principal_moments),
+        axis_angles_deg=inertia.by_paper_axis(angles),
+        target_axis=None if target is None else target.name,
+        target_role=None if target is None else target.role,
+        target_moment=None if target is None else target.moment,
+        target_direction=None if target is None else _sign_fixed(
+            inertia.principal_axes[:, target.index]).tolist(),
+        alignment_deg=None if target is None else float(angles[target.index]),
+        target_momentum_norm=None if law is None else law.target_momentum_norm(energy),
     )

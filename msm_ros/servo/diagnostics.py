@@ -4,8 +4,9 @@
 operations; :func:`assess` turns one window plus the latest state into a level, a reason
 and key/value pairs: input rate, latency (receive time − stamp), rejected counts by cause,
 saturation ratio, and the physics of the latest sample in the body frame: H (eq.
-H.rigidbody.L), the Casimir |L|², the angle of L to the target axis and the servo power τ·ω
-(zero for the ideal MSM, eq. tau.servo.L).
+H.rigidbody.L), the Casimir |L|², the angle of L to the target axis (named as in the paper,
+e.g. ``alignment to L(1) [deg]`` for a positive gain) and the servo power τ·ω (zero for the
+ideal MSM, eq. tau.servo.L).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.servo.input_guard import Rejection, WatchdogState
-from msm_ros.physics.metriplectic import target_axis
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['Level', 'InputWindow', 'ControllerState', 'assess']
@@ -79,10 +80,10 @@ def _physics(state: ControllerState) -> list[tuple[str, str]]:
     momentum = state.inertia.angular_momentum(state.omega)
     values = [('H [J]', f'{float(state.inertia.hamiltonian(momentum)):.9g}'),
               ('|L|^2 [N^2 m^2 s^2]', f'{float(momentum @ momentum):.9g}')]
-    axis = target_axis(state.inertia, state.gain)
-    if axis is not None:
-        angle = math.degrees(float(state.inertia.axis_angles(momentum)[axis]))
-        values.append((f'alignment to axis {axis} [deg]', f'{angle:.6g}'))
+    target = MetriplecticLaw(state.inertia, state.gain).target
+    if target is not None:
+        angle = math.degrees(float(state.inertia.axis_angles(momentum)[target.index]))
+        values.append((f'alignment to {target.name} [deg]', f'{angle:.6g}'))
     if state.torque is not None:
         values.append(('servo power tau.omega [W]', f'{float(state.torque @ state.omega):.6g}'))
     return values
