@@ -28,7 +28,7 @@ def test_only_the_target_axis_is_stable_and_the_intermediate_axis_never(gain):
 @pytest.mark.parametrize('gain,axis', [(0.1, 2), (-0.1, 0), (0.1, 0), (-0.1, 2)])
 def test_jacobian_trace_equals_the_closed_form_rate(gain, axis):
     law = MetriplecticLaw(SIGMA, gain)
-    assert linear_decay_rate(1.7, law, axis) == pytest.approx(law.decay_rate(1.7, axis),
+    assert linear_decay_rate(1.7, law, axis) == pytest.approx(law.decay_rate(1.7, axis=axis),
                                                               rel=1e-9)
 
 
@@ -44,13 +44,14 @@ def test_decay_rate_fitted_from_simulation_matches_the_jacobian_within_5_percent
 
 def test_eq023_is_the_printed_delta_p_linearization_with_two_hamiltonian_signs_flipped():
     moments, gain, rate = np.array([10.0, 5.0, 1.0]), 0.1, 0.3
-    printed = orbit_transverse_block(orbit_jacobian(rate, MetriplecticLaw(SIGMA, gain), dissipation='printed'))
+    law = MetriplecticLaw(SIGMA, gain)
+    printed = orbit_transverse_block(orbit_jacobian(rate, law, dissipation='printed'))
     paper = eq023_matrix(moments, gain / 2.0, rate)
     corrected = paper.copy()
     corrected[2, 0], corrected[2, 3] = -paper[2, 0], -paper[2, 3]  # −I₂Ω²δχ₁, −Ωδp₃
     assert np.allclose(printed, corrected, atol=1e-7)
     assert not np.allclose(printed, paper, atol=1e-3)
-    derived = orbit_transverse_block(orbit_jacobian(rate, MetriplecticLaw(SIGMA, gain)))
+    derived = orbit_transverse_block(orbit_jacobian(rate, law))
     assert abs(derived[2, 2] - gain * (10 - 5) * rate ** 2 / 10) < 1e-7  # not 2β(I₁²−I₂²)Ω²
 
 

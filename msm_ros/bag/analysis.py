@@ -15,7 +15,8 @@ at the |L| of the aligned state at the mean H; :func:`analyze` compares it with 
 least-squares slope of ln|δ| (:func:`msm_ros.physics.convergence.fit_decay`).
 
 Axes are named as in the paper (L(1) major, L(2), L(3) minor, with their moments) in every
-field and CSV column users read; see :meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`.
+field and CSV column users read
+(:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
 """
 
 from __future__ import annotations
@@ -199,8 +200,8 @@ class ReplayComparison:
 
 def replay(imu: ImuSeries, wrench: WrenchSeries, inertia: InertiaTensor,
            gain: float) -> ReplayComparison:
-    """Run eq. tau.servo.L (:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.torque`) on each IMU
-    sample and compare with the wrench that carries the same stamp: ‖Δτ‖ max and RMS."""
+    """Run eq. tau.servo.L (:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.torque`) on each
+    IMU sample and compare with the wrench that carries the same stamp: ‖Δτ‖ max and RMS."""
     imu_stamps, imu_first = np.unique(imu.stamp_ns, return_index=True)
     wrench_stamps, wrench_first = np.unique(wrench.stamp_ns, return_index=True)
     ia, ib = match_stamps(imu_stamps, wrench_stamps)

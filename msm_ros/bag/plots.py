@@ -5,7 +5,8 @@
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
 :func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
-L(2), L(3) (minor) with their moments (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
+L(2), L(3) (minor) with their moments
+(:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ stamp, so a lockstep simulator can pair them. Per accepted sample (pure pieces i
 
 Stages that are off (the default: identity mounting, zero bias, no filter, no limits) are
 skipped, and then the sample stays 3 Python floats from Imu to wrench (the torque law by
-:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.torque_floats`): ≈ 40–60 µs less CPU per sample
+:func:`~msm_ros.physics.metriplectic.metriplectic_torque_floats`): ≈ 40–60 µs less CPU per sample
 than the numpy pipeline in the running node (benchmarks/latency.py, docs/performance.md).
 
 A rejected sample (:class:`~msm_ros.servo.input_guard.Rejection`) publishes nothing, except an

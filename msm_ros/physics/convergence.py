@@ -4,8 +4,8 @@ Pure helpers on arrays (times in s, body angular momenta in N·m·s), used by
 :mod:`msm_ros.apps.paper`, :mod:`msm_ros.bag.analysis` and the stability tests. The decay is
 measured on the Casimir deficit δ = 1 − |L|²/(2H·I_k): Euler's equations conserve both H and
 |L|², so δ moves only through the servo and, near L(k), decays as exp(−r t) up to a ripple
-at twice the nutation frequency (r: :meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`);
-the angle to the axis goes as √δ.
+at twice the nutation frequency; r is
+:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`. The angle goes as √δ.
 """
 
 from __future__ import annotations

@@ -160,7 +160,7 @@ class MetriplecticLaw:
         norm = np.sqrt(2.0 * np.asarray(energy, dtype=float) * self.inertia.principal_moments[axis])
         return float(norm) if norm.ndim == 0 else norm
 
-    def decay_rate(self, momentum_norm: float, axis: int | None = None) -> float | None:
+    def decay_rate(self, momentum_norm: float, *, axis: int | None = None) -> float | None:
         """Linear rate r (1/s) at which the Casimir deficit decays near L(k) with |L| given.
 
         ``axis`` (index into ascending moments) defaults to the target axis (None for gain 0);
