@@ -55,9 +55,9 @@ def callback_cost(overrides: dict) -> float:
 def main() -> None:
     rclpy.init()
     try:
-        sigma = InertiaTensor.from_values([10.0, 5.0, 1.0])
+        servo = MetriplecticLaw(InertiaTensor.from_values([10.0, 5.0, 1.0]), 0.1)
         omega = np.array([0.1, 0.01, 0.1])
-        law = best_of(lambda _: MetriplecticLaw(sigma, 0.1).torque(omega))
+        law = best_of(lambda _: servo.torque(omega))
         default = callback_cost({})
         featured = callback_cost(FEATURES)
     finally:
