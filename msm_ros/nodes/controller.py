@@ -38,7 +38,7 @@ from sensor_msgs.msg import Imu
 from msm_ros.servo.actuator import limit_norm, limit_slew
 from msm_ros.servo.diagnostics import ControllerState, InputWindow, assess
 from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.physics.metriplectic import metriplectic_torque_floats
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import to_vector3
 from msm_ros.nodes.parameters import (ParameterSet, Spec, finite, non_negative, one_of,
@@ -240,7 +240,7 @@ class ControllerNode(Node):
             if self._correct_omega:
                 omega = self.lowpass(self.mounting.to_body(np.array(omega) - self.bias),
                                      dt).tolist()
-            torque = metriplectic_torque_floats(omega, self.inertia, p['gain'])
+            torque = MetriplecticLaw(self.inertia, p['gain']).torque_floats(omega)
             if self._shape_torque:  # slew, |τ| limit and hold projection work on numpy
                 previous = None if self.torque is None else np.array(self.torque)
                 shaped = limit_slew(np.array(torque), previous, p['slew_rate_limit'], dt)
