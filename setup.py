@@ -15,12 +15,16 @@ setup(
     ],
     # ROS 2 itself comes from the system (apt/colcon) or from the "ros" extra (PyPI wheels);
     # keeping it out of install_requires lets the same package build under colcon.
-    install_requires=['setuptools', 'numpy', 'scipy', 'mcap>=1.1', 'mcap-ros2-support>=0.5',
-                      'zstandard', 'lz4', 'matplotlib', 'PyYAML'],
+    # Upper bounds where msm_ros.compat relies on a library's internals (mcap's private
+    # StreamReader._read_record; checked at run time, with a fallback) or on a 0.x API
+    # (rosbags' rosbag2.Reader, which reads SQLite3 bags); tested: mcap 1.6, rosbags 0.11.9.
+    install_requires=['setuptools', 'numpy', 'scipy', 'mcap>=1.1,<2',
+                      'mcap-ros2-support>=0.5,<1', 'rosbags>=0.11,<0.12', 'zstandard', 'lz4',
+                      'matplotlib', 'PyYAML'],
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],
-        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros', 'rosbags>=0.11'],
+        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros'],
     },
     zip_safe=True,
     maintainer='msm_ros developers',

@@ -12,6 +12,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
+from msm_ros import compat
 from msm_ros.bag import reader
 from msm_ros.bag.cdr import IMU_TYPE, WRENCH_TYPE, Packed, decode_imu, decode_wrench_stamped
 from msm_ros.bag.errors import UnknownSchemaError
@@ -90,7 +91,7 @@ def test_chunks_of_one_message_size_skip_the_walk_and_decode_the_same(tmp_path):
     assert len(set(map(len, imu))) == 1
     bag = write(tmp_path / 'uniform.mcap', {'/imu': (IMU_TYPE, imu)}, 8192)
     with open(bag, 'rb') as stream:
-        chunks = [r for r in reader._IndexSkippingReader(stream, emit_chunks=True).records
+        chunks = [r for r in compat.mcap_stream_reader(stream).records
                   if type(r).__name__ == 'Chunk']
     first, *rest = [stream.read(size) for stream, size in map(reader.get_chunk_data_stream,
                                                               chunks)]

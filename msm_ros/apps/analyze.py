@@ -104,9 +104,9 @@ def run(options: argparse.Namespace) -> dict:
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
-    imu = bag.imu(options.imu_topic)
+    imu = bag.imu(options.imu_topic, option='--imu-topic')
     try:
-        wrench = bag.wrench(options.wrench_topic)
+        wrench = bag.wrench(options.wrench_topic, option='--wrench-topic')
     except MissingTopicError:
         if options.replay:
             raise

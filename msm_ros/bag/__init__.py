@@ -2,6 +2,39 @@
 
 Pure modules (no rclpy): :mod:`.schema` (ros2msg schema text), :mod:`.qos` (offered QoS
 YAML), :mod:`.writer` (chunked, split MCAP files), :mod:`.cdr` (numpy decoding of Imu and
-WrenchStamped), :mod:`.reader`, :mod:`.analysis`, :mod:`.plots` and the :mod:`.cli`
-``msm_analyze``. The recording node is :mod:`msm_ros.nodes.logger`.
+WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.analysis` and
+:mod:`.plots` (matplotlib, not imported here); ``msm_analyze`` is :mod:`msm_ros.apps.analyze`.
+The recording node is :mod:`msm_ros.nodes.logger`.
+
+The public API is re-exported here::
+
+    from msm_ros.bag import read_bag
+    bag = read_bag('run.mcap', topics=['/imu'])
+    omega = bag.imu('/imu').angular_velocity  # (N, 3) rad/s, body frame
 """
+
+from msm_ros.bag import analysis as _analysis
+from msm_ros.bag.analysis import *  # noqa: F401,F403 - its __all__, extended below
+from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
+                             decode_imu, decode_wrench_stamped)
+from msm_ros.bag.errors import (BagError, BagWriteError, MissingTopicError,
+                                SchemaNotFoundError, UnknownSchemaError)
+from msm_ros.bag.qos import QosOffer, offered_qos_yaml
+from msm_ros.bag.reader import STORAGES, Bag, TopicData, bag_files, read_bag
+from msm_ros.bag.schema import schema_text
+from msm_ros.bag.writer import COMPRESSIONS, BagWriter
+
+__all__ = [
+    # reading
+    'read_bag', 'bag_files', 'Bag', 'TopicData', 'STORAGES',
+    # writing
+    'BagWriter', 'COMPRESSIONS', 'schema_text', 'QosOffer', 'offered_qos_yaml',
+    # decoding
+    'ImuSeries', 'WrenchSeries', 'Packed', 'decode_imu', 'decode_wrench_stamped',
+    'IMU_TYPE', 'WRENCH_TYPE',
+    # errors
+    'BagError', 'BagWriteError', 'MissingTopicError', 'SchemaNotFoundError',
+    'UnknownSchemaError',
+    # analysis (whatever msm_ros.bag.analysis exports)
+    *_analysis.__all__,
+]

@@ -1,19 +1,28 @@
-"""Read recordings: files from ``msm_logger``, rosbag2 bag directories, bare ``.mcap`` files.
+"""Read recordings: files from ``msm_logger``, rosbag2 bag directories (MCAP or SQLite3
+storage), bare ``.mcap`` and ``.db3`` files.
 
-A bag directory is read through its ``metadata.yaml`` (``relative_file_paths``) or, without
-one, as its ``*.mcap`` files in name order. Every file is scanned linearly with mcap's
-stream reader, which needs no summary and checks the chunk CRCs, so a file cut short
-(SIGKILL, disk full) or corrupted yields every message before the break;
-:attr:`Bag.damage` says where it stopped.
+A bag directory is read through its ``metadata.yaml`` (``storage_identifier``,
+``relative_file_paths``) or, without one, as its ``*.mcap`` (else ``*.db3``) files in name
+order. Every MCAP file is scanned linearly with mcap's stream reader, which needs no summary
+and checks the chunk CRCs, so a file cut short (SIGKILL, disk full) or corrupted yields
+every message before the break; :attr:`Bag.damage` says where it stopped.
+
+SQLite3 storage (rosbag2's default before Jazzy, and its ``resilient`` preset), and bags
+of either storage with rosbag2's ``compression_mode`` file or message (zstd), are read
+through rosbags' public :class:`rosbags.rosbag2.Reader`; its raw CDR payloads go through
+the same batched decoding as messages outside MCAP chunks, so both storages give identical
+arrays (≈ 1 µs a message in rosbags and SQLite). A database SQLite cannot open (truncated,
+overwritten) is a :class:`BagError` naming the file.
 
 Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
 messages are decoded chunk by chunk straight out of the decompressed chunk
 (:class:`~msm_ros.bag.cdr.Packed`, vectorized, no object per message) and only the decoded
-arrays and log times are kept; payloads are not. Messages outside chunks are decoded in
-batches of :data:`BATCH`. Per-message Python work (mcap's ``Message`` records, or
+arrays and log times are kept; payloads are not. Messages outside chunks (and those rosbags
+reads) are decoded in batches of :data:`BATCH`. Per-message Python work (mcap's ``Message`` records, or
 ``make_reader().iter_messages()``) would cost 5–10 µs a message, so the records inside a
 chunk are located by a walk over their 9-byte headers and the Message Index records after
-each chunk are skipped unparsed.
+each chunk are skipped unparsed (through mcap's private reader hook,
+:func:`msm_ros.compat.mcap_stream_reader`, which falls back to the public reader).
 """
 
 from __future__ import annotations
@@ -24,7 +33,7 @@ from collections import Counter
 from dataclasses import dataclass, field, fields
 from io import BytesIO
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Mapping, NamedTuple
 
 import numpy as np
 import yaml
@@ -32,14 +41,15 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, McapRecord, Message, Schema
-from mcap.stream_reader import StreamReader, get_chunk_data_stream
+from mcap.stream_reader import get_chunk_data_stream
 from numpy.typing import NDArray
 
+from msm_ros import compat
 from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
                              decode_imu, decode_wrench_stamped, gather)
 from msm_ros.bag.errors import BagError, MissingTopicError, UnknownSchemaError
 
-__all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH']
+__all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH', 'STORAGES']
 
 #: progress(bytes_read, bytes_total)
 Progress = Callable[[int, int], None]
@@ -48,7 +58,12 @@ Series = ImuSeries | WrenchSeries
 BATCH = 4096
 _DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
                                                WRENCH_TYPE: decode_wrench_stamped}
-_ROS2_SCHEMAS = ('ros2msg', 'ros2idl')
+# A topic whose schema is one of these has CDR payloads of the type it names. '' is the
+# SQLite3 storage of rosbag2 before Iron, which stores no definitions (the type name and
+# serialization_format cdr say it all); an MCAP Schema record cannot have it.
+_ROS2_SCHEMAS = ('ros2msg', 'ros2idl', '')
+#: Storage identifiers (metadata.yaml) read, with their files' suffix.
+STORAGES = {'mcap': '.mcap', 'sqlite3': '.db3'}
 _RECORD = struct.Struct('<BQ')  # opcode, length: every record's header
 # Message record after its header: channel_id u16, sequence u32, log_time u64,
 # publish_time u64, then the payload.
@@ -76,60 +91,95 @@ class TopicData:
 
 @dataclass
 class Bag:
-    """What was read from one recording."""
+    """What was read from one recording: ``topics`` the topics read (all, or those asked
+    for), ``channels`` every topic in the files with its type, read or not."""
 
     paths: list[Path]
     topics: dict[str, TopicData]
     damage: list[str] = field(default_factory=list)
     profile: str = ''
+    channels: dict[str, str] = field(default_factory=dict)
+    storage: str = 'mcap'
 
-    def topic(self, name: str, type_name: str) -> TopicData:
+    def topic(self, name: str, type_name: str, *, option: str = '') -> TopicData:
         """The topic ``name`` (with or without the leading ``/``), checked to be ``type_name``.
+        The errors list the bag's topics with their types and point at those of
+        ``type_name``, as ``did you mean <option> <topic>?`` (``option``: the command-line
+        option that names the topic, if any).
 
         Raises:
-            MissingTopicError: no such topic in the bag.
+            MissingTopicError: no such topic in the bag, or it was not read.
             UnknownSchemaError: the topic has another type or a schema that is not ros2msg.
         """
-        data = self.topics.get(name) or self.topics.get('/' + name.lstrip('/'))
+        key = name if name in self.topics or name in self.channels else '/' + name.lstrip('/')
+        data = self.topics.get(key)
         if data is None:
-            raise MissingTopicError(f'topic {name!r} is not in {self.describe()}; it has '
-                                    + (', '.join(sorted(self.topics)) or 'no topics'))
+            where = (f'was not read from {self.describe()} (read_bag was given topics '
+                     f'{", ".join(sorted(self.topics)) or "none"})' if key in self.channels
+                     else f'is not in {self.describe()}')
+            raise MissingTopicError(f'topic {name!r} {where}; it has {self._listing()}'
+                                    + self._hint(type_name, option))
         if data.type_name != type_name:
             raise UnknownSchemaError(f'topic {data.topic} has type {data.type_name!r}, '
-                                     f'expected {type_name}')
+                                     f'expected {type_name}' + self._hint(type_name, option))
         if data.schema_encoding not in _ROS2_SCHEMAS:
             raise UnknownSchemaError(f'topic {data.topic}: schema encoding '
                                      f'{data.schema_encoding!r} is not a ROS 2 one')
         return data
 
-    def _series(self, name: str, type_name: str) -> Series:
-        data = self.topic(name, type_name)
+    def _listing(self) -> str:
+        return ', '.join(f'{topic} ({type_name or "no schema"})'
+                         for topic, type_name in sorted(self.channels.items())) or 'no topics'
+
+    def _hint(self, type_name: str, option: str) -> str:
+        candidates = sorted(t for t, kind in self.channels.items() if kind == type_name)
+        if not candidates:
+            return f'; none is a {type_name}'
+        prefix = option + ' ' if option else ''
+        return '; did you mean ' + ' or '.join(prefix + t for t in candidates) + '?'
+
+    def _series(self, name: str, type_name: str, option: str) -> Series:
+        data = self.topic(name, type_name, option=option)
         if data.error is not None:
             raise data.error
         return data.series
 
-    def imu(self, name: str = '/imu') -> ImuSeries:
+    def imu(self, name: str = '/imu', *, option: str = '') -> ImuSeries:
         """The decoded sensor_msgs/Imu messages of ``name``.
 
         Raises:
             MissingTopicError, UnknownSchemaError: as :meth:`topic`, or a message that does
                 not have the CDR layout of the type.
         """
-        return self._series(name, IMU_TYPE)
+        return self._series(name, IMU_TYPE, option)
 
-    def wrench(self, name: str = '/wrench') -> WrenchSeries:
+    def wrench(self, name: str = '/wrench', *, option: str = '') -> WrenchSeries:
         """The decoded geometry_msgs/WrenchStamped messages of ``name`` (raises as :meth:`imu`)."""
-        return self._series(name, WRENCH_TYPE)
+        return self._series(name, WRENCH_TYPE, option)
 
     def describe(self) -> str:
         return ', '.join(map(str, self.paths))
 
 
 def bag_files(path: str | os.PathLike) -> list[Path]:
-    """The MCAP files of a recording at ``path`` (file or bag directory), in order."""
+    """The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
+    directory), in order."""
+    return _layout(path).files
+
+
+class _Layout(NamedTuple):
+    storage: str  # a key of STORAGES
+    files: list[Path]
+    metadata: bool  # a directory with metadata.yaml
+    compressed: bool  # rosbag2's compression_mode file or message (zstd)
+
+
+def _layout(path: str | os.PathLike) -> _Layout:
+    """How the recording at ``path`` is stored."""
     path = Path(path)
     if path.is_file():
-        return [path]
+        return _Layout('sqlite3' if path.suffix == STORAGES['sqlite3'] else 'mcap', [path],
+                       False, False)
     if not path.is_dir():
         raise BagError(f'no bag at {path}')
     metadata = path / 'metadata.yaml'
@@ -138,19 +188,23 @@ def bag_files(path: str | os.PathLike) -> list[Path]:
             info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
             names = info['relative_file_paths']
             storage = info.get('storage_identifier', 'mcap')
+            compression = str(info.get('compression_mode') or 'none').lower()
         except (yaml.YAMLError, KeyError, TypeError) as err:
             raise BagError(f'{metadata} is not rosbag2 metadata: {err}') from err
-        if storage != 'mcap':
-            raise BagError(f'{path} uses storage {storage!r}; only mcap is read')
+        if storage not in STORAGES:
+            raise BagError(f'{path} uses storage {storage!r}; only '
+                           f'{" and ".join(STORAGES)} are read')
         files = [path / Path(name).name for name in names]
         missing = [str(f) for f in files if not f.is_file()]
         if missing:
             raise BagError(f'{metadata} lists files that are missing: {", ".join(missing)}')
-        return files
-    files = sorted(path.glob('*.mcap'), key=_split_index)
-    if not files:
-        raise BagError(f'{path} has neither metadata.yaml nor .mcap files')
-    return files
+        return _Layout(storage, files, True, compression in ('file', 'message'))
+    for storage, suffix in STORAGES.items():
+        files = sorted(path.glob('*' + suffix), key=_split_index)
+        if files:
+            return _Layout(storage, files, False, False)
+    raise BagError(f'{path} has neither metadata.yaml nor '
+                   + ' nor '.join(suffix for suffix in STORAGES.values()) + ' files')
 
 
 def _split_index(path: Path) -> tuple[str, int]:
@@ -158,29 +212,120 @@ def _split_index(path: Path) -> tuple[str, int]:
     return (stem, int(number)) if number.isdigit() else (path.stem, -1)
 
 
-def read_bag(path: str | os.PathLike, topics: Iterable[str] | None = None,
+def read_bag(path: str | os.PathLike, *, topics: Iterable[str] | None = None,
              progress: Progress | None = None) -> Bag:
     """Read every message (of ``topics``, if given) from the recording at ``path``.
+    ``progress(bytes_read, bytes_total)`` is called as the files are read.
 
     Raises:
-        BagError: not a bag, not an MCAP file, or not a single message readable. Damage
-            after some messages is not an error: it is listed in :attr:`Bag.damage`.
+        BagError: not a bag, not an MCAP file or SQLite3 database, or not a single message
+            readable. Damage after some messages is not an error: it is listed in
+            :attr:`Bag.damage`.
     """
-    files = bag_files(path)
+    layout = _layout(path)
     wanted = None if topics is None else {'/' + t.lstrip('/') for t in topics}
-    bag = Bag(files, {})
-    columns: dict[str, _Columns] = {}
-    expected = _expected_counts(files)
-    total = sum(f.stat().st_size for f in files)
-    done = 0
-    for file in files:
-        _FileScan(file, bag, columns, wanted, expected).run(progress, done, total)
-        done += file.stat().st_size
-    for topic in columns.values():
-        topic.finish()
+    bag = Bag(layout.files, {}, storage=layout.storage)
+    sizes = [f.stat().st_size for f in layout.files]
+    total, done = sum(sizes), 0
+    if layout.storage == 'sqlite3' or layout.compressed:
+        collect = _Collector(bag, wanted)
+        sources = ([(Path(path), total)] if layout.metadata
+                   else list(zip(layout.files, sizes)))
+        for source, size in sources:
+            _read_rosbag2(source, collect, progress, done, size, total)
+            done += size
+    else:
+        collect = _Collector(bag, wanted, _expected_counts(layout.files))
+        for file, size in zip(layout.files, sizes):
+            _FileScan(file, collect).run(progress, done, total)
+            done += size
+    collect.finish()
     if bag.damage and sum(t.count for t in bag.topics.values()) == 0:
         raise BagError('no message could be read: ' + '; '.join(bag.damage))
     return bag
+
+
+class _Collector:
+    """The topics of one recording while it is read: every channel's type in ``bag``, and
+    the :class:`_Columns` of those ``wanted`` (all if None)."""
+
+    def __init__(self, bag: Bag, wanted: set[str] | None,
+                 expected: Mapping[str, int] | None = None) -> None:
+        self.bag, self.wanted = bag, wanted
+        self.expected: Counter[str] = Counter(expected or {})
+        self.columns: dict[str, _Columns] = {}
+
+    def topic(self, where: Path, topic: str, type_name: str, encoding: str,
+              text: str) -> _Columns | None:
+        """A channel of ``topic`` seen in file ``where``: its columns if it is read."""
+        known = self.bag.channels.setdefault(topic, type_name)
+        if not self.reads(topic):
+            return None
+        if known != type_name:
+            raise UnknownSchemaError(f'{where}: topic {topic} changes type from {known} to '
+                                     f'{type_name}')
+        existing = self.columns.get(topic)
+        if existing is not None:
+            return existing
+        data = TopicData(topic, type_name, encoding, text)
+        self.bag.topics[topic] = data
+        self.columns[topic] = columns = _Columns(data, self.expected[topic])
+        return columns
+
+    def reads(self, topic: str) -> bool:
+        return self.wanted is None or topic in self.wanted
+
+    def finish(self) -> None:
+        for topic in self.columns.values():
+            topic.finish()
+
+
+#: rosbags' MessageDefinitionFormat names → schema encodings (NONE: none stored).
+_DEFINITION_ENCODING = {'MSG': 'ros2msg', 'IDL': 'ros2idl', 'NONE': ''}
+
+
+def _read_rosbag2(source: Path, collect: _Collector, progress: Progress | None, offset: int,
+                  size: int, total: int) -> None:
+    """Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression
+    of either storage): ``source`` a bag directory with metadata.yaml (split files,
+    compression) or one ``.db3`` file, ``size`` its bytes for ``progress``."""
+    from rosbags.rosbag2 import Reader, ReaderError
+    try:
+        reader = Reader(source)
+        reader.open()
+    except (ReaderError, OSError) as err:
+        raise BagError(f'{source} is not a readable rosbag2 bag: {err}') from err
+    count, last_time = 0, None
+    try:
+        read: dict[int, _Columns] = {}
+        expected = Counter()
+        for connection in reader.connections:
+            expected[connection.topic] += connection.msgcount
+        collect.expected.update(expected)
+        for connection in reader.connections:
+            columns = collect.topic(source, connection.topic, connection.msgtype,
+                                    _DEFINITION_ENCODING[connection.msgdef.format.name],
+                                    connection.msgdef.data)
+            if columns is not None:
+                read[connection.id] = columns
+        messages = max(reader.message_count, 1)
+        if read:
+            try:
+                for connection, log_time, data in reader.messages(
+                        [c for c in reader.connections if c.id in read]):
+                    read[connection.id].add_message(data, log_time)
+                    count += 1
+                    last_time = log_time
+                    if progress is not None and count % 4096 == 0:
+                        progress(offset + size * min(count, messages) // messages, total)
+            except Exception as err:  # noqa: BLE001 - a page SQLite cannot read ends the scan
+                collect.bag.damage.append(
+                    f'{source}: read {count} messages, then broke off ({type(err).__name__}: '
+                    f'{err})' + ('' if last_time is None else f' (last log time {last_time} ns)'))
+    finally:
+        reader.close()
+    if progress is not None:
+        progress(offset + size, total)
 
 
 class _Columns:
@@ -276,17 +421,6 @@ def _expected_counts(files: list[Path]) -> Counter[str]:
     return counts
 
 
-class _IndexSkippingReader(StreamReader):
-    """mcap's stream reader, skipping Message Index records unparsed: a linear scan does
-    not need them and mcap parses them entry by entry (≈ 1 µs per message)."""
-
-    def _read_record(self, opcode: int, length: int) -> McapRecord | None:
-        if opcode == Opcode.MESSAGE_INDEX:
-            self._stream.read(length)  # through the stream: the data-section CRC sees it
-            return None
-        return super()._read_record(opcode, length)
-
-
 def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64], list] | None:
     """:func:`_walk_records` of the usual chunk, one topic with messages of one size, without
     the walk: if each stride-th byte starts a Message record of the first one's length, those
@@ -325,12 +459,10 @@ def _walk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
 
 
 class _FileScan:
-    """One file read linearly into ``bag`` and the topics' ``columns``."""
+    """One MCAP file read linearly into the recording's topics."""
 
-    def __init__(self, file: Path, bag: Bag, columns: dict[str, _Columns],
-                 wanted: set[str] | None, expected: Counter[str]) -> None:
-        self.file, self.bag, self.columns, self.wanted = file, bag, columns, wanted
-        self.expected = expected
+    def __init__(self, file: Path, collect: _Collector) -> None:
+        self.file, self.collect, self.bag = file, collect, collect.bag
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, _Columns | None] = {}
         self.messages = 0
@@ -340,7 +472,7 @@ class _FileScan:
         size = self.file.stat().st_size
         good = 0  # end of the last record read whole
         with open(self.file, 'rb') as stream:
-            reader = _IndexSkippingReader(stream, emit_chunks=True, validate_crcs=True)
+            reader = compat.mcap_stream_reader(stream, validate_crcs=True)
             try:
                 for index, record in enumerate(reader.records):
                     if isinstance(record, Chunk):
@@ -406,20 +538,12 @@ class _FileScan:
         self.last_time = int(log_time[-1])
 
     def channel(self, record: Channel) -> _Columns | None:
-        if self.wanted is not None and record.topic not in self.wanted:
-            return None
         schema = self.schemas.get(record.schema_id)
         if schema is None:
-            raise UnknownSchemaError(f'{self.file}: channel {record.topic} has no schema '
-                                     f'(id {record.schema_id})')
-        existing = self.columns.get(record.topic)
-        if existing is not None:
-            if existing.data.type_name != schema.name:
-                raise UnknownSchemaError(f'{self.file}: topic {record.topic} changes type '
-                                         f'from {existing.data.type_name} to {schema.name}')
-            return existing
-        data = TopicData(record.topic, schema.name, schema.encoding,
-                         schema.data.decode('utf-8', 'replace'))
-        self.bag.topics[record.topic] = data
-        self.columns[record.topic] = columns = _Columns(data, self.expected[record.topic])
-        return columns
+            if self.collect.reads(record.topic):
+                raise UnknownSchemaError(f'{self.file}: channel {record.topic} has no schema '
+                                         f'(id {record.schema_id})')
+            self.bag.channels.setdefault(record.topic, '')
+            return None
+        return self.collect.topic(self.file, record.topic, schema.name, schema.encoding,
+                                  schema.data.decode('utf-8', 'replace'))

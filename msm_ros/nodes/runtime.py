@@ -19,14 +19,16 @@ every executable's ``main``.
 from __future__ import annotations
 
 import signal
+import warnings
 from typing import Sequence
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
+
+from msm_ros.compat import events_executor_type
 
 __all__ = ['init', 'make_executor', 'spin', 'run']
 
@@ -40,8 +42,15 @@ def init(args: Sequence[str] | None = None) -> None:
 
 
 def make_executor(events: bool = False) -> Executor:
-    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks)."""
-    return EventsExecutor() if events else SingleThreadedExecutor()
+    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks;
+    :func:`msm_ros.compat.events_executor_type`). An rclpy without the EventsExecutor gets
+    a SingleThreadedExecutor and a RuntimeWarning."""
+    executor_type = events_executor_type() if events else SingleThreadedExecutor
+    if executor_type is None:
+        warnings.warn('this rclpy has no rclpy.experimental.events_executor: spinning a '
+                      'SingleThreadedExecutor instead', RuntimeWarning, stacklevel=2)
+        executor_type = SingleThreadedExecutor
+    return executor_type()
 
 
 def spin(executor: Executor, until: Future | None = None) -> int | None:
