@@ -1,13 +1,14 @@
 """The third-party internals msm_ros relies on, in one place, each with a public-API fallback.
 
-- mcap's private ``StreamReader._read_record(opcode, length)`` (mcap 1.1–1.6): overridden so
-  that a linear scan skips Message Index records unparsed (mcap parses them entry by entry,
-  ≈ 1 µs per message, and a scan does not need them). Whether the hook behaves as expected
+- mcap's private ``StreamReader._read_record(opcode, length)`` (tested: mcap 1.6),
+  overridden so that a linear scan skips Message Index records unparsed (mcap parses them
+  entry by entry, ≈ 1 µs per message, and a scan does not need them). Whether the hook behaves as expected
   is checked once, on a small in-memory file (:func:`mcap_hook_works`); if it does not,
   :func:`mcap_stream_reader` returns mcap's plain public reader, which parses and yields
   the Message Index records (slower, same messages).
 - rclpy's experimental EventsExecutor (``rclpy.experimental.events_executor``, Jazzy):
-  :func:`events_executor_type` is the class, or None where rclpy does not have it.
+  :func:`events_executor_factory` is its factory (a function in Jazzy, building the C++
+  executor), or None where rclpy does not have it.
 
 Pure import-wise: neither mcap nor rclpy is imported when this module is (mcap and rclpy are
 imported inside the functions), so the functional core can import it without ROS.
@@ -18,10 +19,10 @@ from __future__ import annotations
 import inspect
 from functools import cache
 from io import BytesIO
-from typing import IO, Any
+from typing import IO, Any, Callable
 
 __all__ = ['mcap_stream_reader', 'mcap_hook_works', 'index_skipping_reader_type',
-           'events_executor_type']
+           'events_executor_factory']
 
 
 @cache
@@ -93,8 +94,9 @@ def mcap_stream_reader(stream: IO[bytes], *, validate_crcs: bool = True) -> Any:
     return reader_type(stream, emit_chunks=True, validate_crcs=validate_crcs)
 
 
-def events_executor_type() -> type | None:
-    """rclpy's experimental EventsExecutor class, or None if this rclpy has no
+def events_executor_factory() -> Callable[..., Any] | None:
+    """rclpy's experimental ``EventsExecutor`` (called as ``EventsExecutor(context=None)``,
+    it returns an Executor), or None if this rclpy has no
     ``rclpy.experimental.events_executor`` (imported here, on call)."""
     try:
         from rclpy.experimental.events_executor import EventsExecutor

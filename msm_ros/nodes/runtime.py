@@ -28,7 +28,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-from msm_ros.compat import events_executor_type
+from msm_ros.compat import events_executor_factory
 
 __all__ = ['init', 'make_executor', 'spin', 'run']
 
@@ -43,14 +43,14 @@ def init(args: Sequence[str] | None = None) -> None:
 
 def make_executor(events: bool = False) -> Executor:
     """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks;
-    :func:`msm_ros.compat.events_executor_type`). An rclpy without the EventsExecutor gets
-    a SingleThreadedExecutor and a RuntimeWarning."""
-    executor_type = events_executor_type() if events else SingleThreadedExecutor
-    if executor_type is None:
+    :func:`msm_ros.compat.events_executor_factory`). An rclpy without the EventsExecutor
+    gets a SingleThreadedExecutor and a RuntimeWarning."""
+    factory = events_executor_factory() if events else SingleThreadedExecutor
+    if factory is None:
         warnings.warn('this rclpy has no rclpy.experimental.events_executor: spinning a '
                       'SingleThreadedExecutor instead', RuntimeWarning, stacklevel=2)
-        executor_type = SingleThreadedExecutor
-    return executor_type()
+        factory = SingleThreadedExecutor
+    return factory()
 
 
 def spin(executor: Executor, until: Future | None = None) -> int | None:
