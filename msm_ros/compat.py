@@ -2,10 +2,10 @@
 
 - mcap's private ``StreamReader._read_record(opcode, length)`` (tested: mcap 1.6),
   overridden so that a linear scan skips Message Index records unparsed (mcap parses them
-  entry by entry, ≈ 1 µs per message, and a scan does not need them). Whether the hook behaves as expected
-  is checked once, on a small in-memory file (:func:`mcap_hook_works`); if it does not,
-  :func:`mcap_stream_reader` returns mcap's plain public reader, which parses and yields
-  the Message Index records (slower, same messages).
+  entry by entry, ≈ 1 µs per message, and a scan does not need them). Whether the hook
+  behaves as expected is checked once, on a small in-memory file (:func:`mcap_hook_works`);
+  if it does not, :func:`mcap_stream_reader` returns mcap's plain public reader, which
+  parses and yields the Message Index records (slower, same messages).
 - rclpy's experimental EventsExecutor (``rclpy.experimental.events_executor``, Jazzy):
   :func:`events_executor_factory` is its factory (a function in Jazzy, building the C++
   executor), or None where rclpy does not have it.

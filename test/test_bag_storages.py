@@ -5,19 +5,19 @@ from __future__ import annotations
 
 import json
 import sqlite3
-from dataclasses import fields
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
 import pytest
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+from test_bag_analysis import MOMENTS, trajectory
+from test_bag_reader import assert_same, payloads
 
 from msm_ros.apps.analyze import main
 from msm_ros.bag import (IMU_TYPE, WRENCH_TYPE, BagError, MissingTopicError, bag_files,
                          decode_imu, decode_wrench_stamped, read_bag)
-from test_bag_analysis import MOMENTS, trajectory
-from test_bag_reader import assert_same, payloads
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 STRING = 'std_msgs/msg/String'
@@ -85,7 +85,7 @@ def test_sqlite3_bag_reads_the_same_arrays_as_the_mcap_bag_of_the_recording(bags
         assert sqlite.topics[topic].schema_encoding == 'ros2msg'
     assert sqlite.topics['/notes'].series is None and sqlite.topics['/notes'].count == 40
     total = sum(p.stat().st_size for p in sqlite.paths)
-    assert seen[-1] == (total, total) and all(a <= b for (a, _), (b, _) in zip(seen, seen[1:]))
+    assert seen[-1] == (total, total) and all(a <= b for (a, _), (b, _) in pairwise(seen))
 
 
 def test_mcap_bag_with_rosbag2_message_compression_is_decompressed(messages, tmp_path):

@@ -12,11 +12,11 @@ import warnings
 import pytest
 from mcap.records import MessageIndex
 from mcap.stream_reader import StreamReader
+from test_bag_reader import assert_same, payloads, write
 
 from msm_ros import compat
 from msm_ros.bag.cdr import IMU_TYPE, WRENCH_TYPE, decode_imu, decode_wrench_stamped
 from msm_ros.bag.reader import read_bag
-from test_bag_reader import assert_same, payloads, write
 
 
 def test_the_hook_of_the_installed_mcap_is_detected_and_skips_only_message_indexes():
@@ -97,7 +97,8 @@ def without_byte(damage: str) -> str:
 def test_core_imports_compat_without_rclpy():
     code = ('import sys, msm_ros.compat, msm_ros.bag\n'
             "assert not [m for m in sys.modules if m.startswith('rclpy')]\n")
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            check=False)
     assert result.returncode == 0, result.stderr
 
 

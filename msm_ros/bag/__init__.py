@@ -14,7 +14,7 @@ The public API is re-exported here::
 """
 
 from msm_ros.bag import analysis as _analysis
-from msm_ros.bag.analysis import *  # noqa: F401,F403 - its __all__, extended below
+from msm_ros.bag.analysis import *  # noqa: F403 - its __all__, whatever it is (see below)
 from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
                              decode_imu, decode_wrench_stamped)
 from msm_ros.bag.errors import (BagError, BagWriteError, MissingTopicError,
@@ -35,6 +35,7 @@ __all__ = [
     # errors
     'BagError', 'BagWriteError', 'MissingTopicError', 'SchemaNotFoundError',
     'UnknownSchemaError',
-    # analysis (whatever msm_ros.bag.analysis exports)
+    # analysis: whatever msm_ros.bag.analysis exports (its names may move, e.g. to a
+    # replay module, without this list going stale)
     *_analysis.__all__,
 ]

@@ -17,11 +17,11 @@ overwritten) is a :class:`BagError` naming the file.
 Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
 messages are decoded chunk by chunk straight out of the decompressed chunk
 (:class:`~msm_ros.bag.cdr.Packed`, vectorized, no object per message) and only the decoded
-arrays and log times are kept; payloads are not. Messages outside chunks (and those rosbags
-reads) are decoded in batches of :data:`BATCH`. Per-message Python work (mcap's ``Message`` records, or
-``make_reader().iter_messages()``) would cost 5–10 µs a message, so the records inside a
-chunk are located by a walk over their 9-byte headers and the Message Index records after
-each chunk are skipped unparsed (through mcap's private reader hook,
+arrays and log times are kept; payloads are not. Messages outside chunks (and those
+rosbags reads) are decoded in batches of :data:`BATCH`. Per-message Python work (mcap's
+``Message`` records, or ``make_reader().iter_messages()``) would cost 5–10 µs a message, so
+the records inside a chunk are located by a walk over their 9-byte headers and the Message
+Index records after each chunk are skipped unparsed (through mcap's private reader hook,
 :func:`msm_ros.compat.mcap_stream_reader`, which falls back to the public reader).
 """
 
