@@ -106,8 +106,8 @@ def test_topics_asked_for_are_decoded_and_every_topic_is_listed(bags):
     recording = read_bag(bags['sqlite3'], topics=['robot/imu'])
     assert list(recording.topics) == ['/robot/imu']
     assert set(recording.channels) == {'/robot/imu', '/robot/wrench', '/notes'}
-    with pytest.raises(MissingTopicError, match=r"'/robot/wrench' was not read .* given "
-                       r"topics /robot/imu\).*did you mean /robot/wrench\?"):
+    with pytest.raises(MissingTopicError, match=r"'/robot/wrench' was not read from .*: "
+                       'read_bag was given the topics /robot/imu$'):
         recording.wrench('/robot/wrench')
 
 

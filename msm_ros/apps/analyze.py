@@ -1,6 +1,7 @@
 """``msm_analyze BAG``: summary JSON, time-series CSV and the paper's plots of a recording.
 
-BAG is a ``.mcap`` file or a bag directory (rosbag2's, with metadata.yaml, or split files).
+BAG is a ``.mcap`` or ``.db3`` file or a bag directory (rosbag2's, MCAP or SQLite3 storage,
+with metadata.yaml, or split files).
 σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
 installed config/msm.yaml). ``--replay`` runs the torque law on the recorded IMU and
 compares it with the recorded wrench. Exit status: 0 done (also for a damaged file, which
@@ -64,7 +65,7 @@ class _ProgressBar:
 
 def _parse(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog='msm_analyze', description=__doc__.split('\n')[0])
-    parser.add_argument('bag', type=Path, help='.mcap file or bag directory')
+    parser.add_argument('bag', type=Path, help='.mcap or .db3 file or bag directory')
     parser.add_argument('--output', '-o', type=Path, default=None,
                         help='folder for summary.json, timeseries.csv and plots '
                         '(default: <bag>_analysis next to the bag)')

@@ -113,12 +113,13 @@ class Bag:
         """
         key = name if name in self.topics or name in self.channels else '/' + name.lstrip('/')
         data = self.topics.get(key)
+        if data is None and key in self.channels:
+            raise MissingTopicError(f'topic {name!r} was not read from {self.describe()}: '
+                                    'read_bag was given the topics '
+                                    + (', '.join(sorted(self.topics)) or 'none'))
         if data is None:
-            where = (f'was not read from {self.describe()} (read_bag was given topics '
-                     f'{", ".join(sorted(self.topics)) or "none"})' if key in self.channels
-                     else f'is not in {self.describe()}')
-            raise MissingTopicError(f'topic {name!r} {where}; it has {self._listing()}'
-                                    + self._hint(type_name, option))
+            raise MissingTopicError(f'topic {name!r} is not in {self.describe()}; it has '
+                                    + self._listing() + self._hint(type_name, option))
         if data.type_name != type_name:
             raise UnknownSchemaError(f'topic {data.topic} has type {data.type_name!r}, '
                                      f'expected {type_name}' + self._hint(type_name, option))
@@ -298,10 +299,8 @@ def _read_rosbag2(source: Path, collect: _Collector, progress: Progress | None, 
     count, last_time = 0, None
     try:
         read: dict[int, _Columns] = {}
-        expected = Counter()
         for connection in reader.connections:
-            expected[connection.topic] += connection.msgcount
-        collect.expected.update(expected)
+            collect.expected[connection.topic] += connection.msgcount
         for connection in reader.connections:
             columns = collect.topic(source, connection.topic, connection.msgtype,
                                     _DEFINITION_ENCODING[connection.msgdef.format.name],
