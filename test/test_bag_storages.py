@@ -21,7 +21,7 @@ from msm_ros.bag import (IMU_TYPE, WRENCH_TYPE, BagError, MissingTopicError, bag
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 STRING = 'std_msgs/msg/String'
-#: Storage, rosbag2 compression: SQLite3 as Humble/Iron record it, and with zstd per
+#: Storage, rosbag2 compression: SQLite3 (Humble's and Iron's default), also with zstd per
 #: message and per file; MCAP as the reference.
 VARIANTS = {'sqlite3': (StoragePlugin.SQLITE3, CompressionMode.NONE),
             'sqlite3-zstd-message': (StoragePlugin.SQLITE3, CompressionMode.MESSAGE),
@@ -122,14 +122,16 @@ def test_bare_db3_file_and_directory_without_metadata_read_the_same(bags, tmp_pa
     assert_same(read_bag(folder).imu('/robot/imu'), reference)
 
 
-def test_sqlite3_bag_without_message_definitions_decodes_by_type_name(bags, tmp_path):
-    """Humble's and Iron's rosbag2 store no definitions (schema version < 4): the type name
-    and serialization_format cdr name the layout."""
+def test_humble_sqlite3_bag_without_message_definitions_decodes_by_type_name(bags, tmp_path):
+    """Humble's rosbag2 (SQLite3 schema version 3) stores no message definitions: the type
+    name and serialization_format cdr name the layout."""
     (db3,) = bag_files(bags['sqlite3'])
     old = tmp_path / 'humble.db3'
     old.write_bytes(db3.read_bytes())
-    with sqlite3.connect(old) as connection:
-        connection.execute('DELETE FROM message_definitions')
+    with sqlite3.connect(old) as connection:  # the schema 3 tables, as Humble writes them
+        connection.executescript('DROP TABLE message_definitions;'
+                                 'ALTER TABLE topics DROP COLUMN type_description_hash;'
+                                 "UPDATE schema SET schema_version = 3, ros_distro = 'humble';")
     recording = read_bag(old)
     assert recording.topics['/robot/imu'].schema_encoding == ''
     assert_same(recording.imu('/robot/imu'), read_bag(db3).imu('/robot/imu'))
@@ -150,6 +152,38 @@ def test_corrupt_db3_is_a_bag_error_naming_the_file(bags, tmp_path, capsys, dama
         read_bag(bag)
     assert main([str(bag), '--gain', '0.1', '-o', str(tmp_path / 'out')]) == 2
     assert 'is not a readable rosbag2 bag' in capsys.readouterr().err
+
+
+def test_messages_left_in_the_write_ahead_log_of_a_killed_recorder_are_flagged(messages,
+                                                                                tmp_path):
+    """rosbag2's resilient preset records in WAL mode; a recorder killed before it closes
+    the database leaves the last messages in ``<db3>-wal``, which rosbags does not read."""
+    imu = messages['/robot/imu'][1]
+    bag = record(tmp_path / 'resilient', {'/robot/imu': (IMU_TYPE, imu[:400])}, 'sqlite3')
+    (db3,) = bag_files(bag)
+    live = sqlite3.connect(db3)  # the recorder, still running: the WAL is not merged yet
+    try:
+        assert live.execute('PRAGMA journal_mode=WAL').fetchone() == ('wal',)
+        live.execute('PRAGMA wal_autocheckpoint=0')
+        live.executemany('INSERT INTO messages (topic_id, timestamp, data) VALUES (1, ?, ?)',
+                         [(k * 1_000_000, data) for k, data in enumerate(imu[400:], 400)])
+        live.commit()
+        killed = tmp_path / 'killed'
+        killed.mkdir()
+        for name in ('metadata.yaml', db3.name, db3.name + '-wal'):
+            (killed / name).write_bytes((bag / name).read_bytes())  # what the crash left
+    finally:
+        live.close()
+    recording = read_bag(killed)
+    assert recording.topics['/robot/imu'].count == 400
+    (note,) = recording.damage
+    assert f'{killed / db3.name}-wal: ' in note and 'write-ahead log are not read' in note
+    merged = sqlite3.connect(killed / db3.name)  # what the note says to do
+    merged.execute('PRAGMA wal_checkpoint')
+    merged.close()
+    recording = read_bag(killed)
+    assert not recording.damage
+    assert_same(recording.imu('/robot/imu'), decode_imu(imu))
 
 
 def write_trajectory(path: Path, variant: str, gain: float) -> Path:

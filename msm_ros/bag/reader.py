@@ -11,8 +11,10 @@ SQLite3 storage (rosbag2's default before Jazzy, and its ``resilient`` preset), 
 of either storage with rosbag2's ``compression_mode`` file or message (zstd), are read
 through rosbags' public :class:`rosbags.rosbag2.Reader`; its raw CDR payloads go through
 the same batched decoding as messages outside MCAP chunks, so both storages give identical
-arrays (≈ 1 µs a message in rosbags and SQLite). A database SQLite cannot open (truncated,
-overwritten) is a :class:`BagError` naming the file.
+arrays (≈ 1.5 µs a message in rosbags and SQLite). A database SQLite cannot open
+(truncated, overwritten) is a :class:`BagError` naming the file; messages a killed
+recorder left in a write-ahead log (``<file>.db3-wal``, the ``resilient`` preset) are not
+read and are listed in :attr:`Bag.damage`, with the command that merges them.
 
 Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
 messages are decoded chunk by chunk straight out of the decompressed chunk
@@ -59,8 +61,8 @@ BATCH = 4096
 _DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
                                                WRENCH_TYPE: decode_wrench_stamped}
 # A topic whose schema is one of these has CDR payloads of the type it names. '' is the
-# SQLite3 storage of rosbag2 before Iron, which stores no definitions (the type name and
-# serialization_format cdr say it all); an MCAP Schema record cannot have it.
+# SQLite3 storage of rosbag2 before Iron (schema version 3), which stores no definitions
+# (the type name and serialization_format cdr say it all); MCAP Schema records have one.
 _ROS2_SCHEMAS = ('ros2msg', 'ros2idl', '')
 #: Storage identifiers (metadata.yaml) read, with their files' suffix.
 STORAGES = {'mcap': '.mcap', 'sqlite3': '.db3'}
@@ -230,10 +232,10 @@ def read_bag(path: str | os.PathLike, *, topics: Iterable[str] | None = None,
     total, done = sum(sizes), 0
     if layout.storage == 'sqlite3' or layout.compressed:
         collect = _Collector(bag, wanted)
-        sources = ([(Path(path), total)] if layout.metadata
-                   else list(zip(layout.files, sizes)))
-        for source, size in sources:
-            _read_rosbag2(source, collect, progress, done, size, total)
+        sources = ([(Path(path), layout.files, total)] if layout.metadata
+                   else [(f, [f], size) for f, size in zip(layout.files, sizes)])
+        for source, files, size in sources:
+            _read_rosbag2(source, files, collect, progress, done, size, total)
             done += size
     else:
         collect = _Collector(bag, wanted, _expected_counts(layout.files))
@@ -285,12 +287,14 @@ class _Collector:
 _DEFINITION_ENCODING = {'MSG': 'ros2msg', 'IDL': 'ros2idl', 'NONE': ''}
 
 
-def _read_rosbag2(source: Path, collect: _Collector, progress: Progress | None, offset: int,
-                  size: int, total: int) -> None:
+def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
+                  progress: Progress | None, offset: int, size: int, total: int) -> None:
     """Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression
     of either storage): ``source`` a bag directory with metadata.yaml (split files,
-    compression) or one ``.db3`` file, ``size`` its bytes for ``progress``."""
+    compression) or one ``.db3`` file, ``files`` its storage files, ``size`` their bytes for
+    ``progress``."""
     from rosbags.rosbag2 import Reader, ReaderError
+    collect.bag.damage.extend(_unmerged_logs(files))
     try:
         reader = Reader(source)
         reader.open()
@@ -325,6 +329,21 @@ def _read_rosbag2(source: Path, collect: _Collector, progress: Progress | None, 
         reader.close()
     if progress is not None:
         progress(offset + size, total)
+
+
+def _unmerged_logs(files: list[Path]) -> list[str]:
+    """Damage notes for databases with a write-ahead log beside them: rosbag2's
+    ``resilient`` preset records in WAL mode, and a recorder that did not close the database
+    (killed, crashed) leaves its last messages in ``<file>-wal``, which rosbags (opening the
+    database immutable, read-only) does not read."""
+    notes = []
+    for file in files:
+        log = file.with_name(file.name + '-wal')
+        if file.suffix == STORAGES['sqlite3'] and log.is_file() and log.stat().st_size:
+            notes.append(f'{log}: {log.stat().st_size} bytes of write-ahead log are not read '
+                         f'(the recorder did not close {file.name}; `sqlite3 {file} '
+                         '"PRAGMA wal_checkpoint"` merges them into it)')
+    return notes
 
 
 class _Columns:
