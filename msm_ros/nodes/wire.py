@@ -1,0 +1,209 @@
+"""The nodes' wire path: sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock
+as the serialized bytes rmw carries, without building message objects.
+
+A subscription created with ``raw=True`` hands its callback the serialized message as
+``bytes``, and ``Publisher.publish`` accepts ``bytes`` as an already serialized message
+(rclpy ``publish_raw``). On that path a lockstep step costs no Header, Vector3 or Imu
+construction on take and no serialization of a message object on publish: the codecs here
+read and write the CDR directly with one precompiled :class:`struct.Struct` call each.
+
+Layout (XCDR1, what rmw writes; a 4-byte encapsulation header ``00 01 00 00`` for little
+endian, ``00 00 00 00`` for big endian, then the body, aligned from the body's start):
+``stamp.sec`` int32 at body offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a
+uint32 length n (its NUL included) at 8 and its bytes at 12, padding to a multiple of 8,
+then the float64 fields. For a given frame_id the layout is fixed, so an encoder compiles
+it once. Imu has 37 doubles: orientation x, y, z, w (0:4), its covariance (4:13), angular
+velocity (13:16, rad/s), its covariance (16:25), linear acceleration (25:28, m/s²), its
+covariance (28:37); WrenchStamped 6: force (0:3, N) and torque (3:6, N·m); Clock is a bare
+builtin_interfaces/Time (sec, nanosec). The encoders write zero padding (rmw leaves
+whatever the buffer held there; no reader looks at it). The vectorized decoder of recorded
+bags, :mod:`msm_ros.bag.cdr`, reads the same layout for whole columns of messages.
+
+Pure: imports no rclpy; ``test/test_wire.py`` holds every codec to rclpy's
+``serialize_message`` / ``deserialize_message``.
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import Sequence
+
+from msm_ros.errors import MsmError
+from msm_ros.units import NS_PER_S
+
+__all__ = ['WireError', 'ImuDecoder', 'WrenchDecoder', 'ImuEncoder', 'WrenchEncoder',
+           'encode_clock', 'CDR_LE', 'IMU_DOUBLES', 'WRENCH_DOUBLES']
+
+#: Encapsulation header of little-endian plain CDR (XCDR1), as Fast DDS writes it on x86.
+CDR_LE = b'\x00\x01\x00\x00'
+#: float64 fields of sensor_msgs/Imu and of geometry_msgs/WrenchStamped after the header.
+IMU_DOUBLES = 37
+WRENCH_DOUBLES = 6
+_HEADER_END = 4 + 12  # encapsulation + sec, nanosec, frame_id length
+_FRAME_CACHE = 64  # distinct frame_ids a decoder keeps decoded
+_CLOCK = struct.Struct('<4siI')
+_INT32 = range(-2 ** 31, 2 ** 31)
+_ZERO3 = (0.0, 0.0, 0.0)
+
+
+class WireError(MsmError, ValueError):
+    """Bytes that are not the CDR of the expected message type, or a value that cannot be
+    serialized (a stamp outside int32 seconds, a frame_id with a NUL)."""
+
+
+def _aligned(frame_length: int) -> int:
+    """Offset of the first float64 from the message start for a frame_id of
+    ``frame_length`` bytes with its NUL."""
+    return 4 + (12 + frame_length + 7) // 8 * 8
+
+
+def _split(stamp_ns: int) -> tuple[int, int]:
+    """(sec, nanosec) of a stamp in ns; :class:`WireError` when Time cannot hold it."""
+    if not isinstance(stamp_ns, int):
+        raise WireError(f'stamp must be an int of ns, got {stamp_ns!r}')
+    sec, nanosec = divmod(stamp_ns, NS_PER_S)
+    if sec not in _INT32:
+        raise WireError(f'stamp {stamp_ns} ns is outside the int32 seconds of '
+                        'builtin_interfaces/Time')
+    return sec, nanosec
+
+
+def _frame_block(frame_id: str) -> bytes:
+    """frame_id's CDR string (little endian length, bytes, NUL) and its padding to 8."""
+    if not isinstance(frame_id, str) or '\0' in frame_id:
+        raise WireError(f'frame_id must be a string without NUL, got {frame_id!r}')
+    name = frame_id.encode('utf-8') + b'\0'
+    block = struct.pack('<I', len(name)) + name  # from message offset 12 to the doubles
+    return block + bytes(_aligned(len(name)) - 12 - len(block))
+
+
+def _doubles(values: Sequence[float] | None, count: int, what: str) -> tuple[float, ...]:
+    values = (0.0,) * count if values is None else tuple(float(v) for v in values)
+    if len(values) != count:
+        raise WireError(f'{what} needs {count} values, got {len(values)}: {list(values)}')
+    return values
+
+
+class _Decoder:
+    """Stamp, frame_id and three consecutive doubles (from ``first``) of a Header-led type
+    with ``doubles`` float64 fields after the header; either byte order."""
+
+    type_name = ''
+    doubles = 0
+    first = 0
+
+    def __init__(self) -> None:
+        self._frames: dict[bytes, str] = {}
+        self._tail = 8 * self.doubles
+        self._at = 8 * self.first
+        self._orders = {1: (struct.Struct('<iII'), struct.Struct('<3d')),
+                        0: (struct.Struct('>iII'), struct.Struct('>3d'))}
+
+    def decode(self, raw: bytes) -> tuple[int, str, float, float, float]:
+        """(stamp ns, frame_id, x, y, z) of one serialized message; :class:`WireError` when
+        ``raw`` is not that type's CDR."""
+        try:  # byte 0 is 0 for plain CDR, byte 1 bit 0 the byte order (1: little endian)
+            head, vector = self._orders[raw[1] + 256 * raw[0]]
+            sec, nanosec, length = head.unpack_from(raw, 4)
+        except (KeyError, IndexError, struct.error):
+            raise WireError(f'{self.type_name}: not plain CDR (encapsulation '
+                            f'{bytes(raw[:4]).hex()}, {len(raw)} bytes)') from None
+        base = _aligned(length)
+        if length < 1 or len(raw) != base + self._tail or raw[_HEADER_END + length - 1]:
+            raise WireError(f'{self.type_name}: {len(raw)} bytes with a frame_id of {length} '
+                            f'bytes do not have the CDR layout of the type '
+                            f'({_aligned(max(length, 1)) + self._tail} bytes)')
+        name = raw[_HEADER_END:_HEADER_END + length - 1]
+        frame = self._frames.get(name)
+        if frame is None:
+            frame = self._remember(name)
+        x, y, z = vector.unpack_from(raw, base + self._at)
+        return sec * NS_PER_S + nanosec, frame, x, y, z
+
+    def _remember(self, name: bytes) -> str:
+        try:
+            frame = name.decode('utf-8')
+        except UnicodeDecodeError:
+            raise WireError(f'{self.type_name}: frame_id {name!r} is not UTF-8') from None
+        if len(self._frames) >= _FRAME_CACHE:
+            self._frames.clear()
+        self._frames[name] = frame
+        return frame
+
+
+class ImuDecoder(_Decoder):
+    """``decode(raw) -> (stamp_ns, frame_id, ωx, ωy, ωz)`` of a serialized sensor_msgs/Imu:
+    the angular velocity in rad/s in the frame ``frame_id``; nothing else is read."""
+
+    type_name = 'sensor_msgs/msg/Imu'
+    doubles = IMU_DOUBLES
+    first = 13
+
+
+class WrenchDecoder(_Decoder):
+    """``decode(raw) -> (stamp_ns, frame_id, τx, τy, τz)`` of a serialized
+    geometry_msgs/WrenchStamped: the torque in N·m in the frame ``frame_id`` (force unread)."""
+
+    type_name = 'geometry_msgs/msg/WrenchStamped'
+    doubles = WRENCH_DOUBLES
+    first = 3
+
+
+class WrenchEncoder:
+    """``encode(stamp_ns, τx, τy, τz) -> bytes``: a WrenchStamped in ``frame_id`` with torque
+    τ (N·m) and zero force, ready for ``publisher.publish``."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self._block = _frame_block(frame_id) + bytes(24)  # the zero force follows the frame
+        self._pack = struct.Struct(f'<4siI{len(self._block)}s3d').pack
+
+    def encode(self, stamp_ns: int, tx: float, ty: float, tz: float) -> bytes:
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        try:
+            return self._pack(CDR_LE, sec, nanosec, self._block, tx, ty, tz)
+        except struct.error:
+            _split(stamp_ns)
+            raise WireError(f'torque ({tx!r}, {ty!r}, {tz!r}) N·m is not 3 floats') from None
+
+
+class ImuEncoder:
+    """``encode(stamp_ns, orientation, angular_velocity, linear_acceleration=(0, 0, 0))
+    -> bytes``: an Imu in ``frame_id`` with the attitude quaternion (x, y, z, w) of that frame
+    in the world frame, ω in rad/s and a in m/s², and the covariances fixed here (9 values
+    each, row-major; zero by default; REP-145: element 0 = −1 marks a quantity not
+    reported)."""
+
+    def __init__(self, frame_id: str, *, orientation_covariance: Sequence[float] | None = None,
+                 angular_velocity_covariance: Sequence[float] | None = None,
+                 linear_acceleration_covariance: Sequence[float] | None = None) -> None:
+        self.frame_id = frame_id
+        self._block = _frame_block(frame_id)
+        covariances = [struct.pack('<9d', *_doubles(values, 9, name)) for name, values in (
+            ('orientation_covariance', orientation_covariance),
+            ('angular_velocity_covariance', angular_velocity_covariance),
+            ('linear_acceleration_covariance', linear_acceleration_covariance))]
+        self._orientation_cov, self._angular_cov, self._linear_cov = covariances
+        self._pack = struct.Struct(f'<4siI{len(self._block)}s4d72s3d72s3d72s').pack
+
+    def encode(self, stamp_ns: int, orientation: Sequence[float],
+               angular_velocity: Sequence[float],
+               linear_acceleration: Sequence[float] = _ZERO3) -> bytes:
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        try:
+            return self._pack(CDR_LE, sec, nanosec, self._block, *orientation,
+                              self._orientation_cov, *angular_velocity, self._angular_cov,
+                              *linear_acceleration, self._linear_cov)
+        except struct.error:
+            _split(stamp_ns)
+            raise WireError(f'orientation {orientation!r} (4 floats), angular velocity '
+                            f'{angular_velocity!r} and linear acceleration '
+                            f'{linear_acceleration!r} (3 floats each) do not fit an Imu'
+                            ) from None
+
+
+def encode_clock(stamp_ns: int) -> bytes:
+    """A rosgraph_msgs/Clock at ``stamp_ns`` (the sim time, ns), ready for ``publish``."""
+    sec, nanosec = _split(stamp_ns)
+    return _CLOCK.pack(CDR_LE, sec, nanosec)
+
