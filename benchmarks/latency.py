@@ -2,12 +2,15 @@
 
 This process publishes sensor_msgs/Imu at a fixed rate (steady-clock timer, the QoS of the
 simulator) and times every WrenchStamped that comes back with the same stamp. The far end is
-either a raw echo (``pingpong.py --role echo``: copies the stamp, nothing else) or the
-installed ``msm_controller``; both spin the same EventsExecutor (msm_ros.nodes.runtime).
-The far end's CPU comes from /proc/<pid>/stat over the measured window, so the raw echo's
-CPU is what rclpy alone costs at that rate.
+either a raw echo (``pingpong.py --role echo``: copies the stamp, nothing else), the
+installed ``msm_controller``, or its per-sample work on the wire path (``wire``:
+benchmarks/wire_nodes.py, raw subscription and serialized wrench, msm_ros.nodes.wire); all
+spin the same EventsExecutor (msm_ros.nodes.runtime). The far end's CPU comes from
+/proc/<pid>/stat over the measured window, so the raw echo's CPU is what rclpy alone costs
+at that rate; the target compares the controller with the echo of the same run.
 
     python benchmarks/latency.py [--rates 200 1000 2000] [--seconds 5]
+                                 [--targets raw controller wire]
 """
 
 from __future__ import annotations
@@ -28,7 +31,12 @@ from harness import BIN, cpu_seconds, emit, isolate_dds, make_executor, percenti
 from msm_ros.nodes.simulator import RELIABLE
 
 _PINGPONG = str(Path(__file__).with_name('pingpong.py'))
-_TOPICS = {'raw': ('ping_imu', 'ping_wrench'), 'controller': ('imu', 'wrench')}
+_WIRE = str(Path(__file__).with_name('wire_nodes.py'))
+_TOPICS = {'raw': ('ping_imu', 'ping_wrench'), 'controller': ('imu', 'wrench'),
+           'wire': ('imu', 'wrench')}
+_FAR_END = {'raw': (sys.executable, _PINGPONG, '--role', 'echo', '--executor', 'events'),
+            'controller': (str(BIN / 'msm_controller'),),
+            'wire': (sys.executable, _WIRE, '--role', 'controller')}
 
 
 class Source(Node):
@@ -68,8 +76,7 @@ class Source(Node):
 
 def measure(target: str, rate: float, seconds: float) -> dict:
     imu_topic, wrench_topic = _TOPICS[target]
-    argv = (sys.executable, _PINGPONG, '--role', 'echo', '--executor', 'events') \
-        if target == 'raw' else (str(BIN / 'msm_controller'),)
+    argv = _FAR_END[target]
     executor = make_executor('events')
     source = Source(rate, imu_topic, wrench_topic)
     executor.add_node(source)
@@ -100,13 +107,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--rates', type=float, nargs='+', default=[200.0, 1000.0, 2000.0])
     parser.add_argument('--seconds', type=float, default=5.0)
+    parser.add_argument('--targets', nargs='+', choices=tuple(_TOPICS), default=list(_TOPICS),
+                        help='far ends, measured in this order at each rate')
     args = parser.parse_args()
     isolate_dds()
     rclpy.init(args=['latency', '--ros-args', '--log-level', 'warn'])
     rows = []
     try:
         for rate in args.rates:
-            for target in ('raw', 'controller'):
+            for target in args.targets:
                 row = {'target': target, **measure(target, rate, args.seconds)}
                 rows.append(row)
                 print(f'{target:10s} {rate:6.0f} Hz: latency p50 {row["p50_ms"]:.3f} ms, '
@@ -117,14 +126,19 @@ def main() -> None:
         rclpy.try_shutdown()
     by = {(r['target'], r['rate_hz']): r for r in rows}
     figures = {}
-    if ('raw', 1000.0) in by and ('controller', 1000.0) in by:
-        raw, ctl = by[('raw', 1000.0)], by[('controller', 1000.0)]
-        figures = {'p99_ratio_1khz': ctl['p99_ms'] / raw['p99_ms'],
-                   'controller_cpu_1khz': ctl['cpu_core_fraction'],
-                   'raw_cpu_1khz': raw['cpu_core_fraction']}
-        print(f'1 kHz: controller p99 ÷ raw echo p99 = {figures["p99_ratio_1khz"]:.2f}; '
-              f'controller CPU {100 * ctl["cpu_core_fraction"]:.1f}% '
-              f'(rclpy echo alone {100 * raw["cpu_core_fraction"]:.1f}%)')
+    for rate in args.rates:  # like for like: each far end against the echo of this run
+        raw = by.get(('raw', rate))
+        for target in ('controller', 'wire'):
+            far = by.get((target, rate))
+            if raw is None or far is None:
+                continue
+            name = f'{target}_{rate:g}hz'
+            figures[f'{name}_p99_ratio'] = far['p99_ms'] / raw['p99_ms']
+            figures[f'{name}_cpu_ratio'] = far['cpu_core_fraction'] / raw['cpu_core_fraction']
+            print(f'{rate:g} Hz: {target} ÷ raw echo: p99 {figures[f"{name}_p99_ratio"]:.2f}, '
+                  f'CPU {figures[f"{name}_cpu_ratio"]:.2f} '
+                  f'({100 * far["cpu_core_fraction"]:.1f}% vs {100 * raw["cpu_core_fraction"]:.1f}%'
+                  ' of a core)')
     emit('latency', rows=rows, **figures)
 
 

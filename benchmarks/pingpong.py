@@ -7,11 +7,17 @@ with the physics and the torque law in the callbacks. Both are measured
 * across two processes (echo / controller in a child process, same executor type), and
 * inside one process (both nodes in one executor: the composition of ``msm_graph``),
 
-and the ratio lockstep ÷ raw is printed for each, plus msm_graph ÷ raw two-process
-ping-pong (the issue-6 target, ≥ 0.9). Trials alternate raw and lockstep runs; figures and
-per-trial ratios are medians over the trials.
+and the ratio lockstep ÷ raw ping-pong of the same process layout is printed for each (the
+targets, ≥ 0.9), plus msm_graph ÷ raw two-process ping-pong for information.
+
+The wire path (:mod:`msm_ros.nodes.wire`) is measured in the same trials: the ping-pong
+with raw subscriptions and serialized bytes published (``wire_*_process``), and the
+lockstep loop with the copy of the nodes' per-step work on that path
+(benchmarks/wire_nodes.py, ``wire_lockstep_*``), each against the raw ping-pong above.
+Trials alternate the runs; figures and per-trial ratios are medians over the trials.
 
     python benchmarks/pingpong.py [--executor single|events] [--rounds 2000] [--trials 3]
+                                  [--no-wire]
 """
 
 from __future__ import annotations
@@ -33,35 +39,46 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 import harness
+from wire_nodes import WireController, WireSimulator
 from harness import (EXECUTORS, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn,
                      spin_while, stop)
 from msm_ros.nodes import runtime
 from msm_ros.nodes.simulator import RELIABLE
+from msm_ros.nodes.wire import ImuDecoder, ImuEncoder, WrenchDecoder, WrenchEncoder
 
+_QUATERNION, _OMEGA = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)  # the Pinger's Imu
 _RESEND = 0.1  # s between re-sends of the first ping until discovery completes
 _TIMEOUT = 120.0
 
 
 class Echo(Node):
-    """The raw controller: copies the Imu stamp into a preallocated WrenchStamped."""
+    """The raw controller: copies the Imu stamp into a preallocated WrenchStamped, or with
+    ``wire`` decodes the serialized Imu and publishes the encoded wrench bytes."""
 
-    def __init__(self) -> None:
+    def __init__(self, wire: bool = False) -> None:
         super().__init__('raw_echo')
         self._out = WrenchStamped()
         self._out.header.frame_id = 'body'
+        self._decoder, self._encoder = ImuDecoder(), WrenchEncoder('body')
         self._pub = self.create_publisher(WrenchStamped, 'ping_wrench', RELIABLE)
-        self.create_subscription(Imu, 'ping_imu', self._on_imu, qos_profile_sensor_data)
+        self.create_subscription(Imu, 'ping_imu', self._on_raw if wire else self._on_imu,
+                                 qos_profile_sensor_data, raw=wire)
 
     def _on_imu(self, msg: Imu) -> None:
         self._out.header.stamp = msg.header.stamp
         self._pub.publish(self._out)
 
+    def _on_raw(self, raw: bytes) -> None:
+        self._pub.publish(self._encoder.encode(self._decoder.decode(raw)[0], 0.0, 0.0, 0.0))
+
 
 class Pinger(Node):
     """The raw simulator: sends ping k+1 when the reply to ping k arrives; times each trip."""
 
-    def __init__(self, rounds: int) -> None:
+    def __init__(self, rounds: int, wire: bool = False) -> None:
         super().__init__('raw_pinger')
+        self._wire = wire
+        self._imu, self._wrench = ImuEncoder('body'), WrenchDecoder()
         self.rounds = rounds
         self.cpu: Callable[[], float] = time.process_time  # CPU clock of the whole exchange
         self.cpu_first = self.cpu_last = 0.0
@@ -71,17 +88,23 @@ class Pinger(Node):
         self._msg = Imu()
         self._msg.header.frame_id = 'body'
         self._pub = self.create_publisher(Imu, 'ping_imu', RELIABLE)
-        self.create_subscription(WrenchStamped, 'ping_wrench', self._on_reply, RELIABLE)
+        self.create_subscription(WrenchStamped, 'ping_wrench', self._on_reply, RELIABLE,
+                                 raw=wire)
         self._handshake = self.create_timer(_RESEND, self._send)
         self._send()
 
     def _send(self) -> None:
-        self._msg.header.stamp.nanosec = self.count
+        if self._wire:
+            sample = self._imu.encode(self.count, _QUATERNION, _OMEGA)
+        else:
+            self._msg.header.stamp.nanosec = self.count
+            sample = self._msg
         self._sent = time.perf_counter()
-        self._pub.publish(self._msg)
+        self._pub.publish(sample)
 
-    def _on_reply(self, msg: WrenchStamped) -> None:
-        if msg.header.stamp.nanosec != self.count or self.done:
+    def _on_reply(self, msg: WrenchStamped | bytes) -> None:
+        stamp = self._wrench.decode(msg)[0] if self._wire else msg.header.stamp.nanosec
+        if stamp != self.count or self.done:
             return
         now = time.perf_counter()
         if self.count == 0:
@@ -130,28 +153,37 @@ def _exchange(kind: str, nodes: list[Node], child_role: str | None
         executor.shutdown()
 
 
-def raw_pingpong(kind: str, rounds: int, separate: bool) -> dict:
-    """Round trips/s of the raw exchange, echo in a child process or in this executor."""
-    pinger = Pinger(rounds)
-    with _exchange(kind, [pinger] if separate else [pinger, Echo()],
-                   'echo' if separate else None) as (executor, child):
+def raw_pingpong(kind: str, rounds: int, separate: bool, wire: bool = False) -> dict:
+    """Round trips/s of the raw exchange, echo in a child process or in this executor;
+    with ``wire`` on raw subscriptions and serialized bytes."""
+    pinger = Pinger(rounds, wire)
+    with _exchange(kind, [pinger] if separate else [pinger, Echo(wire)],
+                   _role('echo', wire) if separate else None) as (executor, child):
         pinger.cpu = lambda: _cpu(child)
         spin_while(executor, lambda: not pinger.done, _TIMEOUT)
         return pinger.figures()
 
 
-def lockstep(kind: str, steps: int, separate: bool) -> dict:
-    """Lockstep steps/s of SimulatorNode + ControllerNode (paper defaults, control period 0.1 s).
+def _role(name: str, wire: bool) -> str:
+    return f'wire_{name}' if wire else name
+
+
+def lockstep(kind: str, steps: int, separate: bool, wire: bool = False) -> dict:
+    """Lockstep steps/s of SimulatorNode + ControllerNode (paper defaults, control period 0.1 s),
+    or with ``wire`` of their copy on the wire path (benchmarks/wire_nodes.py).
 
     Timed from the first completed step (after discovery) to the end of ``duration``.
     """
-    from msm_ros.nodes.controller import ControllerNode
-    from msm_ros.nodes.simulator import SimulatorNode
-    simulator = SimulatorNode(parameter_overrides=[
-        Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
-        Parameter('dt', value=0.1)])
-    with _exchange(kind, [simulator] if separate else [simulator, ControllerNode()],
-                   'controller' if separate else None) as (executor, child):
+    if wire:
+        simulator: Node = WireSimulator(0.1 * steps)
+    else:
+        from msm_ros.nodes.simulator import SimulatorNode
+        simulator = SimulatorNode(parameter_overrides=[
+            Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
+            Parameter('dt', value=0.1)])
+    nodes = [simulator] if separate else [simulator, _controller(wire)]
+    with _exchange(kind, nodes, _role('controller', wire) if separate else None
+                   ) as (executor, child):
         spin_while(executor, lambda: simulator.steps < 1, _TIMEOUT)
         start, first, cpu = time.perf_counter(), simulator.steps, _cpu(child)
         executor.spin_until_future_complete(simulator.finished, timeout_sec=_TIMEOUT)
@@ -163,11 +195,21 @@ def lockstep(kind: str, steps: int, separate: bool) -> dict:
                 'missed_replies': simulator.missed_replies}
 
 
+def _controller(wire: bool) -> Node:
+    if wire:
+        return WireController()
+    from msm_ros.nodes.controller import ControllerNode
+    return ControllerNode()
+
+
+_ROLES = ('echo', 'controller', 'wire_echo', 'wire_controller')
+
+
 def serve(role: str, kind: str) -> None:
     """Child process: the echo or the MSM controller, spun as the msm_ros mains spin."""
-    from msm_ros.nodes.controller import ControllerNode
     runtime.init()
-    harness.serve(Echo() if role == 'echo' else ControllerNode(), kind)
+    wire = role.startswith('wire_')
+    harness.serve(Echo(wire) if role.endswith('echo') else _controller(wire), kind)
 
 
 def main() -> None:
@@ -176,49 +218,72 @@ def main() -> None:
     parser.add_argument('--rounds', type=int, default=2000,
                         help='round trips (and lockstep steps) per measurement')
     parser.add_argument('--trials', type=int, default=3, help='interleaved trials per run')
-    parser.add_argument('--role', choices=('echo', 'controller'), help=argparse.SUPPRESS)
+    parser.add_argument('--no-wire', action='store_true',
+                        help='skip the wire-path variants (msm_ros.nodes.wire)')
+    parser.add_argument('--role', choices=_ROLES, help=argparse.SUPPRESS)
     args = parser.parse_args()
     isolate_dds()
     if args.role:
         serve(args.role, args.executor)
         return
     rclpy.init(args=['pingpong', '--ros-args', '--log-level', 'warn'])
+    runs = {key: spec for key, spec in MEASUREMENTS.items() if not (args.no_wire and spec[2])}
     trials: list[dict] = []
-    try:  # interleaved, so that a burst of load on the shared machine hits both sides
+    try:  # interleaved, so that a burst of load on the shared machine hits every variant
         for _ in range(args.trials):
-            trial = {'raw_two_process': raw_pingpong(args.executor, args.rounds, True),
-                     'lockstep_two_process': lockstep(args.executor, args.rounds, True),
-                     'raw_one_process': raw_pingpong(args.executor, args.rounds, False),
-                     'lockstep_graph': lockstep(args.executor, args.rounds, False)}
-            trial['ratio_two_process'] = (trial['lockstep_two_process']['steps_per_s']
-                                          / trial['raw_two_process']['round_trips_per_s'])
-            trial['ratio_graph'] = (trial['lockstep_graph']['steps_per_s']
-                                    / trial['raw_one_process']['round_trips_per_s'])
-            trial['ratio_graph_vs_raw_two_process'] = (
-                trial['lockstep_graph']['steps_per_s']
-                / trial['raw_two_process']['round_trips_per_s'])
+            trial = {key: measure(args.executor, args.rounds, separate, wire)
+                     for key, (measure, separate, wire) in runs.items()}
+            trial.update({name: _rate(trial[top]) / _rate(trial[bottom])
+                          for name, (top, bottom) in RATIOS.items()
+                          if top in trial and bottom in trial})
             trials.append(trial)
     finally:
         rclpy.try_shutdown()
     result = {key: _median(trials, key) for key in trials[0]}
-    raw2, raw1 = result['raw_two_process'], result['raw_one_process']
-    loop2, loop1 = result['lockstep_two_process'], result['lockstep_graph']
     print(f'executor {args.executor}, median of {args.trials} interleaved trials of '
           f'{args.rounds} rounds')
-    print(f'two processes: raw ping-pong {raw2["round_trips_per_s"]:6.0f} round trips/s '
-          f'(p50 {raw2["p50_ms"]:.3f} ms, p99 {raw2["p99_ms"]:.3f} ms); '
-          f'msm_simulator+msm_controller lockstep {loop2["steps_per_s"]:6.0f} steps/s; '
-          f'ratio {result["ratio_two_process"]:.3f}')
-    print(f'one process:   raw ping-pong {raw1["round_trips_per_s"]:6.0f} round trips/s '
-          f'(p50 {raw1["p50_ms"]:.3f} ms, p99 {raw1["p99_ms"]:.3f} ms); '
-          f'msm_graph lockstep {loop1["steps_per_s"]:6.0f} steps/s; '
-          f'ratio {result["ratio_graph"]:.3f}')
-    print(f'msm_graph ÷ raw two-process ping-pong: {result["ratio_graph_vs_raw_two_process"]:.3f}')
-    print(f'CPU per exchange (both sides, load-independent): raw {raw2["cpu_us_per_trip"]:.0f} µs '
-          f'(2 proc) / {raw1["cpu_us_per_trip"]:.0f} µs (1 proc); lockstep '
-          f'{loop2["cpu_us_per_step"]:.0f} µs (2 proc) / {loop1["cpu_us_per_step"]:.0f} µs '
-          f'(msm_graph)')
+    for key, figures in result.items():
+        if isinstance(figures, dict):
+            print(f'{key:28s} {_rate(figures):6.0f}/s, CPU {_cpu_us(figures):4.0f} µs per '
+                  'exchange (both sides)')
+    for name, (top, bottom) in RATIOS.items():
+        if name in result:
+            print(f'{name:36s} {result[name]:.3f}  ({top} ÷ {bottom})')
     emit('pingpong', executor=args.executor, rounds=args.rounds, trials=args.trials, **result)
+
+
+#: key → (measurement, across two processes, on the wire path)
+MEASUREMENTS = {
+    'raw_two_process': (raw_pingpong, True, False),
+    'lockstep_two_process': (lockstep, True, False),
+    'wire_two_process': (raw_pingpong, True, True),
+    'wire_lockstep_two_process': (lockstep, True, True),
+    'raw_one_process': (raw_pingpong, False, False),
+    'lockstep_graph': (lockstep, False, False),
+    'wire_one_process': (raw_pingpong, False, True),
+    'wire_lockstep_graph': (lockstep, False, True),
+}
+#: per-trial ratio → (numerator, denominator): like for like, the same process layout,
+#: except the informative msm_graph ÷ two-process ping-pong
+RATIOS = {
+    'ratio_two_process': ('lockstep_two_process', 'raw_two_process'),
+    'ratio_graph': ('lockstep_graph', 'raw_one_process'),
+    'ratio_graph_vs_raw_two_process': ('lockstep_graph', 'raw_two_process'),
+    'wire_ratio_pingpong_two_process': ('wire_two_process', 'raw_two_process'),
+    'wire_ratio_pingpong_one_process': ('wire_one_process', 'raw_one_process'),
+    'wire_ratio_two_process': ('wire_lockstep_two_process', 'raw_two_process'),
+    'wire_ratio_graph': ('wire_lockstep_graph', 'raw_one_process'),
+    'wire_ratio_two_process_vs_wire': ('wire_lockstep_two_process', 'wire_two_process'),
+    'wire_ratio_graph_vs_wire': ('wire_lockstep_graph', 'wire_one_process'),
+}
+
+
+def _rate(figures: dict) -> float:
+    return figures.get('steps_per_s', figures.get('round_trips_per_s'))
+
+
+def _cpu_us(figures: dict) -> float:
+    return figures.get('cpu_us_per_step', figures.get('cpu_us_per_trip'))
 
 
 def _median(trials: list[dict], key: str):

@@ -1,10 +1,14 @@
 """``make bench``: every benchmark as a subprocess, medians of repeated runs, one table.
 
 Each figure is computed inside one run against a baseline measured in the same run (the
-machine is shared and noisy); the table shows the median over the repeats and the spread
-(min–max). Nothing here is a test: targets are reported, not asserted.
+machine is shared and noisy), like for like: a lockstep loop against the raw ping-pong of
+the same process layout, the controller's CPU against the raw rclpy echo spun the same
+way. The table shows the median over the repeats and the spread (min–max); it is printed
+and written into docs/performance.md between ``<!-- bench:begin -->`` and
+``<!-- bench:end -->`` (the rest of that page is prose). Nothing here is a test: targets
+are reported ("met": yes / no), not asserted.
 
-    python benchmarks/run_all.py [--repeats 3] [--quick]
+    python benchmarks/run_all.py [--repeats 3] [--quick] [--only pingpong latency] [--no-page]
 """
 
 from __future__ import annotations
@@ -20,6 +24,9 @@ from pathlib import Path
 from typing import Callable
 
 HERE = Path(__file__).resolve().parent
+#: The page that holds the current table, between the two markers (the rest is prose).
+PAGE = HERE.parent / 'docs' / 'performance.md'
+BEGIN, END = '<!-- bench:begin -->', '<!-- bench:end -->'
 
 Extract = Callable[[dict], float | None]
 
@@ -77,41 +84,85 @@ def _scaled(result: dict, figure: str, key: str, at: int, field: str) -> float |
     return None
 
 
+def _rate(variant: str) -> Extract:
+    """Round trips/s or steps/s of a pingpong.py variant."""
+    def get(result: dict) -> float | None:
+        figures = result[variant]
+        return figures.get('steps_per_s', figures.get('round_trips_per_s'))
+    return get
+
+
+def _field(key: str, field: str) -> Extract:
+    return lambda r: r[key][field]
+
+
+def _percent(rate: float, target: str) -> Extract:
+    return lambda r: 100 * _latency(rate, target, 'cpu_core_fraction')(r)
+
+
+def _figure(name: str) -> Extract:
+    return lambda r: r[name]
+
+
+_NINE_TENTHS = '≥ 0.9 × raw ping-pong, {}'
+
 ROWS = [
-    row('lockstep steps/s, msm_graph (one process, EventsExecutor)', 'pingpong', 'steps/s',
-        lambda r: r['lockstep_graph']['steps_per_s'],
-        lambda r: r['raw_two_process']['round_trips_per_s'],
-        lambda r: r['ratio_graph_vs_raw_two_process'],
-        '≥ 0.9 × raw ping-pong (2 proc)', lambda x: x >= 0.9),
+    # like for like: each loop against the raw ping-pong of its own process layout, same run
     row('lockstep steps/s, msm_simulator + msm_controller (2 proc)', 'pingpong', 'steps/s',
-        lambda r: r['lockstep_two_process']['steps_per_s'],
-        lambda r: r['raw_two_process']['round_trips_per_s'],
-        lambda r: r['ratio_two_process'], 'like for like (2 proc)'),
-    row('lockstep steps/s, msm_graph vs raw ping-pong in one process', 'pingpong', 'steps/s',
-        lambda r: r['lockstep_graph']['steps_per_s'],
-        lambda r: r['raw_one_process']['round_trips_per_s'],
-        lambda r: r['ratio_graph'], 'like for like (1 proc)'),
+        _rate('lockstep_two_process'), _rate('raw_two_process'), _figure('ratio_two_process'),
+        _NINE_TENTHS.format('2 proc'), lambda x: x >= 0.9),
+    row('lockstep steps/s, msm_graph (1 proc)', 'pingpong', 'steps/s',
+        _rate('lockstep_graph'), _rate('raw_one_process'), _figure('ratio_graph'),
+        _NINE_TENTHS.format('1 proc'), lambda x: x >= 0.9),
+    row('  msm_graph against the raw ping-pong across 2 proc (not like for like)', 'pingpong',
+        'steps/s', _rate('lockstep_graph'), _rate('raw_two_process'),
+        _figure('ratio_graph_vs_raw_two_process')),
+    row('  CPU per step, both sides, msm_simulator + msm_controller (baseline: raw, 2 proc)',
+        'pingpong', 'µs', _field('lockstep_two_process', 'cpu_us_per_step'),
+        _field('raw_two_process', 'cpu_us_per_trip')),
+    row('  CPU per step, msm_graph (baseline: raw, 1 proc)', 'pingpong', 'µs',
+        _field('lockstep_graph', 'cpu_us_per_step'),
+        _field('raw_one_process', 'cpu_us_per_trip')),
+    # the wire path (msm_ros.nodes.wire), same runs: what raw bytes buy
+    row('wire path: raw ping-pong on bytes (raw=True, serialized publish), 2 proc', 'pingpong',
+        'trips/s', _rate('wire_two_process'), _rate('raw_two_process'),
+        _figure('wire_ratio_pingpong_two_process')),
+    row('wire path: raw ping-pong on bytes, 1 proc', 'pingpong', 'trips/s',
+        _rate('wire_one_process'), _rate('raw_one_process'),
+        _figure('wire_ratio_pingpong_one_process')),
+    row('wire path: lockstep, copy of the nodes on bytes, 2 proc (baseline: raw ping-pong)',
+        'pingpong', 'steps/s', _rate('wire_lockstep_two_process'), _rate('raw_two_process'),
+        _figure('wire_ratio_two_process')),
+    row('wire path: lockstep, copy of the nodes on bytes, 1 proc (baseline: raw ping-pong)',
+        'pingpong', 'steps/s', _rate('wire_lockstep_graph'), _rate('raw_one_process'),
+        _figure('wire_ratio_graph')),
+    row('  the same, 1 proc, against the ping-pong on bytes', 'pingpong', 'steps/s',
+        _rate('wire_lockstep_graph'), _rate('wire_one_process'),
+        _figure('wire_ratio_graph_vs_wire')),
+    row('  CPU per step, copy of the nodes on bytes, 1 proc (baseline: msm_graph)', 'pingpong',
+        'µs', _field('wire_lockstep_graph', 'cpu_us_per_step'),
+        _field('lockstep_graph', 'cpu_us_per_step')),
     row('raw ping-pong round trips/s, SingleThreadedExecutor (2 proc)', 'pingpong_single',
-        'trips/s', lambda r: r['raw_two_process']['round_trips_per_s']),
-    row('lockstep steps/s, msm_graph, SingleThreadedExecutor', 'pingpong_single', 'steps/s',
-        lambda r: r['lockstep_graph']['steps_per_s'],
-        lambda r: r['raw_two_process']['round_trips_per_s'],
-        lambda r: r['ratio_graph_vs_raw_two_process']),
+        'trips/s', _rate('raw_two_process')),
+    row('lockstep steps/s, msm_graph, SingleThreadedExecutor (baseline: raw, 1 proc)',
+        'pingpong_single', 'steps/s', _rate('lockstep_graph'), _rate('raw_one_process'),
+        _figure('ratio_graph')),
     row('controller IMU→wrench latency p99 at 1 kHz', 'latency', 'ms',
         _latency(1000.0, 'controller', 'p99_ms'), _latency(1000.0, 'raw', 'p99_ms'),
-        lambda r: r.get('p99_ratio_1khz'), '≤ 1.2 × raw echo p99', lambda x: x <= 1.2),
+        _figure('controller_1000hz_p99_ratio'), '≤ 1.2 × raw echo p99', lambda x: x <= 1.2),
     row('controller latency p50 at 1 kHz', 'latency', 'ms',
         _latency(1000.0, 'controller', 'p50_ms'), _latency(1000.0, 'raw', 'p50_ms')),
     *[row(f'controller CPU at {rate:g} Hz IMU (baseline: raw rclpy echo)', 'latency',
-          '% core', (lambda rate: lambda r: 100 * _latency(rate, 'controller',
-                                                          'cpu_core_fraction')(r))(rate),
-          (lambda rate: lambda r: 100 * _latency(rate, 'raw', 'cpu_core_fraction')(r))(rate),
-          None, '≤ 25%' if rate == 1000.0 else '', (lambda x: x <= 25.0) if rate == 1000.0
-          else None) for rate in (200.0, 1000.0, 2000.0)],
+          '% core', _percent(rate, 'controller'), _percent(rate, 'raw'),
+          _figure(f'controller_{rate:g}hz_cpu_ratio'),
+          '≤ 1.1 × raw echo' if rate == 1000.0 else '',
+          (lambda x: x <= 1.1) if rate == 1000.0 else None) for rate in (200.0, 1000.0, 2000.0)],
+    row('  wire path: copy of the controller on bytes, CPU at 1000 Hz (baseline: raw echo)',
+        'latency', '% core', _percent(1000.0, 'wire'), _percent(1000.0, 'raw'),
+        _figure('wire_1000hz_cpu_ratio')),
     *[row(f'controller latency p99 at {rate:g} Hz', 'latency', 'ms',
           _latency(rate, 'controller', 'p99_ms'), _latency(rate, 'raw', 'p99_ms'),
-          (lambda rate: lambda r: _latency(rate, 'controller', 'p99_ms')(r)
-           / _latency(rate, 'raw', 'p99_ms')(r))(rate)) for rate in (200.0, 2000.0)],
+          _figure(f'controller_{rate:g}hz_p99_ratio')) for rate in (200.0, 2000.0)],
     row('publisher max rate, Imu (one reliable subscriber)', 'publisher_rate', 'msg/s',
         lambda r: r['published_per_s']),
     row('  received by the subscriber', 'publisher_rate', 'msg/s',
@@ -165,7 +216,7 @@ ROWS = [
 #: key → (script, arguments, repeats in the default run)
 SUITE = {
     'pingpong': ('pingpong.py', ('--executor', 'events'), 2),
-    'pingpong_single': ('pingpong.py', ('--executor', 'single'), 1),
+    'pingpong_single': ('pingpong.py', ('--executor', 'single', '--no-wire'), 1),
     'latency': ('latency.py', ('--seconds', '3'), 3),
     'publisher_rate': ('publisher_rate.py', (), 3),
     'integrator': ('integrator.py', (), 1),
@@ -195,14 +246,50 @@ def _stat(values: list[float]) -> tuple[float | None, str]:
     return statistics.median(values), spread
 
 
+def table(results: dict[str, list[dict]], caption: str) -> str:
+    """The caption line and the Markdown table of every row whose benchmark ran; a target
+    row whose figure is missing reads "no (not measured)"."""
+    lines = [caption, '',
+             '| figure | value | spread | baseline | ratio | target | met |',
+             '|---|---|---|---|---|---|---|']
+    for spec in ROWS:
+        runs = results.get(spec['key'], [])
+        if spec['key'] not in results:
+            continue
+        value, spread = _stat([_safe(spec['value'], r) for r in runs])
+        baseline, _ = _stat([_safe(spec['baseline'], r) for r in runs])
+        ratio, _ = _stat([_safe(spec['ratio'], r) for r in runs])
+        judged = ratio if spec['ratio'] is not None else value
+        met = '' if spec['meets'] is None else 'no (not measured)' if judged is None else (
+            'yes' if spec['meets'](judged) else 'no')
+        lines.append(f'| {spec["metric"]} ({spec["unit"]}) | {_fmt(value)} | {spread} | '
+                     f'{_fmt(baseline)} | {_fmt(ratio)} | {spec["target"]} | {met} |')
+    return '\n'.join(lines)
+
+
+def write_section(path: Path, text: str) -> None:
+    """Replace what stands between the markers of ``path`` with ``text``."""
+    page = path.read_text(encoding='utf-8')
+    begin, end = page.find(BEGIN), page.find(END)
+    if begin < 0 or end < begin:
+        raise SystemExit(f'{path}: no {BEGIN} … {END} markers; the table was not written')
+    path.write_text(f'{page[:begin + len(BEGIN)]}\n{text}\n{page[end:]}', encoding='utf-8')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--repeats', type=int, default=None, help='override every repeat count')
     parser.add_argument('--quick', action='store_true', help='shorter runs (10⁵ plant steps)')
+    parser.add_argument('--only', nargs='+', choices=tuple(SUITE), default=None,
+                        help='run these benchmarks only (the page is then not written)')
+    parser.add_argument('--page', type=Path, default=PAGE,
+                        help='page whose marked section gets the table (default: %(default)s)')
+    parser.add_argument('--no-page', action='store_true', help='print the table only')
     args = parser.parse_args()
-    started = time.time()
     results: dict[str, list[dict]] = {}
     for key, (script, script_args, repeats) in SUITE.items():
+        if args.only and key not in args.only:
+            continue
         if not (HERE / script).exists():
             print(f'{script}: not present in this tree (comes with its issue); skipped',
                   flush=True)
@@ -212,26 +299,19 @@ def main() -> None:
         count = args.repeats or repeats
         print(f'{script} {" ".join(script_args)} × {count} …', flush=True)
         results[key] = [r for r in (run(script, *script_args) for _ in range(count)) if r]
-    lines = [f'msm_ros benchmarks — {time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}, '
-             f'{platform.node()}, {platform.processor() or platform.machine()}, '
-             f'Python {platform.python_version()}, {_cpus()} CPUs; '
-             f'{time.time() - started:.0f} s; median (min–max) of the repeats',
-             '',
-             '| figure | value | spread | baseline | ratio | target | met |',
-             '|---|---|---|---|---|---|---|']
-    for spec in ROWS:
-        runs = results.get(spec['key'], [])
-        if not runs:
-            continue
-        value, spread = _stat([_safe(spec['value'], r) for r in runs])
-        baseline, _ = _stat([_safe(spec['baseline'], r) for r in runs])
-        ratio, _ = _stat([_safe(spec['ratio'], r) for r in runs])
-        judged = ratio if spec['ratio'] is not None else value
-        met = '' if spec['meets'] is None or judged is None else (
-            'yes' if spec['meets'](judged) else 'NO')
-        lines.append(f'| {spec["metric"]} ({spec["unit"]}) | {_fmt(value)} | {spread} | '
-                     f'{_fmt(baseline)} | {_fmt(ratio)} | {spec["target"]} | {met} |')
-    print('\n'.join(lines), flush=True)
+    options = (['--quick'] if args.quick else []) + (
+        [f'--repeats {args.repeats}'] if args.repeats else [])
+    command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
+    caption = (f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
+               f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
+               f'Python {platform.python_version()}, EventsExecutor unless marked; '
+               'median (min–max) of the repeats.')
+    text = table(results, caption)
+    print(text, flush=True)
+    if args.only or args.no_page:
+        return
+    write_section(args.page, text)
+    print(f'written to {args.page}', flush=True)
 
 
 def _safe(extract: Extract | None, result: dict) -> float | None:
