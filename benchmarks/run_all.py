@@ -49,9 +49,57 @@ def run(script: str, *args: str) -> dict | None:
 
 def row(metric: str, key: str, unit: str, value: Extract, baseline: Extract | None = None,
         ratio: Extract | None = None, target: str = '',
-        meets: Callable[[float], bool] | None = None) -> dict:
+        meets: Callable[[float], bool] | None = None, *,
+        why: Callable[[list[dict]], str] | None = None) -> dict:
+    """One line of the table; ``why`` explains, from the same runs, a target not met."""
     return {'metric': metric, 'key': key, 'unit': unit, 'value': value, 'baseline': baseline,
-            'ratio': ratio, 'target': target, 'meets': meets}
+            'ratio': ratio, 'target': target, 'meets': meets, 'why': why}
+
+
+def _median(runs: list[dict], extract: Extract) -> float | None:
+    return _stat([_safe(extract, r) for r in runs])[0]
+
+
+def _why_lockstep(loop: str, raw: str, wire_raw: str, wire_loop: str, wire_ratio: str
+                  ) -> Callable[[list[dict]], str]:
+    """Where a lockstep loop's time goes beyond its raw ping-pong, from the CPU per exchange
+    (both sides, which the load does not skew) of the same runs: the nodes' own work is the
+    wire-path copy's step less the ping-pong on bytes, the message objects the rest."""
+    def why(runs: list[dict]) -> str:
+        step, trip, wire_trip, wire_step = (
+            _median(runs, _field(k, f)) for k, f in (
+                (loop, 'cpu_us_per_step'), (raw, 'cpu_us_per_trip'),
+                (wire_raw, 'cpu_us_per_trip'), (wire_loop, 'cpu_us_per_step')))
+        if None in (step, trip):
+            return 'not measured'
+        text = (f'each step costs {_fmt(step)} µs of CPU (both sides) against {_fmt(trip)} µs '
+                f'per raw round trip, {_fmt(step - trip)} µs more')
+        ratio = _median(runs, _figure(wire_ratio))
+        if None not in (wire_trip, wire_step, ratio):
+            text += (f'. On bytes (msm_ros.nodes.wire) the ping-pong costs {_fmt(wire_trip)} µs '
+                     f'and the copy of the nodes {_fmt(wire_step)} µs: the nodes\' own work '
+                     f'(plant step, guard, torque law) ≈ {_fmt(wire_step - wire_trip)} µs, the '
+                     f'Imu / WrenchStamped objects (take and publish) ≈ '
+                     f'{_fmt(step - wire_step)} µs per step; on bytes the loop reaches '
+                     f'{_fmt(ratio)} × this raw ping-pong')
+        return text
+    return why
+
+
+def _why_cpu(rate: float) -> Callable[[list[dict]], str]:
+    def why(runs: list[dict]) -> str:
+        ctl, raw = _median(runs, _percent(rate, 'controller')), _median(runs, _percent(rate, 'raw'))
+        wire = _median(runs, _figure(f'wire_{rate:g}hz_cpu_ratio'))
+        if None in (ctl, raw):
+            return 'not measured'
+        text = (f'the controller costs {_fmt(ctl - raw)} % of a core more than the echo spun '
+                f'the same way, {_fmt(1e4 * (ctl - raw) / rate)} µs per sample: its callback '
+                '(sample guard, watchdog, torque law, diagnostics window) on message objects')
+        if wire is not None:
+            text += (f'; the copy of the controller on bytes (msm_ros.nodes.wire) costs '
+                     f'{_fmt(wire)} × that echo')
+        return text
+    return why
 
 
 def _latency(rate: float, target: str, field: str) -> Extract:
@@ -110,10 +158,14 @@ ROWS = [
     # like for like: each loop against the raw ping-pong of its own process layout, same run
     row('lockstep steps/s, msm_simulator + msm_controller (2 proc)', 'pingpong', 'steps/s',
         _rate('lockstep_two_process'), _rate('raw_two_process'), _figure('ratio_two_process'),
-        _NINE_TENTHS.format('2 proc'), lambda x: x >= 0.9),
+        _NINE_TENTHS.format('2 proc'), lambda x: x >= 0.9,
+        why=_why_lockstep('lockstep_two_process', 'raw_two_process', 'wire_two_process',
+                          'wire_lockstep_two_process', 'wire_ratio_two_process')),
     row('lockstep steps/s, msm_graph (1 proc)', 'pingpong', 'steps/s',
         _rate('lockstep_graph'), _rate('raw_one_process'), _figure('ratio_graph'),
-        _NINE_TENTHS.format('1 proc'), lambda x: x >= 0.9),
+        _NINE_TENTHS.format('1 proc'), lambda x: x >= 0.9,
+        why=_why_lockstep('lockstep_graph', 'raw_one_process', 'wire_one_process',
+                          'wire_lockstep_graph', 'wire_ratio_graph')),
     row('  msm_graph against the raw ping-pong across 2 proc (not like for like)', 'pingpong',
         'steps/s', _rate('lockstep_graph'), _rate('raw_two_process'),
         _figure('ratio_graph_vs_raw_two_process')),
@@ -156,7 +208,8 @@ ROWS = [
           '% core', _percent(rate, 'controller'), _percent(rate, 'raw'),
           _figure(f'controller_{rate:g}hz_cpu_ratio'),
           '≤ 1.1 × raw echo' if rate == 1000.0 else '',
-          (lambda x: x <= 1.1) if rate == 1000.0 else None) for rate in (200.0, 1000.0, 2000.0)],
+          (lambda x: x <= 1.1) if rate == 1000.0 else None, why=_why_cpu(rate))
+      for rate in (200.0, 1000.0, 2000.0)],
     row('  wire path: copy of the controller on bytes, CPU at 1000 Hz (baseline: raw echo)',
         'latency', '% core', _percent(1000.0, 'wire'), _percent(1000.0, 'raw'),
         _figure('wire_1000hz_cpu_ratio')),
@@ -252,6 +305,7 @@ def table(results: dict[str, list[dict]], caption: str) -> str:
     lines = [caption, '',
              '| figure | value | spread | baseline | ratio | target | met |',
              '|---|---|---|---|---|---|---|']
+    notes = []
     for spec in ROWS:
         runs = results.get(spec['key'], [])
         if spec['key'] not in results:
@@ -264,6 +318,12 @@ def table(results: dict[str, list[dict]], caption: str) -> str:
             'yes' if spec['meets'](judged) else 'no')
         lines.append(f'| {spec["metric"]} ({spec["unit"]}) | {_fmt(value)} | {spread} | '
                      f'{_fmt(baseline)} | {_fmt(ratio)} | {spec["target"]} | {met} |')
+        if met.startswith('no') and spec['why'] is not None:
+            notes.append(f'- **{spec["metric"].strip()}: {met}** ({spec["target"]}): '
+                         f'{spec["why"](runs)}.')
+    if notes:
+        lines += ['', 'Targets not met, and where the time goes (figures of the same runs):',
+                  '', *notes]
     return '\n'.join(lines)
 
 
@@ -285,10 +345,13 @@ def main() -> None:
     parser.add_argument('--page', type=Path, default=PAGE,
                         help='page whose marked section gets the table (default: %(default)s)')
     parser.add_argument('--no-page', action='store_true', help='print the table only')
+    parser.add_argument('--save', type=Path, help='also write the raw results to this JSON file')
+    parser.add_argument('--load', type=Path, help='table of saved results (runs nothing)')
     args = parser.parse_args()
-    results: dict[str, list[dict]] = {}
+    results: dict[str, list[dict]] = {} if args.load is None else json.loads(
+        args.load.read_text())
     for key, (script, script_args, repeats) in SUITE.items():
-        if args.only and key not in args.only:
+        if args.load is not None or args.only and key not in args.only:
             continue
         if not (HERE / script).exists():
             print(f'{script}: not present in this tree (comes with its issue); skipped',
@@ -308,7 +371,9 @@ def main() -> None:
                'median (min–max) of the repeats.')
     text = table(results, caption)
     print(text, flush=True)
-    if args.only or args.no_page:
+    if args.save is not None:
+        args.save.write_text(json.dumps(results))
+    if args.only or args.no_page or args.load is not None:
         return
     write_section(args.page, text)
     print(f'written to {args.page}', flush=True)
