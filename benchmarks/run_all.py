@@ -194,6 +194,12 @@ ROWS = [
     row('  CPU per step, copy of the nodes on bytes, 1 proc (baseline: msm_graph)', 'pingpong',
         'µs', _field('wire_lockstep_graph', 'cpu_us_per_step'),
         _field('lockstep_graph', 'cpu_us_per_step')),
+    *[row(f'  wire codec: {what} (baseline: rclpy {baseline})', 'wire_codec', 'µs',
+          _field(name, 'wire_us'), _field(name, 'rclpy_us'), _field(name, 'ratio'))
+      for name, what, baseline in (
+          ('decode_imu', 'decode an Imu', 'deserialize_message'),
+          ('encode_wrench', 'encode a WrenchStamped', 'serialize_message'),
+          ('lockstep_step', 'the 4 conversions of a lockstep step', 'the same 4'))],
     row('raw ping-pong round trips/s, SingleThreadedExecutor (2 proc)', 'pingpong_single',
         'trips/s', _rate('raw_two_process')),
     row('lockstep steps/s, msm_graph, SingleThreadedExecutor (baseline: raw, 1 proc)',
@@ -270,6 +276,7 @@ ROWS = [
 SUITE = {
     'pingpong': ('pingpong.py', ('--executor', 'events'), 2),
     'pingpong_single': ('pingpong.py', ('--executor', 'single', '--no-wire'), 1),
+    'wire_codec': ('wire_codec.py', (), 1),
     'latency': ('latency.py', ('--seconds', '3'), 3),
     'publisher_rate': ('publisher_rate.py', (), 3),
     'integrator': ('integrator.py', (), 1),
