@@ -199,7 +199,7 @@ ROWS = [
       for name, what, baseline in (
           ('decode_imu', 'decode an Imu', 'deserialize_message'),
           ('encode_wrench', 'encode a WrenchStamped', 'serialize_message'),
-          ('lockstep_step', 'the 4 conversions of a lockstep step', 'the same 4'))],
+          ('lockstep_step', 'the 4 conversions of a lockstep step', 'the same 4 ways'))],
     row('raw ping-pong round trips/s, SingleThreadedExecutor (2 proc)', 'pingpong_single',
         'trips/s', _rate('raw_two_process')),
     row('lockstep steps/s, msm_graph, SingleThreadedExecutor (baseline: raw, 1 proc)',
@@ -318,6 +318,8 @@ def table(results: dict[str, list[dict]], caption: str) -> str:
         if spec['key'] not in results:
             continue
         value, spread = _stat([_safe(spec['value'], r) for r in runs])
+        if value is None and spec['meets'] is None:  # e.g. the 10⁶ bag of a --quick run
+            continue
         baseline, _ = _stat([_safe(spec['baseline'], r) for r in runs])
         ratio, _ = _stat([_safe(spec['ratio'], r) for r in runs])
         judged = ratio if spec['ratio'] is not None else value
@@ -353,10 +355,11 @@ def main() -> None:
                         help='page whose marked section gets the table (default: %(default)s)')
     parser.add_argument('--no-page', action='store_true', help='print the table only')
     parser.add_argument('--save', type=Path, help='also write the raw results to this JSON file')
-    parser.add_argument('--load', type=Path, help='table of saved results (runs nothing)')
+    parser.add_argument('--load', type=Path, help='the table of results saved by --save '
+                        '(runs nothing)')
     args = parser.parse_args()
-    results: dict[str, list[dict]] = {} if args.load is None else json.loads(
-        args.load.read_text())
+    saved = {} if args.load is None else json.loads(args.load.read_text())
+    results: dict[str, list[dict]] = saved.get('results', {})
     for key, (script, script_args, repeats) in SUITE.items():
         if args.load is not None or args.only and key not in args.only:
             continue
@@ -372,15 +375,18 @@ def main() -> None:
     options = (['--quick'] if args.quick else []) + (
         [f'--repeats {args.repeats}'] if args.repeats else [])
     command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
-    caption = (f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
-               f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
-               f'Python {platform.python_version()}, EventsExecutor unless marked; '
-               'median (min–max) of the repeats.')
+    caption = saved.get('caption') or (
+        f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
+        f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
+        f'Python {platform.python_version()}, EventsExecutor unless marked; '
+        'median (min–max) of the repeats.' + (
+            ' --quick: the 10⁶-step rows ran 10⁵ plant steps, the bags went to 10⁵ messages.'
+            if args.quick else ''))
     text = table(results, caption)
     print(text, flush=True)
     if args.save is not None:
-        args.save.write_text(json.dumps(results))
-    if args.only or args.no_page or args.load is not None:
+        args.save.write_text(json.dumps({'caption': caption, 'results': results}))
+    if args.only or args.no_page:
         return
     write_section(args.page, text)
     print(f'written to {args.page}', flush=True)
