@@ -39,9 +39,9 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 import harness
-from wire_nodes import WireController, WireSimulator
 from harness import (EXECUTORS, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn,
                      spin_while, stop)
+from wire_nodes import WireController, WireSimulator
 from msm_ros.nodes import runtime
 from msm_ros.nodes.simulator import RELIABLE
 from msm_ros.nodes.wire import ImuDecoder, ImuEncoder, WrenchDecoder, WrenchEncoder

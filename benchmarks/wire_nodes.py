@@ -27,11 +27,12 @@ import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.nodes.simulator import RELIABLE
 from msm_ros.nodes.wire import ImuDecoder, ImuEncoder, WrenchDecoder, WrenchEncoder, encode_clock
 from msm_ros.physics.metriplectic import metriplectic_torque_floats
 from msm_ros.physics.plant import RigidBodyPlant
@@ -40,7 +41,6 @@ from msm_ros.servo.diagnostics import InputWindow
 from msm_ros.servo.input_guard import SampleGuard, Watchdog, WatchdogState
 from msm_ros.units import NS_PER_S, seconds_to_ns
 
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 _INERTIA = (10.0, 5.0, 1.0)  # the defaults of config/msm.yaml and of both nodes
 _MOMENTUM = (1.0, 0.1, 0.1)
 _GAIN = 0.1
