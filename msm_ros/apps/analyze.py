@@ -1,6 +1,7 @@
 """``msm_analyze BAG``: summary JSON, time-series CSV and the paper's plots of a recording.
 
-BAG is a ``.mcap`` file or a bag directory (rosbag2's, with metadata.yaml, or split files).
+BAG is a ``.mcap`` or ``.db3`` file or a bag directory (rosbag2's, MCAP or SQLite3 storage,
+with metadata.yaml, or split files).
 σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
 installed config/msm.yaml). ``--replay`` runs the controller's own pipeline
 (:mod:`msm_ros.bag.replay`) on the recorded IMU and compares each torque bit for bit with
@@ -29,7 +30,8 @@ from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
-from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor, axis_label
 
 __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
@@ -94,7 +96,7 @@ class _ProgressBar:
 
 def _parse(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog='msm_analyze', description=__doc__.split('\n')[0])
-    parser.add_argument('bag', type=Path, help='.mcap file or bag directory')
+    parser.add_argument('bag', type=Path, help='.mcap or .db3 file or bag directory')
     parser.add_argument('--output', '-o', type=Path, default=None,
                         help='folder for summary.json, timeseries.csv and plots '
                         '(default: <bag>_analysis next to the bag)')
@@ -139,15 +141,16 @@ def run(options: argparse.Namespace) -> dict:
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
-    imu = bag.imu(options.imu_topic)
+    imu = bag.imu(options.imu_topic, option='--imu-topic')
     try:
-        wrench = bag.wrench(options.wrench_topic)
+        wrench = bag.wrench(options.wrench_topic, option='--wrench-topic')
     except MissingTopicError:
         if options.replay:
             raise
         wrench = None  # an IMU-only bag: no torque, no power
     series = time_series(imu, wrench, inertia)
-    result = analyze(series, inertia, gain, options.tolerance_deg)
+    law = MetriplecticLaw(inertia, gain)
+    result = analyze(series, law, tolerance_deg=options.tolerance_deg)
     summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
                'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
                **result.as_dict()}
@@ -170,7 +173,7 @@ def run(options: argparse.Namespace) -> dict:
         outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
         from msm_ros.bag.plots import plot_all
-        outputs += plot_all(series, inertia, folder, result.target_moment)
+        outputs += plot_all(series, folder, law.target)
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
@@ -185,9 +188,10 @@ def _report(summary: dict) -> str:
     if summary['target_axis'] is not None:
         def fmt(value, unit=' s', missing='never'):
             return missing if value is None else f'{value:.4g}{unit}'
+        target = axis_label(summary['target_axis'], summary['target_role'],
+                            summary['target_moment'])
         lines += [
-            f"target axis {summary['target_axis']} (I = {summary['target_moment']:g} kg·m²): "
-            f"alignment {summary['alignment_deg']:.4g} deg, "
+            f"target {target}: alignment {summary['alignment_deg']:.4g} deg, "
             f"{'reached' if summary['target_reached'] else 'NOT reached'} "
             f"(tolerance {summary['tolerance_deg']:g} deg)",
             f"within 1 deg from {fmt(summary['convergence_time_1deg'])}, "

@@ -16,7 +16,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from msm_ros.servo.parameters import STRING_ARRAY, Spec
+from msm_ros.servo.parameters import EmptyArray, Spec
 
 __all__ = ['ParameterSet', 'descriptor']
 
@@ -53,8 +53,8 @@ class ParameterSet:
         self._declared = False
         node.add_on_set_parameters_callback(self._validate)
         for spec in self._specs.values():
-            default = (Parameter.Type.STRING_ARRAY if spec.default == STRING_ARRAY
-                       else spec.default)
+            default = (Parameter.Type[spec.default.name]
+                       if isinstance(spec.default, EmptyArray) else spec.default)
             node.declare_parameter(spec.name, default, descriptor(spec))
         self._declared = True
 

@@ -19,14 +19,16 @@ every executable's ``main``.
 from __future__ import annotations
 
 import signal
+import warnings
 from typing import Sequence
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
+
+from msm_ros.compat import events_executor_factory
 
 __all__ = ['init', 'make_executor', 'spin', 'run']
 
@@ -40,8 +42,15 @@ def init(args: Sequence[str] | None = None) -> None:
 
 
 def make_executor(events: bool = False) -> Executor:
-    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks)."""
-    return EventsExecutor() if events else SingleThreadedExecutor()
+    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks;
+    :func:`msm_ros.compat.events_executor_factory`). An rclpy without the EventsExecutor
+    gets a SingleThreadedExecutor and a RuntimeWarning."""
+    factory = events_executor_factory() if events else SingleThreadedExecutor
+    if factory is None:
+        warnings.warn('this rclpy has no rclpy.experimental.events_executor: spinning a '
+                      'SingleThreadedExecutor instead', RuntimeWarning, stacklevel=2)
+        factory = SingleThreadedExecutor
+    return factory()
 
 
 def spin(executor: Executor, until: Future | None = None) -> int | None:
@@ -81,3 +90,19 @@ def run(node: Node, until: Future | None = None, *, events: bool = True) -> None
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+import time  # noqa: E402
+from typing import Callable  # noqa: E402
+
+
+def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` in slices of 50 ms until ``predicate()`` is true or ``timeout`` wall
+    seconds pass; returns whether it became true (the start-up waits of msm_graph and the
+    tests)."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True

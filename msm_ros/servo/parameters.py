@@ -23,11 +23,21 @@ from msm_ros.servo.sensor import Mounting
 __all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'logger_specs',
            'parse_parameters', 'finite', 'positive', 'non_negative', 'limit', 'count',
            'integer_range', 'number_range', 'one_of', 'vector3', 'topics', 'STRING_ARRAY',
+           'EmptyArray',
            'COMPRESSIONS', 'parameters_json', 'parameters_from_json']
 
-#: Default of a parameter whose type is a string array with no values (rclpy declares it
-#: by type: ``Parameter.Type.STRING_ARRAY``); :mod:`msm_ros.nodes.parameters` maps it.
-STRING_ARRAY = 'string_array'
+
+
+@dataclass(frozen=True)
+class EmptyArray:
+    """The default of an array parameter that starts empty: rclpy declares it by type,
+    ``Parameter.Type.<name>`` (:mod:`msm_ros.nodes.parameters` maps it)."""
+
+    name: str
+
+
+#: Default of a string-array parameter with no values.
+STRING_ARRAY = EmptyArray('STRING_ARRAY')
 #: Chunk compressions of the MCAP writer (msm_ros.bag.writer.COMPRESSIONS, repeated here so
 #: that this module does not import the mcap package).
 COMPRESSIONS = ('zstd', 'lz4', 'none')
@@ -312,7 +322,7 @@ def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None 
     values = {}
     for name, spec in specs.items():
         raw = overrides.get(name, spec.default)
-        if raw == STRING_ARRAY:
+        if isinstance(raw, EmptyArray):
             raw = []
         try:
             values[name] = spec.check(raw)
