@@ -17,11 +17,12 @@ index arrays however many messages are decoded at once.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import DTypeLike, NDArray
 
 from msm_ros.bag.errors import UnknownSchemaError
 from msm_ros.units import NS_PER_S
@@ -83,21 +84,21 @@ class Packed:
         return cls(b''.join(payloads), start, length, first)
 
 
-def gather(buffer: bytes, at: Index, dtype: np.dtype | str,
-           columns: int | Sequence[int] = 1) -> NDArray:
+def gather(buffer: bytes, at: Index, dtype: DTypeLike,
+           columns: int | Sequence[int] = 1) -> NDArray[Any]:
     """Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns``
     (a count n: 0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read
     through one view of ``buffer`` per phase ``at % itemsize``."""
     dtype = np.dtype(dtype)
     size = dtype.itemsize
-    columns = np.arange(columns) if isinstance(columns, int) else np.asarray(columns)
-    out = np.empty((at.size, columns.size), dtype)
+    offsets = np.arange(columns) if isinstance(columns, int) else np.asarray(columns)
+    out = np.empty((at.size, offsets.size), dtype)
     phase = at % size
     phases = np.flatnonzero(np.bincount(phase, minlength=size))
     for r in phases.tolist():
         view = np.frombuffer(buffer, dtype, (len(buffer) - r) // size, r)
         rows = slice(None) if phases.size == 1 else np.flatnonzero(phase == r)
-        out[rows] = view[(at[rows] // size)[:, None] + columns]
+        out[rows] = view[(at[rows] // size)[:, None] + offsets]
     return out
 
 

@@ -12,6 +12,7 @@ L(2), L(3) (minor) with their moments
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import matplotlib
 
@@ -21,6 +22,11 @@ import numpy as np  # noqa: E402
 
 from msm_ros.bag.analysis import TimeSeries  # noqa: E402
 from msm_ros.physics.rigid_body import PrincipalAxis  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
            'plot_power', 'envelope']
@@ -48,11 +54,11 @@ def envelope(time: np.ndarray, values: np.ndarray, bins: int = BINS
     return time[index], values[index]
 
 
-def _line(ax, time: np.ndarray, values: np.ndarray, **style) -> None:
+def _line(ax: Axes, time: np.ndarray, values: np.ndarray, **style: Any) -> None:
     ax.plot(*envelope(time, values), **style)
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -69,7 +75,8 @@ def plot_momentum(series: TimeSeries, path: Path, title: str = '') -> Path:
     return _save(fig, path)
 
 
-def _surface(ax, axes_matrix: np.ndarray, radii: np.ndarray, color: str, label: str) -> None:
+def _surface(ax: Axes3D, axes_matrix: np.ndarray, radii: np.ndarray, color: str,
+             label: str) -> None:
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(0, np.pi, 20))
     unit = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
     points = (unit * radii) @ axes_matrix.T
@@ -80,7 +87,7 @@ def _surface(ax, axes_matrix: np.ndarray, radii: np.ndarray, color: str, label: 
 def plot_phase_portrait(series: TimeSeries, path: Path, title: str = '') -> Path:
     inertia = series.inertia
     fig = plt.figure(figsize=(6, 6))
-    ax = fig.add_subplot(projection='3d')
+    ax = cast('Axes3D', fig.add_subplot(projection='3d'))
     energy = float(series.energy[0])
     _surface(ax, inertia.principal_axes, np.sqrt(2.0 * energy * inertia.principal_moments),
              'tab:orange', f'energy ellipsoid H = {energy:.4g} J')

@@ -42,13 +42,14 @@ def _duration(nanoseconds: int) -> dict[str, int]:
 
 def offered_qos_yaml(offers: Iterable[QosOffer]) -> str:
     """rosbag2's ``offered_qos_profiles`` YAML for the publishers' offers."""
-    return yaml.safe_dump([{
+    text: str = yaml.safe_dump([{
         'history': o.history, 'depth': o.depth, 'reliability': o.reliability,
         'durability': o.durability, 'deadline': _duration(o.deadline_ns),
         'lifespan': _duration(o.lifespan_ns), 'liveliness': o.liveliness,
         'liveliness_lease_duration': _duration(o.liveliness_lease_duration_ns),
         'avoid_ros_namespace_conventions': o.avoid_ros_namespace_conventions,
     } for o in offers], sort_keys=False)
+    return text
 
 
 def adapted_request(offers: Sequence[QosOffer]) -> tuple[str, str]:

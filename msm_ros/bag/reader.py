@@ -35,7 +35,8 @@ from collections import Counter
 from dataclasses import dataclass, field, fields
 from io import BytesIO
 from pathlib import Path
-from typing import Callable, Iterable, Mapping, NamedTuple
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 import yaml
@@ -56,6 +57,7 @@ __all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH', 'STORAGES']
 #: progress(bytes_read, bytes_total)
 Progress = Callable[[int, int], None]
 Series = ImuSeries | WrenchSeries
+_S = TypeVar('_S', ImuSeries, WrenchSeries)
 #: Messages outside chunks decoded together.
 BATCH = 4096
 _DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
@@ -70,7 +72,8 @@ _RECORD = struct.Struct('<BQ')  # opcode, length: every record's header
 # Message record after its header: channel_id u16, sequence u32, log_time u64,
 # publish_time u64, then the payload.
 _CHANNEL_AT, _LOG_TIME_AT, _PAYLOAD_AT = 9, 15, 31
-_IN_CHUNK = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel}
+_IN_CHUNK: dict[int, type[Schema] | type[Channel]] = {Opcode.SCHEMA: Schema,
+                                                       Opcode.CHANNEL: Channel}
 
 
 @dataclass
@@ -141,11 +144,14 @@ class Bag:
         prefix = option + ' ' if option else ''
         return '; did you mean ' + ' or '.join(prefix + t for t in candidates) + '?'
 
-    def _series(self, name: str, type_name: str, option: str) -> Series:
+    def _series(self, name: str, type_name: str, option: str, kind: type[_S]) -> _S:
         data = self.topic(name, type_name, option=option)
         if data.error is not None:
             raise data.error
-        return data.series
+        series = data.series
+        if not isinstance(series, kind):  # topic() checked the type: read_bag decoded it
+            raise UnknownSchemaError(f'topic {data.topic} was not decoded as {type_name}')
+        return series
 
     def imu(self, name: str = '/imu', *, option: str = '') -> ImuSeries:
         """The decoded sensor_msgs/Imu messages of ``name``.
@@ -154,17 +160,17 @@ class Bag:
             MissingTopicError, UnknownSchemaError: as :meth:`topic`, or a message that does
                 not have the CDR layout of the type.
         """
-        return self._series(name, IMU_TYPE, option)
+        return self._series(name, IMU_TYPE, option, ImuSeries)
 
     def wrench(self, name: str = '/wrench', *, option: str = '') -> WrenchSeries:
         """The decoded geometry_msgs/WrenchStamped messages of ``name`` (raises as :meth:`imu`)."""
-        return self._series(name, WRENCH_TYPE, option)
+        return self._series(name, WRENCH_TYPE, option, WrenchSeries)
 
     def describe(self) -> str:
         return ', '.join(map(str, self.paths))
 
 
-def bag_files(path: str | os.PathLike) -> list[Path]:
+def bag_files(path: str | os.PathLike[str]) -> list[Path]:
     """The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
     directory), in order."""
     return _layout(path).files
@@ -177,7 +183,7 @@ class _Layout(NamedTuple):
     compressed: bool  # rosbag2's compression_mode file or message (zstd)
 
 
-def _layout(path: str | os.PathLike) -> _Layout:
+def _layout(path: str | os.PathLike[str]) -> _Layout:
     """How the recording at ``path`` is stored."""
     path = Path(path)
     if path.is_file():
@@ -215,7 +221,7 @@ def _split_index(path: Path) -> tuple[str, int]:
     return (stem, int(number)) if number.isdigit() else (path.stem, -1)
 
 
-def read_bag(path: str | os.PathLike, *, topics: Iterable[str] | None = None,
+def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = None,
              progress: Progress | None = None) -> Bag:
     """Read every message (of ``topics``, if given) from the recording at ``path``.
     ``progress(bytes_read, bytes_total)`` is called as the files are read.
@@ -356,7 +362,7 @@ class _Columns:
                         if data.schema_encoding in _ROS2_SCHEMAS else None)
         self.count = 0
         self.capacity = expected
-        self.arrays: dict[str, NDArray] = {'log_time_ns': np.empty(expected, np.int64)}
+        self.arrays: dict[str, NDArray[Any]] = {'log_time_ns': np.empty(expected, np.int64)}
         self.frames: set[str] = set()
         self.kind: type | None = None
         self.pending: list[bytes] = []  # messages outside chunks, not yet decoded
@@ -439,7 +445,8 @@ def _expected_counts(files: list[Path]) -> Counter[str]:
     return counts
 
 
-def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64], list] | None:
+def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                                           list[tuple[int, int, int]]] | None:
     """:func:`_walk_records` of the usual chunk, one topic with messages of one size, without
     the walk: if each stride-th byte starts a Message record of the first one's length, those
     are the records. None for any other chunk."""

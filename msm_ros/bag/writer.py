@@ -15,8 +15,10 @@ closed, so every split file is readable on its own.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO, NoReturn, TypeVar, cast
 
 import yaml
 from mcap.writer import CompressionType, Writer
@@ -29,6 +31,7 @@ __all__ = ['BagWriter', 'COMPRESSIONS']
 COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                 'none': CompressionType.NONE}
 _LIBRARY = 'msm_ros mcap_logger'
+_T = TypeVar('_T')
 
 
 class _DirectFile:
@@ -78,7 +81,7 @@ class BagWriter:
             written (complete chunks; whole files before a split) stays readable.
     """
 
-    def __init__(self, output: str | os.PathLike, *, compression: str = 'zstd',
+    def __init__(self, output: str | os.PathLike[str], *, compression: str = 'zstd',
                  chunk_size: int = 1 << 20, split_size: int = 0,
                  split_duration_ns: int = 0) -> None:
         if compression not in COMPRESSIONS:
@@ -118,7 +121,7 @@ class BagWriter:
         self._abandon()
         return self.failed
 
-    def _guard(self, action, what: str):
+    def _guard(self, action: Callable[[], _T], what: str) -> _T:
         try:
             return action()
         except OSError as err:
@@ -129,7 +132,9 @@ class BagWriter:
         self.paths.append(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         self._stream = _DirectFile(path)
-        self._writer = Writer(self._stream, chunk_size=self._chunk_size,
+        # mcap writes to any output that is neither a path nor a RawIOBase as given (write,
+        # tell, flush): _DirectFile is such a stream without being an IO subclass
+        self._writer = Writer(cast('IO[bytes]', self._stream), chunk_size=self._chunk_size,
                               compression=self._compression)
         self._writer.start(profile='ros2', library=_LIBRARY)
         self._file_bytes = 0
@@ -140,16 +145,20 @@ class BagWriter:
         self._schema_ids = schema_ids
 
     def _register(self, channel: _Channel, schema_ids: dict[str, int]) -> int:
+        writer = self._writer
+        if writer is None:
+            self._refuse()
         if channel.type_name not in schema_ids:
-            schema_ids[channel.type_name] = self._writer.register_schema(
+            schema_ids[channel.type_name] = writer.register_schema(
                 channel.type_name, 'ros2msg', self._schemas[channel.type_name])
-        return self._writer.register_channel(channel.topic, 'cdr',
-                                             schema_ids[channel.type_name], channel.metadata)
+        return writer.register_channel(channel.topic, 'cdr', schema_ids[channel.type_name],
+                                       channel.metadata)
 
     def _finish_file(self) -> None:
-        if self._writer is not None:
-            self._writer.finish()
-            self._stream.close()
+        writer, stream = self._writer, self._stream
+        if writer is not None and stream is not None:  # set and cleared together
+            writer.finish()
+            stream.close()
             self._writer = self._stream = None
 
     def _abandon(self) -> None:
@@ -177,7 +186,7 @@ class BagWriter:
     def write(self, channel_id: int, data: bytes, log_time: int, publish_time: int) -> None:
         """Append one serialized message (CDR bytes); times in ns. The recording hot path."""
         if self._writer is None:
-            self._check()
+            self._refuse()
         if self._file_start_ns is None:
             self._file_start_ns = log_time
             if self.start_ns is None:
@@ -192,9 +201,10 @@ class BagWriter:
             raise self._failure(err, 'write') from err
         self._file_bytes += len(data) + 31  # record header + message fields
         self._channels[channel_id - 1].count += 1
-        if log_time > self.end_ns:
+        end, start = self.end_ns, self.start_ns  # both set with the first message, above
+        if end is not None and log_time > end:
             self.end_ns = log_time
-        elif log_time < self.start_ns:
+        elif start is not None and log_time < start:
             self.start_ns = log_time
 
     @property
@@ -216,6 +226,11 @@ class BagWriter:
         if self._closed:
             raise BagWriteError(f'bag {self.paths[-1]} is closed')
 
+    def _refuse(self) -> NoReturn:
+        """Raise why there is no open file: only a write error or :meth:`close` drops it."""
+        self._check()
+        raise BagWriteError(f'bag {self.paths[-1]} has no open file')
+
     def close(self) -> None:
         """Finalize the current file (and write metadata.yaml for a directory); idempotent."""
         if self._closed or self.failed is not None:
@@ -226,10 +241,10 @@ class BagWriter:
         if self._directory:
             self._guard(self._write_metadata, 'write metadata.yaml of')
 
-    def __enter__(self) -> 'BagWriter':
+    def __enter__(self) -> BagWriter:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def _write_metadata(self) -> None:

@@ -95,12 +95,15 @@ def euler_matrix_inverse(chi: ArrayLike) -> Array:
 
 def momentum_from_canonical(chi: ArrayLike, p: ArrayLike) -> Array:
     """Body angular momentum L = D⁻ᵀ p, N·m·s (so ω = σ⁻¹L = A p, eq. reduction)."""
-    return np.einsum('...ji,...j->...i', euler_matrix_inverse(chi), np.asarray(p, dtype=float))
+    momentum: Array = np.einsum('...ji,...j->...i', euler_matrix_inverse(chi),
+                                np.asarray(p, dtype=float))
+    return momentum
 
 
 def canonical_from_momentum(chi: ArrayLike, momentum: ArrayLike) -> Array:
     """Conjugate momenta p = Dᵀ L."""
-    return np.einsum('...ji,...j->...i', euler_matrix(chi), np.asarray(momentum, dtype=float))
+    p: Array = np.einsum('...ji,...j->...i', euler_matrix(chi), np.asarray(momentum, dtype=float))
+    return p
 
 
 def euler_attitude(chi: ArrayLike) -> Rotation:
@@ -175,14 +178,16 @@ class CanonicalField:
         s2w = omega @ sigma @ sigma
         projected = ((omega * omega).sum(-1, keepdims=True) * s2w
                      - (omega * s2w).sum(-1, keepdims=True) * omega)
-        return self.gain * projected @ sigma
+        torque: Array = self.gain * projected @ sigma
+        return torque
 
     def jacobian(self, y: Array) -> Array:
         """∂f/∂y by central differences (6 × 6), enough for the simplified Newton iteration."""
         steps = _FD_STEP * np.maximum(np.abs(y), 1.0)
         probes = y + np.concatenate([np.diag(steps), -np.diag(steps)])
         values = self(probes)
-        return ((values[:6] - values[6:]) / (2.0 * steps)[:, None]).T
+        jacobian: Array = ((values[:6] - values[6:]) / (2.0 * steps)[:, None]).T
+        return jacobian
 
 
 @dataclass

@@ -31,7 +31,8 @@ def casimir_deficit(momenta: ArrayLike, inertia: InertiaTensor, axis: int) -> Ar
     """δ = 1 − |L|²/(2H·I_k) per sample: 0 on the axis; ≥ 0 for the major axis, ≤ 0 minor."""
     momenta = np.asarray(momenta, dtype=float)
     target = 2.0 * inertia.hamiltonian(momenta) * inertia.principal_moments[axis]
-    return 1.0 - np.einsum('...i,...i->...', momenta, momenta) / target
+    deficit: Array = 1.0 - np.einsum('...i,...i->...', momenta, momenta) / target
+    return deficit
 
 
 def settling_time(times: ArrayLike, values: ArrayLike, threshold: float) -> float | None:

@@ -17,12 +17,11 @@ solution.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Protocol
-
-import math
-from typing import NamedTuple, Sequence
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,17 +38,20 @@ _STALL = 16.0
 
 
 class VectorField(Protocol):
-    """An autonomous ODE y' = f(y) with y of shape (n,); f must also accept stacks (s, n)."""
+    """An autonomous ODE y' = f(y) with y of shape (n,); f must also accept stacks (s, n).
 
-    def __call__(self, y: Array) -> Array: ...
+    The state is positional-only, so implementations name it as they like (``momentum``).
+    """
 
-    def jacobian(self, y: Array) -> Array: ...
+    def __call__(self, y: Array, /) -> Array: ...
+
+    def jacobian(self, y: Array, /) -> Array: ...
 
 
 class FloatField(VectorField, Protocol):
     """A :class:`VectorField` of 3-vectors that also evaluates f on 3 Python floats."""
 
-    def evaluate(self, y: Vector3) -> Vector3: ...
+    def evaluate(self, y: Vector3, /) -> Vector3: ...
 
 
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
@@ -60,6 +62,11 @@ def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: fl
         b += w * v
         c += w * x
     return h * a, h * b, h * c
+
+
+def _float_rows(matrix: Array) -> tuple[tuple[float, ...], ...]:
+    """A 2-D array as nested tuples of Python floats."""
+    return tuple(tuple(map(float, row)) for row in matrix)
 
 
 @dataclass(frozen=True)
@@ -74,12 +81,13 @@ class Step:
 class FloatStep(NamedTuple):
     """:class:`Step` on tuples of floats: y, the stage values Y_i and f(Y_i)."""
 
-    y: tuple[float, ...]
-    stages: tuple[tuple[float, ...], ...]
-    stage_derivatives: tuple[tuple[float, ...], ...]
+    y: Vector3
+    stages: tuple[Vector3, ...]
+    stage_derivatives: tuple[Vector3, ...]
 
     @classmethod
-    def from_step(cls, step: Step) -> 'FloatStep':
+    def from_step(cls, step: Step) -> FloatStep:
+        """``step`` of a 3-vector system as floats."""
         return cls(tuple(step.y.tolist()), tuple(map(tuple, step.stages.tolist())),
                    tuple(map(tuple, step.stage_derivatives.tolist())))
 
@@ -123,7 +131,8 @@ class GaussLegendre:
         powers = np.arange(1, self.stages + 1)
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = self.nodes[:, None] ** powers / powers
-        return np.linalg.solve(vandermonde.T, rhs.T).T
+        matrix: Array = np.linalg.solve(vandermonde.T, rhs.T).T
+        return matrix
 
     @cached_property
     def extrapolation(self) -> Array:
@@ -132,13 +141,14 @@ class GaussLegendre:
         powers = np.arange(1, self.stages + 1)
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = ((1.0 + self.nodes[:, None]) ** powers - 1.0) / powers
-        return np.linalg.solve(vandermonde.T, rhs.T).T
+        extrapolation: Array = np.linalg.solve(vandermonde.T, rhs.T).T
+        return extrapolation
 
     @cached_property
     def _float_tables(self) -> tuple[tuple[tuple[float, ...], ...], tuple[float, ...],
                                      tuple[tuple[float, ...], ...]]:
-        rows = lambda m: tuple(tuple(map(float, row)) for row in m)  # noqa: E731
-        return rows(self.matrix), tuple(map(float, self.weights)), rows(self.extrapolation)
+        return (_float_rows(self.matrix), tuple(map(float, self.weights)),
+                _float_rows(self.extrapolation))
 
     def predict(self, derivatives: Sequence[Vector3], h: float) -> list[Vector3]:
         """Stage increments for the step after the one with stage derivatives ``derivatives``."""
@@ -181,9 +191,9 @@ class GaussLegendre:
                 # converged; as in step(), y is advanced with f at the final stages (any
                 # leftover in the stage equations would drift H by ~h·|∇H|·change per step)
                 stages = tuple([(y1 + a, y2 + b, y3 + c) for a, b, c in new])
-                derivatives = tuple([evaluate(stage) for stage in stages])
-                a, b, c = _combine(weights, derivatives, h)
-                return FloatStep((y1 + a, y2 + b, y3 + c), stages, derivatives)
+                final = tuple([evaluate(stage) for stage in stages])
+                a, b, c = _combine(weights, final, h)
+                return FloatStep((y1 + a, y2 + b, y3 + c), stages, final)
             z, previous = new, change
         return FloatStep.from_step(self.step(f, np.array(y, dtype=float), h))
 

@@ -13,9 +13,10 @@ at fixed H), a negative one onto the minor axis.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Sequence
+from typing import cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,7 +29,8 @@ Vector = NDArray[np.float64]
 
 
 def _dot(a: Vector, b: Vector) -> Vector:
-    return (a * b).sum(axis=-1, keepdims=True)
+    dot: Vector = (a * b).sum(axis=-1, keepdims=True)
+    return dot
 
 
 @dataclass(frozen=True)
@@ -38,7 +40,7 @@ class HeldTorqueField:
     inertia: InertiaTensor
     torque: ArrayLike
 
-    def __call__(self, momentum: Vector) -> Vector:
+    def __call__(self, momentum: ArrayLike) -> Vector:
         return self.inertia.euler_rhs(momentum, self.torque)
 
     def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
@@ -65,8 +67,9 @@ class HeldTorqueField:
 
     @cached_property
     def torque_floats(self) -> tuple[float, float, float]:
-        """τ as 3 Python floats."""
-        return tuple(map(float, self.torque))
+        """τ as 3 Python floats (τ of shape (3,) here; numpy types ArrayLike as not iterable)."""
+        x, y, z = cast('Iterable[float]', self.torque)
+        return float(x), float(y), float(z)
 
     def jacobian(self, momentum: Vector) -> Vector:
         return self.inertia.euler_jacobian(momentum)
@@ -94,7 +97,9 @@ class MetriplecticLaw:
         """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m."""
         omega = np.asarray(omega, dtype=float)
         momentum = self.inertia.angular_momentum(omega)
-        return self.gain * (_dot(omega, omega) * momentum - _dot(omega, momentum) * omega)
+        torque: Vector = self.gain * (_dot(omega, omega) * momentum
+                                      - _dot(omega, momentum) * omega)
+        return torque
 
     def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
         """:meth:`torque` of one ω on 3 Python floats (the controller's per-sample path), N·m.
@@ -147,6 +152,12 @@ class MetriplecticLaw:
         """The target axis with the paper's name, role and moment; None for gain 0."""
         axis = self.target_axis
         return None if axis is None else self.inertia.principal_axis(axis)
+
+    @overload
+    def target_momentum_norm(self, energy: float) -> float | None: ...
+
+    @overload
+    def target_momentum_norm(self, energy: ArrayLike) -> Vector | float | None: ...
 
     def target_momentum_norm(self, energy: ArrayLike) -> Vector | float | None:
         """|L| = √(2H·I_t) of the state aligned with the target axis at energy H (J), N·m·s.

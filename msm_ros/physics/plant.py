@@ -15,14 +15,16 @@ numpy, and it solves the same stage equations to the same round-off.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.physics.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
-from msm_ros.physics.integrators import FloatStep, GaussLegendre, VectorField
+from msm_ros.physics.integrators import FloatField, FloatStep, GaussLegendre, VectorField
 from msm_ros.physics.metriplectic import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, as_vector3
 
@@ -94,15 +96,16 @@ class RigidBodyPlant:
         count, h = substeps(period, self.max_step)
         method, omega_of = self.method, self.inertia.angular_velocity_floats
         weights = method.weights.tolist()
-        floats = hasattr(f, 'evaluate')
-        tau = None if torque is None else tuple(map(float, torque))
+        # the float path for a FloatField (one with evaluate); the Protocol is not runtime-checked
+        fast = cast('FloatField', f) if hasattr(f, 'evaluate') else None
+        tau = None if torque is None else tuple(map(float, cast('Iterable[float]', torque)))
         y, q = tuple(self.momentum.tolist()), self.quaternion
         for _ in range(count):
-            if floats:
+            if fast is not None:
                 previous = self._previous
                 start = method.predict(previous[1].stage_derivatives, h) \
                     if previous is not None and previous[0] == h else None
-                step = method.step_floats(f, y, h, start)
+                step = method.step_floats(fast, y, h, start)
                 self._previous = h, step
             else:
                 step = FloatStep.from_step(method.step(f, np.array(y), h))

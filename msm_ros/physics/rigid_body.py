@@ -183,12 +183,15 @@ class InertiaTensor:
     def hamiltonian(self, momentum: ArrayLike) -> NDArray[np.float64] | float:
         """Kinetic energy H = ½ L·σ⁻¹L (eq. H.rigidbody.L), J."""
         momentum = np.asarray(momentum, dtype=float)
-        return 0.5 * np.einsum('...i,...i->...', momentum, momentum @ self.inverse)
+        energy: NDArray[np.float64] | float = 0.5 * np.einsum('...i,...i->...', momentum,
+                                                               momentum @ self.inverse)
+        return energy
 
     def euler_rhs(self, momentum: ArrayLike, torque: ArrayLike = (0.0, 0.0, 0.0)) -> Vector:
         """dL/dt = L × ω + τ: Euler's equations in the body frame with applied torque τ."""
         momentum = np.asarray(momentum, dtype=float)
-        return cross(momentum, momentum @ self.inverse) + np.asarray(torque, dtype=float)
+        rate: Vector = cross(momentum, momentum @ self.inverse) + np.asarray(torque, dtype=float)
+        return rate
 
     def euler_jacobian(self, momentum: Vector) -> Vector:
         """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
@@ -200,9 +203,10 @@ class InertiaTensor:
         if not 0 <= axis <= 2:
             raise IndexError(f'principal axis index must be 0, 1 or 2, got {axis}')
         moment = float(moments[axis])
+        tolerance = _EQUAL_MOMENTS_RTOL * float(moments[2])
 
         def equal(other: float) -> bool:
-            return abs(moment - other) <= _EQUAL_MOMENTS_RTOL * moments[2]
+            return abs(moment - other) <= tolerance
 
         if equal(moments[0]) and equal(moments[2]):
             role = 'isotropic'
@@ -217,7 +221,7 @@ class InertiaTensor:
     @property
     def paper_axes(self) -> tuple[PrincipalAxis, PrincipalAxis, PrincipalAxis]:
         """The principal axes in the paper's order L(1), L(2), L(3) (major first)."""
-        return tuple(self.principal_axis(k) for k in (2, 1, 0))
+        return self.principal_axis(2), self.principal_axis(1), self.principal_axis(0)
 
     def by_paper_axis(self, values: ArrayLike) -> dict[str, float]:
         """Per-axis ``values`` (indexed like ``principal_moments``) keyed L(1), L(2), L(3)."""

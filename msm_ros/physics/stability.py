@@ -27,7 +27,7 @@ I₂ the major axis and β > 0 eq023 has an eigenvalue with positive real part.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,12 +59,14 @@ def reduced_jacobian(momentum_norm: float, law: MetriplecticLaw, axis: int) -> A
 def transverse_jacobian(momentum_norm: float, law: MetriplecticLaw, axis: int) -> Array:
     """J restricted to the plane ⟂ the axis, in the other two principal axes (2 × 2)."""
     others = law.inertia.principal_axes[:, [j for j in range(3) if j != axis]]
-    return others.T @ reduced_jacobian(momentum_norm, law, axis) @ others
+    transverse: Array = others.T @ reduced_jacobian(momentum_norm, law, axis) @ others
+    return transverse
 
 
 def transverse_eigenvalues(momentum_norm: float, law: MetriplecticLaw,
-                           axis: int) -> NDArray[np.complex128]:
-    """The two eigenvalues of J off the line of equilibria, 1/s."""
+                           axis: int) -> NDArray[np.inexact[Any]]:
+    """The two eigenvalues of J off the line of equilibria, 1/s (a real array when both are
+    real, as numpy's ``eigvals`` returns them)."""
     return np.linalg.eigvals(transverse_jacobian(momentum_norm, law, axis))
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -45,7 +46,7 @@ class RunSummary:
     alignment_deg: float | None
     target_momentum_norm: float | None
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def format(self) -> str:
@@ -61,12 +62,16 @@ class RunSummary:
                 f'{name} (I = {self.principal_moments[name]:g} kg·m²) {angle:.4f} deg'
                 for name, angle in self.axis_angles_deg.items()),
         ]
-        if self.target_axis is not None:
+        # summarize() sets the target fields together: all None or none
+        axis, role, moment = self.target_axis, self.target_role, self.target_moment
+        direction, norm = self.target_direction, self.target_momentum_norm
+        if axis is not None and role is not None and moment is not None \
+                and direction is not None and norm is not None:
             lines.append(
-                f'target {axis_label(self.target_axis, self.target_role, self.target_moment)}, '
-                'body direction [{:.3f}, {:.3f}, {:.3f}]: '.format(*self.target_direction)
+                f'target {axis_label(axis, role, moment)}, '
+                'body direction [{:.3f}, {:.3f}, {:.3f}]: '.format(*direction)
                 + f'alignment {self.alignment_deg:.4f} deg, |L|/sqrt(2H I) = '
-                f'{self.momentum_norm / self.target_momentum_norm:.9f}')
+                f'{self.momentum_norm / norm:.9f}')
         return '\n'.join(lines)
 
 
