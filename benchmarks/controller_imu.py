@@ -15,8 +15,8 @@ import rclpy
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes.controller import ControllerNode
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 SAMPLES, REPEATS = 20_000, 5

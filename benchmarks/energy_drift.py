@@ -38,10 +38,10 @@ def main() -> None:
     options = parser.parse_args()
     case = CASES[2]
     law = MetriplecticLaw(InertiaTensor.from_values(PAPER_INERTIA), case.gain)
-    lines = [f'Relative H drift after {options.duration:g} s, L(0) = {case.initial}, '
-             f"2kC' = {case.gain:+g}:", '',
-             '| h s | graph plain | graph energy-conserving | offline option, plant dt = h/10 '
-             '| latency h/2 plain | latency h/2, option ignores d | latency h/2, option with d |',
+    lines = [(f'Relative H drift after {options.duration:g} s, L(0) = {case.initial}, '
+              f"2kC' = {case.gain:+g}:"), '',
+             ('| h s | graph plain | graph energy-conserving | offline option, plant dt = h/10 '
+              '| latency h/2 plain | latency h/2, option ignores d | latency h/2, option with d |'),
              '|---|---|---|---|---|---|---|']
     with tempfile.TemporaryDirectory() as scratch:
         for h in PERIODS:

@@ -37,8 +37,7 @@ def run_case(index: int, gain: float, momentum: tuple, folder: Path, domain: int
     subprocess.run([str(BIN / 'msm_graph'), '--summary-json', str(summary), *record,
                     '--ros-args',
                     '--log-level', 'warn',
-                    '-p', 'simulator:initial_angular_momentum:=[%s]'
-                    % ','.join(map(str, momentum)),
+                    '-p', f'simulator:initial_angular_momentum:=[{",".join(map(str, momentum))}]',
                     '-p', f'msm_controller:gain:={gain}'],
                    env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                    timeout=600)

@@ -9,9 +9,14 @@ import numpy as np
 
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import (eq023_matrix, is_stable, linear_decay_rate,
-                                       orbit_jacobian, orbit_transverse_block,
-                                       transverse_eigenvalues)
+from msm_ros.physics.stability import (
+    eq023_matrix,
+    is_stable,
+    linear_decay_rate,
+    orbit_jacobian,
+    orbit_transverse_block,
+    transverse_eigenvalues,
+)
 
 
 def _complex(values) -> str:

@@ -17,9 +17,10 @@ imported inside the functions), so the functional core can import it without ROS
 from __future__ import annotations
 
 import inspect
+from collections.abc import Callable
 from functools import cache
 from io import BytesIO
-from typing import IO, Any, Callable
+from typing import IO, Any
 
 __all__ = ['mcap_stream_reader', 'mcap_hook_works', 'index_skipping_reader_type',
            'events_executor_factory']

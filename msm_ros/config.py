@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from pathlib import Path
 
@@ -18,12 +19,10 @@ def default_params_file() -> Path:
     """
     candidates = []
     try:
-        from ament_index_python.packages import (PackageNotFoundError,
-                                                 get_package_share_directory)
-        try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+        with contextlib.suppress(PackageNotFoundError, LookupError, OSError,
+                                 ValueError):  # no ament index
             candidates.append(Path(get_package_share_directory('msm_ros')) / 'config')
-        except (PackageNotFoundError, LookupError, OSError, ValueError):  # no ament index
-            pass
     except ImportError:
         pass
     candidates += [Path(sys.prefix) / 'share' / 'msm_ros' / 'config',

@@ -7,13 +7,15 @@ cross-talk with it.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import os
 import random
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Iterator
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -36,7 +38,7 @@ def executable(name: str) -> str:
 
 
 @pytest.fixture
-def context() -> Iterator['Context']:
+def context() -> Iterator[Context]:
     """A fresh rclpy Context per test, as rclpy's own tests do."""
     import rclpy
     from rclpy.context import Context
@@ -60,10 +62,8 @@ def _destroy_nodes_of(ctx) -> None:
     gc.collect()
     for obj in gc.get_objects():
         if isinstance(obj, Node) and obj.context is ctx:
-            try:
+            with contextlib.suppress(Exception):  # already destroyed (rclpy's errors vary)
                 obj.destroy_node()
-            except Exception:  # already destroyed
-                pass
 
 
 @pytest.fixture

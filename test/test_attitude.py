@@ -53,8 +53,11 @@ def test_attitude_converges_with_fourth_order():
 def test_three_stage_method_interpolates_the_gauss_points():
     method = GaussLegendre(3)
     y0 = np.array([1.0, 2.0, 3.0])
-    # stage values on a cubic; the interpolant must reproduce it at the 2-point Gauss nodes
-    cubic = lambda t: y0 + np.outer(t ** 3 - t, [1.0, -2.0, 0.5])
+
+    def cubic(t: np.ndarray) -> np.ndarray:
+        # stage values on a cubic; the interpolant must reproduce it at the 2-point Gauss nodes
+        return y0 + np.outer(t ** 3 - t, [1.0, -2.0, 0.5])
+
     values = gauss2_from_collocation(y0, method.nodes, cubic(method.nodes))
     gauss = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
     np.testing.assert_allclose(values, cubic(gauss), atol=1e-14)

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
 from mcap.reader import make_reader
+from rclpy.serialization import serialize_message
 from scipy.integrate import solve_ivp
 
 from conftest import executable
-from msm_ros.bag.cdr import decode_imu, decode_wrench_stamped
 from msm_ros.apps.analyze import main
+from msm_ros.bag.cdr import decode_imu, decode_wrench_stamped
 from msm_ros.bag.reader import read_bag
 from msm_ros.bag.writer import BagWriter
 
@@ -264,4 +264,4 @@ def test_plot_envelope_keeps_every_bins_extremes_the_ends_and_time_order():
             j = k * width + i
             assert np.any((t == time[j]) & (v == values[j]))
     short = time[:150], values[:150]
-    assert all(np.array_equal(a, b) for a, b in zip(envelope(*short, bins), short))
+    assert all(np.array_equal(a, b) for a, b in zip(envelope(*short, bins), short, strict=True))

@@ -12,12 +12,20 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-from test_bag_analysis import MOMENTS, trajectory
-from test_bag_reader import assert_same, payloads
 
 from msm_ros.apps.analyze import main
-from msm_ros.bag import (IMU_TYPE, WRENCH_TYPE, BagError, MissingTopicError, bag_files,
-                         decode_imu, decode_wrench_stamped, read_bag)
+from msm_ros.bag import (
+    IMU_TYPE,
+    WRENCH_TYPE,
+    BagError,
+    MissingTopicError,
+    bag_files,
+    decode_imu,
+    decode_wrench_stamped,
+    read_bag,
+)
+from test_bag_analysis import MOMENTS, trajectory
+from test_bag_reader import assert_same, payloads
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 STRING = 'std_msgs/msg/String'

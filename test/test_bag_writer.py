@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2._dynamic import generate_dynamic
+from mcap_ros2.decoder import DecoderFactory
 
 from msm_ros.bag.errors import BagWriteError
 from msm_ros.bag.reader import read_bag
@@ -120,6 +120,7 @@ def test_writer_names_the_path_it_cannot_create(tmp_path):
 
 def test_offered_qos_yaml_and_adapted_request_follow_rosbag2():
     from rosbags.rosbag2.metadata import parse_qos
+
     from msm_ros.bag.qos import INFINITE_NS, QosOffer, adapted_request, offered_qos_yaml
     reliable = QosOffer(depth=7, durability='transient_local', deadline_ns=1_500_000_000)
     best_effort = QosOffer(reliability='best_effort')

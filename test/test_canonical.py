@@ -6,9 +6,18 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.physics.canonical import (CanonicalField, CanonicalPlant, EulerSingularityError,
-                               canonical_from_momentum, check_chart, euler_attitude,
-                               euler_matrix, euler_matrix_inverse, momentum_from_canonical, orbit)
+from msm_ros.physics.canonical import (
+    CanonicalField,
+    CanonicalPlant,
+    EulerSingularityError,
+    canonical_from_momentum,
+    check_chart,
+    euler_attitude,
+    euler_matrix,
+    euler_matrix_inverse,
+    momentum_from_canonical,
+    orbit,
+)
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -70,7 +79,7 @@ def test_six_dimensional_run_tracks_the_reduced_run_to_1e_9():
     initial_l, chi0 = np.array([1.0, 0.1, 0.1]), np.array([1.2, 0.3, 0.4])
     y0 = np.concatenate([chi0, canonical_from_momentum(chi0, initial_l)])
     times = np.linspace(0.0, 40.0, 401)
-    options = dict(method='DOP853', rtol=1e-12, atol=1e-14, t_eval=times)
+    options = {'method': 'DOP853', 'rtol': 1e-12, 'atol': 1e-14, 't_eval': times}
     full = solve_ivp(lambda t, y: CanonicalField(SIGMA, 0.1)(y), (0, 40), y0, **options)
     reduced = solve_ivp(lambda t, y: MetriplecticLaw(SIGMA, 0.1).field(y), (0, 40), initial_l,
                         **options)

@@ -12,11 +12,11 @@ import warnings
 import pytest
 from mcap.records import MessageIndex
 from mcap.stream_reader import StreamReader
-from test_bag_reader import assert_same, payloads, write
 
 from msm_ros import compat
 from msm_ros.bag.cdr import IMU_TYPE, WRENCH_TYPE, decode_imu, decode_wrench_stamped
 from msm_ros.bag.reader import read_bag
+from test_bag_reader import assert_same, payloads, write
 
 
 def test_the_hook_of_the_installed_mcap_is_detected_and_skips_only_message_indexes():
@@ -79,7 +79,7 @@ def test_public_reader_fallback_reads_the_same_arrays_and_the_same_damage(tmp_pa
     monkeypatch.setattr(compat, 'mcap_stream_reader', spy)
     slow = read_bag(bag), read_bag(cut)
     assert readers == [StreamReader, StreamReader]  # the public reader, not the subclass
-    for a, b in zip(fast, slow):
+    for a, b in zip(fast, slow, strict=True):
         assert_same(a.imu(), b.imu())
         assert_same(a.wrench(), b.wrench())
     assert_same(slow[0].imu(), decode_imu(imu))

@@ -85,7 +85,8 @@ def test_magnus_quaternion_is_scipys_rotation_vector_exponential():
         theta = 0.5 * h * (w1 + w2) + np.sqrt(3.0) / 12.0 * h * h * np.cross(w1, w2)
         expected = Rotation.from_rotvec(theta).as_quat()
         assert np.allclose(magnus_quaternion(w1, w2, h), expected, rtol=0.0, atol=2e-16)
-        assert np.allclose(Rotation.from_quat(magnus_quaternion(w1, w2, h)).as_quat(), expected, rtol=0.0, atol=2e-16)
+        assert np.allclose(Rotation.from_quat(magnus_quaternion(w1, w2, h)).as_quat(), expected,
+                           rtol=0.0, atol=2e-16)
 
 
 def test_compose_is_scipy_composition():

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from msm_ros.apps.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
 from msm_ros.physics.convergence import fit_decay, settling_time
 from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.apps.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
 from msm_ros.physics.rigid_body import InertiaTensor
 
 SIGMA = InertiaTensor.from_values(PAPER_INERTIA)

@@ -1,4 +1,5 @@
-"""The energy-conserving hold (msm_ros.physics.sampled_data): drift, order, Casimir sign, latency."""
+"""The energy-conserving hold (msm_ros.physics.sampled_data): drift, order, Casimir sign,
+latency."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import executable
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.apps.paper import CASES, graph_params, run_continuous
+from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
 

@@ -6,14 +6,19 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from msm_ros.apps.paper import run_continuous
 from msm_ros.physics.canonical import CanonicalField, momentum_from_canonical, orbit
 from msm_ros.physics.convergence import casimir_deficit, fit_decay
 from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.apps.paper import run_continuous
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import (eq023_matrix, linear_decay_rate, orbit_jacobian,
-                                       orbit_transverse_block, stable_axes,
-                                       transverse_eigenvalues)
+from msm_ros.physics.stability import (
+    eq023_matrix,
+    linear_decay_rate,
+    orbit_jacobian,
+    orbit_transverse_block,
+    stable_axes,
+    transverse_eigenvalues,
+)
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 

@@ -21,9 +21,10 @@ import argparse
 import difflib
 import re
 import sys
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from msm_ros.errors import MsmError
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -61,7 +60,8 @@ class Case:
 
 
 CASES = tuple(Case((2 * i + 1, 2 * i + 2), gain, initial)
-              for i, (gain, initial) in enumerate((g, l) for g in (0.1, -0.1) for l in _INITIAL))
+              for i, (gain, initial) in enumerate((g, start) for g in (0.1, -0.1)
+                                                  for start in _INITIAL))
 
 
 def run_continuous(initial: Array, law: MetriplecticLaw, duration: float, *,
@@ -175,8 +175,8 @@ def _fmt(value: float | None, spec: str) -> str:
 
 
 def _table(rows: list[dict]) -> str:
-    lines = ['| fig | 2kC\' | L(0) | way | final L | \\|L\\| / √(2H₀I) − 1 | target | '
-             't(1°) s | t(0.1°) s | fitted r 1/s | predicted r 1/s | H drift |',
+    lines = [('| fig | 2kC\' | L(0) | way | final L | \\|L\\| / √(2H₀I) − 1 | target | '
+              't(1°) s | t(0.1°) s | fitted r 1/s | predicted r 1/s | H drift |'),
              '|' + '---|' * 12]
     for row in rows:
         for way in ('continuous', 'graph', 'graph_energy_conserving'):
@@ -185,7 +185,7 @@ def _table(rows: list[dict]) -> str:
                 continue
             lines.append(
                 f"| {row['figures']} | {row['gain']:+g} | {tuple(row['initial'])} | {way} | "
-                + '(' + ', '.join(f'{v:.6f}' for v in m['final_L']) + ') | '
+                '(' + ', '.join(f'{v:.6f}' for v in m['final_L']) + ') | '
                 f"{m['norm_relative_error']:+.2e} | "
                 f"{axis_label(m['target_axis'], m['target_role'], m['target_moment'])} | "
                 f"{_fmt(m.get('time_to_1deg'), '.1f')} | {_fmt(m.get('time_to_0.1deg'), '.1f')} | "

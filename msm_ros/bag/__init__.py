@@ -15,10 +15,22 @@ The public API is re-exported here::
 
 from msm_ros.bag import analysis as _analysis
 from msm_ros.bag.analysis import *  # noqa: F403 - its __all__, whatever it is (see below)
-from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
-                             decode_imu, decode_wrench_stamped)
-from msm_ros.bag.errors import (BagError, BagWriteError, MissingTopicError,
-                                SchemaNotFoundError, UnknownSchemaError)
+from msm_ros.bag.cdr import (
+    IMU_TYPE,
+    WRENCH_TYPE,
+    ImuSeries,
+    Packed,
+    WrenchSeries,
+    decode_imu,
+    decode_wrench_stamped,
+)
+from msm_ros.bag.errors import (
+    BagError,
+    BagWriteError,
+    MissingTopicError,
+    SchemaNotFoundError,
+    UnknownSchemaError,
+)
 from msm_ros.bag.qos import QosOffer, offered_qos_yaml
 from msm_ros.bag.reader import STORAGES, Bag, TopicData, bag_files, read_bag
 from msm_ros.bag.schema import schema_text

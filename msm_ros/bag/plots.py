@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING, Any, cast
 
 import matplotlib
 
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
-import numpy as np  # noqa: E402
+matplotlib.use('Agg')  # before pyplot is imported
+import matplotlib.pyplot as plt
+import numpy as np
 
-from msm_ros.bag.analysis import TimeSeries  # noqa: E402
-from msm_ros.physics.rigid_body import PrincipalAxis  # noqa: E402
+from msm_ros.bag.analysis import TimeSeries
+from msm_ros.physics.rigid_body import PrincipalAxis
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -99,7 +99,7 @@ def plot_phase_portrait(series: TimeSeries, path: Path, title: str = '') -> Path
     ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], color='black', linewidth=0.8, label='L(t)')
     ax.scatter(*L[0], color='green', s=30, label='start')
     ax.scatter(*L[-1], color='red', s=30, label='end')
-    for axis, style in zip(inertia.paper_axes, ('-', '--', ':')):
+    for axis, style in zip(inertia.paper_axes, ('-', '--', ':'), strict=True):
         end = radius * inertia.principal_axes[:, axis.index]
         ax.plot(*np.stack([-end, end]).T, color='gray', linestyle=style, linewidth=0.8,
                 label=axis.label)

@@ -8,10 +8,11 @@ effort, which connects to all), transient-local only if every publisher offers i
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
 import yaml
+
 from msm_ros.units import NS_PER_S
 
 __all__ = ['QosOffer', 'offered_qos_yaml', 'adapted_request', 'INFINITE_NS']

@@ -32,10 +32,10 @@ from __future__ import annotations
 import os
 import struct
 from collections import Counter
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, fields
 from io import BytesIO
 from pathlib import Path
-from collections.abc import Callable, Iterable, Mapping
 from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
@@ -48,8 +48,16 @@ from mcap.stream_reader import get_chunk_data_stream
 from numpy.typing import NDArray
 
 from msm_ros import compat
-from msm_ros.bag.cdr import (IMU_TYPE, WRENCH_TYPE, ImuSeries, Packed, WrenchSeries,
-                             decode_imu, decode_wrench_stamped, gather)
+from msm_ros.bag.cdr import (
+    IMU_TYPE,
+    WRENCH_TYPE,
+    ImuSeries,
+    Packed,
+    WrenchSeries,
+    decode_imu,
+    decode_wrench_stamped,
+    gather,
+)
 from msm_ros.bag.errors import BagError, MissingTopicError, UnknownSchemaError
 
 __all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH', 'STORAGES']
@@ -239,13 +247,13 @@ def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = Non
     if layout.storage == 'sqlite3' or layout.compressed:
         collect = _Collector(bag, wanted)
         sources = ([(Path(path), layout.files, total)] if layout.metadata
-                   else [(f, [f], size) for f, size in zip(layout.files, sizes)])
+                   else [(f, [f], size) for f, size in zip(layout.files, sizes, strict=True)])
         for source, files, size in sources:
             _read_rosbag2(source, files, collect, progress, done, size, total)
             done += size
     else:
         collect = _Collector(bag, wanted, _expected_counts(layout.files))
-        for file, size in zip(layout.files, sizes):
+        for file, size in zip(layout.files, sizes, strict=True):
             _FileScan(file, collect).run(progress, done, total)
             done += size
     collect.finish()

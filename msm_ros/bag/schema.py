@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import re
 import sys
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from msm_ros.bag.errors import SchemaNotFoundError
@@ -30,7 +30,7 @@ def share_prefixes() -> list[Path]:
     """Install prefixes to search: AMENT_PREFIX_PATH (colcon/apt), then the interpreter's
     prefix (the PyPI wheels put ``share/<pkg>`` into the virtual environment)."""
     prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    return prefixes + [Path(sys.prefix)]
+    return [*prefixes, Path(sys.prefix)]
 
 
 def _split(type_name: str) -> tuple[str, str]:
@@ -54,7 +54,7 @@ def msg_file(type_name: str) -> Path:
                               + ', '.join(map(str, prefixes)))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _msg_text(type_name: str) -> str:
     return msg_file(type_name).read_text(encoding='utf-8')
 

@@ -14,6 +14,7 @@ closed, so every split file is readable on its own.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -39,7 +40,7 @@ class _DirectFile:
     so it survives a SIGKILL (io.FileIO itself would be wrapped in a BufferedWriter)."""
 
     def __init__(self, path: Path) -> None:
-        self._raw = open(path, 'wb', buffering=0)
+        self._raw = open(path, 'wb', buffering=0)  # noqa: SIM115 - open until close()
 
     def write(self, data: bytes) -> int:
         view = memoryview(data)
@@ -165,10 +166,8 @@ class BagWriter:
         """After a write error: close the stream without finishing (that would fail too)."""
         self._writer = None
         if self._stream is not None:
-            try:
+            with contextlib.suppress(OSError):
                 self._stream.close()
-            except OSError:
-                pass
             self._stream = None
 
     # -- public -----------------------------------------------------------------------

@@ -128,7 +128,7 @@ def orbit(time: ArrayLike, rate: float, inertia: InertiaTensor, *,
     Returns the states (χ, p), shape (..., 6); I₂ = σ₂₂ (body axis e₂, rotation rate Ω rad/s).
     """
     time = np.asarray(time, dtype=float)
-    state = np.zeros(time.shape + (6,))
+    state = np.zeros((*time.shape, 6))
     state[..., 0] = np.pi / 2.0
     state[..., 1] = rate * time + precession_0
     state[..., 4] = inertia.matrix[1, 1] * rate

@@ -57,7 +57,8 @@ class FloatField(VectorField, Protocol):
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
     """h Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
     a = b = c = 0.0
-    for w, (u, v, x) in zip(weights, vectors):
+    # both s long; no strict=: a zip keyword costs ~0.1 µs per call on this hot path
+    for w, (u, v, x) in zip(weights, vectors):  # noqa: B905
         a += w * u
         b += w * v
         c += w * x
@@ -179,10 +180,10 @@ class GaussLegendre:
             derivatives = [evaluate((y1 + a, y2 + b, y3 + c)) for a, b, c in z]
             new = [_combine(row, derivatives, h) for row in matrix]
             change = max([max(abs(a - p), abs(b - q), abs(c - r))
-                          for (a, b, c), (p, q, r) in zip(new, z)])
+                          for (a, b, c), (p, q, r) in zip(new, z)])  # noqa: B905 - hot
             if change < previous:
                 rate = max(rate, change / previous)  # 0 after the first iteration: unknown
-                done = change <= scale or 0.0 < rate and rate * change <= (1.0 - rate) * scale
+                done = change <= scale or (rate > 0.0 and rate * change <= (1.0 - rate) * scale)
             elif change > _STALL * scale:
                 break  # not contracting: hand over to Newton
             else:

@@ -210,7 +210,7 @@ class MetriplecticLaw:
             momentum, period)
 
     @property
-    def field(self) -> 'MetriplecticField':
+    def field(self) -> MetriplecticField:
         """The continuous closed loop of this law, eq. MPdotL."""
         return MetriplecticField(self)
 

@@ -113,7 +113,7 @@ class RigidBodyPlant:
             if tau is not None:  # the exact audit: h Σ b_i τ·ω(Y_i)
                 t1, t2, t3 = tau
                 self.servo_work += h * sum([b * (t1 * w1 + t2 * w2 + t3 * w3)
-                                            for b, (w1, w2, w3) in zip(weights, omegas)])
+                                            for b, (w1, w2, w3) in zip(weights, omegas)])  # noqa: B905 - hot
             if method.stages != 2:  # Gauss points off the stages: interpolate (rare path)
                 omegas = self.inertia.angular_velocity(gauss2_from_collocation(
                     np.array(y), method.nodes, np.array(step.stages))).tolist()

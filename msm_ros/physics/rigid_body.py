@@ -18,9 +18,9 @@ L(1) is a choice, not a property); for a sphere all three are "isotropic".
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -116,7 +116,7 @@ class InertiaTensor:
     principal_axes: Vector
 
     @classmethod
-    def from_values(cls, values: ArrayLike | Sequence[float]) -> 'InertiaTensor':
+    def from_values(cls, values: ArrayLike | Sequence[float]) -> InertiaTensor:
         """Build σ from 3 principal moments or 9 numbers (row-major symmetric tensor).
 
         Raises:

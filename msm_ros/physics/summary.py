@@ -55,9 +55,9 @@ class RunSummary:
             f't = {self.time:.3f} s',
             'L = [{:.9f}, {:.9f}, {:.9f}] N·m·s'.format(*self.angular_momentum),
             f'|L| = {self.momentum_norm:.9f} N·m·s',
-            f'H = {self.energy:.12g} J (H0 = {self.initial_energy:.12g} J, relative drift '
-            f'{self.relative_energy_drift:+.3e}; servo work {self.servo_work:+.3e} J, '
-            f'sampling estimate {self.work_estimate:+.3e} J)',
+            (f'H = {self.energy:.12g} J (H0 = {self.initial_energy:.12g} J, relative drift '
+             f'{self.relative_energy_drift:+.3e}; servo work {self.servo_work:+.3e} J, '
+             f'sampling estimate {self.work_estimate:+.3e} J)'),
             'angle of L to the principal axes: ' + ', '.join(
                 f'{name} (I = {self.principal_moments[name]:g} kg·m²) {angle:.4f} deg'
                 for name, angle in self.axis_angles_deg.items()),
