@@ -24,7 +24,9 @@ setup(
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],
-        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros'],
+        # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)
+        'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros',
+                 'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5'],
     },
     zip_safe=True,
     maintainer='msm_ros developers',

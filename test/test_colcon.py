@@ -21,7 +21,7 @@ def colcon_install(tmp_path_factory) -> Path:
     source = workspace / 'src' / 'msm_ros'
     shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(
         '.venv', '.git', 'build', 'install', 'log', '*.egg-info', '__pycache__', 'output',
-        '.pytest_cache', '.hypothesis'))
+        '.pytest_cache', '.hypothesis', '.mypy_cache', '.ruff_cache'))
     env = {**os.environ, 'PATH': f'{BIN}{os.pathsep}{os.environ["PATH"]}'}
     result = subprocess.run([str(BIN / 'colcon'), 'build', '--base-paths', 'src'],
                             cwd=workspace, env=env, capture_output=True, text=True, timeout=600)
