@@ -8,10 +8,11 @@ effort, which connects to all), transient-local only if every publisher offers i
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Sequence
 
 import yaml
+
 from msm_ros.units import NS_PER_S
 
 __all__ = ['QosOffer', 'offered_qos_yaml', 'adapted_request', 'INFINITE_NS']
@@ -42,13 +43,14 @@ def _duration(nanoseconds: int) -> dict[str, int]:
 
 def offered_qos_yaml(offers: Iterable[QosOffer]) -> str:
     """rosbag2's ``offered_qos_profiles`` YAML for the publishers' offers."""
-    return yaml.safe_dump([{
+    text: str = yaml.safe_dump([{
         'history': o.history, 'depth': o.depth, 'reliability': o.reliability,
         'durability': o.durability, 'deadline': _duration(o.deadline_ns),
         'lifespan': _duration(o.lifespan_ns), 'liveliness': o.liveliness,
         'liveliness_lease_duration': _duration(o.liveliness_lease_duration_ns),
         'avoid_ros_namespace_conventions': o.avoid_ros_namespace_conventions,
     } for o in offers], sort_keys=False)
+    return text
 
 
 def adapted_request(offers: Sequence[QosOffer]) -> tuple[str, str]:

@@ -15,14 +15,16 @@ numpy, and it solves the same stage equations to the same round-off.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.physics.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
-from msm_ros.physics.integrators import FloatStep, GaussLegendre, VectorField
+from msm_ros.physics.integrators import FloatField, FloatStep, GaussLegendre, VectorField
 from msm_ros.physics.metriplectic import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, as_vector3
 
@@ -94,15 +96,16 @@ class RigidBodyPlant:
         count, h = substeps(period, self.max_step)
         method, omega_of = self.method, self.inertia.angular_velocity_floats
         weights = method.weights.tolist()
-        floats = hasattr(f, 'evaluate')
-        tau = None if torque is None else tuple(map(float, torque))
+        # the float path for a FloatField (one with evaluate); the Protocol is not runtime-checked
+        fast = cast('FloatField', f) if hasattr(f, 'evaluate') else None
+        tau = None if torque is None else tuple(map(float, cast('Iterable[float]', torque)))
         y, q = tuple(self.momentum.tolist()), self.quaternion
         for _ in range(count):
-            if floats:
+            if fast is not None:
                 previous = self._previous
                 start = method.predict(previous[1].stage_derivatives, h) \
                     if previous is not None and previous[0] == h else None
-                step = method.step_floats(f, y, h, start)
+                step = method.step_floats(fast, y, h, start)
                 self._previous = h, step
             else:
                 step = FloatStep.from_step(method.step(f, np.array(y), h))
@@ -110,7 +113,7 @@ class RigidBodyPlant:
             if tau is not None:  # the exact audit: h Σ b_i τ·ω(Y_i)
                 t1, t2, t3 = tau
                 self.servo_work += h * sum([b * (t1 * w1 + t2 * w2 + t3 * w3)
-                                            for b, (w1, w2, w3) in zip(weights, omegas)])
+                                            for b, (w1, w2, w3) in zip(weights, omegas)])  # noqa: B905 - hot
             if method.stages != 2:  # Gauss points off the stages: interpolate (rare path)
                 omegas = self.inertia.angular_velocity(gauss2_from_collocation(
                     np.array(y), method.nodes, np.array(step.stages))).tolist()
