@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'benchmarks'))
-import run_all  # noqa: E402
+import run_all
 
 
 def _pingpong(lockstep_two: float, raw_two: float, graph: float, raw_one: float) -> dict:
@@ -81,7 +81,7 @@ def test_the_table_replaces_only_what_stands_between_the_markers(tmp_path):
 def test_a_page_without_markers_is_left_alone_and_named(tmp_path):
     page = tmp_path / 'performance.md'
     page.write_text('only prose\n')
-    with pytest.raises(SystemExit, match='performance.md: no <!-- bench:begin -->'):
+    with pytest.raises(SystemExit, match=r'performance\.md: no <!-- bench:begin -->'):
         run_all.write_section(page, 'table')
     assert page.read_text() == 'only prose\n'
 

@@ -12,16 +12,21 @@ import subprocess
 import sys
 
 import pytest
+from geometry_msgs.msg import WrenchStamped
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from geometry_msgs.msg import WrenchStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from msm_ros.nodes.wire import (ImuDecoder, ImuEncoder, WireError, WrenchDecoder,
-                                WrenchEncoder, encode_clock)
+from msm_ros.nodes.wire import (
+    ImuDecoder,
+    ImuEncoder,
+    WireError,
+    WrenchDecoder,
+    WrenchEncoder,
+    encode_clock,
+)
 
 NS = 1_000_000_000
 
@@ -178,7 +183,7 @@ def test_encoders_name_values_that_cannot_be_serialized():
         WrenchEncoder('a\0b')
     with pytest.raises(WireError, match=f'stamp {2 ** 31 * NS} ns is outside'):
         WrenchEncoder('body').encode(2 ** 31 * NS, 0.0, 0.0, 0.0)
-    with pytest.raises(WireError, match='stamp must be an int of ns, got 1.5'):
+    with pytest.raises(WireError, match=r'stamp must be an int of ns, got 1\.5'):
         encode_clock(1.5)
     with pytest.raises(WireError, match='angular_velocity_covariance needs 9 values, got 3'):
         ImuEncoder('body', angular_velocity_covariance=[1.0, 0.0, 0.0])
