@@ -17,10 +17,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
-from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.nodes.runtime import spin_until
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor
 
 pytestmark = pytest.mark.dds
 

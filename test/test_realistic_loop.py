@@ -13,10 +13,10 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.input_guard import WatchdogState
 from msm_ros.nodes.controller import ControllerNode
-from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
 from msm_ros.nodes.runtime import spin_until
+from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
+from msm_ros.servo.input_guard import WatchdogState
 
 pytestmark = pytest.mark.dds
 

@@ -88,9 +88,9 @@ def test_a_parameter_set_during_the_run_is_recorded_and_replayed_from_the_right_
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from msm_ros.nodes.runtime import spin_until
     from msm_ros.nodes.controller import ControllerNode
     from msm_ros.nodes.logger import LoggerNode
+    from msm_ros.nodes.runtime import spin_until
     from msm_ros.nodes.simulator import SimulatorNode
     bag = tmp_path / 'changed.mcap'
     logger = LoggerNode(context=context, parameter_overrides=[

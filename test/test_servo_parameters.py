@@ -7,9 +7,16 @@ import math
 import pytest
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import (COMPRESSIONS, STRING_ARRAY, controller_specs,
-                                      logger_specs, parameters_from_json, parameters_json,
-                                      parse_parameters, simulator_specs)
+from msm_ros.servo.parameters import (
+    COMPRESSIONS,
+    STRING_ARRAY,
+    controller_specs,
+    logger_specs,
+    parameters_from_json,
+    parameters_json,
+    parse_parameters,
+    simulator_specs,
+)
 
 ALL = {'controller': controller_specs, 'simulator': simulator_specs, 'logger': logger_specs}
 #: Numbers without a natural range: any sign, or a vector.

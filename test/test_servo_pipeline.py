@@ -167,7 +167,7 @@ def test_diagnostics_show_a_latency_only_when_stamps_and_node_clock_agree():
     assert float(dict(values)['latency mean [s]']) == pytest.approx(3e-3)
     assert float(dict(values)['latency max [s]']) == pytest.approx(4e-3)
     servo.on_sample(3 * MS, 'body', OMEGA, now=1.5, received_ns=wall)  # sim stamps, wall clock
-    level, _, values = servo.diagnostics(2.0)
+    _, _, values = servo.diagnostics(2.0)
     assert dict(values)['latency mean [s]'].startswith('n/a (stamps are 1.797e+09 s off')
     assert float(dict(values)['input rate [Hz]']) == 1.0
     _, _, values = servo.diagnostics(3.0)  # an empty window

@@ -41,5 +41,5 @@ def test_a_rotated_biased_gyro_reports_in_the_sensor_frame():
     quarter = [0.0, 0.0, np.sin(np.pi / 4), np.cos(np.pi / 4)]  # 90° about z
     sim = body(sensor_to_body=quarter, gyro_bias=[0.01, 0.0, 0.0])
     omega = np.array([0.1, 0.02, 0.1])  # body frame: σ⁻¹L of the default L(0)
-    expected = np.array([omega[1], -omega[0], omega[2]]) + [0.01, 0.0, 0.0]
+    expected = np.array([omega[1] + 0.01, -omega[0], omega[2]])
     np.testing.assert_allclose(sim.measure().omega, expected, rtol=1e-12)

@@ -22,9 +22,10 @@ not decoded).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +33,7 @@ from numpy.typing import NDArray
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries, decode_string
 from msm_ros.errors import ConfigError
 from msm_ros.servo.parameters import controller_specs, parameters_from_json, parse_parameters
-from msm_ros.servo.pipeline import Action, ServoPipeline
+from msm_ros.servo.pipeline import ServoPipeline
 from msm_ros.units import NS_PER_S
 
 __all__ = ['ParameterRecord', 'ReplayComparison', 'replay', 'recorded_parameters',
@@ -77,11 +78,11 @@ class ReplayComparison:
     max_abs_difference: float
     rms_difference: float
     max_recorded_torque: float
-    first_mismatch: dict | None
+    first_mismatch: dict[str, Any] | None
     parameter_records: int
-    parameters: dict = field(default_factory=dict)
+    parameters: dict[str, Any] = field(default_factory=dict)
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
@@ -108,7 +109,7 @@ def recorded_parameters(paths: Iterable[Path], topic: str = PARAMETERS_TOPIC
             if k == 0 or _content(r) != _content(records[k - 1])]
 
 
-def _content(record: ParameterRecord) -> tuple:
+def _content(record: ParameterRecord) -> tuple[Any, ...]:
     return record.values, record.changed, record.after_stamp_ns
 
 
@@ -158,7 +159,7 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     answers: dict[int, tuple[float, float, float]] = {}
     order: list[int] = []
     count, previous, raw = 0, None, first
-    for stamp, log_time, omega in zip(stamps, times, omegas):
+    for stamp, log_time, omega in zip(stamps, times, omegas, strict=True):
         while pending and _due(pending[-1], previous):
             record = pending.pop()
             now_raw = {**parameters, **record.values, **overrides}
@@ -169,13 +170,13 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         now = log_time / NS_PER_S
         pipeline.poll(now)
         reply = pipeline.on_sample(stamp, frame_id, omega, now=now)
-        if reply.action is Action.PUBLISH or reply.action is Action.RESEND:
+        if reply.torque is not None:  # a published torque or a re-send
             count += 1
             if stamp not in answers:
                 answers[stamp] = reply.torque
                 order.append(stamp)
     recorded_stamps, first_wrench = np.unique(wrench.stamp_ns, return_index=True)
-    recorded = dict(zip(recorded_stamps.tolist(), wrench.torque[first_wrench]))
+    recorded = dict(zip(recorded_stamps.tolist(), wrench.torque[first_wrench], strict=True))
     both = [stamp for stamp in order if stamp in recorded]
     if not both:
         raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')

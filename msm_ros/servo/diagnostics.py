@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.servo.input_guard import Rejection, WatchdogState
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.input_guard import Rejection, WatchdogState
 
 __all__ = ['Level', 'InputWindow', 'ControllerState', 'assess', 'LATENCY_BOUND']
 

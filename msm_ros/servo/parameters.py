@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any
 
 from msm_ros.errors import ConfigError
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -154,11 +155,11 @@ _DEPTH = (1, 1000)
 _MIB = 1 << 20
 
 
-def _inertia(frame: str, **options) -> Spec:
+def _inertia(frame: str, *, read_only: bool = False) -> Spec:
     return Spec('inertia', [10.0, 5.0, 1.0],
                 'Inertia tensor σ, kg·m²: 3 principal moments or 9 entries (row-major, '
                 f'symmetric positive definite) in the {frame}', InertiaTensor.from_values,
-                **options)
+                read_only=read_only)
 
 
 def _sensor_to_body(what: str) -> Spec:
@@ -313,14 +314,14 @@ def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None 
         ConfigError: an override names no parameter of ``specs``, or a value its parser
             refuses; the message names the parameter and the reason.
     """
-    specs = {spec.name: spec for spec in specs}
+    by_name = {spec.name: spec for spec in specs}
     overrides = dict(overrides or {})
-    unknown = sorted(set(overrides) - set(specs))
+    unknown = sorted(set(overrides) - set(by_name))
     if unknown:
         raise ConfigError(f'unknown parameter {", ".join(unknown)}; known: '
-                          + ', '.join(specs))
+                          + ', '.join(by_name))
     values = {}
-    for name, spec in specs.items():
+    for name, spec in by_name.items():
         raw = overrides.get(name, spec.default)
         if isinstance(raw, EmptyArray):
             raw = []

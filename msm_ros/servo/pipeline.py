@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import enum
 import math
-from typing import Any, Mapping, NamedTuple, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -76,16 +77,17 @@ class ServoPipeline:
     unless estimating), ``omega``/``torque`` (the latest body ω and torque), ``window``.
     """
 
-    def __init__(self, mounting: Mounting, frame_id: str, *, now: float = 0.0) -> None:
-        self.mounting = mounting
-        self.guard = SampleGuard(frame_id, 100.0)
-        self.watchdog = Watchdog(0.5)
+    inertia: InertiaTensor
+    law: MetriplecticLaw
+
+    def __init__(self, values: Mapping[str, Any], *, now: float = 0.0) -> None:
+        self.mounting: Mounting = values['sensor_to_body']
+        self.guard = SampleGuard(values['imu_frame_id'], values['max_angular_rate'])
+        self.watchdog = Watchdog(values['imu_timeout'])
         self.lowpass = LowPass()
         self.window = InputWindow()
         self.bias = np.zeros(3)
         self.bias_estimator: RestBiasEstimator | None = None
-        self.inertia: InertiaTensor | None = None
-        self.law: MetriplecticLaw | None = None
         self.omega: Sequence[float] | None = None
         self.torque: Torque | None = None
         self._answered: tuple[int, float, float, float] | None = None
@@ -94,14 +96,13 @@ class ServoPipeline:
         self._window_start = now
         self._rejected_reported = 0
         self._values: Mapping[str, Any] = {}
+        self.configure(values, set(values))
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any], *, now: float = 0.0) -> ServoPipeline:
         """The pipeline of parsed controller parameters
         (:func:`~msm_ros.servo.parameters.parse_parameters` of ``controller_specs()``)."""
-        pipeline = cls(values['sensor_to_body'], values['imu_frame_id'], now=now)
-        pipeline.configure(values, set(values))
-        return pipeline
+        return cls(values, now=now)
 
     # -- configuration ------------------------------------------------------------------
     def configure(self, values: Mapping[str, Any], changed: set[str]) -> None:
@@ -151,8 +152,9 @@ class ServoPipeline:
         self.watchdog.feed(now)
         dt = (stamp_ns - previous[0]) / NS_PER_S if previous is not None else 0.0
         saturated, log = False, None
+        torque: Torque
         if self.bias_estimator is not None:
-            log = self._estimate_bias(np.array((x, y, z)))
+            log = self._estimate_bias(self.bias_estimator, np.array((x, y, z)))
             torque = _ZERO
         else:
             omega = x, y, z
@@ -161,14 +163,15 @@ class ServoPipeline:
                                      dt).tolist()
             torque = self.law.torque_floats(omega)
             if self.shapes_torque:  # slew, |τ| limit and hold projection work on numpy
-                previous = None if self.torque is None else np.array(self.torque)
-                shaped = limit_slew(np.array(torque), previous, self._slew, dt)
+                last = None if self.torque is None else np.array(self.torque)
+                shaped = limit_slew(np.array(torque), last, self._slew, dt)
                 shaped, saturated = limit_norm(shaped, self._limit)
                 if self._hold:  # last: a projection never raises |τ|
                     shaped = energy_conserving_torque(
                         self.inertia.angular_momentum(omega), shaped, self.inertia,
                         self._hold_period, self._hold_step)
-                torque = tuple(shaped.tolist())
+                u, v, w = shaped.tolist()
+                torque = u, v, w
             self.omega = omega
         self.torque = self._answer = torque
         latency = math.nan if received_ns is None else (received_ns - stamp_ns) / NS_PER_S
@@ -187,8 +190,8 @@ class ServoPipeline:
                    f'ω = {list(sample[1:])} rad/s; {self.guard.counts[cause]} so far')
         return Reply(Action.REJECT, None, cause, log)
 
-    def _estimate_bias(self, raw: np.ndarray) -> str | None:
-        estimate = self.bias_estimator.add(raw)
+    def _estimate_bias(self, estimator: RestBiasEstimator, raw: np.ndarray) -> str | None:
+        estimate = estimator.add(raw)
         if estimate is None:
             return None
         self.bias = estimate

@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Generic, Sequence, TypeVar
+from typing import Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,7 +58,7 @@ class Mounting:
     identity: bool
 
     @classmethod
-    def from_quaternion(cls, values: Sequence[float]) -> 'Mounting':
+    def from_quaternion(cls, values: Sequence[float]) -> Mounting:
         rotation = quaternion(values)
         matrix = rotation.as_matrix()
         matrix.setflags(write=False)

@@ -17,7 +17,8 @@ whole IMU periods.
 
 from __future__ import annotations
 
-from typing import Any, Mapping, NamedTuple, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -90,14 +91,15 @@ class SimulatedBody:
         """The gyro sample of the current state to publish now: None when it is lost
         (dropout) or still in the delay line."""
         gyro, plant = self.gyro, self.plant
+        omega: Sequence[float]
         if self._exact_gyro:  # ω = σ⁻¹L on floats: no numpy per sample
             omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
         else:
-            omega = gyro.measure(plant.angular_velocity)
-            if omega is None:
+            measured = gyro.measure(plant.angular_velocity)
+            if measured is None:
                 self.dropped += 1
                 return None
-            omega = omega.tolist()
+            omega = measured.tolist()
         if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
             quaternion = plant.quaternion
         else:
@@ -108,9 +110,10 @@ class SimulatedBody:
         """Advance one sample period with the commanded body torque τ (N·m) held."""
         self.torque = torque
         period = self.period_ns / NS_PER_S
+        applied: Sequence[float] | np.ndarray = torque
         if not self._ideal_actuator:
-            torque = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
-        self.plant.advance(torque, period)
+            applied = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
+        self.plant.advance(applied, period)
         self.sim_ns += self.period_ns
         self.steps += 1
 
