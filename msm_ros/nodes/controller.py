@@ -6,8 +6,10 @@ torque in N·m in the body frame ``body_frame_id``, force zero) with the IMU sam
 so a lockstep simulator can pair them. What happens per sample (guard, exact re-send,
 rest-bias estimation, mounting, bias, low-pass, τ_servo of eq. tau.servo.L, slew, |τ| limit,
 energy-conserving hold, watchdog) is :class:`msm_ros.servo.pipeline.ServoPipeline`; this
-shell converts messages, wires parameters and publishes. With every stage off the sample
-stays 3 Python floats from Imu to wrench (benchmarks/latency.py, docs/performance.md).
+shell wires parameters and publishes. Both topics stay serialized (:mod:`~msm_ros.nodes.wire`):
+``imu`` is taken raw (stamp, frame_id and ω read), the wrench published as bytes (a re-send
+publishes the same bytes again); bytes that are no Imu are rejected as ``malformed``. With
+every stage off a sample is 3 Python floats from Imu to wrench (docs/performance.md).
 
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) reports the state every
 ``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable) carries every
@@ -20,20 +22,22 @@ from __future__ import annotations
 
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
 from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import imu_sample, set_wrench
+from msm_ros.nodes.conversions import diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.nodes.wire import ImuDecoder, WireError, WrenchEncoder
+from msm_ros.servo.input_guard import Rejection
 from msm_ros.servo.parameters import controller_specs, parameters_json
-from msm_ros.servo.pipeline import Action, ServoPipeline
+from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
 
 __all__ = ['ControllerNode', 'main', 'PARAMETERS_QOS']
 
@@ -43,14 +47,8 @@ __all__ = ['ControllerNode', 'main', 'PARAMETERS_QOS']
 PARAMETERS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def _qos(reliability: str, depth: int) -> QoSProfile:
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                      reliability=ReliabilityPolicy.RELIABLE if reliability == 'reliable'
-                      else ReliabilityPolicy.BEST_EFFORT)
-
-
 class ControllerNode(Node):
-    """Thin shell: Imu → :class:`ServoPipeline` → WrenchStamped."""
+    """Thin shell: Imu bytes → :class:`ServoPipeline` → WrenchStamped bytes."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('msm_controller', **kwargs)
@@ -60,14 +58,17 @@ class ControllerNode(Node):
         self.qos_incompatible = 0
         self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure)
         self.pipeline = ServoPipeline.from_parameters(p.values, now=time.monotonic())
-        self._wrench, self._zero = WrenchStamped(), WrenchStamped()
-        self._wrench.header.frame_id = self._zero.header.frame_id = p['body_frame_id']
+        self._decode = ImuDecoder().decode
+        self._encode = WrenchEncoder(p['body_frame_id']).encode
+        self._answer = b''  # the last wrench published for a sample, serialized
+        incompatible = self._on_incompatible
         self.wrench_pub = self.create_publisher(
-            WrenchStamped, 'wrench', _qos(p['wrench_qos_reliability'], p['wrench_qos_depth']),
-            event_callbacks=PublisherEventCallbacks(incompatible_qos=self._on_incompatible))
-        self.create_subscription(
-            Imu, 'imu', self._on_imu, _qos(p['imu_qos_reliability'], p['imu_qos_depth']),
-            event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible))
+            WrenchStamped, 'wrench', qos_profile(p['wrench_qos_reliability'],
+                                                 p['wrench_qos_depth']),
+            event_callbacks=PublisherEventCallbacks(incompatible_qos=incompatible))
+        self.create_subscription(  # raw: the callback gets the serialized Imu as bytes
+            Imu, 'imu', self._on_imu, qos_profile(p['imu_qos_reliability'], p['imu_qos_depth']),
+            raw=True, event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._record, self._subscribers = String(), 0
         self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
@@ -104,18 +105,26 @@ class ControllerNode(Node):
             self.parameters_pub.publish(self._record)
         self._subscribers = subscribers
 
-    def _on_imu(self, msg: Imu) -> None:
-        stamp, frame_id, omega = imu_sample(msg)
+    def _on_imu(self, raw: bytes) -> None:
+        try:
+            stamp, frame_id, x, y, z = self._decode(raw)
+        except WireError as err:  # no Imu: counted as a rejection, no torque
+            counts = self.pipeline.guard.counts
+            counts[Rejection.MALFORMED] += 1
+            self.get_logger().warn(f'imu rejected (malformed): {err}; '
+                                   f'{counts[Rejection.MALFORMED]} so far',
+                                   throttle_duration_sec=LOG_PERIOD)
+            return
         clock = self._clock  # ROS time now, ns: the system clock unless sim time is active
         received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
-        reply = self.pipeline.on_sample(stamp, frame_id, omega, now=time.monotonic(),
+        reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
                                         received_ns=received)
         action = reply.action
         if action is Action.PUBLISH:
-            set_wrench(self._wrench, msg.header.stamp, reply.torque)
-            self.wrench_pub.publish(self._wrench)
+            self._answer = self._encode(stamp, *reply.torque)
+            self.wrench_pub.publish(self._answer)
         elif action is Action.RESEND:
-            self.wrench_pub.publish(self._wrench)  # the same answer again, not a new torque
+            self.wrench_pub.publish(self._answer)  # the same answer again, not a new torque
         if reply.log is not None:
             logger = self.get_logger()
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
@@ -124,8 +133,8 @@ class ControllerNode(Node):
         self._announce()
         reply = self.pipeline.poll(time.monotonic())
         if reply is not None:
-            self._zero.header.stamp = self.get_clock().now().to_msg()
-            self.wrench_pub.publish(self._zero)
+            self.wrench_pub.publish(self._encode(self.get_clock().now().nanoseconds,
+                                                 *reply.torque))
             self.get_logger().warn(reply.log)
 
     def _on_incompatible(self, event) -> None:
@@ -137,13 +146,9 @@ class ControllerNode(Node):
     def _publish_diagnostics(self) -> None:
         level, message, values = self.pipeline.diagnostics(
             time.monotonic(), qos_incompatible=self.qos_incompatible)
-        status = DiagnosticStatus(
-            level=bytes([int(level)]), name=f'{self.get_name()}: imu → wrench',
-            message=message, hardware_id=self.pipeline.guard.frame_id,
-            values=[KeyValue(key=key, value=value) for key, value in values])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics_pub.publish(array)
+        self.diagnostics_pub.publish(diagnostic_array(
+            f'{self.get_name()}: imu → wrench', level, message, values,
+            hardware_id=self.pipeline.guard.frame_id, stamp=self.get_clock().now().to_msg()))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,16 +1,25 @@
-"""Conversions between ROS messages and vectors (SI units, REP-103 axes) and stamps (ns)."""
+"""Conversions between ROS messages or their serialized bytes and vectors (SI units, REP-103
+axes) and stamps (ns). The per-sample path of the nodes is on bytes
+(:mod:`msm_ros.nodes.wire`); the message-object helpers serve tests and tools."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Vector3, WrenchStamped
-from sensor_msgs.msg import Imu
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Vector3
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from msm_ros.nodes.wire import ImuEncoder
 from msm_ros.units import NS_PER_S
 
-__all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns', 'imu_sample',
-           'set_wrench', 'imu_message', 'set_imu']
+__all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns', 'imu_encoder',
+           'NO_LINEAR_ACCELERATION', 'qos_profile', 'diagnostic_array']
+
+#: REP-145 / Imu.msg: element 0 = −1 marks a quantity not reported (linear acceleration).
+NO_LINEAR_ACCELERATION = (-1.0,) + (0.0,) * 8
 
 
 def to_vector3(values: np.ndarray, out: Vector3 | None = None) -> Vector3:
@@ -32,35 +41,31 @@ def stamp_to_ns(stamp: Time) -> int:
     return stamp.sec * NS_PER_S + stamp.nanosec
 
 
-# -- the controller's per sample conversions (a raw-bytes CDR path may replace them) ------
-def imu_sample(msg: Imu) -> tuple[int, str, tuple[float, float, float]]:
-    """(stamp in ns, frame_id, ω in rad/s) of a sensor_msgs/Imu."""
-    stamp, w = msg.header.stamp, msg.angular_velocity
-    return stamp.sec * NS_PER_S + stamp.nanosec, msg.header.frame_id, (w.x, w.y, w.z)
+def imu_encoder(frame_id: str, angular_velocity_variance: float) -> ImuEncoder:
+    """The simulator's Imu as bytes (:class:`~msm_ros.nodes.wire.ImuEncoder`): no linear
+    acceleration (REP-145, covariance element 0 = −1), exact orientation (covariance zero),
+    the gyro noise variance on the diagonal of the ω covariance, (rad/s)²."""
+    v = float(angular_velocity_variance)
+    return ImuEncoder(frame_id, angular_velocity_covariance=(v, 0.0, 0.0, 0.0, v, 0.0, 0.0,
+                                                              0.0, v),
+                      linear_acceleration_covariance=NO_LINEAR_ACCELERATION)
 
 
-def set_wrench(out: WrenchStamped, stamp: Time, torque: tuple[float, float, float]) -> None:
-    """Restamp ``out`` with ``stamp`` and set its torque, N·m (force stays as it is)."""
-    out.header.stamp = stamp
-    t = out.wrench.torque
-    t.x, t.y, t.z = torque
+def qos_profile(reliability: str, depth: int) -> QoSProfile:
+    """Keep-last ``depth`` QoS of a ``*_qos_reliability`` parameter ('reliable' or
+    'best_effort')."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE if reliability == 'reliable'
+                      else ReliabilityPolicy.BEST_EFFORT)
 
 
-# -- the simulator's --------------------------------------------------------------------
-def imu_message(frame_id: str, angular_velocity_variance: float) -> Imu:
-    """An Imu to restamp per sample: REP-145 / Imu.msg, no linear acceleration (element 0 =
-    -1), exact orientation (covariance zero), the gyro noise variance on ω, (rad/s)²."""
-    msg = Imu()
-    msg.header.frame_id = frame_id
-    msg.linear_acceleration_covariance[0] = -1.0
-    for i in (0, 4, 8):
-        msg.angular_velocity_covariance[i] = angular_velocity_variance
-    return msg
-
-
-def set_imu(msg: Imu, stamp_ns: int, omega, quaternion) -> None:
-    """Restamp ``msg`` in place with ω (rad/s) and the orientation quaternion x, y, z, w."""
-    set_stamp(msg.header.stamp, stamp_ns)
-    q, w = msg.orientation, msg.angular_velocity
-    q.x, q.y, q.z, q.w = quaternion
-    w.x, w.y, w.z = omega
+def diagnostic_array(name: str, level: int, message: str, values: Iterable[tuple[str, str]],
+                     *, hardware_id: str, stamp: Time) -> DiagnosticArray:
+    """One ``/diagnostics`` report: a single status of ``level`` (0 OK … 3 STALE) with
+    ``values`` as key/value pairs."""
+    status = DiagnosticStatus(level=bytes([int(level)]), name=name, message=message,
+                              hardware_id=hardware_id,
+                              values=[KeyValue(key=key, value=value) for key, value in values])
+    array = DiagnosticArray(status=[status])
+    array.header.stamp = stamp
+    return array

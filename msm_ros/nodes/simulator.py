@@ -4,6 +4,9 @@ Publishes ``imu`` (sensor_msgs/Imu: ω, rad/s, and attitude of the sensor frame)
 ``/clock`` (sim time). ``lockstep`` steps when the ``wrench`` carrying the stamp of the
 sample arrives (:mod:`msm_ros.servo.lockstep`), ``realtime`` on a wall-clock timer with the
 latest torque held. Body, gyro and actuator: :class:`msm_ros.servo.simulation.SimulatedBody`.
+On the wire (:mod:`msm_ros.nodes.wire`): ``imu`` and ``/clock`` go out as serialized bytes
+(a handshake re-send publishes the same bytes), ``wrench`` is taken raw; bytes that are no
+WrenchStamped are counted (:attr:`SimulatorNode.malformed`) and ignored.
 """
 
 from __future__ import annotations
@@ -21,8 +24,9 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
 from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import imu_message, set_imu, set_stamp, stamp_to_ns
+from msm_ros.nodes.conversions import imu_encoder
 from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.nodes.wire import WireError, WrenchDecoder, encode_clock
 from msm_ros.physics.summary import RunSummary
 from msm_ros.servo.lockstep import Lockstep, Poll
 from msm_ros.servo.parameters import simulator_specs
@@ -50,14 +54,15 @@ class SimulatorNode(Node):
         self.body = SimulatedBody(p.values, lockstep=self._lockstep)
         self.plant = self.body.plant
         self.frame_id = p['body_frame_id']
-        self.rejected_frames = 0
+        self.rejected_frames = self.malformed = 0
         self.finished = Future()
         self.lockstep = Lockstep(p['lockstep_timeout'], now=time.monotonic())
-        self._clock_msg = ClockMsg()  # both messages are reused, restamped in place per sample
-        self._imu = imu_message(p['imu_frame_id'] or self.frame_id, p['gyro_noise_std'] ** 2)
+        self._imu = imu_encoder(p['imu_frame_id'] or self.frame_id, p['gyro_noise_std'] ** 2)
+        self._decode = WrenchDecoder().decode
+        self._sample = b''  # the latest Imu, serialized
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
-        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
+        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE, raw=True)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         pace = self._check_lockstep if self._lockstep else lambda: self._step(self.body.torque)
         self.pacing_timer = self.create_timer(self._pacing_period(), pace, clock=steady)
@@ -77,18 +82,17 @@ class SimulatorNode(Node):
 
     def _publish_state(self) -> None:
         """/clock and the gyro sample of the current state; its reply is awaited now."""
-        set_stamp(self._clock_msg.clock, self.body.sim_ns)
         self._publish_clock()
         sample = self.body.measure()
         if sample is not None:
-            set_imu(self._imu, sample.stamp_ns, sample.omega, sample.quaternion)
-            self.imu_pub.publish(self._imu)
+            self._sample = self._imu.encode(sample.stamp_ns, sample.quaternion, sample.omega)
+            self.imu_pub.publish(self._sample)
         self.lockstep.sent(self.body.sim_ns, time.monotonic())
 
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)
         if self.clock_pub.get_subscription_count():
-            self.clock_pub.publish(self._clock_msg)
+            self.clock_pub.publish(encode_clock(self.body.sim_ns))
 
     def _step(self, torque: tuple[float, float, float]) -> None:
         """Advance one sample period with the body torque τ (N·m) held, then publish."""
@@ -115,15 +119,22 @@ class SimulatorNode(Node):
     def report(self, summary: RunSummary) -> dict:
         """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
         return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
-                'stale_replies': self.lockstep.stale, 'rejected_frames': self.rejected_frames}
+                'stale_replies': self.lockstep.stale, 'rejected_frames': self.rejected_frames,
+                'malformed_wrenches': self.malformed}
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        t = msg.wrench.torque
-        torque = t.x, t.y, t.z
-        if msg.header.frame_id != self.frame_id:
+    def _on_wrench(self, raw: bytes) -> None:
+        try:
+            stamp, frame_id, tx, ty, tz = self._decode(raw)
+        except WireError as err:
+            self.malformed += 1
+            self.get_logger().warn(f'wrench rejected (malformed): {err}; {self.malformed} so '
+                                   'far', throttle_duration_sec=5.0)
+            return
+        torque = tx, ty, tz
+        if frame_id != self.frame_id:
             self.rejected_frames += 1
             self.get_logger().warn(
-                f'wrench rejected: frame_id {msg.header.frame_id!r} is not the body frame '
+                f'wrench rejected: frame_id {frame_id!r} is not the body frame '
                 f'{self.frame_id!r} (torque must be given in body axes)',
                 throttle_duration_sec=5.0)
         elif not all(map(math.isfinite, torque)):
@@ -131,7 +142,7 @@ class SimulatorNode(Node):
                                    throttle_duration_sec=5.0)
         elif not self._lockstep:
             self.body.torque = torque
-        elif self.lockstep.reply(stamp_to_ns(msg.header.stamp)):
+        elif self.lockstep.reply(stamp):
             self._step(torque)
 
     def _check_lockstep(self) -> None:
@@ -140,7 +151,7 @@ class SimulatorNode(Node):
             self.get_logger().info('waiting for a controller to answer on wrench')
         if poll in (Poll.RESEND, Poll.RESEND_AND_LOG):
             self._publish_clock()  # the very same first sample: the controller knows it
-            self.imu_pub.publish(self._imu)
+            self.imu_pub.publish(self._sample)
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:
             self.get_logger().warn(

@@ -24,6 +24,7 @@ class Rejection(str, enum.Enum):
     DUPLICATE_STAMP = 'duplicate_stamp'
     OUT_OF_ORDER = 'out_of_order'
     WRONG_FRAME = 'wrong_frame'
+    MALFORMED = 'malformed'  # bytes that are not the CDR of an Imu (counted by the node)
 
 
 class SampleGuard:
