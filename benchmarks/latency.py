@@ -2,15 +2,16 @@
 
 This process publishes sensor_msgs/Imu at a fixed rate (steady-clock timer, the QoS of the
 simulator) and times every WrenchStamped that comes back with the same stamp. The far end is
-either a raw echo (``pingpong.py --role echo``: copies the stamp, nothing else), the
-installed ``msm_controller``, or its per-sample work on the wire path (``wire``:
-benchmarks/wire_nodes.py, raw subscription and serialized wrench, msm_ros.nodes.wire); all
-spin the same EventsExecutor (msm_ros.nodes.runtime). The far end's CPU comes from
-/proc/<pid>/stat over the measured window, so the raw echo's CPU is what rclpy alone costs
-at that rate; the target compares the controller with the echo of the same run.
+either the raw rclpy echo (``raw``: ``pingpong.py --role echo``, copies the stamp into a
+preallocated message, nothing else), the installed ``msm_controller`` (which takes the Imu
+raw and publishes the wrench as bytes, msm_ros.nodes.wire), or the echo on bytes
+(``wire_echo``: decodes the stamp, publishes encoded bytes; a stricter, informative
+baseline); all spin the same EventsExecutor (msm_ros.nodes.runtime). The far end's CPU
+comes from /proc/<pid>/stat over the measured window, so an echo's CPU is what rclpy alone
+costs at that rate; the target compares the controller with the raw echo of the same run.
 
     python benchmarks/latency.py [--rates 200 1000 2000] [--seconds 5]
-                                 [--targets raw controller wire]
+                                 [--targets raw controller wire_echo]
 """
 
 from __future__ import annotations
@@ -26,17 +27,26 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from harness import BIN, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn, \
-    spin_while, stop
+from harness import (
+    BIN,
+    cpu_seconds,
+    emit,
+    isolate_dds,
+    make_executor,
+    percentiles,
+    spawn,
+    spin_while,
+    stop,
+)
 from msm_ros.nodes.simulator import RELIABLE
 
 _PINGPONG = str(Path(__file__).with_name('pingpong.py'))
-_WIRE = str(Path(__file__).with_name('wire_nodes.py'))
 _TOPICS = {'raw': ('ping_imu', 'ping_wrench'), 'controller': ('imu', 'wrench'),
-           'wire': ('imu', 'wrench')}
+           'wire_echo': ('ping_imu', 'ping_wrench')}
 _FAR_END = {'raw': (sys.executable, _PINGPONG, '--role', 'echo', '--executor', 'events'),
             'controller': (str(BIN / 'msm_controller'),),
-            'wire': (sys.executable, _WIRE, '--role', 'controller')}
+            'wire_echo': (sys.executable, _PINGPONG, '--role', 'wire_echo', '--executor',
+                          'events')}
 
 
 class Source(Node):
@@ -128,7 +138,7 @@ def main() -> None:
     figures = {}
     for rate in args.rates:  # like for like: each far end against the echo of this run
         raw = by.get(('raw', rate))
-        for target in ('controller', 'wire'):
+        for target in ('controller', 'wire_echo'):
             far = by.get((target, rate))
             if raw is None or far is None:
                 continue

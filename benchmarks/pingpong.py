@@ -10,11 +10,12 @@ with the physics and the torque law in the callbacks. Both are measured
 and the ratio lockstep ÷ raw ping-pong of the same process layout is printed for each (the
 targets, ≥ 0.9), plus msm_graph ÷ raw two-process ping-pong for information.
 
-The wire path (:mod:`msm_ros.nodes.wire`) is measured in the same trials: the ping-pong
-with raw subscriptions and serialized bytes published (``wire_*_process``), and the
-lockstep loop with the copy of the nodes' per-step work on that path
-(benchmarks/wire_nodes.py, ``wire_lockstep_*``), each against the raw ping-pong above.
-Trials alternate the runs; figures and per-trial ratios are medians over the trials.
+The nodes themselves run on the wire path (:mod:`msm_ros.nodes.wire`: raw subscriptions,
+serialized bytes published); the baseline of the targets stays the established raw
+ping-pong on message objects. The ping-pong on bytes (``wire_*_process``) is measured in
+the same trials as a stricter, informative baseline: what rclpy and DDS alone cost per
+exchange when no message object is built. Trials alternate the runs; figures and per-trial
+ratios are medians over the trials.
 
     python benchmarks/pingpong.py [--executor single|events] [--rounds 2000] [--trials 3]
                                   [--no-wire]
@@ -26,8 +27,8 @@ import argparse
 import subprocess
 import sys
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Callable, Iterator
 
 import numpy as np
 import rclpy
@@ -39,11 +40,20 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
 import harness
-from harness import (EXECUTORS, cpu_seconds, emit, isolate_dds, make_executor, percentiles, spawn,
-                     spin_while, stop)
-from wire_nodes import WireController, WireSimulator
+from harness import (
+    EXECUTORS,
+    cpu_seconds,
+    emit,
+    isolate_dds,
+    make_executor,
+    percentiles,
+    spawn,
+    spin_while,
+    stop,
+)
 from msm_ros.nodes import runtime
-from msm_ros.nodes.simulator import RELIABLE
+from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
 from msm_ros.nodes.wire import ImuDecoder, ImuEncoder, WrenchDecoder, WrenchEncoder
 
 _QUATERNION, _OMEGA = (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)  # the Pinger's Imu
@@ -169,21 +179,18 @@ def _role(name: str, wire: bool) -> str:
 
 
 def lockstep(kind: str, steps: int, separate: bool, wire: bool = False) -> dict:
-    """Lockstep steps/s of SimulatorNode + ControllerNode (paper defaults, control period 0.1 s),
-    or with ``wire`` of their copy on the wire path (benchmarks/wire_nodes.py).
+    """Lockstep steps/s of SimulatorNode + ControllerNode (paper defaults, control period
+    0.1 s; both on the wire path), the controller in a child process if ``separate``.
 
     Timed from the first completed step (after discovery) to the end of ``duration``.
     """
     if wire:
-        simulator: Node = WireSimulator(0.1 * steps)
-    else:
-        from msm_ros.nodes.simulator import SimulatorNode
-        simulator = SimulatorNode(parameter_overrides=[
-            Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
-            Parameter('dt', value=0.1)])
-    nodes = [simulator] if separate else [simulator, _controller(wire)]
-    with _exchange(kind, nodes, _role('controller', wire) if separate else None
-                   ) as (executor, child):
+        raise ValueError('the nodes are on the wire path already: lockstep has no wire variant')
+    simulator = SimulatorNode(parameter_overrides=[
+        Parameter('duration', value=0.1 * steps), Parameter('control_period', value=0.1),
+        Parameter('dt', value=0.1)])
+    nodes = [simulator] if separate else [simulator, ControllerNode()]
+    with _exchange(kind, nodes, 'controller' if separate else None) as (executor, child):
         spin_while(executor, lambda: simulator.steps < 1, _TIMEOUT)
         start, first, cpu = time.perf_counter(), simulator.steps, _cpu(child)
         executor.spin_until_future_complete(simulator.finished, timeout_sec=_TIMEOUT)
@@ -195,21 +202,14 @@ def lockstep(kind: str, steps: int, separate: bool, wire: bool = False) -> dict:
                 'missed_replies': simulator.missed_replies}
 
 
-def _controller(wire: bool) -> Node:
-    if wire:
-        return WireController()
-    from msm_ros.nodes.controller import ControllerNode
-    return ControllerNode()
-
-
-_ROLES = ('echo', 'controller', 'wire_echo', 'wire_controller')
+_ROLES = ('echo', 'controller', 'wire_echo')
 
 
 def serve(role: str, kind: str) -> None:
     """Child process: the echo or the MSM controller, spun as the msm_ros mains spin."""
     runtime.init()
-    wire = role.startswith('wire_')
-    harness.serve(Echo(wire) if role.endswith('echo') else _controller(wire), kind)
+    harness.serve(ControllerNode() if role == 'controller' else Echo(role == 'wire_echo'),
+                  kind)
 
 
 def main() -> None:
@@ -219,7 +219,7 @@ def main() -> None:
                         help='round trips (and lockstep steps) per measurement')
     parser.add_argument('--trials', type=int, default=3, help='interleaved trials per run')
     parser.add_argument('--no-wire', action='store_true',
-                        help='skip the wire-path variants (msm_ros.nodes.wire)')
+                        help='skip the ping-pong on bytes (msm_ros.nodes.wire)')
     parser.add_argument('--role', choices=_ROLES, help=argparse.SUPPRESS)
     args = parser.parse_args()
     isolate_dds()
@@ -257,24 +257,20 @@ MEASUREMENTS = {
     'raw_two_process': (raw_pingpong, True, False),
     'lockstep_two_process': (lockstep, True, False),
     'wire_two_process': (raw_pingpong, True, True),
-    'wire_lockstep_two_process': (lockstep, True, True),
     'raw_one_process': (raw_pingpong, False, False),
     'lockstep_graph': (lockstep, False, False),
     'wire_one_process': (raw_pingpong, False, True),
-    'wire_lockstep_graph': (lockstep, False, True),
 }
-#: per-trial ratio → (numerator, denominator): like for like, the same process layout,
-#: except the informative msm_graph ÷ two-process ping-pong
+#: per-trial ratio → (numerator, denominator): like for like, the same process layout;
+#: informative: msm_graph ÷ two-process ping-pong, and each loop ÷ the ping-pong on bytes
 RATIOS = {
     'ratio_two_process': ('lockstep_two_process', 'raw_two_process'),
     'ratio_graph': ('lockstep_graph', 'raw_one_process'),
     'ratio_graph_vs_raw_two_process': ('lockstep_graph', 'raw_two_process'),
     'wire_ratio_pingpong_two_process': ('wire_two_process', 'raw_two_process'),
     'wire_ratio_pingpong_one_process': ('wire_one_process', 'raw_one_process'),
-    'wire_ratio_two_process': ('wire_lockstep_two_process', 'raw_two_process'),
-    'wire_ratio_graph': ('wire_lockstep_graph', 'raw_one_process'),
-    'wire_ratio_two_process_vs_wire': ('wire_lockstep_two_process', 'wire_two_process'),
-    'wire_ratio_graph_vs_wire': ('wire_lockstep_graph', 'wire_one_process'),
+    'ratio_two_process_vs_wire': ('lockstep_two_process', 'wire_two_process'),
+    'ratio_graph_vs_wire': ('lockstep_graph', 'wire_one_process'),
 }
 
 

@@ -9,6 +9,11 @@ and written into docs/performance.md between ``<!-- bench:begin -->`` and
 are reported ("met": yes / no), not asserted.
 
     python benchmarks/run_all.py [--repeats 3] [--quick] [--only pingpong latency] [--no-page]
+                                 [--save results.json] [--load results.json]
+
+``--only`` alone prints a partial table and leaves the page as it is; with ``--load`` the
+benchmarks named by ``--only`` run again and replace their rows in the saved results, the
+rest of the table stays as saved, and the caption says which rows come from which run.
 """
 
 from __future__ import annotations
@@ -20,8 +25,8 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 HERE = Path(__file__).resolve().parent
 #: The page that holds the current table, between the two markers (the rest is prose).
@@ -60,28 +65,26 @@ def _median(runs: list[dict], extract: Extract) -> float | None:
     return _stat([_safe(extract, r) for r in runs])[0]
 
 
-def _why_lockstep(loop: str, raw: str, wire_raw: str, wire_loop: str, wire_ratio: str
-                  ) -> Callable[[list[dict]], str]:
+def _why_lockstep(loop: str, raw: str, wire_raw: str) -> Callable[[list[dict]], str]:
     """Where a lockstep loop's time goes beyond its raw ping-pong, from the CPU per exchange
-    (both sides, which the load does not skew) of the same runs: the nodes' own work is the
-    wire-path copy's step less the ping-pong on bytes, the message objects the rest."""
+    (both sides, which the load does not skew) of the same runs. The nodes run on bytes
+    (msm_ros.nodes.wire), so what the loop costs above the ping-pong on bytes is the nodes'
+    own work; what the raw ping-pong costs above that one is its message objects."""
     def why(runs: list[dict]) -> str:
-        step, trip, wire_trip, wire_step = (
+        step, trip, wire_trip = (
             _median(runs, _field(k, f)) for k, f in (
                 (loop, 'cpu_us_per_step'), (raw, 'cpu_us_per_trip'),
-                (wire_raw, 'cpu_us_per_trip'), (wire_loop, 'cpu_us_per_step')))
+                (wire_raw, 'cpu_us_per_trip')))
         if None in (step, trip):
             return 'not measured'
         text = (f'each step costs {_fmt(step)} µs of CPU (both sides) against {_fmt(trip)} µs '
                 f'per raw round trip, {_fmt(step - trip)} µs more')
-        ratio = _median(runs, _figure(wire_ratio))
-        if None not in (wire_trip, wire_step, ratio):
-            text += (f'. On bytes (msm_ros.nodes.wire) the ping-pong costs {_fmt(wire_trip)} µs '
-                     f'and the copy of the nodes {_fmt(wire_step)} µs: the nodes\' own work '
-                     f'(plant step, guard, torque law) ≈ {_fmt(wire_step - wire_trip)} µs, the '
-                     f'Imu / WrenchStamped objects (take and publish) ≈ '
-                     f'{_fmt(step - wire_step)} µs per step; on bytes the loop reaches '
-                     f'{_fmt(ratio)} × this raw ping-pong')
+        if wire_trip is not None:
+            text += (f'. The nodes exchange bytes (msm_ros.nodes.wire), and the ping-pong on '
+                     f'bytes costs {_fmt(wire_trip)} µs: the nodes\' own work per step (plant '
+                     f'step, sample guard, torque law, codec, lockstep bookkeeping) ≈ '
+                     f'{_fmt(step - wire_trip)} µs, against the ≈ {_fmt(trip - wire_trip)} µs '
+                     'that the raw ping-pong spends on its Imu / WrenchStamped objects')
         return text
     return why
 
@@ -89,15 +92,15 @@ def _why_lockstep(loop: str, raw: str, wire_raw: str, wire_loop: str, wire_ratio
 def _why_cpu(rate: float) -> Callable[[list[dict]], str]:
     def why(runs: list[dict]) -> str:
         ctl, raw = _median(runs, _percent(rate, 'controller')), _median(runs, _percent(rate, 'raw'))
-        wire = _median(runs, _figure(f'wire_{rate:g}hz_cpu_ratio'))
+        wire = _median(runs, _percent(rate, 'wire_echo'))
         if None in (ctl, raw):
             return 'not measured'
-        text = (f'the controller costs {_fmt(ctl - raw)} % of a core more than the echo spun '
-                f'the same way, {_fmt(1e4 * (ctl - raw) / rate)} µs per sample: its callback '
-                '(sample guard, watchdog, torque law, diagnostics window) on message objects')
+        text = (f'the controller costs {_fmt(ctl - raw)} % of a core more than the raw echo '
+                f'spun the same way, {_fmt(1e4 * (ctl - raw) / rate)} µs per sample')
         if wire is not None:
-            text += (f'; the copy of the controller on bytes (msm_ros.nodes.wire) costs '
-                     f'{_fmt(wire)} × that echo')
+            text += (f'; an echo on bytes costs {_fmt(wire)} %, so the controller\'s own work '
+                     f'(decode, sample guard, watchdog, torque law, encode, diagnostics '
+                     f'window) is ≈ {_fmt(1e4 * (ctl - wire) / rate)} µs per sample')
         return text
     return why
 
@@ -132,6 +135,10 @@ def _scaled(result: dict, figure: str, key: str, at: int, field: str) -> float |
     return None
 
 
+def _scaled_at(figure: str, key: str, at: int, field: str) -> Extract:
+    return lambda r: _scaled(r, figure, key, at, field)
+
+
 def _rate(variant: str) -> Extract:
     """Round trips/s or steps/s of a pingpong.py variant."""
     def get(result: dict) -> float | None:
@@ -159,13 +166,11 @@ ROWS = [
     row('lockstep steps/s, msm_simulator + msm_controller (2 proc)', 'pingpong', 'steps/s',
         _rate('lockstep_two_process'), _rate('raw_two_process'), _figure('ratio_two_process'),
         _NINE_TENTHS.format('2 proc'), lambda x: x >= 0.9,
-        why=_why_lockstep('lockstep_two_process', 'raw_two_process', 'wire_two_process',
-                          'wire_lockstep_two_process', 'wire_ratio_two_process')),
+        why=_why_lockstep('lockstep_two_process', 'raw_two_process', 'wire_two_process')),
     row('lockstep steps/s, msm_graph (1 proc)', 'pingpong', 'steps/s',
         _rate('lockstep_graph'), _rate('raw_one_process'), _figure('ratio_graph'),
         _NINE_TENTHS.format('1 proc'), lambda x: x >= 0.9,
-        why=_why_lockstep('lockstep_graph', 'raw_one_process', 'wire_one_process',
-                          'wire_lockstep_graph', 'wire_ratio_graph')),
+        why=_why_lockstep('lockstep_graph', 'raw_one_process', 'wire_one_process')),
     row('  msm_graph against the raw ping-pong across 2 proc (not like for like)', 'pingpong',
         'steps/s', _rate('lockstep_graph'), _rate('raw_two_process'),
         _figure('ratio_graph_vs_raw_two_process')),
@@ -175,25 +180,26 @@ ROWS = [
     row('  CPU per step, msm_graph (baseline: raw, 1 proc)', 'pingpong', 'µs',
         _field('lockstep_graph', 'cpu_us_per_step'),
         _field('raw_one_process', 'cpu_us_per_trip')),
-    # the wire path (msm_ros.nodes.wire), same runs: what raw bytes buy
-    row('wire path: raw ping-pong on bytes (raw=True, serialized publish), 2 proc', 'pingpong',
-        'trips/s', _rate('wire_two_process'), _rate('raw_two_process'),
+    # the ping-pong on bytes (msm_ros.nodes.wire, as the nodes exchange), same runs: a
+    # stricter, informative baseline, not the targets'
+    row('raw ping-pong on bytes (raw=True, serialized publish), 2 proc (baseline: raw '
+        'ping-pong)', 'pingpong', 'trips/s', _rate('wire_two_process'), _rate('raw_two_process'),
         _figure('wire_ratio_pingpong_two_process')),
-    row('wire path: raw ping-pong on bytes, 1 proc', 'pingpong', 'trips/s',
+    row('raw ping-pong on bytes, 1 proc (baseline: raw ping-pong)', 'pingpong', 'trips/s',
         _rate('wire_one_process'), _rate('raw_one_process'),
         _figure('wire_ratio_pingpong_one_process')),
-    row('wire path: lockstep, copy of the nodes on bytes, 2 proc (baseline: raw ping-pong)',
-        'pingpong', 'steps/s', _rate('wire_lockstep_two_process'), _rate('raw_two_process'),
-        _figure('wire_ratio_two_process')),
-    row('wire path: lockstep, copy of the nodes on bytes, 1 proc (baseline: raw ping-pong)',
-        'pingpong', 'steps/s', _rate('wire_lockstep_graph'), _rate('raw_one_process'),
-        _figure('wire_ratio_graph')),
-    row('  the same, 1 proc, against the ping-pong on bytes', 'pingpong', 'steps/s',
-        _rate('wire_lockstep_graph'), _rate('wire_one_process'),
-        _figure('wire_ratio_graph_vs_wire')),
-    row('  CPU per step, copy of the nodes on bytes, 1 proc (baseline: msm_graph)', 'pingpong',
-        'µs', _field('wire_lockstep_graph', 'cpu_us_per_step'),
-        _field('lockstep_graph', 'cpu_us_per_step')),
+    row('  lockstep, 2 proc, against the ping-pong on bytes (stricter)', 'pingpong', 'steps/s',
+        _rate('lockstep_two_process'), _rate('wire_two_process'),
+        _figure('ratio_two_process_vs_wire')),
+    row('  lockstep, msm_graph, against the ping-pong on bytes (stricter)', 'pingpong',
+        'steps/s', _rate('lockstep_graph'), _rate('wire_one_process'),
+        _figure('ratio_graph_vs_wire')),
+    row('  CPU per exchange, ping-pong on bytes, 2 proc (baseline: raw ping-pong)', 'pingpong',
+        'µs', _field('wire_two_process', 'cpu_us_per_trip'),
+        _field('raw_two_process', 'cpu_us_per_trip')),
+    row('  CPU per exchange, ping-pong on bytes, 1 proc (baseline: raw ping-pong)', 'pingpong',
+        'µs', _field('wire_one_process', 'cpu_us_per_trip'),
+        _field('raw_one_process', 'cpu_us_per_trip')),
     *[row(f'  wire codec: {what} (baseline: rclpy {baseline})', 'wire_codec', 'µs',
           _field(name, 'wire_us'), _field(name, 'rclpy_us'), _field(name, 'ratio'))
       for name, what, baseline in (
@@ -216,9 +222,12 @@ ROWS = [
           '≤ 1.1 × raw echo' if rate == 1000.0 else '',
           (lambda x: x <= 1.1) if rate == 1000.0 else None, why=_why_cpu(rate))
       for rate in (200.0, 1000.0, 2000.0)],
-    row('  wire path: copy of the controller on bytes, CPU at 1000 Hz (baseline: raw echo)',
-        'latency', '% core', _percent(1000.0, 'wire'), _percent(1000.0, 'raw'),
-        _figure('wire_1000hz_cpu_ratio')),
+    row('  echo on bytes, CPU at 1000 Hz (baseline: raw rclpy echo)', 'latency', '% core',
+        _percent(1000.0, 'wire_echo'), _percent(1000.0, 'raw'),
+        _figure('wire_echo_1000hz_cpu_ratio')),
+    row('  controller CPU at 1000 Hz against the echo on bytes (stricter)', 'latency',
+        '% core', _percent(1000.0, 'controller'), _percent(1000.0, 'wire_echo'),
+        lambda r: _percent(1000.0, 'controller')(r) / _percent(1000.0, 'wire_echo')(r)),
     *[row(f'controller latency p99 at {rate:g} Hz', 'latency', 'ms',
           _latency(rate, 'controller', 'p99_ms'), _latency(rate, 'raw', 'p99_ms'),
           _figure(f'controller_{rate:g}hz_p99_ratio')) for rate in (200.0, 2000.0)],
@@ -257,19 +266,16 @@ ROWS = [
     row("paper's 6 cases through msm_graph, recorded to MCAP (default)", 'paper_cases_recorded',
         's', lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
     *[row(f'read + decode + analyse a bag of {name} Imu (msm_analyze\'s path)', 'scaling',
-          's', (lambda count: lambda r: _scaled(r, 'bag_length', 'messages', count,
-                                                'total_s'))(count))
+          's', _scaled_at('bag_length', 'messages', count, 'total_s'))
       for count, name in _LENGTHS.items()],
     *[row(f'  peak RSS reading {name} Imu', 'scaling', 'MiB',
-          (lambda count: lambda r: _scaled(r, 'bag_length', 'messages', count,
-                                           'peak_rss_mib'))(count))
+          _scaled_at('bag_length', 'messages', count, 'peak_rss_mib'))
       for count, name in _LENGTHS.items()],
     *[row(f'msm_logger, {n} Imu topic(s), 10,000 msgs/s in all: lost', 'scaling', 'msgs',
-          (lambda n: lambda r: _scaled(r, 'logged_topics', 'topics', n, 'lost'))(n),
-          None, None, '0', lambda x: x == 0) for n in _TOPICS],
+          _scaled_at('logged_topics', 'topics', n, 'lost'), None, None, '0',
+          lambda x: x == 0) for n in _TOPICS],
     *[row(f'  logger CPU, {n} topic(s)', 'scaling', '% core',
-          (lambda n: lambda r: _scaled(r, 'logged_topics', 'topics', n,
-                                       'logger_cpu_percent'))(n)) for n in _TOPICS],
+          _scaled_at('logged_topics', 'topics', n, 'logger_cpu_percent')) for n in _TOPICS],
 ]
 
 #: key → (script, arguments, repeats in the default run)
@@ -350,18 +356,19 @@ def main() -> None:
     parser.add_argument('--repeats', type=int, default=None, help='override every repeat count')
     parser.add_argument('--quick', action='store_true', help='shorter runs (10⁵ plant steps)')
     parser.add_argument('--only', nargs='+', choices=tuple(SUITE), default=None,
-                        help='run these benchmarks only (the page is then not written)')
+                        help='run these benchmarks only (without --load the page is then '
+                        'not written)')
     parser.add_argument('--page', type=Path, default=PAGE,
                         help='page whose marked section gets the table (default: %(default)s)')
     parser.add_argument('--no-page', action='store_true', help='print the table only')
     parser.add_argument('--save', type=Path, help='also write the raw results to this JSON file')
-    parser.add_argument('--load', type=Path, help='the table of results saved by --save '
-                        '(runs nothing)')
+    parser.add_argument('--load', type=Path, help='start from the results saved by --save '
+                        '(runs nothing unless --only names what to run again)')
     args = parser.parse_args()
     saved = {} if args.load is None else json.loads(args.load.read_text())
     results: dict[str, list[dict]] = saved.get('results', {})
     for key, (script, script_args, repeats) in SUITE.items():
-        if args.load is not None or args.only and key not in args.only:
+        if (args.load is not None and not args.only) or (args.only and key not in args.only):
             continue
         if not (HERE / script).exists():
             print(f'{script}: not present in this tree (comes with its issue); skipped',
@@ -375,18 +382,25 @@ def main() -> None:
     options = (['--quick'] if args.quick else []) + (
         [f'--repeats {args.repeats}'] if args.repeats else [])
     command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
-    caption = saved.get('caption') or (
+    if args.only:
+        command = f'`benchmarks/run_all.py --only {" ".join(args.only)} {" ".join(options)}`'
+    caption = (
         f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
         f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
         f'Python {platform.python_version()}, EventsExecutor unless marked; '
         'median (min–max) of the repeats.' + (
             ' --quick: the 10⁶-step rows ran 10⁵ plant steps, the bags went to 10⁵ messages.'
-            if args.quick else ''))
+            if args.quick and not args.only else ''))
+    if saved and not args.only:
+        caption = saved['caption']
+    elif saved:
+        kept = [key for key in saved['results'] if key not in args.only]
+        caption += (f' The rows of {", ".join(kept)}: {saved["caption"]}' if kept else '')
     text = table(results, caption)
     print(text, flush=True)
     if args.save is not None:
         args.save.write_text(json.dumps({'caption': caption, 'results': results}))
-    if args.only or args.no_page:
+    if (args.only and args.load is None) or args.no_page:
         return
     write_section(args.page, text)
     print(f'written to {args.page}', flush=True)

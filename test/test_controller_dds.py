@@ -15,6 +15,7 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
@@ -144,6 +145,30 @@ def test_bad_imu_sample_publishes_no_torque_is_diagnosed_and_the_node_lives_on(
     assert proc.poll() is None  # ... and alive
     assert all(np.all(np.isfinite(torque(w))) and np.linalg.norm(torque(w)) <= LIMIT * 1.0001
                for w in peer.wrenches)
+
+
+def test_bytes_that_are_no_imu_are_rejected_as_malformed_and_the_node_lives_on(
+        context, processes) -> None:
+    proc = start_controller(processes, 'imu_timeout:=30.0')
+    peer = Peer(context)
+    last = stamp_to_ns(peer.connect(1000 * MS).header.stamp)
+    sample = Imu()
+    sample.header.stamp, sample.header.frame_id = stamp_from_ns(last + MS), 'body'
+    good = serialize_message(sample)
+    garbage = [good[:-8],  # truncated
+               good + bytes(8),  # too long for its frame_id
+               b'\x00\x07' + good[2:],  # not plain CDR
+               good[:4] + bytes(8) + b'\xff' * 4 + good[16:]]  # frame_id longer than it all
+    before = len(peer.wrenches)
+    for _ in range(3):  # best effort: the diagnostics say when they got through
+        for raw in garbage:
+            peer.imu.publish(raw)
+    status = peer.status(lambda v: int(v['rejected malformed']) >= len(garbage))
+    assert status['level'] == 1 and 'malformed' in status['message']
+    assert len(peer.wrenches) == before  # not a single torque for them
+    good_answer = peer.connect(last + 10 * MS)
+    np.testing.assert_array_equal(torque(good_answer), torque(peer.find(last)))
+    assert proc.poll() is None
 
 
 def test_exact_resend_of_the_last_sample_gets_the_same_answer_again(context,

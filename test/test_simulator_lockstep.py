@@ -20,11 +20,13 @@ TORQUE = np.array([0.0, 0.002, -0.001])
 
 
 class ScriptedController(Node):
-    """Answers each imu sample with TORQUE, except the stamps in ``drop``."""
+    """Answers each imu sample with TORQUE, except the stamps in ``drop``; the steps in
+    ``garbage`` get bytes that are no WrenchStamped."""
 
-    def __init__(self, context, drop=(), wrong_frame_from=None):
+    def __init__(self, context, drop=(), wrong_frame_from=None, garbage=()):
         super().__init__('scripted_controller', context=context)
         self.drop, self.wrong_frame_from, self.stamps = set(drop), wrong_frame_from, []
+        self.garbage = set(garbage)
         self.pub = self.create_publisher(WrenchStamped, 'wrench', RELIABLE)
         self.create_subscription(Imu, 'imu', self.on_imu, RELIABLE)
 
@@ -32,6 +34,9 @@ class ScriptedController(Node):
         step = stamp_to_ns(msg.header.stamp) // 100_000_000
         self.stamps.append(step)
         if step in self.drop:
+            return
+        if step in self.garbage:  # a truncated wrench: the CDR of its header only
+            self.pub.publish(b'\x00\x01\x00\x00' + bytes(8) + b'\x05\x00\x00\x00body\x00')
             return
         out = WrenchStamped()
         wrong = self.wrong_frame_from is not None and step >= self.wrong_frame_from
@@ -82,6 +87,20 @@ def test_wrench_in_another_frame_is_rejected_and_never_applied(context):
     for _ in range(4):
         free.advance(np.zeros(3), 0.1)
     np.testing.assert_array_equal(simulator.plant.momentum, free.momentum)
+
+
+def test_bytes_that_are_no_wrench_are_counted_and_never_applied(context):
+    simulator = _simulator(context, duration=0.5)
+    controller = ScriptedController(context, garbage={1, 2})
+    _run(context, [simulator, controller], simulator)
+    assert simulator.malformed == 2 and simulator.rejected_frames == 0
+    assert simulator.missed_replies == 2  # each of them stepped with zero torque
+    assert simulator.report(simulator.summary())['malformed_wrenches'] == 2
+    expected = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                              np.array([1.0, 0.1, 0.1]), 0.05)
+    for step in range(5):
+        expected.advance(np.zeros(3) if step in (1, 2) else TORQUE, 0.1)
+    np.testing.assert_array_equal(simulator.plant.momentum, expected.momentum)
 
 
 def test_lockstep_closed_loop_is_deterministic(context):
