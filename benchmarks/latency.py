@@ -27,24 +27,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from harness import (
-    BIN,
-    cpu_seconds,
-    emit,
-    isolate_dds,
-    make_executor,
-    percentiles,
-    spawn,
-    spin_while,
-    stop,
-)
+import harness
 from msm_ros.nodes.simulator import RELIABLE
 
 _PINGPONG = str(Path(__file__).with_name('pingpong.py'))
 _TOPICS = {'raw': ('ping_imu', 'ping_wrench'), 'controller': ('imu', 'wrench'),
            'wire_echo': ('ping_imu', 'ping_wrench')}
 _FAR_END = {'raw': (sys.executable, _PINGPONG, '--role', 'echo', '--executor', 'events'),
-            'controller': (str(BIN / 'msm_controller'),),
+            'controller': (str(harness.BIN / 'msm_controller'),),
             'wire_echo': (sys.executable, _PINGPONG, '--role', 'wire_echo', '--executor',
                           'events')}
 
@@ -87,27 +77,27 @@ class Source(Node):
 def measure(target: str, rate: float, seconds: float) -> dict:
     imu_topic, wrench_topic = _TOPICS[target]
     argv = _FAR_END[target]
-    executor = make_executor('events')
+    executor = harness.make_executor('events')
     source = Source(rate, imu_topic, wrench_topic)
     executor.add_node(source)
-    child = spawn(*argv)
+    child = harness.spawn(*argv)
     try:
-        spin_while(executor, lambda: not source.replied, 60.0)
+        harness.spin_while(executor, lambda: not source.replied, 60.0)
         spin_until = time.monotonic() + 0.5  # settle after discovery
-        spin_while(executor, lambda: time.monotonic() < spin_until, 5.0)
-        cpu0, wall0 = cpu_seconds(child.pid), time.monotonic()
+        harness.spin_while(executor, lambda: time.monotonic() < spin_until, 5.0)
+        cpu0, wall0 = harness.cpu_seconds(child.pid), time.monotonic()
         source.recording = True
-        spin_while(executor, lambda: time.monotonic() < wall0 + seconds, seconds + 10.0)
+        harness.spin_while(executor, lambda: time.monotonic() < wall0 + seconds, seconds + 10.0)
         source.recording = False
-        cpu = (cpu_seconds(child.pid) - cpu0) / (time.monotonic() - wall0)
+        cpu = (harness.cpu_seconds(child.pid) - cpu0) / (time.monotonic() - wall0)
         sent_total = len(source.latencies) + len(source.sent)
         spin_until = time.monotonic() + 0.2  # late replies of the last samples
-        spin_while(executor, lambda: time.monotonic() < spin_until, 5.0)
+        harness.spin_while(executor, lambda: time.monotonic() < spin_until, 5.0)
         return {'rate_hz': rate, 'cpu_core_fraction': cpu,
                 'replies': len(source.latencies), 'samples': sent_total,
-                **percentiles(source.latencies)}
+                **harness.percentiles(source.latencies)}
     finally:
-        stop(child)
+        harness.stop(child)
         executor.remove_node(source)
         source.destroy_node()
         executor.shutdown()
@@ -120,7 +110,7 @@ def main() -> None:
     parser.add_argument('--targets', nargs='+', choices=tuple(_TOPICS), default=list(_TOPICS),
                         help='far ends, measured in this order at each rate')
     args = parser.parse_args()
-    isolate_dds()
+    harness.isolate_dds()
     rclpy.init(args=['latency', '--ros-args', '--log-level', 'warn'])
     rows = []
     try:
@@ -149,7 +139,7 @@ def main() -> None:
                   f'CPU {figures[f"{name}_cpu_ratio"]:.2f} '
                   f'({100 * far["cpu_core_fraction"]:.1f}% vs {100 * raw["cpu_core_fraction"]:.1f}%'
                   ' of a core)')
-    emit('latency', rows=rows, **figures)
+    harness.emit('latency', rows=rows, **figures)
 
 
 if __name__ == '__main__':

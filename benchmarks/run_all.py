@@ -383,7 +383,7 @@ def main() -> None:
         [f'--repeats {args.repeats}'] if args.repeats else [])
     command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
     if args.only:
-        command = f'`benchmarks/run_all.py --only {" ".join(args.only)} {" ".join(options)}`'
+        command = f'`benchmarks/run_all.py {" ".join(["--only", *args.only, *options])}`'
     caption = (
         f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
         f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '

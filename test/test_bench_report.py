@@ -3,6 +3,7 @@ the table written between the page's markers only. No benchmark is run here."""
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -88,3 +89,39 @@ def test_a_page_without_markers_is_left_alone_and_named(tmp_path):
 
 def test_the_project_page_has_the_markers():
     assert run_all.BEGIN in run_all.PAGE.read_text() and run_all.END in run_all.PAGE.read_text()
+
+
+def test_a_note_splits_the_step_into_the_ping_pong_on_bytes_and_the_nodes_own_work():
+    result = _pingpong(2000.0, 4000.0, 11000.0, 12000.0)
+    result['wire_two_process'] = {'round_trips_per_s': 10000.0, 'cpu_us_per_trip': 100.0}
+    text = run_all.table({'pingpong': [result]}, 'cap')
+    [note] = [line for line in text.splitlines() if line.startswith('- **')]
+    # 500 µs per step, 250 µs per raw trip, 100 µs per trip on bytes
+    assert "the ping-pong on bytes costs 100 µs: the nodes' own work per step" in note
+    assert '≈ 400 µs, against the ≈ 150 µs that the raw ping-pong spends' in note
+
+
+def test_load_with_only_reruns_those_benchmarks_and_keeps_the_other_saved_rows(
+        tmp_path, monkeypatch):
+    saved = tmp_path / 'results.json'
+    old = {'energy_audit': {'free_energy_error_J': 1e-15, 'audit_residual_J': 2e-15,
+                            'us_per_step': 31.0},
+           'gauss_legendre': {}, 'dop853': {'evaluations': 1}, 'evaluation_ratio': {}}
+    saved.write_text(json.dumps({'caption': 'the old run.', 'results': {
+        'integrator': [old], 'pingpong': [_pingpong(1.0, 1.0, 1.0, 1.0)]}}))
+    page = tmp_path / 'performance.md'
+    page.write_text(f'prose\n{run_all.BEGIN}\nold table\n{run_all.END}\n')
+    ran = []
+
+    def fake_run(script, *args):
+        ran.append(script)
+        return _pingpong(2950.0, 3000.0, 6000.0, 12000.0)
+    monkeypatch.setattr(run_all, 'run', fake_run)
+    monkeypatch.setattr(sys, 'argv', ['run_all.py', '--load', str(saved), '--only', 'pingpong',
+                                      '--repeats', '1', '--page', str(page)])
+    run_all.main()
+    assert ran == ['pingpong.py']
+    text = page.read_text()
+    assert _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')[1] == '2950'
+    assert _row(text, '  closed-loop plant step (advance + torque law)')[1] == '31'
+    assert '--only pingpong --repeats 1`' in text and 'The rows of integrator: the old run.' in text

@@ -9,9 +9,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.conversions import stamp_to_ns
+from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor

@@ -4,9 +4,8 @@ Publishes ``imu`` (sensor_msgs/Imu: ω, rad/s, and attitude of the sensor frame)
 ``/clock`` (sim time). ``lockstep`` steps when the ``wrench`` carrying the stamp of the
 sample arrives (:mod:`msm_ros.servo.lockstep`), ``realtime`` on a wall-clock timer with the
 latest torque held. Body, gyro and actuator: :class:`msm_ros.servo.simulation.SimulatedBody`.
-On the wire (:mod:`msm_ros.nodes.wire`): ``imu`` and ``/clock`` go out as serialized bytes
-(a handshake re-send publishes the same bytes), ``wrench`` is taken raw; bytes that are no
-WrenchStamped are counted (:attr:`SimulatorNode.malformed`) and ignored.
+``imu`` and ``/clock`` go out as serialized bytes, ``wrench`` is taken raw
+(:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped count as :attr:`malformed`.
 """
 
 from __future__ import annotations
@@ -127,8 +126,8 @@ class SimulatorNode(Node):
             stamp, frame_id, tx, ty, tz = self._decode(raw)
         except WireError as err:
             self.malformed += 1
-            self.get_logger().warn(f'wrench rejected (malformed): {err}; {self.malformed} so '
-                                   'far', throttle_duration_sec=5.0)
+            self.get_logger().warn(f'wrench rejected (malformed): {err}',
+                                   throttle_duration_sec=5.0)
             return
         torque = tx, ty, tz
         if frame_id != self.frame_id:

@@ -26,7 +26,7 @@ Pure: imports no rclpy; ``test/test_wire.py`` holds every codec to rclpy's
 from __future__ import annotations
 
 import struct
-from typing import Sequence
+from collections.abc import Sequence
 
 from msm_ros.errors import MsmError
 from msm_ros.units import NS_PER_S
