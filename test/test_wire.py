@@ -30,7 +30,9 @@ from msm_ros.nodes.wire import (
 
 NS = 1_000_000_000
 
-frame_ids = st.text(st.characters(blacklist_characters='\0'), max_size=24)
+# ROS strings are UTF-8: no NUL, no lone surrogates (rclpy cannot serialize those either)
+frame_ids = st.text(st.characters(blacklist_characters='\0', blacklist_categories=('Cs',)),
+                    max_size=24)
 floats = st.floats(width=64, allow_nan=True, allow_infinity=True)
 stamps = st.integers(-2 ** 31 * NS, 2 ** 31 * NS - 1)
 triples = st.tuples(floats, floats, floats)
@@ -181,6 +183,8 @@ def test_decoder_rejects_a_frame_id_that_is_not_utf8():
 def test_encoders_name_values_that_cannot_be_serialized():
     with pytest.raises(WireError, match=r"frame_id .*'a\\x00b'"):
         WrenchEncoder('a\0b')
+    with pytest.raises(WireError, match=r"frame_id '\\ud800' has no UTF-8 encoding"):
+        ImuEncoder('\ud800')
     with pytest.raises(WireError, match=f'stamp {2 ** 31 * NS} ns is outside'):
         WrenchEncoder('body').encode(2 ** 31 * NS, 0.0, 0.0, 0.0)
     with pytest.raises(WireError, match=r'stamp must be an int of ns, got 1\.5'):

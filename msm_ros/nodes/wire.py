@@ -72,7 +72,10 @@ def _frame_block(frame_id: str) -> bytes:
     """frame_id's CDR string (little endian length, bytes, NUL) and its padding to 8."""
     if not isinstance(frame_id, str) or '\0' in frame_id:
         raise WireError(f'frame_id must be a string without NUL, got {frame_id!r}')
-    name = frame_id.encode('utf-8') + b'\0'
+    try:
+        name = frame_id.encode('utf-8') + b'\0'
+    except UnicodeEncodeError:  # a lone surrogate: no UTF-8 string, no ROS string
+        raise WireError(f'frame_id {frame_id!r} has no UTF-8 encoding') from None
     block = struct.pack('<I', len(name)) + name  # from message offset 12 to the doubles
     return block + bytes(_aligned(len(name)) - 12 - len(block))
 
