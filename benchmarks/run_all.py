@@ -367,6 +367,7 @@ def main() -> None:
     args = parser.parse_args()
     saved = {} if args.load is None else json.loads(args.load.read_text())
     results: dict[str, list[dict]] = saved.get('results', {})
+    ran: list[str] = []
     for key, (script, script_args, repeats) in SUITE.items():
         if (args.load is not None and not args.only) or (args.only and key not in args.only):
             continue
@@ -379,31 +380,47 @@ def main() -> None:
         count = args.repeats or repeats
         print(f'{script} {" ".join(script_args)} × {count} …', flush=True)
         results[key] = [r for r in (run(script, *script_args) for _ in range(count)) if r]
+        ran.append(key)
     options = (['--quick'] if args.quick else []) + (
         [f'--repeats {args.repeats}'] if args.repeats else [])
     command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
     if args.only:
         command = f'`benchmarks/run_all.py {" ".join(["--only", *args.only, *options])}`'
-    caption = (
+    run_caption = (
         f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with {command}: '
         f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
         f'Python {platform.python_version()}, EventsExecutor unless marked; '
         'median (min–max) of the repeats.' + (
             ' --quick: the 10⁶-step rows ran 10⁵ plant steps, the bags went to 10⁵ messages.'
-            if args.quick and not args.only else ''))
-    if saved and not args.only:
-        caption = saved['caption']
-    elif saved:
-        kept = [key for key in saved['results'] if key not in args.only]
-        caption += (f' The rows of {", ".join(kept)}: {saved["caption"]}' if kept else '')
+            if args.quick else ''))
+    # which run measured each benchmark's rows (a file saved before sources: its caption)
+    sources = saved.get('sources') or dict.fromkeys(saved.get('results', {}),
+                                                   saved.get('caption', ''))
+    sources.update(dict.fromkeys(ran, run_caption))
+    caption = _caption(sources, first=run_caption if ran else None)
     text = table(results, caption)
     print(text, flush=True)
     if args.save is not None:
-        args.save.write_text(json.dumps({'caption': caption, 'results': results}))
+        args.save.write_text(json.dumps({'caption': caption, 'sources': sources,
+                                         'results': results}))
     if (args.only and args.load is None) or args.no_page:
         return
     write_section(args.page, text)
     print(f'written to {args.page}', flush=True)
+
+
+def _caption(sources: dict[str, str], *, first: str | None) -> str:
+    """The table's caption: ``first`` (this run's), then for each other run the benchmarks
+    whose rows it measured."""
+    groups: dict[str, list[str]] = {}
+    for key, caption in sources.items():
+        groups.setdefault(caption, []).append(key)
+    if first is None and len(groups) == 1:
+        return next(iter(groups))
+    parts = [] if first is None else [first]
+    parts += [f'The rows of {", ".join(keys)}: {caption}' for caption, keys in groups.items()
+              if caption != first]
+    return ' '.join(parts)
 
 
 def _safe(extract: Extract | None, result: dict) -> float | None:

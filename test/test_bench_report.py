@@ -118,9 +118,12 @@ def test_load_with_only_reruns_those_benchmarks_and_keeps_the_other_saved_rows(
         return _pingpong(2950.0, 3000.0, 6000.0, 12000.0)
     monkeypatch.setattr(run_all, 'run', fake_run)
     monkeypatch.setattr(sys, 'argv', ['run_all.py', '--load', str(saved), '--only', 'pingpong',
-                                      '--repeats', '1', '--page', str(page)])
+                                      '--repeats', '1', '--page', str(page), '--save',
+                                      str(saved)])
     run_all.main()
     assert ran == ['pingpong.py']
+    sources = json.loads(saved.read_text())['sources']
+    assert sources['integrator'] == 'the old run.' and '--only pingpong' in sources['pingpong']
     text = page.read_text()
     assert _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')[1] == '2950'
     assert _row(text, '  closed-loop plant step (advance + torque law)')[1] == '31'
