@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
 from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.physics.rigid_body import InertiaTensor
 
 
 def test_guard_rejects_each_bad_sample_with_its_cause_and_counts_it() -> None:
@@ -50,11 +50,11 @@ def _state(**changes) -> ControllerState:
     window = InputWindow()
     for saturated in (True, False, False, False):
         window.add(0.002, saturated)
-    defaults = dict(window=window, window_seconds=2.0, watchdog=WatchdogState.ACTIVE,
-                    silence=0.01, imu_timeout=0.5, rejected={}, rejected_in_window=0,
-                    qos_incompatible=0, inertia=InertiaTensor.from_values([10.0, 5.0, 1.0]),
-                    gain=0.1, omega=np.array([0.1, 0.0, 0.0]),
-                    torque=np.array([0.0, 0.01, 0.0]))
+    defaults = {'window': window, 'window_seconds': 2.0, 'watchdog': WatchdogState.ACTIVE,
+                'silence': 0.01, 'imu_timeout': 0.5, 'rejected': {}, 'rejected_in_window': 0,
+                'qos_incompatible': 0, 'inertia': InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                'gain': 0.1, 'omega': np.array([0.1, 0.0, 0.0]),
+                'torque': np.array([0.0, 0.01, 0.0])}
     return ControllerState(**{**defaults, **changes})
 
 
@@ -71,12 +71,12 @@ def test_diagnostics_report_rate_saturation_and_the_physics_of_the_last_sample()
 
 
 @pytest.mark.parametrize('changes, level, reason', [
-    (dict(watchdog=WatchdogState.TIMED_OUT, silence=0.9), Level.ERROR, 'no imu'),
-    (dict(watchdog=WatchdogState.WAITING, silence=None, omega=None), Level.WARN, 'waiting'),
-    (dict(rejected={Rejection.NON_FINITE: 3}, rejected_in_window=3), Level.WARN,
+    ({'watchdog': WatchdogState.TIMED_OUT, 'silence': 0.9}, Level.ERROR, 'no imu'),
+    ({'watchdog': WatchdogState.WAITING, 'silence': None, 'omega': None}, Level.WARN, 'waiting'),
+    ({'rejected': {Rejection.NON_FINITE: 3}, 'rejected_in_window': 3}, Level.WARN,
      'non_finite 3'),
-    (dict(qos_incompatible=1), Level.ERROR, 'incompatible QoS'),
-    (dict(saturation_warn_ratio=0.1), Level.WARN, 'saturated'),
+    ({'qos_incompatible': 1}, Level.ERROR, 'incompatible QoS'),
+    ({'saturation_warn_ratio': 0.1}, Level.WARN, 'saturated'),
 ])
 def test_diagnostics_level_and_reason_name_the_problem(changes, level, reason) -> None:
     got, message, values = assess(_state(**changes))

@@ -19,9 +19,9 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from conftest import executable
-from msm_ros.nodes.runtime import spin_until
 from msm_ros.bag.reader import read_bag
 from msm_ros.bag.schema import schema_text
+from msm_ros.nodes.runtime import spin_until
 
 pytestmark = pytest.mark.dds
 
@@ -52,10 +52,10 @@ def test_round_trip_of_later_topics_through_dds_is_read_by_mcap_ros2_and_rosbags
     """Under either executor: every message, with rosbag2's times (publish_time = the
     source timestamp, before log_time = the receipt)."""
     from rclpy.experimental.events_executor import EventsExecutor
-
-    from msm_ros.nodes.logger import LoggerNode
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
+
+    from msm_ros.nodes.logger import LoggerNode
 
     output = tmp_path / 'round_trip.mcap'
     args = ['--ros-args', '-p', f'output:={output}', '-p', 'discovery_period:=0.1']

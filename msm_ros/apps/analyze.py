@@ -191,14 +191,14 @@ def _report(summary: dict) -> str:
         target = axis_label(summary['target_axis'], summary['target_role'],
                             summary['target_moment'])
         lines += [
-            f"target {target}: alignment {summary['alignment_deg']:.4g} deg, "
-            f"{'reached' if summary['target_reached'] else 'NOT reached'} "
-            f"(tolerance {summary['tolerance_deg']:g} deg)",
-            f"within 1 deg from {fmt(summary['convergence_time_1deg'])}, "
-            f"within 0.1 deg from {fmt(summary['convergence_time_0p1deg'])}",
-            f"gap decay rate {fmt(summary['measured_gap_decay_rate'], ' 1/s', 'n/a')} "
-            f"measured vs {fmt(summary['predicted_gap_decay_rate'], ' 1/s', 'n/a')} "
-            'linear prediction']
+            (f"target {target}: alignment {summary['alignment_deg']:.4g} deg, "
+             f"{'reached' if summary['target_reached'] else 'NOT reached'} "
+             f"(tolerance {summary['tolerance_deg']:g} deg)"),
+            (f"within 1 deg from {fmt(summary['convergence_time_1deg'])}, "
+             f"within 0.1 deg from {fmt(summary['convergence_time_0p1deg'])}"),
+            (f"gap decay rate {fmt(summary['measured_gap_decay_rate'], ' 1/s', 'n/a')} "
+             f"measured vs {fmt(summary['predicted_gap_decay_rate'], ' 1/s', 'n/a')} "
+             'linear prediction')]
     lines.append(f"energy drift {summary['energy_drift_rate']:+.3e} J/s "
                  f"({summary['relative_energy_drift_rate']:+.3e} /s relative)")
     if 'replay' in summary:

@@ -22,6 +22,7 @@ field and CSV column users read
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,7 +41,8 @@ Array = NDArray[np.float64]
 GAP_FIT_WINDOW = (1e-12, 1e-3)
 
 
-def match_stamps(a: NDArray[np.int64], b: NDArray[np.int64]) -> tuple[NDArray, NDArray]:
+def match_stamps(a: NDArray[np.int64],
+                 b: NDArray[np.int64]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Indices (ia, ib) of samples with equal stamps (first occurrence of repeats)."""
     _, ia, ib = np.intersect1d(a, b, assume_unique=False, return_indices=True)
     return ia, ib
@@ -69,8 +71,8 @@ class TimeSeries:
         out = {'t_s': self.time}
         for name, block in (('omega', self.angular_velocity), ('L', self.angular_momentum),
                             ('tau', self.torque)):
-            for k, axis in enumerate('xyz'):
-                out[f'{name}_{axis}'] = block[:, k]
+            for k, component in enumerate('xyz'):
+                out[f'{name}_{component}'] = block[:, k]
         out.update(H_J=self.energy, L2=self.momentum_norm_sq, casimir=self.casimir)
         for axis in self.inertia.paper_axes:  # L(1) → angle_L1_deg
             out[f'angle_{axis.key}_deg'] = np.degrees(self.axis_angles[:, axis.index])
@@ -85,7 +87,7 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
     stamps, first = np.unique(imu.stamp_ns, return_index=True)
     omega = imu.angular_velocity[first]
     momentum = inertia.angular_momentum(omega)
-    energy = inertia.hamiltonian(momentum)
+    energy = np.asarray(inertia.hamiltonian(momentum), dtype=np.float64)  # (N,) J
     norm_sq = np.einsum('ij,ij->i', momentum, momentum)
     torque = np.full_like(omega, np.nan)
     if wrench is not None:
@@ -134,7 +136,7 @@ class Analysis:
     max_abs_power: float | None
     torque_samples: int
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 

@@ -9,8 +9,8 @@ processes run ``msm_simulator`` and ``msm_controller``.
 
 The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor (its drain timer
 takes the queued messages every few ms, so the loop is not woken per logged message) and
-records every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
-``imu`` and ``wrench``, so the bag holds the whole run.
+records every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the
+logger hears ``imu`` and ``wrench``, so the bag holds the whole run.
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ from __future__ import annotations
 import importlib
 import sys
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import rclpy
 from rclpy.clock import Clock, ClockType

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import signal
 import warnings
-from typing import Sequence
+from collections.abc import Sequence
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
@@ -93,7 +93,7 @@ def run(node: Node, until: Future | None = None, *, events: bool = True) -> None
 
 
 import time  # noqa: E402
-from typing import Callable  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 
 
 def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float) -> bool:

@@ -123,16 +123,16 @@ def assess(state: ControllerState) -> tuple[Level, str, list[tuple[str, str]]]:
     if state.watchdog is WatchdogState.WAITING:
         problems.append((Level.WARN, 'waiting for imu'))
     elif state.watchdog is WatchdogState.TIMED_OUT:
-        problems.append((Level.ERROR, f'no imu for {state.silence:.3f} s '
-                         f'(> imu_timeout {state.imu_timeout} s): torque zeroed'))
+        problems.append((Level.ERROR, (f'no imu for {state.silence:.3f} s '
+                                       f'(> imu_timeout {state.imu_timeout} s): torque zeroed')))
     if state.qos_incompatible:
-        problems.append((Level.ERROR, f'{state.qos_incompatible} incompatible QoS events '
-                         '(messages silently dropped)'))
+        problems.append((Level.ERROR, (f'{state.qos_incompatible} incompatible QoS events '
+                                       '(messages silently dropped)')))
     if state.rejected_in_window:
         causes = ', '.join(f'{cause.value} {count}' for cause, count in state.rejected.items()
                            if count)
-        problems.append((Level.WARN, f'{state.rejected_in_window} samples rejected '
-                         f'(total: {causes})'))
+        problems.append((Level.WARN, (f'{state.rejected_in_window} samples rejected '
+                                      f'(total: {causes})')))
     if ratio > state.saturation_warn_ratio:
         problems.append((Level.WARN, f'torque saturated in {100 * ratio:.0f}% of samples'))
     if state.estimating_bias:

@@ -102,7 +102,9 @@ class Watchdog:
         self.state = WatchdogState.ACTIVE
 
     def poll(self, now: float) -> bool:
-        if self.state is WatchdogState.ACTIVE and now - self.last_sample > self.timeout:
+        last = self.last_sample  # set by feed(), which also makes the state ACTIVE
+        if (self.state is WatchdogState.ACTIVE and last is not None
+                and now - last > self.timeout):
             self.state = WatchdogState.TIMED_OUT
             self.trips += 1
             return True
