@@ -4,7 +4,8 @@ Pure modules (no rclpy): :mod:`.schema` (ros2msg schema text), :mod:`.qos` (offe
 YAML), :mod:`.writer` (chunked, split MCAP files), :mod:`.cdr` (numpy decoding of Imu and
 WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.analysis` and
 :mod:`.plots` (matplotlib, not imported here); ``msm_analyze`` is :mod:`msm_ros.apps.analyze`.
-The recording node is :mod:`msm_ros.nodes.logger`.
+The recording node is :mod:`msm_ros.nodes.logger`, a shell around :mod:`.recorder` (which topics,
+the drains, the first write error).
 
 The public API is re-exported here::
 
@@ -29,6 +30,7 @@ from msm_ros.bag.errors import (
     BagWriteError,
     MissingTopicError,
     SchemaNotFoundError,
+    TopicSkippedError,
     UnknownSchemaError,
 )
 from msm_ros.bag.qos import QosOffer, offered_qos_yaml
@@ -46,7 +48,7 @@ __all__ = [
     'IMU_TYPE', 'WRENCH_TYPE',
     # errors
     'BagError', 'BagWriteError', 'MissingTopicError', 'SchemaNotFoundError',
-    'UnknownSchemaError',
+    'UnknownSchemaError', 'TopicSkippedError',
     # analysis: whatever msm_ros.bag.analysis exports (its names may move, e.g. to a
     # replay module, without this list going stale)
     *_analysis.__all__,

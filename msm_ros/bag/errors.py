@@ -5,7 +5,7 @@ from __future__ import annotations
 from msm_ros.errors import MsmError
 
 __all__ = ['BagError', 'BagWriteError', 'SchemaNotFoundError', 'MissingTopicError',
-           'UnknownSchemaError']
+           'UnknownSchemaError', 'TopicSkippedError']
 
 
 class BagError(MsmError):
@@ -26,3 +26,7 @@ class MissingTopicError(BagError, LookupError):
 
 class UnknownSchemaError(BagError, ValueError):
     """A channel's schema is not the type the analysis expects."""
+
+
+class TopicSkippedError(BagError, LookupError):
+    """The recorder cannot record a topic (its message type or schema is not installed)."""

@@ -4,18 +4,22 @@ The YAML is a list with one mapping per publisher (rosbag2_storage ``qos.cpp``, 
 9: policies as strings, durations as ``{sec, nsec}``). :func:`adapted_request` is rosbag2's
 ``adapt_request_to_offers``: request reliable only if every publisher offers it (else best
 effort, which connects to all), transient-local only if every publisher offers it.
+:func:`qos_offer` reads a publisher's profile (an ``rclpy.qos.QoSProfile``, or anything of
+its shape, :class:`QosProfileLike`) without importing rclpy.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import yaml
 
 from msm_ros.units import NS_PER_S
 
-__all__ = ['QosOffer', 'offered_qos_yaml', 'adapted_request', 'INFINITE_NS']
+__all__ = ['QosOffer', 'QosProfileLike', 'qos_offer', 'offered_qos_yaml', 'adapted_request',
+           'INFINITE_NS']
 
 #: RMW_DURATION_INFINITE, ns.
 INFINITE_NS = 9_223_372_036_854_775_807
@@ -34,6 +38,56 @@ class QosOffer:
     liveliness: str = 'automatic'
     liveliness_lease_duration_ns: int = INFINITE_NS
     avoid_ros_namespace_conventions: bool = False
+
+
+class _Policy(Protocol):
+    """A policy enum member (``ReliabilityPolicy.RELIABLE``…)."""
+
+    @property
+    def name(self) -> str: ...
+
+
+class _Duration(Protocol):
+    """An ``rclpy.duration.Duration``."""
+
+    @property
+    def nanoseconds(self) -> int: ...
+
+
+class QosProfileLike(Protocol):
+    """What :func:`qos_offer` reads of a profile: ``rclpy.qos.QoSProfile``'s attributes."""
+
+    @property
+    def history(self) -> _Policy: ...
+    @property
+    def depth(self) -> int: ...
+    @property
+    def reliability(self) -> _Policy: ...
+    @property
+    def durability(self) -> _Policy: ...
+    @property
+    def deadline(self) -> _Duration: ...
+    @property
+    def lifespan(self) -> _Duration: ...
+    @property
+    def liveliness(self) -> _Policy: ...
+    @property
+    def liveliness_lease_duration(self) -> _Duration: ...
+    @property
+    def avoid_ros_namespace_conventions(self) -> bool: ...
+
+
+def qos_offer(profile: QosProfileLike) -> QosOffer:
+    """A publisher's QoS profile as :class:`QosOffer` (policy names lower-case, durations
+    in ns)."""
+    return QosOffer(
+        history=profile.history.name.lower(), depth=int(profile.depth),
+        reliability=profile.reliability.name.lower(),
+        durability=profile.durability.name.lower(),
+        deadline_ns=profile.deadline.nanoseconds, lifespan_ns=profile.lifespan.nanoseconds,
+        liveliness=profile.liveliness.name.lower(),
+        liveliness_lease_duration_ns=profile.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions))
 
 
 def _duration(nanoseconds: int) -> dict[str, int]:

@@ -171,9 +171,13 @@ class BagWriter:
             self._stream = None
 
     # -- public -----------------------------------------------------------------------
-    def add_channel(self, topic: str, type_name: str, offered_qos_yaml: str = '',
+    def add_channel(self, topic: str, type_name: str, *, offered_qos_yaml: str = '',
                     type_hash: str = '') -> int:
-        """Register ``topic`` of ``type_name`` (``pkg/msg/Type``); returns the channel id."""
+        """Register ``topic`` of ``type_name`` (``pkg/msg/Type``); returns the channel id.
+
+        ``offered_qos_yaml`` (:func:`msm_ros.bag.qos.offered_qos_yaml`) and ``type_hash``
+        (``RIHS01_…``) go into the channel metadata as rosbag2 stores them.
+        """
         self._check()
         if type_name not in self._schemas:
             self._schemas[type_name] = schema_text(type_name).encode()

@@ -1,0 +1,226 @@
+"""The recording logic of ``msm_logger`` without ROS: what to record and what to do on failure.
+
+:class:`Recorder` holds the decisions the node (:mod:`msm_ros.nodes.logger`, the rclpy shell)
+only executes:
+
+* topic selection, as ``ros2 bag record``: the listed topics (resolved names), or with none
+  listed every topic that has a publisher except hidden ones (a name part starting with
+  ``_``); a topic is considered once, until it is recorded or skipped;
+* the channel of each topic, with its publishers' offered QoS in the metadata
+  (:mod:`msm_ros.bag.qos`) and the QoS to request (rosbag2's adapted request); a topic whose
+  message type or schema is not installed is skipped with :class:`TopicSkippedError`;
+* the per-topic drains (:meth:`Recorder.drainer`: take what is queued on a subscription,
+  at most ``limit`` messages per pass, and write it with log_time = the receipt and
+  publish_time = the source timestamp), run in order by :meth:`Recorder.drain`;
+* the first write error stops everything (:meth:`Recorder.stop`), once; what is on disk stays
+  readable (:class:`~msm_ros.bag.writer.BagWriter`).
+
+The recorder is generic in the shell's subscription ``S`` and message type ``M``; a drain
+takes through any :class:`TakeHandle` (rclpy's subscription handle).
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Generic, Protocol, TypeVar
+
+from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError, TopicSkippedError
+from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
+from msm_ros.bag.writer import BagWriter
+from msm_ros.units import NS_PER_S
+
+__all__ = ['Recorder', 'TopicChannel', 'TakeHandle', 'open_writer', 'is_hidden',
+           'message_type']
+
+S = TypeVar('S')
+M = TypeVar('M')
+#: What loading a topic's message type may raise: no such package/module (ImportError), no
+#: such message (AttributeError), a name not of the form pkg/msg/Type (ValueError).
+_UNLOADABLE = (ImportError, AttributeError, ValueError, SchemaNotFoundError)
+
+
+def open_writer(parameters: Mapping[str, Any]) -> BagWriter:
+    """The writer of the logger's parameters ``output``, ``compression``, ``chunk_size``
+    (bytes), ``split_size`` (bytes) and ``split_duration`` (s; 0 never).
+
+    Raises:
+        BagWriteError: the output cannot be created.
+    """
+    return BagWriter(parameters['output'], compression=parameters['compression'],
+                     chunk_size=parameters['chunk_size'], split_size=parameters['split_size'],
+                     split_duration_ns=int(parameters['split_duration'] * NS_PER_S))
+
+
+def is_hidden(topic: str) -> bool:
+    """A hidden topic (``/_x``, ``/a/_b``): ``ros2 bag record --all`` leaves it out."""
+    return any(part.startswith('_') for part in topic.split('/'))
+
+
+class TakeHandle(Protocol):
+    """A subscription handle that takes serialized messages (``rclpy`` ``Subscription.handle``:
+    held with ``with`` while taking; ``take_message(type, raw=True)`` gives the CDR bytes and
+    the message info, times in ns, or None when nothing is queued)."""
+
+    def __enter__(self) -> object: ...
+
+    def __exit__(self, *exc: object) -> object: ...
+
+    def take_message(self, message_type: Any, raw: bool
+                     ) -> tuple[bytes, Mapping[str, int]] | None: ...
+
+
+def message_type(type_name: str) -> Any:
+    """The Python class of ``pkg/msg/Type`` (imports ``pkg.msg``).
+
+    Raises:
+        ValueError: ``type_name`` is not of the form ``pkg/msg/Type``.
+        ImportError, AttributeError: no such installed package or message.
+    """
+    package, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+@dataclass(frozen=True)
+class TopicChannel(Generic[M]):
+    """A topic being recorded: its message type, channel id and the QoS policies to request
+    (rmw's names: ``reliable``/``best_effort``, ``volatile``/``transient_local``)."""
+
+    topic: str
+    type_name: str
+    message_type: M
+    channel_id: int
+    reliability: str
+    durability: str
+
+    def report(self) -> str:
+        """``recording <topic> (<type>, <reliability>, <durability>)``."""
+        return (f'recording {self.topic} ({self.type_name}, {self.reliability}, '
+                f'{self.durability})')
+
+
+class Recorder(Generic[S]):
+    """The logger's state: ``writer``, the wanted topics, what is recorded or skipped, the
+    drains and the first write error (``failure``).
+
+    Args:
+        writer: the bag being written (its errors are :class:`BagWriteError`).
+        topics: the resolved names to record; empty records every visible topic.
+    """
+
+    def __init__(self, writer: BagWriter, topics: Iterable[str]) -> None:
+        self.writer = writer
+        self.wanted = frozenset(topics)
+        self.recording: dict[str, S] = {}
+        self.skipped: set[str] = set()
+        self.failure: BagWriteError | None = None
+        self._drains: list[Callable[[], None]] = []
+
+    def wants(self, topic: str) -> bool:
+        """True if ``topic`` is to be subscribed now (wanted, not yet recorded nor skipped)."""
+        if topic in self.recording or topic in self.skipped:
+            return False
+        return topic in self.wanted if self.wanted else not is_hidden(topic)
+
+    def open_channel(self, topic: str, type_name: str, offers: Sequence[QosOffer], *,
+                     type_hash: str, load: Callable[[str], M] = message_type
+                     ) -> TopicChannel[M]:
+        """Load ``type_name`` (``pkg/msg/Type``) with ``load`` (default
+        :func:`message_type`) and add its channel, with the publishers' ``offers`` as
+        ``offered_qos_profiles`` and ``type_hash`` as ``topic_type_hash``.
+
+        Raises:
+            TopicSkippedError: the type or its schema is not installed; the topic is not
+                considered again.
+            BagWriteError: the bag cannot be written.
+        """
+        try:
+            loaded = load(type_name)
+            channel_id = self.writer.add_channel(topic, type_name,
+                                                 offered_qos_yaml=offered_qos_yaml(offers),
+                                                 type_hash=type_hash)
+        except _UNLOADABLE as err:
+            self.skipped.add(topic)
+            raise TopicSkippedError(f'not recording {topic} ({type_name}): {err}') from err
+        reliability, durability = adapted_request(offers)
+        return TopicChannel(topic, type_name, loaded, channel_id, reliability, durability)
+
+    def record(self, topic: str, subscription: S, drain: Callable[[], None]) -> None:
+        """Record ``topic`` through ``subscription``; :meth:`drain` calls ``drain``."""
+        self.recording[topic] = subscription
+        self._drains.append(drain)
+
+    def drainer(self, handle: TakeHandle, message_type: object, *, channel_id: int, limit: int,
+                sim_now: Callable[[], int] | None = None) -> Callable[[], None]:
+        """A drain: take and write up to ``limit`` queued messages from ``handle`` (the hot
+        path). log_time is ``sim_now()`` (ns of the ROS clock, under ``use_sim_time``) or
+        else rmw's received timestamp (the wall clock now if rmw gives none); publish_time
+        is the source timestamp.
+
+        Raises (from the drain):
+            BagWriteError: the bag cannot be written.
+        """
+        write = self.writer.write
+
+        def drain() -> None:
+            with handle:
+                for _ in range(limit):  # bounded: a flood cannot starve the other topics
+                    taken = handle.take_message(message_type, True)
+                    if taken is None:
+                        return
+                    data, info = taken
+                    received = (sim_now() if sim_now is not None
+                                else info['received_timestamp'] or time.time_ns())
+                    write(channel_id, data, received, info['source_timestamp'])
+        return drain
+
+    def drain(self) -> None:
+        """Run every topic's drain, in the order they were added.
+
+        Raises:
+            BagWriteError: from a drain (a write failed); the drains after it do not run.
+        """
+        for drain in self._drains:
+            drain()
+
+    def stop(self, err: BagWriteError) -> list[S] | None:
+        """Stop recording after ``err``: forget the topics and drains and return the
+        subscriptions to destroy; None if it had stopped already (report an error once)."""
+        if self.failure is not None:
+            return None
+        self.failure = err
+        subscriptions = list(self.recording.values())
+        self.recording.clear()
+        self._drains.clear()
+        return subscriptions
+
+    def close(self) -> str | None:
+        """Finalize the bag (:meth:`BagWriter.close`); the error text if that fails, for the
+        shell to log as it shuts down (None if it closed cleanly)."""
+        try:
+            self.writer.close()
+        except BagWriteError as err:
+            return str(err)
+        return None
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far, all topics."""
+        return self.writer.message_count
+
+    def start_report(self) -> str:
+        """``recording to <first file> (<topics>|all topics)``."""
+        return (f'recording to {self.writer.paths[0]} ('
+                + (', '.join(sorted(self.wanted)) or 'all topics') + ')')
+
+    def end_report(self) -> str:
+        """``wrote <n> messages to <files>``."""
+        return (f'wrote {self.message_count} messages to '
+                + ', '.join(map(str, self.writer.paths)))
+
+    @staticmethod
+    def failure_report(err: BagWriteError) -> str:
+        """The one error line of a failed recording."""
+        return f'{err}; recording stopped'
