@@ -103,7 +103,8 @@ def test_lowpass_phase_lag_matches_a_simulated_sine_and_the_continuous_limit() -
 def test_gyro_model_adds_bias_noise_and_quantization_in_the_sensor_frame() -> None:
     mounting = Mounting.from_quaternion(Rotation.from_rotvec([0, 0, math.pi / 2]).as_quat())
     bias, noise, lsb = np.array([0.01, 0.0, -0.01]), 0.002, 1e-3
-    gyro = GyroModel(mounting, noise, bias, lsb, rng=np.random.default_rng(0))
+    gyro = GyroModel(mounting, noise_std=noise, bias=bias, quantization=lsb,
+                     rng=np.random.default_rng(0))
     omega_body = np.array([0.1, 0.0, 0.0])
     samples = np.array([gyro.measure(omega_body) for _ in range(4000)])
     expected = mounting.to_sensor(omega_body) + bias

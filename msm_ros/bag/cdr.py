@@ -86,7 +86,7 @@ class Packed:
         return cls(b''.join(payloads), start, length, first)
 
 
-def gather(buffer: bytes, at: Index, dtype: DTypeLike,
+def gather(buffer: bytes, at: Index, dtype: DTypeLike, *,
            columns: int | Sequence[int] = 1) -> NDArray[Any]:
     """Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns``
     (a count n: 0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read
@@ -130,7 +130,7 @@ def _decode(payloads: Sequence[bytes] | Packed, doubles: int,
             whole = at.size == start.size  # the usual case: one byte order, no selection
             begin = start if whole else start[at]
             end = begin + (length if whole else length[at])
-            head = gather(packed.buffer, begin + 4, order + 'u4', 3)
+            head = gather(packed.buffer, begin + 4, order + 'u4', columns=3)
             aligned = (12 + head[:, 2].astype(np.int64) + 7) // 8 * 8  # body end of frame_id
             bad = np.flatnonzero(begin + aligned + 4 + tail != end)
             if bad.size:
@@ -140,7 +140,7 @@ def _decode(payloads: Sequence[bytes] | Packed, doubles: int,
                     'of the type')
             rows = slice(low, low + at.size) if whole else low + at
             stamps[rows] = head[:, 0].view(order + 'i4') * np.int64(NS_PER_S) + head[:, 1]
-            values = gather(packed.buffer, end - tail, order + 'f8', columns)
+            values = gather(packed.buffer, end - tail, order + 'f8', columns=columns)
             done = 0
             for name, (_, n) in fields.items():
                 out[name][rows] = values[:, done:done + n]
@@ -154,7 +154,7 @@ def _frame_ids(buffer: bytes, begin: Index, end: Index) -> set[str]:
     names: set[str] = set()
     width = end - begin
     for w in np.unique(width).tolist():
-        raw = gather(buffer, begin[width == w], np.uint8, w)
+        raw = gather(buffer, begin[width == w], np.uint8, columns=w)
         distinct = raw[:1] if (raw == raw[0]).all() else np.unique(raw.view(f'V{w}').ravel())
         for name in distinct:
             names.add(name.tobytes().split(b'\0', 1)[0].decode('utf-8', 'replace'))

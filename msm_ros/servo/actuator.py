@@ -69,7 +69,7 @@ def friction_energy_decay_time(inertia: InertiaTensor, friction: float, axis: in
     return float(inertia.principal_moments[axis]) / (2.0 * friction) if friction else math.inf
 
 
-@dataclass
+@dataclass(kw_only=True)
 class ActuatorModel:
     """Commanded → applied torque of a real actuator, per control period.
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import KW_ONLY, dataclass, field
 from typing import Generic, TypeVar
 
 import numpy as np
@@ -166,6 +166,7 @@ class GyroModel:
     """
 
     mounting: Mounting
+    _: KW_ONLY  # the error model's options
     noise_std: float = 0.0
     bias: Vector = field(default_factory=lambda: np.zeros(3))
     quantization: float = 0.0

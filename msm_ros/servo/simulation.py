@@ -67,13 +67,14 @@ class SimulatedBody:
         period = 1.0 / values['imu_rate'] if values['imu_rate'] else values['control_period']
         self.period_ns = _seconds_to_ns(period)
         self.end_ns = _seconds_to_ns(values['duration'])
-        self.gyro = GyroModel(values['sensor_to_body'], values['gyro_noise_std'],
-                              np.array(values['gyro_bias']), values['gyro_quantization'],
-                              values['dropout_probability'],
-                              np.random.default_rng(values['seed']))
-        self.actuator = ActuatorModel(values['actuator_torque_limit'],
-                                      values['actuator_time_constant'],
-                                      values['viscous_friction'])
+        self.gyro = GyroModel(values['sensor_to_body'], noise_std=values['gyro_noise_std'],
+                              bias=np.array(values['gyro_bias']),
+                              quantization=values['gyro_quantization'],
+                              dropout_probability=values['dropout_probability'],
+                              rng=np.random.default_rng(values['seed']))
+        self.actuator = ActuatorModel(torque_limit=values['actuator_torque_limit'],
+                                      time_constant=values['actuator_time_constant'],
+                                      friction=values['viscous_friction'])
         self._ideal_actuator = self.actuator.ideal  # the options are read-only: decided once
         self._exact_gyro = self.gyro.exact
         self._delay: DelayLine[ImuSample] = DelayLine(round(values['latency'] / period))
