@@ -57,24 +57,15 @@ class _Duration(Protocol):
 class QosProfileLike(Protocol):
     """What :func:`qos_offer` reads of a profile: ``rclpy.qos.QoSProfile``'s attributes."""
 
-    @property
-    def history(self) -> _Policy: ...
-    @property
-    def depth(self) -> int: ...
-    @property
-    def reliability(self) -> _Policy: ...
-    @property
-    def durability(self) -> _Policy: ...
-    @property
-    def deadline(self) -> _Duration: ...
-    @property
-    def lifespan(self) -> _Duration: ...
-    @property
-    def liveliness(self) -> _Policy: ...
-    @property
-    def liveliness_lease_duration(self) -> _Duration: ...
-    @property
-    def avoid_ros_namespace_conventions(self) -> bool: ...
+    history: _Policy
+    depth: int
+    reliability: _Policy
+    durability: _Policy
+    deadline: _Duration
+    lifespan: _Duration
+    liveliness: _Policy
+    liveliness_lease_duration: _Duration
+    avoid_ros_namespace_conventions: bool
 
 
 def qos_offer(profile: QosProfileLike) -> QosOffer:
