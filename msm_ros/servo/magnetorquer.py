@@ -1,0 +1,277 @@
+"""Magnetorquers: the MSM torque made workless with τ = m × B, and B-dot for comparison.
+
+Body frame throughout: ω rad/s, L = σω N·m·s, B tesla, dipole m A·m², torque N·m.
+
+**The projection** (an extension of eq. tau.servo.L). A dipole m makes τ = m × B, which is
+always ⊥ B. The MSM torque is ⊥ ω (eq. 03.HsymmA.zero: H is conserved). A torque ⊥ both lies
+on the line of n = B × ω, so the workless magnetic part of the MSM torque τ = τ_servo is
+its orthogonal projection on that line,
+
+    τ_m = [τ·n / |n|²] n,      m = B × τ_m / |B|².
+
+Then τ_m·ω = 0 and τ_m·B = 0 (n is ⊥ both), and m × B = [τ_m|B|² − (τ_m·B)B]/|B|² = τ_m:
+the dipole delivers τ_m exactly; m·B = 0 makes it the smallest such dipole, |m| = |τ_m|/|B|.
+
+**The Casimir rate.** Write τ_servo = g[ω²L − (ω·L)ω] with g = 2kC'(L²). Because ω·n = 0,
+the second term has no component on n: τ·n = g[ω²(L·n) − (ω·L)(ω·n)] = g ω² (L·n). So
+
+    τ_m = g ω² (L·n) n / |n|²,   L·τ_m = g ω² [L·(B×ω)]² / |B×ω|²,
+
+with just ω² (not ω²L − (ω·L)ω: that combination collapses on n). Euler's equations keep
+|L|² and H, so d|L|²/dt = 2L·τ_m has the sign of the gain, as for the unconstrained law,
+and H stays constant (τ_m·ω = 0). Since τ_servo = gω²L_⊥ with L_⊥ = L − (L·ω̂)ω̂, and in the
+plane ⊥ ω the line n is the projection B_⊥ of B turned by 90°,
+
+    L·τ_m = sin²ψ · L·τ_servo,    ψ = the angle between B_⊥ and L_⊥ (both ⊥ ω):
+
+the magnetorquer moves the Casimir at the unconstrained rate times sin²ψ ∈ [0, 1]
+(:func:`casimir_rate_ratio`).
+
+**When it converges.** |L|² is monotone and, at constant H, bounded by 2H·I_target, so it
+converges; the motion ends where L·τ_m stays 0. That happens at the equilibria (L ∥ ω, a
+principal axis, as for eq. tau.servo.L), or wherever B lies in the plane of L and ω
+(ψ = 0 or π), or B ∥ ω. For the rate to stay 0 the body must be torque-free over that
+stretch: L is then fixed in the inertial frame while ω precesses about it, and
+L·(B×ω) = B·(ω×L) with ω×L sweeping every direction ⊥ L once per precession period. The stall
+persists only if **B stays parallel to L** (in the inertial frame), which needs a field
+that does not turn. The geometries:
+
+1. *B constant, any direction* (an untilted dipole seen from an equatorial orbit is
+   constant, B ∥ Earth's axis; a Helmholtz cage on a bench): every magnetic torque is ⊥ B,
+   so L·B̂ is conserved in the inertial frame, |L| ≥ |L·B̂|, and L ∥ B is a stationary
+   state (τ_m = 0, the body tumbles freely). For a positive gain |L| grows, L leaves B
+   (the state L ∥ B repels: round-off suffices) and the major axis is reached with L·B̂
+   kept. For a negative gain |L| shrinks towards |L·B̂|: if |L₀·B̂| > √(2H·I_min) the minor
+   axis is unreachable, L is drawn onto B and the body ends tumbling about L ∥ B, not
+   aligned with any principal axis.
+2. *B ∥ ω*: n = 0, no workless magnetic torque exists; the command is 0, with a reason,
+   whenever sin∠(B, ω) ≤ ``parallel_tolerance``. Momentary while the body nutates; on the
+   target axis it means B ∥ L (case 1 for a field that stays there).
+3. *B in the plane of L and ω* at an instant: the rate is 0 there, but the body keeps
+   turning, so this only slows the law unless the field stays ∥ L (case 1).
+
+A field that turns in the inertial frame (any inclined orbit, or a tilted dipole) keeps
+none of them, and the law converges to the same axis as the unconstrained one. Near the axis
+B_⊥ turns in the body frame at the spin rate while L_⊥ turns at the nutation rate, so
+sin²ψ averages ½ and the linear decay rate is about half the unconstrained one (measured in
+the tests and in docs/actuation.md).
+
+**B-dot** (m = −k dB/dt, NASA 42, with dB/dt by finite differences of body-frame samples).
+For a fast tumble dB/dt ≈ −ω × B, so τ = m × B ≈ k(ω × B) × B and τ·ω ≈ −k|B × ω|² ≤ 0: B-dot
+dissipates H (detumbling), the MSM keeps it and reorients.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from msm_ros.errors import ConfigError
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.rigid_body import cross
+from msm_ros.servo.allocation import common_scale
+
+__all__ = ['PARALLEL_TOLERANCE', 'DipoleCommand', 'workless_magnetic_torque', 'dipole_for',
+           'dipole_torque', 'limit_dipole', 'casimir_rate_ratio', 'MagnetorquerLaw', 'BDot']
+
+Vector = NDArray[np.float64]
+
+#: sin∠(B, ω) at or below which the line B × ω is taken as undefined (zero command). The
+#: direction of B × ω has an error of about δ/sin∠ for a relative measurement error δ of B
+#: and ω; set it to the magnetometer's and gyro's δ (1e-3 ≈ 25 nT in a 25 µT field).
+PARALLEL_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class DipoleCommand:
+    """One magnetorquer sample (body frame).
+
+    Attributes:
+        dipole: m, A·m², after the common dipole limit; zero with a ``reason``.
+        torque: m × B, N·m, the torque the command produces in the field it was computed for.
+        scale: the common limit factor s ∈ (0, 1] (1 = not limited).
+        reason: why the command is zero (B ∥ ω, no field, non-finite input), or None.
+    """
+
+    dipole: Vector
+    torque: Vector
+    scale: float = 1.0
+    reason: str | None = None
+
+    @property
+    def limited(self) -> bool:
+        return self.scale < 1.0
+
+
+def _zero(reason: str | None) -> DipoleCommand:
+    return DipoleCommand(np.zeros(3), np.zeros(3), 1.0, reason)
+
+
+def _finite3(value: ArrayLike) -> tuple[float, float, float] | None:
+    """Three finite Python floats, or None for anything else."""
+    try:
+        x, y, z = (float(v) for v in np.asarray(value, dtype=float).reshape(3))
+    except (TypeError, ValueError):
+        return None
+    return (x, y, z) if math.isfinite(x + y + z) else None
+
+
+def _cross(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _project(tau: Sequence[float], b: Sequence[float], w: Sequence[float],
+             tolerance: float) -> tuple[tuple[float, float, float], str | None]:
+    """τ_m on Python floats (the per-sample path of :func:`workless_magnetic_torque`)."""
+    b_square, w_square = _dot(b, b), _dot(w, w)
+    if b_square == 0.0:
+        return (0.0, 0.0, 0.0), 'zero magnetic field'
+    if w_square == 0.0:
+        return (0.0, 0.0, 0.0), None
+    line = _cross(b, w)
+    square = _dot(line, line)
+    if square <= tolerance * tolerance * b_square * w_square:
+        sine = math.sqrt(square / (b_square * w_square))
+        return (0.0, 0.0, 0.0), (f'field parallel to omega (sin angle {sine:.2e} '
+                                 f'<= {tolerance:g})')
+    k = _dot(tau, line) / square
+    return (k * line[0], k * line[1], k * line[2]), None
+
+
+def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLike, *,
+                             parallel_tolerance: float = PARALLEL_TOLERANCE
+                             ) -> tuple[Vector, str | None]:
+    """τ_m = [τ·n/|n|²] n with n = B × ω: the part of τ a magnetorquer can make without work.
+
+    Returns (τ_m N·m, reason): a zero τ_m with a reason for a non-finite input, a zero field
+    or sin∠(B, ω) ≤ ``parallel_tolerance``; ω = 0 gives zero with no reason (nothing to do).
+    """
+    checked = []
+    for name, value in (('torque', torque), ('field', field), ('omega', omega)):
+        floats = _finite3(value)
+        if floats is None:
+            return np.zeros(3), f'non-finite or malformed {name} {value!r}'
+        checked.append(floats)
+    projected, reason = _project(*checked, parallel_tolerance)
+    return np.array(projected), reason
+
+
+def dipole_for(torque: ArrayLike, field: ArrayLike) -> Vector:
+    """m = B × τ / |B|², A·m², the smallest dipole with m × B = τ for τ ⊥ B (B in T, τ in N·m)."""
+    b = np.asarray(field, dtype=float)
+    return cross(b, np.asarray(torque, dtype=float)) / float(b @ b)
+
+
+def dipole_torque(dipole: ArrayLike, field: ArrayLike) -> Vector:
+    """τ = m × B, N·m, of a dipole m (A·m²) in the field B (T)."""
+    return cross(np.asarray(dipole, dtype=float), np.asarray(field, dtype=float))
+
+
+def limit_dipole(dipole: Vector, limit: float | ArrayLike) -> tuple[Vector, float]:
+    """Scale m by one factor so that every |m_i| ≤ limit_i (A·m², one value or one per body
+    axis: three rods along x, y, z; 0 = no limit). Returns (m, s); the direction is kept,
+    so m × B stays on the workless line."""
+    limits = np.broadcast_to(np.asarray(limit, dtype=float), (3,))
+    if not np.any(limits):
+        return dipole, 1.0
+    limits = np.where(limits > 0.0, limits, np.inf)
+    scale = common_scale(dipole, limits)
+    return (dipole * scale if scale < 1.0 else dipole), scale
+
+
+def _check_limit(limit: float | tuple[float, ...]) -> None:
+    values = np.broadcast_to(np.asarray(limit, dtype=float), (3,))
+    if not np.all(np.isfinite(values)) or np.any(values < 0.0):
+        raise ConfigError(f'dipole_limit must be finite and >= 0 A·m² (0 = none), got {limit}')
+
+
+def casimir_rate_ratio(momentum: ArrayLike, field: ArrayLike, omega: ArrayLike) -> float:
+    """sin²ψ = L·τ_m / L·τ_servo: ψ is the angle between B and L projected ⊥ ω.
+
+    NaN where it is undefined: at an equilibrium (L ∥ ω, both rates 0) or for B ∥ ω.
+    """
+    l, b, w = (np.asarray(v, dtype=float) for v in (momentum, field, omega))
+    w_hat = w / math.sqrt(float(w @ w))
+    l_perp, b_perp = l - (l @ w_hat) * w_hat, b - (b @ w_hat) * w_hat
+    norms = math.sqrt(float(l_perp @ l_perp) * float(b_perp @ b_perp))
+    if norms == 0.0:
+        return math.nan
+    sine = float(cross(b_perp, l_perp) @ w_hat) / norms  # both ⊥ ω: their cross is ∥ ω
+    return min(sine * sine, 1.0)
+
+
+@dataclass(frozen=True)
+class MagnetorquerLaw:
+    """The MSM through magnetorquers: τ_servo (eq. tau.servo.L) → workless τ_m → dipole m.
+
+    Args:
+        law: the MSM law (inertia σ, gain 2kC').
+        dipole_limit: A·m², one value or one per body axis (0 = none), applied by a common
+            factor (:func:`limit_dipole`).
+        parallel_tolerance: see :data:`PARALLEL_TOLERANCE`.
+    """
+
+    law: MetriplecticLaw
+    dipole_limit: float | tuple[float, float, float] = 0.0
+    parallel_tolerance: float = PARALLEL_TOLERANCE
+
+    def __post_init__(self) -> None:
+        _check_limit(self.dipole_limit)
+        if not 0.0 <= self.parallel_tolerance < 1.0:
+            raise ConfigError(f'parallel_tolerance must lie in [0, 1), got {self.parallel_tolerance}')
+
+    def command(self, omega: ArrayLike, field: ArrayLike) -> DipoleCommand:
+        """The dipole for the measured ω (rad/s) and B (T), both in the body frame."""
+        w, b = _finite3(omega), _finite3(field)
+        if w is None or b is None:
+            name, value = ('omega', omega) if w is None else ('field', field)
+            return _zero(f'non-finite or malformed {name} {value!r}')
+        projected, reason = _project(self.law.torque_floats(w), b, w, self.parallel_tolerance)
+        if reason is not None or projected == (0.0, 0.0, 0.0):
+            return _zero(reason)
+        b_square = _dot(b, b)
+        dipole, scale = limit_dipole(np.array(_cross(b, projected)) / b_square,
+                                     self.dipole_limit)
+        return DipoleCommand(dipole, np.array(_cross(dipole, b)), scale)
+
+
+@dataclass
+class BDot:
+    """B-dot detumbling m = −k dB/dt, dB/dt = (B_k − B_{k−1})/(t_k − t_{k−1}) in the body frame.
+
+    Args:
+        gain: k, A·m²·s/T (> 0).
+        dipole_limit: as for :class:`MagnetorquerLaw`.
+
+    The first sample (or one with no elapsed time) has no derivative: zero command with a
+    reason. State: the previous sample, so one instance per field stream.
+    """
+
+    gain: float
+    dipole_limit: float | tuple[float, float, float] = 0.0
+    previous: tuple[float, Vector] | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.gain < math.inf:
+            raise ConfigError(f'bdot gain must be finite and > 0 A·m²·s/T, got {self.gain}')
+        _check_limit(self.dipole_limit)
+
+    def command(self, field: ArrayLike, time: float) -> DipoleCommand:
+        """The dipole for the body-frame field B (T) sampled at ``time`` (s)."""
+        b = np.asarray(field, dtype=float)
+        if b.shape != (3,) or not np.all(np.isfinite(b)) or not math.isfinite(time):
+            return _zero(f'non-finite or malformed field sample {b.tolist()} at {time}')
+        previous, self.previous = self.previous, (time, b.copy())
+        if previous is None or not time > previous[0]:
+            return _zero('no field derivative yet')
+        rate = (b - previous[1]) / (time - previous[0])
+        dipole, scale = limit_dipole(-self.gain * rate, self.dipole_limit)
+        return DipoleCommand(dipole, dipole_torque(dipole, b), scale)
