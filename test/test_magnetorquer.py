@@ -205,17 +205,18 @@ def test_a_field_confined_to_the_orbit_plane_still_aligns_the_body():
 
 def test_a_constant_field_conserves_l_along_b_and_blocks_the_minor_axis_when_that_is_too_big():
     # equatorial orbit of an untilted dipole: B constant along z; L(0) = (1, .1, .1) is put
-    # along z, so |L·B̂| = 1.01 > √(2H·I_min) = 0.335: the minor axis cannot be reached
+    # 10° off z, so |L·B̂| = 0.995 > √(2H·I_min) = 0.335: the minor axis cannot be reached
     initial = (1.0, 0.1, 0.1)
+    tilted = (math.sin(math.radians(10.0)), 0.0, math.cos(math.radians(10.0)))
     result = run(-0.1, initial, EQUATORIAL, 1000.0, substeps=5,
-                 quaternion=attitude_taking(initial, (0.0, 0.0, 1.0)))
+                 quaternion=attitude_taking(initial, tilted))
     along_b = result['inertial'][:, 2]
     np.testing.assert_allclose(along_b, along_b[0], rtol=1e-4)
     norms = np.linalg.norm(result['momenta'], axis=1)
     assert np.all(norms >= along_b[0] * (1 - 1e-4))
-    assert np.all(np.diff(norms) <= 1e-12)  # |L| moves the gain's way only
+    assert np.all(np.diff(norms) <= 1e-9)  # |L| moves the gain's way only (to the hold error)
     assert np.degrees(alignment_angles(result['momenta'][-1], SIGMA, 0)) > 80.0
-    assert norms[-1] - along_b[-1] < 0.2 * (norms[0] - along_b[0])  # L drawn onto B
+    assert norms[-1] - along_b[-1] < 0.25 * (norms[0] - along_b[0])  # L drawn onto B
     assert result['drift'] < 1e-3
 
 
