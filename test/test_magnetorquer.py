@@ -144,18 +144,18 @@ def attitude_taking(body_vector, inertial_vector):
 
 
 def run(gain, initial, field, duration, *, quaternion=(0.0, 0.0, 0.0, 1.0), bdot=None,
-        substeps=1):
+        substeps=1, period=PERIOD):
     """Sample ω and B_body, command m, hold m for PERIOD; the plant applies τ = m × B_true,
     re-evaluated ``substeps`` times per period as the body turns in the field."""
     law = MagnetorquerLaw(MetriplecticLaw(SIGMA, gain))
-    plant = RigidBodyPlant(SIGMA, np.array(initial, dtype=float), PERIOD, quaternion=quaternion)
+    plant = RigidBodyPlant(SIGMA, np.array(initial, dtype=float), period, quaternion=quaternion)
     times, momenta, inertial = [0.0], [plant.momentum], [plant.attitude.apply(plant.momentum)]
-    for _ in range(int(round(duration / PERIOD))):
+    for _ in range(int(round(duration / period))):
         true_field = np.array(rotate_inverse(plant.quaternion, field.inertial(plant.time)))
         command = (bdot.command(true_field, plant.time) if bdot is not None
                    else law.command(plant.angular_velocity, true_field))
         for _ in range(substeps):
-            plant.advance(dipole_torque(command.dipole, true_field), PERIOD / substeps)
+            plant.advance(dipole_torque(command.dipole, true_field), period / substeps)
             true_field = np.array(rotate_inverse(plant.quaternion, field.inertial(plant.time)))
         times.append(plant.time)
         momenta.append(plant.momentum)
@@ -193,6 +193,18 @@ def test_in_low_earth_orbit_the_law_reaches_the_minor_axis_at_half_the_linear_ra
     ratio = (fitted_decay_rate(result['times'], deficit)
              / predicted_decay_rate(SIGMA, gain, 0, final_norm))
     assert 0.45 < ratio < 0.55  # sin²ψ averages ½ near the axis
+
+
+def test_over_two_orbits_case_1_aligns_and_stays_aligned_with_h_kept():
+    # the paper's slowest positive case, 2 × 5668 s of a 500 km, 51.6° orbit, 0.5 s period
+    result = run(0.1, (1.0, 0.1, 0.1), LEO, 2.0 * LEO.period, period=0.5)
+    angles = np.degrees(alignment_angles(result['momenta'], SIGMA, 2))
+    times = result['times']
+    assert np.all(angles[times > 3000.0] < 0.01)  # after half an orbit, aligned for good
+    assert result['drift'] < 1e-3
+    norm = np.linalg.norm(result['momenta'][-1])
+    target = math.sqrt(2.0 * result['energy'][-1] * SIGMA.principal_moments[2])
+    assert abs(norm / target - 1.0) < 1e-9
 
 
 def test_a_field_confined_to_the_orbit_plane_still_aligns_the_body():
