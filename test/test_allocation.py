@@ -141,7 +141,8 @@ def test_the_workless_variant_of_a_rank_deficient_set_is_the_magnetorquer_projec
     allocator = Allocator(ActuatorSet.from_values(plane, 10.0))
     plain = allocator.allocate(torque)
     workless = allocator.allocate(torque, omega=omega)
-    assert abs(float(plain.delivered @ omega)) > 1e-2 * np.linalg.norm(torque) * np.linalg.norm(omega)
+    size = np.linalg.norm(torque) * np.linalg.norm(omega)
+    assert abs(float(plain.delivered @ omega)) > 1e-2 * size  # the plain projection does work
     assert abs(float(workless.delivered @ omega)) < 1e-15
     expected, _ = workless_magnetic_torque(torque, field, omega)
     np.testing.assert_allclose(workless.delivered, expected, rtol=0.0, atol=1e-15)
@@ -156,10 +157,14 @@ def test_no_available_actuator_gives_zero_commands_and_everything_unallocated():
     assert result.unavailable == (0, 1, 2, 3)
 
 
-def test_a_non_finite_request_gives_zero_commands_with_a_reason():
-    result = Allocator(ActuatorSet.from_values(np.eye(3), 1.0)).allocate([0.1, math.nan, 0.0])
-    assert 'non-finite' in result.reason
-    np.testing.assert_array_equal(result.commands, np.zeros(3))
+def test_a_non_finite_request_or_rate_gives_zero_commands_with_a_reason():
+    allocator = Allocator(ActuatorSet.from_values(np.eye(3)[:, :2], 1.0))
+    result = allocator.allocate([0.1, math.nan, 0.0])
+    assert 'non-finite torque' in result.reason
+    np.testing.assert_array_equal(result.commands, np.zeros(2))
+    result = allocator.allocate([0.1, 0.2, 0.0], omega=[0.0, math.inf, 1.0])
+    assert 'non-finite or malformed omega' in result.reason
+    np.testing.assert_array_equal(result.commands, np.zeros(2))
 
 
 def test_the_pseudo_inverse_is_computed_once_per_availability_mask():

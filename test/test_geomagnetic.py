@@ -18,7 +18,8 @@ LEO = DipoleOrbitField()
 def test_the_defaults_are_a_500_km_orbit_at_51_6_degrees_with_a_94_minute_period():
     assert LEO.altitude == 500e3 and math.isclose(LEO.inclination, math.radians(51.6))
     assert LEO.field_strength == 3.12e-5
-    assert math.isclose(LEO.period, 2 * math.pi * math.sqrt((EARTH_RADIUS + 500e3) ** 3 / EARTH_MU))
+    radius = EARTH_RADIUS + 500e3
+    assert math.isclose(LEO.period, 2 * math.pi * math.sqrt(radius ** 3 / EARTH_MU))
     assert 5600.0 < LEO.period < 5700.0
 
 

@@ -162,8 +162,8 @@ def run(gain, initial, field, duration, *, quaternion=(0.0, 0.0, 0.0, 1.0), bdot
         inertial.append(plant.attitude.apply(plant.momentum))
     momenta = np.array(momenta)
     energy = SIGMA.hamiltonian(momenta)
-    return {'plant': plant, 'times': np.array(times), 'momenta': momenta, 'inertial': np.array(inertial),
-            'energy': energy, 'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
+    return {'plant': plant, 'times': np.array(times), 'momenta': momenta,
+            'inertial': np.array(inertial), 'energy': energy, 'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
 
 
 def unconstrained_drift(gain, initial, duration):

@@ -139,7 +139,8 @@ class DipoleOrbitField:
         unit = position / distance
         axis = self.dipole_axis(time)
         along = np.sum(axis * unit, axis=-1, keepdims=True)
-        return self.field_strength * (self.earth_radius / distance) ** 3 * (3.0 * along * unit - axis)
+        scale = self.field_strength * (self.earth_radius / distance) ** 3
+        return scale * (3.0 * along * unit - axis)
 
     def inertial(self, time: float | Array) -> Array:
         """B in ECI on the orbit at time t (s), T: B₀(R/r)³[3(m̂·r̂)r̂ − m̂]."""

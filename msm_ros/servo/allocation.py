@@ -195,9 +195,9 @@ class Allocation:
 class _Solver:
     """The precomputed pieces for one availability mask."""
 
-    columns: Array          # indices of the available actuators
-    pseudo_inverse: Array   # A_a⁺, shape (n_a, 3)
-    basis: Array            # Q, orthonormal basis of range(A_a), shape (3, rank)
+    columns: NDArray[np.intp]  # indices of the available actuators
+    pseudo_inverse: Array      # A_a⁺, shape (n_a, 3)
+    basis: Array               # Q, orthonormal basis of range(A_a), shape (3, rank)
     rank: int
     unavailable: tuple[int, ...]
 
@@ -249,8 +249,8 @@ class Allocator:
                 projection onto the workless reachable torques (range ∩ ω^⊥) instead of the
                 orthogonal projection onto the range (see the module docstring).
 
-        All actuators unavailable or a non-finite τ give zero commands and a ``reason``,
-        not an exception: at run time the caller counts it.
+        All actuators unavailable or a non-finite τ or ω give zero commands and a
+        ``reason``, not an exception: at run time the caller counts it.
         """
         solver = self.solver(available)
         count = self.actuators.count
@@ -258,9 +258,12 @@ class Allocator:
         if requested.shape != (3,):
             raise ConfigError(f'torque needs 3 numbers, got shape {np.shape(torque)}')
         unavailable = solver.unavailable
+        rate = None if omega is None else np.array(omega, dtype=float).reshape(-1)
         reason = None
         if not np.all(np.isfinite(requested)):
             reason = f'non-finite torque request {requested.tolist()}'
+        elif rate is not None and (rate.shape != (3,) or not np.all(np.isfinite(rate))):
+            reason = f'non-finite or malformed omega {rate.tolist()}'
         elif solver.rank == 0:
             reason = 'no actuator available'
         if reason is not None:
@@ -268,8 +271,8 @@ class Allocator:
             return Allocation(zeros, requested, np.zeros(3), requested.copy(), requested.copy(),
                               1.0, zeros.copy(), unavailable, solver.rank, reason)
         target = requested
-        if omega is not None and solver.rank < 3:
-            target = self._workless(requested, solver.basis, np.asarray(omega, dtype=float))
+        if rate is not None and solver.rank < 3:
+            target = self._workless(requested, solver.basis, rate)
         local = solver.pseudo_inverse @ target
         reach = self.actuators.axes[:, solver.columns] @ local
         limits = self.actuators.limits[solver.columns]
@@ -288,7 +291,7 @@ class Allocator:
         """Projection of τ onto range(Q) ∩ ω^⊥: Q(c − (c·w)w/|w|²), c = Qᵀτ, w = Qᵀω."""
         coords, along = basis.T @ torque, basis.T @ omega
         size = float(along @ along)
-        if size <= (1e-12 * float(omega @ omega)) or size == 0.0:
+        if size <= 1e-12 * float(omega @ omega):  # |w| ≤ 1e-6 |ω|, or ω = 0
             return basis @ coords  # ω ⊥ range: the whole range is workless
         return basis @ (coords - (coords @ along / size) * along)
 

@@ -160,7 +160,8 @@ def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLi
         if floats is None:
             return np.zeros(3), f'non-finite or malformed {name} {value!r}'
         checked.append(floats)
-    projected, reason = _project(*checked, parallel_tolerance)
+    tau, b, w = checked
+    projected, reason = _project(tau, b, w, parallel_tolerance)
     return np.array(projected), reason
 
 
@@ -226,7 +227,8 @@ class MagnetorquerLaw:
     def __post_init__(self) -> None:
         _check_limit(self.dipole_limit)
         if not 0.0 <= self.parallel_tolerance < 1.0:
-            raise ConfigError(f'parallel_tolerance must lie in [0, 1), got {self.parallel_tolerance}')
+            raise ConfigError('parallel_tolerance must lie in [0, 1), '
+                              f'got {self.parallel_tolerance}')
 
     def command(self, omega: ArrayLike, field: ArrayLike) -> DipoleCommand:
         """The dipole for the measured ω (rad/s) and B (T), both in the body frame."""
@@ -238,9 +240,9 @@ class MagnetorquerLaw:
         if reason is not None or projected == (0.0, 0.0, 0.0):
             return _zero(reason)
         b_square = _dot(b, b)
-        dipole, scale = limit_dipole(np.array(_cross(b, projected)) / b_square,
+        dipole, scale = limit_dipole(np.array(_cross(b, projected), dtype=float) / b_square,
                                      self.dipole_limit)
-        return DipoleCommand(dipole, np.array(_cross(dipole, b)), scale)
+        return DipoleCommand(dipole, np.array(_cross(dipole.tolist(), b), dtype=float), scale)
 
 
 @dataclass
