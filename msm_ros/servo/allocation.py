@@ -247,7 +247,9 @@ class Allocator:
                 over on this very call.
             omega: body rate ω, rad/s; when given, a rank-deficient set delivers the
                 projection onto the workless reachable torques (range ∩ ω^⊥) instead of the
-                orthogonal projection onto the range (see the module docstring).
+                orthogonal projection onto the range (see the module docstring). Behind the
+                energy-conserving hold (:mod:`msm_ros.physics.sampled_data`), whose torque is
+                ⊥ the hold integral W rather than ω, pass W here.
 
         All actuators unavailable or a non-finite τ or ω give zero commands and a
         ``reason``, not an exception: at run time the caller counts it.

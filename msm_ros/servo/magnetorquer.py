@@ -56,6 +56,12 @@ B_⊥ turns in the body frame at the spin rate while L_⊥ turns at the nutation
 sin²ψ averages ½ and the linear decay rate is about half the unconstrained one (measured in
 the tests and in docs/actuation.md).
 
+**Behind the energy-conserving hold** (:mod:`msm_ros.physics.sampled_data`) the held torque
+is made ⊥ the hold integral W = ∫ω dt instead of ω. The projection with W in place of ω
+(n = B × W; pass W as ``omega``) is ⊥ B and ⊥ W; as W depends on the held torque at O(h²),
+the fixed point is found as in ``energy_conserving_torque``: W of the current torque, project,
+repeat (not done here: it belongs with the hold). The Casimir identity then holds up to O(h).
+
 **B-dot** (m = −k dB/dt, NASA 42, with dB/dt by finite differences of body-frame samples).
 For a fast tumble dB/dt ≈ −ω × B, so τ = m × B ≈ k(ω × B) × B and τ·ω ≈ −k|B × ω|² ≤ 0: B-dot
 dissipates H (detumbling), the MSM keeps it and reorients.
