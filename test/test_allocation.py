@@ -245,7 +245,7 @@ def test_case_1_through_the_allocator_ends_at_the_wrench_paths_momentum(unsatura
 
 def test_case_1_with_limits_at_20_percent_of_the_peak_converges_slower_without_more_drift(
         unsaturated):
-    wrench, allocated = unsaturated
+    _, allocated = unsaturated
     actuators = ActuatorSet.from_values(pyramid(), 0.2 * allocated['peak'])
     limited = run(1500.0, Allocator(actuators), actuators)
     assert limited['time_to_1deg'] is not None and limited['final_deg'] < 0.1

@@ -9,8 +9,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.geomagnetic import (EARTH_MU, EARTH_RADIUS, EARTH_ROTATION_RATE,
-                                         DipoleOrbitField, rotate_inverse)
+from msm_ros.physics.geomagnetic import (
+    EARTH_MU,
+    EARTH_RADIUS,
+    EARTH_ROTATION_RATE,
+    DipoleOrbitField,
+    rotate_inverse,
+)
 
 LEO = DipoleOrbitField()
 

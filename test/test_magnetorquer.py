@@ -18,8 +18,15 @@ from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.stability import predicted_decay_rate
-from msm_ros.servo.magnetorquer import (BDot, MagnetorquerLaw, casimir_rate_ratio, dipole_for,
-                                        dipole_torque, limit_dipole, workless_magnetic_torque)
+from msm_ros.servo.magnetorquer import (
+    BDot,
+    MagnetorquerLaw,
+    casimir_rate_ratio,
+    dipole_for,
+    dipole_torque,
+    limit_dipole,
+    workless_magnetic_torque,
+)
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 component = st.floats(-3.0, 3.0).map(lambda v: round(v, 6))
@@ -163,7 +170,8 @@ def run(gain, initial, field, duration, *, quaternion=(0.0, 0.0, 0.0, 1.0), bdot
     momenta = np.array(momenta)
     energy = SIGMA.hamiltonian(momenta)
     return {'plant': plant, 'times': np.array(times), 'momenta': momenta,
-            'inertial': np.array(inertial), 'energy': energy, 'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
+            'inertial': np.array(inertial), 'energy': energy,
+            'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
 
 
 def unconstrained_drift(gain, initial, duration):

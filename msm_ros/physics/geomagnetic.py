@@ -32,8 +32,8 @@ L·B̂, and a body with L ∥ ẑ cannot be aligned at all.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,7 +140,8 @@ class DipoleOrbitField:
         axis = self.dipole_axis(time)
         along = np.sum(axis * unit, axis=-1, keepdims=True)
         scale = self.field_strength * (self.earth_radius / distance) ** 3
-        return scale * (3.0 * along * unit - axis)
+        field: Array = scale * (3.0 * along * unit - axis)
+        return field
 
     def inertial(self, time: float | Array) -> Array:
         """B in ECI on the orbit at time t (s), T: B₀(R/r)³[3(m̂·r̂)r̂ − m̂]."""
@@ -154,8 +155,8 @@ class DipoleOrbitField:
         """
         field = self.inertial(time)
         if isinstance(attitude, Rotation):
-            return attitude.apply(field, inverse=True)
-        return np.array(rotate_inverse(attitude, field.tolist()))
+            return np.asarray(attitude.apply(field, inverse=True), dtype=float)
+        return np.array(rotate_inverse(attitude, field.tolist()), dtype=float)
 
 
 def rotate_inverse(quaternion: Quaternion, vector: Sequence[float]) -> tuple[float, float, float]:

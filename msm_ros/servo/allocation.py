@@ -46,8 +46,8 @@ error and over-optimistic limits, and then the applied torque differs from the a
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -84,7 +84,7 @@ class ActuatorSet:
     limits: Array
 
     @classmethod
-    def from_values(cls, axes: ArrayLike, limits: ArrayLike | float) -> 'ActuatorSet':
+    def from_values(cls, axes: ArrayLike, limits: ArrayLike | float) -> ActuatorSet:
         """Validate A and ℓ.
 
         Args:
@@ -291,13 +291,16 @@ class Allocator:
     @staticmethod
     def _workless(torque: Array, basis: Array, omega: Array) -> Array:
         """Projection of τ onto range(Q) ∩ ω^⊥: Q(c − (c·w)w/|w|²), c = Qᵀτ, w = Qᵀω."""
-        coords, along = basis.T @ torque, basis.T @ omega
+        coords: Array = basis.T @ torque
+        along: Array = basis.T @ omega
         size = float(along @ along)
-        if size <= 1e-12 * float(omega @ omega):  # |w| ≤ 1e-6 |ω|, or ω = 0
-            return basis @ coords  # ω ⊥ range: the whole range is workless
-        return basis @ (coords - (coords @ along / size) * along)
+        if size > 1e-12 * float(omega @ omega):  # else |w| ≤ 1e-6 |ω|: ω ⊥ range, all workless
+            coords = coords - (float(coords @ along) / size) * along
+        delivered: Array = basis @ coords
+        return delivered
 
 
 def axes_of(vectors: Sequence[Sequence[float]]) -> Array:
     """A (3 × N) from N axis vectors given one per actuator (the transpose of a list of rows)."""
-    return np.asarray(vectors, dtype=float).T
+    axes: Array = np.asarray(vectors, dtype=float).T
+    return axes

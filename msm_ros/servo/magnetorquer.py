@@ -70,8 +70,8 @@ dissipates H (detumbling), the MSM keeps it and reorients.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -205,9 +205,9 @@ def casimir_rate_ratio(momentum: ArrayLike, field: ArrayLike, omega: ArrayLike) 
 
     NaN where it is undefined: at an equilibrium (L ∥ ω, both rates 0) or for B ∥ ω.
     """
-    l, b, w = (np.asarray(v, dtype=float) for v in (momentum, field, omega))
+    m, b, w = (np.asarray(v, dtype=float) for v in (momentum, field, omega))
     w_hat = w / math.sqrt(float(w @ w))
-    l_perp, b_perp = l - (l @ w_hat) * w_hat, b - (b @ w_hat) * w_hat
+    l_perp, b_perp = m - (m @ w_hat) * w_hat, b - (b @ w_hat) * w_hat
     norms = math.sqrt(float(l_perp @ l_perp) * float(b_perp @ b_perp))
     if norms == 0.0:
         return math.nan
