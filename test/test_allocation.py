@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.convergence import alignment_angles, time_to_align
+from msm_ros.physics.convergence import alignment_angles
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -209,6 +209,14 @@ def test_common_scale_is_the_smallest_ratio_and_one_within_limits():
 PERIOD = 0.1
 
 
+def time_within(angles, threshold):
+    """First sample time (s) after which the angle stays ≤ threshold; None if it ends above."""
+    above = np.flatnonzero(angles > threshold)
+    if above.size and above[-1] == angles.size - 1:
+        return None
+    return PERIOD * (above[-1] + 1 if above.size else 0)
+
+
 def run(duration, allocator=None, plant_actuators=None, available=lambda t: None):
     """Sample ω, τ = MSM torque, allocate (or not: the wrench path), hold τ for PERIOD."""
     plant = RigidBodyPlant(SIGMA, np.array(CASE_1), PERIOD)
@@ -225,7 +233,7 @@ def run(duration, allocator=None, plant_actuators=None, available=lambda t: None
     angles = np.degrees(alignment_angles(momenta, SIGMA, 2))
     energy = SIGMA.hamiltonian(momenta)
     return {'plant': plant, 'norm': float(np.linalg.norm(plant.momentum)), 'peak': peak,
-            'time_to_1deg': time_to_align(PERIOD * np.arange(len(angles)), angles, 1.0),
+            'time_to_1deg': time_within(angles, 1.0),
             'final_deg': float(angles[-1]),
             'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
 

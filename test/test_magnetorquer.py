@@ -12,12 +12,11 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fitted_decay_rate
+from msm_ros.physics.convergence import alignment_angles, casimir_deficit
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import predicted_decay_rate
 from msm_ros.servo.magnetorquer import (
     BDot,
     MagnetorquerLaw,
@@ -174,17 +173,28 @@ def run(gain, initial, field, duration, *, quaternion=(0.0, 0.0, 0.0, 1.0), bdot
             'drift': float(np.max(np.abs(energy / energy[0] - 1.0)))}
 
 
-def unconstrained_drift(gain, initial, duration):
+def unconstrained(gain, initial, duration):
+    """The same held law without the magnetic constraint: momenta and max |H/H₀ − 1|."""
     law = MetriplecticLaw(SIGMA, gain)
     plant = RigidBodyPlant(SIGMA, np.array(initial, dtype=float), PERIOD)
-    energies = [plant.energy]
+    momenta = [plant.momentum]
     for _ in range(int(round(duration / PERIOD))):
         plant.advance(law.torque(plant.angular_velocity), PERIOD)
-        energies.append(plant.energy)
-    return float(np.max(np.abs(np.array(energies) / energies[0] - 1.0)))
+        momenta.append(plant.momentum)
+    energy = SIGMA.hamiltonian(np.array(momenta))
+    return np.array(momenta), float(np.max(np.abs(energy / energy[0] - 1.0)))
 
 
-def test_in_low_earth_orbit_the_law_reaches_the_minor_axis_at_half_the_linear_rate():
+def decay_rate(momenta, axis):
+    """Least-squares r (1/s) of the Casimir deficit |δ| ∝ exp(−r t) in the linear regime
+    (1e-10 ≤ |δ| ≤ 1e-3, after the last sample above 1e-3)."""
+    size = np.abs(casimir_deficit(momenta, SIGMA, axis))
+    times = PERIOD * np.arange(size.size)
+    mask = (times > times[np.flatnonzero(size > 1e-3)[-1]]) & (size >= 1e-10)
+    return -np.polyfit(times[mask], np.log(size[mask]), 1)[0]
+
+
+def test_in_low_earth_orbit_the_law_reaches_the_minor_axis_at_half_the_unconstrained_rate():
     # the paper's case 11-12: 2kC' = -0.1, L(0) = (0.1, 0.1, 1), 500 km at 51.6°
     gain, initial = -0.1, (0.1, 0.1, 1.0)
     result = run(gain, initial, LEO, 300.0)
@@ -195,11 +205,9 @@ def test_in_low_earth_orbit_the_law_reaches_the_minor_axis_at_half_the_linear_ra
     plant = result['plant']
     assert abs(plant.energy - plant.initial_energy - plant.work_estimate) \
         < 0.1 * abs(plant.work_estimate)
-    assert result['drift'] < 5.0 * unconstrained_drift(gain, initial, 300.0)
-    deficit = casimir_deficit(result['momenta'], SIGMA, 0)
-    final_norm = math.sqrt(2.0 * result['energy'][0] * SIGMA.principal_moments[0])
-    ratio = (fitted_decay_rate(result['times'], deficit)
-             / predicted_decay_rate(SIGMA, gain, 0, final_norm))
+    free, free_drift = unconstrained(gain, initial, 300.0)
+    assert result['drift'] < 5.0 * free_drift
+    ratio = decay_rate(result['momenta'], 0) / decay_rate(free, 0)
     assert 0.45 < ratio < 0.55  # sin²ψ averages ½ near the axis
 
 
