@@ -25,8 +25,8 @@ north pole near 80.7° N). (R/r)³ ≈ 0.80 at 500 km, and |B| along that orbit 
 2.49–4.51e-5 T (from the magnetic equator to the highest magnetic latitude, 51.6° + 9.4°).
 
 **Special geometries** (:mod:`msm_ros.servo.magnetorquer`): with tilt 0 and inclination 0
-the field along the orbit is constant, B = B₀(R/r)³ ẑ: a magnetorquer then conserves
-L·B̂, and a body with L ∥ ẑ cannot be aligned at all.
+the field along the orbit is constant, B = B₀(R/r)³ ẑ. A magnetorquer then conserves L·B̂,
+which blocks the minor axis when |L·B̂| is too large.
 """
 
 from __future__ import annotations
