@@ -32,7 +32,12 @@ from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries, decode_string
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import controller_specs, parameters_from_json, parse_parameters
+from msm_ros.servo.parameters import (
+    check_controller,
+    controller_specs,
+    parameters_from_json,
+    parse_parameters,
+)
 from msm_ros.servo.pipeline import ServoPipeline
 from msm_ros.units import NS_PER_S
 
@@ -115,7 +120,8 @@ def _content(record: ParameterRecord) -> tuple[Any, ...]:
 
 def _parsed(raw: Mapping[str, Any]) -> dict[str, Any]:
     known = set(controller_parameter_names())
-    return parse_parameters(controller_specs(), {k: v for k, v in raw.items() if k in known})
+    return parse_parameters(controller_specs(), {k: v for k, v in raw.items() if k in known},
+                            check=check_controller)
 
 
 def _due(record: ParameterRecord, previous_stamp: int | None) -> bool:

@@ -36,7 +36,7 @@ from msm_ros.nodes.conversions import diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import ImuDecoder, WireError, WrenchEncoder
 from msm_ros.servo.input_guard import Rejection
-from msm_ros.servo.parameters import controller_specs, parameters_json
+from msm_ros.servo.parameters import check_controller, controller_specs, parameters_json
 from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
 
 __all__ = ['ControllerNode', 'main', 'PARAMETERS_QOS']
@@ -56,7 +56,8 @@ class ControllerNode(Node):
         self._clock = self.get_clock()  # ROS time (sim time under use_sim_time), for latency
         self._watchdog_timer = None
         self.qos_incompatible = 0
-        self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure)
+        self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure,
+                                       check=check_controller)
         self.pipeline = ServoPipeline.from_parameters(p.values, now=time.monotonic())
         self._decode = ImuDecoder().decode
         self._encode = WrenchEncoder(p['body_frame_id']).encode

@@ -82,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
         status = 1
     finally:
         if simulator is not None and controller is not None:
-            summary = simulator.summary(controller.params['gain'])
+            constant = controller.params['casimir'] == 'constant'  # else the target depends on H
+            summary = simulator.summary(controller.params['gain'] if constant else None)
             print(f'msm_graph summary (params {params_file}, {simulator.steps} steps, '
                   f'{simulator.missed_replies} missed replies):\n{summary.format()}', flush=True)
             if options.summary_json is not None:

@@ -9,7 +9,7 @@ and keeps the parsed values. The same parser guards the initial value (params fi
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from rcl_interfaces.msg import (
@@ -21,6 +21,7 @@ from rcl_interfaces.msg import (
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from msm_ros.errors import ConfigError
 from msm_ros.servo.parameters import EmptyArray, Spec
 
 __all__ = ['ParameterSet', 'descriptor']
@@ -46,13 +47,17 @@ class ParameterSet:
     the raw ones, as set, in :attr:`raw`).
 
     ``on_change`` is called with the names that changed after a successful update, so the
-    node can rebuild what depends on them; it must not fail.
+    node can rebuild what depends on them; it must not fail. ``check`` (e.g.
+    :func:`~msm_ros.servo.parameters.check_controller`) sees all values after each set and
+    refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
     """
 
     def __init__(self, node: Node, specs: Iterable[Spec],
-                 on_change: Callable[[set[str]], None] | None = None) -> None:
+                 on_change: Callable[[set[str]], None] | None = None, *,
+                 check: Callable[[Mapping[str, Any]], None] | None = None) -> None:
         self._specs = {spec.name: spec for spec in specs}
         self._on_change = on_change
+        self._check = check
         self.values: dict[str, Any] = {}
         self.raw: dict[str, Any] = {}
         self._declared = False
@@ -62,6 +67,8 @@ class ParameterSet:
                        if isinstance(spec.default, EmptyArray) else spec.default)
             node.declare_parameter(spec.name, default, descriptor(spec))
         self._declared = True
+        if check is not None:
+            check(self.values)
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
@@ -76,6 +83,11 @@ class ParameterSet:
                 parsed[parameter.name] = spec.check(parameter.value)
             except (TypeError, ValueError) as err:
                 return SetParametersResult(successful=False, reason=f'{parameter.name}: {err}')
+        if self._declared and self._check is not None:
+            try:
+                self._check({**self.values, **parsed})
+            except ConfigError as err:
+                return SetParametersResult(successful=False, reason=str(err))
         self.values.update(parsed)
         self.raw.update((p.name, p.value) for p in parameters if p.name in parsed)
         if parsed and self._declared and self._on_change is not None:

@@ -5,7 +5,9 @@ The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::
     τ_servo = 2kC'(L²) [ω² L − (ω·L) ω],   L = σω
 
 ``gain`` is the paper's 2kC'(L²), held constant as in its numerical examples; with ω in
-rad/s and L in N·m·s it carries units of seconds so that τ is in N·m. τ·ω = 0, so the
+rad/s and L in N·m·s it carries units of seconds so that τ is in N·m. A non-constant
+Casimir (:mod:`msm_ros.physics.casimir`: polynomial, tanh) is passed as ``casimir``; the
+torque then uses its 2kC'(|L|²). τ·ω = 0, so the
 servo does no work and H is conserved, while d|L|²/dt = 2·gain·(ω²L² − (ω·L)²) has the
 sign of the gain: a positive gain drives L onto the major principal axis (the largest |L|
 at fixed H), a negative one onto the minor axis.
@@ -21,6 +23,7 @@ from typing import cast, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from msm_ros.physics.casimir import Casimir, ConstantCasimir
 from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross
 
 __all__ = ['HeldTorqueField', 'MetriplecticField', 'MetriplecticLaw']
@@ -88,17 +91,38 @@ class MetriplecticLaw:
         inertia: σ in the body frame, kg·m².
         gain: the paper's 2kC'(L²), s, held constant as in its numerical examples; > 0 drives
             L onto the major principal axis (the paper's L(1)), < 0 onto the minor one, L(3).
+        casimir: None (the constant ``gain``), or a Casimir form whose 2kC'(|L|²) the torque
+            uses instead (``gain`` is then ignored by the torque); a
+            :class:`~msm_ros.physics.casimir.ConstantCasimir` is stored as ``gain`` so the
+            constant law keeps its float fast path.
     """
 
     inertia: InertiaTensor
-    gain: float
+    gain: float = 0.0
+    casimir: Casimir | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.casimir, ConstantCasimir):
+            object.__setattr__(self, 'gain', self.casimir.gain)
+            object.__setattr__(self, 'casimir', None)
+
+    @property
+    def form(self) -> Casimir:
+        """The Casimir this law uses (a :class:`ConstantCasimir` of ``gain`` if constant)."""
+        return ConstantCasimir(self.gain) if self.casimir is None else self.casimir
+
+    def gain_at(self, momentum: ArrayLike) -> Vector:
+        """2kC'(|L|²) at L, s, shape (...,) (the constant ``gain`` broadcast if constant)."""
+        momentum = np.asarray(momentum, dtype=float)
+        return self.form.derivative(_dot(momentum, momentum)[..., 0])
 
     def torque(self, omega: ArrayLike) -> Vector:
         """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m."""
         omega = np.asarray(omega, dtype=float)
         momentum = self.inertia.angular_momentum(omega)
-        torque: Vector = self.gain * (_dot(omega, omega) * momentum
-                                      - _dot(omega, momentum) * omega)
+        gain = self.gain if self.casimir is None else self.gain_at(momentum)[..., None]
+        torque: Vector = gain * (_dot(omega, omega) * momentum
+                                 - _dot(omega, momentum) * omega)
         return torque
 
     def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
@@ -110,7 +134,8 @@ class MetriplecticLaw:
         a, b, c = self.inertia.angular_momentum_floats(omega)
         square = u * u + v * v + w * w
         along = u * a + v * b + w * c
-        g = self.gain
+        g = self.gain if self.casimir is None else \
+            self.casimir.derivative_float(a * a + b * b + c * c)
         return g * (square * a - along * u), g * (square * b - along * v), \
             g * (square * c - along * w)
 
@@ -119,18 +144,25 @@ class MetriplecticLaw:
         return self.torque(self.inertia.angular_velocity(momentum))
 
     def jacobian(self, momentum: Vector) -> Vector:
-        """∂τ_servo/∂L at L, shape (3, 3): gain·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹], 1/s."""
+        """∂τ_servo/∂L at L, shape (3, 3): g·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹], 1/s, with
+        g = 2kC'(L²); a non-constant Casimir adds 2g'(L²)·P Lᵀ, P = ω²L − (ω·L)ω."""
         inverse = self.inertia.inverse
         omega = self.inertia.angular_velocity(momentum)
-        return self.gain * (2.0 * np.outer(momentum, omega @ inverse)
-                            + (omega @ omega) * np.eye(3) - 2.0 * np.outer(omega, omega)
-                            - (omega @ momentum) * inverse)
+        shape = (2.0 * np.outer(momentum, omega @ inverse) + (omega @ omega) * np.eye(3)
+                 - 2.0 * np.outer(omega, omega) - (omega @ momentum) * inverse)
+        if self.casimir is None:
+            return self.gain * shape
+        norm_sq = float(momentum @ momentum)
+        projected = (omega @ omega) * momentum - (omega @ momentum) * omega
+        return (float(self.casimir.derivative_float(norm_sq)) * shape
+                + 2.0 * float(self.casimir.curvature(norm_sq)) * np.outer(projected, momentum))
 
     def casimir_rate(self, momentum: ArrayLike) -> Vector:
-        """d|L|²/dt = 2L·τ_servo = 2·gain·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 for gain > 0."""
+        """d|L|²/dt = 2L·τ_servo = 2·2kC'(L²)·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 where 2kC' > 0."""
         momentum = np.asarray(momentum, dtype=float)
         omega = self.inertia.angular_velocity(momentum)
-        return 2.0 * self.gain * (_dot(omega, omega) * _dot(momentum, momentum)
+        gain = self.gain if self.casimir is None else self.gain_at(momentum)
+        return 2.0 * gain * (_dot(omega, omega) * _dot(momentum, momentum)
                                   - _dot(omega, momentum) ** 2)[..., 0]
 
     @property
@@ -139,8 +171,11 @@ class MetriplecticLaw:
 
         2 (the major axis, the paper's L(1)) for gain > 0, 0 (the minor axis, L(3)) for
         gain < 0, None for 0 (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable
-        equilibria). Users read it as :attr:`target`.
+        equilibria). Users read it as :attr:`target`. None for a non-constant Casimir too:
+        where it ends depends on H (:func:`msm_ros.physics.casimir.selected_sets`).
         """
+        if self.casimir is not None:
+            return None
         if self.gain > 0.0:
             return 2
         if self.gain < 0.0:
@@ -199,7 +234,8 @@ class MetriplecticLaw:
         moments = self.inertia.principal_moments
         rate = momentum_norm / moments[axis]
         others = np.delete(moments, axis)
-        return float(self.gain * rate ** 2 * np.sum((moments[axis] - others) / others))
+        gain = self.form.derivative_float(momentum_norm ** 2)  # 2kC' at that |L|
+        return float(gain * rate ** 2 * np.sum((moments[axis] - others) / others))
 
     def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
         """Energy change, J, when this law's torque τ_servo(L) is held for ``period`` s from L.

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from msm_ros.errors import ConfigError
+from msm_ros.physics.casimir import FORMS, Casimir, check_bounded, make_casimir
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.sensor import Mounting
 
@@ -25,7 +26,8 @@ __all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'logge
            'parse_parameters', 'finite', 'positive', 'non_negative', 'limit', 'count',
            'integer_range', 'number_range', 'one_of', 'vector3', 'topics', 'STRING_ARRAY',
            'EmptyArray',
-           'COMPRESSIONS', 'parameters_json', 'parameters_from_json']
+           'COMPRESSIONS', 'parameters_json', 'parameters_from_json', 'numbers',
+           'controller_casimir', 'check_controller']
 
 
 
@@ -142,6 +144,14 @@ def vector3(value: Sequence[float]) -> list[float]:
     return values
 
 
+def numbers(value: Sequence[float]) -> list[float]:
+    """A non-empty list of finite numbers."""
+    values = [finite(v) for v in value]
+    if not values:
+        raise ValueError('needs at least one number, got none')
+    return values
+
+
 def topics(value: Sequence[str] | None) -> list[str]:
     names = list(value or [])
     if any(not name for name in names):
@@ -176,7 +186,20 @@ def controller_specs() -> list[Spec]:
              'to the body frame with sensor_to_body)', one_of('body', 'sensor'),
              read_only=True, constraints='body | sensor'),
         Spec('gain', 0.1, "The paper's 2kC'(L²), s: > 0 aligns L with the major principal "
-             'axis, < 0 with the minor one', finite),
+             'axis, < 0 with the minor one (casimir constant); the amplitude of 2kC\' '
+             '(casimir tanh)', finite),
+        Spec('casimir', 'constant', "Form of the Casimir C(L²) whose 2kC'(L²) the torque "
+             'uses (msm_ros.physics.casimir): constant (= gain), polynomial '
+             "(2kC' = Σ casimir_coefficients[i]·L²ⁱ) or tanh (2kC' = gain·tanh((L_ref² − "
+             'L²)/(2 L_ref w)), L_ref = casimir_reference_momentum, w = casimir_width)',
+             one_of(*FORMS), constraints=' | '.join(FORMS)),
+        Spec('casimir_coefficients', [0.1], "casimir polynomial: cᵢ of 2kC'(L²) = Σ cᵢ "
+             '(L²)ⁱ, lowest power first, in s/(N·m·s)²ⁱ', numbers),
+        Spec('casimir_reference_momentum', 1.0, "casimir tanh: L_ref, the |L| where 2kC' "
+             'changes sign (gain > 0 attracts |L| there), N·m·s', positive,
+             floating_point_range=(0.0, math.inf)),
+        Spec('casimir_width', 0.1, "casimir tanh: w, the |L| half-width of 2kC\'s sign "
+             'change, N·m·s', positive, floating_point_range=(0.0, math.inf)),
         Spec('energy_conserving_hold', False, 'Project τ so that, held for hold_period, it '
              'does no work on the predicted body (msm_ros.physics.sampled_data): no '
              'sampled-data H drift', bool),
@@ -217,6 +240,31 @@ def controller_specs() -> list[Spec]:
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
              floating_point_range=(0.01, 60.0)),
     ]
+
+
+def controller_casimir(values: Mapping[str, Any]) -> Casimir:
+    """The Casimir of parsed controller parameters, checked to keep τ_servo bounded on what
+    the input guard lets through: |ω| ≤ √3·max_angular_rate, |L| ≤ I_max·|ω|.
+
+    Raises:
+        ConfigError: with the reason (an unusable coefficient, an unbounded torque).
+    """
+    casimir = make_casimir(values['casimir'], gain=values['gain'],
+                           coefficients=values['casimir_coefficients'],
+                           reference_momentum=values['casimir_reference_momentum'],
+                           width=values['casimir_width'])
+    rate = math.sqrt(3.0) * values['max_angular_rate']
+    check_bounded(casimir, float(values['inertia'].principal_moments[-1]) * rate, rate)
+    return casimir
+
+
+def check_controller(values: Mapping[str, Any]) -> None:
+    """The checks that span several controller parameters (:func:`controller_casimir`).
+
+    Raises:
+        ConfigError: with the reason.
+    """
+    controller_casimir(values)
 
 
 def simulator_specs() -> list[Spec]:
@@ -306,13 +354,15 @@ def logger_specs() -> list[Spec]:
     ]
 
 
-def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None = None
+def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None = None, *,
+                     check: Callable[[Mapping[str, Any]], None] | None = None
                      ) -> dict[str, Any]:
-    """Defaults of ``specs`` with ``overrides`` (raw values, as in a params file), parsed.
+    """Defaults of ``specs`` with ``overrides`` (raw values, as in a params file), parsed,
+    then ``check`` (e.g. :func:`check_controller`) on all of them.
 
     Raises:
         ConfigError: an override names no parameter of ``specs``, or a value its parser
-            refuses; the message names the parameter and the reason.
+            (or ``check``) refuses; the message names the parameter and the reason.
     """
     by_name = {spec.name: spec for spec in specs}
     overrides = dict(overrides or {})
@@ -329,6 +379,8 @@ def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None 
             values[name] = spec.check(raw)
         except (TypeError, ValueError) as err:
             raise ConfigError(f'{name}: {err}') from err
+    if check is not None:
+        check(values)
     return values
 
 

@@ -39,6 +39,7 @@ from msm_ros.physics.sampled_data import energy_conserving_torque
 from msm_ros.servo.actuator import limit_norm, limit_slew
 from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
 from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
+from msm_ros.servo.parameters import controller_casimir
 from msm_ros.servo.sensor import LowPass, Mounting, RestBiasEstimator
 from msm_ros.units import NS_PER_S
 
@@ -108,12 +109,18 @@ class ServoPipeline:
     def configure(self, values: Mapping[str, Any], changed: set[str]) -> None:
         """Apply the parsed ``values``, of which ``changed`` were just set (at start-up: all
         of them): a set ``estimate_bias_at_rest`` starts a new estimate, a changed cutoff
-        resets the filter; the next sample sees the new values."""
+        resets the filter; the next sample sees the new values.
+
+        Raises:
+            ConfigError: a Casimir the torque cannot use
+                (:func:`~msm_ros.servo.parameters.controller_casimir`).
+        """
         self._values = values
         if changed & {'inertia', 'inertia_frame'}:
             self.inertia = self.mounting.inertia_in_body(values['inertia'],
                                                          values['inertia_frame'])
-        self.law = MetriplecticLaw(self.inertia, values['gain'])
+        self.law = MetriplecticLaw(self.inertia, values['gain'],
+                                   casimir=controller_casimir(values))
         if 'gyro_bias' in changed:
             self.bias = np.array(values['gyro_bias'])
         if 'estimate_bias_at_rest' in changed and values['estimate_bias_at_rest']:
