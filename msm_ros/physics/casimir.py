@@ -166,10 +166,10 @@ class PolynomialCasimir:
 
     def bound(self, norm_sq_max: float) -> float:
         with np.errstate(over='ignore', invalid='ignore'):
-            terms = [abs(c) * float(norm_sq_max) ** i for i, c in enumerate(self.coefficients)
-                     if c != 0.0]
-            total = math.fsum(terms) if all(math.isfinite(t) for t in terms) else math.inf
-        return total
+            powers = np.power(np.float64(norm_sq_max), np.arange(len(self.coefficients)))
+            terms = np.abs(self.coefficients) * powers
+            total = float(np.sum(terms[np.asarray(self.coefficients) != 0.0]))
+        return total if math.isfinite(total) else math.inf
 
     def roots(self, low: float, high: float) -> list[float]:
         found = []
