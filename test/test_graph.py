@@ -54,3 +54,40 @@ def test_graph_stops_on_a_signal_with_exit_code_zero_and_a_summary(signum, tmp_p
     assert 'msm_graph summary' in output and 'Traceback' not in output
     steps = int(output.split('msm_graph summary')[1].split(' steps')[0].rsplit(',', 1)[1])
     assert steps > 0
+
+
+def test_graph_with_a_tanh_casimir_ends_on_the_chosen_polhode_with_h_conserved(tmp_path):
+    # 2kC' = 1 s·tanh((0.36 − L²)/0.12): + below |L| = 0.6, − above: the paper's body from
+    # L(0) = (1, .1, .1) (|L| = 1.01, H = 0.056 J, |L| ∈ [0.335, 1.058]) relaxes onto the
+    # torque-free polhode with |L| = 0.6 N·m·s at the same H; the hold projection keeps the
+    # sampled-data H drift at round-off
+    out, bag = tmp_path / 'summary.json', tmp_path / 'run.mcap'
+    controller = ['casimir:=tanh', 'gain:=1.0', 'casimir_reference_momentum:=0.6',
+                  'casimir_width:=0.1', 'energy_conserving_hold:=true']
+    args = [arg for value in controller for arg in ('-p', f'msm_controller:{value}')]
+    result = subprocess.run(
+        [executable('msm_graph'), '--summary-json', str(out), '--bag', str(bag), '--ros-args',
+         '-p', 'simulator:duration:=150.0', *args], capture_output=True, text=True,
+        timeout=600, cwd=tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads(out.read_text())
+    assert summary['steps'] == 1500 and summary['missed_replies'] == 0
+    assert summary['target_axis'] is None  # no axis: a polhode
+    assert abs(summary['momentum_norm'] - 0.6) < 1e-6 * 0.6
+    assert abs(summary['relative_energy_drift']) < 1e-12
+    angles = summary['axis_angles_deg']
+    assert min(angles.values()) > 20.0  # on neither axis: a polhode around the major one
+    # the analysis of the recording finds the same polhode and F monotone
+    analysis = subprocess.run(
+        [executable('msm_analyze'), str(bag), '--no-plots', '--no-csv', '-o',
+         str(tmp_path / 'analysis')], capture_output=True, text=True, timeout=300,
+        cwd=tmp_path)
+    assert analysis.returncode == 0, analysis.stdout + analysis.stderr
+    report = json.loads((tmp_path / 'analysis' / 'summary.json').read_text())
+    assert report['casimir_form'] == 'tanh'
+    assert report['selected_momentum_norm'] == 0.6
+    assert report['selected_momentum_error'] < 1e-6
+    drop = report['initial_free_energy'] - report['final_free_energy']
+    assert drop > 0.0 and report['free_energy_rise'] < 1e-12 * drop  # monotone to round-off
+    assert [s['stability'] for s in report['selected_sets']] == [
+        'repelling', 'attracting', 'repelling']

@@ -8,8 +8,10 @@ import pytest
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.parameter import Parameter
 
+from msm_ros.errors import ConfigError
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.simulator import SimulatorNode
+from msm_ros.physics.casimir import TanhCasimir
 
 
 def test_controller_rejects_invalid_values_with_reasons_and_keeps_the_old_ones(context):
@@ -29,6 +31,30 @@ def test_controller_rejects_invalid_values_with_reasons_and_keeps_the_old_ones(c
         assert list(node.params['inertia'].principal_moments) == [1.0, 5.0, 10.0]
         assert node.set_parameters([Parameter('gain', value=-0.2)])[0].successful
         assert node.params['gain'] == -0.2
+    finally:
+        node.destroy_node()
+
+
+def test_controller_refuses_a_casimir_with_an_unbounded_torque_at_start_up_and_on_set(context):
+    unbounded = [0.0] * 60 + [1.0]  # (L²)⁶⁰ overflows on |L| ≤ I_max·√3·max_angular_rate
+    with pytest.raises(ConfigError, match='unbounded on the reachable range'):
+        ControllerNode(context=context, parameter_overrides=[
+            Parameter('casimir', value='polynomial'),
+            Parameter('casimir_coefficients', value=unbounded)])
+    node = ControllerNode(context=context)
+    try:
+        assert node.set_parameters([Parameter('casimir', value='polynomial')])[0].successful
+        result = node.set_parameters([Parameter('casimir_coefficients', value=unbounded)])[0]
+        assert not result.successful and 'unbounded' in result.reason
+        result = node.set_parameters([Parameter('casimir_coefficients',
+                                                value=[0.1, math.nan])])[0]
+        assert not result.successful and 'finite' in result.reason
+        assert node.params['casimir_coefficients'] == [0.1]
+        assert node.set_parameters([Parameter('casimir', value='tanh')])[0].successful
+        result = node.set_parameters([Parameter('casimir_width', value=0.0)])[0]
+        assert not result.successful and '> 0' in result.reason
+        law = node.pipeline.law
+        assert law.casimir == TanhCasimir(0.1, 1.0, 0.1)
     finally:
         node.destroy_node()
 

@@ -19,6 +19,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,12 @@ from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
+from msm_ros.servo.parameters import (
+    check_controller,
+    controller_casimir,
+    controller_specs,
+    parse_parameters,
+)
 
 __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
@@ -148,11 +155,12 @@ def run(options: argparse.Namespace) -> dict:
         if options.replay:
             raise
         wrench = None  # an IMU-only bag: no torque, no power
-    series = time_series(imu, wrench, inertia)
-    law = MetriplecticLaw(inertia, gain)
+    law = _law(inertia, gain, params_file, bag.paths, dict(options.param))
+    series = time_series(imu, wrench, inertia, casimir=law.form)
     result = analyze(series, law, tolerance_deg=options.tolerance_deg)
     summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
                'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
+               'casimir': repr(law.form),
                **result.as_dict()}
     if options.replay:
         flags = {**({'inertia': options.inertia} if options.inertia else {}),
@@ -179,6 +187,23 @@ def run(options: argparse.Namespace) -> dict:
     return summary
 
 
+def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence[Path],
+         flags: Mapping[str, object]) -> MetriplecticLaw:
+    """The controller's law: σ and the gain as given, its Casimir form (``casimir*``) from
+    the params file, overridden by the run's first parameter record in the bag (its
+    start-up values), overridden by ``--param``."""
+    raw = dict(controller_parameters_from_file(params_file))
+    records = recorded_parameters(paths)
+    if records:
+        raw.update(records[0].values)
+    known = set(controller_parameter_names())
+    raw = {k: v for k, v in {**raw, **flags, 'gain': gain}.items() if k in known}
+    raw.pop('inertia', None)  # σ as given; the Casimir check only needs its size
+    values = parse_parameters(controller_specs(), {**raw, 'inertia': inertia.matrix.ravel()
+                                                   .tolist()}, check=check_controller)
+    return MetriplecticLaw(inertia, gain, casimir=controller_casimir(values))
+
+
 def _report(summary: dict) -> str:
     lines = [f"{summary['samples']} IMU samples over {summary['final_time']:.3f} s from "
              f"stamp {summary['start_stamp']:.3f} s" + ('' if summary['complete'] else
@@ -199,6 +224,13 @@ def _report(summary: dict) -> str:
             (f"gap decay rate {fmt(summary['measured_gap_decay_rate'], ' 1/s', 'n/a')} "
              f"measured vs {fmt(summary['predicted_gap_decay_rate'], ' 1/s', 'n/a')} "
              'linear prediction')]
+    if summary['selected_momentum_norm'] is not None:
+        lines.append(f"{summary['casimir_form']} Casimir: attracting polhode |L| = "
+                     f"{summary['selected_momentum_norm']:.9g} N·m·s, final |L| off by "
+                     f"{summary['selected_momentum_error']:.3e} (relative)")
+    lines.append(f"free energy F = H + ζC: {summary['initial_free_energy']:.6g} → "
+                 f"{summary['final_free_energy']:.6g} J (largest rise "
+                 f"{summary['free_energy_rise']:.3e} J)")
     lines.append(f"energy drift {summary['energy_drift_rate']:+.3e} J/s "
                  f"({summary['relative_energy_drift_rate']:+.3e} /s relative)")
     if 'replay' in summary:

@@ -1,8 +1,11 @@
 """What a recording says about the MSM: invariants, alignment, gap decay, energy drift.
 
 Per IMU sample (body frame, SI units): L = σω, H = ½L·σ⁻¹L (eq. H.rigidbody.L), |L|², the
-Casimir C(L²) (with the paper's constant 2kC' = gain, C is linear in L²; it is reported as
-C = L²/2), the angle between L and each principal axis, the servo power τ·ω (zero for the
+Casimir G = 2kC(L²(t)) of the controller's form (:mod:`msm_ros.physics.casimir`; without one,
+G = L²/2, i.e. the constant form with 2kC' = ½ s), the free energy F = H + ζ_G·G
+(eq. free.energy.F.rigidbody, ζ_G = ζ/(2k) < 0 of
+:func:`~msm_ros.physics.casimir.free_energy_multiplier`: F decreases monotonically under
+the MSM), the angle between L and each principal axis, the servo power τ·ω (zero for the
 continuous law eq. tau.servo.L; the held torque of a sampled controller makes it small but
 not zero) and the relative energy drift (H − H₀)/H₀.
 
@@ -28,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, WrenchSeries
+from msm_ros.physics.casimir import Casimir, ConstantCasimir, free_energy_multiplier, selected_sets
 from msm_ros.physics.convergence import casimir_deficit, fit_decay, settling_time
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -61,6 +65,7 @@ class TimeSeries:
     energy: Array
     momentum_norm_sq: Array
     casimir: Array
+    free_energy: Array
     axis_angles: Array
     torque: Array
     power: Array
@@ -73,17 +78,23 @@ class TimeSeries:
                             ('tau', self.torque)):
             for k, component in enumerate('xyz'):
                 out[f'{name}_{component}'] = block[:, k]
-        out.update(H_J=self.energy, L2=self.momentum_norm_sq, casimir=self.casimir)
+        out.update(H_J=self.energy, L2=self.momentum_norm_sq, casimir=self.casimir,
+                   free_energy=self.free_energy)
         for axis in self.inertia.paper_axes:  # L(1) → angle_L1_deg
             out[f'angle_{axis.key}_deg'] = np.degrees(self.axis_angles[:, axis.index])
         out.update(power_W=self.power, relative_H_drift=self.relative_energy_drift)
         return out
 
 
+#: The Casimir reported without the controller's: G = L²/2 (s·(N·m·s)²).
+HALF_SQUARE = ConstantCasimir(0.5)
+
+
 def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
-                inertia: InertiaTensor) -> TimeSeries:
+                inertia: InertiaTensor, *, casimir: Casimir = HALF_SQUARE) -> TimeSeries:
     """The time series of a recording; repeated IMU stamps (a lockstep handshake re-sends
-    the first sample) are kept once, in stamp order."""
+    the first sample) are kept once, in stamp order. ``casimir``: the controller's form
+    (``MetriplecticLaw.form``), for the Casimir and free-energy columns."""
     stamps, first = np.unique(imu.stamp_ns, return_index=True)
     omega = imu.angular_velocity[first]
     momentum = inertia.angular_momentum(omega)
@@ -97,7 +108,8 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         start_stamp=stamps[0] / NS_PER_S if stamps.size else 0.0, inertia=inertia,
         time=(stamps - stamps[:1]) / NS_PER_S, angular_velocity=omega, angular_momentum=momentum,
         energy=energy,
-        momentum_norm_sq=norm_sq, casimir=0.5 * norm_sq,
+        momentum_norm_sq=norm_sq, casimir=(value := casimir.value(norm_sq)),
+        free_energy=energy + free_energy_multiplier(casimir, inertia.principal_moments) * value,
         axis_angles=inertia.axis_angles(momentum),
         torque=torque, power=np.einsum('ij,ij->i', torque, omega),
         relative_energy_drift=(energy - energy[0]) / energy[0] if energy.size else energy)
@@ -135,6 +147,15 @@ class Analysis:
     final_relative_energy_drift: float
     max_abs_power: float | None
     torque_samples: int
+    casimir_form: str
+    initial_casimir: float
+    final_casimir: float
+    initial_free_energy: float
+    final_free_energy: float
+    free_energy_rise: float
+    selected_sets: list[dict[str, Any]]
+    selected_momentum_norm: float | None
+    selected_momentum_error: float | None
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -142,7 +163,11 @@ class Analysis:
 
 def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
-    """Summarize ``series`` for the controller's ``law`` (its gain's sign picks the target)."""
+    """Summarize ``series`` for the controller's ``law`` (a constant gain's sign picks the
+    target axis; a sign change of 2kC' an attracting polhode, ``selected_momentum_norm``,
+    whose |L| the final state misses by ``selected_momentum_error``, relative).
+    ``free_energy_rise`` is the largest increase of F between two samples, J (0 when F
+    is monotone, as the paper states)."""
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')
     inertia = law.inertia
@@ -162,6 +187,11 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
                         upper=high, lower=low)
     drift_rate = float(energy[-1] - energy[0]) / float(t[-1] - t[0])  # mean ΔH/Δt, J/s
     power = series.power[np.isfinite(series.power)]
+    free = series.free_energy
+    sets = selected_sets(law.form, float(np.mean(energy)), inertia.principal_moments)
+    polhodes = [s for s in sets if s.kind == 'polhode' and s.stability == 'attracting']
+    final_norm = float(np.sqrt(series.momentum_norm_sq[-1]))
+    chosen = min(polhodes, key=lambda s: abs(s.momentum_norm - final_norm), default=None)
     return Analysis(
         samples=int(t.size), start_stamp=float(series.start_stamp), final_time=float(t[-1]),
         final_angular_momentum=series.angular_momentum[-1].tolist(),
@@ -181,4 +211,12 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
         relative_energy_drift_rate=drift_rate / float(energy[0]),
         final_relative_energy_drift=float(series.relative_energy_drift[-1]),
         max_abs_power=float(np.max(np.abs(power))) if power.size else None,
-        torque_samples=int(power.size))
+        torque_samples=int(power.size), casimir_form=law.form.form,
+        initial_casimir=float(series.casimir[0]), final_casimir=float(series.casimir[-1]),
+        initial_free_energy=float(free[0]), final_free_energy=float(free[-1]),
+        free_energy_rise=float(max(np.max(np.diff(free)), 0.0)),
+        selected_sets=[{'kind': s.kind, 'stability': s.stability,
+                        'momentum_norm': s.momentum_norm} for s in sets],
+        selected_momentum_norm=None if chosen is None else chosen.momentum_norm,
+        selected_momentum_error=None if chosen is None else
+        abs(final_norm - chosen.momentum_norm) / chosen.momentum_norm)

@@ -125,6 +125,20 @@ def plot_invariants(series: TimeSeries, path: Path, target: PrincipalAxis | None
     return _save(fig, path)
 
 
+def plot_free_energy(series: TimeSeries, path: Path) -> Path:
+    """The Casimir G = 2kC(L²(t)) and the free energy F = H + ζ_G·G (eq.
+    free.energy.F.rigidbody; monotonically decreasing under the MSM)."""
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    _line(top, series.time, series.casimir)
+    top.set(ylabel='2kC(L²) [s·N²·m²·s²]', title='Casimir C(L²(t)) (the entropy) and the '
+            'free energy F = H + ζC')
+    _line(bottom, series.time, series.free_energy)
+    bottom.set(xlabel='t [s]', ylabel='F [J]')
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
 def plot_power(series: TimeSeries, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 3.5))
     _line(ax, series.time, series.power)
@@ -135,8 +149,9 @@ def plot_power(series: TimeSeries, path: Path) -> Path:
 
 def plot_all(series: TimeSeries, folder: Path,
              target: PrincipalAxis | None = None) -> list[Path]:
-    """Write the four plots into ``folder``; returns their paths."""
+    """Write the five plots into ``folder``; returns their paths."""
     return [plot_momentum(series, folder / 'momentum.png'),
             plot_phase_portrait(series, folder / 'phase_portrait.png'),
             plot_invariants(series, folder / 'invariants.png', target),
+            plot_free_energy(series, folder / 'free_energy.png'),
             plot_power(series, folder / 'power.png')]
