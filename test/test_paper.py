@@ -4,12 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 from scipy.integrate import solve_ivp
 
-from msm_ros.apps.paper import CASES, PAPER_INERTIA, case_metrics, main, run_continuous
+from msm_ros.apps.paper import (
+    CASES,
+    DESIGN_CASES,
+    PAPER_INERTIA,
+    case_metrics,
+    graph_params,
+    main,
+    run_continuous,
+)
 from msm_ros.physics.convergence import fit_decay, settling_time
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.parameters import check_controller, controller_casimir, controller_specs, \
+    parse_parameters
 
 SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
 
@@ -54,3 +65,28 @@ def test_msm_paper_writes_twelve_figures_and_the_table(tmp_path):
         f'figure{i:02d}.png' for i in range(1, 13)]
     table = (tmp_path / 'table.md').read_text()
     assert table.count('| continuous |') == 6
+
+
+@pytest.mark.parametrize('case', DESIGN_CASES, ids=[case.name for case in DESIGN_CASES])
+def test_designed_casimir_ends_on_the_chosen_polhode_at_the_linear_rate(case):
+    law = case.law(SIGMA)
+    times, momenta = run_continuous(np.array(case.initial), law, 300.0)
+    metrics = case_metrics(times, momenta, law)
+    assert metrics['target_axis'] is None and metrics['target_norm'] == pytest.approx(0.6)
+    assert abs(metrics['norm_relative_error']) < 1e-6
+    assert metrics['max_relative_energy_drift'] < 1e-12
+    assert metrics['fitted_rate'] == pytest.approx(metrics['predicted_rate'], rel=0.1)
+    # the params file of its graph run builds the same Casimir in the controller
+    document = yaml.safe_load(graph_params(case, 10.0, 0.1, 0.1))
+    raw = {**document['/**']['ros__parameters'], **document['/msm_controller']['ros__parameters']}
+    values = parse_parameters(controller_specs(), raw, check=check_controller)
+    assert controller_casimir(values) == case.casimir
+
+
+def test_msm_paper_design_cases_write_their_figures_and_rows(tmp_path):
+    assert main(['--output-dir', str(tmp_path), '--duration', '20', '--graph', 'none',
+                 '--cases', 'design']) == 0
+    assert sorted(p.name for p in tmp_path.glob('figure*.png')) == [
+        f'figure{i:02d}.png' for i in range(13, 17)]
+    table = (tmp_path / 'table.md').read_text()
+    assert table.count('| continuous |') == 2 and table.count('polhode') == 2

@@ -10,6 +10,13 @@ Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1,
   τ held over each control period), with or without the energy-conserving hold
   (:mod:`msm_ros.physics.sampled_data`).
 
+``--cases design`` (or ``all``) adds cases the paper describes only in words ("the dynamics
+may be designed to make the system relax to any stable equilibrium"): a Casimir whose 2kC'
+changes sign at L_ref² inside [2H·I₃, 2H·I₁] (:data:`DESIGN_CASES`, tanh and polynomial,
+:mod:`msm_ros.physics.casimir`), which ends on the polhode |L| = L_ref at the same H; their
+row compares |L| with L_ref and the fitted decay of |L|²/L_ref² − 1 with the linear rate
+−2·2kC''(L_ref²)·⟨|ω × L|²⟩ (the mean over the run's last quarter).
+
 Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
 L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
 of the Casimir deficit against the linear prediction r
@@ -31,12 +38,19 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from msm_ros.physics.casimir import (
+    Casimir,
+    PolynomialCasimir,
+    TanhCasimir,
+    casimir_parameters,
+    selected_sets,
+)
 from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fit_decay, settling_time
 from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
 
-__all__ = ['Case', 'CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
+__all__ = ['Case', 'CASES', 'DESIGN_CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
            'run_graph', 'main']
 
 Array = NDArray[np.float64]
@@ -47,21 +61,33 @@ _INITIAL = ((1.0, 0.1, 0.1), (0.1, 1.0, 0.1), (0.1, 0.1, 1.0))
 
 @dataclass(frozen=True)
 class Case:
-    """One numerical example: figure numbers, gain 2kC' (s) and L(0) (N·m·s)."""
+    """One numerical example: figure numbers, gain 2kC' (s) and L(0) (N·m·s); a
+    non-constant ``casimir`` replaces the constant gain (:data:`DESIGN_CASES`)."""
 
     figures: tuple[int, int]
     gain: float
     initial: tuple[float, float, float]
+    casimir: Casimir | None = None
 
     @property
     def name(self) -> str:
         sign = '+' if self.gain > 0 else '-'
-        return f'fig{self.figures[0]:02d}_gain{sign}_L0_' + '_'.join(f'{v:g}' for v in self.initial)
+        law = f'gain{sign}' if self.casimir is None else f'casimir_{self.casimir.form}'
+        return f'fig{self.figures[0]:02d}_{law}_L0_' + '_'.join(f'{v:g}' for v in self.initial)
+
+    def law(self, inertia: InertiaTensor) -> MetriplecticLaw:
+        return MetriplecticLaw(inertia, self.gain, casimir=self.casimir)
 
 
 CASES = tuple(Case((2 * i + 1, 2 * i + 2), gain, initial)
               for i, (gain, initial) in enumerate((g, start) for g in (0.1, -0.1)
                                                   for start in _INITIAL))
+
+
+#: A designed Casimir per form: 2kC' falls through zero at L_ref = 0.6 N·m·s, inside the
+#: reachable [0.335, 1.058] N·m·s of L(0) = (1, .1, .1) (H = 0.056 J); figures 13–16.
+DESIGN_CASES = (Case((13, 14), 1.0, _INITIAL[0], TanhCasimir(1.0, 0.6, 0.1)),
+                Case((15, 16), 0.0, _INITIAL[0], PolynomialCasimir((8.0 * 0.36, -8.0))))
 
 
 def run_continuous(initial: Array, law: MetriplecticLaw, duration: float, *,
@@ -81,6 +107,8 @@ def case_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict:
     """The table row of one run: final state, alignment times, decay rates, H drift."""
     inertia, target = law.inertia, law.target
     energies = inertia.hamiltonian(momenta)
+    if target is None:
+        return _polhode_metrics(times, momenta, law)
     target_norm = law.target_momentum_norm(energies[0])
     angles = np.degrees(alignment_angles(momenta, inertia, target.index))
     norm = float(np.linalg.norm(momenta[-1]))
@@ -102,9 +130,44 @@ def case_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict:
     }
 
 
+def _polhode(law: MetriplecticLaw, energy: float) -> float:
+    """|L| of the attracting polhode of ``law``'s Casimir at energy H (J), N·m·s."""
+    chosen = [s for s in selected_sets(law.form, energy, law.inertia.principal_moments)
+              if s.kind == 'polhode' and s.stability == 'attracting']
+    if len(chosen) != 1:
+        raise ValueError(f'the {law.form.form} Casimir selects {len(chosen)} attracting '
+                         f'polhodes at H = {energy} J; a design case needs one')
+    return chosen[0].momentum_norm
+
+
+def _polhode_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict:
+    """:func:`case_metrics` of a Casimir that selects a polhode (module docstring)."""
+    inertia = law.inertia
+    energies = inertia.hamiltonian(momenta)
+    target_norm = _polhode(law, float(energies[0]))
+    norm_sq = np.einsum('ij,ij->i', momenta, momenta)
+    cross = np.cross(momenta, inertia.angular_velocity(momenta))
+    tail = slice(3 * len(times) // 4, None)
+    mean_cross_sq = float(np.mean(np.einsum('ij,ij->i', cross[tail], cross[tail])))
+    fit = fit_decay(times, norm_sq / target_norm ** 2 - 1.0)
+    norm = float(np.sqrt(norm_sq[-1]))
+    return {
+        'final_L': momenta[-1].tolist(), 'norm_L': norm, 'target_norm': target_norm,
+        'norm_relative_error': norm / target_norm - 1.0,
+        'target_axis': None, 'target_role': None, 'target_moment': None,
+        'final_alignment_deg': None, 'time_to_1deg': None, 'time_to_0.1deg': None,
+        'fitted_rate': None if fit is None else fit.rate,
+        'predicted_rate': -2.0 * float(law.form.curvature(target_norm ** 2)) * mean_cross_sq,
+        'max_relative_energy_drift': float(np.max(np.abs(energies / energies[0] - 1.0))),
+    }
+
+
 def graph_params(case: Case, duration: float, control_period: float, dt: float,
                  energy_conserving_hold: bool = False, model: str = 'reduced') -> str:
     """A params file (YAML text) for ``msm_graph`` running ``case``."""
+    casimir = ''.join(f'    {name}: {json.dumps(value)}\n' for name, value in
+                      casimir_parameters(case.law(InertiaTensor.from_values(PAPER_INERTIA))
+                                         .form).items() if name != 'gain')
     return f"""/**:
   ros__parameters:
     inertia: {list(PAPER_INERTIA)}
@@ -123,7 +186,7 @@ def graph_params(case: Case, duration: float, control_period: float, dt: float,
     energy_conserving_hold: {str(energy_conserving_hold).lower()}
     hold_period: {control_period}
     hold_step: {dt}
-"""
+{casimir}"""
 
 
 def run_graph(params: str, workdir: Path, name: str, timeout: float = 3600.0) -> dict:
@@ -146,7 +209,9 @@ def _plot(case: Case, times: Array, momenta: Array, inertia: InertiaTensor,
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    title = f"2kC' = {case.gain:+g}, L(0) = {case.initial}"
+    law = f"2kC' = {case.gain:+g}" if case.casimir is None else f'{case.casimir}'
+    title = f'{law}, L(0) = {case.initial}'
+
     names = [f'figure{case.figures[0]:02d}.png', f'figure{case.figures[1]:02d}.png']
     fig, ax = plt.subplots(figsize=(6, 4))
     for i in range(3):  # the paper's σ is diagonal: body axis i is a principal axis
@@ -184,19 +249,28 @@ def _table(rows: list[dict]) -> str:
             if m is None:
                 continue
             lines.append(
-                f"| {row['figures']} | {row['gain']:+g} | {tuple(row['initial'])} | {way} | "
+                f"| {row['figures']} | {row.get('casimir') or format(row['gain'], '+g')} | "
+                f"{tuple(row['initial'])} | {way} | "
                 '(' + ', '.join(f'{v:.6f}' for v in m['final_L']) + ') | '
                 f"{m['norm_relative_error']:+.2e} | "
-                f"{axis_label(m['target_axis'], m['target_role'], m['target_moment'])} | "
+                f"{_target(m)} | "
                 f"{_fmt(m.get('time_to_1deg'), '.1f')} | {_fmt(m.get('time_to_0.1deg'), '.1f')} | "
                 f"{_fmt(m.get('fitted_rate'), '.5f')} | {_fmt(m.get('predicted_rate'), '.5f')} | "
                 f"{m['max_relative_energy_drift']:.1e} |")
     return '\n'.join(lines) + '\n'
 
 
+def _target(m: dict) -> str:
+    if m['target_axis'] is None:
+        return f"polhode \\|L\\| = {m['target_norm']:g} N·m·s"
+    return axis_label(m['target_axis'], m['target_role'], m['target_moment'])
+
+
 def _graph_metrics(summary: dict, law: MetriplecticLaw) -> dict:
     """Table row from ``msm_graph``'s JSON summary; |L| against √(2H₀·I_target) as above."""
     target = law.target_momentum_norm(summary['initial_energy'])
+    if target is None:
+        target = _polhode(law, summary['initial_energy'])
     return {
         'final_L': summary['angular_momentum'],
         'norm_L': summary['momentum_norm'],
@@ -221,18 +295,23 @@ def main(argv: list[str] | None = None) -> int:
                         help='DDS graph runs: none, plain hold, or plain and energy-conserving')
     parser.add_argument('--control-period', type=float, default=0.1)
     parser.add_argument('--dt', type=float, default=0.1)
+    parser.add_argument('--cases', choices=('paper', 'design', 'all'), default='paper',
+                        help="the paper's six cases, the designed Casimirs (DESIGN_CASES: "
+                        'a chosen polhode), or both')
     options = parser.parse_args(argv)
     output = options.output_dir
     output.mkdir(parents=True, exist_ok=True)
     inertia = InertiaTensor.from_values(PAPER_INERTIA)
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
-        for case in CASES:
-            law = MetriplecticLaw(inertia, case.gain)
+        cases = {'paper': CASES, 'design': DESIGN_CASES, 'all': CASES + DESIGN_CASES}
+        for case in cases[options.cases]:
+            law = case.law(inertia)
             times, momenta = run_continuous(np.array(case.initial), law, options.duration,
                                             step=options.step)
             row = {'figures': f'{case.figures[0]}–{case.figures[1]}', 'gain': case.gain,
                    'initial': case.initial,
+                   'casimir': None if case.casimir is None else repr(case.casimir),
                    'continuous': case_metrics(times, momenta, law),
                    'figure_files': _plot(case, times, momenta, inertia, output)}
             holds = {'none': (), 'plain': (False,), 'both': (False, True)}[options.graph]

@@ -53,7 +53,7 @@ from msm_ros.errors import ConfigError
 
 __all__ = ['Casimir', 'ConstantCasimir', 'PolynomialCasimir', 'TanhCasimir', 'FORMS',
            'SelectedSet', 'make_casimir', 'check_bounded', 'selected_sets',
-           'free_energy_multiplier']
+           'free_energy_multiplier', 'casimir_parameters']
 
 Array = NDArray[np.float64]
 #: The forms, as the ``casimir`` parameter names them.
@@ -273,6 +273,18 @@ def make_casimir(form: str, *, gain: float, coefficients: Sequence[float] = (),
     if form == 'tanh':
         return TanhCasimir(float(gain), float(reference_momentum), float(width))
     raise ConfigError(f'casimir must be one of {", ".join(FORMS)}, got {form!r}')
+
+
+def casimir_parameters(casimir: Casimir) -> dict[str, object]:
+    """The ``msm_controller`` parameter values of ``casimir`` (inverse of :func:`make_casimir`)."""
+    if isinstance(casimir, ConstantCasimir):
+        return {'casimir': 'constant', 'gain': casimir.gain}
+    if isinstance(casimir, PolynomialCasimir):
+        return {'casimir': 'polynomial', 'casimir_coefficients': list(casimir.coefficients)}
+    if isinstance(casimir, TanhCasimir):
+        return {'casimir': 'tanh', 'gain': casimir.gain,
+                'casimir_reference_momentum': casimir.reference, 'casimir_width': casimir.width}
+    raise ConfigError(f'no controller parameters for the Casimir {casimir!r}')
 
 
 def check_bounded(casimir: Casimir, momentum_norm_max: float, angular_rate_max: float) -> None:
