@@ -19,8 +19,12 @@ from msm_ros.apps.paper import (
 from msm_ros.physics.convergence import fit_decay, settling_time
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.parameters import check_controller, controller_casimir, controller_specs, \
-    parse_parameters
+from msm_ros.servo.parameters import (
+    check_controller,
+    controller_casimir,
+    controller_specs,
+    parse_parameters,
+)
 
 SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
 

@@ -50,8 +50,8 @@ from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
 
-__all__ = ['Case', 'CASES', 'DESIGN_CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics', 'graph_params',
-           'run_graph', 'main']
+__all__ = ['Case', 'CASES', 'DESIGN_CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics',
+           'graph_params', 'run_graph', 'main']
 
 Array = NDArray[np.float64]
 

@@ -100,6 +100,8 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
     momentum = inertia.angular_momentum(omega)
     energy = np.asarray(inertia.hamiltonian(momentum), dtype=np.float64)  # (N,) J
     norm_sq = np.einsum('ij,ij->i', momentum, momentum)
+    value = casimir.value(norm_sq)  # G = 2kC(L²), s·(N·m·s)²
+    free: Array = energy + free_energy_multiplier(casimir, inertia.principal_moments) * value
     torque = np.full_like(omega, np.nan)
     if wrench is not None:
         ia, ib = match_stamps(stamps, wrench.stamp_ns)
@@ -108,8 +110,7 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
         start_stamp=stamps[0] / NS_PER_S if stamps.size else 0.0, inertia=inertia,
         time=(stamps - stamps[:1]) / NS_PER_S, angular_velocity=omega, angular_momentum=momentum,
         energy=energy,
-        momentum_norm_sq=norm_sq, casimir=(value := casimir.value(norm_sq)),
-        free_energy=energy + free_energy_multiplier(casimir, inertia.principal_moments) * value,
+        momentum_norm_sq=norm_sq, casimir=value, free_energy=free,
         axis_angles=inertia.axis_angles(momentum),
         torque=torque, power=np.einsum('ij,ij->i', torque, omega),
         relative_energy_drift=(energy - energy[0]) / energy[0] if energy.size else energy)

@@ -44,7 +44,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal, Protocol, runtime_checkable
+from typing import ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -64,7 +64,10 @@ FORMS = ('constant', 'polynomial', 'tanh')
 class Casimir(Protocol):
     """G(L²) = 2kC(L²) (module docstring); arguments are |L|² in (N·m·s)²."""
 
-    form: str
+    @property
+    def form(self) -> str:
+        """The form's name (:data:`FORMS`)."""
+        ...
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
         """G'(L²) = 2kC'(L²), s (the torque's gain)."""
@@ -101,7 +104,7 @@ class ConstantCasimir:
     """G' = gain (s), G = gain·L²: the paper's numerical examples."""
 
     gain: float
-    form: str = 'constant'
+    form: ClassVar[str] = 'constant'
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
         return np.full_like(np.asarray(norm_sq, dtype=float), self.gain)
@@ -131,7 +134,7 @@ class PolynomialCasimir:
     """G' = Σᵢ cᵢ (L²)ⁱ with cᵢ in s/(N·m·s)²ⁱ (``coefficients``, lowest power first)."""
 
     coefficients: tuple[float, ...]
-    form: str = 'polynomial'
+    form: ClassVar[str] = 'polynomial'
 
     def __post_init__(self) -> None:
         if not self.coefficients:
@@ -208,7 +211,7 @@ class TanhCasimir:
     gain: float
     reference: float
     width: float
-    form: str = 'tanh'
+    form: ClassVar[str] = 'tanh'
 
     def __post_init__(self) -> None:
         for name, value in (('gain', self.gain),
@@ -327,12 +330,12 @@ class SelectedSet:
         return math.sqrt(self.norm_sq)
 
 
-def selected_sets(casimir: Casimir, energy: float, moments: Sequence[float]
-                  ) -> list[SelectedSet]:
+def selected_sets(casimir: Casimir, energy: float, moments: ArrayLike) -> list[SelectedSet]:
     """The candidate end states at energy H (J) for principal moments (kg·m², any order),
     ascending in |L|²: the minor axis (2H·I_min), every sign change of G' inside, and the
     major axis (2H·I_max), each attracting or repelling (module docstring)."""
-    low, high = 2.0 * energy * min(moments), 2.0 * energy * max(moments)
+    values = np.asarray(moments, dtype=float)
+    low, high = 2.0 * energy * float(values.min()), 2.0 * energy * float(values.max())
 
     def end(x: float, kind: Literal['major axis', 'minor axis'], towards: float) -> SelectedSet:
         g = casimir.derivative_float(x) * towards
@@ -347,7 +350,7 @@ def selected_sets(casimir: Casimir, energy: float, moments: Sequence[float]
     return [end(low, 'minor axis', -1.0), *inner, end(high, 'major axis', 1.0)]
 
 
-def free_energy_multiplier(casimir: Casimir, moments: Sequence[float]) -> float:
+def free_energy_multiplier(casimir: Casimir, moments: ArrayLike) -> float:
     """ζ_G = ζ/(2k) of the reported F = H + ζ_G·G: −1/(2·I_max·s_G), 1/(kg·m²·s) (module
     docstring; negative, the paper's sign, so F decreases monotonically)."""
-    return -1.0 / (2.0 * max(moments) * casimir.scale)
+    return -1.0 / (2.0 * float(np.max(moments)) * casimir.scale)

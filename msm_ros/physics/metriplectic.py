@@ -109,7 +109,9 @@ class MetriplecticLaw:
     @property
     def form(self) -> Casimir:
         """The Casimir this law uses (a :class:`ConstantCasimir` of ``gain`` if constant)."""
-        return ConstantCasimir(self.gain) if self.casimir is None else self.casimir
+        if self.casimir is None:
+            return ConstantCasimir(self.gain)
+        return self.casimir
 
     def gain_at(self, momentum: ArrayLike) -> Vector:
         """2kC'(|L|²) at L, s, shape (...,) (the constant ``gain`` broadcast if constant)."""
