@@ -110,11 +110,11 @@ def test_minor_axis_gap_decays_at_the_derived_rate(tmp_path):
     assert summary['predicted_gap_decay_rate'] == pytest.approx(fitted, rel=0.03)
 
 
-def test_outputs_csv_json_and_the_four_plots_and_only_the_json_without_them(major, tmp_path):
+def test_outputs_csv_json_and_the_five_plots_and_only_the_json_without_them(major, tmp_path):
     _, momentum, bag = major
     summary = analyse(bag, tmp_path, '--gain', '0.1')
     for name in ('summary.json', 'timeseries.csv', 'momentum.png', 'phase_portrait.png',
-                 'invariants.png', 'power.png'):
+                 'invariants.png', 'free_energy.png', 'power.png'):
         assert (tmp_path / name).stat().st_size > 0
     table = np.genfromtxt(tmp_path / 'timeseries.csv', delimiter=',', names=True)
     np.testing.assert_allclose(table['L_x'], momentum[:, 0], rtol=1e-12)
@@ -265,3 +265,44 @@ def test_plot_envelope_keeps_every_bins_extremes_the_ends_and_time_order():
             assert np.any((t == time[j]) & (v == values[j]))
     short = time[:150], values[:150]
     assert all(np.array_equal(a, b) for a, b in zip(envelope(*short, bins), short, strict=True))
+
+
+def test_csv_and_summary_report_the_casimir_of_the_form_and_a_monotone_free_energy(tmp_path):
+    # 2kC' = a·tanh((R − L²)/W), R = 0.6², W = 2·0.6·0.1: worked out here, from the paper's
+    # L(0) = (1, .1, .1), |L| relaxes to 0.6 at the same H (H = 0.056 J)
+    a, R, W = 1.0, 0.36, 0.12
+
+    def rhs(_, L):
+        w = L / MOMENTS
+        return np.cross(L, w) + a * np.tanh((R - L @ L) / W) * ((w @ w) * L - (w @ L) * w)
+    t = np.arange(0.0, 200.0 + PERIOD / 2, PERIOD)
+    momentum = solve_ivp(rhs, (0.0, t[-1]), [1.0, 0.1, 0.1], t_eval=t, method='DOP853',
+                         rtol=1e-12, atol=1e-14).y.T
+    bag = write_recording(tmp_path / 'tanh.mcap', t, momentum, 0.0)  # wrench unused here
+    summary = analyse(bag, tmp_path / 'out', '--gain', str(a), '--no-plots', '--param',
+                      'casimir=tanh', '--param', 'casimir_reference_momentum=0.6',
+                      '--param', 'casimir_width=0.1')
+    table = np.genfromtxt(tmp_path / 'out' / 'timeseries.csv', delimiter=',', names=True)
+    x = np.sum(momentum ** 2, axis=1)
+    log_cosh = lambda v: np.log(np.cosh(v))  # noqa: E731 - small arguments here
+    casimir = a * W * (log_cosh(R / W) - log_cosh((R - x) / W))
+    energy = 0.5 * np.sum(momentum ** 2 / MOMENTS, axis=1)
+    free = energy - casimir / (2.0 * MOMENTS.max() * a)  # ζ/(2k) = −1/(2·I_max·|a|)
+    np.testing.assert_allclose(table['casimir'], casimir, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(table['free_energy'], free, rtol=1e-9)
+    drop = free[0] - free[-1]  # ζ < 0: F decreases, up to the integration's H round-off
+    assert drop > 0.02 and np.all(np.diff(table['free_energy']) <= 1e-10 * drop)
+    assert summary['free_energy_rise'] <= 1e-10 * drop
+    assert summary['casimir_form'] == 'tanh' and summary['target_axis'] is None
+    assert summary['selected_momentum_norm'] == pytest.approx(0.6)
+    assert summary['selected_momentum_error'] < 1e-6
+    assert summary['final_casimir'] > summary['initial_casimir']  # the entropy grows
+    # the constant form reports G = gain·L² and F = H − L²/(2·I_max) for gain > 0
+    t, momentum = trajectory([1.0, 0.1, 0.1], 0.1, 50.0)
+    bag = write_recording(tmp_path / 'constant.mcap', t, momentum, 0.1)
+    analyse(bag, tmp_path / 'constant', '--gain', '0.1', '--no-plots')
+    table = np.genfromtxt(tmp_path / 'constant' / 'timeseries.csv', delimiter=',', names=True)
+    x = np.sum(momentum ** 2, axis=1)
+    np.testing.assert_allclose(table['casimir'], 0.1 * x, rtol=1e-12)
+    np.testing.assert_allclose(table['free_energy'], 0.5 * np.sum(momentum ** 2 / MOMENTS, 1)
+                               - x / 20.0, rtol=1e-9, atol=1e-15)
