@@ -77,13 +77,19 @@ def test_graph_with_a_tanh_casimir_ends_on_the_chosen_polhode_with_h_conserved(t
     assert abs(summary['relative_energy_drift']) < 1e-12
     angles = summary['axis_angles_deg']
     assert min(angles.values()) > 20.0  # on neither axis: a polhode around the major one
-    # the analysis of the recording finds the same polhode and F monotone
-    analysis = subprocess.run(
-        [executable('msm_analyze'), str(bag), '--no-plots', '--no-csv', '-o',
-         str(tmp_path / 'analysis')], capture_output=True, text=True, timeout=300,
-        cwd=tmp_path)
-    assert analysis.returncode == 0, analysis.stdout + analysis.stderr
-    report = json.loads((tmp_path / 'analysis' / 'summary.json').read_text())
+    # the analysis of the recording finds the same polhode and F monotone, and the replay
+    # rebuilds the Casimir from the recorded parameters: every torque bit for bit
+    def analyse(name, *extra):
+        done = subprocess.run(
+            [executable('msm_analyze'), str(bag), '--no-plots', '--no-csv', '--replay', '-o',
+             str(tmp_path / name), *extra], capture_output=True, text=True, timeout=300,
+            cwd=tmp_path)
+        assert done.returncode == 0, done.stdout + done.stderr
+        return json.loads((tmp_path / name / 'summary.json').read_text())
+    report = analyse('analysis')
+    assert report['replay']['matched'] >= 1500 and report['replay']['mismatches'] == 0
+    other = analyse('other', '--param', 'casimir_width=0.11')
+    assert other['replay']['mismatches'] > 0  # the width is what the replay used
     assert report['casimir_form'] == 'tanh'
     assert report['selected_momentum_norm'] == 0.6
     assert report['selected_momentum_error'] < 1e-6
