@@ -227,3 +227,18 @@ def test_a_polynomial_that_overflows_on_the_reachable_range_is_refused():
     assert values['casimir_coefficients'][-1] == 1.0
     with pytest.raises(ConfigError, match='casimir_coefficients: must be finite'):
         parse_parameters(controller_specs(), {'casimir_coefficients': [math.inf]})
+
+
+def test_pipeline_diagnostics_of_a_tanh_casimir_report_its_gain_and_no_target_axis():
+    values = parse_parameters(controller_specs(), {'casimir': 'tanh', 'gain': 1.0,
+                                                   'casimir_reference_momentum': 0.6},
+                              check=check_controller)
+    pipeline = ServoPipeline.from_parameters(values)
+    omega = (0.1, 0.02, 0.1)  # L = (1, .1, .1): |L|² = 1.02 > 0.36, 2kC' < 0
+    reply = pipeline.on_sample(1, 'body', omega, now=0.0)
+    expected = MetriplecticLaw(pipeline.inertia, math.tanh((0.36 - 1.02) / 0.12)).torque(omega)
+    np.testing.assert_allclose(reply.torque, expected, rtol=1e-14)
+    _, _, pairs = pipeline.diagnostics(1.0)
+    report = dict(pairs)
+    assert float(report["2kC'(L^2) [s]"]) == pytest.approx(math.tanh(-5.5), rel=1e-6)
+    assert not any(key.startswith('alignment to') for key in report)

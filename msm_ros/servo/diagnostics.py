@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from msm_ros.physics.casimir import Casimir
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.input_guard import Rejection, WatchdogState
@@ -98,6 +99,7 @@ class ControllerState:
     bias: Vector = field(default_factory=lambda: np.zeros(3))
     estimating_bias: bool = False
     saturation_warn_ratio: float = 0.5
+    casimir: Casimir | None = None  # a non-constant form: no target axis, its 2kC' reported
 
 
 def _physics(state: ControllerState) -> list[tuple[str, str]]:
@@ -106,7 +108,10 @@ def _physics(state: ControllerState) -> list[tuple[str, str]]:
     momentum = state.inertia.angular_momentum(state.omega)
     values = [('H [J]', f'{float(state.inertia.hamiltonian(momentum)):.9g}'),
               ('|L|^2 [N^2 m^2 s^2]', f'{float(momentum @ momentum):.9g}')]
-    target = MetriplecticLaw(state.inertia, state.gain).target
+    law = MetriplecticLaw(state.inertia, state.gain, casimir=state.casimir)
+    target = law.target
+    if law.casimir is not None:
+        values.append(("2kC'(L^2) [s]", f'{float(law.gain_at(momentum)):.6g}'))
     if target is not None:
         angle = math.degrees(float(state.inertia.axis_angles(momentum)[target.index]))
         values.append((f'alignment to {target.name} [deg]', f'{angle:.6g}'))

@@ -226,7 +226,8 @@ class ServoPipeline:
             rejected_in_window=rejected - self._rejected_reported,
             qos_incompatible=qos_incompatible, inertia=self.inertia,
             gain=self._values['gain'], omega=_array(self.omega), torque=_array(self.torque),
-            bias=self.bias, estimating_bias=self.bias_estimator is not None)
+            bias=self.bias, estimating_bias=self.bias_estimator is not None,
+            casimir=self.law.casimir)
         self.window = InputWindow()
         self._window_start = now
         self._rejected_reported = rejected
