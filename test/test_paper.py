@@ -79,7 +79,7 @@ def test_designed_casimir_ends_on_the_chosen_polhode_at_the_linear_rate(case):
     assert metrics['target_axis'] is None and metrics['target_norm'] == pytest.approx(0.6)
     assert abs(metrics['norm_relative_error']) < 1e-6
     assert metrics['max_relative_energy_drift'] < 1e-12
-    assert metrics['fitted_rate'] == pytest.approx(metrics['predicted_rate'], rel=0.1)
+    assert metrics['fitted_rate'] == pytest.approx(metrics['predicted_rate'], rel=0.02)
     # the params file of its graph run builds the same Casimir in the controller
     document = yaml.safe_load(graph_params(case, 10.0, 0.1, 0.1))
     raw = {**document['/**']['ros__parameters'], **document['/msm_controller']['ros__parameters']}

@@ -8,7 +8,9 @@ from scipy.integrate import solve_ivp
 
 from msm_ros.apps.paper import run_continuous
 from msm_ros.physics.canonical import CanonicalField, momentum_from_canonical, orbit
+from msm_ros.physics.casimir import TanhCasimir
 from msm_ros.physics.convergence import casimir_deficit, fit_decay
+from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.stability import (
@@ -16,6 +18,7 @@ from msm_ros.physics.stability import (
     linear_decay_rate,
     orbit_jacobian,
     orbit_transverse_block,
+    polhode_decay_rate,
     stable_axes,
     transverse_eigenvalues,
 )
@@ -101,3 +104,21 @@ def test_perturbations_off_the_cylinder_decay_only_on_the_target_axis(moments, g
                                                                        decays):
     start, end = _off_cylinder(moments, gain, duration)
     assert (end < start / 5.0) if decays else (end > start * 5.0)
+
+
+@pytest.mark.parametrize('gain', [1.0, -1.0])
+def test_polhode_selected_by_a_sign_change_attracts_or_repels_at_the_averaged_rate(gain):
+    # 2kC' = gain·tanh((0.36 − L²)/0.12): falling through zero at |L| = 0.6 (gain > 0)
+    # attracts, rising (gain < 0) repels; near the polhode ln|δ| has slope −r
+    law = MetriplecticLaw(SIGMA, casimir=TanhCasimir(gain, 0.6, 0.1))
+    start = np.array([0.45, 0.3, 0.25])
+    start *= 0.6 * (1 + (1e-7 if gain > 0 else 1e-10)) / np.linalg.norm(start)
+    rate = polhode_decay_rate(law, start)
+    assert np.sign(rate) == np.sign(gain) and abs(rate) > 0.1
+    method, state, deficits = GaussLegendre(3), start, []
+    times = np.arange(0.0, 60.0 + 1e-9, 0.1)  # a few precession periods, δ stays linear
+    for _ in times:
+        deficits.append(abs(state @ state - 0.36))
+        state = method.step(law.field, state, 0.1).y
+    slope = np.polyfit(times, np.log(deficits), 1)[0]
+    assert -slope == pytest.approx(rate, rel=0.03)

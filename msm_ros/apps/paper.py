@@ -15,7 +15,8 @@ may be designed to make the system relax to any stable equilibrium"): a Casimir 
 changes sign at L_ref² inside [2H·I₃, 2H·I₁] (:data:`DESIGN_CASES`, tanh and polynomial,
 :mod:`msm_ros.physics.casimir`), which ends on the polhode |L| = L_ref at the same H; their
 row compares |L| with L_ref and the fitted decay of |L|²/L_ref² − 1 with the linear rate
-−2·2kC''(L_ref²)·⟨|ω × L|²⟩ (the mean over the run's last quarter).
+−2·2kC''(L_ref²)·⟨|ω × L|²⟩ over the final polhode
+(:func:`msm_ros.physics.stability.polhode_decay_rate`).
 
 Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
 L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
@@ -49,6 +50,7 @@ from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fit_d
 from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
+from msm_ros.physics.stability import polhode_decay_rate
 
 __all__ = ['Case', 'CASES', 'DESIGN_CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics',
            'graph_params', 'run_graph', 'main']
@@ -146,9 +148,6 @@ def _polhode_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict
     energies = inertia.hamiltonian(momenta)
     target_norm = _polhode(law, float(energies[0]))
     norm_sq = np.einsum('ij,ij->i', momenta, momenta)
-    cross = np.cross(momenta, inertia.angular_velocity(momenta))
-    tail = slice(3 * len(times) // 4, None)
-    mean_cross_sq = float(np.mean(np.einsum('ij,ij->i', cross[tail], cross[tail])))
     fit = fit_decay(times, norm_sq / target_norm ** 2 - 1.0)
     norm = float(np.sqrt(norm_sq[-1]))
     return {
@@ -157,7 +156,7 @@ def _polhode_metrics(times: Array, momenta: Array, law: MetriplecticLaw) -> dict
         'target_axis': None, 'target_role': None, 'target_moment': None,
         'final_alignment_deg': None, 'time_to_1deg': None, 'time_to_0.1deg': None,
         'fitted_rate': None if fit is None else fit.rate,
-        'predicted_rate': -2.0 * float(law.form.curvature(target_norm ** 2)) * mean_cross_sq,
+        'predicted_rate': polhode_decay_rate(law, momenta[-1]),
         'max_relative_energy_drift': float(np.max(np.abs(energies / energies[0] - 1.0))),
     }
 

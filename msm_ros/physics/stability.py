@@ -11,6 +11,13 @@ k is the major axis and g > 0 or the minor axis and g < 0
 (:attr:`~msm_ros.physics.metriplectic.MetriplecticLaw.target_axis`); near it the Casimir
 deficit 2H·I_k − |L|² ∝ (misalignment angle)² decays as exp(−r t).
 
+**Polhode selected by a non-constant Casimir** (:mod:`msm_ros.physics.casimir`). Where
+2kC' changes sign at L_ref² inside [2H·I_min, 2H·I_max] the whole polhode |L| = L_ref at
+that H is a set of equilibria of |L| (the torque vanishes on it), not of L; the deficit
+δ = |L|² − L_ref² obeys dδ/dt ≈ 2·2kC''(L_ref²)|ω × L|² δ, so averaged over the free motion
+it decays at r = −2·2kC''(L_ref²)⟨|ω × L|²⟩ (:func:`polhode_decay_rate`): the polhode
+attracts where 2kC' falls through zero and repels where it rises.
+
 **Canonical orbit** (eq023). On χ* = (π/2, Ωt + χ₂(0), 0), p* = (0, I₂Ω, 0) the linearization
 of eq022 does not depend on t (χ₂ is cyclic). (δχ₂, δp₂) decouple with zero eigenvalues,
 as the paper says. The remaining (δχ₁, δχ₃, δp₁, δp₃) block has, with the derived Δp,
@@ -30,15 +37,16 @@ from __future__ import annotations
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.physics.canonical import CanonicalField, orbit
+from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor, cross
 
 __all__ = ['equilibrium', 'reduced_jacobian', 'transverse_jacobian', 'transverse_eigenvalues',
            'is_stable', 'stable_axes', 'linear_decay_rate', 'orbit_jacobian',
-           'orbit_transverse_block', 'eq023_matrix', 'ORBIT_TRANSVERSE']
+           'orbit_transverse_block', 'eq023_matrix', 'ORBIT_TRANSVERSE', 'polhode_decay_rate']
 
 Array = NDArray[np.float64]
 
@@ -86,6 +94,24 @@ def linear_decay_rate(momentum_norm: float, law: MetriplecticLaw, axis: int) -> 
     The numeric counterpart of the closed form :meth:`MetriplecticLaw.decay_rate`.
     """
     return float(-np.trace(transverse_jacobian(momentum_norm, law, axis)))
+
+
+def polhode_decay_rate(law: MetriplecticLaw, momentum: ArrayLike, *, duration: float = 200.0,
+                       step: float = 0.05) -> float:
+    """r = −2·2kC''(|L|²)·⟨|ω × L|²⟩ (1/s; > 0 attracting) of the polhode through L
+    (N·m·s), the mean taken over ``duration`` s of the torque-free motion from L (module
+    docstring). For L on a root of 2kC' this is the linear rate of the deficit |L|² − L_ref²."""
+    momentum = np.asarray(momentum, dtype=float)
+    free = MetriplecticLaw(law.inertia, 0.0).field
+    method = GaussLegendre()
+    total, count = 0.0, int(round(duration / step))
+    state = momentum
+    for _ in range(count):
+        state = method.step(free, state, step).y
+        lever = cross(state, law.inertia.angular_velocity(state))
+        total += float(lever @ lever)
+    norm_sq = float(momentum @ momentum)
+    return -2.0 * float(law.form.curvature(norm_sq)) * total / count
 
 
 def orbit_jacobian(rate: float, law: MetriplecticLaw, *,
