@@ -13,6 +13,7 @@ import time
 import numpy as np
 import rclpy
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
 from msm_ros.nodes.controller import ControllerNode
@@ -22,6 +23,8 @@ from msm_ros.physics.rigid_body import InertiaTensor
 SAMPLES, REPEATS = 20_000, 5
 FEATURES = {'sensor_to_body': [0.5, 0.5, 0.5, 0.5], 'gyro_bias': [0.01, -0.02, 0.015],
             'lowpass_cutoff_hz': 20.0, 'slew_rate_limit': 10.0, 'torque_limit': 0.05}
+#: A non-constant Casimir (msm_ros.physics.casimir): 2kC'(L²) evaluated per sample.
+TANH = {'casimir': 'tanh', 'gain': 1.0, 'casimir_reference_momentum': 0.6}
 
 
 def best_of(call) -> float:
@@ -41,10 +44,13 @@ def callback_cost(overrides: dict) -> float:
     msg = Imu()
     msg.header.frame_id = 'body'
     msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = 0.1, 0.01, 0.1
+    raw = []  # the node takes imu serialized (raw subscription): built before timing
+    for k in range(1, REPEATS * SAMPLES + 1):
+        msg.header.stamp.sec, msg.header.stamp.nanosec = k // 1000, (k % 1000) * 1_000_000
+        raw.append(serialize_message(msg))
 
     def call(k: int) -> None:
-        msg.header.stamp.sec, msg.header.stamp.nanosec = k // 1000, (k % 1000) * 1_000_000
-        node._on_imu(msg)
+        node._on_imu(raw[k - 1])
 
     try:
         return best_of(call)
@@ -60,12 +66,14 @@ def main() -> None:
         law = best_of(lambda _: servo.torque(omega))
         default = callback_cost({})
         featured = callback_cost(FEATURES)
+        tanh = callback_cost(TANH)
     finally:
         rclpy.try_shutdown()
     print(f'torque law alone          {law * 1e6:7.1f} µs')
     print(f'callback, defaults        {default * 1e6:7.1f} µs  ({default / law:.1f}× the law)')
     print(f'callback, all features on {featured * 1e6:7.1f} µs  ({featured / default:.2f}× '
           'defaults)')
+    print(f'callback, tanh Casimir    {tanh * 1e6:7.1f} µs  ({tanh / default:.2f}× defaults)')
 
 
 if __name__ == '__main__':

@@ -105,6 +105,8 @@ class MetriplecticLaw:
         if isinstance(self.casimir, ConstantCasimir):
             object.__setattr__(self, 'gain', self.casimir.gain)
             object.__setattr__(self, 'casimir', None)
+        if self.casimir is not None:  # the constant law keeps main's float path, unchecked
+            object.__setattr__(self, 'torque_floats', self._torque_floats_casimir)
 
     @property
     def form(self) -> Casimir:
@@ -130,14 +132,25 @@ class MetriplecticLaw:
     def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
         """:meth:`torque` of one ω on 3 Python floats (the controller's per-sample path), N·m.
 
-        On a 3-vector this is ~10× cheaper than the numpy calls.
+        On a 3-vector this is ~10× cheaper than the numpy calls. This body is the constant
+        gain's; a law with a non-constant Casimir replaces it, per instance, by
+        :meth:`_torque_floats_casimir` (so the constant path pays no check per sample).
         """
         u, v, w = omega
         a, b, c = self.inertia.angular_momentum_floats(omega)
         square = u * u + v * v + w * w
         along = u * a + v * b + w * c
-        g = self.gain if self.casimir is None else \
-            self.casimir.derivative_float(a * a + b * b + c * c)
+        g = self.gain
+        return g * (square * a - along * u), g * (square * b - along * v), \
+            g * (square * c - along * w)
+
+    def _torque_floats_casimir(self, omega: Sequence[float]) -> tuple[float, float, float]:
+        """:meth:`torque_floats` with g = 2kC'(|L|²) of the Casimir form."""
+        u, v, w = omega
+        a, b, c = self.inertia.angular_momentum_floats(omega)
+        square = u * u + v * v + w * w
+        along = u * a + v * b + w * c
+        g = cast('Casimir', self.casimir).derivative_float(a * a + b * b + c * c)
         return g * (square * a - along * u), g * (square * b - along * v), \
             g * (square * c - along * w)
 
