@@ -13,3 +13,7 @@
 /msm_controller:
   ros__parameters:
     gain: 0.1
+    # the Casimir C(L²) of eq. tau.servo.L: constant 2kC' = gain (the paper's examples), or
+    # polynomial / tanh (docs/physics.md §7), e.g. casimir: tanh, gain: 1.0,
+    # casimir_reference_momentum: 0.6, casimir_width: 0.1 ends on the polhode |L| = 0.6 N·m·s
+    casimir: constant
