@@ -190,7 +190,7 @@ def controller_specs() -> list[Spec]:
              '(casimir tanh)', finite),
         Spec('casimir', 'constant', "Form of the Casimir C(L²) whose 2kC'(L²) the torque "
              'uses (msm_ros.physics.casimir): constant (= gain), polynomial '
-             "(2kC' = Σ casimir_coefficients[i]·L²ⁱ) or tanh (2kC' = gain·tanh((L_ref² − "
+             "(2kC' = Σ casimir_coefficients[i]·(L²)ⁱ) or tanh (2kC' = gain·tanh((L_ref² − "
              'L²)/(2 L_ref w)), L_ref = casimir_reference_momentum, w = casimir_width)',
              one_of(*FORMS), constraints=' | '.join(FORMS)),
         Spec('casimir_coefficients', [0.1], "casimir polynomial: cᵢ of 2kC'(L²) = Σ cᵢ "
