@@ -44,6 +44,7 @@ setup(
             'msm_paper = msm_ros.apps.paper:main',
             'msm_logger = msm_ros.nodes.logger:main',
             'msm_analyze = msm_ros.apps.analyze:main',
+            'msm_allocator = msm_ros.nodes.allocator:main',
         ],
     },
 )

@@ -10,6 +10,7 @@ from msm_ros.errors import ConfigError
 from msm_ros.servo.parameters import (
     COMPRESSIONS,
     STRING_ARRAY,
+    allocator_specs,
     controller_specs,
     logger_specs,
     parameters_from_json,
@@ -18,7 +19,8 @@ from msm_ros.servo.parameters import (
     simulator_specs,
 )
 
-ALL = {'controller': controller_specs, 'simulator': simulator_specs, 'logger': logger_specs}
+ALL = {'controller': controller_specs, 'simulator': simulator_specs, 'logger': logger_specs,
+       'allocator': allocator_specs}
 #: Numbers without a natural range: any sign, or a vector.
 UNBOUNDED = {'gain'}
 

@@ -2,9 +2,10 @@
 
 Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` in a Markdown file of the docs
 folder is replaced by the table of NODE's parameter specs (``controller``, ``simulator``,
-``logger``): name, type, default, range/constraints, read-only, description. The specs are
-what the nodes declare, so the tables are what ``ros2 param describe`` shows. ``--check``
-writes nothing and exits 1 with a unified diff when a table disagrees with the specs.
+``logger``, ``allocator``): name, type, default, range/constraints, read-only, description.
+The specs are what the nodes declare, so the tables are what ``ros2 param describe`` shows.
+``--check`` writes nothing and exits 1 with a unified diff when a table disagrees with the
+specs.
 
 The equation table of docs/physics.md (between ``<!-- equations -->`` and
 ``<!-- /equations -->``) maps the paper's ``\\label``s to the numbers of the printed paper;
@@ -44,9 +45,14 @@ class DocsError(MsmError, ValueError):
 def spec_lists() -> dict[str, Sequence[Any]]:
     """The parameter specs of each node, by the name used in the ``params:`` markers
     (the one place that knows where the specs live)."""
-    from msm_ros.servo.parameters import controller_specs, logger_specs, simulator_specs
+    from msm_ros.servo.parameters import (
+        allocator_specs,
+        controller_specs,
+        logger_specs,
+        simulator_specs,
+    )
     return {'controller': controller_specs(), 'simulator': simulator_specs(),
-            'logger': logger_specs()}
+            'logger': logger_specs(), 'allocator': allocator_specs()}
 
 
 # -- parameter tables -------------------------------------------------------------------

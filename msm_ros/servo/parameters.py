@@ -361,3 +361,54 @@ def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str], int | Non
                 None if after is None else int(after))
     except (ValueError, KeyError, TypeError, AttributeError) as err:
         raise ConfigError(f'not a parameters record ({err}): {text[:80]!r}') from err
+
+
+def _names(value: Sequence[str]) -> list[str]:
+    names = [str(name) for name in value]
+    if not names or any(not name for name in names) or len(set(names)) != len(names):
+        raise ValueError(f'needs one or more distinct, non-empty names, got {names}')
+    return names
+
+
+def _numbers(value: Sequence[float]) -> list[float]:
+    numbers = [finite(v) for v in value]
+    if not numbers:
+        raise ValueError('needs at least one number')
+    return numbers
+
+
+def _bounds(value: Sequence[float]) -> list[float]:
+    bounds = _numbers(value)
+    if any(b <= 0.0 for b in bounds):
+        raise ValueError(f'must all be > 0, got {bounds}')
+    return bounds
+
+
+def _booleans(value: Sequence[bool]) -> list[bool]:
+    flags = list(value or [])
+    if not all(isinstance(flag, bool) for flag in flags):
+        raise ValueError(f'must be booleans, got {flags}')
+    return flags
+
+
+def allocator_specs() -> list[Spec]:
+    """The parameters of ``allocator`` (executable ``msm_allocator``,
+    :mod:`msm_ros.servo.allocation_stage`): N actuators named by ``joints``."""
+    return [
+        Spec('joints', ['motor_x', 'motor_y', 'motor_z'], 'Actuator (joint) names, N of them: '
+             'the order of commands and of joint_commands', _names, read_only=True),
+        Spec('actuator_axes', [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+             'Body-frame torque per unit command of each actuator, N·m: the 3 × N matrix A '
+             'row major (x row, y row, z row; column i = actuator i)', _numbers,
+             read_only=True),
+        Spec('actuator_limits', [1.0, 1.0, 1.0], 'Bound on |command| of each actuator (N '
+             'values, or one for all), in command units; saturation scales all commands by '
+             'one factor (τ·ω = 0 kept)', _bounds, read_only=True),
+        Spec('available', EmptyArray('BOOL_ARRAY'), 'N booleans, false = failed actuator '
+             '(dropped, the others re-allocated on the next wrench); empty = all available',
+             _booleans),
+        Spec('body_frame_id', 'body', 'frame_id expected on wrench (others are ignored, '
+             'counted); empty accepts any', str, read_only=True),
+        Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
+             floating_point_range=(0.01, 60.0)),
+    ]

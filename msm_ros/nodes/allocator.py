@@ -1,0 +1,115 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Node ``allocator`` (executable ``msm_allocator``): the MSM body torque to N actuators.
+
+Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m in the body frame, as
+``msm_controller`` publishes it) and publishes, with the wrench's stamp:
+
+* ``commands`` (std_msgs/Float64MultiArray): one value per entry of ``joints``, in that
+  order, in the actuators' command units (torque per unit command = ``actuator_axes``):
+  the convention of ros2_control's JointGroupEffortController, so remap it to
+  ``/<controller>/commands``;
+* ``joint_commands`` (sensor_msgs/JointState): header stamp = the wrench's stamp,
+  ``name`` = joints, ``effort`` = commands (for a lockstep simulator and for logs).
+
+The allocation (minimum norm over the ``available`` actuators, saturation by one common
+factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wrench are
+:class:`msm_ros.servo.allocation_stage.AllocationStage`; this shell converts messages,
+wires parameters and publishes. ``available`` can be set at run time: a failed actuator
+is dropped and the others take over on the next wrench. ``/diagnostics`` reports the
+saturation factor, unallocated torque, per-actuator utilisation and unavailable actuators.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from msm_ros.nodes import runtime
+from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.servo.allocation_stage import AllocationStage
+from msm_ros.servo.parameters import allocator_specs
+
+__all__ = ['AllocatorNode', 'main', 'RELIABLE']
+
+#: QoS of wrench, commands and joint_commands: reliable, keep last 10 (the lockstep topics).
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class AllocatorNode(Node):
+    """Thin shell: WrenchStamped → :class:`AllocationStage` → Float64MultiArray + JointState."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('allocator', **kwargs)
+        self._specs = {spec.name: spec for spec in allocator_specs()}
+        self.params = p = ParameterSet(self, self._specs.values(), on_change=self._configure)
+        self.stage = AllocationStage(p.values, now=time.monotonic())
+        self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
+        self._commands = Float64MultiArray()
+        self._joints = JointState()
+        self._joints.header.frame_id = p['body_frame_id']
+        self._joints.name = list(self.stage.joints)
+        self.commands_pub = self.create_publisher(Float64MultiArray, 'commands', RELIABLE)
+        self.joint_commands_pub = self.create_publisher(JointState, 'joint_commands', RELIABLE)
+        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _check(self, parameters: Sequence[Parameter]) -> SetParametersResult:
+        """Refuse a set whose values disagree with each other (``available`` of another
+        length than ``joints``); a value its own parser refuses is left to the ParameterSet,
+        which names it."""
+        proposed = dict(self.params.values)
+        for parameter in parameters:
+            spec = self._specs.get(parameter.name)
+            if spec is not None:
+                try:
+                    proposed[parameter.name] = spec.check(parameter.value)
+                except (TypeError, ValueError):
+                    return SetParametersResult(successful=True)
+        reason = self.stage.check(proposed)
+        return SetParametersResult(successful=reason is None, reason=reason or '')
+
+    def _configure(self, changed: set[str]) -> None:
+        self.stage.configure(self.params.values)
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        t = msg.wrench.torque
+        reply = self.stage.on_wrench(msg.header.frame_id, (t.x, t.y, t.z), now=time.monotonic())
+        if reply.commands is not None:
+            self._commands.data = reply.commands
+            self.commands_pub.publish(self._commands)
+            self._joints.header.stamp = msg.header.stamp
+            self._joints.effort = reply.commands
+            self.joint_commands_pub.publish(self._joints)
+        if reply.log is not None:
+            self.get_logger().warn(reply.log)
+
+    def _publish_diagnostics(self) -> None:
+        level, message, values = self.stage.diagnostics(time.monotonic())
+        status = DiagnosticStatus(
+            level=bytes([int(level)]), name=f'{self.get_name()}: wrench → commands',
+            message=message, hardware_id=', '.join(self.stage.joints),
+            values=[KeyValue(key=key, value=value) for key, value in values])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(array)
+
+
+def main(args: list[str] | None = None) -> None:
+    runtime.init(args)
+    runtime.run(AllocatorNode())
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,236 @@
+# SPDX-License-Identifier: Apache-2.0
+"""The allocator node's per-sample logic (pure, no rclpy): body torque in, actuator commands out.
+
+:class:`AllocationStage` is what ``msm_allocator`` does with each ``wrench``
+(geometry_msgs/WrenchStamped, torque in N·m in the body frame): check it, allocate it to
+the N actuators of ``joints`` with :class:`~msm_ros.servo.allocation.Allocator` (minimum
+norm over the available ones, saturation by one common factor so that the delivered torque
+stays parallel to the MSM torque of eq. tau.servo.L and τ·ω = 0 survives), and keep the
+figures of ``/diagnostics``. The node converts messages and publishes ``commands`` and
+``joint_commands`` with the wrench's stamp.
+
+Rules:
+
+* a wrench whose ``frame_id`` is not ``body_frame_id`` (a second source, another frame) is
+  ignored: nothing is published, the cause counted (:attr:`Fault.WRONG_FRAME`);
+* a non-finite torque, or no available actuator, commands **zero** on every actuator (a
+  motor must not keep the last command of a broken controller), the cause counted;
+* every command is finite and within its ``actuator_limits`` bound;
+* ``available`` may change at run time: the next sample is allocated over the new set (the
+  pseudo-inverse of each mask is computed once, :class:`~msm_ros.servo.allocation.Allocator`).
+
+Parameters: ``joints`` (N names), ``actuator_axes`` (3N numbers, the 3 × N matrix A row
+major: N·m per unit command, body frame), ``actuator_limits`` (N bounds on |u_i|, or one for
+all) and ``available`` (N booleans; empty = all); :func:`allocator_config` checks that they
+agree.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msm_ros.errors import ConfigError
+from msm_ros.servo.allocation import ActuatorSet, Allocation, Allocator, as_availability
+from msm_ros.servo.diagnostics import Level
+
+__all__ = ['Fault', 'AllocatorConfig', 'allocator_config', 'StageReply', 'AllocationStage',
+           'STRUCTURE']
+
+#: The parameters that fix the actuator set (read-only on the node).
+STRUCTURE = frozenset({'joints', 'actuator_axes', 'actuator_limits'})
+
+
+class Fault(str, enum.Enum):
+    """Why a wrench got no allocation of its own (each counted)."""
+
+    WRONG_FRAME = 'wrong_frame'      # ignored: not the body frame
+    NON_FINITE = 'non_finite'        # zero commands
+    NO_ACTUATOR = 'no_actuator'      # zero commands: every actuator unavailable
+
+
+@dataclass(frozen=True)
+class AllocatorConfig:
+    """The checked parameters: joint names, the actuator set and the availability mask."""
+
+    joints: tuple[str, ...]
+    actuators: ActuatorSet
+    available: tuple[bool, ...]
+    frame_id: str
+
+
+def allocator_config(values: Mapping[str, Any]) -> AllocatorConfig:
+    """The :class:`AllocatorConfig` of parsed allocator parameters.
+
+    Raises:
+        ConfigError: ``actuator_axes``, ``actuator_limits`` or ``available`` do not have
+            one entry per joint (the message names the counts and the values).
+    """
+    joints = tuple(values['joints'])
+    limits = list(values['actuator_limits'])
+    axes = list(values['actuator_axes'])
+    if len(axes) != 3 * len(joints):
+        raise ConfigError(f'actuator_axes needs 3 × {len(joints)} numbers (row major: the x '
+                          f'row, the y row, the z row) for joints {list(joints)}, '
+                          f'got {len(axes)}: {axes}')
+    actuators = ActuatorSet.from_values(axes, limits[0] if len(limits) == 1 else limits)
+    available = as_availability(values['available'] or None, len(joints))
+    return AllocatorConfig(joints, actuators, available, values['body_frame_id'])
+
+
+class StageReply(NamedTuple):
+    """The decision on one wrench: the commands to publish (None: publish nothing), the
+    allocation behind them (None when ignored), the fault if any and a log line (or None)."""
+
+    commands: tuple[float, ...] | None
+    allocation: Allocation | None = None
+    fault: Fault | None = None
+    log: str | None = None
+
+
+#: s between two log lines about the same fault.
+LOG_PERIOD = 5.0
+
+
+class AllocationStage:
+    """Everything ``msm_allocator`` does per wrench; ``values`` are the parsed parameters
+    (:func:`~msm_ros.servo.parameters.allocator_specs`).
+
+    Attributes: ``config``, ``allocator``, ``counts`` (faults so far), ``last`` (the latest
+    fault-free :class:`Allocation`), and the figures of the current diagnostics window
+    (fault-free wrenches only).
+    """
+
+    def __init__(self, values: Mapping[str, Any], *, now: float = 0.0) -> None:
+        self.config = allocator_config(values)
+        self.allocator = Allocator(self.config.actuators)
+        self.counts: dict[Fault, int] = dict.fromkeys(Fault, 0)
+        self.last: Allocation | None = None
+        self._last_log: dict[Fault, float] = {}
+        self._reported = 0
+        self._window_start = now
+        self._samples = self._saturated = 0
+        self._min_scale = 1.0
+        self._peak_unallocated = 0.0
+        self._peak_utilisation: NDArray[np.float64] = np.zeros(self.config.actuators.count)
+        self._open_window(now)
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        return self.config.joints
+
+    def check(self, values: Mapping[str, Any]) -> str | None:
+        """Why the parsed ``values`` cannot be applied (None: they can): the reason a
+        run-time set of ``available`` is refused."""
+        try:
+            allocator_config(values)
+        except ConfigError as err:
+            return str(err)
+        return None
+
+    def configure(self, values: Mapping[str, Any]) -> None:
+        """Apply checked ``values`` (:meth:`check`): a new ``available`` mask is used from
+        the next wrench on; the solvers of masks seen before are kept."""
+        config = allocator_config(values)
+        old = self.config.actuators
+        rebuilt = not (np.array_equal(config.actuators.axes, old.axes)
+                       and np.array_equal(config.actuators.limits, old.limits))
+        self.config = config
+        if rebuilt:
+            self.allocator = Allocator(config.actuators)
+            self._peak_utilisation = np.zeros(config.actuators.count)
+
+    # -- per sample -----------------------------------------------------------------------
+    def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float) -> StageReply:
+        """Allocate one wrench (torque in N·m, body frame) received at ``now`` (s)."""
+        expected = self.config.frame_id
+        if expected and frame_id != expected:
+            return StageReply(None, None, Fault.WRONG_FRAME, self._log(
+                Fault.WRONG_FRAME, now, f'wrench ignored: frame_id {frame_id!r} is not the '
+                f'body frame {expected!r}'))
+        allocation = self.allocator.allocate(torque, self.config.available)
+        fault = None
+        if not all(map(math.isfinite, torque)):
+            fault = Fault.NON_FINITE
+        elif allocation.rank == 0:
+            fault = Fault.NO_ACTUATOR
+        if fault is None:
+            self._record(allocation)
+        commands = tuple(allocation.commands.tolist())
+        log = None if fault is None else self._log(
+            fault, now, f'zero commands: {allocation.reason}')
+        return StageReply(commands, allocation, fault, log)
+
+    def _log(self, fault: Fault, now: float, text: str) -> str | None:
+        self.counts[fault] += 1
+        if now - self._last_log.get(fault, -math.inf) <= LOG_PERIOD:
+            return None
+        self._last_log[fault] = now
+        return f'{text}; {self.counts[fault]} so far'
+
+    def _record(self, allocation: Allocation) -> None:
+        self.last = allocation
+        self._samples += 1
+        self._saturated += allocation.saturated
+        self._min_scale = min(self._min_scale, allocation.saturation)
+        self._peak_unallocated = max(self._peak_unallocated,
+                                     float(np.linalg.norm(allocation.unallocated)))
+        self._peak_utilisation = np.maximum(self._peak_utilisation, allocation.utilisation)
+
+    def _open_window(self, now: float) -> None:
+        self._window_start = now
+        self._samples = self._saturated = 0
+        self._min_scale = 1.0
+        self._peak_unallocated = 0.0
+        self._peak_utilisation = np.zeros(self.config.actuators.count)
+
+    # -- diagnostics ----------------------------------------------------------------------
+    def diagnostics(self, now: float) -> tuple[Level, str, list[tuple[str, str]]]:
+        """Level, reason and key/value pairs of one ``/diagnostics`` report of the window
+        since the last one (which it closes): input rate, saturation factor (smallest in
+        the window), unallocated torque (largest |·| in the window and the latest vector,
+        N·m, body frame), per-actuator utilisation |u_i|/ℓ_i (largest in the window),
+        unavailable actuators, rank of the available axes and the fault counts."""
+        joints, last = self.config.joints, self.last
+        unavailable = [name for name, up in zip(joints, self.config.available, strict=True)
+                       if not up]
+        rank = self.allocator.solver(self.config.available).rank
+        faults = sum(self.counts.values())
+        problems: list[tuple[Level, str]] = []
+        if rank < 3:
+            what = 'part of the torque cannot' if rank else 'no torque can'
+            problem = f'available axes span rank {rank} < 3: {what} be delivered'
+            problems.append((Level.ERROR, problem))
+        if unavailable:
+            problems.append((Level.WARN, f'unavailable: {", ".join(unavailable)}'))
+        if self._saturated:
+            problems.append((Level.WARN, (f'saturated in {self._saturated} of '
+                                          f'{self._samples} samples (factor down to '
+                                          f'{self._min_scale:.6g})')))
+        if faults > self._reported:
+            causes = ', '.join(f'{f.value} {n}' for f, n in self.counts.items() if n)
+            problems.append((Level.WARN, (f'{faults - self._reported} wrenches faulty '
+                                          f'(total: {causes})')))
+        level = max((lvl for lvl, _ in problems), default=Level.OK)
+        seconds = max(now - self._window_start, 1e-9)
+        values = [
+            ('input rate [Hz]', f'{self._samples / seconds:.6g}'),
+            ('saturation factor', f'{self._min_scale:.6g}'),
+            ('unallocated torque max [N m]', f'{self._peak_unallocated:.6g}'),
+            ('unallocated torque [N m]', 'n/a' if last is None
+             else ' '.join(f'{v:.6g}' for v in last.unallocated)),
+            ('rank', str(rank)),
+            ('unavailable', ', '.join(unavailable) or 'none'),
+            *((f'utilisation {name}', f'{u:.6g}')
+              for name, u in zip(joints, self._peak_utilisation.tolist(), strict=True)),
+            *((f'rejected {fault.value}', str(n)) for fault, n in self.counts.items()),
+        ]
+        self._reported = faults
+        self._open_window(now)
+        return level, '; '.join(text for _, text in problems) or 'ok', values
