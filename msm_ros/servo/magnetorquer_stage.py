@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: Apache-2.0
+"""The controller's magnetorquer stage (pure, no rclpy): field samples in, a dipole per IMU sample.
+
+With the controller parameter ``actuation: magnetorquer`` the MSM torque (eq. tau.servo.L)
+is made workless for τ = m × B (:class:`~msm_ros.servo.magnetorquer.MagnetorquerLaw`: the
+projection on B × ω, then m = B × τ_m/|B|², limited by ``dipole_limit`` with one common
+factor) with the latest ``imu/mag`` sample (sensor_msgs/MagneticField, tesla, in the sensor
+frame ``imu_frame_id``, rotated into the body frame by ``sensor_to_body``). The controller
+publishes the dipole on ``magnetorquer/dipole`` (A·m², body frame) and on ``wrench`` the
+torque it expects, m × B_measured.
+
+A field sample is refused, counted, when its frame is not ``imu_frame_id`` or a component is
+not finite; the field is **stale** when its latest good sample was received more than
+``imu_timeout`` s ago (or none came yet), and is then handled as a stale IMU: zero dipole,
+counted. B nearly ∥ ω (sin∠ ≤ :data:`~msm_ros.servo.magnetorquer.PARALLEL_TOLERANCE`)
+has no workless magnetic torque: zero dipole, counted.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.servo.magnetorquer import MagnetorquerLaw
+from msm_ros.servo.sensor import Mounting
+
+__all__ = ['FieldFault', 'MagnetorquerStage']
+
+Vector3 = tuple[float, float, float]
+_ZERO: Vector3 = (0.0, 0.0, 0.0)
+
+
+class FieldFault(enum.Enum):
+    """Why a field sample was refused, or why a dipole command is zero (each counted)."""
+
+    NON_FINITE = 'field_non_finite'
+    WRONG_FRAME = 'field_wrong_frame'
+    STALE = 'field_stale'                 # no good field sample within imu_timeout
+    PARALLEL = 'field_parallel_to_omega'  # B ∥ ω: no workless magnetic torque
+
+
+class MagnetorquerStage:
+    """The latest body-frame field and the dipole law.
+
+    Args:
+        law: the MSM law (σ in the body frame, gain).
+        dipole_limit: A·m² on every body axis (0 = none), by one common factor.
+        frame_id: the frame expected on imu/mag ('' accepts any).
+        mounting: R, sensor → body.
+        timeout: s after which the latest field sample is stale.
+    """
+
+    def __init__(self, law: MetriplecticLaw, *, dipole_limit: float, frame_id: str,
+                 mounting: Mounting, timeout: float) -> None:
+        self.frame_id = frame_id
+        self.mounting = mounting
+        self.counts: dict[FieldFault, int] = dict.fromkeys(FieldFault, 0)
+        self.field: Vector3 | None = None  # body frame, T
+        self.field_stamp_ns: int | None = None
+        self.dipole: Vector3 = _ZERO
+        self._received = -math.inf
+        self.configure(law, dipole_limit=dipole_limit, timeout=timeout)
+
+    def configure(self, law: MetriplecticLaw, *, dipole_limit: float, timeout: float) -> None:
+        self.law = MagnetorquerLaw(law, dipole_limit)
+        self.timeout = timeout
+
+    def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
+                 now: float) -> FieldFault | None:
+        """Take one imu/mag sample (T, sensor frame) received at ``now`` (s)."""
+        if self.frame_id and frame_id != self.frame_id:
+            self.counts[FieldFault.WRONG_FRAME] += 1
+            return FieldFault.WRONG_FRAME
+        x, y, z = field
+        if not math.isfinite(x + y + z):
+            self.counts[FieldFault.NON_FINITE] += 1
+            return FieldFault.NON_FINITE
+        body = (x, y, z) if self.mounting.identity else tuple(
+            self.mounting.to_body(np.array((x, y, z))).tolist())
+        self.field = (body[0], body[1], body[2])
+        self.field_stamp_ns = stamp_ns
+        self._received = now
+        return None
+
+    def command(self, omega: Sequence[float], *, now: float
+                ) -> tuple[Vector3, Vector3, FieldFault | None]:
+        """(m A·m², m × B_measured N·m, fault) for the body rate ω (rad/s) at ``now`` (s)."""
+        if self.field is None or now - self._received > self.timeout:
+            self.counts[FieldFault.STALE] += 1
+            self.dipole = _ZERO
+            return _ZERO, _ZERO, FieldFault.STALE
+        command = self.law.command(omega, self.field)
+        fault = None
+        if command.reason is not None:
+            fault = FieldFault.PARALLEL if 'parallel' in command.reason else FieldFault.NON_FINITE
+            self.counts[fault] += 1
+        m, t = command.dipole.tolist(), command.torque.tolist()
+        self.dipole = (m[0], m[1], m[2])
+        return self.dipole, (t[0], t[1], t[2]), fault
+
+    def diagnostics(self) -> list[tuple[str, str]]:
+        """Key/value pairs: the latest field and dipole (body frame) and the fault counts."""
+        field = 'n/a' if self.field is None else ' '.join(f'{v:.6g}' for v in self.field)
+        return [('field (body frame) [T]', field),
+                ('dipole (body frame) [A m^2]', ' '.join(f'{v:.6g}' for v in self.dipole)),
+                *((f'rejected {fault.value}', str(n)) for fault, n in self.counts.items())]

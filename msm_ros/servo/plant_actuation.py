@@ -1,0 +1,160 @@
+# SPDX-License-Identifier: Apache-2.0
+"""The simulator's actuators (pure, no rclpy): joint commands or a dipole in, body torque out.
+
+The simulator parameter ``actuation`` says what drives the body:
+
+* ``wrench`` (default): the body torque of ``wrench`` (geometry_msgs/WrenchStamped, N·m);
+* ``motors``: ``joint_commands`` (sensor_msgs/JointState, ``effort`` = one command per
+  joint) through the simulator's **own** actuator model (:class:`MotorModel`: its own
+  ``joints``, ``actuator_axes`` and ``actuator_limits``, which may differ from the
+  allocator's to model a mounting error): τ = A·clip(u, −ℓ, ℓ), each motor saturating on
+  its own as hardware does (:meth:`~msm_ros.servo.allocation.ActuatorSet.applied_torque`);
+* ``magnetorquer``: ``magnetorquer/dipole`` (geometry_msgs/Vector3Stamped, A·m², body
+  frame) in the true field of :class:`FieldModel`: τ = m × B_true, so a magnetometer error
+  becomes a torque error (the extension of eq. tau.servo.L in
+  :mod:`msm_ros.servo.magnetorquer`).
+
+Bad commands (a wrong number of efforts, unknown joint names, a non-finite value, a dipole
+in another frame) are refused with a :class:`CommandFault` and apply nothing; the node
+counts them (lockstep then steps with zero torque at ``lockstep_timeout``).
+
+:class:`FieldModel` is the magnetometer side: B_true in the body frame from the tilted
+dipole along a circular orbit (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`,
+body → ECI attitude of the plant), and the ``imu/mag`` sample in the sensor frame,
+B_meas = Rᵀ B_body + bias + n, n ~ N(0, mag_noise_std²) per axis, tesla.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
+from msm_ros.servo.allocation import ActuatorSet
+from msm_ros.servo.allocation_stage import allocator_config
+from msm_ros.servo.sensor import Mounting
+
+__all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_torque']
+
+#: The values of the simulator parameter ``actuation``.
+ACTUATIONS = ('wrench', 'motors', 'magnetorquer')
+Torque = tuple[float, float, float]
+
+
+class CommandFault(enum.Enum):
+    """Why an actuator command was refused (nothing applied)."""
+
+    WRONG_LENGTH = 'wrong_length'    # efforts and names do not match the joints in number
+    UNKNOWN_JOINT = 'unknown_joint'  # a name that is not one of joints (or repeated)
+    NON_FINITE = 'non_finite'
+    WRONG_FRAME = 'wrong_frame'      # a dipole not in the body frame
+
+
+class MotorModel:
+    """The simulator's torque motors: ``joints`` (names), their :class:`ActuatorSet`."""
+
+    def __init__(self, joints: Sequence[str], actuators: ActuatorSet) -> None:
+        self.joints = tuple(joints)
+        self.actuators = actuators
+        self._index = {name: i for i, name in enumerate(self.joints)}
+        self.clipped = 0  # commands a motor clipped at its own limit, so far
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any]) -> MotorModel:
+        """From parsed simulator parameters (``joints``, ``actuator_axes``,
+        ``actuator_limits``); ConfigError when they disagree
+        (:func:`~msm_ros.servo.allocation_stage.allocator_config`)."""
+        config = allocator_config({**values, 'available': []})
+        return cls(config.joints, config.actuators)
+
+    def torque(self, names: Sequence[str], efforts: Sequence[float]
+               ) -> tuple[Torque | None, CommandFault | None, str]:
+        """The body torque (N·m) of one JointState: (τ, None, '') or (None, fault, reason).
+
+        ``names`` may be empty (then ``efforts`` are in ``joints`` order) or name every
+        joint once, in any order.
+        """
+        count = len(self.joints)
+        if len(efforts) != count or (names and len(names) != count):
+            return None, CommandFault.WRONG_LENGTH, (
+                f'joint_commands needs {count} efforts for joints {list(self.joints)}, got '
+                f'{len(efforts)} efforts and {len(names)} names')
+        u = np.asarray(efforts, dtype=float)
+        if names:
+            order = [self._index.get(name, -1) for name in names]
+            if -1 in order or len(set(order)) != count:
+                return None, CommandFault.UNKNOWN_JOINT, (
+                    f'joint_commands names {list(names)} are not the joints '
+                    f'{list(self.joints)}')
+            u = u[np.argsort(order)]
+        if not np.all(np.isfinite(u)):
+            return None, CommandFault.NON_FINITE, f'non-finite joint_commands {u.tolist()}'
+        applied, clipped = self.actuators.applied_torque(u)
+        self.clipped += int(np.count_nonzero(clipped))
+        x, y, z = applied.tolist()
+        return (x, y, z), None, ''
+
+
+def dipole_torque(frame_id: str, body_frame: str, dipole: Sequence[float],
+                  field: Sequence[float]) -> tuple[Torque | None, CommandFault | None, str]:
+    """τ = m × B (N·m) of a body-frame dipole m (A·m²) in the true field B (T, body frame),
+    or (None, fault, reason) for a dipole in another frame or a non-finite one."""
+    if frame_id != body_frame:
+        return None, CommandFault.WRONG_FRAME, (
+            f'dipole frame_id {frame_id!r} is not the body frame {body_frame!r}')
+    mx, my, mz = dipole
+    if not math.isfinite(mx + my + mz):
+        return None, CommandFault.NON_FINITE, f'non-finite dipole {list(dipole)}'
+    bx, by, bz = field
+    return (my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx), None, ''
+
+
+class FieldModel:
+    """The geomagnetic field seen by the body, and what a magnetometer reports of it.
+
+    Args:
+        orbit: the field along the orbit (ECI, T).
+        mounting: R, sensor → body (the IMU's ``sensor_to_body``).
+        noise_std: white noise per sample and axis, T. bias: T, sensor frame.
+        rng: the noise generator.
+    """
+
+    def __init__(self, orbit: DipoleOrbitField, mounting: Mounting, *, noise_std: float = 0.0,
+                 bias: Sequence[float] = (0.0, 0.0, 0.0),
+                 rng: np.random.Generator | None = None) -> None:
+        self.orbit = orbit
+        self.mounting = mounting
+        self.noise_std = noise_std
+        self.bias = np.array(bias, dtype=float)
+        self.rng = rng if rng is not None else np.random.default_rng()
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any],
+                        rng: np.random.Generator | None = None) -> FieldModel:
+        """From parsed simulator parameters (``orbit_altitude`` m, ``orbit_inclination``
+        and ``dipole_tilt`` in degrees, ``field_strength`` T, ``mag_noise_std``,
+        ``mag_bias``, ``sensor_to_body``)."""
+        orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
+                                 inclination=math.radians(values['orbit_inclination']),
+                                 field_strength=values['field_strength'],
+                                 dipole_tilt=math.radians(values['dipole_tilt']))
+        return cls(orbit, values['sensor_to_body'], noise_std=values['mag_noise_std'],
+                   bias=values['mag_bias'], rng=rng)
+
+    def true_field(self, time: float, quaternion: Sequence[float]) -> Torque:
+        """B_true in the body frame, T, at ``time`` (s) for the body → ECI attitude
+        (unit quaternion x, y, z, w)."""
+        x, y, z, w = quaternion
+        return rotate_inverse((x, y, z, w), self.orbit.inertial(time).tolist())
+
+    def measure(self, field_body: Sequence[float]) -> Torque:
+        """The magnetometer sample of B_true (body frame, T): sensor frame, bias, noise."""
+        measured = self.mounting.to_sensor(np.asarray(field_body, dtype=float)) + self.bias
+        if self.noise_std:
+            measured = measured + self.rng.normal(0.0, self.noise_std, 3)
+        x, y, z = measured.tolist()
+        return x, y, z
