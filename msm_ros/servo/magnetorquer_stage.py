@@ -62,6 +62,7 @@ class MagnetorquerStage:
         self.field: Vector3 | None = None  # body frame, T
         self.field_stamp_ns: int | None = None
         self.dipole: Vector3 = _ZERO
+        self.limited = False  # the latest dipole was scaled down by dipole_limit
         self._received = -math.inf
         self.configure(law, dipole_limit=dipole_limit, timeout=timeout)
 
@@ -91,7 +92,7 @@ class MagnetorquerStage:
         """(m A·m², m × B_measured N·m, fault) for the body rate ω (rad/s) at ``now`` (s)."""
         if self.field is None or now - self._received > self.timeout:
             self.counts[FieldFault.STALE] += 1
-            self.dipole = _ZERO
+            self.dipole, self.limited = _ZERO, False
             return _ZERO, _ZERO, FieldFault.STALE
         command = self.law.command(omega, self.field)
         fault = None
@@ -99,7 +100,7 @@ class MagnetorquerStage:
             fault = FieldFault.PARALLEL if 'parallel' in command.reason else FieldFault.NON_FINITE
             self.counts[fault] += 1
         m, t = command.dipole.tolist(), command.torque.tolist()
-        self.dipole = (m[0], m[1], m[2])
+        self.dipole, self.limited = (m[0], m[1], m[2]), command.limited
         return self.dipole, (t[0], t[1], t[2]), fault
 
     def diagnostics(self) -> list[tuple[str, str]]:

@@ -21,7 +21,8 @@ from msm_ros.errors import ConfigError
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.sensor import Mounting
 
-__all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'logger_specs',
+__all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'field_specs',
+           'logger_specs', 'allocator_specs',
            'parse_parameters', 'finite', 'positive', 'non_negative', 'limit', 'count',
            'integer_range', 'number_range', 'one_of', 'vector3', 'topics', 'STRING_ARRAY',
            'EmptyArray',
@@ -216,6 +217,14 @@ def controller_specs() -> list[Spec]:
              integer_range(*_DEPTH), read_only=True, integer_range=_DEPTH),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
              floating_point_range=(0.01, 60.0)),
+        Spec('actuation', 'torque', 'torque (publish the MSM torque on wrench) or '
+             'magnetorquer (also subscribe imu/mag, tesla, frame imu_frame_id, and publish '
+             'magnetorquer/dipole, A·m², body frame: the workless projection of the torque '
+             'on B × ω; wrench then carries m × B_measured)', one_of('torque', 'magnetorquer'),
+             read_only=True, constraints='torque | magnetorquer'),
+        Spec('dipole_limit', 0.0, 'magnetorquer: bound on each body-axis dipole component, '
+             'A·m², applied by one common factor (the torque keeps its direction); 0 or inf '
+             '= off', limit, floating_point_range=(0.0, math.inf)),
     ]
 
 
@@ -244,6 +253,35 @@ def simulator_specs() -> list[Spec]:
         Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
              str, read_only=True),
         *sensor_specs(),
+        Spec('actuation', 'wrench', 'What drives the body: wrench (the torque of wrench), '
+             'motors (joint_commands through the motor model joints, actuator_axes, '
+             'actuator_limits; lockstep pairs them by stamp) or magnetorquer '
+             '(magnetorquer/dipole m, A·m², body frame, in the true field: τ = m × B; the '
+             'field sample goes out on imu/mag)', one_of('wrench', 'motors', 'magnetorquer'),
+             read_only=True, constraints='wrench | motors | magnetorquer'),
+        *_actuator_set_specs('motors: the simulated motors, which may differ from the '
+                             "allocator's (a mounting error). "),
+        *field_specs(),
+    ]
+
+
+def field_specs() -> list[Spec]:
+    """The simulator's geomagnetic field (a tilted dipole along a circular orbit,
+    :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`) and its magnetometer."""
+    return [
+        Spec('orbit_altitude', 500e3, 'magnetorquer: circular orbit altitude, m', positive,
+             read_only=True, floating_point_range=(1e3, 1e8)),
+        Spec('orbit_inclination', 51.6, 'magnetorquer: orbit inclination, degrees',
+             number_range(0.0, 180.0), read_only=True, floating_point_range=(0.0, 180.0)),
+        Spec('field_strength', 3.12e-5, 'magnetorquer: equatorial surface field B₀ of the '
+             'dipole, T', positive, read_only=True, floating_point_range=(1e-9, 1.0)),
+        Spec('dipole_tilt', 9.4, 'magnetorquer: tilt of the dipole axis from the rotation '
+             'axis, degrees (0 with inclination 0: a constant field, see docs/actuation.md)',
+             number_range(0.0, 180.0), read_only=True, floating_point_range=(0.0, 180.0)),
+        Spec('mag_noise_std', 0.0, 'Magnetometer white noise per sample and axis, T',
+             non_negative, read_only=True, floating_point_range=(0.0, math.inf)),
+        Spec('mag_bias', [0.0, 0.0, 0.0], 'Magnetometer bias, T, sensor frame', vector3,
+             read_only=True),
     ]
 
 
@@ -391,19 +429,27 @@ def _booleans(value: Sequence[bool]) -> list[bool]:
     return flags
 
 
+def _actuator_set_specs(whose: str, saturation: str = 'each one clips on its own') -> list[Spec]:
+    """``joints``, ``actuator_axes`` and ``actuator_limits`` of an actuator set."""
+    return [
+        Spec('joints', ['motor_x', 'motor_y', 'motor_z'], whose + 'Actuator (joint) names, '
+             'N of them: the order of commands and of joint_commands', _names, read_only=True),
+        Spec('actuator_axes', [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+             whose + 'Body-frame torque per unit command of each actuator, N·m: the 3 × N '
+             'matrix A row major (x row, y row, z row; column i = actuator i)', _numbers,
+             read_only=True),
+        Spec('actuator_limits', [1.0, 1.0, 1.0], whose + 'Bound on |command| of each '
+             f'actuator (N values, or one for all), in command units; {saturation}', _bounds,
+             read_only=True),
+    ]
+
+
 def allocator_specs() -> list[Spec]:
     """The parameters of ``allocator`` (executable ``msm_allocator``,
     :mod:`msm_ros.servo.allocation_stage`): N actuators named by ``joints``."""
     return [
-        Spec('joints', ['motor_x', 'motor_y', 'motor_z'], 'Actuator (joint) names, N of them: '
-             'the order of commands and of joint_commands', _names, read_only=True),
-        Spec('actuator_axes', [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-             'Body-frame torque per unit command of each actuator, N·m: the 3 × N matrix A '
-             'row major (x row, y row, z row; column i = actuator i)', _numbers,
-             read_only=True),
-        Spec('actuator_limits', [1.0, 1.0, 1.0], 'Bound on |command| of each actuator (N '
-             'values, or one for all), in command units; saturation scales all commands by '
-             'one factor (τ·ω = 0 kept)', _bounds, read_only=True),
+        *_actuator_set_specs('', 'saturation scales all commands by one factor (τ·ω = 0 '
+                             'kept)'),
         Spec('available', EmptyArray('BOOL_ARRAY'), 'N booleans, false = failed actuator '
              '(dropped, the others re-allocated on the next wrench); empty = all available',
              _booleans),

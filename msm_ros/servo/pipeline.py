@@ -7,6 +7,11 @@ publishes, and :mod:`msm_ros.bag.replay` runs the very same object over a record
     guard → (rest-bias estimation: τ = 0) → ω_body = R (ω_sensor − bias) → low-pass
           → τ_servo (eq. tau.servo.L) → slew → |τ| limit → energy-conserving hold
 
+or, with ``actuation: magnetorquer``, after the low-pass: the latest field sample
+(:meth:`ServoPipeline.on_field`) → the workless projection of τ_servo on B × ω → dipole m
+(``dipole_limit`` by one common factor) → torque m × B_measured
+(:mod:`msm_ros.servo.magnetorquer_stage`; slew, |τ| limit and hold do not apply);
+
 Rules, in order:
 
 * after a watchdog silence a sample starts a new stream: the guard forgets the stamps,
@@ -39,6 +44,7 @@ from msm_ros.physics.sampled_data import energy_conserving_torque
 from msm_ros.servo.actuator import limit_norm, limit_slew
 from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
 from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
+from msm_ros.servo.magnetorquer_stage import FieldFault, MagnetorquerStage
 from msm_ros.servo.sensor import LowPass, Mounting, RestBiasEstimator
 from msm_ros.units import NS_PER_S
 
@@ -61,12 +67,15 @@ class Action(str, enum.Enum):
 
 class Reply(NamedTuple):
     """The decision on one sample: the torque to publish (N·m, body frame) unless
-    :attr:`Action.REJECT`, the rejection cause, and a line for the node's log (or None)."""
+    :attr:`Action.REJECT`, the rejection cause, a line for the node's log (or None), and
+    with ``actuation: magnetorquer`` the dipole to publish (A·m², body frame; its torque
+    m × B_measured is ``torque``)."""
 
     action: Action
     torque: Torque | None = None
     cause: Rejection | None = None
     log: str | None = None
+    dipole: Torque | None = None
 
 
 class ServoPipeline:
@@ -92,9 +101,12 @@ class ServoPipeline:
         self.torque: Torque | None = None
         self._answered: tuple[int, float, float, float] | None = None
         self._answer: Torque = _ZERO
-        self._last_log: dict[Rejection, float] = {}
+        self._answer_dipole: Torque | None = None
+        self.magnetorquer: MagnetorquerStage | None = None
+        self._last_log: dict[Rejection | FieldFault, float] = {}
         self._window_start = now
         self._rejected_reported = 0
+        self._stale_reported = 0
         self._values: Mapping[str, Any] = {}
         self.configure(values, set(values))
 
@@ -126,7 +138,20 @@ class ServoPipeline:
         self._slew, self._limit = values['slew_rate_limit'], values['torque_limit']
         self._hold = values['energy_conserving_hold']
         self._hold_period, self._hold_step = values['hold_period'], values['hold_step']
+        self._configure_magnetorquer(values)
         self._plan()
+
+    def _configure_magnetorquer(self, values: Mapping[str, Any]) -> None:
+        if values['actuation'] != 'magnetorquer':
+            return
+        limit = values['dipole_limit'] if math.isfinite(values['dipole_limit']) else 0.0
+        if self.magnetorquer is None:
+            self.magnetorquer = MagnetorquerStage(
+                self.law, dipole_limit=limit, frame_id=values['imu_frame_id'],
+                mounting=self.mounting, timeout=values['imu_timeout'])
+        else:
+            self.magnetorquer.configure(self.law, dipole_limit=limit,
+                                        timeout=values['imu_timeout'])
 
     def _plan(self) -> None:
         """Decide which optional stages run per sample: with all of them off (the default)
@@ -151,16 +176,19 @@ class ServoPipeline:
         self._answered = (stamp_ns, x, y, z)
         self.watchdog.feed(now)
         dt = (stamp_ns - previous[0]) / NS_PER_S if previous is not None else 0.0
-        saturated, log = False, None
+        saturated, log, dipole = False, None, None
         torque: Torque
         if self.bias_estimator is not None:
             log = self._estimate_bias(self.bias_estimator, np.array((x, y, z)))
             torque = _ZERO
+            dipole = None if self.magnetorquer is None else _ZERO
+        elif self.magnetorquer is not None:  # the workless part for τ = m × B
+            omega = self._body_rate(x, y, z, dt)
+            dipole, torque, _ = self.magnetorquer.command(omega, now=now)
+            saturated = self.magnetorquer.limited
+            self.omega = omega
         else:
-            omega = x, y, z
-            if self.corrects_omega:
-                omega = self.lowpass(self.mounting.to_body(np.array(omega) - self.bias),
-                                     dt).tolist()
+            omega = self._body_rate(x, y, z, dt)
             torque = self.law.torque_floats(omega)
             if self.shapes_torque:  # slew, |τ| limit and hold projection work on numpy
                 last = None if self.torque is None else np.array(self.torque)
@@ -174,14 +202,39 @@ class ServoPipeline:
                 torque = u, v, w
             self.omega = omega
         self.torque = self._answer = torque
+        self._answer_dipole = dipole
         latency = math.nan if received_ns is None else (received_ns - stamp_ns) / NS_PER_S
         self.window.add(latency, saturated)
-        return Reply(Action.PUBLISH, torque, None, log)
+        return Reply(Action.PUBLISH, torque, None, log, dipole)
+
+    def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
+                 now: float) -> str | None:
+        """Take one magnetometer sample (``imu/mag``: T, sensor frame) received at ``now``
+        (s); returns a log line for a refused one (throttled per cause), else None.
+        Ignored unless ``actuation`` is magnetorquer."""
+        if self.magnetorquer is None:
+            return None
+        fault = self.magnetorquer.on_field(stamp_ns, frame_id, field, now=now)
+        if fault is None or now - self._last_log.get(fault, -math.inf) <= LOG_PERIOD:
+            return None
+        self._last_log[fault] = now
+        return (f'imu/mag rejected ({fault.value}): stamp {stamp_ns} ns, frame_id '
+                f'{frame_id!r} (expected {self.magnetorquer.frame_id or "any"!r}), B = '
+                f'{list(field)} T; {self.magnetorquer.counts[fault]} so far')
+
+    def _body_rate(self, x: float, y: float, z: float, dt: float) -> Sequence[float]:
+        """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (or as it came)."""
+        if not self.corrects_omega:
+            return x, y, z
+        corrected: list[float] = self.lowpass(
+            self.mounting.to_body(np.array((x, y, z)) - self.bias), dt).tolist()
+        return corrected
 
     def _reject(self, cause: Rejection, sample: tuple[int, float, float, float],
                 frame_id: str, now: float) -> Reply:
         if cause is Rejection.DUPLICATE_STAMP and sample == self._answered:
-            return Reply(Action.RESEND, self._answer)  # the same answer, not a new torque
+            # the same answer, not a new torque
+            return Reply(Action.RESEND, self._answer, dipole=self._answer_dipole)
         log = None
         if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
             self._last_log[cause] = now
@@ -205,7 +258,8 @@ class ServoPipeline:
             return None
         self.torque = _ZERO
         return Reply(Action.ZERO, _ZERO, None, f'no imu for {self.watchdog.timeout} s: zero '
-                     'torque published; waiting for fresh data')
+                     'torque published; waiting for fresh data',
+                     None if self.magnetorquer is None else _ZERO)
 
     # -- diagnostics ----------------------------------------------------------------------
     def diagnostics(self, now: float, *, qos_incompatible: int = 0
@@ -223,7 +277,17 @@ class ServoPipeline:
         self.window = InputWindow()
         self._window_start = now
         self._rejected_reported = rejected
-        return assess(state)
+        level, message, values = assess(state)
+        if self.magnetorquer is not None:
+            values += self.magnetorquer.diagnostics()
+            stale = self.magnetorquer.counts[FieldFault.STALE]
+            if stale > self._stale_reported:
+                level = max(level, Level.ERROR)
+                problem = (f'{stale - self._stale_reported} samples without a fresh imu/mag '
+                           '(> imu_timeout): zero dipole')
+                message = problem if message == 'ok' else f'{message}; {problem}'
+            self._stale_reported = stale
+        return level, message, values
 
 
 def _array(vector: Sequence[float] | None) -> np.ndarray | None:

@@ -13,6 +13,12 @@ The options are off by default and work in both modes of the node, except
 sample would only stall it for ``lockstep_timeout``. With ``imu_rate`` each sample period
 is 1/``imu_rate`` s of sim time with the latest torque held; ``latency`` is rounded to
 whole IMU periods.
+
+``actuation`` (:mod:`msm_ros.servo.plant_actuation`) says what the command is: the body
+torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model)
+or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
+B_true taken at the state the sample was measured in and held with m over the period).
+The field sample is neither delayed nor dropped.
 """
 
 from __future__ import annotations
@@ -27,10 +33,13 @@ from msm_ros.physics.canonical import CanonicalPlant
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.summary import RunSummary, summarize
 from msm_ros.servo.actuator import ActuatorModel
+from msm_ros.servo.plant_actuation import CommandFault, FieldModel, MotorModel, dipole_torque
 from msm_ros.servo.sensor import DelayLine, GyroModel
 from msm_ros.units import NS_PER_S
 
 __all__ = ['ImuSample', 'SimulatedBody', 'REALTIME_ONLY']
+
+Vector3 = tuple[float, float, float]
 
 #: Options that need mode realtime: lockstep pairs every sample with its wrench, so a lost
 #: or late sample would only stall it for lockstep_timeout.
@@ -81,6 +90,15 @@ class SimulatedBody:
         self.steps = 0
         self.dropped = 0
         self.torque = (0.0, 0.0, 0.0)
+        self.actuation: str = values['actuation']
+        self.body_frame: str = values['body_frame_id']
+        self.motors = (MotorModel.from_parameters(values) if self.actuation == 'motors'
+                       else None)
+        self.field = (FieldModel.from_parameters(values, np.random.default_rng(
+            [values['seed'], 1])) if self.actuation == 'magnetorquer' else None)
+        self.true_field: Vector3 = (0.0, 0.0, 0.0)  # B at the current state, T, body frame
+        self.dipole: Vector3 = (0.0, 0.0, 0.0)  # the latest dipole, A·m², body frame
+        self.command_faults: dict[CommandFault, int] = dict.fromkeys(CommandFault, 0)
 
     @property
     def done(self) -> bool:
@@ -105,6 +123,47 @@ class SimulatedBody:
         else:
             quaternion = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
         return self._delay.push(ImuSample(self.sim_ns, omega, quaternion))
+
+    def measure_field(self) -> Vector3 | None:
+        """With ``actuation: magnetorquer``: B_true of the current state (kept for the
+        dipole torque) and the magnetometer sample of it to publish now (T, sensor frame;
+        :class:`~msm_ros.servo.plant_actuation.FieldModel`); else None."""
+        if self.field is None:
+            return None
+        self.true_field = self.field.true_field(self.sim_ns / NS_PER_S, self.plant.quaternion)
+        return self.field.measure(self.true_field)
+
+    def joint_torque(self, names: Sequence[str], efforts: Sequence[float]
+                     ) -> tuple[Vector3 | None, str]:
+        """The body torque of one joint_commands sample through the motor model, or
+        (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        if self.motors is None:
+            raise ConfigError(f'joint_commands need actuation motors, not {self.actuation}')
+        torque, fault, reason = self.motors.torque(names, efforts)
+        if fault is not None:
+            self.command_faults[fault] += 1
+        return torque, reason
+
+    def take_dipole(self, frame_id: str, dipole: Sequence[float]) -> tuple[Vector3 | None, str]:
+        """Hold the dipole m (A·m², body frame): its torque m × B_true (N·m) at the current
+        state, or (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        torque, fault, reason = dipole_torque(frame_id, self.body_frame, dipole,
+                                              self.true_field)
+        if fault is not None:
+            self.command_faults[fault] += 1
+        else:
+            x, y, z = dipole
+            self.dipole = (x, y, z)
+        return torque, reason
+
+    def held_torque(self) -> Vector3:
+        """realtime: the torque of the latest command at the current state (the dipole in
+        the current true field for ``magnetorquer``, else the latest torque)."""
+        if self.field is None:
+            return self.torque
+        torque, _, _ = dipole_torque(self.body_frame, self.body_frame, self.dipole,
+                                     self.true_field)
+        return self.torque if torque is None else torque
 
     def step(self, torque: tuple[float, float, float]) -> None:
         """Advance one sample period with the commanded body torque τ (N·m) held."""
