@@ -9,6 +9,11 @@ energy-conserving hold, watchdog) is :class:`msm_ros.servo.pipeline.ServoPipelin
 shell converts messages, wires parameters and publishes. With every stage off the sample
 stays 3 Python floats from Imu to wrench (benchmarks/latency.py, docs/performance.md).
 
+With ``actuation: magnetorquer`` it also subscribes ``imu/mag`` (sensor_msgs/MagneticField,
+T, sensor frame ``imu_frame_id``) and publishes ``magnetorquer/dipole``
+(geometry_msgs/Vector3Stamped, A·m², body frame, the IMU sample's stamp) before the wrench,
+which then carries m × B_measured (:mod:`msm_ros.servo.magnetorquer_stage`).
+
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) reports the state every
 ``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable) carries every
 parameter value as JSON (:func:`~msm_ros.servo.parameters.parameters_json`), published at
@@ -21,16 +26,16 @@ from __future__ import annotations
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, MagneticField
 from std_msgs.msg import String
 
 from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import imu_sample, set_wrench
+from msm_ros.nodes.conversions import imu_sample, set_stamp, set_wrench, stamp_to_ns
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.parameters import controller_specs, parameters_json
 from msm_ros.servo.pipeline import Action, ServoPipeline
@@ -68,6 +73,9 @@ class ControllerNode(Node):
         self.create_subscription(
             Imu, 'imu', self._on_imu, _qos(p['imu_qos_reliability'], p['imu_qos_depth']),
             event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible))
+        self._dipole = self.dipole_pub = None
+        if self.pipeline.magnetorquer is not None:
+            self._subscribe_field(p)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._record, self._subscribers = String(), 0
         self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
@@ -75,6 +83,33 @@ class ControllerNode(Node):
                           clock=self._steady)
         self._restart_watchdog()
         self._publish_parameters(set(p.values))
+
+    def _subscribe_field(self, p: ParameterSet) -> None:
+        """``actuation: magnetorquer``: imu/mag in (IMU QoS), magnetorquer/dipole out."""
+        self._dipole = Vector3Stamped()
+        self._dipole.header.frame_id = p['body_frame_id']
+        self.dipole_pub = self.create_publisher(
+            Vector3Stamped, 'magnetorquer/dipole',
+            _qos(p['wrench_qos_reliability'], p['wrench_qos_depth']))
+        self.create_subscription(MagneticField, 'imu/mag', self._on_field,
+                                 _qos(p['imu_qos_reliability'], p['imu_qos_depth']))
+
+    def _on_field(self, msg: MagneticField) -> None:
+        b = msg.magnetic_field
+        log = self.pipeline.on_field(stamp_to_ns(msg.header.stamp), msg.header.frame_id,
+                                     (b.x, b.y, b.z), now=time.monotonic())
+        if log is not None:
+            self.get_logger().warn(log)
+
+    def _publish_dipole(self, stamp_ns: int | None, dipole) -> None:
+        """The dipole (A·m², body frame) stamped ``stamp_ns`` (None: the same as last)."""
+        if self._dipole is None or dipole is None:
+            return
+        if stamp_ns is not None:
+            set_stamp(self._dipole.header.stamp, stamp_ns)
+            v = self._dipole.vector
+            v.x, v.y, v.z = dipole
+        self.dipole_pub.publish(self._dipole)
 
     def _configure(self, changed: set[str]) -> None:
         """Apply changed parameters at once (on every accepted set)."""
@@ -111,6 +146,8 @@ class ControllerNode(Node):
         reply = self.pipeline.on_sample(stamp, frame_id, omega, now=time.monotonic(),
                                         received_ns=received)
         action = reply.action
+        if action is not Action.REJECT:  # the dipole first: a lockstep simulator awaits it
+            self._publish_dipole(stamp if action is Action.PUBLISH else None, reply.dipole)
         if action is Action.PUBLISH:
             set_wrench(self._wrench, msg.header.stamp, reply.torque)
             self.wrench_pub.publish(self._wrench)
@@ -124,6 +161,7 @@ class ControllerNode(Node):
         self._announce()
         reply = self.pipeline.poll(time.monotonic())
         if reply is not None:
+            self._publish_dipole(self.get_clock().now().nanoseconds, reply.dipole)
             self._zero.header.stamp = self.get_clock().now().to_msg()
             self.wrench_pub.publish(self._zero)
             self.get_logger().warn(reply.log)

@@ -7,6 +7,12 @@ nodes together, and lets the graph read the final state and the controller's gai
 summary. The messages still cross DDS, exactly as between two processes. For separate
 processes run ``msm_simulator`` and ``msm_controller``.
 
+``--allocator`` adds ``msm_allocator`` to the loop (the simulator then takes
+``joint_commands``: ``actuation`` motors); ``--magnetorquer`` sets ``actuation``
+magnetorquer on both controller and simulator. The nodes share one command line, so
+``joints``, ``actuator_axes`` and ``actuator_limits`` under ``/**`` in a params file set
+allocator and simulated motors alike.
+
 The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor (its drain timer
 takes the queued messages every few ms, so the loop is not woken per logged message) and
 records every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the logger hears
@@ -28,6 +34,7 @@ from rclpy.parameter import Parameter
 from msm_ros.bag.errors import BagWriteError
 from msm_ros.config import default_params_file
 from msm_ros.nodes import runtime
+from msm_ros.nodes.allocator import AllocatorNode
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.logger import LoggerNode
 from msm_ros.nodes.simulator import SimulatorNode
@@ -51,6 +58,13 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                         help='MCAP file or bag directory to record to (default: '
                         'output/msm_graph_<UTC time>.mcap)')
     parser.add_argument('--no-record', action='store_true', help='do not start the logger')
+    actuation = parser.add_mutually_exclusive_group()
+    actuation.add_argument('--allocator', action='store_true',
+                           help='put msm_allocator in the loop: wrench → allocator → '
+                           'joint_commands → simulator (actuation motors)')
+    actuation.add_argument('--magnetorquer', action='store_true',
+                           help='drive the body with magnetorquers: controller and simulator '
+                           'actuation magnetorquer (imu/mag, magnetorquer/dipole)')
     return parser.parse_args(argv), ros_args
 
 
@@ -58,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     options, ros_args = _parse(sys.argv[1:] if argv is None else argv)
     params_file = options.params_file or default_params_file()
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
-    simulator = controller = logger = None
+    simulator = controller = logger = allocator = None
     status = 0
     executor = runtime.make_executor(events=True)  # see runtime
     try:
@@ -66,13 +80,19 @@ def main(argv: list[str] | None = None) -> int:
             bag = options.bag or Path('output') / time.strftime(
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
             logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
-        simulator = SimulatorNode(log_summary=False)
-        controller = ControllerNode()
+        simulator = SimulatorNode(log_summary=False, parameter_overrides=_actuation(
+            'motors' if options.allocator else 'magnetorquer' if options.magnetorquer else None))
+        controller = ControllerNode(parameter_overrides=_actuation(
+            'magnetorquer' if options.magnetorquer else None))
+        if options.allocator:
+            allocator = AllocatorNode()
         if logger is not None:
             executor.add_node(logger)
             runtime.spin_until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
         executor.add_node(simulator)
         executor.add_node(controller)
+        if allocator is not None:
+            executor.add_node(allocator)
         if runtime.spin(executor, simulator.finished) is None and logger is not None:
             _drain(executor, logger)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -87,13 +107,18 @@ def main(argv: list[str] | None = None) -> int:
                   f'{simulator.missed_replies} missed replies):\n{summary.format()}', flush=True)
             if options.summary_json is not None:
                 options.summary_json.write_text(json.dumps(simulator.report(summary), indent=2))
-        for node in (logger, controller, simulator):
+        for node in (logger, allocator, controller, simulator):
             if node is not None:
                 executor.remove_node(node)
                 node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
     return status
+
+
+def _actuation(value: str | None) -> list[Parameter]:
+    """The ``actuation`` override of a node (none: the params file and --ros-args decide)."""
+    return [] if value is None else [Parameter('actuation', value=value)]
 
 
 def _drain(executor: Executor, logger: LoggerNode, quiet: float = 0.3) -> None:

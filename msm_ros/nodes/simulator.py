@@ -4,6 +4,14 @@ Publishes ``imu`` (sensor_msgs/Imu: ω, rad/s, and attitude of the sensor frame)
 ``/clock`` (sim time). ``lockstep`` steps when the ``wrench`` carrying the stamp of the
 sample arrives (:mod:`msm_ros.servo.lockstep`), ``realtime`` on a wall-clock timer with the
 latest torque held. Body, gyro and actuator: :class:`msm_ros.servo.simulation.SimulatedBody`.
+
+``actuation`` (:mod:`msm_ros.servo.plant_actuation`) picks the command topic instead of
+``wrench``: ``motors`` takes ``joint_commands`` (sensor_msgs/JointState, ``effort`` per
+joint, through the simulator's own motor model), ``magnetorquer`` takes
+``magnetorquer/dipole`` (geometry_msgs/Vector3Stamped, A·m², body frame) and applies
+τ = m × B_true; it publishes the magnetometer sample on ``imu/mag``
+(sensor_msgs/MagneticField, T, sensor frame) just before each ``imu`` with the same stamp.
+Lockstep pairs either by stamp, as it pairs wrenches.
 """
 
 from __future__ import annotations
@@ -12,13 +20,13 @@ import json
 import math
 import time
 
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, JointState, MagneticField
 
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import imu_message, set_imu, set_stamp, stamp_to_ns
@@ -57,11 +65,31 @@ class SimulatorNode(Node):
         self._imu = imu_message(p['imu_frame_id'] or self.frame_id, p['gyro_noise_std'] ** 2)
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
-        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
+        self._subscribe_commands(p['actuation'])
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        pace = self._check_lockstep if self._lockstep else lambda: self._step(self.body.torque)
+        pace = self._check_lockstep if self._lockstep else lambda: self._step(
+            self.body.held_torque())
         self.pacing_timer = self.create_timer(self._pacing_period(), pace, clock=steady)
         self._publish_state()
+
+    def _subscribe_commands(self, actuation: str) -> None:
+        """What drives the body (``actuation``): ``wrench``; ``joint_commands`` (motors);
+        ``magnetorquer/dipole``, with the field sample published on ``imu/mag``."""
+        self.mag_pub = None
+        if actuation == 'motors':
+            self.create_subscription(JointState, 'joint_commands', self._on_joint_commands,
+                                     RELIABLE)
+        elif actuation == 'magnetorquer':
+            self.create_subscription(Vector3Stamped, 'magnetorquer/dipole', self._on_dipole,
+                                     RELIABLE)
+            self.mag_pub = self.create_publisher(MagneticField, 'imu/mag', RELIABLE)
+            self._mag = MagneticField()
+            self._mag.header.frame_id = self.params['imu_frame_id'] or self.frame_id
+            variance = self.params['mag_noise_std'] ** 2
+            self._mag.magnetic_field_covariance = [variance, 0.0, 0.0, 0.0, variance, 0.0,
+                                                   0.0, 0.0, variance]
+        else:
+            self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
 
     steps = property(lambda self: self.body.steps)
     missed_replies = property(lambda self: self.lockstep.missed)
@@ -79,6 +107,12 @@ class SimulatorNode(Node):
         """/clock and the gyro sample of the current state; its reply is awaited now."""
         set_stamp(self._clock_msg.clock, self.body.sim_ns)
         self._publish_clock()
+        field = self.body.measure_field()  # before imu: the controller pairs it with the next
+        if field is not None:
+            set_stamp(self._mag.header.stamp, self.body.sim_ns)
+            m = self._mag.magnetic_field
+            m.x, m.y, m.z = field
+            self.mag_pub.publish(self._mag)
         sample = self.body.measure()
         if sample is not None:
             set_imu(self._imu, sample.stamp_ns, sample.omega, sample.quaternion)
@@ -115,7 +149,28 @@ class SimulatorNode(Node):
     def report(self, summary: RunSummary) -> dict:
         """``summary`` plus the lockstep counters, as logged and written by msm_graph."""
         return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': self.missed_replies,
-                'stale_replies': self.lockstep.stale, 'rejected_frames': self.rejected_frames}
+                'stale_replies': self.lockstep.stale, 'rejected_frames': self.rejected_frames,
+                'rejected_commands': {fault.value: n
+                                      for fault, n in self.body.command_faults.items()}}
+
+    def _on_command(self, stamp_ns: int, torque: tuple[float, float, float] | None,
+                    reason: str) -> None:
+        """A joint_commands or dipole sample turned into its torque (None: refused)."""
+        if torque is None:
+            self.get_logger().warn(f'command rejected: {reason}', throttle_duration_sec=5.0)
+        elif not self._lockstep:
+            self.body.torque = torque
+        elif self.lockstep.reply(stamp_ns):
+            self._step(torque)
+
+    def _on_joint_commands(self, msg: JointState) -> None:
+        torque, reason = self.body.joint_torque(msg.name, msg.effort)
+        self._on_command(stamp_to_ns(msg.header.stamp), torque, reason)
+
+    def _on_dipole(self, msg: Vector3Stamped) -> None:
+        m = msg.vector
+        torque, reason = self.body.take_dipole(msg.header.frame_id, (m.x, m.y, m.z))
+        self._on_command(stamp_to_ns(msg.header.stamp), torque, reason)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         t = msg.wrench.torque
@@ -140,6 +195,8 @@ class SimulatorNode(Node):
             self.get_logger().info('waiting for a controller to answer on wrench')
         if poll in (Poll.RESEND, Poll.RESEND_AND_LOG):
             self._publish_clock()  # the very same first sample: the controller knows it
+            if self.mag_pub is not None:
+                self.mag_pub.publish(self._mag)
             self.imu_pub.publish(self._imu)
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:

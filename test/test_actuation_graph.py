@@ -1,0 +1,98 @@
+# SPDX-License-Identifier: Apache-2.0
+"""The three actuation modes through DDS: msm_graph with the allocator in the loop or with
+magnetorquers, and an actuator failing mid-run while the nodes spin."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+from msm_ros.nodes.allocator import AllocatorNode
+from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.runtime import spin_until
+from msm_ros.nodes.simulator import SimulatorNode
+
+pytestmark = pytest.mark.dds
+
+E = math.radians(30.0)
+PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
+           'actuator_axes': [math.cos(E), 0.0, -math.cos(E), 0.0,
+                             0.0, math.cos(E), 0.0, -math.cos(E),
+                             math.sin(E), math.sin(E), math.sin(E), math.sin(E)],
+           'actuator_limits': [10.0]}  # far above the case's 0.01 N·m: nothing saturates
+CASE_1 = {'inertia': [10.0, 5.0, 1.0]}
+
+
+def graph(tmp_path, name: str, *flags: str, params: dict | None = None,
+          **simulator) -> dict:
+    """Run ``msm_graph`` (module form: the working tree's) and return its summary."""
+    out = tmp_path / f'{name}.json'
+    args = [sys.executable, '-m', 'msm_ros.nodes.graph', '--no-record', '--summary-json',
+            str(out), *flags]
+    if params is not None:
+        path = tmp_path / f'{name}.yaml'
+        path.write_text(json.dumps({'/**': {'ros__parameters': params}}))  # YAML ⊃ JSON
+        args += ['--params-file', str(path)]
+    args.append('--ros-args')
+    for key, value in simulator.items():
+        args += ['-p', f'simulator:{key}:={value}']
+    result = subprocess.run(args, capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return json.loads(out.read_text())
+
+
+def test_case_1_through_the_allocator_reaches_the_wrench_paths_momentum(tmp_path):
+    """Paper case 1 (σ = (10, 5, 1) kg·m², 2kC' = 0.1 s, L(0) = (1, .1, .1) N·m·s), 300 s."""
+    params = {**CASE_1, 'gain': 0.1, 'initial_angular_momentum': [1.0, 0.1, 0.1],
+              'duration': 300.0}
+    wrench = graph(tmp_path, 'wrench', params=params)
+    motors = graph(tmp_path, 'motors', '--allocator', params={**params, **PYRAMID})
+    assert motors['steps'] == wrench['steps'] == 3000
+    assert motors['missed_replies'] == 0 and not any(motors['rejected_commands'].values())
+    assert abs(motors['momentum_norm'] - wrench['momentum_norm']) < 1e-9
+    assert motors['momentum_norm'] - 1.02 ** 0.5 > 0.02  # it did move: |L| grows (gain > 0)
+
+
+def test_magnetorquer_case_1_through_dds_converges_with_h_kept(tmp_path):
+    summary = graph(tmp_path, 'magnetorquer', '--magnetorquer', duration=1500.0)
+    assert summary['steps'] == 15000 and summary['missed_replies'] == 0
+    assert not any(summary['rejected_commands'].values())
+    assert summary['alignment_deg'] < 1.0  # t(1°) ≈ 1040 s (docs/actuation.md)
+    assert abs(summary['relative_energy_drift']) < 1e-4  # the zero-order-hold drift only
+
+
+def test_one_of_four_failing_mid_run_is_reallocated_and_the_loop_still_converges(context):
+    """The three nodes in one executor; wheel w2 fails at t = 200 s (``available`` set on
+    the running allocator), the run goes on to 800 s (t(1°) ≈ 508 s unfailed)."""
+    shared = [Parameter(name, value=value) for name, value in PYRAMID.items()]
+    simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
+        *shared, Parameter('actuation', value='motors'), Parameter('duration', value=800.0),
+        Parameter('inertia', value=[10.0, 5.0, 1.0])])
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('inertia', value=[10.0, 5.0, 1.0])])
+    allocator = AllocatorNode(context=context, parameter_overrides=shared)
+    executor = SingleThreadedExecutor(context=context)
+    for node in (simulator, controller, allocator):
+        executor.add_node(node)
+    try:
+        assert spin_until(executor, lambda: simulator.steps >= 2000, 120.0)
+        before = allocator.stage.last.commands.copy()
+        result = allocator.set_parameters([Parameter('available',
+                                                     value=[True, False, True, True])])[0]
+        assert result.successful, result.reason
+        assert spin_until(executor, simulator.finished.done, 300.0)
+    finally:
+        executor.shutdown()
+    after = allocator.stage.last
+    assert before[1] != 0.0 and after.commands[1] == 0.0 and after.unavailable == (1,)
+    np.testing.assert_allclose(after.delivered, after.requested, rtol=0.0, atol=1e-15)
+    summary = simulator.summary(0.1)
+    assert simulator.missed_replies == 0
+    assert summary.as_dict()['alignment_deg'] < 1.0
