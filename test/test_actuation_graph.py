@@ -96,3 +96,20 @@ def test_one_of_four_failing_mid_run_is_reallocated_and_the_loop_still_converges
     summary = simulator.summary(0.1)
     assert simulator.missed_replies == 0
     assert summary.as_dict()['alignment_deg'] < 1.0
+
+
+def test_a_recorded_magnetorquer_run_gets_its_dipole_and_field_plot(tmp_path):
+    bag = tmp_path / 'magnetorquer.mcap'
+    subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--magnetorquer', '--bag',
+                    str(bag), '--ros-args', '-p', 'simulator:duration:=20.0'],
+                   capture_output=True, text=True, timeout=300, cwd=tmp_path, check=True)
+    result = subprocess.run([sys.executable, '-m', 'msm_ros.apps.analyze', str(bag), '-o',
+                             str(tmp_path / 'out'), '--no-progress', '--no-csv'],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    assert summary['magnetorquer']['dipole_samples'] == summary['samples'] == 201
+    assert 1.0 < summary['magnetorquer']['peak_dipole_component'] < 100.0  # A·m², case 1
+    low, high = summary['magnetorquer']['field_norm_range_T']
+    assert 2.4e-5 < low <= high < 4.6e-5  # the LEO field of the defaults
+    assert (tmp_path / 'out' / 'magnetorquer.png').stat().st_size > 10_000

@@ -11,6 +11,9 @@ when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overri
 ``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
 damaged file, which is analysed as far as it could be read and flagged in the summary,
 and for a replay with mismatches, which the summary and the report name), 2 bad input.
+A magnetorquer run (``--dipole-topic`` and ``--field-topic`` in the bag) also gets
+magnetorquer.png (dipole and measured field against time) and a ``magnetorquer`` entry in
+the summary.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import numpy as np
 import yaml
 
 from msm_ros.bag.analysis import analyze, time_series
-from msm_ros.bag.cdr import IMU_TYPE
+from msm_ros.bag.cdr import IMU_TYPE, MAGNETIC_FIELD_TYPE, VECTOR3_STAMPED_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.config import default_params_file
@@ -108,6 +111,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--gain', type=float, default=None, help="the paper's 2kC', s")
     parser.add_argument('--imu-topic', default='/imu')
     parser.add_argument('--wrench-topic', default='/wrench')
+    parser.add_argument('--dipole-topic', default='/magnetorquer/dipole',
+                        help='magnetorquer runs: the dipole (plotted with --field-topic)')
+    parser.add_argument('--field-topic', default='/imu/mag')
     parser.add_argument('--tolerance-deg', type=float, default=1.0,
                         help='alignment below which the target axis counts as reached')
     parser.add_argument('--replay', action='store_true',
@@ -137,7 +143,8 @@ def run(options: argparse.Namespace) -> dict:
         raise BagError('no gain: give --gain or a params file that sets it')
     gain = float(gain)
     started = time.monotonic()
-    bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic],
+    bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic,
+                                        options.dipole_topic, options.field_topic],
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
@@ -171,12 +178,35 @@ def run(options: argparse.Namespace) -> dict:
         np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
+    magnetorquer = _magnetorquer(bag, options)
+    if magnetorquer is not None:
+        dipole, field = magnetorquer
+        norms = np.linalg.norm(field.vector, axis=1)
+        summary['magnetorquer'] = {
+            'dipole_samples': int(dipole.stamp_ns.size),
+            'peak_dipole_component': float(np.max(np.abs(dipole.vector), initial=0.0)),
+            'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
+            else None}
+        (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
     if not options.no_plots:
-        from msm_ros.bag.plots import plot_all
+        from msm_ros.bag.plots import plot_all, plot_magnetorquer
         outputs += plot_all(series, folder, law.target)
+        if magnetorquer is not None:
+            outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
+                                             folder / 'magnetorquer.png'))
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
+
+
+def _magnetorquer(bag, options: argparse.Namespace):
+    """(dipole, field) series of a magnetorquer run, or None when the bag has neither."""
+    try:
+        return (bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
+                            option='--dipole-topic'),
+                bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic'))
+    except MissingTopicError:
+        return None
 
 
 def _report(summary: dict) -> str:
@@ -210,6 +240,10 @@ def _report(summary: dict) -> str:
             m = r['first_mismatch']
             lines.append(f"replay: first mismatch at stamp {m['stamp_ns']} ns: recorded "
                          f"{m['recorded']} N·m, replayed {m['replayed']} N·m")
+    if 'magnetorquer' in summary:
+        m = summary['magnetorquer']
+        lines.append(f"magnetorquer: {m['dipole_samples']} dipoles, peak component "
+                     f"{m['peak_dipole_component']:.4g} A·m²")
     lines.append('wrote ' + ', '.join(summary['outputs']))
     return '\n'.join(lines)
 

@@ -1,6 +1,7 @@
-"""Vectorized decoding of sensor_msgs/Imu and geometry_msgs/WrenchStamped from CDR bytes.
+"""Vectorized decoding of sensor_msgs/Imu, geometry_msgs/WrenchStamped (and Vector3Stamped,
+sensor_msgs/MagneticField) from CDR bytes.
 
-Both types are a std_msgs/Header followed by float64 fields only. In XCDR1 (what rmw
+Each type is a std_msgs/Header followed by float64 fields only. In XCDR1 (what rmw
 writes, a 4-byte encapsulation header first) the body is: ``stamp.sec`` int32 at body
 offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a uint32 length (NUL included) at
 8 and its bytes at 12, then the float64 fields, aligned to 8 in the body. The frame_id
@@ -27,13 +28,18 @@ from numpy.typing import DTypeLike, NDArray
 from msm_ros.bag.errors import UnknownSchemaError
 from msm_ros.units import NS_PER_S
 
-__all__ = ['ImuSeries', 'WrenchSeries', 'Packed', 'gather', 'decode_imu',
-           'decode_wrench_stamped', 'decode_string', 'IMU_TYPE', 'WRENCH_TYPE',
-           'STRING_TYPE', 'BLOCK']
+__all__ = ['ImuSeries', 'WrenchSeries', 'VectorSeries', 'Packed', 'gather', 'decode_imu',
+           'decode_wrench_stamped', 'decode_vector3_stamped', 'decode_magnetic_field',
+           'decode_string', 'IMU_TYPE', 'WRENCH_TYPE', 'VECTOR3_STAMPED_TYPE',
+           'MAGNETIC_FIELD_TYPE', 'STRING_TYPE', 'BLOCK']
 
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
 STRING_TYPE = 'std_msgs/msg/String'
+#: The magnetorquer's dipole (A·m²) and the magnetometer's field (T): also a Header and
+#: float64 fields only.
+VECTOR3_STAMPED_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+MAGNETIC_FIELD_TYPE = 'sensor_msgs/msg/MagneticField'
 #: Messages decoded per block.
 BLOCK = 1 << 16
 _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
@@ -64,6 +70,16 @@ class WrenchSeries:
     stamp_ns: NDArray[np.int64]
     force: Array
     torque: Array
+    frame_ids: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class VectorSeries:
+    """N stamped 3-vectors: stamps (ns) and ``vector`` (N, 3), in the message's units
+    (Vector3Stamped: as published, e.g. a dipole in A·m²; MagneticField: T)."""
+
+    stamp_ns: NDArray[np.int64]
+    vector: Array
     frame_ids: tuple[str, ...]
 
 
@@ -174,6 +190,19 @@ def decode_wrench_stamped(payloads: Sequence[bytes] | Packed) -> WrenchSeries:
     """Decode serialized geometry_msgs/WrenchStamped messages (CDR, either byte order)."""
     stamps, v, frames = _decode(payloads, 6, {'f': (0, 3), 't': (3, 3)}, WRENCH_TYPE)
     return WrenchSeries(stamps, v['f'], v['t'], frames)
+
+
+def decode_vector3_stamped(payloads: Sequence[bytes] | Packed) -> VectorSeries:
+    """Decode serialized geometry_msgs/Vector3Stamped messages (CDR, either byte order)."""
+    stamps, v, frames = _decode(payloads, 3, {'v': (0, 3)}, VECTOR3_STAMPED_TYPE)
+    return VectorSeries(stamps, v['v'], frames)
+
+
+def decode_magnetic_field(payloads: Sequence[bytes] | Packed) -> VectorSeries:
+    """Decode serialized sensor_msgs/MagneticField messages (the field; the covariance,
+    9 doubles after it, is skipped)."""
+    stamps, v, frames = _decode(payloads, 12, {'b': (0, 3)}, MAGNETIC_FIELD_TYPE)
+    return VectorSeries(stamps, v['b'], frames)
 
 
 def decode_string(payload: bytes) -> str:

@@ -3,7 +3,8 @@
 :func:`plot_momentum` — L components against time (Figs 1, 3, 5, …);
 :func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
-:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time.
+:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
+:func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
 L(2), L(3) (minor) with their moments
 (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
@@ -21,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from msm_ros.bag.analysis import TimeSeries
+from msm_ros.bag.cdr import VectorSeries
 from msm_ros.physics.rigid_body import PrincipalAxis
 
 if TYPE_CHECKING:
@@ -29,7 +31,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power', 'envelope']
+           'plot_power', 'plot_magnetorquer', 'envelope']
 
 #: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
 BINS = 2000
@@ -130,6 +132,24 @@ def plot_power(series: TimeSeries, path: Path) -> Path:
     _line(ax, series.time, series.power)
     ax.set(xlabel='t [s]', ylabel='τ·ω [W]', title='Servo power (zero for eq. tau.servo.L)')
     ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_magnetorquer(start_stamp: float, dipole: VectorSeries, field: VectorSeries,
+                      path: Path) -> Path:
+    """The magnetorquer's dipole m (A·m², body frame) and the measured field B (µT, sensor
+    frame) against time since the first IMU sample (``start_stamp``, s)."""
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    for ax, series, scale, unit in ((top, dipole, 1.0, 'm [A·m²] (body frame)'),
+                                    (bottom, field, 1e6, 'B [µT] (sensor frame)')):
+        time = series.stamp_ns / 1e9 - start_stamp
+        for k, name in enumerate('xyz'):
+            _line(ax, time, series.vector[:, k] * scale, label=name)
+        ax.set(ylabel=unit)
+        ax.legend(fontsize='small')
+        ax.grid(alpha=0.3)
+    top.set(title='Magnetorquer: dipole m (τ = m × B) and measured field')
+    bottom.set(xlabel='t [s]')
     return _save(fig, path)
 
 

@@ -50,11 +50,16 @@ from numpy.typing import NDArray
 from msm_ros import compat
 from msm_ros.bag.cdr import (
     IMU_TYPE,
+    MAGNETIC_FIELD_TYPE,
+    VECTOR3_STAMPED_TYPE,
     WRENCH_TYPE,
     ImuSeries,
     Packed,
+    VectorSeries,
     WrenchSeries,
     decode_imu,
+    decode_magnetic_field,
+    decode_vector3_stamped,
     decode_wrench_stamped,
     gather,
 )
@@ -64,12 +69,14 @@ __all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH', 'STORAGES']
 
 #: progress(bytes_read, bytes_total)
 Progress = Callable[[int, int], None]
-Series = ImuSeries | WrenchSeries
-_S = TypeVar('_S', ImuSeries, WrenchSeries)
+Series = ImuSeries | WrenchSeries | VectorSeries
+_S = TypeVar('_S', ImuSeries, WrenchSeries, VectorSeries)
 #: Messages outside chunks decoded together.
 BATCH = 4096
 _DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
-                                               WRENCH_TYPE: decode_wrench_stamped}
+                                               WRENCH_TYPE: decode_wrench_stamped,
+                                               VECTOR3_STAMPED_TYPE: decode_vector3_stamped,
+                                               MAGNETIC_FIELD_TYPE: decode_magnetic_field}
 # A topic whose schema is one of these has CDR payloads of the type it names. '' is the
 # SQLite3 storage of rosbag2 before Iron (schema version 3), which stores no definitions
 # (the type name and serialization_format cdr say it all); MCAP Schema records have one.
@@ -173,6 +180,11 @@ class Bag:
     def wrench(self, name: str = '/wrench', *, option: str = '') -> WrenchSeries:
         """The decoded geometry_msgs/WrenchStamped messages of ``name`` (raises as :meth:`imu`)."""
         return self._series(name, WRENCH_TYPE, option, WrenchSeries)
+
+    def vectors(self, name: str, type_name: str, *, option: str = '') -> VectorSeries:
+        """The decoded Vector3Stamped or MagneticField messages of ``name`` (raises as
+        :meth:`imu`)."""
+        return self._series(name, type_name, option, VectorSeries)
 
     def describe(self) -> str:
         return ', '.join(map(str, self.paths))

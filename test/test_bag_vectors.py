@@ -1,0 +1,45 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Decoding the magnetorquer's topics from CDR: geometry_msgs/Vector3Stamped (the dipole) and
+sensor_msgs/MagneticField (the field), as rclpy serializes them."""
+
+from __future__ import annotations
+
+import pytest
+from geometry_msgs.msg import Vector3Stamped
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import MagneticField
+
+from msm_ros.bag.cdr import decode_magnetic_field, decode_vector3_stamped
+from msm_ros.bag.errors import UnknownSchemaError
+from msm_ros.nodes.conversions import stamp_from_ns
+
+
+def dipole(stamp_ns: int, frame: str, values) -> bytes:
+    msg = Vector3Stamped()
+    msg.header.stamp, msg.header.frame_id = stamp_from_ns(stamp_ns), frame
+    msg.vector.x, msg.vector.y, msg.vector.z = values
+    return serialize_message(msg)
+
+
+def test_vector3_stamped_decodes_stamps_vectors_and_frames_of_any_frame_id_length():
+    payloads = [dipole(10**9 * k + 7, 'body' if k % 2 else 'base_link', (k, -2.5 * k, 1e-3))
+                for k in range(5)]
+    series = decode_vector3_stamped(payloads)
+    assert series.stamp_ns.tolist() == [10**9 * k + 7 for k in range(5)]
+    assert series.vector[:, 1].tolist() == [-2.5 * k for k in range(5)]
+    assert series.frame_ids == ('base_link', 'body')
+
+
+def test_magnetic_field_decodes_the_field_and_skips_the_covariance():
+    msg = MagneticField()
+    msg.header.stamp, msg.header.frame_id = stamp_from_ns(42), 'imu_link'
+    msg.magnetic_field.x, msg.magnetic_field.y, msg.magnetic_field.z = 2e-5, -1e-5, 3e-5
+    msg.magnetic_field_covariance = [1e-14] * 9
+    series = decode_magnetic_field([serialize_message(msg)])
+    assert series.stamp_ns.tolist() == [42] and series.frame_ids == ('imu_link',)
+    assert series.vector.tolist() == [[2e-5, -1e-5, 3e-5]]
+
+
+def test_a_message_of_another_layout_is_refused_naming_the_type():
+    with pytest.raises(UnknownSchemaError, match='MagneticField'):
+        decode_magnetic_field([dipole(1, 'body', (1.0, 2.0, 3.0))])
