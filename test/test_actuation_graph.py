@@ -113,3 +113,26 @@ def test_a_recorded_magnetorquer_run_gets_its_dipole_and_field_plot(tmp_path):
     low, high = summary['magnetorquer']['field_norm_range_T']
     assert 2.4e-5 < low <= high < 4.6e-5  # the LEO field of the defaults
     assert (tmp_path / 'out' / 'magnetorquer.png').stat().st_size > 10_000
+
+
+def test_a_recorded_allocator_run_reports_commands_and_their_saturation(tmp_path):
+    """Limits of 5e-4 units, about half the case's peak command: the common factor saturates."""
+    bag = tmp_path / 'motors.mcap'
+    params = tmp_path / 'limits.yaml'
+    params.write_text(json.dumps({'/**': {'ros__parameters': {
+        **CASE_1, **PYRAMID, 'actuator_limits': [5e-4]}}}))
+    subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--allocator', '--bag',
+                    str(bag), '--params-file', str(params), '--ros-args', '-p',
+                    'simulator:duration:=20.0', '-p', 'msm_controller:gain:=0.1'],
+                   capture_output=True, text=True, timeout=300, cwd=tmp_path, check=True)
+    result = subprocess.run([sys.executable, '-m', 'msm_ros.apps.analyze', str(bag), '-o',
+                             str(tmp_path / 'out'), '--no-progress', '--no-csv',
+                             '--params-file', str(params), '--gain', '0.1'],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    motors = json.loads((tmp_path / 'out' / 'summary.json').read_text())['motors']
+    assert motors['joints'] == PYRAMID['joints'] and motors['samples'] == 201
+    assert motors['peak_utilisation'] == pytest.approx(1.0, abs=1e-12)  # never above
+    assert 0 < motors['saturated_samples'] < 201
+    assert max(motors['peak_command']) <= 5e-4
+    assert (tmp_path / 'out' / 'motors.png').stat().st_size > 10_000

@@ -1,15 +1,15 @@
 # SPDX-License-Identifier: Apache-2.0
-"""Decoding the magnetorquer's topics from CDR: geometry_msgs/Vector3Stamped (the dipole) and
-sensor_msgs/MagneticField (the field), as rclpy serializes them."""
+"""Decoding the actuation topics from CDR as rclpy serializes them: geometry_msgs/Vector3Stamped
+(the dipole), sensor_msgs/MagneticField (the field), sensor_msgs/JointState (the commands)."""
 
 from __future__ import annotations
 
 import pytest
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
-from sensor_msgs.msg import MagneticField
+from sensor_msgs.msg import JointState, MagneticField
 
-from msm_ros.bag.cdr import decode_magnetic_field, decode_vector3_stamped
+from msm_ros.bag.cdr import decode_joint_state, decode_magnetic_field, decode_vector3_stamped
 from msm_ros.bag.errors import UnknownSchemaError
 from msm_ros.nodes.conversions import stamp_from_ns
 
@@ -43,3 +43,24 @@ def test_magnetic_field_decodes_the_field_and_skips_the_covariance():
 def test_a_message_of_another_layout_is_refused_naming_the_type():
     with pytest.raises(UnknownSchemaError, match='MagneticField'):
         decode_magnetic_field([dipole(1, 'body', (1.0, 2.0, 3.0))])
+
+
+def joints(stamp_ns: int, names, effort, position=()) -> bytes:
+    msg = JointState()
+    msg.header.stamp, msg.header.frame_id = stamp_from_ns(stamp_ns), 'body'
+    msg.name, msg.effort, msg.position = list(names), list(effort), list(position)
+    return serialize_message(msg)
+
+
+def test_joint_state_decodes_names_and_efforts_whatever_comes_before_them():
+    names = ('w1', 'wheel_two', 'w3')
+    payloads = [joints(5, names, (0.1, -0.2, 0.3)),
+                joints(6, names, (1e-3, 0.0, -1e-3), position=(1.0, 2.0, 3.0))]
+    series = decode_joint_state(payloads)
+    assert series.names == names and series.stamp_ns.tolist() == [5, 6]
+    assert series.effort.tolist() == [[0.1, -0.2, 0.3], [1e-3, 0.0, -1e-3]]
+
+
+def test_joint_state_of_another_joint_set_on_the_same_topic_is_refused():
+    with pytest.raises(UnknownSchemaError, match=r"joints \['a'\]"):
+        decode_joint_state([joints(1, ('w1', 'w2'), (0.1, 0.2)), joints(2, ('a',), (0.1,))])

@@ -13,7 +13,9 @@ damaged file, which is analysed as far as it could be read and flagged in the su
 and for a replay with mismatches, which the summary and the report name), 2 bad input.
 A magnetorquer run (``--dipole-topic`` and ``--field-topic`` in the bag) also gets
 magnetorquer.png (dipole and measured field against time) and a ``magnetorquer`` entry in
-the summary.
+the summary; an allocator run (``--joints-topic``) motors.png (commands per joint and, with
+``--actuator-limits`` or ``actuator_limits`` in the params file, their utilisation) and a
+``motors`` entry (peak commands, peak utilisation, saturated samples).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from msm_ros.bag.analysis import analyze, time_series
+from msm_ros.bag.analysis import analyze, time_series, utilisation
 from msm_ros.bag.cdr import IMU_TYPE, MAGNETIC_FIELD_TYPE, VECTOR3_STAMPED_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
@@ -114,6 +116,11 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--dipole-topic', default='/magnetorquer/dipole',
                         help='magnetorquer runs: the dipole (plotted with --field-topic)')
     parser.add_argument('--field-topic', default='/imu/mag')
+    parser.add_argument('--joints-topic', default='/joint_commands',
+                        help='allocator runs: the commands per joint (sensor_msgs/JointState)')
+    parser.add_argument('--actuator-limits', type=float, nargs='+', default=None,
+                        help='bounds on |command| for the utilisation (default: '
+                        'actuator_limits of the params file, if any)')
     parser.add_argument('--tolerance-deg', type=float, default=1.0,
                         help='alignment below which the target axis counts as reached')
     parser.add_argument('--replay', action='store_true',
@@ -144,7 +151,8 @@ def run(options: argparse.Namespace) -> dict:
     gain = float(gain)
     started = time.monotonic()
     bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic,
-                                        options.dipole_topic, options.field_topic],
+                                        options.dipole_topic, options.field_topic,
+                                        options.joints_topic],
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
@@ -169,6 +177,7 @@ def run(options: argparse.Namespace) -> dict:
             imu, wrench, parameters=controller_parameters_from_file(params_file),
             records=recorded_parameters(bag.paths), overrides=flags,
             imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns).as_dict()
+    motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
     folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
@@ -178,19 +187,12 @@ def run(options: argparse.Namespace) -> dict:
         np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
-    magnetorquer = _magnetorquer(bag, options)
-    if magnetorquer is not None:
-        dipole, field = magnetorquer
-        norms = np.linalg.norm(field.vector, axis=1)
-        summary['magnetorquer'] = {
-            'dipole_samples': int(dipole.stamp_ns.size),
-            'peak_dipole_component': float(np.max(np.abs(dipole.vector), initial=0.0)),
-            'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
-            else None}
-        (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
     if not options.no_plots:
-        from msm_ros.bag.plots import plot_all, plot_magnetorquer
+        from msm_ros.bag.plots import plot_all, plot_magnetorquer, plot_motors
         outputs += plot_all(series, folder, law.target)
+        if motors is not None:
+            outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png',
+                                       limits))
         if magnetorquer is not None:
             outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
                                              folder / 'magnetorquer.png'))
@@ -199,12 +201,40 @@ def run(options: argparse.Namespace) -> dict:
     return summary
 
 
-def _magnetorquer(bag, options: argparse.Namespace):
-    """(dipole, field) series of a magnetorquer run, or None when the bag has neither."""
+def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dict):
+    """The allocator's commands (with the actuator limits, if known) and the magnetorquer's
+    dipole and field, each None when the bag has no such run; their figures go into
+    ``summary``."""
+    motors = _optional(lambda: bag.joints(options.joints_topic, option='--joints-topic'))
+    limits = options.actuator_limits or _first(_sections(params_file),
+                                               ['actuator_limits']).get('actuator_limits')
+    if motors is not None:
+        peak = None if limits is None else utilisation(motors, limits)
+        summary['motors'] = {
+            'joints': list(motors.names), 'samples': int(motors.stamp_ns.size),
+            'peak_command': np.max(np.abs(motors.effort), axis=0, initial=0.0).tolist(),
+            'actuator_limits': limits,
+            'peak_utilisation': None if peak is None else float(np.max(peak, initial=0.0)),
+            'saturated_samples': None if peak is None
+            else int(np.count_nonzero(peak >= 1.0 - 1e-9))}
+    magnetorquer = _optional(lambda: (
+        bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE, option='--dipole-topic'),
+        bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic')))
+    if magnetorquer is not None:
+        dipole, field = magnetorquer
+        norms = np.linalg.norm(field.vector, axis=1)
+        summary['magnetorquer'] = {
+            'dipole_samples': int(dipole.stamp_ns.size),
+            'peak_dipole_component': float(np.max(np.abs(dipole.vector), initial=0.0)),
+            'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
+            else None}
+    return motors, limits, magnetorquer
+
+
+def _optional(read):
+    """``read()``, or None when the bag does not have the topic (a mode not run)."""
     try:
-        return (bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
-                            option='--dipole-topic'),
-                bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic'))
+        return read()
     except MissingTopicError:
         return None
 
@@ -240,6 +270,12 @@ def _report(summary: dict) -> str:
             m = r['first_mismatch']
             lines.append(f"replay: first mismatch at stamp {m['stamp_ns']} ns: recorded "
                          f"{m['recorded']} N·m, replayed {m['replayed']} N·m")
+    if 'motors' in summary:
+        m = summary['motors']
+        saturated = ('' if m['saturated_samples'] is None else
+                     f", peak utilisation {m['peak_utilisation']:.4g}, "
+                     f"{m['saturated_samples']} saturated")
+        lines.append(f"motors: {m['samples']} commands to {', '.join(m['joints'])}{saturated}")
     if 'magnetorquer' in summary:
         m = summary['magnetorquer']
         lines.append(f"magnetorquer: {m['dipole_samples']} dipoles, peak component "

@@ -21,19 +21,20 @@ field and CSV column users read
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.bag.cdr import ImuSeries, WrenchSeries
+from msm_ros.bag.cdr import ImuSeries, JointSeries, WrenchSeries
 from msm_ros.physics.convergence import casimir_deficit, fit_decay, settling_time
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.units import NS_PER_S
 
-__all__ = ['TimeSeries', 'Analysis', 'time_series', 'analyze', 'match_stamps']
+__all__ = ['TimeSeries', 'Analysis', 'time_series', 'analyze', 'match_stamps', 'utilisation']
 
 Array = NDArray[np.float64]
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
@@ -182,3 +183,11 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
         final_relative_energy_drift=float(series.relative_energy_drift[-1]),
         max_abs_power=float(np.max(np.abs(power))) if power.size else None,
         torque_samples=int(power.size))
+
+
+def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
+    """max_i |u_i|/ℓ_i per sample of the allocator's commands: 1 where its common factor
+    saturated the sample (one limit, or one per joint)."""
+    bounds = np.broadcast_to(np.asarray(limits, dtype=float), (len(commands.names),))
+    peak: Array = np.max(np.abs(commands.effort) / bounds, axis=1, initial=0.0)
+    return peak

@@ -18,6 +18,7 @@ index arrays however many messages are decoded at once.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -30,8 +31,9 @@ from msm_ros.units import NS_PER_S
 
 __all__ = ['ImuSeries', 'WrenchSeries', 'VectorSeries', 'Packed', 'gather', 'decode_imu',
            'decode_wrench_stamped', 'decode_vector3_stamped', 'decode_magnetic_field',
-           'decode_string', 'IMU_TYPE', 'WRENCH_TYPE', 'VECTOR3_STAMPED_TYPE',
-           'MAGNETIC_FIELD_TYPE', 'STRING_TYPE', 'BLOCK']
+           'JointSeries', 'decode_joint_state', 'decode_string', 'IMU_TYPE', 'WRENCH_TYPE',
+           'VECTOR3_STAMPED_TYPE', 'MAGNETIC_FIELD_TYPE', 'JOINT_STATE_TYPE', 'STRING_TYPE',
+           'BLOCK']
 
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
@@ -40,6 +42,9 @@ STRING_TYPE = 'std_msgs/msg/String'
 #: float64 fields only.
 VECTOR3_STAMPED_TYPE = 'geometry_msgs/msg/Vector3Stamped'
 MAGNETIC_FIELD_TYPE = 'sensor_msgs/msg/MagneticField'
+#: The allocator's joint_commands (``effort`` = the commands): variable length, parsed per
+#: message (:func:`decode_joint_state`).
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 #: Messages decoded per block.
 BLOCK = 1 << 16
 _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
@@ -80,6 +85,17 @@ class VectorSeries:
 
     stamp_ns: NDArray[np.int64]
     vector: Array
+    frame_ids: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class JointSeries:
+    """N JointState messages of the same joints: stamps (ns), the joint ``names`` and
+    ``effort`` (N, joints), in the joints' command units."""
+
+    stamp_ns: NDArray[np.int64]
+    names: tuple[str, ...]
+    effort: Array
     frame_ids: tuple[str, ...]
 
 
@@ -203,6 +219,69 @@ def decode_magnetic_field(payloads: Sequence[bytes] | Packed) -> VectorSeries:
     9 doubles after it, is skipped)."""
     stamps, v, frames = _decode(payloads, 12, {'b': (0, 3)}, MAGNETIC_FIELD_TYPE)
     return VectorSeries(stamps, v['b'], frames)
+
+
+class _Cursor:
+    """Sequential XCDR1 reads from one message body (alignment relative to the body)."""
+
+    def __init__(self, message: bytes, type_name: str) -> None:
+        if len(message) < _HEAD:
+            raise UnknownSchemaError(f'{type_name}: {len(message)} bytes, fewer than {_HEAD}')
+        self.body, self.at, self.type_name = memoryview(message)[4:], 0, type_name
+        self.order = '<' if message[1] & _LITTLE else '>'
+
+    def read(self, code: str, size: int, count: int = 1) -> tuple[Any, ...]:
+        self.at = (self.at + size - 1) // size * size if count else self.at
+        end = self.at + size * count
+        if end > len(self.body):
+            raise UnknownSchemaError(f'{self.type_name}: a message ends inside a field')
+        values = struct.unpack_from(f'{self.order}{count}{code}', self.body, self.at)
+        self.at = end
+        return values
+
+    def string(self) -> str:
+        (size,) = self.read('I', 4)
+        if size < 1 or self.at + size > len(self.body):
+            raise UnknownSchemaError(f'{self.type_name}: a string of {size} bytes does not fit')
+        text = bytes(self.body[self.at:self.at + size - 1]).decode('utf-8', 'replace')
+        self.at += size
+        return text
+
+
+def decode_joint_state(payloads: Sequence[bytes] | Packed) -> JointSeries:
+    """Decode serialized sensor_msgs/JointState messages: stamp, names and efforts.
+
+    Raises:
+        UnknownSchemaError: a message that does not parse as JointState, or whose names
+            differ from the first message's (another joint set on the same topic).
+    """
+    packed = payloads if isinstance(payloads, Packed) else Packed.of(payloads)
+    stamps: list[int] = []
+    efforts: list[tuple[float, ...]] = []
+    frames: set[str] = set()
+    names: tuple[str, ...] | None = None
+    for start, length in zip(packed.start.tolist(), packed.length.tolist(), strict=True):
+        cursor = _Cursor(packed.buffer[start:start + length], JOINT_STATE_TYPE)
+        sec, nanosec = cursor.read('i', 4)[0], cursor.read('I', 4)[0]
+        frames.add(cursor.string())
+        (count,) = cursor.read('I', 4)
+        these = tuple(cursor.string() for _ in range(count))
+        for _ in range(2):  # position, velocity
+            (n,) = cursor.read('I', 4)
+            cursor.read('d', 8, n)
+        (n,) = cursor.read('I', 4)
+        effort = cursor.read('d', 8, n)
+        if names is None:
+            names = these
+        if these != names or n != len(names):
+            raise UnknownSchemaError(f'{JOINT_STATE_TYPE}: message {packed.first + len(stamps)}'
+                                     f' has joints {list(these)} and {n} efforts, not the '
+                                     f'{list(names)} of the first')
+        stamps.append(sec * NS_PER_S + nanosec)
+        efforts.append(effort)
+    return JointSeries(np.array(stamps, dtype=np.int64), names or (),
+                       np.array(efforts, dtype=float).reshape(len(stamps), len(names or ())),
+                       tuple(sorted(frames)))
 
 
 def decode_string(payload: bytes) -> str:

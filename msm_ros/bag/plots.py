@@ -4,7 +4,8 @@
 :func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
 :func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
-:func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run.
+:func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run;
+:func:`plot_motors` — the allocator's commands and their utilisation.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
 L(2), L(3) (minor) with their moments
 (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
@@ -12,6 +13,7 @@ L(2), L(3) (minor) with their moments
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -21,8 +23,8 @@ matplotlib.use('Agg')  # before pyplot is imported
 import matplotlib.pyplot as plt
 import numpy as np
 
-from msm_ros.bag.analysis import TimeSeries
-from msm_ros.bag.cdr import VectorSeries
+from msm_ros.bag.analysis import TimeSeries, utilisation
+from msm_ros.bag.cdr import JointSeries, VectorSeries
 from msm_ros.physics.rigid_body import PrincipalAxis
 
 if TYPE_CHECKING:
@@ -31,7 +33,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power', 'plot_magnetorquer', 'envelope']
+           'plot_power', 'plot_magnetorquer', 'plot_motors', 'envelope']
 
 #: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
 BINS = 2000
@@ -150,6 +152,32 @@ def plot_magnetorquer(start_stamp: float, dipole: VectorSeries, field: VectorSer
         ax.grid(alpha=0.3)
     top.set(title='Magnetorquer: dipole m (τ = m × B) and measured field')
     bottom.set(xlabel='t [s]')
+    return _save(fig, path)
+
+
+def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
+                limits: Sequence[float] | None = None) -> Path:
+    """The allocator's commands per joint against time since the first IMU sample, and
+    with the actuator limits known the utilisation max_i |u_i|/ℓ_i (1 = saturated)."""
+    rows = 1 if limits is None else 2
+    fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 2.5 + 2.5 * rows),
+                             squeeze=False)
+    time = commands.stamp_ns / 1e9 - start_stamp
+    top = axes[0, 0]
+    for k, name in enumerate(commands.names):
+        _line(top, time, commands.effort[:, k], label=name)
+    top.set(ylabel='command (units of actuator_axes)', title='Actuator commands '
+            '(joint_commands effort)')
+    top.legend(fontsize='small')
+    if limits is not None:
+        bottom = axes[1, 0]
+        _line(bottom, time, utilisation(commands, limits))
+        bottom.axhline(1.0, color='gray', linestyle='--', label='saturated (common factor)')
+        bottom.set(ylabel='max |u_i|/ℓ_i', ylim=(0.0, 1.1))
+        bottom.legend(fontsize='small')
+    axes[-1, 0].set(xlabel='t [s]')
+    for ax in axes[:, 0]:
+        ax.grid(alpha=0.3)
     return _save(fig, path)
 
 

@@ -50,14 +50,17 @@ from numpy.typing import NDArray
 from msm_ros import compat
 from msm_ros.bag.cdr import (
     IMU_TYPE,
+    JOINT_STATE_TYPE,
     MAGNETIC_FIELD_TYPE,
     VECTOR3_STAMPED_TYPE,
     WRENCH_TYPE,
     ImuSeries,
+    JointSeries,
     Packed,
     VectorSeries,
     WrenchSeries,
     decode_imu,
+    decode_joint_state,
     decode_magnetic_field,
     decode_vector3_stamped,
     decode_wrench_stamped,
@@ -69,14 +72,17 @@ __all__ = ['Bag', 'TopicData', 'read_bag', 'bag_files', 'BATCH', 'STORAGES']
 
 #: progress(bytes_read, bytes_total)
 Progress = Callable[[int, int], None]
-Series = ImuSeries | WrenchSeries | VectorSeries
-_S = TypeVar('_S', ImuSeries, WrenchSeries, VectorSeries)
+Series = ImuSeries | WrenchSeries | VectorSeries | JointSeries
+_S = TypeVar('_S', ImuSeries, WrenchSeries, VectorSeries, JointSeries)
 #: Messages outside chunks decoded together.
 BATCH = 4096
 _DECODERS: dict[str, Callable[..., Series]] = {IMU_TYPE: decode_imu,
                                                WRENCH_TYPE: decode_wrench_stamped,
                                                VECTOR3_STAMPED_TYPE: decode_vector3_stamped,
-                                               MAGNETIC_FIELD_TYPE: decode_magnetic_field}
+                                               MAGNETIC_FIELD_TYPE: decode_magnetic_field,
+                                               JOINT_STATE_TYPE: decode_joint_state}
+#: Series fields that are one value per topic, not per message (checked equal per block).
+_CONSTANT_FIELDS = ('names',)
 # A topic whose schema is one of these has CDR payloads of the type it names. '' is the
 # SQLite3 storage of rosbag2 before Iron (schema version 3), which stores no definitions
 # (the type name and serialization_format cdr say it all); MCAP Schema records have one.
@@ -185,6 +191,10 @@ class Bag:
         """The decoded Vector3Stamped or MagneticField messages of ``name`` (raises as
         :meth:`imu`)."""
         return self._series(name, type_name, option, VectorSeries)
+
+    def joints(self, name: str, *, option: str = '') -> JointSeries:
+        """The decoded sensor_msgs/JointState messages of ``name`` (raises as :meth:`imu`)."""
+        return self._series(name, JOINT_STATE_TYPE, option, JointSeries)
 
     def describe(self) -> str:
         return ', '.join(map(str, self.paths))
@@ -384,6 +394,7 @@ class _Columns:
         self.capacity = expected
         self.arrays: dict[str, NDArray[Any]] = {'log_time_ns': np.empty(expected, np.int64)}
         self.frames: set[str] = set()
+        self.constants: dict[str, Any] = {}
         self.kind: type | None = None
         self.pending: list[bytes] = []  # messages outside chunks, not yet decoded
         self.pending_times: list[int] = []
@@ -412,6 +423,7 @@ class _Columns:
         if self.decoder is not None and self.data.error is None:
             try:
                 series = self.decoder(packed)
+                self._constants(series, packed.first)
             except UnknownSchemaError as err:  # the topic does not decode: say so when asked
                 self.data.error = err
                 self.arrays = {'log_time_ns': self.arrays['log_time_ns']}
@@ -419,7 +431,7 @@ class _Columns:
                 self.kind = type(series)
                 self.frames.update(series.frame_ids)
                 columns.update((f.name, getattr(series, f.name)) for f in fields(series)
-                               if f.name != 'frame_ids')
+                               if f.name != 'frame_ids' and f.name not in _CONSTANT_FIELDS)
         end = self.count + log_time.size
         if end > self.capacity:
             self._resize(max(end, self.capacity * 3 // 2))
@@ -428,6 +440,16 @@ class _Columns:
                 self.arrays[name] = np.empty((self.capacity, *values.shape[1:]), values.dtype)
             self.arrays[name][self.count:end] = values
         self.count = end
+
+    def _constants(self, series: Series, first: int) -> None:
+        for name in _CONSTANT_FIELDS:
+            value = getattr(series, name, None)
+            if value is None or not series.stamp_ns.size:
+                continue
+            known = self.constants.setdefault(name, value)
+            if known != value:
+                raise UnknownSchemaError(f'{self.data.topic}: {name} change from '
+                                         f'{list(known)} to {list(value)} at message {first}')
 
     def _resize(self, capacity: int) -> None:
         for array in self.arrays.values():  # no views of them exist
@@ -444,7 +466,8 @@ class _Columns:
         if self.kind is None:
             self.data.series = self.decoder([])
         else:
-            self.data.series = self.kind(**self.arrays, frame_ids=tuple(sorted(self.frames)))
+            self.data.series = self.kind(**self.arrays, **self.constants,
+                                         frame_ids=tuple(sorted(self.frames)))
         self.arrays = {}
 
 
