@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Actuation costs, measured in one run: allocation per sample, and lockstep steps/s with the
+allocator in the loop against without.
+
+* ``allocation_us``: the allocator node's per-wrench core (:class:`AllocationStage`
+  ``on_wrench``: checks, minimum-norm allocation over 4 wheels on a pyramid with the cached
+  pseudo-inverse, common-factor saturation, the diagnostics window), µs per sample, median
+  of ``--trials`` timings of ``--samples`` calls; also the bare ``Allocator.allocate``.
+* ``lockstep``: msm_graph's composition (one EventsExecutor) for ``--steps`` lockstep steps,
+  simulator + controller (``wrench``) against simulator + controller + allocator
+  (``--allocator``: wrench → allocator → joint_commands → simulator), alternating the two in
+  each trial; steps/s counted from the first reply (discovery excluded), medians over the
+  trials, and the ratio with ÷ without of each trial.
+
+    python benchmarks/actuation.py [--samples 20000] [--steps 3000] [--trials 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+import rclpy
+from rclpy.parameter import Parameter
+
+from harness import emit, isolate_dds
+from msm_ros.servo.allocation import ActuatorSet, Allocator
+from msm_ros.servo.allocation_stage import AllocationStage
+from msm_ros.servo.parameters import allocator_specs, parse_parameters
+
+E = math.radians(30.0)
+PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
+           'actuator_axes': [math.cos(E), 0.0, -math.cos(E), 0.0, 0.0, math.cos(E), 0.0,
+                             -math.cos(E), math.sin(E), math.sin(E), math.sin(E), math.sin(E)],
+           'actuator_limits': [10.0]}
+
+
+def allocation_us(samples: int, trials: int) -> dict[str, float]:
+    stage = AllocationStage(parse_parameters(allocator_specs(), PYRAMID))
+    allocator = Allocator(ActuatorSet.from_values(np.reshape(PYRAMID['actuator_axes'], (3, 4)),
+                                                  10.0))
+    torques = [tuple(t) for t in np.random.default_rng(0).normal(scale=1e-3,
+                                                                 size=(samples, 3)).tolist()]
+    timings: dict[str, list[float]] = {'stage': [], 'allocate': []}
+    for _ in range(trials):
+        start = time.perf_counter()
+        for torque in torques:
+            stage.on_wrench('body', torque, now=0.0)
+        timings['stage'].append((time.perf_counter() - start) / samples * 1e6)
+        start = time.perf_counter()
+        for torque in torques:
+            allocator.allocate(torque)
+        timings['allocate'].append((time.perf_counter() - start) / samples * 1e6)
+    return {name: statistics.median(values) for name, values in timings.items()}
+
+
+def lockstep_rate(steps: int, allocator: bool) -> float:
+    """Steps/s of one in-process lockstep run (msm_graph's composition)."""
+    from msm_ros.nodes import runtime
+    from msm_ros.nodes.allocator import AllocatorNode
+    from msm_ros.nodes.controller import ControllerNode
+    from msm_ros.nodes.simulator import SimulatorNode
+    rclpy.init()
+    shared = [Parameter(name, value=value) for name, value in PYRAMID.items()]
+    simulator = SimulatorNode(log_summary=False, parameter_overrides=[
+        *shared, Parameter('duration', value=steps * 0.1 + 1.0),
+        Parameter('actuation', value='motors' if allocator else 'wrench')])
+    nodes = [simulator, ControllerNode()]
+    if allocator:
+        nodes.append(AllocatorNode(parameter_overrides=shared))
+    executor = runtime.make_executor(events=True)
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        runtime.spin_until(executor, lambda: simulator.steps >= 1, 30.0)
+        first, start = simulator.steps, time.perf_counter()
+        runtime.spin_until(executor, lambda: simulator.steps >= first + steps, 600.0)
+        return (simulator.steps - first) / (time.perf_counter() - start)
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--samples', type=int, default=20000)
+    parser.add_argument('--steps', type=int, default=3000)
+    parser.add_argument('--trials', type=int, default=3)
+    options = parser.parse_args()
+    isolate_dds()
+    cost = allocation_us(options.samples, options.trials)
+    rates: dict[str, list[float]] = {'wrench': [], 'allocator': []}
+    for _ in range(options.trials):
+        for mode in rates:
+            rates[mode].append(lockstep_rate(options.steps, mode == 'allocator'))
+    ratios = [a / w for w, a in zip(rates['wrench'], rates['allocator'], strict=True)]
+    emit('actuation', allocation_us=cost['stage'], allocate_us=cost['allocate'],
+         lockstep_steps_per_s=statistics.median(rates['wrench']),
+         allocator_steps_per_s=statistics.median(rates['allocator']),
+         allocator_ratio=statistics.median(ratios),
+         spread={mode: [min(v), max(v)] for mode, v in rates.items()})
+
+
+if __name__ == '__main__':
+    main()
