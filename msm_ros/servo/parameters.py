@@ -182,9 +182,12 @@ def controller_specs() -> list[Spec]:
              'does no work on the predicted body (msm_ros.physics.sampled_data): no '
              'sampled-data H drift', bool),
         Spec('hold_period', 0.1, 'Hold interval the wrench is applied for, s (the simulator '
-             'control_period)', positive, floating_point_range=(1e-6, 10.0)),
+             'control_period); 0 = from the stamps: the interval since the previous sample '
+             '(none for the first one of a stream)', non_negative,
+             floating_point_range=(0.0, 10.0)),
         Spec('hold_step', 0.1, 'Integration step of the hold prediction, s (the simulator '
-             'dt for an exact match)', positive, floating_point_range=(1e-6, 10.0)),
+             'dt for an exact match); 0 = one step per hold period', non_negative,
+             floating_point_range=(0.0, 10.0)),
         Spec('imu_frame_id', 'body', 'frame_id expected on imu (the sensor frame); empty '
              'accepts any', str, read_only=True),
         Spec('body_frame_id', 'body', 'frame_id of the published wrench', str, read_only=True),

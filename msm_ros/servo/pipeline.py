@@ -194,10 +194,11 @@ class ServoPipeline:
                 last = None if self.torque is None else np.array(self.torque)
                 shaped = limit_slew(np.array(torque), last, self._slew, dt)
                 shaped, saturated = limit_norm(shaped, self._limit)
-                if self._hold:  # last: a projection never raises |τ|
+                period = self._hold_period or dt  # 0: from the stamps
+                if self._hold and period > 0.0:  # last: a projection never raises |τ|
                     shaped = energy_conserving_torque(
                         self.inertia.angular_momentum(omega), shaped, self.inertia,
-                        self._hold_period, self._hold_step)
+                        period, self._hold_step or period)
                 u, v, w = shaped.tolist()
                 torque = u, v, w
             self.omega = omega
