@@ -12,7 +12,7 @@ import pytest
 
 from conftest import BIN, REPO
 
-EXECUTABLES = ('msm_simulator', 'msm_controller', 'msm_graph')
+EXECUTABLES = ('msm_simulator', 'msm_controller', 'msm_graph', 'msm_allocator')
 
 
 @pytest.fixture(scope='module')
