@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 import pytest
+import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
@@ -136,3 +137,73 @@ def test_a_recorded_allocator_run_reports_commands_and_their_saturation(tmp_path
     assert 0 < motors['saturated_samples'] < 201
     assert max(motors['peak_command']) <= 5e-4
     assert (tmp_path / 'out' / 'motors.png').stat().st_size > 10_000
+
+
+def _peer_of(simulator: SimulatorNode, context, message_type, topic: str):
+    """A node publishing ``message_type`` on ``topic`` and hearing imu, in one executor with
+    the simulator; returns (executor, publisher, received imu stamps in ns)."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu
+
+    from msm_ros.nodes.conversions import stamp_to_ns
+    peer = rclpy.create_node('command_peer', context=context)
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    stamps: list[int] = []
+    peer.create_subscription(Imu, 'imu', lambda m: stamps.append(stamp_to_ns(m.header.stamp)),
+                             reliable)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(simulator)
+    executor.add_node(peer)
+    publisher = peer.create_publisher(message_type, topic, reliable)
+    assert spin_until(executor, lambda: bool(stamps) and publisher.get_subscription_count(),
+                      30.0)
+    return executor, publisher, stamps
+
+
+def test_a_joint_command_of_the_wrong_length_is_counted_and_does_not_step(context):
+    from sensor_msgs.msg import JointState
+
+    from msm_ros.nodes.conversions import stamp_from_ns
+    simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
+        Parameter('actuation', value='motors'), Parameter('lockstep_timeout', value=30.0)])
+    executor, publisher, stamps = _peer_of(simulator, context, JointState, 'joint_commands')
+    try:
+        command = JointState(name=['motor_x', 'motor_y'], effort=[0.1, 0.2])
+        command.header.stamp = stamp_from_ns(stamps[-1])
+        publisher.publish(command)
+        assert spin_until(executor, lambda: simulator.report(simulator.summary())[
+            'rejected_commands']['wrong_length'] == 1, 10.0)
+        assert simulator.steps == 0  # nothing applied, the sample still awaited
+        command = JointState(name=['motor_z', 'motor_x', 'motor_y'], effort=[0.0, 1e-3, 0.0])
+        command.header.stamp = stamp_from_ns(stamps[-1])
+        publisher.publish(command)
+        assert spin_until(executor, lambda: simulator.steps == 1, 10.0)
+    finally:
+        executor.shutdown()
+
+
+def test_a_dipole_from_a_second_source_is_counted_and_only_the_awaited_one_steps(context):
+    from geometry_msgs.msg import Vector3Stamped
+
+    from msm_ros.nodes.conversions import stamp_from_ns
+    simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
+        Parameter('actuation', value='magnetorquer'), Parameter('lockstep_timeout', value=30.0)])
+    executor, publisher, stamps = _peer_of(simulator, context, Vector3Stamped,
+                                           'magnetorquer/dipole')
+    try:
+        def dipole(frame: str, stamp: int) -> Vector3Stamped:
+            msg = Vector3Stamped()
+            msg.header.stamp, msg.header.frame_id = stamp_from_ns(stamp), frame
+            msg.vector.x = 10.0
+            return msg
+        publisher.publish(dipole('magnetometer', stamps[-1]))  # another frame
+        publisher.publish(dipole('body', stamps[-1] + 1))  # a stamp nobody awaits
+        assert spin_until(executor, lambda: simulator.lockstep.stale == 1 and simulator.report(
+            simulator.summary())['rejected_commands']['wrong_frame'] == 1, 10.0)
+        assert simulator.steps == 0
+        publisher.publish(dipole('body', stamps[-1]))
+        assert spin_until(executor, lambda: simulator.steps == 1, 10.0)
+        b = np.array(simulator.body.true_field)
+        assert np.linalg.norm(b) > 2e-5 and simulator.body.dipole == (10.0, 0.0, 0.0)
+    finally:
+        executor.shutdown()
