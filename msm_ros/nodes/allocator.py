@@ -24,7 +24,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -35,6 +35,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msm_ros.nodes import runtime
+from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.allocation_stage import AllocationStage
 from msm_ros.servo.parameters import allocator_specs
@@ -97,13 +98,9 @@ class AllocatorNode(Node):
 
     def _publish_diagnostics(self) -> None:
         level, message, values = self.stage.diagnostics(time.monotonic())
-        status = DiagnosticStatus(
-            level=bytes([int(level)]), name=f'{self.get_name()}: wrench → commands',
-            message=message, hardware_id=', '.join(self.stage.joints),
-            values=[KeyValue(key=key, value=value) for key, value in values])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics_pub.publish(array)
+        self.diagnostics_pub.publish(diagnostic_array(
+            f'{self.get_name()}: wrench → commands', level, message, values,
+            hardware_id=', '.join(self.stage.joints), stamp=self.get_clock().now().to_msg()))
 
 
 def main(args: list[str] | None = None) -> None:
