@@ -231,6 +231,12 @@ ROWS = [
     *[row(f'controller latency p99 at {rate:g} Hz', 'latency', 'ms',
           _latency(rate, 'controller', 'p99_ms'), _latency(rate, 'raw', 'p99_ms'),
           _figure(f'controller_{rate:g}hz_p99_ratio')) for rate in (200.0, 2000.0)],
+    row('allocation per wrench, 4 wheels: the allocator node\'s core (baseline: the bare '
+        'Allocator.allocate)', 'actuation', 'µs', _figure('allocation_us'),
+        _figure('allocate_us')),
+    row('lockstep steps/s, msm_graph --allocator (baseline: msm_graph, same run)', 'actuation',
+        'steps/s', _figure('allocator_steps_per_s'), _figure('lockstep_steps_per_s'),
+        _figure('allocator_ratio')),
     row('publisher max rate, Imu (one reliable subscriber)', 'publisher_rate', 'msg/s',
         lambda r: r['published_per_s']),
     row('  received by the subscriber', 'publisher_rate', 'msg/s',
@@ -291,9 +297,11 @@ SUITE = {
     'logger_throughput': ('logger_throughput.py', (), 1),
     'decode_speed': ('decode_speed.py', (), 1),
     'scaling': ('scaling.py', (), 1),
+    'actuation': ('actuation.py', (), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
-         'scaling': ('--max', '100000', '--duration', '5')}
+         'scaling': ('--max', '100000', '--duration', '5'),
+         'actuation': ('--steps', '1000', '--trials', '2')}
 
 
 def _fmt(x: float | None) -> str:
