@@ -131,3 +131,10 @@ def test_parameters_that_disagree_stop_the_start_with_the_reason(overrides, matc
 def test_a_bad_value_is_refused_by_its_parser_naming_it(name, value, match):
     with pytest.raises(ConfigError, match=f'{name}: .*{match}'):
         parse_parameters(allocator_specs(), {name: value})
+
+
+def test_malformed_bytes_are_ignored_and_counted():
+    allocation = stage()
+    reply = allocation.malformed('9 bytes, fewer than 16', now=0.0)
+    assert reply.commands is None and reply.fault is Fault.MALFORMED and '9 bytes' in reply.log
+    assert dict(allocation.diagnostics(1.0)[2])['rejected malformed'] == '1'

@@ -177,6 +177,18 @@ def test_a_wrench_of_another_frame_is_ignored_and_counted(context, allocator) ->
     assert len(peer.commands) == before and peer.answer(stamp, 0.2) is None
 
 
+def test_bytes_that_are_no_wrench_are_ignored_and_counted(context, allocator) -> None:
+    peer = Controller(context)
+    _, joint = peer.connect(1000 * MS)
+    before = len(peer.commands)
+    peer.wrench.publish(b'\x00\x01\x00\x00garbage')  # a serialized message of no type
+    status = peer.status(lambda v: v['rejected malformed'] != '0')
+    assert status['level'] == 1 and 'malformed 1' in status['message']
+    assert len(peer.commands) == before
+    good, _ = peer.connect(stamp_to_ns(joint.header.stamp) + MS)
+    np.testing.assert_allclose(AXES @ good, TORQUE, rtol=0.0, atol=1e-15)
+
+
 def test_a_saturated_wrench_is_scaled_by_one_factor_within_every_limit(context,
                                                                      allocator) -> None:
     peer = Controller(context)

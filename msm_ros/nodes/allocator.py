@@ -13,10 +13,12 @@ Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m in the body f
 
 The allocation (minimum norm over the ``available`` actuators, saturation by one common
 factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wrench are
-:class:`msm_ros.servo.allocation_stage.AllocationStage`; this shell converts messages,
-wires parameters and publishes. ``available`` can be set at run time: a failed actuator
-is dropped and the others take over on the next wrench. ``/diagnostics`` reports the
-saturation factor, unallocated torque, per-actuator utilisation and unavailable actuators.
+:class:`msm_ros.servo.allocation_stage.AllocationStage`; this shell wires parameters and
+publishes. ``wrench`` is taken raw and both outputs go out as bytes
+(:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped are counted as malformed.
+``available`` can be set at run time: a failed actuator is dropped and the others take over
+on the next wrench. ``/diagnostics`` reports the saturation factor, unallocated torque,
+per-actuator utilisation and unavailable actuators.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from std_msgs.msg import Float64MultiArray
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.nodes.wire import JointCommandsEncoder, WireError, WrenchDecoder
 from msm_ros.servo.allocation_stage import AllocationStage
 from msm_ros.servo.parameters import allocator_specs
 
@@ -55,13 +58,11 @@ class AllocatorNode(Node):
         self.params = p = ParameterSet(self, self._specs.values(), on_change=self._configure)
         self.stage = AllocationStage(p.values, now=time.monotonic())
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
-        self._commands = Float64MultiArray()
-        self._joints = JointState()
-        self._joints.header.frame_id = p['body_frame_id']
-        self._joints.name = list(self.stage.joints)
+        self._decode = WrenchDecoder().decode
+        self._encode = JointCommandsEncoder(p['body_frame_id'], self.stage.joints).encode
         self.commands_pub = self.create_publisher(Float64MultiArray, 'commands', RELIABLE)
         self.joint_commands_pub = self.create_publisher(JointState, 'joint_commands', RELIABLE)
-        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE)
+        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE, raw=True)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -84,15 +85,18 @@ class AllocatorNode(Node):
     def _configure(self, changed: set[str]) -> None:
         self.stage.configure(self.params.values)
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        t = msg.wrench.torque
-        reply = self.stage.on_wrench(msg.header.frame_id, (t.x, t.y, t.z), now=time.monotonic())
-        if reply.commands is not None:
-            self._commands.data = reply.commands
-            self.commands_pub.publish(self._commands)
-            self._joints.header.stamp = msg.header.stamp
-            self._joints.effort = reply.commands
-            self.joint_commands_pub.publish(self._joints)
+    def _on_wrench(self, raw: bytes) -> None:
+        now = time.monotonic()
+        try:
+            stamp, frame_id, tx, ty, tz = self._decode(raw)
+        except WireError as err:  # no WrenchStamped: counted, nothing published
+            reply = self.stage.malformed(str(err), now=now)
+        else:
+            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now)
+            if reply.commands is not None:
+                commands, joint_commands = self._encode(stamp, reply.commands)
+                self.commands_pub.publish(commands)
+                self.joint_commands_pub.publish(joint_commands)
         if reply.log is not None:
             self.get_logger().warn(reply.log)
 

@@ -1,5 +1,6 @@
 """The nodes' wire path: sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock
-as the serialized bytes rmw carries, without building message objects.
+(and the allocator's Float64MultiArray and JointState) as the serialized bytes rmw carries,
+without building message objects.
 
 A subscription created with ``raw=True`` hands its callback the serialized message as
 ``bytes``, and ``Publisher.publish`` accepts ``bytes`` as an already serialized message
@@ -32,7 +33,7 @@ from msm_ros.errors import MsmError
 from msm_ros.units import NS_PER_S
 
 __all__ = ['WireError', 'ImuDecoder', 'WrenchDecoder', 'ImuEncoder', 'WrenchEncoder',
-           'encode_clock', 'CDR_LE', 'IMU_DOUBLES', 'WRENCH_DOUBLES']
+           'JointCommandsEncoder', 'encode_clock', 'CDR_LE', 'IMU_DOUBLES', 'WRENCH_DOUBLES']
 
 #: Encapsulation header of little-endian plain CDR (XCDR1), as Fast DDS writes it on x86.
 CDR_LE = b'\x00\x01\x00\x00'
@@ -78,6 +79,17 @@ def _frame_block(frame_id: str) -> bytes:
         raise WireError(f'frame_id {frame_id!r} has no UTF-8 encoding') from None
     block = struct.pack('<I', len(name)) + name  # from message offset 12 to the doubles
     return block + bytes(_aligned(len(name)) - 12 - len(block))
+
+
+def _string(text: str, what: str) -> bytes:
+    """A CDR string: little-endian uint32 length (NUL included), UTF-8 bytes, NUL."""
+    if not isinstance(text, str) or '\0' in text:
+        raise WireError(f'{what} must be a string without NUL, got {text!r}')
+    try:
+        name = text.encode('utf-8') + b'\0'
+    except UnicodeEncodeError:
+        raise WireError(f'{what} {text!r} has no UTF-8 encoding') from None
+    return struct.pack('<I', len(name)) + name
 
 
 def _doubles(values: Sequence[float] | None, count: int, what: str) -> tuple[float, ...]:
@@ -168,6 +180,40 @@ class WrenchEncoder:
         except struct.error:
             _split(stamp_ns)
             raise WireError(f'torque ({tx!r}, {ty!r}, {tz!r}) N·m is not 3 floats') from None
+
+
+class JointCommandsEncoder:
+    """``encode(stamp_ns, commands) -> (Float64MultiArray bytes, JointState bytes)``: the
+    allocator's ``commands`` (one value per joint, no layout dimensions) and
+    ``joint_commands`` (header stamp and ``frame_id``, ``name`` = ``joints``, no position or
+    velocity, ``effort`` = the commands), for ``len(joints)`` commands.
+
+    JointState after the stamp: frame_id, the names (a uint32 count, then each a 4-aligned
+    string), two empty sequences, the effort count and, aligned to 8, the doubles; fixed for
+    given frame_id and joints, so compiled once. Float64MultiArray: dim count 0,
+    data_offset 0, the data count, 4 bytes of padding, the doubles.
+    """
+
+    def __init__(self, frame_id: str, joints: Sequence[str]) -> None:
+        count = len(joints)
+        head = bytearray(_string(frame_id, 'frame_id'))
+        for field in (struct.pack('<I', count), *(_string(n, 'joint name') for n in joints)):
+            head += bytes(-(8 + len(head)) % 4) + field  # body offset 8: after the stamp
+        head += bytes(-(8 + len(head)) % 4) + struct.pack('<III', 0, 0, count)
+        head += bytes(-(8 + len(head)) % 8)
+        self.count = count
+        self._state = struct.Struct(f'<4siI{len(head)}s{count}d').pack
+        self._head = bytes(head)
+        self._array = struct.Struct(f'<4sIII4x{count}d').pack
+
+    def encode(self, stamp_ns: int, commands: Sequence[float]) -> tuple[bytes, bytes]:
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        try:
+            return (self._array(CDR_LE, 0, 0, self.count, *commands),
+                    self._state(CDR_LE, sec, nanosec, self._head, *commands))
+        except struct.error:
+            _split(stamp_ns)
+            raise WireError(f'commands {list(commands)} are not {self.count} floats') from None
 
 
 class ImuEncoder:

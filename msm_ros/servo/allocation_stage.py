@@ -11,8 +11,9 @@ figures of ``/diagnostics``. The node converts messages and publishes ``commands
 
 Rules:
 
-* a wrench whose ``frame_id`` is not ``body_frame_id`` (a second source, another frame) is
-  ignored: nothing is published, the cause counted (:attr:`Fault.WRONG_FRAME`);
+* a wrench whose ``frame_id`` is not ``body_frame_id`` (a second source, another frame),
+  or bytes that are no WrenchStamped (:meth:`AllocationStage.malformed`), are ignored:
+  nothing is published, the cause counted;
 * a non-finite torque, or no available actuator, commands **zero** on every actuator (a
   motor must not keep the last command of a broken controller), the cause counted;
 * every command is finite and within its ``actuator_limits`` bound;
@@ -53,6 +54,7 @@ class Fault(str, enum.Enum):
     WRONG_FRAME = 'wrong_frame'      # ignored: not the body frame
     NON_FINITE = 'non_finite'        # zero commands
     NO_ACTUATOR = 'no_actuator'      # zero commands: every actuator unavailable
+    MALFORMED = 'malformed'          # ignored: bytes that are no WrenchStamped
 
 
 @dataclass(frozen=True)
@@ -166,6 +168,11 @@ class AllocationStage:
         log = None if fault is None else self._log(
             fault, now, f'zero commands: {allocation.reason}')
         return StageReply(commands, allocation, fault, log)
+
+    def malformed(self, reason: str, *, now: float) -> StageReply:
+        """Bytes that are no WrenchStamped (``reason``): ignored, counted."""
+        return StageReply(None, None, Fault.MALFORMED, self._log(
+            Fault.MALFORMED, now, f'wrench ignored (malformed): {reason}'))
 
     def _log(self, fault: Fault, now: float, text: str) -> str | None:
         self.counts[fault] += 1
