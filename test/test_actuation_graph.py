@@ -114,6 +114,10 @@ def test_a_recorded_magnetorquer_run_gets_its_dipole_and_field_plot(tmp_path):
     low, high = summary['magnetorquer']['field_norm_range_T']
     assert 2.4e-5 < low <= high < 4.6e-5  # the LEO field of the defaults
     assert (tmp_path / 'out' / 'magnetorquer.png').stat().st_size > 10_000
+    bdot = summary['magnetorquer']['bdot']  # B-dot from the same start dissipates H ...
+    assert bdot['final_relative_energy_change'] < -0.01
+    assert abs(bdot['msm_final_relative_energy_change']) < 1e-5  # ... the MSM keeps it
+    assert (tmp_path / 'out' / 'bdot.png').stat().st_size > 10_000
 
 
 def test_a_recorded_allocator_run_reports_commands_and_their_saturation(tmp_path):

@@ -13,9 +13,11 @@ damaged file, which is analysed as far as it could be read and flagged in the su
 and for a replay with mismatches, which the summary and the report name), 2 bad input.
 A magnetorquer run (``--dipole-topic`` and ``--field-topic`` in the bag) also gets
 magnetorquer.png (dipole and measured field against time) and a ``magnetorquer`` entry in
-the summary; an allocator run (``--joints-topic``) motors.png (commands per joint and, with
-``--actuator-limits`` or ``actuator_limits`` in the params file, their utilisation) and a
-``motors`` entry (peak commands, peak utilisation, saturated samples).
+the summary, with bdot.png: H of a B-dot run from the same start in the simulator's default
+field (``--bdot-gain``) against the MSM's; an allocator run (``--joints-topic``)
+motors.png (commands per joint and, with ``--actuator-limits`` or ``actuator_limits`` in
+the params file, their utilisation) and a ``motors`` entry (peak commands, peak
+utilisation, saturated samples).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +40,7 @@ from msm_ros.config import default_params_file
 from msm_ros.errors import MsmError
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
+from msm_ros.units import NS_PER_S
 
 __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
@@ -116,6 +120,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--dipole-topic', default='/magnetorquer/dipole',
                         help='magnetorquer runs: the dipole (plotted with --field-topic)')
     parser.add_argument('--field-topic', default='/imu/mag')
+    parser.add_argument('--bdot-gain', type=float, default=1e7,
+                        help='magnetorquer runs: B-dot gain k, A·m²·s/T, of the comparison '
+                        'run (m = −k dB/dt from the same start, simulator defaults); 0 = none')
     parser.add_argument('--joints-topic', default='/joint_commands',
                         help='allocator runs: the commands per joint (sensor_msgs/JointState)')
     parser.add_argument('--actuator-limits', type=float, nargs='+', default=None,
@@ -178,6 +185,14 @@ def run(options: argparse.Namespace) -> dict:
             records=recorded_parameters(bag.paths), overrides=flags,
             imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns).as_dict()
     motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
+    bdot = None
+    if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
+        bdot = bdot_run(inertia, series.angular_momentum[0].tolist(),
+                        period=float(np.median(np.diff(series.time))),
+                        duration=float(series.time[-1]), gain=options.bdot_gain)
+        summary['magnetorquer']['bdot'] = {
+            'gain': options.bdot_gain, 'final_relative_energy_change': float(bdot[1][-1]),
+            'msm_final_relative_energy_change': float(series.relative_energy_drift[-1])}
     folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
@@ -188,7 +203,12 @@ def run(options: argparse.Namespace) -> dict:
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
-        from msm_ros.bag.plots import plot_all, plot_magnetorquer, plot_motors
+        from msm_ros.bag.plots import (
+            plot_all,
+            plot_bdot_comparison,
+            plot_magnetorquer,
+            plot_motors,
+        )
         outputs += plot_all(series, folder, law.target)
         if motors is not None:
             outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png',
@@ -196,6 +216,8 @@ def run(options: argparse.Namespace) -> dict:
         if magnetorquer is not None:
             outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
                                              folder / 'magnetorquer.png'))
+        if bdot is not None:
+            outputs.append(plot_bdot_comparison(series, *bdot, folder / 'bdot.png'))
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
@@ -229,6 +251,31 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
             'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
             else None}
     return motors, limits, magnetorquer
+
+
+def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float,
+             duration: float, gain: float) -> tuple[np.ndarray, np.ndarray]:
+    """Time (s) and H/H₀ − 1 of B-dot detumbling (m = −k dB/dt,
+    :class:`~msm_ros.servo.magnetorquer.BDot`) from L(0) = ``momentum`` (N·m·s, body frame,
+    attitude identity at t = 0) in the simulator's default field, for comparison with a
+    magnetorquer MSM run: B-dot dissipates H, the MSM keeps it."""
+    from msm_ros.servo.magnetorquer import BDot
+    from msm_ros.servo.parameters import parse_parameters, simulator_specs
+    from msm_ros.servo.simulation import SimulatedBody
+    body = SimulatedBody(parse_parameters(simulator_specs(), {
+        'inertia': inertia.matrix.ravel().tolist(), 'initial_angular_momentum': list(momentum),
+        'actuation': 'magnetorquer', 'control_period': period, 'dt': period,
+        'duration': duration}), lockstep=True)
+    law = BDot(gain)
+    energy = [float(inertia.hamiltonian(body.plant.momentum))]
+    while not body.done:
+        field = body.measure_field() or (0.0, 0.0, 0.0)
+        command = law.command(field, body.sim_ns / NS_PER_S)
+        torque, _ = body.take_dipole('body', command.dipole.tolist())
+        body.step(torque or (0.0, 0.0, 0.0))
+        energy.append(float(inertia.hamiltonian(body.plant.momentum)))
+    values = np.array(energy)
+    return np.arange(values.size) * period, values / values[0] - 1.0
 
 
 def _optional(read):
@@ -280,6 +327,11 @@ def _report(summary: dict) -> str:
         m = summary['magnetorquer']
         lines.append(f"magnetorquer: {m['dipole_samples']} dipoles, peak component "
                      f"{m['peak_dipole_component']:.4g} A·m²")
+        if 'bdot' in m:
+            b = m['bdot']
+            lines.append(f"B-dot from the same start (k = {b['gain']:g}): H changed by "
+                         f"{100 * b['final_relative_energy_change']:+.3g} %, the MSM's by "
+                         f"{100 * b['msm_final_relative_energy_change']:+.3g} %")
     lines.append('wrote ' + ', '.join(summary['outputs']))
     return '\n'.join(lines)
 

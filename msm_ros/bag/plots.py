@@ -5,7 +5,8 @@
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
 :func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
 :func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run;
-:func:`plot_motors` — the allocator's commands and their utilisation.
+:func:`plot_motors` — the allocator's commands and their utilisation;
+:func:`plot_bdot_comparison` — H of a magnetorquer MSM run against B-dot's.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
 L(2), L(3) (minor) with their moments
 (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
@@ -33,7 +34,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power', 'plot_magnetorquer', 'plot_motors', 'envelope']
+           'plot_power', 'plot_magnetorquer', 'plot_motors', 'plot_bdot_comparison', 'envelope']
 
 #: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
 BINS = 2000
@@ -178,6 +179,20 @@ def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
     axes[-1, 0].set(xlabel='t [s]')
     for ax in axes[:, 0]:
         ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_bdot_comparison(series: TimeSeries, time: np.ndarray, drift: np.ndarray,
+                         path: Path) -> Path:
+    """(H − H₀)/H₀ of the recorded MSM run and of a B-dot run (``time`` s, ``drift``) from
+    the same start: B-dot detumbles (dissipates H), the MSM keeps H and reorients."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    _line(ax, series.time, series.relative_energy_drift, label='MSM through magnetorquers')
+    _line(ax, time, drift, label='B-dot, m = −k dB/dt')
+    ax.set(xlabel='t [s]', ylabel='(H − H₀)/H₀',
+           title='Energy: B-dot dissipates it, the MSM keeps it')
+    ax.legend(fontsize='small')
+    ax.grid(alpha=0.3)
     return _save(fig, path)
 
 
