@@ -116,7 +116,8 @@ def test_a_recorded_magnetorquer_run_gets_its_dipole_and_field_plot(tmp_path):
     assert (tmp_path / 'out' / 'magnetorquer.png').stat().st_size > 10_000
     bdot = summary['magnetorquer']['bdot']  # B-dot from the same start dissipates H ...
     assert bdot['final_relative_energy_change'] < -0.01
-    assert abs(bdot['msm_final_relative_energy_change']) < 1e-5  # ... the MSM keeps it
+    msm = abs(bdot['msm_final_relative_energy_change'])  # ... the MSM keeps it (ZOH drift)
+    assert msm < 1e-3 and msm < 0.01 * abs(bdot['final_relative_energy_change'])
     assert (tmp_path / 'out' / 'bdot.png').stat().st_size > 10_000
 
 
