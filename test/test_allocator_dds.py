@@ -22,6 +22,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from diagnostics_inbox import first_status
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 
@@ -104,21 +105,8 @@ class Controller:
     def status(self, predicate, timeout: float = 10.0) -> dict[str, str]:
         """Values (and level, message) of the first allocator status after now that
         satisfies ``predicate``."""
-        self.diagnostics.clear()
-        found: list[dict[str, str]] = []
-
-        def check() -> bool:
-            for array in self.diagnostics:
-                for status in array.status:
-                    values = {kv.key: kv.value for kv in status.values}
-                    values['level'], values['message'] = status.level[0], status.message
-                    if status.name.startswith('allocator') and predicate(values):
-                        found.append(values)
-            self.diagnostics.clear()
-            return bool(found)
-
-        assert spin_until(self.executor, check, timeout), 'no matching diagnostics'
-        return found[0]
+        return first_status(self.executor, self.diagnostics, lambda v: v['name'].startswith(
+            'allocator') and predicate(v), timeout)
 
     def set(self, **values) -> list:
         assert self.parameters.wait_for_service(timeout_sec=20.0)

@@ -18,6 +18,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
+from diagnostics_inbox import first_status
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from msm_ros.physics.metriplectic import MetriplecticLaw
@@ -74,21 +75,7 @@ class Peer:
 
     def status(self, predicate, timeout: float = 10.0) -> dict[str, str]:
         """Values of the first diagnostics status (after now) that satisfies ``predicate``."""
-        self.diagnostics.clear()
-        found: list[dict] = []
-
-        def check() -> bool:
-            for array in self.diagnostics:
-                for status in array.status:
-                    values = {kv.key: kv.value for kv in status.values}
-                    values['level'], values['message'] = status.level[0], status.message
-                    if predicate(values):
-                        found.append(values)
-            self.diagnostics.clear()
-            return bool(found)
-
-        assert spin_until(self.executor, check, timeout), 'no matching diagnostics'
-        return found[0]
+        return first_status(self.executor, self.diagnostics, predicate, timeout)
 
 
 def torque(wrench: WrenchStamped) -> np.ndarray:

@@ -17,6 +17,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, MagneticField
 
+from diagnostics_inbox import first_status
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from msm_ros.physics.metriplectic import MetriplecticLaw
@@ -79,21 +80,7 @@ class Sensors:
         raise AssertionError('controller never answered')
 
     def status(self, predicate, timeout: float = 10.0) -> dict[str, str]:
-        self.diagnostics.clear()
-        found: list[dict[str, str]] = []
-
-        def check() -> bool:
-            for array in self.diagnostics:
-                for status in array.status:
-                    values = {kv.key: kv.value for kv in status.values}
-                    values['level'], values['message'] = status.level[0], status.message
-                    if predicate(values):
-                        found.append(values)
-            self.diagnostics.clear()
-            return bool(found)
-
-        assert spin_until(self.executor, check, timeout), 'no matching diagnostics'
-        return found[0]
+        return first_status(self.executor, self.diagnostics, predicate, timeout)
 
 
 def vector(v) -> np.ndarray:
