@@ -64,9 +64,11 @@ class Controller:
         self.commands: list[Float64MultiArray] = []
         self.joints: list[JointState] = []
         self.diagnostics: list[DiagnosticArray] = []
-        self.node.create_subscription(Float64MultiArray, 'commands', self.commands.append,
-                                      RELIABLE)
-        self.node.create_subscription(JointState, 'joint_commands', self.joints.append, RELIABLE)
+        self.outputs = [  # commands carry no stamp: paired with joint_commands by order
+            self.node.create_subscription(Float64MultiArray, 'commands', self.commands.append,
+                                          RELIABLE),
+            self.node.create_subscription(JointState, 'joint_commands', self.joints.append,
+                                          RELIABLE)]
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append,
                                       10)
         self.parameters = self.node.create_client(SetParameters, '/allocator/set_parameters')
@@ -92,7 +94,13 @@ class Controller:
         return np.array(self.commands[self.joints.index(joint)].data), joint
 
     def connect(self, first_stamp: int, timeout: float = 30.0) -> tuple[np.ndarray, JointState]:
-        """Send wrenches under fresh stamps until one is answered (discovery takes a while)."""
+        """Once both outputs are matched, send wrenches under fresh stamps until one is
+        answered (discovery takes a while)."""
+        assert spin_until(self.executor, lambda: all(
+            sub.get_publisher_count() for sub in self.outputs), timeout)
+        spin_until(self.executor, lambda: False, 0.2)  # anything in flight arrives ...
+        self.commands.clear()  # ... and is dropped: from here on the two lists pair up
+        self.joints.clear()
         deadline = time.monotonic() + timeout
         stamp = first_stamp
         while time.monotonic() < deadline:
