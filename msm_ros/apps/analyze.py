@@ -11,6 +11,13 @@ when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overri
 ``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
 damaged file, which is analysed as far as it could be read and flagged in the summary,
 and for a replay with mismatches, which the summary and the report name), 2 bad input.
+A magnetorquer run (``--dipole-topic`` and ``--field-topic`` in the bag) also gets
+magnetorquer.png (dipole and measured field against time) and a ``magnetorquer`` entry in
+the summary, with bdot.png: H of a B-dot run from the same start in the simulator's default
+field (``--bdot-gain``) against the MSM's; an allocator run (``--joints-topic``)
+motors.png (commands per joint and, with ``--actuator-limits`` or ``actuator_limits`` in
+the params file, their utilisation) and a ``motors`` entry (peak commands, peak
+utilisation, saturated samples).
 """
 
 from __future__ import annotations
@@ -25,8 +32,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from msm_ros.bag.analysis import analyze, time_series
-from msm_ros.bag.cdr import IMU_TYPE
+from msm_ros.bag.analysis import analyze, time_series, utilisation
+from msm_ros.bag.cdr import IMU_TYPE, MAGNETIC_FIELD_TYPE, VECTOR3_STAMPED_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.config import default_params_file
@@ -39,6 +46,7 @@ from msm_ros.servo.parameters import (
     controller_specs,
     parse_parameters,
 )
+from msm_ros.units import NS_PER_S
 
 __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
@@ -115,6 +123,17 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--gain', type=float, default=None, help="the paper's 2kC', s")
     parser.add_argument('--imu-topic', default='/imu')
     parser.add_argument('--wrench-topic', default='/wrench')
+    parser.add_argument('--dipole-topic', default='/magnetorquer/dipole',
+                        help='magnetorquer runs: the dipole (plotted with --field-topic)')
+    parser.add_argument('--field-topic', default='/imu/mag')
+    parser.add_argument('--bdot-gain', type=float, default=1e7,
+                        help='magnetorquer runs: B-dot gain k, A·m²·s/T, of the comparison '
+                        'run (m = −k dB/dt from the same start, simulator defaults); 0 = none')
+    parser.add_argument('--joints-topic', default='/joint_commands',
+                        help='allocator runs: the commands per joint (sensor_msgs/JointState)')
+    parser.add_argument('--actuator-limits', type=float, nargs='+', default=None,
+                        help='bounds on |command| for the utilisation (default: '
+                        'actuator_limits of the params file, if any)')
     parser.add_argument('--tolerance-deg', type=float, default=1.0,
                         help='alignment below which the target axis counts as reached')
     parser.add_argument('--replay', action='store_true',
@@ -144,7 +163,9 @@ def run(options: argparse.Namespace) -> dict:
         raise BagError('no gain: give --gain or a params file that sets it')
     gain = float(gain)
     started = time.monotonic()
-    bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic],
+    bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic,
+                                        options.dipole_topic, options.field_topic,
+                                        options.joints_topic],
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
@@ -170,6 +191,15 @@ def run(options: argparse.Namespace) -> dict:
             imu, wrench, parameters=controller_parameters_from_file(params_file),
             records=recorded_parameters(bag.paths), overrides=flags,
             imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns).as_dict()
+    motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
+    bdot = None
+    if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
+        bdot = bdot_run(inertia, series.angular_momentum[0].tolist(),
+                        period=float(np.median(np.diff(series.time))),
+                        duration=float(series.time[-1]), gain=options.bdot_gain)
+        summary['magnetorquer']['bdot'] = {
+            'gain': options.bdot_gain, 'final_relative_energy_change': float(bdot[1][-1]),
+            'msm_final_relative_energy_change': float(series.relative_energy_drift[-1])}
     folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
@@ -180,8 +210,21 @@ def run(options: argparse.Namespace) -> dict:
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
-        from msm_ros.bag.plots import plot_all
+        from msm_ros.bag.plots import (
+            plot_all,
+            plot_bdot_comparison,
+            plot_magnetorquer,
+            plot_motors,
+        )
         outputs += plot_all(series, folder, law.target)
+        if motors is not None:
+            outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png',
+                                       limits))
+        if magnetorquer is not None:
+            outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
+                                             folder / 'magnetorquer.png'))
+        if bdot is not None:
+            outputs.append(plot_bdot_comparison(series, *bdot, folder / 'bdot.png'))
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
@@ -202,6 +245,69 @@ def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence
     values = parse_parameters(controller_specs(), {**raw, 'inertia': inertia.matrix.ravel()
                                                    .tolist()}, check=check_controller)
     return MetriplecticLaw(inertia, gain, casimir=controller_casimir(values))
+
+
+def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dict):
+    """The allocator's commands (with the actuator limits, if known) and the magnetorquer's
+    dipole and field, each None when the bag has no such run; their figures go into
+    ``summary``."""
+    motors = _optional(lambda: bag.joints(options.joints_topic, option='--joints-topic'))
+    limits = options.actuator_limits or _first(_sections(params_file),
+                                               ['actuator_limits']).get('actuator_limits')
+    if motors is not None:
+        peak = None if limits is None else utilisation(motors, limits)
+        summary['motors'] = {
+            'joints': list(motors.names), 'samples': int(motors.stamp_ns.size),
+            'peak_command': np.max(np.abs(motors.effort), axis=0, initial=0.0).tolist(),
+            'actuator_limits': limits,
+            'peak_utilisation': None if peak is None else float(np.max(peak, initial=0.0)),
+            'saturated_samples': None if peak is None
+            else int(np.count_nonzero(peak >= 1.0 - 1e-9))}
+    magnetorquer = _optional(lambda: (
+        bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE, option='--dipole-topic'),
+        bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic')))
+    if magnetorquer is not None:
+        dipole, field = magnetorquer
+        norms = np.linalg.norm(field.vector, axis=1)
+        summary['magnetorquer'] = {
+            'dipole_samples': int(dipole.stamp_ns.size),
+            'peak_dipole_component': float(np.max(np.abs(dipole.vector), initial=0.0)),
+            'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
+            else None}
+    return motors, limits, magnetorquer
+
+
+def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float,
+             duration: float, gain: float) -> tuple[np.ndarray, np.ndarray]:
+    """Time (s) and H/H₀ − 1 of B-dot detumbling (m = −k dB/dt,
+    :class:`~msm_ros.servo.magnetorquer.BDot`) from L(0) = ``momentum`` (N·m·s, body frame,
+    attitude identity at t = 0) in the simulator's default field, for comparison with a
+    magnetorquer MSM run: B-dot dissipates H, the MSM keeps it."""
+    from msm_ros.servo.magnetorquer import BDot
+    from msm_ros.servo.parameters import parse_parameters, simulator_specs
+    from msm_ros.servo.simulation import SimulatedBody
+    body = SimulatedBody(parse_parameters(simulator_specs(), {
+        'inertia': inertia.matrix.ravel().tolist(), 'initial_angular_momentum': list(momentum),
+        'actuation': 'magnetorquer', 'control_period': period, 'dt': period,
+        'duration': duration}), lockstep=True)
+    law = BDot(gain)
+    energy = [float(inertia.hamiltonian(body.plant.momentum))]
+    while not body.done:
+        field = body.measure_field() or (0.0, 0.0, 0.0)
+        command = law.command(field, body.sim_ns / NS_PER_S)
+        torque, _ = body.take_dipole('body', command.dipole.tolist())
+        body.step(torque or (0.0, 0.0, 0.0))
+        energy.append(float(inertia.hamiltonian(body.plant.momentum)))
+    values = np.array(energy)
+    return np.arange(values.size) * period, values / values[0] - 1.0
+
+
+def _optional(read):
+    """``read()``, or None when the bag does not have the topic (a mode not run)."""
+    try:
+        return read()
+    except MissingTopicError:
+        return None
 
 
 def _report(summary: dict) -> str:
@@ -242,6 +348,21 @@ def _report(summary: dict) -> str:
             m = r['first_mismatch']
             lines.append(f"replay: first mismatch at stamp {m['stamp_ns']} ns: recorded "
                          f"{m['recorded']} N·m, replayed {m['replayed']} N·m")
+    if 'motors' in summary:
+        m = summary['motors']
+        saturated = ('' if m['saturated_samples'] is None else
+                     f", peak utilisation {m['peak_utilisation']:.4g}, "
+                     f"{m['saturated_samples']} saturated")
+        lines.append(f"motors: {m['samples']} commands to {', '.join(m['joints'])}{saturated}")
+    if 'magnetorquer' in summary:
+        m = summary['magnetorquer']
+        lines.append(f"magnetorquer: {m['dipole_samples']} dipoles, peak component "
+                     f"{m['peak_dipole_component']:.4g} A·m²")
+        if 'bdot' in m:
+            b = m['bdot']
+            lines.append(f"B-dot from the same start (k = {b['gain']:g}): H changed by "
+                         f"{100 * b['final_relative_energy_change']:+.3g} %, the MSM's by "
+                         f"{100 * b['msm_final_relative_energy_change']:+.3g} %")
     lines.append('wrote ' + ', '.join(summary['outputs']))
     return '\n'.join(lines)
 
