@@ -67,8 +67,9 @@ def test_graph_with_a_tanh_casimir_ends_on_the_chosen_polhode_with_h_conserved(t
     args = [arg for value in controller for arg in ('-p', f'msm_controller:{value}')]
     result = subprocess.run(
         [executable('msm_graph'), '--summary-json', str(out), '--bag', str(bag), '--ros-args',
-         '-p', 'simulator:duration:=150.0', *args], capture_output=True, text=True,
-        timeout=600, cwd=tmp_path)
+         '-p', 'simulator:duration:=150.0', '-p', 'simulator:lockstep_timeout:=30.0', *args],
+        capture_output=True, text=True, timeout=600, cwd=tmp_path)  # no missed reply on a
+    # loaded machine: a reply late by more than lockstep_timeout would step with zero torque
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads(out.read_text())
     assert summary['steps'] == 1500 and summary['missed_replies'] == 0
