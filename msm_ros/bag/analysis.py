@@ -122,7 +122,13 @@ class Analysis:
     """The summary of a recording (SI units, angles in degrees, rates in s⁻¹); times are
     seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
     figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis``
-    is the name of the axis the gain selects, ``target_role`` its role."""
+    is the name of the axis the gain selects, ``target_role`` its role (None for a
+    non-constant Casimir, ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and
+    ``*_free_energy`` F = H + ζ_G·G, J, at both ends; ``free_energy_rise`` the largest
+    increase of F between two samples (0 when monotone); ``selected_sets`` the candidate
+    end states at the mean H (:func:`~msm_ros.physics.casimir.selected_sets`), and for an
+    attracting polhode its |L| (``selected_momentum_norm``, N·m·s) and the final relative
+    miss (``selected_momentum_error``)."""
 
     samples: int
     start_stamp: float
