@@ -163,7 +163,7 @@ def test_sigint_and_sigterm_finalize_the_file_with_every_received_message(
 
 def test_after_sigkill_every_complete_chunk_stays_readable(context, tmp_path):
     output = tmp_path / 'killed.mcap'
-    proc = _record(output, 'chunk_size:=4096', 'compression:=lz4')
+    proc = _record(output, 'chunk_size:=4096', 'compression:=lz4', 'flush_period:=0')
     try:
         _publish(context, COUNT)
         proc.kill()

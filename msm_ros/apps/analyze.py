@@ -11,6 +11,11 @@ when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overri
 ``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
 damaged file, which is analysed as far as it could be read and flagged in the summary,
 and for a replay with mismatches, which the summary and the report name), 2 bad input.
+
+``msm_analyze IN --recover OUT`` analyses nothing: it rewrites the MCAP file IN (cut short
+by a SIGKILL or a power cut, or damaged) into OUT, a valid indexed ``.mcap`` with summary and
+statistics holding every complete message (:func:`msm_ros.bag.recover.recover`), and prints
+what it kept and where IN broke off. Exit status 0 (also when IN was damaged), 2 bad input.
 """
 
 from __future__ import annotations
@@ -120,6 +125,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--no-plots', action='store_true')
     parser.add_argument('--no-csv', action='store_true',
                         help='skip timeseries.csv (about 250 bytes and 10 µs per sample)')
+    parser.add_argument('--recover', type=Path, default=None, metavar='OUT',
+                        help='instead of analysing: rewrite the MCAP file BAG (truncated or '
+                        'damaged) into OUT, indexed, with every complete message')
     progress = parser.add_mutually_exclusive_group()
     progress.add_argument('--progress', dest='progress', action='store_true', default=None)
     progress.add_argument('--no-progress', dest='progress', action='store_false')
@@ -217,6 +225,10 @@ def _report(summary: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     options = _parse(sys.argv[1:] if argv is None else argv)
     try:
+        if options.recover is not None:
+            from msm_ros.bag.recover import recover
+            print(recover(options.bag, options.recover).report())
+            return 0
         summary = run(options)
     except (MsmError, ValueError, OSError) as err:
         print(f'msm_analyze: error: {err}', file=sys.stderr)

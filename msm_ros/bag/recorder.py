@@ -44,14 +44,15 @@ _UNLOADABLE = (ImportError, AttributeError, ValueError, SchemaNotFoundError)
 
 def open_writer(parameters: Mapping[str, Any]) -> BagWriter:
     """The writer of the logger's parameters ``output``, ``compression``, ``chunk_size``
-    (bytes), ``split_size`` (bytes) and ``split_duration`` (s; 0 never).
+    (bytes), ``split_size`` (bytes), ``split_duration`` (s; 0 never) and ``fsync``.
 
     Raises:
         BagWriteError: the output cannot be created.
     """
     return BagWriter(parameters['output'], compression=parameters['compression'],
                      chunk_size=parameters['chunk_size'], split_size=parameters['split_size'],
-                     split_duration_ns=int(parameters['split_duration'] * NS_PER_S))
+                     split_duration_ns=int(parameters['split_duration'] * NS_PER_S),
+                     fsync=parameters['fsync'])
 
 
 def is_hidden(topic: str) -> bool:
@@ -184,6 +185,18 @@ class Recorder(Generic[S]):
         """
         for drain in self._drains:
             drain()
+
+    def flush(self) -> None:
+        """Run every drain, then close the open chunk (:meth:`BagWriter.flush`): what was
+        received so far survives a SIGKILL (and a power cut, with ``fsync``). Nothing once
+        stopped.
+
+        Raises:
+            BagWriteError: a write failed.
+        """
+        if self.failure is None:
+            self.drain()
+            self.writer.flush()
 
     def stop(self, err: BagWriteError) -> list[S] | None:
         """Stop recording after ``err``: forget the topics and drains and return the

@@ -10,6 +10,12 @@ files are ``<stem>_0.mcap``, ``<stem>_1.mcap``… — in a bag directory (a path
 ``.mcap``, whose name is the stem) that also gets rosbag2's ``metadata.yaml`` on close, or
 next to the ``.mcap`` path. Each file is finalized (summary, indexes, footer) when it is
 closed, so every split file is readable on its own.
+
+Bounded loss: what a SIGKILL or a power cut takes is the open chunk. :meth:`BagWriter.flush`
+closes it (the logger calls it every ``flush_period`` s of wall time, whatever
+``chunk_size`` is) and, with ``fsync=True``, also fsyncs the file, so a power cut loses at
+most what arrived since the last flush; without fsync only a SIGKILL is bounded so (the OS
+keeps written chunks), a power cut loses what the page cache held.
 """
 
 from __future__ import annotations
@@ -37,10 +43,13 @@ _T = TypeVar('_T')
 
 class _DirectFile:
     """An unbuffered file for mcap's Writer: each finished chunk reaches the OS at once,
-    so it survives a SIGKILL (io.FileIO itself would be wrapped in a BufferedWriter)."""
+    so it survives a SIGKILL (io.FileIO itself would be wrapped in a BufferedWriter).
+    With ``fsync``, :meth:`flush` (mcap's ``Writer.flush``) and :meth:`close` also reach
+    the disk."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, *, fsync: bool = False) -> None:
         self._raw = open(path, 'wb', buffering=0)  # noqa: SIM115 - open until close()
+        self._fsync = fsync
 
     def write(self, data: bytes) -> int:
         view = memoryview(data)
@@ -52,10 +61,14 @@ class _DirectFile:
         return self._raw.tell()
 
     def flush(self) -> None:
-        pass
+        if self._fsync:
+            os.fsync(self._raw.fileno())
 
     def close(self) -> None:
-        self._raw.close()
+        try:
+            self.flush()
+        finally:
+            self._raw.close()
 
 
 @dataclass
@@ -75,6 +88,8 @@ class BagWriter:
         chunk_size: bytes of uncompressed messages per chunk.
         split_size: start a new file after this many bytes; 0 never.
         split_duration_ns: start a new file after this span of log_time; 0 never.
+        fsync: :meth:`flush` and closing a file fsync it (power-loss safety, at the cost
+            of one disk sync per flush).
 
     Raises:
         BagWriteError: the output cannot be created or written; the message names the path
@@ -84,7 +99,7 @@ class BagWriter:
 
     def __init__(self, output: str | os.PathLike[str], *, compression: str = 'zstd',
                  chunk_size: int = 1 << 20, split_size: int = 0,
-                 split_duration_ns: int = 0) -> None:
+                 split_duration_ns: int = 0, fsync: bool = False) -> None:
         if compression not in COMPRESSIONS:
             raise ValueError(f'compression must be one of {", ".join(COMPRESSIONS)}, '
                              f'got {compression!r}')
@@ -93,6 +108,7 @@ class BagWriter:
         self._chunk_size = int(chunk_size)
         self._split_size = int(split_size)
         self._split_ns = int(split_duration_ns)
+        self._fsync = bool(fsync)
         self._directory = output.suffix != '.mcap'
         splitting = self._directory or self._split_size > 0 or self._split_ns > 0
         self._folder = output if self._directory else output.parent
@@ -132,7 +148,7 @@ class BagWriter:
         path = self._single or self._folder / f'{self._stem}_{len(self.paths)}.mcap'
         self.paths.append(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        self._stream = _DirectFile(path)
+        self._stream = _DirectFile(path, fsync=self._fsync)
         # mcap writes to any output that is neither a path nor a RawIOBase as given (write,
         # tell, flush): _DirectFile is such a stream without being an IO subclass
         self._writer = Writer(cast('IO[bytes]', self._stream), chunk_size=self._chunk_size,
@@ -209,6 +225,19 @@ class BagWriter:
             self.end_ns = log_time
         elif start is not None and log_time < start:
             self.start_ns = log_time
+
+    def flush(self) -> None:
+        """Close the open chunk (if it holds messages) so that it is on disk whole, and fsync
+        if the writer was made with ``fsync``: a SIGKILL after it loses nothing written
+        before it. Compression works per chunk: flushing more often than chunks fill costs
+        compression ratio. A no-op once closed or failed.
+
+        Raises:
+            BagWriteError: the chunk cannot be written (the writer refuses messages after).
+        """
+        writer = self._writer
+        if writer is not None:
+            self._guard(writer.flush, 'write')
 
     @property
     def counts(self) -> dict[str, int]:

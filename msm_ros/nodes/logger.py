@@ -61,6 +61,10 @@ class LoggerNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(p['discovery_period'], self.discover, clock=steady)
         self._drain_timer = self.create_timer(p['drain_period'], self.drain, clock=steady)
+        self._timers = [self._timer, self._drain_timer]
+        if p['flush_period'] > 0:
+            self._timers.append(self.create_timer(p['flush_period'], self.flush,
+                                                  clock=steady))
         self.discover()
         self.get_logger().info(self.recorder.start_report())
 
@@ -100,13 +104,20 @@ class LoggerNode(Node):
         except BagWriteError as err:
             self._fail(err)
 
+    def flush(self) -> None:
+        """Write everything queued and close the open chunk."""
+        try:
+            self.recorder.flush()
+        except BagWriteError as err:
+            self._fail(err)
+
     def _fail(self, err: BagWriteError) -> None:
         """One clear error, then stop recording; what is on disk stays readable."""
         subscriptions = self.recorder.stop(err)
         if subscriptions is None:
             return
         self.get_logger().error(self.recorder.failure_report(err))
-        for timer in (self._timer, self._drain_timer):
+        for timer in self._timers:
             timer.cancel()
         for subscription in subscriptions:
             self._reader.destroy_subscription(subscription)

@@ -303,6 +303,12 @@ def logger_specs() -> list[Spec]:
              positive, read_only=True, floating_point_range=(1e-4, 1.0)),
         Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
              positive, read_only=True, floating_point_range=(0.01, 60.0)),
+        Spec('flush_period', 1.0, 'Wall seconds between two closes of the open chunk, '
+             'whatever chunk_size is: the most a SIGKILL loses (with fsync, a power cut '
+             'too); 0 never (only full chunks are written)', non_negative, read_only=True,
+             floating_point_range=(0.0, 3600.0)),
+        Spec('fsync', False, 'fsync the file at every flush and on close (power-loss '
+             'safety; one disk sync per flush_period)', bool, read_only=True),
     ]
 
 
