@@ -5,6 +5,7 @@ from __future__ import annotations
 import resource
 import signal
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -163,7 +164,7 @@ def test_sigint_and_sigterm_finalize_the_file_with_every_received_message(
 
 def test_after_sigkill_every_complete_chunk_stays_readable(context, tmp_path):
     output = tmp_path / 'killed.mcap'
-    proc = _record(output, 'chunk_size:=4096', 'compression:=lz4', 'flush_period:=0')
+    proc = _record(output, 'chunk_size:=4096', 'compression:=lz4', 'flush_period:=0.0')
     try:
         _publish(context, COUNT)
         proc.kill()
@@ -176,6 +177,43 @@ def test_after_sigkill_every_complete_chunk_stays_readable(context, tmp_path):
     per_chunk = 4096 // len(serialize_message(imu_message(0))) + 1
     assert stamps.tolist() == list(range(stamps.size))  # a prefix, nothing garbled
     assert COUNT - per_chunk <= stamps.size < COUNT  # only the open chunk is lost
+
+
+def test_sigkill_with_the_defaults_loses_at_most_the_last_flush_period(context, tmp_path):
+    """100 Hz for 10 s into the default 1 MiB chunks (10 s of Imu fill a third of one):
+    the flush_period of 1 s keeps all but the last second readable."""
+    output = tmp_path / 'killed.mcap'
+    proc = _record(output)
+    rate, seconds = 100, 10.0
+    try:
+        node = rclpy.create_node('signal_source', context=context)
+        pub = node.create_publisher(Imu, 'imu', RELIABLE)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 20.0)
+        start = time.monotonic()
+        for i in range(int(rate * seconds)):
+            delay = start + i / rate - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            msg = imu_message(0)
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(i * 10_000_000,
+                                                                    1_000_000_000)
+            pub.publish(msg)
+        proc.kill()
+        proc.wait(timeout=30)
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        proc.kill()
+    bag = read_bag(output)
+    assert bag.damage, 'a killed recording has no summary, the reader must say so'
+    stamps = bag.imu().stamp_ns
+    assert stamps.tolist() == [i * 10_000_000 for i in range(stamps.size)]  # a prefix
+    readable = stamps.size / rate
+    print(f'\nSIGKILL after {seconds:.0f} s at {rate} Hz: {readable:.2f} s readable '
+          f'({stamps.size / (rate * seconds):.1%})')
+    assert readable >= 8.5
 
 
 def test_unwritable_output_path_gives_one_clear_error(tmp_path):
