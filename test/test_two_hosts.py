@@ -1,0 +1,67 @@
+"""Two hosts: simulator in one network namespace, controller and logger in another, joined
+by a veth pair, default discovery (multicast over the subnet, UDP only): the lockstep run is
+bit-identical to the same run on one host. Skips, saying why, where namespaces cannot be
+made (not root, no iproute2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import netns
+from msm_ros.bag.reader import read_bag
+
+pytestmark = pytest.mark.dds
+DURATION = 100.0  # 1000 lockstep steps
+
+
+@pytest.fixture
+def hosts():
+    reason = netns.unavailable()
+    if reason is not None:
+        pytest.skip(f'two hosts need network namespaces: {reason}')
+    with netns.two_hosts() as pair:
+        yield pair
+
+
+def _by_stamp(stamps: np.ndarray, values: np.ndarray, common: np.ndarray) -> np.ndarray:
+    return values[np.searchsorted(stamps, common)]
+
+
+def test_lockstep_run_across_two_hosts_is_bit_identical_to_one_host(hosts, tmp_path):
+    a, b = hosts
+    one = netns.lockstep_run(tmp_path / 'one_host', duration=DURATION)
+    sent = netns.veth_packets(a)
+    two = netns.lockstep_run(tmp_path / 'two_hosts', simulator_netns=a, controller_netns=b,
+                             duration=DURATION)
+    # every sample crossed the veth (UDP only): at least one packet a step
+    assert netns.veth_packets(a) - sent >= round(DURATION / 0.1)
+    steps = round(DURATION / 0.1)
+    assert one.report['steps'] == two.report['steps'] == steps
+    assert two.report['missed_replies'] == 0
+    assert two.report == one.report  # final state, energy audit, counters: every bit
+
+    end_ns = round(DURATION * 1e9)
+    one_bag, two_bag = read_bag(one.bag), read_bag(two.bag)
+    assert one_bag.damage == two_bag.damage == []
+    # the logger hears every imu sample; the wrench from the moment it has matched the
+    # controller (a few steps in): at least the second half of the run
+    for kind, field, least in (('imu', 'angular_velocity', steps + 1),
+                               ('wrench', 'torque', steps // 2)):
+        first, second = getattr(one_bag, kind)(), getattr(two_bag, kind)()
+        common = np.intersect1d(first.stamp_ns, second.stamp_ns)
+        common = common[common <= end_ns]  # not the controller's zero wrench on its exit
+        assert common.size >= least and common[-1] == end_ns
+        np.testing.assert_array_equal(
+            _by_stamp(first.stamp_ns, getattr(first, field), common),
+            _by_stamp(second.stamp_ns, getattr(second, field), common))
+    print(f'\none host {one.steps_per_s():.0f} steps/s, two hosts '
+          f'{two.steps_per_s():.0f} steps/s (benchmarks/two_hosts.py measures it)')
+
+
+def test_two_hosts_are_unavailable_without_iproute2_or_root_and_say_why(monkeypatch):
+    monkeypatch.setattr(netns.shutil, 'which', lambda name: None)
+    assert netns.unavailable() == 'iproute2 (the ip command) is not installed'
+    monkeypatch.setattr(netns.shutil, 'which', lambda name: '/usr/sbin/ip')
+    monkeypatch.setattr(netns.os, 'geteuid', lambda: 1000)
+    assert netns.unavailable() == 'creating network namespaces needs root'
