@@ -115,6 +115,11 @@ except KeyboardInterrupt:
 """
 
 
+#: Report entries that count timing, not physics: answers to re-sends of the first sample
+#: (the simulator re-sends it until the controller is up) that arrive late and are dropped.
+TIMING = frozenset({'stale_replies'})
+
+
 @dataclass
 class Run:
     """One lockstep run: the simulator's summary report, the bag, the simulator's wall
@@ -123,6 +128,10 @@ class Run:
     report: dict
     bag: Path
     wall_s: float  # includes start-up and the wait for the controller
+
+    def state(self) -> dict:
+        """The report without the :data:`TIMING` counters: what a deterministic run fixes."""
+        return {k: v for k, v in self.report.items() if k not in TIMING}
 
     def steps_per_s(self) -> float:
         """Lockstep steps per wall second while the loop ran: imu samples after the first

@@ -39,7 +39,7 @@ def test_lockstep_run_across_two_hosts_is_bit_identical_to_one_host(hosts, tmp_p
     steps = round(DURATION / 0.1)
     assert one.report['steps'] == two.report['steps'] == steps
     assert two.report['missed_replies'] == 0
-    assert two.report == one.report  # final state, energy audit, counters: every bit
+    assert two.state() == one.state()  # final state, energy audit, counters: every bit
 
     end_ns = round(DURATION * 1e9)
     one_bag, two_bag = read_bag(one.bag), read_bag(two.bag)
