@@ -216,6 +216,26 @@ def test_sigkill_with_the_defaults_loses_at_most_the_last_flush_period(context, 
     assert readable >= 8.5
 
 
+def test_a_logger_killed_and_restarted_leaves_two_readable_files(context, tmp_path):
+    first, second = tmp_path / 'first.mcap', tmp_path / 'second.mcap'
+    proc = _record(first)
+    try:
+        _publish(context, COUNT)  # its settle (1.5 s) outlasts one flush_period
+        proc.kill()
+        proc.wait(timeout=30)
+        proc = _record(second)
+        _publish(context, COUNT)
+        proc.send_signal(signal.SIGINT)
+        log, _ = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, log
+    killed, finished = read_bag(first), read_bag(second)
+    assert killed.damage and not finished.damage
+    for bag in (killed, finished):  # the flush kept every message of the killed one too
+        assert (bag.imu().stamp_ns // 1_000_000_000).tolist() == list(range(COUNT))
+
+
 def test_unwritable_output_path_gives_one_clear_error(tmp_path):
     blocker = tmp_path / 'a_file'
     blocker.write_text('not a directory')
