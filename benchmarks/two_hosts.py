@@ -21,8 +21,8 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'test'))
-import harness  # noqa: E402
-import netns  # noqa: E402 - test/netns.py (imports test/conftest.py: a private domain)
+import harness
+import netns
 
 
 def main() -> None:

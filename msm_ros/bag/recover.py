@@ -129,7 +129,7 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
         records = StreamReader(stream, emit_chunks=True, validate_crcs=True).records
         try:
             header = next(records)
-        except Exception as err:  # noqa: BLE001 - any failure: not an MCAP file
+        except Exception as err:
             raise BagError(f'{source} is not an MCAP file: {type(err).__name__}: {err}'
                            ) from err
         if not isinstance(header, Header):
