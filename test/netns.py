@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from conftest import executable
+from test_closed_loop import write_params
 
 #: Environment of the processes in the namespaces: default discovery (multicast) over the
 #: subnet, and UDP only, so that no byte takes the shared-memory shortcut of one machine.
@@ -81,26 +82,6 @@ def veth_packets(netns: str) -> int:
                if link.get('link_type') == 'ether')
 
 
-def params_file(path: Path, *, duration: float) -> Path:
-    """The paper's case gain +0.1 from L(0) = (1, .1, .1) in lockstep for ``duration`` s."""
-    path.write_text(f"""/**:
-  ros__parameters:
-    inertia: [10.0, 5.0, 1.0]
-/simulator:
-  ros__parameters:
-    initial_angular_momentum: [1.0, 0.1, 0.1]
-    mode: lockstep
-    dt: 0.1
-    control_period: 0.1
-    duration: {duration}
-    lockstep_timeout: 30.0
-/msm_controller:
-  ros__parameters:
-    gain: 0.1
-""")
-    return path
-
-
 _PLACEHOLDER = """
 import rclpy
 from geometry_msgs.msg import WrenchStamped
@@ -113,7 +94,6 @@ try:
 except KeyboardInterrupt:
     pass
 """
-
 
 #: Report entries that count timing, not physics: answers to re-sends of the first sample
 #: (the simulator re-sends it until the controller is up) that arrive late and are dropped.
@@ -163,7 +143,8 @@ def lockstep_run(folder: Path, *, simulator_netns: str | None = None,
     """Simulator in ``simulator_netns``, controller and logger in ``controller_netns``
     (None: this host, localhost discovery as conftest sets it)."""
     folder.mkdir(parents=True, exist_ok=True)
-    params = str(params_file(folder / 'params.yaml', duration=duration))
+    # the paper's case gain +0.1 from L(0) = (1, .1, .1), lockstep
+    params = str(write_params(folder / 'params.yaml', 0.1, (1.0, 0.1, 0.1), duration))
     bag = folder / 'run.mcap'
 
     def side(netns: str | None) -> tuple[list[str], dict[str, str]]:
