@@ -15,6 +15,7 @@ from mcap.reader import make_reader
 from msm_ros.bag.errors import BagWriteError, TopicSkippedError
 from msm_ros.bag.qos import INFINITE_NS, QosOffer, qos_offer
 from msm_ros.bag.recorder import Recorder, is_hidden, message_type, open_writer
+from msm_ros.bag.recover import recover
 from msm_ros.bag.writer import BagWriter
 
 IMU = 'sensor_msgs/msg/Imu'
@@ -178,7 +179,8 @@ def test_start_report_names_the_file_and_the_sorted_topics_or_all(tmp_path):
 
 def test_open_writer_converts_the_split_duration_from_seconds(tmp_path):
     writer = open_writer({'output': str(tmp_path / 'split.mcap'), 'compression': 'lz4',
-                          'chunk_size': 4096, 'split_size': 0, 'split_duration': 1.5})
+                          'chunk_size': 4096, 'split_size': 0, 'split_duration': 1.5,
+                          'fsync': False})
     channel = writer.add_channel('/imu', IMU)
     for log_time in (0, 1_499_999_999, 1_500_000_000, 2_000_000_000):
         writer.write(channel, b'x', log_time, log_time)
@@ -218,3 +220,21 @@ def test_qos_offer_of_an_rclpy_profile():
     assert (offer.depth, offer.reliability, offer.durability) == (
         3, 'best_effort', 'transient_local')
     assert offer.history == 'keep_last' and offer.deadline_ns == 2_000_000_000
+
+
+def test_flush_takes_what_is_queued_and_closes_the_chunk_until_recording_stops(tmp_path):
+    recorder = _recorder(tmp_path)  # 1 MiB chunks: three tiny messages never fill one
+    channel = recorder.open_channel('/imu', IMU, [QosOffer()], type_hash='', load=str)
+    handle = FakeHandle(*[(bytes([i]), {'received_timestamp': 10 + i, 'source_timestamp': i})
+                          for i in range(3)])
+    recorder.record('/imu', 'subscription', recorder.drainer(
+        handle, IMU, channel_id=channel.channel_id, limit=10))
+    recorder.flush()
+    # what a SIGKILL now leaves: the three messages in a whole chunk already on disk
+    killed = (tmp_path / 'rec.mcap').read_bytes()
+    (tmp_path / 'killed.mcap').write_bytes(killed)
+    assert recover(tmp_path / 'killed.mcap', tmp_path / 'fixed.mcap').messages == {'/imu': 3}
+    recorder.stop(BagWriteError('disk full'))
+    handle.queue.append((b'after', {'received_timestamp': 99, 'source_timestamp': 9}))
+    recorder.flush()  # stopped: takes nothing
+    assert len(handle.queue) == 1 and recorder.message_count == 3

@@ -2,7 +2,8 @@
 
 Pure modules (no rclpy): :mod:`.schema` (ros2msg schema text), :mod:`.qos` (offered QoS
 YAML), :mod:`.writer` (chunked, split MCAP files), :mod:`.cdr` (numpy decoding of Imu and
-WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.analysis` and
+WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.recover` (a cut or damaged MCAP
+rewritten into a valid indexed file, ``msm_analyze IN --recover OUT``), :mod:`.analysis` and
 :mod:`.plots` (matplotlib, not imported here); ``msm_analyze`` is :mod:`msm_ros.apps.analyze`.
 The recording node is :mod:`msm_ros.nodes.logger`, a shell around :mod:`.recorder` (which topics,
 the drains, the first write error).
@@ -35,12 +36,15 @@ from msm_ros.bag.errors import (
 )
 from msm_ros.bag.qos import QosOffer, offered_qos_yaml
 from msm_ros.bag.reader import STORAGES, Bag, TopicData, bag_files, read_bag
+from msm_ros.bag.recover import Recovery, recover
 from msm_ros.bag.schema import schema_text
 from msm_ros.bag.writer import COMPRESSIONS, BagWriter
 
 __all__ = [
     # reading
     'read_bag', 'bag_files', 'Bag', 'TopicData', 'STORAGES',
+    # recovery
+    'recover', 'Recovery',
     # writing
     'BagWriter', 'COMPRESSIONS', 'schema_text', 'QosOffer', 'offered_qos_yaml',
     # decoding

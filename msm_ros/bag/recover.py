@@ -1,5 +1,5 @@
 """Rewrite a truncated or damaged MCAP file into a valid, indexed one (``msm_analyze IN
---recover OUT``), as the Go CLI's ``mcap recover`` does.
+--recover OUT``): the job of the Go CLI's ``mcap recover``, which is not on PyPI.
 
 A recording killed by SIGKILL or a power cut has no summary, no indexes and no footer, and
 may end in half a chunk; a corrupted one has a chunk whose CRC fails. :func:`recover` scans
