@@ -2,8 +2,9 @@
 
 Pure modules (no rclpy): :mod:`.schema` (ros2msg schema text), :mod:`.qos` (offered QoS
 YAML), :mod:`.writer` (chunked, split MCAP files), :mod:`.cdr` (numpy decoding of Imu and
-WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.recover` (a cut or damaged MCAP
-rewritten into a valid indexed file, ``msm_analyze IN --recover OUT``), :mod:`.analysis` and
+WrenchStamped), :mod:`.reader` (MCAP and rosbag2 SQLite3 storage), :mod:`.recover` (a cut
+or damaged MCAP rewritten into a valid indexed file, ``msm_analyze IN --recover OUT``),
+:mod:`.analysis` and
 :mod:`.plots` (matplotlib, not imported here); ``msm_analyze`` is :mod:`msm_ros.apps.analyze`.
 The recording node is :mod:`msm_ros.nodes.logger`, a shell around :mod:`.recorder` (which topics,
 the drains, the first write error).
