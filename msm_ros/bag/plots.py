@@ -3,7 +3,10 @@
 :func:`plot_momentum` — L components against time (Figs 1, 3, 5, …);
 :func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
 final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
-:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time.
+:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
+:func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run;
+:func:`plot_motors` — the allocator's commands and their utilisation;
+:func:`plot_bdot_comparison` — H of a magnetorquer MSM run against B-dot's.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
 L(2), L(3) (minor) with their moments
 (:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
@@ -11,6 +14,7 @@ L(2), L(3) (minor) with their moments
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -20,7 +24,8 @@ matplotlib.use('Agg')  # before pyplot is imported
 import matplotlib.pyplot as plt
 import numpy as np
 
-from msm_ros.bag.analysis import TimeSeries
+from msm_ros.bag.analysis import TimeSeries, utilisation
+from msm_ros.bag.cdr import JointSeries, VectorSeries
 from msm_ros.physics.rigid_body import PrincipalAxis
 
 if TYPE_CHECKING:
@@ -29,7 +34,7 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power', 'envelope']
+           'plot_power', 'plot_magnetorquer', 'plot_motors', 'plot_bdot_comparison', 'envelope']
 
 #: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
 BINS = 2000
@@ -129,6 +134,64 @@ def plot_power(series: TimeSeries, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 3.5))
     _line(ax, series.time, series.power)
     ax.set(xlabel='t [s]', ylabel='τ·ω [W]', title='Servo power (zero for eq. tau.servo.L)')
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_magnetorquer(start_stamp: float, dipole: VectorSeries, field: VectorSeries,
+                      path: Path) -> Path:
+    """The magnetorquer's dipole m (A·m², body frame) and the measured field B (µT, sensor
+    frame) against time since the first IMU sample (``start_stamp``, s)."""
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    for ax, series, scale, unit in ((top, dipole, 1.0, 'm [A·m²] (body frame)'),
+                                    (bottom, field, 1e6, 'B [µT] (sensor frame)')):
+        time = series.stamp_ns / 1e9 - start_stamp
+        for k, name in enumerate('xyz'):
+            _line(ax, time, series.vector[:, k] * scale, label=name)
+        ax.set(ylabel=unit)
+        ax.legend(fontsize='small')
+        ax.grid(alpha=0.3)
+    top.set(title='Magnetorquer: dipole m (τ = m × B) and measured field')
+    bottom.set(xlabel='t [s]')
+    return _save(fig, path)
+
+
+def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
+                limits: Sequence[float] | None = None) -> Path:
+    """The allocator's commands per joint against time since the first IMU sample, and
+    with the actuator limits known the utilisation max_i |u_i|/ℓ_i (1 = saturated)."""
+    rows = 1 if limits is None else 2
+    fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 2.5 + 2.5 * rows),
+                             squeeze=False)
+    time = commands.stamp_ns / 1e9 - start_stamp
+    top = axes[0, 0]
+    for k, name in enumerate(commands.names):
+        _line(top, time, commands.effort[:, k], label=name)
+    top.set(ylabel='command (units of actuator_axes)', title='Actuator commands '
+            '(joint_commands effort)')
+    top.legend(fontsize='small')
+    if limits is not None:
+        bottom = axes[1, 0]
+        _line(bottom, time, utilisation(commands, limits))
+        bottom.axhline(1.0, color='gray', linestyle='--', label='saturated (common factor)')
+        bottom.set(ylabel='max |u_i|/ℓ_i', ylim=(0.0, 1.1))
+        bottom.legend(fontsize='small')
+    axes[-1, 0].set(xlabel='t [s]')
+    for ax in axes[:, 0]:
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_bdot_comparison(series: TimeSeries, time: np.ndarray, drift: np.ndarray,
+                         path: Path) -> Path:
+    """(H − H₀)/H₀ of the recorded MSM run and of a B-dot run (``time`` s, ``drift``) from
+    the same start: B-dot detumbles (dissipates H), the MSM keeps H and reorients."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    _line(ax, series.time, series.relative_energy_drift, label='MSM through magnetorquers')
+    _line(ax, time, drift, label='B-dot, m = −k dB/dt')
+    ax.set(xlabel='t [s]', ylabel='(H − H₀)/H₀',
+           title='Energy: B-dot dissipates it, the MSM keeps it')
+    ax.legend(fontsize='small')
     ax.grid(alpha=0.3)
     return _save(fig, path)
 

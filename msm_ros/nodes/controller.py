@@ -11,6 +11,11 @@ shell wires parameters and publishes. Both topics stay serialized (:mod:`~msm_ro
 publishes the same bytes again); bytes that are no Imu are rejected as ``malformed``. With
 every stage off a sample is 3 Python floats from Imu to wrench (docs/performance.md).
 
+With ``actuation: magnetorquer`` it also subscribes ``imu/mag`` (sensor_msgs/MagneticField,
+T, sensor frame ``imu_frame_id``) and publishes ``magnetorquer/dipole``
+(geometry_msgs/Vector3Stamped, A·m², body frame, the IMU sample's stamp) before the wrench,
+which then carries m × B_measured (:mod:`msm_ros.servo.magnetorquer_stage`).
+
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) reports the state every
 ``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable) carries every
 parameter value as JSON (:func:`~msm_ros.servo.parameters.parameters_json`), published at
@@ -23,16 +28,16 @@ from __future__ import annotations
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, MagneticField
 from std_msgs.msg import String
 
 from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import diagnostic_array, qos_profile
+from msm_ros.nodes.conversions import diagnostic_array, qos_profile, set_stamp, stamp_to_ns
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import ImuDecoder, WireError, WrenchEncoder
 from msm_ros.servo.input_guard import Rejection
@@ -69,6 +74,9 @@ class ControllerNode(Node):
         self.create_subscription(  # raw: the callback gets the serialized Imu as bytes
             Imu, 'imu', self._on_imu, qos_profile(p['imu_qos_reliability'], p['imu_qos_depth']),
             raw=True, event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible))
+        self._dipole = self.dipole_pub = None
+        if self.pipeline.magnetorquer is not None:
+            self._subscribe_field(p)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._record, self._subscribers = String(), 0
         self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
@@ -76,6 +84,33 @@ class ControllerNode(Node):
                           clock=self._steady)
         self._restart_watchdog()
         self._publish_parameters(set(p.values))
+
+    def _subscribe_field(self, p: ParameterSet) -> None:
+        """``actuation: magnetorquer``: imu/mag in (IMU QoS), magnetorquer/dipole out."""
+        self._dipole = Vector3Stamped()
+        self._dipole.header.frame_id = p['body_frame_id']
+        self.dipole_pub = self.create_publisher(
+            Vector3Stamped, 'magnetorquer/dipole',
+            qos_profile(p['wrench_qos_reliability'], p['wrench_qos_depth']))
+        self.create_subscription(MagneticField, 'imu/mag', self._on_field,
+                                 qos_profile(p['imu_qos_reliability'], p['imu_qos_depth']))
+
+    def _on_field(self, msg: MagneticField) -> None:
+        b = msg.magnetic_field
+        log = self.pipeline.on_field(stamp_to_ns(msg.header.stamp), msg.header.frame_id,
+                                     (b.x, b.y, b.z), now=time.monotonic())
+        if log is not None:
+            self.get_logger().warn(log)
+
+    def _publish_dipole(self, stamp_ns: int | None, dipole) -> None:
+        """The dipole (A·m², body frame) stamped ``stamp_ns`` (None: the same as last)."""
+        if self._dipole is None or dipole is None:
+            return
+        if stamp_ns is not None:
+            set_stamp(self._dipole.header.stamp, stamp_ns)
+            v = self._dipole.vector
+            v.x, v.y, v.z = dipole
+        self.dipole_pub.publish(self._dipole)
 
     def _configure(self, changed: set[str]) -> None:
         """Apply changed parameters at once (on every accepted set)."""
@@ -120,6 +155,8 @@ class ControllerNode(Node):
         reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
                                         received_ns=received)
         action = reply.action
+        if action is not Action.REJECT:  # the dipole first: a lockstep simulator awaits it
+            self._publish_dipole(stamp if action is Action.PUBLISH else None, reply.dipole)
         if action is Action.PUBLISH:
             self._answer = self._encode(stamp, *reply.torque)
             self.wrench_pub.publish(self._answer)
@@ -133,8 +170,9 @@ class ControllerNode(Node):
         self._announce()
         reply = self.pipeline.poll(time.monotonic())
         if reply is not None:
-            self.wrench_pub.publish(self._encode(self.get_clock().now().nanoseconds,
-                                                 *reply.torque))
+            now = self.get_clock().now().nanoseconds
+            self._publish_dipole(now, reply.dipole)
+            self.wrench_pub.publish(self._encode(now, *reply.torque))
             self.get_logger().warn(reply.log)
 
     def _on_incompatible(self, event) -> None:
