@@ -16,7 +16,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -82,19 +81,6 @@ def veth_packets(netns: str) -> int:
                if link.get('link_type') == 'ether')
 
 
-_PLACEHOLDER = """
-import rclpy
-from geometry_msgs.msg import WrenchStamped
-from msm_ros.nodes.simulator import RELIABLE
-rclpy.init()
-node = rclpy.create_node('wrench_placeholder')
-node.create_publisher(WrenchStamped, 'wrench', RELIABLE)
-try:
-    rclpy.spin(node)
-except KeyboardInterrupt:
-    pass
-"""
-
 #: Report entries that count timing, not physics: answers to re-sends of the first sample
 #: (the simulator re-sends it until the controller is up) that arrive late and are dropped.
 TIMING = frozenset({'stale_replies'})
@@ -114,9 +100,9 @@ class Run:
         return {k: v for k, v in self.report.items() if k not in TIMING}
 
     def steps_per_s(self) -> float:
-        """Lockstep steps per wall second while the loop ran: imu samples after the first
-        (re-sent until the controller answers) over the span of their receipt times in the
-        bag (start-up and discovery not counted)."""
+        """Lockstep steps per wall second while the loop ran: the imu samples recorded
+        after the first over the span of their receipt times in the bag (start-up and
+        discovery not counted)."""
         from msm_ros.bag.reader import read_bag
         bag = read_bag(self.bag, topics=['/imu'])
         times = bag.topics['/imu'].log_time_ns[bag.imu().stamp_ns > 0]
@@ -160,29 +146,19 @@ def lockstep_run(folder: Path, *, simulator_netns: str | None = None,
             '--ros-args', '-p', f'output:={bag}', '-p', 'topics:=[imu, wrench]',
             '-p', 'discovery_period:=0.1'], folder / 'logger.log', ctl_env)
         procs.append(logger)
-        # A publisher on wrench that sends nothing, gone before the run: the logger
-        # subscribes to wrench now and hears the controller from its first reply on.
-        placeholder = subprocess.Popen([*ctl_prefix, sys.executable, '-c', _PLACEHOLDER],
-                                       env=ctl_env, stdout=subprocess.DEVNULL,
-                                       stderr=subprocess.STDOUT)
-        procs.append(placeholder)
+        # The controller first: the logger subscribes to its wrench before the run starts
+        # and then to the simulator's imu, a few steps into the run.
+        controller = _start(ctl_prefix, 'msm_controller', ['--ros-args', '--params-file',
+                                                           params],
+                            folder / 'controller.log', ctl_env)
+        procs.append(controller)
         _wait_for(folder / 'logger.log', 'recording /wrench', logger, 60.0)
-        placeholder.send_signal(signal.SIGINT)
-        placeholder.wait(timeout=30)
-        # The simulator re-sends its first sample until a controller answers: the logger
-        # subscribes to imu meanwhile and so records the whole run (wrench from the
-        # moment it has matched the controller's publisher).
+        time.sleep(0.5)  # the subscription matches the controller's publisher
         start = time.monotonic()
         simulator = _start(sim_prefix, 'msm_simulator', ['--ros-args', '--params-file',
                                                          params],
                            folder / 'simulator.log', sim_env)
         procs.append(simulator)
-        _wait_for(folder / 'logger.log', 'recording /imu', logger, 60.0)
-        time.sleep(0.5)  # the subscription matches the simulator's publisher
-        controller = _start(ctl_prefix, 'msm_controller', ['--ros-args', '--params-file',
-                                                           params],
-                            folder / 'controller.log', ctl_env)
-        procs.append(controller)
         simulator.wait(timeout=600)
         wall = time.monotonic() - start
         log = (folder / 'simulator.log').read_text()

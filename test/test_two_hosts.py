@@ -12,7 +12,7 @@ import netns
 from msm_ros.bag.reader import read_bag
 
 pytestmark = pytest.mark.dds
-DURATION = 100.0  # 1000 lockstep steps
+DURATION = 300.0  # 3000 lockstep steps
 
 
 @pytest.fixture
@@ -24,8 +24,14 @@ def hosts():
         yield pair
 
 
-def _by_stamp(stamps: np.ndarray, values: np.ndarray, common: np.ndarray) -> np.ndarray:
-    return values[np.searchsorted(stamps, common)]
+def _run_messages(stamps: np.ndarray, values: np.ndarray, end_ns: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The messages of the lockstep run by stamp, the first of each (the simulator re-sends
+    its first sample until the controller answers), sorted; not the controller's watchdog
+    zero torques, stamped with the wall clock."""
+    unique, first = np.unique(stamps, return_index=True)
+    keep = unique <= end_ns
+    return unique[keep], values[first[keep]]
 
 
 def test_lockstep_run_across_two_hosts_is_bit_identical_to_one_host(hosts, tmp_path):
@@ -44,17 +50,18 @@ def test_lockstep_run_across_two_hosts_is_bit_identical_to_one_host(hosts, tmp_p
     end_ns = round(DURATION * 1e9)
     one_bag, two_bag = read_bag(one.bag), read_bag(two.bag)
     assert one_bag.damage == two_bag.damage == []
-    # the logger hears every imu sample; the wrench from the moment it has matched the
-    # controller (a few steps in): at least the second half of the run
-    for kind, field, least in (('imu', 'angular_velocity', steps + 1),
-                               ('wrench', 'torque', steps // 2)):
-        first, second = getattr(one_bag, kind)(), getattr(two_bag, kind)()
-        common = np.intersect1d(first.stamp_ns, second.stamp_ns)
-        common = common[common <= end_ns]  # not the controller's zero wrench on its exit
-        assert common.size >= least and common[-1] == end_ns
-        np.testing.assert_array_equal(
-            _by_stamp(first.stamp_ns, getattr(first, field), common),
-            _by_stamp(second.stamp_ns, getattr(second, field), common))
+    # the logger hears every wrench; the imu from the moment it has matched the simulator
+    # (a few steps in): at least the second half of the run
+    for kind, field, least in (('imu', 'angular_velocity', steps // 2),
+                               ('wrench', 'torque', steps + 1)):
+        series = getattr(one_bag, kind)(), getattr(two_bag, kind)()
+        (stamps1, values1), (stamps2, values2) = (
+            _run_messages(s.stamp_ns, getattr(s, field), end_ns) for s in series)
+        common, at1, at2 = np.intersect1d(stamps1, stamps2, return_indices=True)
+        assert common.size >= least and common[-1] == end_ns, (
+            f'{kind}: one host recorded {stamps1.size}, two hosts {stamps2.size}, '
+            f'{common.size} stamps in common')
+        np.testing.assert_array_equal(values1[at1], values2[at2])
     print(f'\none host {one.steps_per_s():.0f} steps/s, two hosts '
           f'{two.steps_per_s():.0f} steps/s (benchmarks/two_hosts.py measures it)')
 
