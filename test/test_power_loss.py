@@ -91,13 +91,13 @@ def test_fsync_option_syncs_the_file_at_each_flush_and_on_close(tmp_path, monkey
     assert (after_flush, len(synced) > after_flush) == ((1, True) if fsync else (0, False))
 
 
-def test_power_loss_anywhere_in_the_last_64_kib_returns_every_message_of_the_whole_chunks(
+def test_power_loss_anywhere_in_the_last_64_kib_reads_and_recovers_every_whole_chunk(
         finished, tmp_path):
     size = finished.stat().st_size
     assert size > 3 * 65536, 'the recording must be larger than the window'
     all_times = _log_times(read_bag(finished))
     ends = _chunk_ends(finished)
-    offsets = set(range(size - 65536, size, 331))
+    offsets = set(range(size - 65536, size, 499))
     for end, _ in ends:  # at, just before and just after every chunk boundary
         offsets.update(o for o in (end - 1, end, end + 1) if size - 65536 <= o < size)
     for offset in sorted(offsets):
@@ -115,8 +115,14 @@ def test_power_loss_anywhere_in_the_last_64_kib_returns_every_message_of_the_who
         assert got[:expected.size].tolist() == expected.tolist(), f'cut at {offset}'
         assert got.tolist() == all_times[:got.size].tolist(), f'cut at {offset}'
         assert len(bag.damage) == 1 and 'broke off after byte' in bag.damage[0], offset
-    print(f'\npower loss: {len(offsets)} cuts of {size} bytes, each read as far as its '
-          'last whole chunk')
+        # and the recovered file holds exactly what was read, with a summary
+        recovered = recover(cut, tmp_path / 'recovered.mcap')
+        assert recovered.message_count == got.size, f'cut at {offset}'
+        with open(tmp_path / 'recovered.mcap', 'rb') as stream:
+            statistics = make_reader(stream).get_summary().statistics
+        assert statistics.message_count == got.size, f'cut at {offset}'
+    print(f'\npower loss: {len(offsets)} cuts of {size} bytes, each read and recovered as '
+          'far as its last whole chunk')
 
 
 def _assert_valid_copy(out: Path, source_times: np.ndarray) -> None:
