@@ -1,6 +1,6 @@
 """The nodes' wire path: sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock
-(and the allocator's Float64MultiArray and JointState) as the serialized bytes rmw carries,
-without building message objects.
+(and the actuation's Float64MultiArray, JointState, MagneticField and Vector3Stamped) as the
+serialized bytes rmw carries, without building message objects.
 
 A subscription created with ``raw=True`` hands its callback the serialized message as
 ``bytes``, and ``Publisher.publish`` accepts ``bytes`` as an already serialized message
@@ -15,7 +15,8 @@ uint32 length n (its NUL included) at 8 and its bytes at 12, padding to a multip
 then the float64 fields. For a given frame_id the layout is fixed, so an encoder compiles
 it once. Imu has 37 doubles: orientation x, y, z, w (0:4), its covariance (4:13), angular
 velocity (13:16, rad/s), its covariance (16:25), linear acceleration (25:28, m/s²), its
-covariance (28:37); WrenchStamped 6: force (0:3, N) and torque (3:6, N·m); Clock is a bare
+covariance (28:37); WrenchStamped 6: force (0:3, N) and torque (3:6, N·m); MagneticField
+12: the field (0:3, T) and its covariance (3:12); Vector3Stamped 3; Clock is a bare
 builtin_interfaces/Time (sec, nanosec). The encoders write zero padding (rmw leaves
 whatever the buffer held there; no reader looks at it). The vectorized decoder of recorded
 bags, :mod:`msm_ros.bag.cdr`, reads the same layout for whole columns of messages.
@@ -32,8 +33,10 @@ from collections.abc import Sequence
 from msm_ros.errors import MsmError
 from msm_ros.units import NS_PER_S
 
-__all__ = ['WireError', 'ImuDecoder', 'WrenchDecoder', 'ImuEncoder', 'WrenchEncoder',
-           'JointCommandsEncoder', 'encode_clock', 'CDR_LE', 'IMU_DOUBLES', 'WRENCH_DOUBLES']
+__all__ = ['WireError', 'ImuDecoder', 'WrenchDecoder', 'MagneticFieldDecoder',
+           'Vector3StampedDecoder', 'JointStateDecoder', 'ImuEncoder', 'WrenchEncoder',
+           'MagneticFieldEncoder', 'Vector3StampedEncoder', 'JointCommandsEncoder',
+           'encode_clock', 'CDR_LE', 'IMU_DOUBLES', 'WRENCH_DOUBLES']
 
 #: Encapsulation header of little-endian plain CDR (XCDR1), as Fast DDS writes it on x86.
 CDR_LE = b'\x00\x01\x00\x00'
@@ -164,22 +167,125 @@ class WrenchDecoder(_Decoder):
     first = 3
 
 
-class WrenchEncoder:
+class MagneticFieldDecoder(_Decoder):
+    """``decode(raw) -> (stamp_ns, frame_id, Bx, By, Bz)`` of a serialized
+    sensor_msgs/MagneticField: the field in T in the frame ``frame_id`` (covariance unread)."""
+
+    type_name = 'sensor_msgs/msg/MagneticField'
+    doubles = 12
+    first = 0
+
+
+class Vector3StampedDecoder(_Decoder):
+    """``decode(raw) -> (stamp_ns, frame_id, x, y, z)`` of a serialized
+    geometry_msgs/Vector3Stamped (the magnetorquer dipole: A·m² in the frame ``frame_id``)."""
+
+    type_name = 'geometry_msgs/msg/Vector3Stamped'
+    doubles = 3
+    first = 0
+
+
+class JointStateDecoder:
+    """``decode(raw) -> (stamp_ns, frame_id, names, efforts)`` of a serialized
+    sensor_msgs/JointState (``joint_commands``): the joint names and their efforts (N·m);
+    position and velocity are skipped. Either byte order; :class:`WireError` when ``raw`` is
+    not that type's CDR (the layout is :class:`JointCommandsEncoder`'s; bytes after the
+    efforts are ignored: rmw leaves some there)."""
+
+    type_name = 'sensor_msgs/msg/JointState'
+
+    def decode(self, raw: bytes) -> tuple[int, str, tuple[str, ...], tuple[float, ...]]:
+        try:
+            order = {1: '<', 0: '>'}[raw[1] + 256 * raw[0]]
+            count = struct.Struct(order + 'I')
+            sec, nanosec = struct.unpack_from(order + 'iI', raw, 4)
+            strings: list[str] = []
+            frame, at = self._string(raw, count, 12)
+            at += -(at - 4) % 4
+            (names_count,), at = count.unpack_from(raw, at), at + 4
+            for _ in range(names_count):
+                at += -(at - 4) % 4
+                name, at = self._string(raw, count, at)
+                strings.append(name)
+            for _ in range(2):  # position, velocity: skipped
+                _, at = self._doubles(raw, order, count, at, read=False)
+            efforts, at = self._doubles(raw, order, count, at, read=True)
+        except (KeyError, IndexError, struct.error, UnicodeDecodeError, ValueError):
+            raise WireError(f'{self.type_name}: {len(raw)} bytes (encapsulation '
+                            f'{bytes(raw[:4]).hex()}) do not have the CDR layout of the type'
+                            ) from None
+        return sec * NS_PER_S + nanosec, frame, tuple(strings), efforts
+
+    @staticmethod
+    def _string(raw: bytes, count: struct.Struct, at: int) -> tuple[str, int]:
+        (length,) = count.unpack_from(raw, at)
+        end = at + 4 + length
+        if length < 1 or end > len(raw) or raw[end - 1]:
+            raise ValueError('not a CDR string')
+        return bytes(raw[at + 4:end - 1]).decode('utf-8'), end
+
+    @staticmethod
+    def _doubles(raw: bytes, order: str, count: struct.Struct, at: int, *, read: bool
+                 ) -> tuple[tuple[float, ...], int]:
+        at += -(at - 4) % 4
+        (n,), at = count.unpack_from(raw, at), at + 4
+        if n:
+            at += -(at - 4) % 8
+        if at + 8 * n > len(raw):
+            raise ValueError('sequence past the end')
+        values = struct.unpack_from(f'{order}{n}d', raw, at) if read else ()
+        return values, at + 8 * n
+
+
+class _Vector3Encoder:
+    """``encode(stamp_ns, x, y, z) -> bytes`` of a Header-led type whose doubles are
+    ``before``, the vector x, y, z, ``after`` (fixed bytes), ready for
+    ``publisher.publish``."""
+
+    what, unit = 'vector', ''
+
+    def __init__(self, frame_id: str, *, before: bytes = b'', after: bytes = b'') -> None:
+        self.frame_id = frame_id
+        self._block = _frame_block(frame_id) + before
+        self._after = after
+        self._pack = struct.Struct(f'<4siI{len(self._block)}s3d{len(after)}s').pack
+
+    def encode(self, stamp_ns: int, x: float, y: float, z: float) -> bytes:
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        try:
+            return self._pack(CDR_LE, sec, nanosec, self._block, x, y, z, self._after)
+        except struct.error:
+            _split(stamp_ns)
+            raise WireError(f'{self.what} ({x!r}, {y!r}, {z!r}){self.unit} is not 3 floats'
+                           ) from None
+
+
+class WrenchEncoder(_Vector3Encoder):
     """``encode(stamp_ns, τx, τy, τz) -> bytes``: a WrenchStamped in ``frame_id`` with torque
     τ (N·m) and zero force, ready for ``publisher.publish``."""
 
-    def __init__(self, frame_id: str) -> None:
-        self.frame_id = frame_id
-        self._block = _frame_block(frame_id) + bytes(24)  # the zero force follows the frame
-        self._pack = struct.Struct(f'<4siI{len(self._block)}s3d').pack
+    what, unit = 'torque', ' N·m'
 
-    def encode(self, stamp_ns: int, tx: float, ty: float, tz: float) -> bytes:
-        sec, nanosec = divmod(stamp_ns, NS_PER_S)
-        try:
-            return self._pack(CDR_LE, sec, nanosec, self._block, tx, ty, tz)
-        except struct.error:
-            _split(stamp_ns)
-            raise WireError(f'torque ({tx!r}, {ty!r}, {tz!r}) N·m is not 3 floats') from None
+    def __init__(self, frame_id: str) -> None:
+        super().__init__(frame_id, before=bytes(24))  # the zero force precedes the torque
+
+
+class Vector3StampedEncoder(_Vector3Encoder):
+    """``encode(stamp_ns, x, y, z) -> bytes``: a Vector3Stamped in ``frame_id`` (the
+    controller's ``magnetorquer/dipole``, A·m², body frame)."""
+
+    what, unit = 'dipole', ' A·m²'
+
+
+class MagneticFieldEncoder(_Vector3Encoder):
+    """``encode(stamp_ns, Bx, By, Bz) -> bytes``: a MagneticField in ``frame_id`` (T) with
+    the ``covariance`` fixed here (9 values, row-major, T²; zero by default)."""
+
+    what, unit = 'magnetic field', ' T'
+
+    def __init__(self, frame_id: str, *, covariance: Sequence[float] | None = None) -> None:
+        super().__init__(frame_id, after=struct.pack(
+            '<9d', *_doubles(covariance, 9, 'magnetic_field_covariance')))
 
 
 class JointCommandsEncoder:
