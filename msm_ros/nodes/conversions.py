@@ -12,11 +12,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from msm_ros.nodes.wire import ImuEncoder
+from msm_ros.nodes.wire import ImuEncoder, MagneticFieldEncoder
 from msm_ros.units import NS_PER_S
 
 __all__ = ['to_vector3', 'stamp_from_ns', 'set_stamp', 'stamp_to_ns', 'imu_encoder',
-           'NO_LINEAR_ACCELERATION', 'qos_profile', 'diagnostic_array']
+           'magnetic_field_encoder', 'NO_LINEAR_ACCELERATION', 'qos_profile', 'diagnostic_array']
 
 #: REP-145 / Imu.msg: element 0 = −1 marks a quantity not reported (linear acceleration).
 NO_LINEAR_ACCELERATION = (-1.0,) + (0.0,) * 8
@@ -45,10 +45,20 @@ def imu_encoder(frame_id: str, angular_velocity_variance: float) -> ImuEncoder:
     """The simulator's Imu as bytes (:class:`~msm_ros.nodes.wire.ImuEncoder`): no linear
     acceleration (REP-145, covariance element 0 = −1), exact orientation (covariance zero),
     the gyro noise variance on the diagonal of the ω covariance, (rad/s)²."""
-    v = float(angular_velocity_variance)
-    return ImuEncoder(frame_id, angular_velocity_covariance=(v, 0.0, 0.0, 0.0, v, 0.0, 0.0,
-                                                              0.0, v),
+    return ImuEncoder(frame_id, angular_velocity_covariance=_diagonal(angular_velocity_variance),
                       linear_acceleration_covariance=NO_LINEAR_ACCELERATION)
+
+
+def magnetic_field_encoder(frame_id: str, variance: float) -> MagneticFieldEncoder:
+    """The simulator's MagneticField as bytes (:class:`~msm_ros.nodes.wire.MagneticFieldEncoder`):
+    the magnetometer noise variance on the diagonal of the covariance, T²."""
+    return MagneticFieldEncoder(frame_id, covariance=_diagonal(variance))
+
+
+def _diagonal(variance: float) -> tuple[float, ...]:
+    """A 3×3 covariance, row-major, with ``variance`` on the diagonal."""
+    v = float(variance)
+    return (v, 0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0, v)
 
 
 def qos_profile(reliability: str, depth: int) -> QoSProfile:

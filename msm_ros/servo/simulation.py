@@ -23,6 +23,7 @@ The field sample is neither delayed nor dropped.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -33,6 +34,7 @@ from msm_ros.physics.canonical import CanonicalPlant
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.summary import RunSummary, summarize
 from msm_ros.servo.actuator import ActuatorModel
+from msm_ros.servo.lockstep import Lockstep
 from msm_ros.servo.plant_actuation import CommandFault, FieldModel, MotorModel, dipole_torque
 from msm_ros.servo.sensor import DelayLine, GyroModel
 from msm_ros.units import NS_PER_S
@@ -100,6 +102,8 @@ class SimulatedBody:
         self.true_field: Vector3 = (0.0, 0.0, 0.0)  # B at the current state, T, body frame
         self.dipole: Vector3 = (0.0, 0.0, 0.0)  # the latest dipole, A·m², body frame
         self.command_faults: dict[CommandFault, int] = dict.fromkeys(CommandFault, 0)
+        self.rejected_frames = 0  # wrenches not in the body frame
+        self.malformed = 0  # bytes that were no command message (WrenchStamped, ...)
 
     @property
     def done(self) -> bool:
@@ -156,6 +160,34 @@ class SimulatedBody:
             x, y, z = dipole
             self.dipole = (x, y, z)
         return torque, reason
+
+    def take_wrench(self, frame_id: str, torque: Sequence[float]
+                    ) -> tuple[Vector3 | None, str]:
+        """The body torque τ (N·m) of one ``wrench`` sample, or (None, reason) for one not
+        in the body frame (counted in :attr:`rejected_frames`) or a non-finite one."""
+        if frame_id != self.body_frame:
+            self.rejected_frames += 1
+            return None, (f'frame_id {frame_id!r} is not the body frame {self.body_frame!r} '
+                          '(torque must be given in body axes)')
+        x, y, z = torque
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            return None, 'non-finite torque'
+        return (x, y, z), ''
+
+    def malformed_command(self, reason: str) -> tuple[None, str]:
+        """Bytes that are no command message (``reason``: what the decoder found):
+        (None, reason), counted in :attr:`malformed`."""
+        self.malformed += 1
+        return None, f'malformed: {reason}'
+
+    def report(self, summary: RunSummary, lockstep: Lockstep) -> dict[str, Any]:
+        """``summary`` plus the step, lockstep and refused-command counters, as the node
+        logs it and msm_graph writes it."""
+        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': lockstep.missed,
+                'stale_replies': lockstep.stale, 'rejected_frames': self.rejected_frames,
+                'malformed_wrenches': self.malformed,
+                'rejected_commands': {fault.value: n
+                                      for fault, n in self.command_faults.items()}}
 
     def held_torque(self) -> Vector3:
         """realtime: the torque of the latest command at the current state (the dipole in
