@@ -105,6 +105,20 @@ def test_a_rejected_sample_gets_no_torque_and_one_log_line_per_cause_and_period(
     assert servo.guard.counts[cause] == 3
 
 
+def test_malformed_bytes_get_no_torque_are_counted_and_logged_once_per_period():
+    servo = pipeline()
+    first = servo.on_malformed('9 bytes, not plain CDR', now=1.0)
+    assert first.action is Action.REJECT and first.torque is None
+    assert first.cause is Rejection.MALFORMED
+    assert first.log == 'imu rejected (malformed): 9 bytes, not plain CDR; 1 so far'
+    assert servo.on_malformed('again', now=1.0 + LOG_PERIOD / 2).log is None
+    assert servo.on_malformed('later', now=2.0 + LOG_PERIOD).log.endswith('; 3 so far')
+    assert servo.guard.counts[Rejection.MALFORMED] == 3
+    values = dict(servo.diagnostics(3.0 + LOG_PERIOD)[2])
+    assert values['rejected malformed'] == '3'
+    assert servo.on_sample(MS, 'body', OMEGA, now=3.0).action is Action.PUBLISH
+
+
 def test_watchdog_zeroes_once_per_silence_and_the_next_sample_starts_a_new_stream():
     servo = pipeline(imu_timeout=0.5, lowpass_cutoff_hz=5.0)
     servo.on_sample(7_000 * MS, 'body', OMEGA, now=10.0)

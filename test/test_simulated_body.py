@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from msm_ros.errors import ConfigError
+from msm_ros.servo.lockstep import Lockstep
 from msm_ros.servo.parameters import parse_parameters, simulator_specs
 from msm_ros.servo.simulation import SimulatedBody
 
@@ -43,3 +44,28 @@ def test_a_rotated_biased_gyro_reports_in_the_sensor_frame():
     omega = np.array([0.1, 0.02, 0.1])  # body frame: σ⁻¹L of the default L(0)
     expected = np.array([omega[1] + 0.01, -omega[0], omega[2]])
     np.testing.assert_allclose(sim.measure().omega, expected, rtol=1e-12)
+
+
+def test_a_wrench_outside_the_body_frame_or_non_finite_is_refused_and_counted():
+    sim = body(body_frame_id='base_link')
+    assert sim.take_wrench('base_link', [0.5, -1.0, 2.0]) == ((0.5, -1.0, 2.0), '')
+    torque, reason = sim.take_wrench('imu', (1.0, 0.0, 0.0))
+    assert torque is None and "frame_id 'imu' is not the body frame 'base_link'" in reason
+    assert sim.take_wrench('base_link', (0.0, np.nan, 0.0)) == (None, 'non-finite torque')
+    assert sim.take_wrench('base_link', (1e308, 1e308, 1e308))[0] == (1e308, 1e308, 1e308)
+    assert sim.malformed_command('7 bytes') == (None, 'malformed: 7 bytes')
+    assert (sim.rejected_frames, sim.malformed) == (1, 1)
+
+
+def test_the_report_is_the_summary_with_the_step_lockstep_and_command_counters():
+    sim = body(duration=0.2)
+    sim.take_wrench('other', (0.0, 0.0, 0.0))
+    sim.malformed_command('x')
+    sim.malformed_command('y')
+    sim.step((0.0, 0.0, 0.0))
+    report = sim.report(sim.summary(), Lockstep(1.0, now=0.0))
+    assert report.items() >= {'steps': 1, 'missed_replies': 0, 'stale_replies': 0,
+                              'rejected_frames': 1, 'malformed_wrenches': 2}.items()
+    assert report['rejected_commands'] == {'wrong_length': 0, 'unknown_joint': 0,
+                                           'non_finite': 0, 'wrong_frame': 0}
+    assert report.keys() >= sim.summary().as_dict().keys()

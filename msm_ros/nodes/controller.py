@@ -1,26 +1,11 @@
 """Node ``msm_controller``: the metriplectic servo-motor on a ROS graph, ready for a real IMU.
 
-Subscribes ``imu`` (sensor_msgs/Imu; only ``angular_velocity`` is used, rad/s, in the
-sensor frame ``imu_frame_id``) and publishes ``wrench`` (geometry_msgs/WrenchStamped:
-torque in N·m in the body frame ``body_frame_id``, force zero) with the IMU sample's stamp,
-so a lockstep simulator can pair them. What happens per sample (guard, exact re-send,
-rest-bias estimation, mounting, bias, low-pass, τ_servo of eq. tau.servo.L, slew, |τ| limit,
-energy-conserving hold, watchdog) is :class:`msm_ros.servo.pipeline.ServoPipeline`; this
-shell wires parameters and publishes. Both topics stay serialized (:mod:`~msm_ros.nodes.wire`):
-``imu`` is taken raw (stamp, frame_id and ω read), the wrench published as bytes (a re-send
-publishes the same bytes again); bytes that are no Imu are rejected as ``malformed``. With
-every stage off a sample is 3 Python floats from Imu to wrench (docs/performance.md).
-
-With ``actuation: magnetorquer`` it also subscribes ``imu/mag`` (sensor_msgs/MagneticField,
-T, sensor frame ``imu_frame_id``) and publishes ``magnetorquer/dipole``
-(geometry_msgs/Vector3Stamped, A·m², body frame, the IMU sample's stamp) before the wrench,
-which then carries m × B_measured (:mod:`msm_ros.servo.magnetorquer_stage`).
-
-``/diagnostics`` (diagnostic_msgs/DiagnosticArray) reports the state every
-``diagnostics_period`` s. ``~/parameters`` (std_msgs/String, reliable) carries every
-parameter value as JSON (:func:`~msm_ros.servo.parameters.parameters_json`), published at
-start-up, after each accepted change and to each new subscriber: ``msm_logger`` records
-it, and ``msm_analyze --replay`` rebuilds this very pipeline from it.
+``imu`` (sensor_msgs/Imu) in, ``wrench`` (geometry_msgs/WrenchStamped, body frame) out with
+the sample's stamp; with ``actuation: magnetorquer`` also ``imu/mag`` (MagneticField) in and
+``magnetorquer/dipole`` (Vector3Stamped) out first. The per-sample logic (eq. tau.servo.L and
+its stages): :class:`msm_ros.servo.pipeline.ServoPipeline`; all topics as bytes:
+:mod:`msm_ros.nodes.wire`. Also ``/diagnostics`` and ``~/parameters`` (JSON of
+:func:`~msm_ros.servo.parameters.parameters_json`, for ``msm_logger`` and replay).
 """
 
 from __future__ import annotations
@@ -36,11 +21,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, MagneticField
 from std_msgs.msg import String
 
-from msm_ros.nodes import runtime
-from msm_ros.nodes.conversions import diagnostic_array, qos_profile, set_stamp, stamp_to_ns
+from msm_ros.nodes import runtime, wire
+from msm_ros.nodes.conversions import diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.nodes.wire import ImuDecoder, WireError, WrenchEncoder
-from msm_ros.servo.input_guard import Rejection
 from msm_ros.servo.parameters import controller_specs, parameters_json
 from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
 
@@ -63,20 +46,26 @@ class ControllerNode(Node):
         self.qos_incompatible = 0
         self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure)
         self.pipeline = ServoPipeline.from_parameters(p.values, now=time.monotonic())
-        self._decode = ImuDecoder().decode
-        self._encode = WrenchEncoder(p['body_frame_id']).encode
+        self._decode = wire.ImuDecoder().decode
+        self._encode = wire.WrenchEncoder(p['body_frame_id']).encode
         self._answer = b''  # the last wrench published for a sample, serialized
         incompatible = self._on_incompatible
+        imu_qos = qos_profile(p['imu_qos_reliability'], p['imu_qos_depth'])
+        wrench_qos = qos_profile(p['wrench_qos_reliability'], p['wrench_qos_depth'])
         self.wrench_pub = self.create_publisher(
-            WrenchStamped, 'wrench', qos_profile(p['wrench_qos_reliability'],
-                                                 p['wrench_qos_depth']),
+            WrenchStamped, 'wrench', wrench_qos,
             event_callbacks=PublisherEventCallbacks(incompatible_qos=incompatible))
         self.create_subscription(  # raw: the callback gets the serialized Imu as bytes
-            Imu, 'imu', self._on_imu, qos_profile(p['imu_qos_reliability'], p['imu_qos_depth']),
-            raw=True, event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible))
-        self._dipole = self.dipole_pub = None
-        if self.pipeline.magnetorquer is not None:
-            self._subscribe_field(p)
+            Imu, 'imu', self._on_imu, imu_qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible))
+        self.dipole_pub = self._dipole = None  # the last dipole published, serialized
+        if self.pipeline.magnetorquer is not None:  # magnetorquer/dipole out, imu/mag in
+            self._encode_dipole = wire.Vector3StampedEncoder(p['body_frame_id']).encode
+            self._decode_field = wire.MagneticFieldDecoder().decode
+            self.dipole_pub = self.create_publisher(Vector3Stamped, 'magnetorquer/dipole',
+                                                    wrench_qos)
+            self.create_subscription(MagneticField, 'imu/mag', self._on_field, imu_qos,
+                                     raw=True)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._record, self._subscribers = String(), 0
         self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
@@ -85,31 +74,23 @@ class ControllerNode(Node):
         self._restart_watchdog()
         self._publish_parameters(set(p.values))
 
-    def _subscribe_field(self, p: ParameterSet) -> None:
-        """``actuation: magnetorquer``: imu/mag in (IMU QoS), magnetorquer/dipole out."""
-        self._dipole = Vector3Stamped()
-        self._dipole.header.frame_id = p['body_frame_id']
-        self.dipole_pub = self.create_publisher(
-            Vector3Stamped, 'magnetorquer/dipole',
-            qos_profile(p['wrench_qos_reliability'], p['wrench_qos_depth']))
-        self.create_subscription(MagneticField, 'imu/mag', self._on_field,
-                                 qos_profile(p['imu_qos_reliability'], p['imu_qos_depth']))
-
-    def _on_field(self, msg: MagneticField) -> None:
-        b = msg.magnetic_field
-        log = self.pipeline.on_field(stamp_to_ns(msg.header.stamp), msg.header.frame_id,
-                                     (b.x, b.y, b.z), now=time.monotonic())
+    def _on_field(self, raw: bytes) -> None:
+        try:
+            stamp, frame_id, x, y, z = self._decode_field(raw)
+        except wire.WireError as err:
+            self.get_logger().warn(f'imu/mag ignored (malformed): {err}',
+                                   throttle_duration_sec=LOG_PERIOD)
+            return
+        log = self.pipeline.on_field(stamp, frame_id, (x, y, z), now=time.monotonic())
         if log is not None:
             self.get_logger().warn(log)
 
     def _publish_dipole(self, stamp_ns: int | None, dipole) -> None:
         """The dipole (A·m², body frame) stamped ``stamp_ns`` (None: the same as last)."""
-        if self._dipole is None or dipole is None:
+        if self.dipole_pub is None or dipole is None:
             return
         if stamp_ns is not None:
-            set_stamp(self._dipole.header.stamp, stamp_ns)
-            v = self._dipole.vector
-            v.x, v.y, v.z = dipole
+            self._dipole = self._encode_dipole(stamp_ns, *dipole)
         self.dipole_pub.publish(self._dipole)
 
     def _configure(self, changed: set[str]) -> None:
@@ -143,17 +124,13 @@ class ControllerNode(Node):
     def _on_imu(self, raw: bytes) -> None:
         try:
             stamp, frame_id, x, y, z = self._decode(raw)
-        except WireError as err:  # no Imu: counted as a rejection, no torque
-            counts = self.pipeline.guard.counts
-            counts[Rejection.MALFORMED] += 1
-            self.get_logger().warn(f'imu rejected (malformed): {err}; '
-                                   f'{counts[Rejection.MALFORMED]} so far',
-                                   throttle_duration_sec=LOG_PERIOD)
-            return
-        clock = self._clock  # ROS time now, ns: the system clock unless sim time is active
-        received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
-        reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
-                                        received_ns=received)
+        except wire.WireError as err:  # no Imu: counted as a rejection, no torque
+            stamp, reply = 0, self.pipeline.on_malformed(str(err), now=time.monotonic())
+        else:
+            clock = self._clock  # ROS time now, ns: the system clock unless sim time is on
+            received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
+            reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
+                                            received_ns=received)
         action = reply.action
         if action is not Action.REJECT:  # the dipole first: a lockstep simulator awaits it
             self._publish_dipole(stamp if action is Action.PUBLISH else None, reply.dipole)

@@ -223,6 +223,17 @@ class ServoPipeline:
                 f'{frame_id!r} (expected {self.magnetorquer.frame_id or "any"!r}), B = '
                 f'{list(field)} T; {self.magnetorquer.counts[fault]} so far')
 
+    def on_malformed(self, reason: str, *, now: float) -> Reply:
+        """Bytes that are no IMU sample (``reason``: what the decoder found), received at
+        ``now`` (s): no torque, counted as :attr:`Rejection.MALFORMED`, logged per cause."""
+        cause = Rejection.MALFORMED
+        self.guard.counts[cause] += 1
+        log = None
+        if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
+            self._last_log[cause] = now
+            log = f'imu rejected (malformed): {reason}; {self.guard.counts[cause]} so far'
+        return Reply(Action.REJECT, None, cause, log)
+
     def _body_rate(self, x: float, y: float, z: float, dt: float) -> Sequence[float]:
         """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (or as it came)."""
         if not self.corrects_omega:
