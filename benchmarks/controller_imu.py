@@ -1,7 +1,7 @@
 """Per-sample cost of the controller's IMU callback, default and with every real-IMU feature on.
 
-Calls ``ControllerNode._on_imu`` directly (publishing included, no DDS subscriber) and the bare
-torque law, and prints µs per sample and the ratios measured in this one run:
+Calls ``ControllerNode._on_imu`` directly with serialized Imu samples (what its raw
+subscription hands it; publishing included, no DDS subscriber) and the bare torque law, and prints µs per sample and the ratios measured in this one run:
 
     .venv/bin/python benchmarks/controller_imu.py
 """
@@ -13,9 +13,9 @@ import time
 import numpy as np
 import rclpy
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Imu
 
 from msm_ros.nodes.controller import ControllerNode
+from msm_ros.nodes.wire import ImuEncoder
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -38,13 +38,12 @@ def best_of(call) -> float:
 def callback_cost(overrides: dict) -> float:
     node = ControllerNode(parameter_overrides=[Parameter(k, value=v)
                                                for k, v in overrides.items()])
-    msg = Imu()
-    msg.header.frame_id = 'body'
-    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = 0.1, 0.01, 0.1
+    encode = ImuEncoder('body').encode  # sample k stamped k ms, encoded before the timing
+    raws = [encode(k * 1_000_000, (0.0, 0.0, 0.0, 1.0), (0.1, 0.01, 0.1))
+            for k in range(REPEATS * SAMPLES + 1)]
 
     def call(k: int) -> None:
-        msg.header.stamp.sec, msg.header.stamp.nanosec = k // 1000, (k % 1000) * 1_000_000
-        node._on_imu(msg)
+        node._on_imu(raws[k])
 
     try:
         return best_of(call)

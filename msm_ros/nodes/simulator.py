@@ -34,6 +34,10 @@ __all__ = ['SimulatorNode', 'main', 'RELIABLE']
 
 #: QoS of the lockstep topics: reliable, keep last 10, volatile.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+#: The command topic, its type and decoder by ``actuation``.
+COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
+            'motors': ('joint_commands', JointState, wire.JointStateDecoder),
+            'magnetorquer': ('magnetorquer/dipole', Vector3Stamped, wire.Vector3StampedDecoder)}
 
 
 class SimulatorNode(Node):
@@ -57,14 +61,8 @@ class SimulatorNode(Node):
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
         self.mag_pub = None
-        # what drives the body (actuation): topic, type, decoder, its torque through the body
-        self._topic, kind, self._decode, self._take = {
-            'motors': ('joint_commands', JointState, wire.JointStateDecoder().decode,
-                       lambda _, values: body.joint_torque(*values)),
-            'magnetorquer': ('magnetorquer/dipole', Vector3Stamped,
-                             wire.Vector3StampedDecoder().decode, body.take_dipole),
-        }.get(p['actuation'], ('wrench', WrenchStamped, wire.WrenchDecoder().decode,
-                               body.take_wrench))
+        self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
+        self._decode, self._take = decoder().decode, body.take_command
         self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode

@@ -24,7 +24,7 @@ The field sample is neither delayed nor dropped.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -104,6 +104,12 @@ class SimulatedBody:
         self.command_faults: dict[CommandFault, int] = dict.fromkeys(CommandFault, 0)
         self.rejected_frames = 0  # wrenches not in the body frame
         self.malformed = 0  # bytes that were no command message (WrenchStamped, ...)
+        #: (frame_id, values) of one decoded command sample of ``actuation`` → (body torque
+        #: τ, N·m, or None, reason): :meth:`take_wrench`, :meth:`joint_torque` of (names,
+        #: efforts) or :meth:`take_dipole`
+        self.take_command: Callable[[str, Sequence[Any]], tuple[Vector3 | None, str]] = {
+            'motors': lambda _, values: self.joint_torque(*values),
+            'magnetorquer': self.take_dipole}.get(self.actuation, self.take_wrench)
 
     @property
     def done(self) -> bool:
