@@ -1,7 +1,8 @@
 """Per-sample cost of the controller's IMU callback, default and with every real-IMU feature on.
 
 Calls ``ControllerNode._on_imu`` directly with serialized Imu samples (what its raw
-subscription hands it; publishing included, no DDS subscriber) and the bare torque law, and prints µs per sample and the ratios measured in this one run:
+subscription hands it; publishing included, no DDS subscriber) and the bare torque law,
+and prints µs per sample and the ratios measured in this one run:
 
     .venv/bin/python benchmarks/controller_imu.py
 """
