@@ -69,3 +69,19 @@ def test_the_report_is_the_summary_with_the_step_lockstep_and_command_counters()
     assert report['rejected_commands'] == {'wrong_length': 0, 'unknown_joint': 0,
                                            'non_finite': 0, 'wrong_frame': 0}
     assert report.keys() >= sim.summary().as_dict().keys()
+
+
+def test_a_command_sample_is_taken_by_the_rule_of_the_actuation():
+    wrench = body()
+    assert wrench.take_command('body', [0.1, 0.0, 0.0]) == ((0.1, 0.0, 0.0), '')
+    motors = body(actuation='motors')
+    names_efforts = [('a', 'b', 'c'), (0.1, 0.2, 0.3)]  # what JointStateDecoder reads
+    torque, reason = motors.take_command('ignored', names_efforts)
+    assert torque is None and 'not the joints' in reason
+    assert motors.take_command('', [(), (0.0, 0.0, 0.0)]) == ((0.0, 0.0, 0.0), '')
+    dipole = body(actuation='magnetorquer')
+    dipole.measure_field()
+    torque, reason = dipole.take_command('imu', [1.0, 0.0, 0.0])
+    assert torque is None and "dipole frame_id 'imu'" in reason
+    assert dipole.take_command('body', [0.0, 0.0, 0.0])[0] == (0.0, 0.0, 0.0)
+    assert dipole.dipole == (0.0, 0.0, 0.0) and dipole.rejected_frames == 0
