@@ -102,3 +102,18 @@ def test_ros_param_describe_shows_the_ranges_of_the_limits_and_the_integers(cont
         assert seed.from_value == 0
     finally:
         simulator.destroy_node()
+
+
+def test_integers_given_for_real_parameters_are_taken_as_floats(context):
+    node = ControllerNode(context=context, parameter_overrides=[
+        Parameter('gain', value=1), Parameter('gyro_bias', value=[0, 0, 1]),
+        Parameter('torque_limit', value=0)])
+    try:
+        assert node.params['gain'] == 1.0 and isinstance(node.params['gain'], float)
+        assert node.params['gyro_bias'] == [0.0, 0.0, 1.0]
+        assert node.params['torque_limit'] == 0.0
+        result = node.set_parameters([Parameter('gain', value='fast')])[0]
+        assert not result.successful and result.reason.startswith('gain: ')
+        assert node.params['gain'] == 1.0
+    finally:
+        node.destroy_node()

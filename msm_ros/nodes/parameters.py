@@ -30,7 +30,8 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
     """The ParameterDescriptor of ``spec``: what ``ros2 param describe`` shows."""
     out = ParameterDescriptor(name=spec.name, description=spec.description,
                               read_only=spec.read_only,
-                              additional_constraints=spec.constraints)
+                              additional_constraints=spec.constraints,
+                              dynamic_typing=_is_real(spec.default))
     if spec.floating_point_range is not None:
         low, high = spec.floating_point_range
         out.floating_point_range = [FloatingPointRange(from_value=float(low),
@@ -39,6 +40,15 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
         low, high = spec.integer_range
         out.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
     return out
+
+
+def _is_real(default: Any) -> bool:
+    """A float or a list of floats: such a parameter also takes integers (``-p gain:=0``,
+    ``gyro_bias:=[0, 0, 0]``), which rclpy would refuse as another type before the spec's
+    parser could turn them into floats; any other type gets the parser's reason."""
+    if isinstance(default, list):
+        return bool(default) and all(isinstance(v, float) for v in default)
+    return isinstance(default, float)
 
 
 class ParameterSet:
