@@ -112,6 +112,23 @@ def test_magnetorquer_case_1_converges_with_h_kept():
     assert not any(body.command_faults.values())
 
 
+def test_the_magnetorquer_energy_conserving_hold_from_the_stamps_keeps_h_to_round_off():
+    # hold period and step 0: taken from the stamps (0.1 s, the simulator's dt); the first
+    # sample has no previous stamp and is held plainly, every later one does no work
+    plain, _, plain_momenta = loop(300.0, controller={'actuation': 'magnetorquer'},
+                                   simulator={'actuation': 'magnetorquer'})
+    options = {'actuation': 'magnetorquer', 'energy_conserving_hold': True,
+               'hold_period': 0.0, 'hold_step': 0.0}
+    body, servo, momenta = loop(300.0, controller=options,
+                                simulator={'actuation': 'magnetorquer'})
+    energy = body.plant.inertia.hamiltonian(momenta)
+    assert np.max(np.abs(np.diff(energy[1:]))) <= 1e-14 * energy[0]
+    plain_energy = plain.plant.inertia.hamiltonian(plain_momenta)
+    assert np.max(np.abs(np.diff(plain_energy[1:]))) > 1e3 * np.max(np.abs(np.diff(energy[1:])))
+    assert abs(final_angle(body) - final_angle(plain)) <= 1e-3 * final_angle(plain)
+    assert servo.magnetorquer.counts[FieldFault.STALE] == 0
+
+
 def test_magnetorquer_torque_is_workless_and_perpendicular_to_the_true_field():
     body = SimulatedBody(parse_parameters(simulator_specs(), {'actuation': 'magnetorquer'}),
                          lockstep=True)

@@ -14,6 +14,7 @@ from msm_ros.errors import ConfigError
 from msm_ros.physics.convergence import alignment_angles
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet, Allocator, axes_of, common_scale
 from msm_ros.servo.magnetorquer import workless_magnetic_torque
@@ -269,3 +270,23 @@ def test_one_of_four_failing_mid_run_is_reallocated_and_the_loop_still_converges
                   available=lambda t: [True, t < 200.0, True, True])
     assert failing['final_deg'] < 0.01
     assert abs(failing['norm'] - allocated['norm']) < 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(omega=st.lists(st.floats(-1.0, 1.0).map(lambda v: round(v, 6)), min_size=3, max_size=3)
+       .map(np.array).filter(lambda w: np.linalg.norm(w) > 1e-3),
+       limit=st.sampled_from([1e-4, 1e-2, 1e3]), name=st.sampled_from(sorted(GEOMETRIES)))
+def test_the_energy_conserving_hold_torque_stays_workless_through_the_allocator(omega, limit,
+                                                                               name):
+    # the held torque is ⊥ W = ∫ω dt over the hold, not ⊥ ω; saturated or not, the delivered
+    # torque is the request times one factor, so τ·W = 0 survives to round-off
+    momentum = SIGMA.angular_momentum(omega)
+    held = energy_conserving_torque(momentum, LAW.torque(omega), SIGMA, 0.1, 0.05)
+    window = hold_integral(momentum, held, SIGMA, 0.1, 0.05)
+    size = float(np.linalg.norm(held)) * float(np.linalg.norm(window))
+    assert abs(float(held @ window)) <= 1e-12 * size
+    result = Allocator(ActuatorSet.from_values(GEOMETRIES[name], limit)).allocate(held)
+    assert 0.0 < result.saturation <= 1.0
+    np.testing.assert_allclose(result.delivered, result.saturation * held, rtol=0.0,
+                               atol=1e-12 * np.linalg.norm(held))
+    assert abs(float(result.delivered @ window)) <= 1e-12 * result.saturation * size

@@ -16,6 +16,7 @@ from msm_ros.physics.convergence import alignment_angles, casimir_deficit
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.sampled_data import hold_integral
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.magnetorquer import (
     BDot,
@@ -150,16 +151,22 @@ def attitude_taking(body_vector, inertial_vector):
 
 
 def run(gain, initial, field, duration, *, quaternion=(0.0, 0.0, 0.0, 1.0), bdot=None,
-        substeps=1, period=PERIOD):
+        substeps=1, period=PERIOD, held=False, dipole_limit=0.0):
     """Sample ω and B_body, command m, hold m for PERIOD; the plant applies τ = m × B_true,
-    re-evaluated ``substeps`` times per period as the body turns in the field."""
-    law = MagnetorquerLaw(MetriplecticLaw(SIGMA, gain))
+    re-evaluated ``substeps`` times per period as the body turns in the field. ``held``: the
+    energy-conserving hold (m × B ⊥ W), predicted with the plant's own step."""
+    law = MagnetorquerLaw(MetriplecticLaw(SIGMA, gain), dipole_limit)
     plant = RigidBodyPlant(SIGMA, np.array(initial, dtype=float), period, quaternion=quaternion)
     times, momenta, inertial = [0.0], [plant.momentum], [plant.attitude.apply(plant.momentum)]
     for _ in range(int(round(duration / period))):
         true_field = np.array(rotate_inverse(plant.quaternion, field.inertial(plant.time)))
-        command = (bdot.command(true_field, plant.time) if bdot is not None
-                   else law.command(plant.angular_velocity, true_field))
+        if bdot is not None:
+            command = bdot.command(true_field, plant.time)
+        elif held:
+            command = law.held_command(plant.angular_velocity, true_field, period=period,
+                                       max_step=period)
+        else:
+            command = law.command(plant.angular_velocity, true_field)
         for _ in range(substeps):
             plant.advance(dipole_torque(command.dipole, true_field), period / substeps)
             true_field = np.array(rotate_inverse(plant.quaternion, field.inertial(plant.time)))
@@ -209,6 +216,46 @@ def test_in_low_earth_orbit_the_law_reaches_the_minor_axis_at_half_the_unconstra
     assert result['drift'] < 5.0 * free_drift
     ratio = decay_rate(result['momenta'], 0) / decay_rate(free, 0)
     assert 0.45 < ratio < 0.55  # sin²ψ averages ½ near the axis
+
+
+@pytest.mark.parametrize('dipole_limit', [0.0, 2.0])
+@pytest.mark.parametrize('gain, initial, axis', [(-0.1, (0.1, 0.1, 1.0), 0),
+                                                 (0.1, (1.0, 0.1, 0.1), 2)])
+def test_the_energy_conserving_hold_dipole_does_no_work_over_each_hold_on_the_plant(
+        gain, initial, axis, dipole_limit):
+    # the plain hold drifts by ½h² τ·ω̇ per period; held ⊥ W with the plant's own step the
+    # change of H per period is round-off, and the Casimir still moves with the gain's sign
+    plain = run(gain, initial, LEO, 200.0, dipole_limit=dipole_limit)
+    held = run(gain, initial, LEO, 200.0, held=True, dipole_limit=dipole_limit)
+    energy = held['energy']
+    assert np.max(np.abs(np.diff(energy))) <= 1e-14 * energy[0]
+    assert held['drift'] < 1e-3 * plain['drift']
+    casimir = np.sum(held['momenta'] ** 2, axis=1)
+    # with the gain's sign up to O(h) backsteps (the plain sampled law has them too),
+    # 1e-7 of |L|² at most against a net change of order |L|²
+    backsteps = -np.minimum(gain * np.diff(casimir), 0.0) / abs(gain)
+    assert np.max(backsteps) <= 1e-7 * casimir[0]
+    assert gain * (casimir[-1] - casimir[0]) > 1e3 * np.sum(backsteps) * abs(gain)
+    # and the attitude follows the plain hold's to O(h) (slower when the dipole limit binds)
+    angle = float(np.degrees(alignment_angles(held['momenta'][-1], SIGMA, axis)))
+    plain_angle = float(np.degrees(alignment_angles(plain['momenta'][-1], SIGMA, axis)))
+    assert abs(angle - plain_angle) <= 1e-3 * plain_angle
+
+
+def test_the_held_dipole_is_perpendicular_to_b_and_its_torque_to_the_hold_integral():
+    law = MagnetorquerLaw(MetriplecticLaw(SIGMA, -0.1), 0.5)
+    omega, field = np.array([0.1, 0.05, -0.8]), np.array([1e-5, 2e-5, -3e-5])
+    command = law.held_command(omega, field, period=0.5, max_step=0.05)
+    window = hold_integral(SIGMA.angular_momentum(omega), command.torque, SIGMA, 0.5, 0.05)
+    size = np.linalg.norm(command.torque)
+    assert size > 0.0 and command.limited
+    assert abs(command.torque @ window) <= 1e-12 * size * np.linalg.norm(window)
+    assert abs(command.dipole @ field) <= 1e-12 * np.linalg.norm(command.dipole) * 4e-5
+    np.testing.assert_allclose(dipole_torque(command.dipole, field), command.torque,
+                               rtol=0.0, atol=1e-15 * size)
+    # and it differs from the plain command (⊥ ω), which does work over the hold
+    plain = law.command(omega, field)
+    assert abs(plain.torque @ window) > 1e3 * abs(command.torque @ window)
 
 
 def test_over_two_orbits_case_1_aligns_and_stays_aligned_with_h_kept():

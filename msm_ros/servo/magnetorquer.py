@@ -56,11 +56,23 @@ B_⊥ turns in the body frame at the spin rate while L_⊥ turns at the nutation
 sin²ψ averages ½ and the linear decay rate is about half the unconstrained one (measured in
 the tests and in docs/actuation.md).
 
-**Behind the energy-conserving hold** (:mod:`msm_ros.physics.sampled_data`) the held torque
-is made ⊥ the hold integral W = ∫ω dt instead of ω. The projection with W in place of ω
-(n = B × W; pass W as ``omega``) is ⊥ B and ⊥ W; as W depends on the held torque at O(h²),
-the fixed point is found as in ``energy_conserving_torque``: W of the current torque, project,
-repeat (not done here: it belongs with the hold). The Casimir identity then holds up to O(h).
+**The energy-conserving hold** (:mod:`msm_ros.physics.sampled_data`, the controller's
+``energy_conserving_hold`` with ``actuation: magnetorquer``;
+:meth:`MagnetorquerLaw.held_command`). The dipole m is held for the period h and the
+simulator applies τ = m × B over it (B taken at the sample), so the energy changes by
+ΔH = τ·W with W = ∫ω dt over the hold, not by τ·ω h. A held torque that does no work must be
+⊥ B (it is m × B) and ⊥ W: it lies on the line of n_W = B × W, and the workless projection
+is the one above with W in place of ω,
+
+    τ_W = [τ_servo·n_W / |n_W|²] n_W,   m = B × τ_W / |B|²,   τ_W·W = 0,  τ_W·B = 0,
+
+so ΔH = τ_W·W = 0 over each hold exactly, whatever the dipole limit (one common factor keeps
+m, hence τ_W, on the line). W depends on the held torque itself (ω̇ = σ⁻¹(L × ω + τ)), at
+O(h²): the fixed point is found by substitution as in
+:func:`~msm_ros.physics.sampled_data.energy_conserving_torque` (W of the current torque,
+project, limit, repeat). With the prediction step equal to the plant's the drift per hold is
+at round-off. W = ωh + O(h²), so n_W = h(B × ω) + O(h²) and the Casimir rate of the
+projection above, L·τ_W = g ω² [L·n_W]²/|n_W|² + O(h), keeps the sign of the gain up to O(h).
 
 **B-dot** (m = −k dB/dt, NASA 42, with dB/dt by finite differences of body-frame samples).
 For a fast tumble dB/dt ≈ −ω × B, so τ = m × B ≈ k(ω × B) × B and τ·ω ≈ −k|B × ω|² ≤ 0: B-dot
@@ -79,6 +91,7 @@ from numpy.typing import ArrayLike, NDArray
 from msm_ros.errors import ConfigError
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import cross
+from msm_ros.physics.sampled_data import hold_integral
 from msm_ros.servo.allocation import common_scale
 
 __all__ = ['PARALLEL_TOLERANCE', 'DipoleCommand', 'workless_magnetic_torque', 'dipole_for',
@@ -242,13 +255,44 @@ class MagnetorquerLaw:
         if w is None or b is None:
             name, value = ('omega', omega) if w is None else ('field', field)
             return _zero(f'non-finite or malformed {name} {value!r}')
-        projected, reason = _project(self.law.torque_floats(w), b, w, self.parallel_tolerance)
+        return self._command(self.law.torque_floats(w), b, w)
+
+    def _command(self, tau: Sequence[float], b: tuple[float, float, float],
+                 line_of: Sequence[float]) -> DipoleCommand:
+        """τ projected on B × ``line_of`` (ω, or the hold integral W), then m, limited."""
+        projected, reason = _project(tau, b, line_of, self.parallel_tolerance)
         if reason is not None or projected == (0.0, 0.0, 0.0):
             return _zero(reason)
         b_square = _dot(b, b)
         dipole, scale = limit_dipole(np.array(_cross(b, projected), dtype=float) / b_square,
                                      self.dipole_limit)
         return DipoleCommand(dipole, np.array(_cross(dipole.tolist(), b), dtype=float), scale)
+
+    def held_command(self, omega: ArrayLike, field: ArrayLike, *, period: float,
+                     max_step: float, max_iterations: int = 20) -> DipoleCommand:
+        """The dipole whose torque m × B, held for ``period`` s, does no work: m × B ⊥ W.
+
+        W = ∫ω dt over the hold (rad) is predicted from L = σω at the sample with the held
+        torque itself (:func:`~msm_ros.physics.sampled_data.hold_integral`, steps no
+        longer than ``max_step`` s: the plant's dt for a round-off match); ω (rad/s) and
+        B (T) in the body frame. Fixed point by substitution, from :meth:`command`.
+        """
+        command = self.command(omega, field)
+        if command.reason is not None or not np.any(command.torque) or period <= 0.0:
+            return command
+        inertia = self.law.inertia
+        momentum = inertia.angular_momentum(np.asarray(omega, dtype=float))
+        tau = self.law.torque_floats(_finite3(omega) or (0.0, 0.0, 0.0))
+        b = _finite3(field) or (0.0, 0.0, 0.0)
+        scale = float(np.max(np.abs(command.torque)))
+        for _ in range(max_iterations):
+            window = hold_integral(momentum, command.torque, inertia, period, max_step)
+            updated = self._command(tau, b, window.tolist())
+            converged = float(np.max(np.abs(updated.torque - command.torque))) <= 1e-12 * scale
+            command = updated
+            if converged or updated.reason is not None:
+                break
+        return command
 
 
 @dataclass

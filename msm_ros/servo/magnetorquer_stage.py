@@ -7,7 +7,8 @@ projection on B × ω, then m = B × τ_m/|B|², limited by ``dipole_limit`` wit
 factor) with the latest ``imu/mag`` sample (sensor_msgs/MagneticField, tesla, in the sensor
 frame ``imu_frame_id``, rotated into the body frame by ``sensor_to_body``). The controller
 publishes the dipole on ``magnetorquer/dipole`` (A·m², body frame) and on ``wrench`` the
-torque it expects, m × B_measured.
+torque it expects, m × B_measured. With ``energy_conserving_hold`` that torque is made ⊥ the
+hold integral W = ∫ω dt instead of ω, so held over the period it does no work.
 
 A field sample is refused, counted, when its frame is not ``imu_frame_id`` or a component is
 not finite; the field is **stale** when its latest good sample was received more than
@@ -87,14 +88,19 @@ class MagnetorquerStage:
         self._received = now
         return None
 
-    def command(self, omega: Sequence[float], *, now: float
+    def command(self, omega: Sequence[float], *, now: float,
+                hold: tuple[float, float] | None = None
                 ) -> tuple[Vector3, Vector3, FieldFault | None]:
-        """(m A·m², m × B_measured N·m, fault) for the body rate ω (rad/s) at ``now`` (s)."""
+        """(m A·m², m × B_measured N·m, fault) for the body rate ω (rad/s) at ``now`` (s).
+
+        ``hold`` = (period, step) s: the energy-conserving hold, m × B ⊥ W = ∫ω dt over the
+        period (:meth:`~msm_ros.servo.magnetorquer.MagnetorquerLaw.held_command`)."""
         if self.field is None or now - self._received > self.timeout:
             self.counts[FieldFault.STALE] += 1
             self.dipole, self.limited = _ZERO, False
             return _ZERO, _ZERO, FieldFault.STALE
-        command = self.law.command(omega, self.field)
+        command = (self.law.command(omega, self.field) if hold is None else
+                   self.law.held_command(omega, self.field, period=hold[0], max_step=hold[1]))
         fault = None
         if command.reason is not None:
             fault = FieldFault.PARALLEL if 'parallel' in command.reason else FieldFault.NON_FINITE

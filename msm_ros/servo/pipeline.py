@@ -10,7 +10,9 @@ publishes, and :mod:`msm_ros.bag.replay` runs the very same object over a record
 or, with ``actuation: magnetorquer``, after the low-pass: the latest field sample
 (:meth:`ServoPipeline.on_field`) → the workless projection of τ_servo on B × ω → dipole m
 (``dipole_limit`` by one common factor) → torque m × B_measured
-(:mod:`msm_ros.servo.magnetorquer_stage`; slew, |τ| limit and hold do not apply);
+(:mod:`msm_ros.servo.magnetorquer_stage`; with ``energy_conserving_hold`` m × B is made ⊥
+the hold integral W = ∫ω dt, so it does no work over the hold; slew and |τ| limit do not
+apply);
 
 Rules, in order:
 
@@ -184,7 +186,9 @@ class ServoPipeline:
             dipole = None if self.magnetorquer is None else _ZERO
         elif self.magnetorquer is not None:  # the workless part for τ = m × B
             omega = self._body_rate(x, y, z, dt)
-            dipole, torque, _ = self.magnetorquer.command(omega, now=now)
+            period = self._hold_period or dt  # 0: from the stamps
+            hold = (period, self._hold_step or period) if self._hold and period > 0 else None
+            dipole, torque, _ = self.magnetorquer.command(omega, now=now, hold=hold)
             saturated = self.magnetorquer.limited
             self.omega = omega
         else:
