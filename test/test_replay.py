@@ -127,3 +127,30 @@ def test_a_parameter_set_during_the_run_is_recorded_and_replayed_from_the_right_
     ignored = replay(data.imu('/imu'), data.wrench('/wrench'), parameters={},
                      records=records[:1])
     assert ignored.first_mismatch['stamp_ns'] == records[1].after_stamp_ns + 100_000_000
+
+
+@pytest.mark.dds
+def test_replay_of_a_magnetorquer_run_feeds_the_field_and_reproduces_dipole_and_wrench(
+        tmp_path):
+    # msm_graph --magnetorquer through the logger, with the energy-conserving hold from the
+    # stamps: the replay feeds the recorded imu/mag samples to on_field and compares both
+    bag = tmp_path / 'magnetorquer.mcap'
+    subprocess.run([executable('msm_graph'), '--magnetorquer', '--bag', str(bag),
+                    '--ros-args', '-p', 'simulator:duration:=10.0',
+                    '-p', 'msm_controller:energy_conserving_hold:=true',
+                    '-p', 'msm_controller:hold_period:=0.0',
+                    '-p', 'msm_controller:hold_step:=0.0'],
+                   check=True, capture_output=True, timeout=180, cwd=tmp_path)
+    result = _replay(bag, tmp_path / 'a')
+    assert result['matched'] == 101 and result['imu_without_wrench'] == 0
+    assert result['mismatches'] == 0 and result['max_abs_difference'] == 0.0
+    assert result['field_samples'] == 101
+    dipole = result['dipole']
+    assert dipole['matched'] == 101
+    assert dipole['mismatches'] == 0 and dipole['first_mismatch'] is None
+    recorded = read_bag(bag, topics=['/magnetorquer/dipole']).vectors(
+        '/magnetorquer/dipole', 'geometry_msgs/msg/Vector3Stamped')
+    assert np.count_nonzero(np.linalg.norm(recorded.vector, axis=1) > 0.0) > 90
+    # without the field the same bag cannot be reproduced: the field really is used
+    other = _replay(bag, tmp_path / 'b', '--field-topic', '/no_such_field')
+    assert other['field_samples'] == 0 and other['dipole']['mismatches'] > 90

@@ -5,7 +5,8 @@ with metadata.yaml, or split files).
 σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
 installed config/msm.yaml). ``--replay`` runs the controller's own pipeline
 (:mod:`msm_ros.bag.replay`) on the recorded IMU and compares each torque bit for bit with
-the recorded wrench of the same stamp; the controller's parameters come from the params
+the recorded wrench of the same stamp (for a magnetorquer run fed the recorded field too,
+and comparing the recorded dipole as well); the controller's parameters come from the params
 file (its ``msm_controller`` section, then ``/**``), overridden by the run's own parameters
 when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overridden by
 ``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
@@ -180,10 +181,16 @@ def run(options: argparse.Namespace) -> dict:
         flags = {**({'inertia': options.inertia} if options.inertia else {}),
                  **({'gain': options.gain} if options.gain is not None else {}),
                  **dict(options.param)}
+        field = _optional(lambda: bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE,
+                                              option='--field-topic'))
         summary['replay'] = replay(
             imu, wrench, parameters=controller_parameters_from_file(params_file),
             records=recorded_parameters(bag.paths), overrides=flags,
-            imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns).as_dict()
+            imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns,
+            magnetic_field=field, field_log_time_ns=None if field is None else bag.topic(
+                options.field_topic, MAGNETIC_FIELD_TYPE).log_time_ns,
+            dipole=_optional(lambda: bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
+                                                 option='--dipole-topic'))).as_dict()
     motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
     bdot = None
     if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
@@ -317,6 +324,11 @@ def _report(summary: dict) -> str:
             m = r['first_mismatch']
             lines.append(f"replay: first mismatch at stamp {m['stamp_ns']} ns: recorded "
                          f"{m['recorded']} N·m, replayed {m['replayed']} N·m")
+        if r['dipole'] is not None:
+            d = r['dipole']
+            lines.append(f"replay: {d['matched']} dipoles ({r['field_samples']} field samples "
+                         f"fed), {d['mismatches']} mismatches, |Δm| max "
+                         f"{d['max_abs_difference']:.3e} A·m²")
     if 'motors' in summary:
         m = summary['motors']
         saturated = ('' if m['saturated_samples'] is None else

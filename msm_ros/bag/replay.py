@@ -15,6 +15,13 @@ on every accepted change and to every new subscriber, and ``msm_logger`` records
 sample; a later one names the stamp of the last sample the controller had accepted when
 it took effect (None: none yet), and applies from the sample after that stamp's next
 occurrence in the recording.
+
+A magnetorquer run (``actuation: magnetorquer``) also needs the field: the recorded
+``imu/mag`` samples (sensor_msgs/MagneticField, T) go to
+:meth:`~msm_ros.servo.pipeline.ServoPipeline.on_field` in receive order, each one before the
+first IMU sample logged at or after it (with no log times: stamped at or after it), and the
+recorded ``magnetorquer/dipole`` (A·m²) is compared bit for bit by stamp as the wrench is.
+
 Limits: the watchdog is polled once per sample (the node polls every imu_timeout/4 s),
 and the IMU frame_id must be one value for the whole recording (per-sample frame ids are
 not decoded).
@@ -30,7 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.bag.cdr import ImuSeries, WrenchSeries, decode_string
+from msm_ros.bag.cdr import ImuSeries, VectorSeries, WrenchSeries, decode_string
 from msm_ros.errors import ConfigError
 from msm_ros.servo.parameters import controller_specs, parameters_from_json, parse_parameters
 from msm_ros.servo.pipeline import ServoPipeline
@@ -65,7 +72,9 @@ class ReplayComparison:
 
     ``matched`` stamps carry both a replayed answer and a recorded wrench; ``mismatches``
     of them differ in at least one bit; ``first_mismatch`` is the first of those in
-    recording order: {stamp_ns, recorded, replayed}.
+    recording order: {stamp_ns, recorded, replayed}. For a magnetorquer run the
+    ``dipole`` entry holds the same comparison of the dipole (A·m²): {matched, mismatches,
+    max_abs_difference, first_mismatch}; None without a recorded dipole.
     """
 
     samples: int
@@ -81,6 +90,8 @@ class ReplayComparison:
     first_mismatch: dict[str, Any] | None
     parameter_records: int
     parameters: dict[str, Any] = field(default_factory=dict)
+    field_samples: int = 0
+    dipole: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -126,7 +137,10 @@ def _due(record: ParameterRecord, previous_stamp: int | None) -> bool:
 
 def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any],
            records: Sequence[ParameterRecord] = (), overrides: Mapping[str, Any] | None = None,
-           imu_log_time_ns: NDArray[np.int64] | None = None) -> ReplayComparison:
+           imu_log_time_ns: NDArray[np.int64] | None = None,
+           magnetic_field: VectorSeries | None = None,
+           field_log_time_ns: NDArray[np.int64] | None = None,
+           dipole: VectorSeries | None = None) -> ReplayComparison:
     """Run the controller's pipeline over ``imu`` and compare with ``wrench`` by stamp.
 
     Args:
@@ -137,6 +151,9 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         overrides: raw values that win over both (explicit command-line flags).
         imu_log_time_ns: receive time of each IMU sample (the watchdog's clock); without
             it the stamps serve.
+        magnetic_field, field_log_time_ns: the recorded imu/mag samples (T, sensor frame)
+            and their receive times (both clocks as for the IMU: give both or neither).
+        dipole: the recorded magnetorquer/dipole (A·m², body frame), compared by stamp.
 
     Raises:
         ConfigError: a parameter value the controller would refuse, or IMU samples of more
@@ -144,10 +161,7 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         ValueError: no wrench carries the stamp of an IMU sample.
     """
     overrides = dict(overrides or {})
-    if len(imu.frame_ids) > 1:
-        raise ConfigError(f'the IMU has {len(imu.frame_ids)} frame_ids '
-                          f'({", ".join(imu.frame_ids)}); replay needs one')
-    frame_id = imu.frame_ids[0] if imu.frame_ids else ''
+    frame_id = _single_frame(imu.frame_ids, 'IMU')
     records = sorted(records, key=lambda record: record.log_time_ns)
     first = {**parameters, **(records[0].values if records else {}), **overrides}
     values = _parsed(first)
@@ -157,9 +171,13 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     omegas = imu.angular_velocity.tolist()
     pending = list(reversed(records[1:]))  # the next one last
     answers: dict[int, tuple[float, float, float]] = {}
+    dipoles: dict[int, tuple[float, float, float]] = {}
     order: list[int] = []
+    fields = _FieldFeed(pipeline, magnetic_field, field_log_time_ns if imu_log_time_ns
+                        is not None else None)
     count, previous, raw = 0, None, first
     for stamp, log_time, omega in zip(stamps, times, omegas, strict=True):
+        fields.until(log_time)
         while pending and _due(pending[-1], previous):
             record = pending.pop()
             now_raw = {**parameters, **record.values, **overrides}
@@ -175,13 +193,73 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
             if stamp not in answers:
                 answers[stamp] = reply.torque
                 order.append(stamp)
-    recorded_stamps, first_wrench = np.unique(wrench.stamp_ns, return_index=True)
-    recorded = dict(zip(recorded_stamps.tolist(), wrench.torque[first_wrench], strict=True))
+                if reply.dipole is not None:
+                    dipoles[stamp] = reply.dipole
+    torque = _compare(order, answers, wrench.stamp_ns, wrench.torque)
+    if torque is None:
+        raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
+    dipole_comparison = None
+    if dipole is not None:
+        compared = _compare([s for s in order if s in dipoles], dipoles, dipole.stamp_ns,
+                            dipole.vector)
+        dipole_comparison = None if compared is None else {
+            k: compared[k] for k in ('matched', 'mismatches', 'max_abs_difference',
+                                     'first_mismatch')}
+    return ReplayComparison(
+        samples=len(stamps), answers=count,
+        rejected={cause.value: n for cause, n in pipeline.guard.counts.items() if n},
+        matched=torque['matched'], imu_without_wrench=len(order) - torque['matched'],
+        wrench_without_imu=torque['recorded'] - torque['matched'],
+        mismatches=torque['mismatches'], max_abs_difference=torque['max_abs_difference'],
+        rms_difference=torque['rms_difference'], max_recorded_torque=torque['max_recorded'],
+        first_mismatch=torque['first_mismatch'], parameter_records=len(records),
+        parameters={k: v for k, v in first.items() if k in set(controller_parameter_names())},
+        field_samples=fields.fed, dipole=dipole_comparison)
+
+
+def _single_frame(frame_ids: Sequence[str], what: str) -> str:
+    if len(frame_ids) > 1:
+        raise ConfigError(f'the {what} has {len(frame_ids)} frame_ids '
+                          f'({", ".join(frame_ids)}); replay needs one')
+    return frame_ids[0] if frame_ids else ''
+
+
+class _FieldFeed:
+    """The recorded field samples, handed to the pipeline in receive order."""
+
+    def __init__(self, pipeline: ServoPipeline, series: VectorSeries | None,
+                 log_time_ns: NDArray[np.int64] | None) -> None:
+        self.pipeline = pipeline
+        self.fed = 0
+        if series is None:
+            self.samples: list[tuple[int, int, list[float]]] = []
+            self.frame_id = ''
+            return
+        self.frame_id = _single_frame(series.frame_ids, 'imu/mag field')
+        times = (series.stamp_ns if log_time_ns is None else log_time_ns).tolist()
+        self.samples = sorted(zip(times, series.stamp_ns.tolist(), series.vector.tolist(),
+                                  strict=True), key=lambda sample: sample[0])
+
+    def until(self, time_ns: int) -> None:
+        """Feed every sample received at or before ``time_ns`` not fed yet."""
+        while self.fed < len(self.samples) and self.samples[self.fed][0] <= time_ns:
+            received, stamp, vector = self.samples[self.fed]
+            self.pipeline.on_field(stamp, self.frame_id, vector, now=received / NS_PER_S)
+            self.fed += 1
+
+
+def _compare(order: Sequence[int], answers: Mapping[int, Sequence[float]],
+             recorded_stamp_ns: NDArray[np.int64], recorded_vectors: NDArray[np.float64]
+             ) -> dict[str, Any] | None:
+    """Each replayed answer against the first recorded vector of its stamp, bit for bit;
+    None when no stamp has both."""
+    recorded_stamps, first = np.unique(recorded_stamp_ns, return_index=True)
+    recorded = dict(zip(recorded_stamps.tolist(), recorded_vectors[first], strict=True))
     both = [stamp for stamp in order if stamp in recorded]
     if not both:
-        raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
-    replayed = np.array([answers[stamp] for stamp in both])
-    reference = np.array([recorded[stamp] for stamp in both])
+        return None
+    replayed = np.array([answers[stamp] for stamp in both], dtype=float)
+    reference = np.array([recorded[stamp] for stamp in both], dtype=float)
     differs = np.flatnonzero((replayed.view(np.int64) != reference.view(np.int64)).any(1))
     difference = np.linalg.norm(replayed - reference, axis=1)
     first_mismatch = None
@@ -189,13 +267,8 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         k = int(differs[0])
         first_mismatch = {'stamp_ns': both[k], 'recorded': reference[k].tolist(),
                           'replayed': replayed[k].tolist()}
-    return ReplayComparison(
-        samples=len(stamps), answers=count,
-        rejected={cause.value: n for cause, n in pipeline.guard.counts.items() if n},
-        matched=len(both), imu_without_wrench=len(order) - len(both),
-        wrench_without_imu=len(recorded) - len(both), mismatches=int(differs.size),
-        max_abs_difference=float(difference.max()),
-        rms_difference=float(np.sqrt(np.mean(difference ** 2))),
-        max_recorded_torque=float(np.linalg.norm(reference, axis=1).max()),
-        first_mismatch=first_mismatch, parameter_records=len(records),
-        parameters={k: v for k, v in first.items() if k in set(controller_parameter_names())})
+    return {'matched': len(both), 'recorded': len(recorded), 'mismatches': int(differs.size),
+            'max_abs_difference': float(difference.max()),
+            'rms_difference': float(np.sqrt(np.mean(difference ** 2))),
+            'max_recorded': float(np.linalg.norm(reference, axis=1).max()),
+            'first_mismatch': first_mismatch}
