@@ -12,6 +12,7 @@ import pytest
 
 from msm_ros.physics.convergence import alignment_angles
 from msm_ros.servo.allocation_stage import AllocationStage
+from msm_ros.servo.magnetorquer import BDot
 from msm_ros.servo.magnetorquer_stage import FieldFault
 from msm_ros.servo.parameters import (
     allocator_specs,
@@ -187,3 +188,35 @@ def test_a_bad_joint_command_is_counted_by_the_simulated_body():
     torque, reason = body.joint_torque([], [0.1, 0.2])
     assert torque is None and 'needs 3 efforts' in reason
     assert body.command_faults[CommandFault.WRONG_LENGTH] == 1
+
+
+def test_the_controllers_bdot_option_dissipates_h_where_the_msm_keeps_it():
+    # bdot_gain > 0: m = −k dB/dt from successive imu/mag samples instead of the MSM
+    options = {'actuation': 'magnetorquer', 'initial_angular_momentum': [0.1, 0.1, 1.0]}
+    msm, _, msm_momenta = loop(300.0, controller={'actuation': 'magnetorquer'},
+                               simulator=options)
+    bdot, servo, momenta = loop(300.0, controller={'actuation': 'magnetorquer',
+                                                   'bdot_gain': 1e7}, simulator=options)
+    energy = bdot.plant.inertia.hamiltonian(momenta)
+    assert energy[-1] < 0.5 * energy[0]  # detumbled
+    assert np.max(energy) <= energy[0] * (1 + 1e-9)
+    assert np.all(np.asarray(servo.magnetorquer.dipole) != 0.0)
+    msm_energy = msm.plant.inertia.hamiltonian(msm_momenta)
+    assert np.max(np.abs(msm_energy / msm_energy[0] - 1.0)) < 1e-2
+    # the same as the pure B-dot law on the same field samples
+    law = BDot(1e7)
+    body = SimulatedBody(parse_parameters(simulator_specs(), {**options, 'duration': 0.3}),
+                         lockstep=True)
+    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), {
+        'actuation': 'magnetorquer', 'bdot_gain': 1e7}))
+    for step in range(3):
+        field = body.measure_field()
+        sample = body.measure()
+        servo.on_field(sample.stamp_ns, 'body', field, now=0.1 * step)
+        reply = servo.on_sample(sample.stamp_ns, 'body', sample.omega, now=0.1 * step)
+        expected = law.command(field, sample.stamp_ns / 1e9)
+        assert reply.dipole == tuple(expected.dipole.tolist())
+        assert reply.torque == tuple(expected.torque.tolist())
+        torque, _ = body.take_dipole('body', reply.dipole)
+        body.step(torque)
+    assert reply.dipole != (0.0, 0.0, 0.0)

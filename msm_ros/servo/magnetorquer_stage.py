@@ -15,6 +15,11 @@ not finite; the field is **stale** when its latest good sample was received more
 ``imu_timeout`` s ago (or none came yet), and is then handled as a stale IMU: zero dipole,
 counted. B nearly ∥ ω (sin∠ ≤ :data:`~msm_ros.servo.magnetorquer.PARALLEL_TOLERANCE`)
 has no workless magnetic torque: zero dipole, counted.
+
+With ``bdot_gain`` k > 0 the stage commands B-dot detumbling instead
+(:class:`~msm_ros.servo.magnetorquer.BDot`, m = −k dB/dt from successive good field samples,
+body frame, same ``dipole_limit``), for comparison: it dissipates H where the MSM keeps it.
+The first field sample of a stream has no derivative: zero dipole.
 """
 
 from __future__ import annotations
@@ -26,8 +31,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.servo.magnetorquer import MagnetorquerLaw
+from msm_ros.servo.magnetorquer import BDot, DipoleCommand, MagnetorquerLaw
 from msm_ros.servo.sensor import Mounting
+from msm_ros.units import NS_PER_S
 
 __all__ = ['FieldFault', 'MagnetorquerStage']
 
@@ -53,10 +59,11 @@ class MagnetorquerStage:
         frame_id: the frame expected on imu/mag ('' accepts any).
         mounting: R, sensor → body.
         timeout: s after which the latest field sample is stale.
+        bdot_gain: k > 0, A·m²·s/T: B-dot detumbling instead of the MSM (0 = the MSM).
     """
 
     def __init__(self, law: MetriplecticLaw, *, dipole_limit: float, frame_id: str,
-                 mounting: Mounting, timeout: float) -> None:
+                 mounting: Mounting, timeout: float, bdot_gain: float = 0.0) -> None:
         self.frame_id = frame_id
         self.mounting = mounting
         self.counts: dict[FieldFault, int] = dict.fromkeys(FieldFault, 0)
@@ -65,11 +72,19 @@ class MagnetorquerStage:
         self.dipole: Vector3 = _ZERO
         self.limited = False  # the latest dipole was scaled down by dipole_limit
         self._received = -math.inf
-        self.configure(law, dipole_limit=dipole_limit, timeout=timeout)
+        self.bdot: BDot | None = None
+        self._bdot_command: DipoleCommand | None = None
+        self.configure(law, dipole_limit=dipole_limit, timeout=timeout, bdot_gain=bdot_gain)
 
-    def configure(self, law: MetriplecticLaw, *, dipole_limit: float, timeout: float) -> None:
+    def configure(self, law: MetriplecticLaw, *, dipole_limit: float, timeout: float,
+                  bdot_gain: float = 0.0) -> None:
         self.law = MagnetorquerLaw(law, dipole_limit)
         self.timeout = timeout
+        gain = 0.0 if self.bdot is None else self.bdot.gain
+        if bdot_gain != gain or (self.bdot is not None and
+                                 self.bdot.dipole_limit != dipole_limit):
+            self.bdot = BDot(bdot_gain, dipole_limit) if bdot_gain > 0.0 else None
+            self._bdot_command = None
 
     def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
                  now: float) -> FieldFault | None:
@@ -86,6 +101,8 @@ class MagnetorquerStage:
         self.field = (body[0], body[1], body[2])
         self.field_stamp_ns = stamp_ns
         self._received = now
+        if self.bdot is not None:
+            self._bdot_command = self.bdot.command(self.field, stamp_ns / NS_PER_S)
         return None
 
     def command(self, omega: Sequence[float], *, now: float,
@@ -99,10 +116,16 @@ class MagnetorquerStage:
             self.counts[FieldFault.STALE] += 1
             self.dipole, self.limited = _ZERO, False
             return _ZERO, _ZERO, FieldFault.STALE
-        command = (self.law.command(omega, self.field) if hold is None else
-                   self.law.held_command(omega, self.field, period=hold[0], max_step=hold[1]))
+        if self.bdot is not None:  # B-dot: the dipole of the latest field sample
+            command = self._bdot_command or DipoleCommand(
+                np.zeros(3), np.zeros(3), 1.0, 'no field derivative yet')
+        elif hold is None:
+            command = self.law.command(omega, self.field)
+        else:
+            command = self.law.held_command(omega, self.field, period=hold[0],
+                                            max_step=hold[1])
         fault = None
-        if command.reason is not None:
+        if command.reason is not None and self.bdot is None:
             fault = FieldFault.PARALLEL if 'parallel' in command.reason else FieldFault.NON_FINITE
             self.counts[fault] += 1
         m, t = command.dipole.tolist(), command.torque.tolist()

@@ -228,6 +228,10 @@ def controller_specs() -> list[Spec]:
         Spec('dipole_limit', 0.0, 'magnetorquer: bound on each body-axis dipole component, '
              'A·m², applied by one common factor (the torque keeps its direction); 0 or inf '
              '= off', limit, floating_point_range=(0.0, math.inf)),
+        Spec('bdot_gain', 0.0, 'magnetorquer: > 0 commands B-dot detumbling m = −k dB/dt '
+             'instead of the MSM, k in A·m²·s/T, dB/dt from successive imu/mag samples (body '
+             'frame), for comparison: it dissipates H; 0 = the MSM', non_negative,
+             floating_point_range=(0.0, math.inf)),
     ]
 
 

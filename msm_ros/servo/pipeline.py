@@ -10,7 +10,8 @@ publishes, and :mod:`msm_ros.bag.replay` runs the very same object over a record
 or, with ``actuation: magnetorquer``, after the low-pass: the latest field sample
 (:meth:`ServoPipeline.on_field`) → the workless projection of τ_servo on B × ω → dipole m
 (``dipole_limit`` by one common factor) → torque m × B_measured
-(:mod:`msm_ros.servo.magnetorquer_stage`; with ``energy_conserving_hold`` m × B is made ⊥
+(:mod:`msm_ros.servo.magnetorquer_stage`; with ``bdot_gain`` > 0 B-dot detumbling instead,
+for comparison; with ``energy_conserving_hold`` m × B is made ⊥
 the hold integral W = ∫ω dt, so it does no work over the hold; slew and |τ| limit do not
 apply);
 
@@ -150,10 +151,12 @@ class ServoPipeline:
         if self.magnetorquer is None:
             self.magnetorquer = MagnetorquerStage(
                 self.law, dipole_limit=limit, frame_id=values['imu_frame_id'],
-                mounting=self.mounting, timeout=values['imu_timeout'])
+                mounting=self.mounting, timeout=values['imu_timeout'],
+                bdot_gain=values['bdot_gain'])
         else:
             self.magnetorquer.configure(self.law, dipole_limit=limit,
-                                        timeout=values['imu_timeout'])
+                                        timeout=values['imu_timeout'],
+                                        bdot_gain=values['bdot_gain'])
 
     def _plan(self) -> None:
         """Decide which optional stages run per sample: with all of them off (the default)
