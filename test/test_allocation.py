@@ -14,8 +14,8 @@ from msm_ros.errors import ConfigError
 from msm_ros.physics.convergence import alignment_angles
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
-from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral
 from msm_ros.servo.allocation import ActuatorSet, Allocator, axes_of, common_scale
 from msm_ros.servo.magnetorquer import workless_magnetic_torque
 
