@@ -33,7 +33,8 @@ def test_the_hold_from_stamps_matches_a_hand_matched_hold_and_beats_a_mismatched
     hold = {'energy_conserving_hold': True}
     assert drift({**hold, 'hold_period': 0.3, 'hold_step': 0.3}) < 1e-13  # matched by hand
     from_stamps = energies({**hold, 'hold_period': 0.0, 'hold_step': 0.0})
-    mismatched = drift({**hold})  # the defaults, 0.1 s, for a 0.3 s simulator: 2.2e-4
+    # 0.1 s set by hand for a 0.3 s simulator: 2.2e-4
+    mismatched = drift({**hold, 'hold_period': 0.1, 'hold_step': 0.1})
     # the first sample has no interval and is held plain (5e-6 here); from then on H is kept
     assert np.max(np.abs(from_stamps[1:] / from_stamps[1] - 1.0)) < 1e-13
     assert np.max(np.abs(from_stamps - 1.0)) < 0.05 * mismatched < 0.05 * drift({})

@@ -181,11 +181,11 @@ def controller_specs() -> list[Spec]:
         Spec('energy_conserving_hold', False, 'Project τ so that, held for hold_period, it '
              'does no work on the predicted body (msm_ros.physics.sampled_data): no '
              'sampled-data H drift', bool),
-        Spec('hold_period', 0.1, 'Hold interval the wrench is applied for, s (the simulator '
+        Spec('hold_period', 0.0, 'Hold interval the wrench is applied for, s (the simulator '
              'control_period); 0 = from the stamps: the interval since the previous sample '
              '(none for the first one of a stream)', non_negative,
              floating_point_range=(0.0, 10.0)),
-        Spec('hold_step', 0.1, 'Integration step of the hold prediction, s (the simulator '
+        Spec('hold_step', 0.0, 'Integration step of the hold prediction, s (the simulator '
              'dt for an exact match); 0 = one step per hold period', non_negative,
              floating_point_range=(0.0, 10.0)),
         Spec('imu_frame_id', 'body', 'frame_id expected on imu (the sensor frame); empty '
