@@ -12,6 +12,7 @@ import pytest
 
 from msm_ros.physics.convergence import alignment_angles
 from msm_ros.servo.allocation_stage import AllocationStage
+from msm_ros.servo.magnetorquer import BDot
 from msm_ros.servo.magnetorquer_stage import FieldFault
 from msm_ros.servo.parameters import (
     allocator_specs,
@@ -112,6 +113,23 @@ def test_magnetorquer_case_1_converges_with_h_kept():
     assert not any(body.command_faults.values())
 
 
+def test_the_magnetorquer_energy_conserving_hold_from_the_stamps_keeps_h_to_round_off():
+    # hold period and step 0: taken from the stamps (0.1 s, the simulator's dt); the first
+    # sample has no previous stamp and is held plainly, every later one does no work
+    plain, _, plain_momenta = loop(300.0, controller={'actuation': 'magnetorquer'},
+                                   simulator={'actuation': 'magnetorquer'})
+    options = {'actuation': 'magnetorquer', 'energy_conserving_hold': True,
+               'hold_period': 0.0, 'hold_step': 0.0}
+    body, servo, momenta = loop(300.0, controller=options,
+                                simulator={'actuation': 'magnetorquer'})
+    energy = body.plant.inertia.hamiltonian(momenta)
+    assert np.max(np.abs(np.diff(energy[1:]))) <= 1e-14 * energy[0]
+    plain_energy = plain.plant.inertia.hamiltonian(plain_momenta)
+    assert np.max(np.abs(np.diff(plain_energy[1:]))) > 1e3 * np.max(np.abs(np.diff(energy[1:])))
+    assert abs(final_angle(body) - final_angle(plain)) <= 1e-3 * final_angle(plain)
+    assert servo.magnetorquer.counts[FieldFault.STALE] == 0
+
+
 def test_magnetorquer_torque_is_workless_and_perpendicular_to_the_true_field():
     body = SimulatedBody(parse_parameters(simulator_specs(), {'actuation': 'magnetorquer'}),
                          lockstep=True)
@@ -170,3 +188,35 @@ def test_a_bad_joint_command_is_counted_by_the_simulated_body():
     torque, reason = body.joint_torque([], [0.1, 0.2])
     assert torque is None and 'needs 3 efforts' in reason
     assert body.command_faults[CommandFault.WRONG_LENGTH] == 1
+
+
+def test_the_controllers_bdot_option_dissipates_h_where_the_msm_keeps_it():
+    # bdot_gain > 0: m = −k dB/dt from successive imu/mag samples instead of the MSM
+    options = {'actuation': 'magnetorquer', 'initial_angular_momentum': [0.1, 0.1, 1.0]}
+    msm, _, msm_momenta = loop(300.0, controller={'actuation': 'magnetorquer'},
+                               simulator=options)
+    bdot, servo, momenta = loop(300.0, controller={'actuation': 'magnetorquer',
+                                                   'bdot_gain': 1e7}, simulator=options)
+    energy = bdot.plant.inertia.hamiltonian(momenta)
+    assert energy[-1] < 0.5 * energy[0]  # detumbled
+    assert np.max(energy) <= energy[0] * (1 + 1e-9)
+    assert np.all(np.asarray(servo.magnetorquer.dipole) != 0.0)
+    msm_energy = msm.plant.inertia.hamiltonian(msm_momenta)
+    assert np.max(np.abs(msm_energy / msm_energy[0] - 1.0)) < 1e-2
+    # the same as the pure B-dot law on the same field samples
+    law = BDot(1e7)
+    body = SimulatedBody(parse_parameters(simulator_specs(), {**options, 'duration': 0.3}),
+                         lockstep=True)
+    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), {
+        'actuation': 'magnetorquer', 'bdot_gain': 1e7}))
+    for step in range(3):
+        field = body.measure_field()
+        sample = body.measure()
+        servo.on_field(sample.stamp_ns, 'body', field, now=0.1 * step)
+        reply = servo.on_sample(sample.stamp_ns, 'body', sample.omega, now=0.1 * step)
+        expected = law.command(field, sample.stamp_ns / 1e9)
+        assert reply.dipole == tuple(expected.dipole.tolist())
+        assert reply.torque == tuple(expected.torque.tolist())
+        torque, _ = body.take_dipole('body', reply.dipole)
+        body.step(torque)
+    assert reply.dipole != (0.0, 0.0, 0.0)
