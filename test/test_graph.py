@@ -63,7 +63,8 @@ def test_graph_with_a_tanh_casimir_ends_on_the_chosen_polhode_with_h_conserved(t
     # sampled-data H drift at round-off
     out, bag = tmp_path / 'summary.json', tmp_path / 'run.mcap'
     controller = ['casimir:=tanh', 'gain:=1.0', 'casimir_reference_momentum:=0.6',
-                  'casimir_width:=0.1', 'energy_conserving_hold:=true']
+                  'casimir_width:=0.1', 'energy_conserving_hold:=true', 'hold_period:=0.1',
+                  'hold_step:=0.1']  # the hold matched to the simulator, from the first sample
     args = [arg for value in controller for arg in ('-p', f'msm_controller:{value}')]
     result = subprocess.run(
         [executable('msm_graph'), '--summary-json', str(out), '--bag', str(bag), '--ros-args',
