@@ -17,23 +17,15 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, MagneticField
-from std_msgs.msg import String
 
 from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.conversions import diagnostic_array, qos_profile
-from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.servo.parameters import check_controller, controller_specs, parameters_json
+from msm_ros.nodes.parameters import ParameterRecords, ParameterSet
+from msm_ros.servo.parameters import check_controller, controller_specs
 from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
 
-__all__ = ['ControllerNode', 'main', 'PARAMETERS_QOS']
-
-#: QoS of ``~/parameters``. Not transient local: with rmw_fastrtps in one process (msm_graph)
-#: such a writer at times delivers nothing at all; a new subscriber gets the latest record
-#: re-sent instead, at the next watchdog poll (the EventsExecutor serves no matched events).
-PARAMETERS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-
+__all__ = ['ControllerNode', 'main']
 
 class ControllerNode(Node):
     """Thin shell: Imu bytes → :class:`ServoPipeline` → WrenchStamped bytes."""
@@ -68,8 +60,7 @@ class ControllerNode(Node):
             self.create_subscription(MagneticField, 'imu/mag', self._on_field, imu_qos,
                                      raw=True)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self._record, self._subscribers = String(), 0
-        self.parameters_pub = self.create_publisher(String, '~/parameters', PARAMETERS_QOS)
+        self.records = ParameterRecords(self, p)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=self._steady)
         self._restart_watchdog()
@@ -101,26 +92,15 @@ class ControllerNode(Node):
             self._restart_watchdog()
         self._publish_parameters(changed)
 
+    def _publish_parameters(self, changed: set[str]) -> None:
+        self.records.publish(changed, after_stamp_ns=self.pipeline.guard.last_stamp)
+
     def _restart_watchdog(self) -> None:
         if self._watchdog_timer is not None:
             self.destroy_timer(self._watchdog_timer)
         # polled 4× per timeout: the zero torque follows the last sample within 1.25×
         self._watchdog_timer = self.create_timer(
             self.params['imu_timeout'] / 4.0, self._check_watchdog, clock=self._steady)
-
-    def _publish_parameters(self, changed: set[str]) -> None:
-        self._record = String(data=parameters_json(
-            self.params.raw, changed, node=self.get_fully_qualified_name(),
-            after_stamp_ns=self.pipeline.guard.last_stamp))
-        self.parameters_pub.publish(self._record)
-
-    def _announce(self) -> None:
-        """A new subscriber (the logger) gets the latest record; the others get it twice,
-        which :func:`~msm_ros.bag.replay.recorded_parameters` drops."""
-        subscribers = self.parameters_pub.get_subscription_count()
-        if subscribers > self._subscribers:
-            self.parameters_pub.publish(self._record)
-        self._subscribers = subscribers
 
     def _on_imu(self, raw: bytes) -> None:
         try:
@@ -145,7 +125,7 @@ class ControllerNode(Node):
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
 
     def _check_watchdog(self) -> None:
-        self._announce()
+        self.records.announce()
         reply = self.pipeline.poll(time.monotonic())
         if reply is not None:
             now = self.get_clock().now().nanoseconds

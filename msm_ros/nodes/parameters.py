@@ -20,11 +20,19 @@ from rcl_interfaces.msg import (
 )
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import EmptyArray, Spec
+from msm_ros.servo.parameters import EmptyArray, Spec, parameters_json
 
-__all__ = ['ParameterSet', 'descriptor']
+__all__ = ['ParameterSet', 'ParameterRecords', 'descriptor', 'PARAMETERS_QOS']
+
+#: QoS of ``~/parameters``. Not transient local: with rmw_fastrtps in one process (msm_graph)
+#: such a writer at times delivers nothing at all; a new subscriber gets the latest record
+#: re-sent instead (:meth:`ParameterRecords.announce`; the EventsExecutor serves no matched
+#: events).
+PARAMETERS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def descriptor(spec: Spec) -> ParameterDescriptor:
@@ -103,3 +111,28 @@ class ParameterSet:
         if parsed and self._declared and self._on_change is not None:
             self._on_change(set(parsed))
         return SetParametersResult(successful=True)
+
+
+class ParameterRecords:
+    """``~/parameters`` (std_msgs/String): the node's parameters as JSON records
+    (:func:`~msm_ros.servo.parameters.parameters_json`), for ``msm_logger`` and replay."""
+
+    def __init__(self, node: Node, params: ParameterSet) -> None:
+        self._node, self._params = node, params
+        self._record, self._subscribers = String(), 0
+        self.publisher = node.create_publisher(String, '~/parameters', PARAMETERS_QOS)
+
+    def publish(self, changed: set[str], *, after_stamp_ns: int | None) -> None:
+        """A record of the values now, naming ``changed``, in force after ``after_stamp_ns``."""
+        self._record = String(data=parameters_json(
+            self._params.raw, changed, node=self._node.get_fully_qualified_name(),
+            after_stamp_ns=after_stamp_ns))
+        self.publisher.publish(self._record)
+
+    def announce(self) -> None:
+        """A new subscriber (the logger) gets the latest record; the others get it twice,
+        which :func:`~msm_ros.bag.replay.recorded_parameters` drops."""
+        subscribers = self.publisher.get_subscription_count()
+        if subscribers > self._subscribers:
+            self.publisher.publish(self._record)
+        self._subscribers = subscribers
