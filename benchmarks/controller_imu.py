@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Per-sample cost of the controller's IMU callback, default and with every real-IMU feature on.
 
 Calls ``ControllerNode._on_imu`` directly with serialized Imu samples (what its raw

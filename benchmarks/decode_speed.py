@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: vectorized Imu decoding (msm_ros.bag.cdr) vs mcap_ros2's per-message decoder.
 
 One run over the same 10⁶ serialized sensor_msgs/Imu messages (varying frame_id lengths,

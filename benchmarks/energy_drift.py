@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Sampled-data energy drift against the hold interval h, with and without the option.
 
 Paper case L(0) = (.1, .1, 1), 2kC' = +0.1, I = (10, 5, 1). For each h the relative drift

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Shared pieces of the benchmarks: DDS isolation, executors, statistics, JSON result lines.
 
 Every benchmark script prints exactly one line ``RESULT {json}`` on stdout; ``run_all.py``

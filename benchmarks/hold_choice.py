@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The hold choice, measured: plain zero-order hold against the energy-conserving hold, both ways.
 
 The closed loop is the real controller logic (:class:`~msm_ros.servo.pipeline.ServoPipeline`,

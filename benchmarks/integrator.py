@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Gauss–Legendre against scipy's DOP853 on the paper case, and H over 10⁶ plant steps.
 
 1. Cost of accuracy: right-hand-side evaluations needed for a final-state error ≤ 1e-10

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """IMU → wrench latency and CPU of the MSM controller against a raw rclpy echo, per IMU rate.
 
 This process publishes sensor_msgs/Imu at a fixed rate (steady-clock timer, the QoS of the

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: sustained sensor_msgs/Imu messages/s that msm_logger records with zero loss.
 
 One run: the publisher (a child process, pre-serialized messages with the sequence number

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The paper's six cases (Figs 1–12: 2kC' = ±0.1 s, three L(0)) through the DDS graph, end to end.
 
 Each case is one ``msm_graph`` process as a user runs it (config/msm.yaml: lockstep,

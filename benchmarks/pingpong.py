@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Lockstep steps/s against the transport's own limit, measured in one run.
 
 Baseline: raw rclpy ping-pong, Imu → WrenchStamped → back, with the QoS of the MSM topics

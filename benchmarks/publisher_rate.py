@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The fastest rate one rclpy publisher sustains for sensor_msgs/Imu (the logger's baseline).
 
 A tight loop publishes a preallocated Imu (reliable, keep last 1000) for ``--seconds``; a

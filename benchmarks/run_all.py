@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """``make bench``: every benchmark as a subprocess, medians of repeated runs, one table.
 
 Each figure is computed inside one run against a baseline measured in the same run (the

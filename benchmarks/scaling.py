@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: how the cost grows with bag length and with the number of logged topics.
 
 Bag length: Imu-only bags of 10⁴ … ``--max`` messages, written with

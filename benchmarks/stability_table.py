@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Eigenvalues at L(1), L(2), L(3) (|L| = 1 N·m·s) and on the canonical orbit, vs eq023.
 
 Usage: ``python benchmarks/stability_table.py``; prints Markdown tables.

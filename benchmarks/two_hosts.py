@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Lockstep steps per second across two "hosts" (network namespaces joined by a veth pair,
 multicast discovery, UDP only) against one host, in the same run:
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """µs per message of the wire codecs (msm_ros.nodes.wire) against rclpy's serialization.
 
 What a lockstep step converts: the controller decodes one Imu and encodes one

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_ros: the metriplectic servo-motor (Materassi & Morrison) on a ROS 2 graph.
 
 Layers, each importing only those before it:

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The third-party internals msm_ros relies on, in one place, each with a public-API fallback.
 
 - mcap's private ``StreamReader._read_record(opcode, length)`` (tested: mcap 1.6),

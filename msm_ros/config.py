@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Where the installed ``config/msm.yaml`` (the paper's scenario) lives."""
 
 from __future__ import annotations

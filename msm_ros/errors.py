@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Errors raised by the msm_ros core; each says what is wrong and with which value."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Time as ROS stamps carry it: integer nanoseconds (builtin_interfaces/Time = sec, nanosec)."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures. DDS isolation: one random ROS_DOMAIN_ID per test run, localhost only.
 
 Set at import, before any test imports rclpy, so every node and every child process of

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Two "hosts" on one machine: network namespaces joined by a veth pair, and the lockstep
 run of msm_simulator, msm_controller and msm_logger across them.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Torque allocation (pure): minimum norm, availability, common-factor saturation, rank deficiency,
 and the paper's case 1 closed through the allocator and a pure plant."""
 

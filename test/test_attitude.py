@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Attitude from body angular velocity: conserves spatial momentum, fourth-order accurate."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """What users read names the principal axes as the paper does, never by a 0-based index.
 
 L(1) is the major axis, L(2) the intermediate, L(3) the minor one, each with its moment:

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_analyze on recordings whose answers the test works out on its own."""
 
 from __future__ import annotations

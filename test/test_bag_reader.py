@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """read_bag decodes chunk by chunk and keeps only the decoded columns, with the same answer
 as decoding every payload at once."""
 

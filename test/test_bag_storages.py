@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """rosbag2 SQLite3 bags read as the same recording in MCAP does: one recording written both
 ways by an independent writer (rosbags), compared array by array and through msm_analyze."""
 

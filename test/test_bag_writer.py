@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Schema text by rosbag2's rule; split files; each file finalized and readable alone."""
 
 from __future__ import annotations

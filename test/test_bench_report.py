@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """`make bench`'s report (benchmarks/run_all.py): targets judged like for like, honestly, and
 the table written between the page's markers only. No benchmark is run here."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The canonical (χ, p) model of paper §4: reduction, orbit, singularity guard."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The Casimir forms (msm_ros.physics.casimir): G' is the derivative of G, the constant form is
 today's torque bit for bit, a sign change of 2kC' selects a polhode with the chosen |L| at the
 same H (attracting for + → −, repelling for − → +), and unusable forms are refused."""

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The paper's six cases through real DDS, simulator and controller as separate processes.
 
 Each case runs msm_simulator (lockstep) and msm_controller as child processes with a params

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The colcon path: `colcon build` gives the layout `ros2 run msm_ros <exe>` uses."""
 
 from __future__ import annotations

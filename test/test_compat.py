@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_ros.compat: mcap's private reader hook is used only when it behaves as expected, the
 public-API fallback reads the same, and a missing EventsExecutor falls back to
 SingleThreadedExecutor."""

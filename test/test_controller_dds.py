@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The running ``msm_controller`` fed through DDS like a real IMU: bad input, watchdog,
 runtime parameters and QoS mismatches."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """A 10 kHz IMU burst for 10 s against the running controller."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The functional core imports no rclpy: it is usable (and tested) without ROS."""
 
 from __future__ import annotations

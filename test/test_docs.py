@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The README and docs/: a short guide, tables generated from the specs, valid links, and an
 equation table that covers every label the code cites."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The float fast path (fixed-point Gauss–Legendre, quaternion Magnus) equals the numpy path."""
 
 from __future__ import annotations

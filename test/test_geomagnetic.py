@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The tilted-dipole field along a circular orbit (pure): geometry, the dipole formula, frames."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_graph: runs the whole loop in one process, stops cleanly, prints the summary."""
 
 from __future__ import annotations

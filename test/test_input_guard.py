@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Sample validation, watchdog and diagnostics content (pure)."""
 
 from __future__ import annotations

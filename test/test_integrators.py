@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Gauss–Legendre: H to round-off, |L|² monotone, order 2s, agreement with scipy's DOP853."""
 
 from __future__ import annotations

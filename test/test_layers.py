@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The layout shows the architecture: each layer imports only the layers below it.
 
 foundations (errors, units, config, compat) → physics → servo → bag → nodes → apps; only

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulator's lockstep protocol as a pure state machine (msm_ros.servo.lockstep)."""
 
 from __future__ import annotations

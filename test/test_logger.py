@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_logger: what it writes is what rosbag2 writes, and it survives signals and bad disks."""
 
 from __future__ import annotations

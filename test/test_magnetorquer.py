@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Magnetorquer projection of the MSM torque and B-dot (pure): identities, limits, degenerate
 fields, and closed loops of the pure plant in a dipole field (converging and not)."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The law object (eq. tau.servo.L): no power, Casimir moved with the gain's sign, its float
 fast paths equal to the numpy ones, target axis, decay rate and the paper's axis names."""
 

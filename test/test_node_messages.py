@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The nodes publish serialized bytes (msm_ros.nodes.wire); a normal rclpy subscriber must
 deserialise exactly the messages the nodes built as objects before: every field of the Imu
 (frame, stamp, orientation, ω, covariances, no linear acceleration), of the WrenchStamped

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Node parameters: declared with descriptors; bad values rejected with the reason."""
 
 from __future__ import annotations

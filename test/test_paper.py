@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The paper's six cases: continuous-law reference against scipy, table and figures."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Bounded loss and recovery: flushed chunks survive, a cut file reads as far as its last
 whole chunk, and ``msm_analyze IN --recover OUT`` rewrites it into a valid indexed MCAP."""
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The closed loop with the simulator acting like a real IMU and actuator."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The logger's recording logic without ROS: topic choice, channels, drains, the first failure."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """msm_analyze --replay reproduces a recorded DDS run bit for bit through the controller's
 own pipeline, with the parameters the run recorded, and names the first stamp that differs."""
 

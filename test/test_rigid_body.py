@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The inertia tensor σ: validation with clear errors, principal axes, H and Euler's equations."""
 
 from __future__ import annotations

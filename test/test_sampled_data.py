@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The energy-conserving hold (msm_ros.physics.sampled_data): drift, order, Casimir sign,
 latency."""
 

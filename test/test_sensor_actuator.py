@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Pure models between body and MSM: mounting, bias, low-pass, gyro model, actuator limits."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The nodes' parameter specs and their parser (msm_ros.servo.parameters), no rclpy."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The controller's per-sample rules on the pure pipeline (msm_ros.servo.pipeline), no rclpy."""
 
 from __future__ import annotations

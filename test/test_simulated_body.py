@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulator's body without ROS (msm_ros.servo.simulation)."""
 
 from __future__ import annotations

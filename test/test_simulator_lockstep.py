@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulator's lockstep protocol over DDS: pairing by stamp, timeouts, frame check."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Linear stability of L(1), L(2), L(3) and of the canonical orbit, against simulation."""
 
 from __future__ import annotations

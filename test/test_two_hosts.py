@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Two hosts: simulator in one network namespace, controller and logger in another, joined
 by a veth pair, default discovery (multicast over the subnet, UDP only): the lockstep run is
 bit-identical to the same run on one host. Skips, saying why, where namespaces cannot be

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The nodes' wire codecs (msm_ros.nodes.wire) against rclpy's own serialization, bit for bit.
 
 rmw leaves the alignment padding after frame_id uninitialised, so bytes are compared

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """``msm_analyze BAG``: summary JSON, time-series CSV and the paper's plots of a recording.
 
 BAG is a ``.mcap`` or ``.db3`` file or a bag directory (rosbag2's, MCAP or SQLite3 storage,

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """``python -m msm_ros.apps.docs``: the parameter tables in docs/ written from the specs.
 
 Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` in a Markdown file of the docs

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """``msm_paper``: the paper's six numerical examples (Figs 1–12), as figures and a table.
 
 Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1, 1, .1),

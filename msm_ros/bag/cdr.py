@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Vectorized decoding of sensor_msgs/Imu, geometry_msgs/WrenchStamped (and Vector3Stamped,
 sensor_msgs/MagneticField) from CDR bytes.
 

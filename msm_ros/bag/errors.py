@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Errors of the bag modules; each names the file or the topic it is about."""
 
 from __future__ import annotations

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """PNG plots of a recording in the style of the paper's figures (matplotlib, Agg backend).
 
 :func:`plot_momentum` — L components against time (Figs 1, 3, 5, …);

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Offered QoS profiles as rosbag2 stores them in the channel metadata ``offered_qos_profiles``.
 
 The YAML is a list with one mapping per publisher (rosbag2_storage ``qos.cpp``, bag version

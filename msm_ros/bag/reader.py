@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Read recordings: files from ``msm_logger``, rosbag2 bag directories (MCAP or SQLite3
 storage), bare ``.mcap`` and ``.db3`` files.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The recording logic of ``msm_logger`` without ROS: what to record and what to do on failure.
 
 :class:`Recorder` holds the decisions the node (:mod:`msm_ros.nodes.logger`, the rclpy shell)

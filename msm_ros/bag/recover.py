@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Rewrite a truncated or damaged MCAP file into a valid, indexed one (``msm_analyze IN
 --recover OUT``): the job of the Go CLI's ``mcap recover``, which is not on PyPI.
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Replay a recording through the controller's own pipeline and compare torques bit for bit.
 
 :func:`replay` feeds the recorded IMU samples (stamp, frame_id, ω, in recording order,

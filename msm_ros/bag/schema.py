@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """ros2msg schema text of a message type, built exactly as rosbag2 builds it.
 
 rosbag2's LocalMessageDefinitionSource (the model here) writes the root type's installed

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """MCAP files as rosbag2's mcap storage plugin writes them, split like ``ros2 bag record``.
 
 :class:`BagWriter` wraps :class:`mcap.writer.Writer`: header profile ``ros2``, one schema

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Node ``msm_controller``: the metriplectic servo-motor on a ROS graph, ready for a real IMU.
 
 ``imu`` (sensor_msgs/Imu) in, ``wrench`` (geometry_msgs/WrenchStamped, body frame) out with

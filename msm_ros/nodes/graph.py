@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """``msm_graph``: the whole closed loop in one process, without ``ros2 launch``.
 
 The simulator and the controller run as two nodes of one executor (the composition of

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Node ``mcap_logger`` (executable ``msm_logger``): record topics to MCAP as rosbag2 does.
 
 Raw subscriptions: the serialized CDR bytes go straight into the file. They belong to a

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Node parameters declared from the pure specs (:mod:`msm_ros.servo.parameters`).
 
 :class:`ParameterSet` declares each :class:`~msm_ros.servo.parameters.Spec` with a

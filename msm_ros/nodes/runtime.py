@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Start-up and spinning shared by the executables.
 
 rclpy's own signal handler shuts the context down from under a running executor, which can

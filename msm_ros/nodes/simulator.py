@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Node ``simulator``: the rigid body under the torque it is commanded, ``imu`` and ``/clock``.
 
 The command is ``wrench`` (geometry_msgs/WrenchStamped), or by ``actuation``

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The nodes' wire path: sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock
 (and the actuation's Float64MultiArray, JointState, MagneticField and Vector3Stamped) as the
 serialized bytes rmw carries, without building message objects.

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Physics of the paper (pure, no rclpy): the rigid body, the metriplectic torque, integrators.
 
 :mod:`.rigid_body` (inertia tensor σ, H, Euler's equations), :mod:`.metriplectic` (the

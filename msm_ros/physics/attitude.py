@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Attitude of the body frame in the inertial frame, integrated from body angular velocity.
 
 R maps body-frame vectors to the inertial frame and obeys dR/dt = R [ω]× with ω in the

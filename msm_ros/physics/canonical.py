@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The unreduced rigid body in canonical variables (χ, p) and its metriplectic reduction (paper §4).
 
 χ = (χ₁, χ₂, χ₃) are the paper's Euler angles (Goldstein z-x-z: nutation θ, precession φ,

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The Casimir C(L²) of the MSM as a choice of forms (pure; SI units, body frame).
 
 Any function C(L²) of |L|² is a Casimir of the rigid-body bracket (eq. Li.Poisson.Lj ff.),

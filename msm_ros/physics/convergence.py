@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Convergence of a sampled L(t) series to a principal axis: settling time and decay rate.
 
 Pure helpers on arrays (times in s, body angular momenta in N·m·s), used by

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The geomagnetic field along a circular orbit: a tilted dipole (pure numpy/scipy).
 
 **Frames.** The inertial frame is Earth-centred inertial (ECI): z along Earth's rotation

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Gauss–Legendre collocation, the implicit Runge–Kutta family that keeps quadratic invariants.
 
 Every s-stage Gauss–Legendre method (order 2s; s = 1 is the implicit midpoint rule) is

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The metriplectic servo-motor (MSM) torque of Materassi & Morrison.
 
 The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulated plant: a free rigid body under a torque held over each control period.
 
 :class:`RigidBodyPlant` advances L (eq. MPdotL with the servo term replaced by the applied,

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The free rigid body of the paper, in the body frame (SI units).
 
 σ is the inertia tensor (kg·m²) in body-fixed axes, L the body angular momentum (N·m·s),

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Sampled-data MSM without energy drift: the held torque projected so it does no work.
 
 **The drift.** A digital controller samples ω(t_k) and holds τ_k = τ_servo(ω(t_k))

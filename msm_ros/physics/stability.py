@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Linear stability of the MSM: the reduced equilibria L(1), L(2), L(3) and the canonical orbit.
 
 **Reduced system** (eq. MPdotL). Every L on a principal axis e_k is an equilibrium; along

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The end-of-run summary: final L, |L|, H drift and alignment with the target axis."""
 
 from __future__ import annotations

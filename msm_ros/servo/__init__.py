@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Sensing and actuation around the law (pure, no rclpy): what the nodes do, without ROS.
 
 :mod:`.pipeline` (everything the controller does per sample, built from its parameters),

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Actuator limits (controller) and an actuator model (simulator); torques in N·m, body frame.
 
 The MSM torque is perpendicular to ω (eq. tau.servo.L: τ·ω = 0, the servo does no work).

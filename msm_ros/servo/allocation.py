@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Allocation of the MSM body torque to N torque actuators, keeping τ·ω = 0 (pure numpy).
 
 **Convention.** Actuator i has a body-frame axis a_i (column i of A, shape 3 × N): the

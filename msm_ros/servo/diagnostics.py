@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Content of the controller's ``/diagnostics`` status (pure; the node wraps it in messages).
 
 :class:`InputWindow` accumulates per-sample figures between two reports with a few float

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Validation of IMU samples and the IMU watchdog of the controller (pure, no rclpy).
 
 A sample the controller cannot trust must not produce a torque: :class:`SampleGuard`

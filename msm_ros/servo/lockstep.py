@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulator's lockstep protocol (pure, no rclpy; times passed in, no clock inside).
 
 Each control period the simulator sends one IMU sample stamped with the sim time (ns) and

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """Magnetorquers: the MSM torque made workless with τ = m × B, and B-dot for comparison.
 
 Body frame throughout: ω rad/s, L = σω N·m·s, B tesla, dipole m A·m², torque N·m.

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The parameters of the three nodes (pure, no rclpy): specs, validators and a parser.
 
 Each :class:`Spec` is one parameter: name, default, description (with units), a parser that

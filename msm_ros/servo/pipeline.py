@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The controller's whole per-sample logic (pure, no rclpy): IMU sample in, wrench decision out.
 
 :class:`ServoPipeline` is what ``msm_controller`` does with each IMU sample (stamp in ns,

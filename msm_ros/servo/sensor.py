@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The gyro between the body and the MSM: mounting, bias, low-pass filter, and a gyro model.
 
 Frames: ``body`` is the frame of σ and of the torque (eq. tau.servo.L); ``sensor`` is the

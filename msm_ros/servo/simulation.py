@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
 """The simulator's body (pure, no rclpy): plant, gyro model, actuator and IMU delay.
 
 :class:`SimulatedBody` is what the ``simulator`` node advances: the free rigid body
