@@ -22,7 +22,7 @@ demo: $(STAMP)
 	$(BIN)/msm_graph --bag $(DEMO)/paper.mcap
 	$(BIN)/msm_analyze $(DEMO)/paper.mcap --output $(DEMO) --replay
 	@echo "demo: bag $(DEMO)/paper.mcap; summary $(DEMO)/summary.json; time series" \
-	  "$(DEMO)/timeseries.csv; plots $(DEMO)/momentum.png, phase_portrait.png, invariants.png, power.png"
+	  "$(DEMO)/timeseries.csv; plots $(DEMO)/*.png"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
