@@ -148,19 +148,28 @@ def lockstep_run(folder: Path, *, simulator_netns: str | None = None,
             '--ros-args', '-p', f'output:={bag}', '-p', 'topics:=[imu, wrench]',
             '-p', 'discovery_period:=0.1'], folder / 'logger.log', ctl_env)
         procs.append(logger)
-        # The controller first: the logger subscribes to its wrench before the run starts
-        # and then to the simulator's imu, a few steps into the run.
+        # The controller first: the logger subscribes to its wrench before the run starts.
         controller = _start(ctl_prefix, 'msm_controller', ['--ros-args', '--params-file',
                                                            params],
                             folder / 'controller.log', ctl_env)
         procs.append(controller)
         _wait_for(folder / 'logger.log', 'recording /wrench', logger, 60.0)
         time.sleep(0.5)  # the subscription matches the controller's publisher
+        # The controller is held (SIGSTOP) while the simulator starts: the simulator re-sends
+        # its first sample (the handshake) until the logger has subscribed to /imu too, so
+        # the bag holds the whole run whatever discovery across the veth costs on a loaded
+        # machine; SIGCONT, and the controller answers the re-sent sample.
+        controller.send_signal(signal.SIGSTOP)
         start = time.monotonic()
         simulator = _start(sim_prefix, 'msm_simulator', ['--ros-args', '--params-file',
                                                          params],
                            folder / 'simulator.log', sim_env)
         procs.append(simulator)
+        try:
+            _wait_for(folder / 'logger.log', 'recording /imu', logger, 60.0)
+            time.sleep(1.0)  # the logger's subscription matches the simulator's publisher
+        finally:
+            controller.send_signal(signal.SIGCONT)
         simulator.wait(timeout=600)
         wall = time.monotonic() - start
         log = (folder / 'simulator.log').read_text()
