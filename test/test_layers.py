@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The layout shows the architecture: each layer imports only the layers below it.
 
-foundations (errors, units, config, compat) → physics → servo → bag → nodes → apps; only
-nodes (the ROS shells) import rclpy (test_core_purity.py checks that).
+foundations (errors, units, config, compat) → physics → servo → bag, campaign (side by side)
+→ nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py checks that).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 from conftest import REPO
 
 LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'physics': 1, 'servo': 2,
-          'bag': 3, 'nodes': 4, 'apps': 5}
+          'bag': 3, 'campaign': 3, 'nodes': 4, 'apps': 5}
 
 
 def _layer(module: str) -> int:
