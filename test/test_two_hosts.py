@@ -52,8 +52,10 @@ def test_lockstep_run_across_two_hosts_is_bit_identical_to_one_host(hosts, tmp_p
     end_ns = round(DURATION * 1e9)
     one_bag, two_bag = read_bag(one.bag), read_bag(two.bag)
     assert one_bag.damage == two_bag.damage == []
-    # the logger subscribed to both topics before the first step: it hears every message
-    for kind, field, least in (('imu', 'angular_velocity', steps + 1),
+    # the logger subscribed to both topics before the first step: it hears every wrench, and
+    # nearly every imu (a reliable keep-last-10 writer may overwrite a sample the logger has
+    # not acknowledged yet when a loaded machine delays it)
+    for kind, field, least in (('imu', 'angular_velocity', steps * 9 // 10),
                                ('wrench', 'torque', steps + 1)):
         series = getattr(one_bag, kind)(), getattr(two_bag, kind)()
         (stamps1, values1), (stamps2, values2) = (
