@@ -22,6 +22,12 @@ motors.png (commands per joint and, with ``--actuator-limits`` or ``actuator_lim
 the params file, their utilisation) and a ``motors`` entry (peak commands, peak
 utilisation, saturated samples).
 
+The summary's ``command_gaps`` (:func:`msm_ros.bag.analysis.command_gaps`) lists the
+sim-time intervals stepped without a wrench of the IMU sample's stamp (a controller that
+crashed or was restarted): count, samples, total and longest; in ``--mode`` realtime (default:
+the simulator's ``mode`` in the params file) only runs of
+:data:`~msm_ros.bag.analysis.REALTIME_GAP_SAMPLES` samples or more.
+
 ``msm_analyze IN --recover OUT`` analyses nothing: it rewrites the MCAP file IN (cut short
 by a SIGKILL or a power cut, or damaged) into OUT, a valid indexed ``.mcap`` with summary and
 statistics holding every complete message (:func:`msm_ros.bag.recover.recover`), and prints
@@ -40,7 +46,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from msm_ros.bag.analysis import analyze, time_series, utilisation
+from msm_ros.bag.analysis import (
+    REALTIME_GAP_SAMPLES,
+    analyze,
+    command_gaps,
+    time_series,
+    utilisation,
+)
 from msm_ros.bag.cdr import IMU_TYPE, MAGNETIC_FIELD_TYPE, VECTOR3_STAMPED_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
 from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
@@ -142,6 +154,10 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--actuator-limits', type=float, nargs='+', default=None,
                         help='bounds on |command| for the utilisation (default: '
                         'actuator_limits of the params file, if any)')
+    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default=None,
+                        help="the simulator's mode, for the command gaps: realtime counts "
+                        f'only runs of {REALTIME_GAP_SAMPLES} or more samples without a '
+                        "wrench (default: the params file's mode, else lockstep)")
     parser.add_argument('--tolerance-deg', type=float, default=1.0,
                         help='alignment below which the target axis counts as reached')
     parser.add_argument('--replay', action='store_true',
@@ -193,7 +209,10 @@ def run(options: argparse.Namespace) -> dict:
     summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
                'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
                'casimir': repr(law.form),
-               **result.as_dict()}
+               **result.as_dict(),
+               'command_gaps': None if wrench is None else command_gaps(
+                   imu.stamp_ns, wrench.stamp_ns,
+                   min_samples=_gap_samples(options.mode, params_file)).as_dict()}
     if options.replay:
         flags = {**({'inertia': options.inertia} if options.inertia else {}),
                  **({'gain': options.gain} if options.gain is not None else {}),
@@ -262,6 +281,13 @@ def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence
     values = parse_parameters(controller_specs(), {**raw, 'inertia': inertia.matrix.ravel()
                                                    .tolist()}, check=check_controller)
     return MetriplecticLaw(inertia, gain, casimir=controller_casimir(values))
+
+
+def _gap_samples(mode: str | None, params_file: Path) -> int:
+    """The shortest run of samples without a wrench that is a command gap, by the
+    simulator's ``mode`` (``--mode``, else the params file's, else lockstep)."""
+    mode = mode or _first(_sections(params_file), ['mode']).get('mode', 'lockstep')
+    return REALTIME_GAP_SAMPLES if mode == 'realtime' else 1
 
 
 def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dict):
@@ -356,6 +382,13 @@ def _report(summary: dict) -> str:
                  f"{summary['free_energy_rise']:.3e} J)")
     lines.append(f"energy drift {summary['energy_drift_rate']:+.3e} J/s "
                  f"({summary['relative_energy_drift_rate']:+.3e} /s relative)")
+    gaps = summary['command_gaps']
+    if gaps is not None:
+        lines.append(f"command gaps: {gaps['count']} ({gaps['samples']} samples stepped "
+                     f"without a wrench), total {gaps['total_s']:.4g} s, longest "
+                     f"{gaps['longest_s']:.4g} s" + ''.join(
+                         f"; {start:.4g}–{end:.4g} s" for start, end in gaps['intervals'][:3])
+                     + ('; …' if gaps['count'] > 3 else ''))
     if 'replay' in summary:
         r = summary['replay']
         lines.append(f"replay: {r['matched']} samples, {r['mismatches']} mismatches, |Δτ| max "

@@ -19,6 +19,17 @@ Near the target it decays as exp(−r t) with the linear rate r of
 at the |L| of the aligned state at the mean H; :func:`analyze` compares it with the
 least-squares slope of ln|δ| (:func:`msm_ros.physics.convergence.fit_decay`).
 
+Command gaps (:func:`command_gaps`). The simulator steps each IMU sample with the torque of
+the command stamped like it; a sample stepped without one (a controller that crashed, hung
+or was restarted: lockstep steps it with zero torque after ``lockstep_timeout``, realtime
+holds the last torque until ``wrench_timeout``) leaves an IMU stamp with no wrench of the
+same stamp in the recording. Consecutive such samples form one gap, the sim-time interval
+from the first of them to the next IMU sample (the time stepped without a command); the
+report gives their count, total and longest. Lockstep counts every such sample (each one is
+a missed reply of the simulator's summary); realtime only runs of ``min_samples`` or more
+(:data:`REALTIME_GAP_SAMPLES` control periods: a lone sample the controller's best-effort
+queue dropped is held over, not a gap).
+
 Axes are named as in the paper (L(1) major, L(2), L(3) minor, with their moments) in every
 field and CSV column users read
 (:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
@@ -40,12 +51,15 @@ from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.units import NS_PER_S
 
-__all__ = ['TimeSeries', 'Analysis', 'time_series', 'analyze', 'match_stamps', 'utilisation']
+__all__ = ['TimeSeries', 'Analysis', 'CommandGaps', 'time_series', 'analyze', 'match_stamps',
+           'utilisation', 'command_gaps', 'REALTIME_GAP_SAMPLES']
 
 Array = NDArray[np.float64]
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
 #: bottom the gap is well clear of float64 round-off in |L|² and 2H·I_t.
 GAP_FIT_WINDOW = (1e-12, 1e-3)
+#: realtime runs: the fewest consecutive IMU samples without a command that make a gap.
+REALTIME_GAP_SAMPLES = 3
 
 
 def match_stamps(a: NDArray[np.int64],
@@ -238,3 +252,48 @@ def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
     bounds = np.broadcast_to(np.asarray(limits, dtype=float), (len(commands.names),))
     peak: Array = np.max(np.abs(commands.effort) / bounds, axis=1, initial=0.0)
     return peak
+
+
+@dataclass(frozen=True)
+class CommandGaps:
+    """The intervals of sim time stepped without a command (module docstring): ``count``
+    gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s`` and
+    ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
+    first IMU sample; ``min_samples`` the shortest run counted as a gap."""
+
+    count: int
+    samples: int
+    total_s: float
+    longest_s: float
+    intervals: list[list[float]]
+    min_samples: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def command_gaps(imu_stamp_ns: NDArray[np.int64], command_stamp_ns: NDArray[np.int64], *,
+                 min_samples: int = 1) -> CommandGaps:
+    """The command gaps of a recording: IMU stamps (ns; re-sends of a sample counted once)
+    and the stamps of the commands the simulator took (``wrench``, ns). Only stepped samples
+    count (the last one is not stepped); a run of fewer than ``min_samples`` (≥ 1)
+    consecutive samples without a command is no gap.
+
+    Raises:
+        ValueError: ``min_samples`` < 1.
+    """
+    if min_samples < 1:
+        raise ValueError(f'min_samples must be >= 1, got {min_samples}')
+    stamps = np.unique(imu_stamp_ns)
+    missing = ~np.isin(stamps[:-1], command_stamp_ns)  # per stepped sample
+    edges = np.diff(np.concatenate(([0], missing.view(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)  # run [s, e)
+    keep = ends - starts >= min_samples
+    starts, ends = starts[keep], ends[keep]
+    since = (stamps - stamps[:1]) / NS_PER_S  # s since the first sample
+    lengths = (stamps[ends] - stamps[starts]) / NS_PER_S
+    return CommandGaps(count=int(starts.size), samples=int(np.sum(ends - starts)),
+                       total_s=float(np.sum(lengths)),
+                       longest_s=float(np.max(lengths, initial=0.0)),
+                       intervals=np.column_stack((since[starts], since[ends])).tolist(),
+                       min_samples=min_samples)

@@ -70,8 +70,7 @@ class SimulatorNode(Node):
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
             self.mag_pub = self.create_publisher(MagneticField, 'imu/mag', RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        pace = self._check_lockstep if self._lockstep else lambda: self._step(
-            body.held_torque())
+        pace = self._check_lockstep if self._lockstep else self._pace
         self.pacing_timer = self.create_timer(self._pacing_period(), pace, clock=steady)
         self._publish_state()
 
@@ -86,6 +85,7 @@ class SimulatorNode(Node):
 
     def _on_parameters(self, changed: set[str]) -> None:
         self.lockstep.timeout = self.params['lockstep_timeout']
+        self.body.command_watchdog.timeout = self.params['wrench_timeout']
         self.pacing_timer.timer_period_ns = int(round(self._pacing_period() * NS_PER_S))
 
     def _publish_state(self) -> None:
@@ -144,9 +144,18 @@ class SimulatorNode(Node):
             self.get_logger().warn(f'{self._topic} rejected: {reason}',
                                    throttle_duration_sec=5.0)
         elif not self._lockstep:
-            self.body.torque = torque
+            resumed = self.body.hold_command(torque, now=time.monotonic())
+            if resumed is not None:
+                self.get_logger().info(f'{self._topic}: {resumed}')
         elif self.lockstep.reply(stamp):
             self._step(torque)
+
+    def _pace(self) -> None:
+        """realtime: one step with the held torque (zero once wrench_timeout expired it)."""
+        expired = self.body.expire_command(time.monotonic())
+        if expired is not None:
+            self.get_logger().warn(f'{self._topic}: {expired}')
+        self._step(self.body.held_torque())
 
     def _check_lockstep(self) -> None:
         poll = self.lockstep.poll(time.monotonic())

@@ -307,6 +307,12 @@ def simulator_specs() -> list[Spec]:
              floating_point_range=(1e-3, 1e3)),
         Spec('lockstep_timeout', 1.0, 'lockstep: wall seconds to wait for a wrench before '
              'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
+        Spec('wrench_timeout', 0.5, 'realtime: wall seconds (steady clock) without a command '
+             '(wrench, joint_commands or magnetorquer/dipole, by actuation) after which the '
+             'held torque drops to zero until the next one, like the command timeouts of '
+             "ros2_control's controllers (diff_drive_controller cmd_vel_timeout, also 0.5 s); "
+             '0 holds the latest command forever', non_negative,
+             floating_point_range=(0.0, 3600.0)),
         Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
              str, read_only=True),
         *sensor_specs(),

@@ -19,8 +19,13 @@ apply);
 
 Rules, in order:
 
-* after a watchdog silence a sample starts a new stream: the guard forgets the stamps,
-  the low-pass its state, and the last answer is forgotten;
+* after a watchdog silence a sample starts a new stream (a restarted simulator or driver:
+  its stamps go back, which the guard rejects until the watchdog trips, ``imu_timeout``):
+  the guard forgets the stamps, the low-pass its state, the torque hold its last torque
+  (slew limit, hold interval) and the last answer is forgotten, and with
+  ``estimate_bias_at_rest`` set the bias is estimated anew; the stream then gets, sample for
+  sample, the torques of a freshly started controller; logged, and counted as
+  ``imu streams`` in the diagnostics;
 * a sample the :class:`~msm_ros.servo.input_guard.SampleGuard` rejects gets no torque,
   except an exact re-send of the last answered sample (same stamp, same ω), which gets
   the same torque again (:attr:`Action.RESEND`): a lockstep simulator re-sends its first
@@ -114,6 +119,7 @@ class ServoPipeline:
         self._rejected_reported = 0
         self._stale_reported = 0
         self._values: Mapping[str, Any] = {}
+        self.streams = 0  # imu streams started (the first one included)
         self.configure(values, set(values))
 
     @classmethod
@@ -179,13 +185,13 @@ class ServoPipeline:
                   now: float, received_ns: int | None = None) -> Reply:
         """Decide on one IMU sample (ω in rad/s, sensor frame) received at ``now`` (s)."""
         x, y, z = omega
+        restarted = None
         if self.watchdog.state is not WatchdogState.ACTIVE:  # a new stream after silence
-            self.guard.restart()
-            self.lowpass.reset()
-            self._answered = None
+            restarted = self._new_stream(stamp_ns, now)
         cause = self.guard.check(stamp_ns, frame_id, x, y, z)
         if cause is not None:
             return self._reject(cause, (stamp_ns, x, y, z), frame_id, now)
+        self.streams += restarted is not None
         previous = self._answered
         self._answered = (stamp_ns, x, y, z)
         self.watchdog.feed(now)
@@ -222,7 +228,29 @@ class ServoPipeline:
         self._answer_dipole = dipole
         latency = math.nan if received_ns is None else (received_ns - stamp_ns) / NS_PER_S
         self.window.add(latency, saturated)
+        if restarted and self.streams > 1:
+            log = restarted if log is None else f'{restarted}; {log}'
         return Reply(Action.PUBLISH, torque, None, log, dipole)
+
+    def _new_stream(self, stamp_ns: int, now: float) -> str:
+        """Forget the stream that fell silent (the watchdog is not active): stamps,
+        low-pass, torque hold and last answer, and re-estimate the bias if
+        ``estimate_bias_at_rest`` is set; returns the line to log once the stream's first
+        sample is accepted."""
+        self.guard.restart()
+        self.lowpass.reset()
+        self._answered = None
+        self.torque = self.omega = None
+        reset = 'stamps, low-pass and torque hold reset'
+        values = self._values
+        if values['estimate_bias_at_rest']:
+            self.bias = np.array(values['gyro_bias'])
+            self.bias_estimator = RestBiasEstimator(values['rest_bias_samples'])
+            self._plan()
+            reset += '; estimating the gyro bias at rest again'
+        silence = self.watchdog.silence(now)
+        return (f'new imu stream from stamp {stamp_ns} ns after '
+                f'{"no" if silence is None else f"{silence:.3f} s of"} silence: {reset}')
 
     def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
                  now: float) -> str | None:
@@ -307,6 +335,7 @@ class ServoPipeline:
         self._window_start = now
         self._rejected_reported = rejected
         level, message, values = assess(state)
+        values.append(('imu streams', str(self.streams)))
         if self.magnetorquer is not None:
             values += self.magnetorquer.diagnostics()
             stale = self.magnetorquer.counts[FieldFault.STALE]

@@ -21,6 +21,20 @@ torque of ``wrench``, ``motors`` (joint commands through the simulator's own mot
 or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
 B_true taken at the state the sample was measured in and held with m over the period).
 The field sample is neither delayed nor dropped.
+
+Command timeout (realtime only; lockstep pairs each sample with its command and steps with
+zero torque after ``lockstep_timeout``): the latest command is held, but not forever. When
+none has been taken for ``wrench_timeout`` s of wall time (a steady clock, times passed in),
+the held torque drops to zero, once per silence, counted in :attr:`SimulatedBody.
+command_timeouts`; the next command is held again (:meth:`SimulatedBody.hold_command`,
+:meth:`SimulatedBody.expire_command`). This is what ros2_control's controllers do with a
+stale command: diff_drive_controller zeroes its stored ``cmd_vel`` in ``update()`` once the
+command's age exceeds ``cmd_vel_timeout`` (default 0.5 s, "timeout after which input command
+on cmd_vel topic is considered staled"; ros-controls/ros2_controllers,
+diff_drive_controller/src/diff_drive_controller_parameter.yaml). The age here is measured
+on reception by the steady clock, not from the stamp: stamps are sim time. A crashed or
+hung controller then leaves a free rigid body (eq. MPdotL with τ = 0: L, H and |L|²
+conserved), not a body spun on by a stale torque that does work at every step.
 """
 
 from __future__ import annotations
@@ -36,6 +50,7 @@ from msm_ros.physics.canonical import CanonicalPlant
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.summary import RunSummary, summarize
 from msm_ros.servo.actuator import ActuatorModel
+from msm_ros.servo.input_guard import Watchdog, WatchdogState
 from msm_ros.servo.lockstep import Lockstep
 from msm_ros.servo.plant_actuation import CommandFault, FieldModel, MotorModel, dipole_torque
 from msm_ros.servo.sensor import DelayLine, GyroModel
@@ -106,6 +121,9 @@ class SimulatedBody:
         self.command_faults: dict[CommandFault, int] = dict.fromkeys(CommandFault, 0)
         self.rejected_frames = 0  # wrenches not in the body frame
         self.malformed = 0  # bytes that were no command message (WrenchStamped, ...)
+        #: realtime: the age limit of the held command (``timeout`` = wrench_timeout, s of
+        #: a steady clock; 0 holds it forever); ``trips`` = :attr:`command_timeouts`
+        self.command_watchdog = Watchdog(values['wrench_timeout'])
         #: (frame_id, values) of one decoded command sample of ``actuation`` → (body torque
         #: τ, N·m, or None, reason): :meth:`take_wrench`, :meth:`joint_torque` of (names,
         #: efforts) or :meth:`take_dipole`
@@ -188,11 +206,39 @@ class SimulatedBody:
         self.malformed += 1
         return None, f'malformed: {reason}'
 
+    @property
+    def command_timeouts(self) -> int:
+        """realtime: silences in which the held torque dropped to zero (wrench_timeout)."""
+        return self.command_watchdog.trips
+
+    def hold_command(self, torque: Vector3, *, now: float) -> str | None:
+        """realtime: hold the body torque τ (N·m) of a command taken at ``now`` (s, steady
+        clock) until the next one or :meth:`expire_command`; returns a line for the log
+        when it ends a silence in which the held torque had dropped to zero, else None."""
+        resumed = self.command_watchdog.state is WatchdogState.TIMED_OUT
+        self.torque = torque
+        self.command_watchdog.feed(now)
+        if not resumed:
+            return None
+        return f'command resumed at t = {self.sim_ns / NS_PER_S:.3f} s'
+
+    def expire_command(self, now: float) -> str | None:
+        """realtime, before each step: once no command has been held for ``wrench_timeout``
+        s (> 0) at ``now`` (s, steady clock), drop the held torque (and dipole) to zero,
+        count it and return a line for the log; once per silence, else None."""
+        watchdog = self.command_watchdog
+        if not watchdog.timeout or not watchdog.poll(now):
+            return None
+        self.torque = self.dipole = (0.0, 0.0, 0.0)
+        return (f'no command for {watchdog.timeout} s at t = {self.sim_ns / NS_PER_S:.3f} s: '
+                f'holding zero torque ({watchdog.trips} command timeouts)')
+
     def report(self, summary: RunSummary, lockstep: Lockstep) -> dict[str, Any]:
-        """``summary`` plus the step, lockstep and refused-command counters, as the node
-        logs it and msm_graph writes it."""
+        """``summary`` plus the step, lockstep, command-timeout and refused-command
+        counters, as the node logs it and msm_graph writes it."""
         return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': lockstep.missed,
-                'stale_replies': lockstep.stale, 'rejected_frames': self.rejected_frames,
+                'stale_replies': lockstep.stale, 'command_timeouts': self.command_timeouts,
+                'rejected_frames': self.rejected_frames,
                 'malformed_wrenches': self.malformed,
                 'rejected_commands': {fault.value: n
                                       for fault, n in self.command_faults.items()}}
