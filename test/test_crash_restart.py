@@ -1,0 +1,441 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""SIGKILL and restart of each node mid-run, through real DDS with real processes, and the
+pure logic behind what the others do about it.
+
+* controller killed in a lockstep run: the simulator counts the missed replies and steps
+  them with zero torque, the restarted controller resumes the loop, the paper's case still
+  aligns, and the bag and ``msm_analyze`` show the gap (:func:`~msm_ros.bag.analysis.
+  command_gaps`);
+* simulator killed and restarted: the controller's watchdog ends the old stream, and the
+  new one gets the torques of a fresh controller, bias re-estimated, bit for bit;
+* logger killed and restarted on a new file: both files read, together they cover the run
+  but for the restart;
+* realtime, controller killed: the simulator's held torque drops to zero after
+  ``wrench_timeout`` (the body moves freely: |L|² stays put), and the restarted controller
+  takes over again.
+
+Every wait is on an observable event (a log line, a sample, a file); the few sleeps only
+give DDS time to match a subscription that an event showed exists, as in test_two_hosts.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import executable
+from msm_ros.apps.analyze import main as analyze_main
+from msm_ros.bag.analysis import command_gaps
+from msm_ros.bag.reader import read_bag
+from msm_ros.servo.input_guard import WatchdogState
+from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
+from msm_ros.servo.pipeline import Action, ServoPipeline
+from msm_ros.servo.simulation import SimulatedBody
+
+MOMENTS = np.array([10.0, 5.0, 1.0])
+PERIOD_NS = 100_000_000  # control_period 0.1 s
+MS = 1_000_000
+
+
+# -- processes -------------------------------------------------------------------------------
+class Process:
+    """One executable, its output in ``<folder>/<tag>.log``."""
+
+    def __init__(self, folder: Path, tag: str, name: str, *args: str) -> None:
+        self.log = folder / f'{tag}.log'
+        with open(self.log, 'w') as out:
+            self.proc = subprocess.Popen([executable(name), *args], stdout=out,
+                                         stderr=subprocess.STDOUT)
+
+    def text(self) -> str:
+        return self.log.read_text()
+
+    def signal(self, signum: int) -> None:
+        self.proc.send_signal(signum)
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait(timeout=10)
+
+    def stop(self) -> int:
+        """SIGINT and wait: the exit status."""
+        self.proc.send_signal(signal.SIGINT)
+        return self.proc.wait(timeout=30)
+
+    def wait_for(self, text: str, *, count: int = 1, timeout: float = 60.0,
+                 spin: Callable[[], None] | None = None) -> str:
+        """Wait until ``text`` is in the log ``count`` times; returns the log."""
+        def found() -> bool:
+            return self.text().count(text) >= count
+        until(found, timeout, spin, f'{count}× {text!r} in {self.log}', self)
+        return self.text()
+
+    def summary(self) -> dict:
+        """The simulator's end-of-run report (its ``summary:`` log line)."""
+        return json.loads(self.text().split('summary: ', 1)[1].splitlines()[0])
+
+
+def until(predicate: Callable[[], bool], timeout: float, spin: Callable[[], None] | None,
+          what: str, watched: Process | None = None) -> None:
+    """Wait (spinning ``spin`` or sleeping 50 ms) until ``predicate()``; fail naming
+    ``what`` after ``timeout`` s, or at once when ``watched`` exits first."""
+    end = time.monotonic() + timeout
+    while not predicate():
+        if watched is not None and watched.proc.poll() is not None and not predicate():
+            raise AssertionError(f'{watched.log.name} exited before {what}:\n{watched.text()}')
+        if time.monotonic() > end:
+            log = '' if watched is None else watched.text()
+            raise AssertionError(f'no {what} within {timeout} s\n{log}')
+        if spin is None:
+            time.sleep(0.05)
+        else:
+            spin()
+
+
+@pytest.fixture
+def start(tmp_path) -> Iterator[Callable[..., Process]]:
+    """Start executables (``start(tag, name, *args)``); any still running at teardown is
+    killed."""
+    started: list[Process] = []
+
+    def launch(tag: str, name: str, *args: str) -> Process:
+        started.append(Process(tmp_path, tag, name, *args))
+        return started[-1]
+
+    yield launch
+    for process in started:
+        if process.proc.poll() is None:
+            process.kill()
+
+
+def params_file(path: Path, *, simulator: str = '', controller: str = '') -> str:
+    """σ of the paper for both nodes, plus the given YAML lines of each section."""
+    def section(lines: str) -> str:
+        return ''.join(f'    {line.strip()}\n' for line in lines.strip().splitlines())
+    path.write_text('/**:\n  ros__parameters:\n    inertia: [10.0, 5.0, 1.0]\n'
+                    '/simulator:\n  ros__parameters:\n' + section(simulator or 'mode: lockstep')
+                    + '/msm_controller:\n  ros__parameters:\n'
+                    + section(controller or 'gain: 0.1'))
+    return str(path)
+
+
+def logger_args(bag: Path, flush_period: float = 1.0) -> list[str]:
+    return ['--ros-args', '-p', f'output:={bag}', '-p', 'topics:=[imu, wrench]',
+            '-p', 'discovery_period:=0.1', '-p', f'flush_period:={flush_period}']
+
+
+def start_recorded_loop(start, params: str, bag: Path, **logger) -> tuple[Process, ...]:
+    """Logger, controller and simulator, the logger subscribed to imu and wrench before the
+    first step (as netns.lockstep_run does: the controller is held, SIGSTOP, until the
+    logger records /imu; the simulator re-sends its first sample meanwhile)."""
+    log = start('logger', 'msm_logger', *logger_args(bag, **logger))
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    log.wait_for('recording /wrench')
+    time.sleep(0.5)  # the logger's subscription matches the controller's publisher
+    controller.signal(signal.SIGSTOP)
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    try:
+        log.wait_for('recording /imu')
+        time.sleep(1.0)  # ... and the simulator's
+    finally:
+        controller.signal(signal.SIGCONT)
+    return log, controller, simulator
+
+
+class Observer:
+    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run, and
+    ``/diagnostics`` (their header stamps, ns of the system clock)."""
+
+    def __init__(self, context) -> None:
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import Imu
+        self.node = Node('crash_observer', context=context)
+        self.samples: list[tuple[int, np.ndarray]] = []
+        self.diagnostics: list[int] = []
+        self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', lambda msg: (
+            self.diagnostics.append(msg.header.stamp.sec * 1_000_000_000
+                                    + msg.header.stamp.nanosec)), 10)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+
+    def _on_imu(self, msg) -> None:
+        w = msg.angular_velocity
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.samples.append((stamp, np.array([w.x, w.y, w.z])))
+
+    def spin(self) -> None:
+        self.executor.spin_once(timeout_sec=0.05)
+
+    def latest(self) -> int:
+        return self.samples[-1][0] if self.samples else -1
+
+    def wait_for_stamp(self, stamp_ns: int, timeout: float = 60.0,
+                       watched: Process | None = None) -> None:
+        until(lambda: self.latest() >= stamp_ns, timeout, self.spin,
+              f'imu stamped {stamp_ns} ns', watched)
+
+    def wait_for_diagnostics(self, after_ns: int, watched: Process) -> None:
+        """Until a /diagnostics stamped after ``after_ns`` (system clock) is heard: a
+        controller started after then is up."""
+        until(lambda: any(stamp > after_ns for stamp in self.diagnostics), 60.0, self.spin,
+              'diagnostics of the restarted controller', watched)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def observer(context) -> Iterator[Observer]:
+    watcher = Observer(context)
+    yield watcher
+    watcher.close()
+
+
+def momentum_sq(omega: np.ndarray) -> np.ndarray:
+    """|L|² of the body ω (rows), (N·m·s)²."""
+    momentum = np.atleast_2d(omega) * MOMENTS
+    return np.einsum('ij,ij->i', momentum, momentum)
+
+
+def relative_steps(stamps: np.ndarray, omega: np.ndarray) -> dict[int, float]:
+    """|Δ|L|²|/|L|² of each sampled step, by the stamp it starts from (only steps whose both
+    ends were sampled)."""
+    order = np.argsort(stamps, kind='stable')
+    stamps, omega = stamps[order], omega[order]
+    unique, first = np.unique(stamps, return_index=True)
+    sq = momentum_sq(omega[first])
+    whole = np.diff(unique) == PERIOD_NS
+    change = np.abs(np.diff(sq)) / sq[:-1]
+    return dict(zip(unique[:-1][whole].tolist(), change[whole].tolist()))
+
+
+# -- pure: the gap report, the command timeout, the new stream -------------------------------
+def write_gap_bag(path: Path, imu_stamps: list[int], wrench_stamps: list[int]) -> Path:
+    """A recording of the paper's body at rest-free L = (1, 0.1, 0.1): imu at the given
+    stamps (ns), a wrench (zero torque) at the others'."""
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
+
+    from msm_ros.bag.writer import BagWriter
+    imu, wrench = Imu(), WrenchStamped()
+    imu.header.frame_id = wrench.header.frame_id = 'body'
+    imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = 0.1, 0.02, 0.1
+    with BagWriter(path, compression='none') as writer:
+        channels = {'imu': writer.add_channel('/imu', 'sensor_msgs/msg/Imu'),
+                    'wrench': writer.add_channel('/wrench', 'geometry_msgs/msg/WrenchStamped')}
+        events = sorted([(ns, 'imu') for ns in imu_stamps]
+                        + [(ns, 'wrench') for ns in wrench_stamps])
+        for ns, kind in events:
+            msg = imu if kind == 'imu' else wrench
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            writer.write(channels[kind], serialize_message(msg), ns, ns)
+    return path
+
+
+def test_command_gaps_are_runs_of_stepped_samples_without_a_wrench_of_their_stamp():
+    stamps = np.arange(20) * PERIOD_NS
+    answered = np.delete(stamps, [3, 4, 5, 11, 19])  # 19: the last sample, never stepped
+    gaps = command_gaps(np.concatenate(([0, 0], stamps)), answered)  # 0 re-sent twice
+    assert (gaps.count, gaps.samples) == (2, 4)
+    assert gaps.intervals == [[0.3, 0.6], [1.1, 1.2]]
+    assert gaps.total_s == pytest.approx(0.4, rel=1e-15)
+    assert gaps.longest_s == pytest.approx(0.3, rel=1e-15)
+    realtime = command_gaps(stamps, answered, min_samples=3)  # a lone sample is held over
+    assert (realtime.count, realtime.samples, realtime.intervals) == (1, 3, [[0.3, 0.6]])
+    assert command_gaps(stamps, stamps).as_dict() == {
+        'count': 0, 'samples': 0, 'total_s': 0.0, 'longest_s': 0.0, 'intervals': [],
+        'min_samples': 1}
+    with pytest.raises(ValueError, match='min_samples must be >= 1, got 0'):
+        command_gaps(stamps, stamps, min_samples=0)
+
+
+def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
+    stamps = [k * PERIOD_NS for k in range(40)]
+    missing = set(range(10, 17)) | {25}
+    bag = write_gap_bag(tmp_path / 'gaps.mcap', stamps,
+                        [ns for k, ns in enumerate(stamps) if k not in missing])
+    args = [str(bag), '--inertia', '10', '5', '1', '--gain', '0.1', '--no-plots', '--no-csv']
+    assert analyze_main([*args, '--output', str(tmp_path / 'lockstep')]) == 0
+    report = capsys.readouterr().out
+    gaps = json.loads((tmp_path / 'lockstep' / 'summary.json').read_text())['command_gaps']
+    assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (2, 8, 1)
+    assert gaps['intervals'] == [[1.0, 1.7], [2.5, 2.6]]
+    assert gaps['longest_s'] == pytest.approx(0.7, rel=1e-15)
+    assert 'command gaps: 2 (8 samples stepped without a wrench), total 0.8 s, longest ' \
+        '0.7 s; 1–1.7 s; 2.5–2.6 s' in report
+    assert analyze_main([*args, '--mode', 'realtime', '--output', str(tmp_path / 'rt')]) == 0
+    gaps = json.loads((tmp_path / 'rt' / 'summary.json').read_text())['command_gaps']
+    assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (1, 7, 3)
+
+
+def simulated(**overrides) -> SimulatedBody:
+    return SimulatedBody(parse_parameters(simulator_specs(), {'mode': 'realtime', **overrides}),
+                         lockstep=False)
+
+
+def test_realtime_held_torque_drops_to_zero_after_wrench_timeout_once_per_silence():
+    body = simulated(wrench_timeout=0.5)
+    assert body.expire_command(100.0) is None  # no command yet: nothing held, no timeout
+    assert body.hold_command((0.01, -0.02, 0.03), now=10.0) is None
+    assert body.expire_command(10.5) is None and body.held_torque() == (0.01, -0.02, 0.03)
+    body.step(body.held_torque())
+    log = body.expire_command(10.51)
+    assert log == 'no command for 0.5 s at t = 0.100 s: holding zero torque (1 command timeouts)'
+    assert body.held_torque() == (0.0, 0.0, 0.0) and body.command_timeouts == 1
+    assert body.expire_command(20.0) is None and body.command_timeouts == 1  # once per silence
+    assert body.hold_command((0.0, 0.0, 0.1), now=21.0) == 'command resumed at t = 0.100 s'
+    assert body.held_torque() == (0.0, 0.0, 0.1)
+    assert body.expire_command(21.4) is None  # the next command is held again
+    assert body.expire_command(21.6) is not None and body.command_timeouts == 2
+    summary = body.summary()
+    assert body.report(summary, _Lockstep())['command_timeouts'] == 2
+
+
+class _Lockstep:
+    """The counters of a lockstep that never ran (realtime)."""
+
+    missed = stale = 0
+
+
+def test_wrench_timeout_zero_holds_the_latest_command_forever():
+    body = simulated(wrench_timeout=0.0)
+    body.hold_command((0.01, 0.0, 0.0), now=0.0)
+    assert body.expire_command(1e9) is None and body.held_torque() == (0.01, 0.0, 0.0)
+    assert body.command_timeouts == 0
+
+
+def test_magnetorquer_dipole_is_released_after_wrench_timeout():
+    body = simulated(wrench_timeout=0.2, actuation='magnetorquer')
+    body.measure_field()
+    torque, reason = body.take_dipole('body', [5.0, -3.0, 2.0])
+    assert reason == '' and body.hold_command(torque, now=0.0) is None
+    assert np.linalg.norm(body.held_torque()) > 0.0
+    assert body.expire_command(0.3) is not None
+    assert body.dipole == (0.0, 0.0, 0.0) and body.held_torque() == (0.0, 0.0, 0.0)
+
+
+CONTROLLER = {'estimate_bias_at_rest': True, 'rest_bias_samples': 5, 'lowpass_cutoff_hz': 1.0,
+              'slew_rate_limit': 0.05, 'imu_timeout': 0.5}
+
+
+def fresh_torques(stream: list[tuple[int, tuple[float, float, float]]],
+                  servo: ServoPipeline | None = None, start: float = 0.0) -> list:
+    """The torques a pipeline (default: a fresh one with :data:`CONTROLLER`) publishes for
+    ``stream`` (stamp ns, ω rad/s), in order; exact re-sends are answered again."""
+    servo = servo or ServoPipeline.from_parameters(
+        parse_parameters(controller_specs(), CONTROLLER))
+    out = []
+    for k, (stamp, omega) in enumerate(stream):
+        reply = servo.on_sample(stamp, 'body', omega, now=start + 1e-3 * k)
+        assert reply.action in (Action.PUBLISH, Action.RESEND), reply
+        out.append(reply.torque)
+    return out
+
+
+def test_a_new_stream_after_silence_gets_the_torques_of_a_fresh_controller_bit_for_bit():
+    rng = np.random.default_rng(5)
+    old = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
+    new = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
+    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    fresh_torques(old, servo)
+    old_bias = servo.bias.copy()
+    assert servo.bias_estimator is None and np.any(old_bias)
+    assert servo.poll(10.0).action is Action.ZERO
+    assert servo.watchdog.state is WatchdogState.TIMED_OUT
+    # a restarted simulator: stamps go back to 0, re-sent once (its handshake)
+    first = servo.on_sample(0, 'body', new[0][1], now=11.0)
+    assert first.log.startswith('new imu stream from stamp 0 ns after ') and \
+        'estimating the gyro bias at rest again' in first.log
+    torques = [first.torque, *fresh_torques([new[0], *new[1:]], servo, start=11.1)]
+    expected = fresh_torques([new[0], new[0], *new[1:]])
+    assert torques == expected  # bit for bit, including the re-sent first sample
+    assert torques[:5] == [(0.0, 0.0, 0.0)] * 5  # the bias is estimated again: zero torque
+    assert not np.array_equal(servo.bias, old_bias) and servo.bias_estimator is None
+    assert dict(servo.diagnostics(12.0)[2])['imu streams'] == '2'
+
+
+# -- through DDS -----------------------------------------------------------------------------
+GAP_CASE = dict(gain=0.1, momentum=(0.1, 0.1, 1.0), duration=300.0)  # aligns with L(1)
+
+
+@pytest.mark.dds
+def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a_gap(
+        tmp_path, start, observer):
+    duration = GAP_CASE['duration']
+    params = params_file(tmp_path / 'params.yaml', simulator=f"""
+        mode: lockstep
+        initial_angular_momentum: {list(GAP_CASE['momentum'])}
+        duration: {duration}
+        lockstep_timeout: 0.5""", controller=f"gain: {GAP_CASE['gain']}")
+    bag = tmp_path / 'run.mcap'
+    logger, controller, simulator = start_recorded_loop(start, params, bag)
+    observer.wait_for_stamp(20 * 10 * PERIOD_NS, watched=simulator)  # 20 s: far from aligned
+    killed_ns = time.time_ns()
+    controller.kill()
+    text = simulator.wait_for('stepping with zero torque (1 missed)', spin=observer.spin)
+    first_missed = float(re.search(r'no wrench for t = ([0-9.]+) s', text).group(1))
+    # two more missed replies, then the restart, with the simulator held meanwhile so the
+    # logger (running) matches the new controller before it can answer anything
+    observer.wait_for_stamp(round(first_missed * 1e9) + 2 * PERIOD_NS, watched=simulator)
+    simulator.signal(signal.SIGSTOP)
+    try:
+        restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file',
+                          params)
+        observer.wait_for_diagnostics(killed_ns, restarted)
+        time.sleep(0.5)  # the logger's subscription matches the new publisher
+    finally:
+        simulator.signal(signal.SIGCONT)
+    until(lambda: simulator.proc.poll() is not None, 300.0, observer.spin, 'end of the run')
+    assert simulator.proc.returncode == 0, simulator.text()
+    report = simulator.summary()
+    assert restarted.stop() == 0 and logger.stop() == 0
+
+    assert report['steps'] == round(duration / 0.1) and report['missed_replies'] >= 3
+    final = np.array(report['angular_momentum'])
+    alignment = np.degrees(np.arccos(min(1.0, abs(final[0]) / np.linalg.norm(final))))
+    assert alignment < 0.1  # the paper's case still aligns with L(1)
+
+    recording = read_bag(bag)
+    assert recording.damage == []
+    imu, wrench = recording.imu(), recording.wrench()
+    gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
+    # every missed reply is a sample stepped without a wrench in the bag, and no other is
+    assert gaps.samples == report['missed_replies'] and gaps.count >= 1
+    kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
+    assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
+    # ... and each was stepped with zero torque: the free body keeps |L|² (round-off), the
+    # servo changes it by far more on the steps around the gap
+    changes = relative_steps(imu.stamp_ns, imu.angular_velocity)
+    start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
+    end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
+    inside = [v for ns, v in changes.items() if start_ns <= ns < end_ns]
+    around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
+    assert inside and max(inside) < 1e-13
+    assert around and min(around) > 1e-9
+
+    out = tmp_path / 'analysis'
+    assert subprocess.run([executable('msm_analyze'), str(bag), '--inertia', '10', '5', '1',
+                           '--gain', '0.1', '--no-plots', '--no-csv', '--output', str(out)],
+                          capture_output=True, text=True, check=True).stdout.count(
+        f"command gaps: {gaps.count} ({report['missed_replies']} samples stepped") == 1
+    assert json.loads((out / 'summary.json').read_text())['command_gaps'] == gaps.as_dict()
+    print(f"\ncontroller killed at t ≈ {first_missed:.1f} s: {report['missed_replies']} missed "
+          f'replies, {gaps.count} gap(s), total {gaps.total_s:.1f} s, longest '
+          f'{gaps.longest_s:.1f} s of sim time; final alignment {alignment:.2e} deg')
+
