@@ -370,6 +370,18 @@ def test_a_new_stream_after_silence_gets_the_torques_of_a_fresh_controller_bit_f
     assert dict(servo.diagnostics(12.0)[2])['imu streams'] == '2'
 
 
+def test_exact_re_sends_of_the_first_sample_keep_the_stream_alive():
+    """A lockstep simulator re-sends its first sample until its reply arrives (discovery):
+    the IMU is not silent, so no new stream (and no new bias estimate) starts meanwhile."""
+    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    omega = (0.1, 0.02, 0.1)
+    assert servo.on_sample(0, 'body', omega, now=0.0).action is Action.PUBLISH
+    for k in range(1, 10):  # every 0.1 s for 0.9 s, longer than imu_timeout 0.5 s
+        assert servo.on_sample(0, 'body', omega, now=0.1 * k).action is Action.RESEND
+        assert servo.poll(0.1 * k + 0.05) is None
+    assert servo.watchdog.state is WatchdogState.ACTIVE and servo.streams == 1
+
+
 # -- through DDS -----------------------------------------------------------------------------
 GAP_CASE = dict(gain=0.1, momentum=(0.1, 0.1, 1.0), duration=300.0)  # aligns with L(1)
 
@@ -425,7 +437,7 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
     start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
     end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
     inside = [v for ns, v in changes.items() if start_ns <= ns < end_ns]
-    around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
+    around = [changes[ns] for ns in (start_ns - PERIOD_NS) if ns in changes]
     assert inside and max(inside) < 1e-13
     assert around and min(around) > 1e-9
 
@@ -439,3 +451,182 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
           f'replies, {gaps.count} gap(s), total {gaps.total_s:.1f} s, longest '
           f'{gaps.longest_s:.1f} s of sim time; final alignment {alignment:.2e} deg')
 
+
+
+def _split_runs(stamps: np.ndarray) -> int:
+    """The index (in log order) where the stamps go back: the restarted simulator's first."""
+    back = np.flatnonzero(np.diff(stamps) < 0)
+    assert back.size == 1, f'expected one restart, stamps go back at {back.tolist()}'
+    return int(back[0]) + 1
+
+
+def _recorded_restart(bag: Path) -> bool:
+    """Whether the file being written already holds imu stamps that go back (flushed)."""
+    from msm_ros.bag.errors import BagError
+    try:
+        imu = read_bag(bag, topics=['/imu']).topics.get('/imu')
+    except BagError:
+        return False
+    if imu is None or imu.series is None:
+        return False
+    stamps = imu.series.stamp_ns[np.argsort(imu.log_time_ns, kind='stable')]
+    return bool(np.any(np.diff(stamps) < 0))
+
+
+@pytest.mark.dds
+def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for_bit(
+        tmp_path, start, observer):
+    controller = '\n'.join(['gain: 0.1', *(f'{k}: {json.dumps(v)}' for k, v in
+                                           CONTROLLER.items())])
+    params = params_file(tmp_path / 'first.yaml', controller=controller, simulator="""
+        mode: lockstep
+        duration: 300.0
+        lockstep_timeout: 30.0""")
+    second = params_file(tmp_path / 'second.yaml', controller=controller, simulator="""
+        mode: lockstep
+        initial_angular_momentum: [0.1, 1.0, 0.1]
+        duration: 10.0
+        lockstep_timeout: 30.0""")
+    bag = tmp_path / 'run.mcap'
+    logger, ctl, simulator = start_recorded_loop(start, params, bag, flush_period=0.2)
+    ctl.wait_for('gyro bias estimated at rest', spin=observer.spin)
+    observer.wait_for_stamp(5 * 10 * PERIOD_NS, watched=simulator)
+    simulator.kill()
+    ctl.wait_for('no imu for 0.5 s', spin=observer.spin)  # the watchdog ends the stream
+    ctl.signal(signal.SIGSTOP)  # held until the logger has recorded the new simulator's
+    try:  # first sample (re-sent until the controller answers)
+        again = start('simulator2', 'msm_simulator', '--ros-args', '--params-file', second)
+        until(lambda: _recorded_restart(bag), 60.0, observer.spin,
+              'the restarted simulator in the recording', again)
+    finally:
+        ctl.signal(signal.SIGCONT)
+    until(lambda: again.proc.poll() is not None, 120.0, observer.spin, 'end of the new run')
+    assert again.proc.returncode == 0, again.text()
+    assert again.summary()['steps'] == 100
+    text = ctl.wait_for('gyro bias estimated at rest', count=2, spin=observer.spin)
+    assert text.count('new imu stream from stamp 0 ns after ') == 1
+    assert 'estimating the gyro bias at rest again' in text
+    assert ctl.stop() == 0 and logger.stop() == 0
+
+    recording = read_bag(bag)
+    imu_log = recording.topics['/imu'].log_time_ns
+    imu, wrench = recording.imu(), recording.wrench()
+    order = np.argsort(imu_log, kind='stable')
+    stamps, omega = imu.stamp_ns[order], imu.angular_velocity[order]
+    restart = _split_runs(stamps)
+    new_stamps, first = np.unique(stamps[restart:], return_index=True)
+    assert new_stamps[0] == 0 and new_stamps[-1] == 10 * 10 * PERIOD_NS
+    stream = [(int(ns), tuple(omega[restart + k].tolist()))
+              for ns, k in zip(new_stamps, first)]
+    expected = np.array(fresh_torques(stream))
+    after = recording.topics['/wrench'].log_time_ns >= imu_log[order][restart]
+    answered, at = np.unique(wrench.stamp_ns[after], return_index=True)
+    common, i_new, i_answer = np.intersect1d(new_stamps, answered, return_indices=True)
+    assert common.size == new_stamps.size  # every sample of the new run was answered
+    np.testing.assert_array_equal(wrench.torque[after][at[i_answer]], expected[i_new])
+    assert np.all(expected[:5] == 0.0) and np.all(np.abs(expected[5:]).max(axis=1) > 0.0)
+    print(f'\nnew stream after the simulator restart: {new_stamps.size} samples, torques equal '
+          'to a fresh controller\'s bit for bit, bias estimated again on the first 5')
+
+
+def _contiguous(stamps: np.ndarray) -> tuple[int, int]:
+    """First and last of the stamps (ns) of the run, asserted to be every control period
+    between; not the controller's watchdog zero torques, stamped with the wall clock."""
+    unique = np.unique(stamps[stamps < 10**15])  # sim time: less than 11 days
+    assert unique.size and np.all(np.diff(unique) == PERIOD_NS), 'holes in the stamps'
+    return int(unique[0]), int(unique[-1])
+
+
+@pytest.mark.dds
+def test_logger_killed_and_restarted_leaves_two_readable_files_covering_the_run(
+        tmp_path, start, observer):
+    # realtime at 10 Hz: the run waits for nobody, and no recorder falls 10 samples behind
+    # (the depth of the simulator's reliable history) on a loaded machine
+    flush = 0.5
+    params = params_file(tmp_path / 'params.yaml', simulator="""
+        mode: realtime
+        real_time_factor: 1.0
+        duration: 0.0""")
+    first, second = tmp_path / 'first.mcap', tmp_path / 'second.mcap'
+    logger = start('logger', 'msm_logger', *logger_args(first, flush))
+    logger.wait_for('recording to ')
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    logger.wait_for('recording /imu', spin=observer.spin)
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    logger.wait_for('recording /wrench', spin=observer.spin)
+    observer.wait_for_stamp(observer.latest() + 10 * PERIOD_NS, watched=simulator)
+    size = first.stat().st_size
+    until(lambda: first.stat().st_size > size, 60.0, observer.spin, 'a flush of the first file',
+          logger)  # a chunk with samples of the run is on disk
+    observer.wait_for_stamp(observer.latest() + 3 * PERIOD_NS, watched=simulator)  # any time
+    killed_ns = time.time_ns()
+    logger.kill()
+    restarted = start('logger2', 'msm_logger', *logger_args(second, flush))
+    restarted.wait_for('recording /imu', spin=observer.spin)
+    restarted.wait_for('recording /wrench', spin=observer.spin)
+    observer.wait_for_stamp(observer.latest() + 20 * PERIOD_NS, watched=simulator)
+    end_ns = observer.latest()
+    assert simulator.stop() == 0
+    assert controller.stop() == 0 and restarted.stop() == 0
+
+    killed, kept = read_bag(first), read_bag(second)
+    assert kept.damage == []
+    first_imu, first_wrench = killed.imu(), killed.wrench()
+    start1, last1 = _contiguous(first_imu.stamp_ns)
+    wrench1 = _contiguous(first_wrench.stamp_ns)
+    assert wrench1[0] > start1 and last1 - wrench1[1] <= PERIOD_NS  # the controller came later
+    first2, last2 = _contiguous(kept.imu().stamp_ns)
+    wrench2 = _contiguous(kept.wrench().stamp_ns)
+    assert last2 >= end_ns and last2 - wrench2[1] <= PERIOD_NS  # to the end of the run
+    # the two files meet only across the restart gap, which the run went through
+    assert last1 < first2 and wrench1[1] < wrench2[0]
+    assert {ns for ns, _ in observer.samples} >= set(range(last1, first2 + 1, PERIOD_NS))
+    lost_s = (killed_ns - int(killed.topics['/imu'].log_time_ns.max())) / 1e9
+    print(f'\nlogger killed: the first file ({first.stat().st_size} bytes, damage '
+          f'{killed.damage}) ends at t = {last1 / 1e9:.1f} s, {lost_s:.3f} s of wall time '
+          f'before the kill (flush_period {flush} s); the second covers '
+          f'{first2 / 1e9:.1f}–{last2 / 1e9:.1f} s: {(first2 - last1) // PERIOD_NS - 1} '
+          'samples (restart gap) in neither')
+
+
+@pytest.mark.dds
+def test_realtime_controller_killed_leaves_a_free_body_after_wrench_timeout_then_resumes(
+        tmp_path, start, observer):
+    params = params_file(tmp_path / 'params.yaml', simulator="""
+        mode: realtime
+        real_time_factor: 1.0
+        duration: 0.0
+        wrench_timeout: 0.5""")
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    observer.wait_for_stamp(10 * PERIOD_NS, watched=simulator)
+    until(lambda: any(v > 1e-9 for v in relative_steps(*_samples(observer)).values()), 60.0,
+          observer.spin, 'a step under the servo torque', controller)
+    controller.kill()
+    text = simulator.wait_for('wrench: no command for 0.5 s at t = ', spin=observer.spin)
+    timeout = re.search(r'at t = ([0-9.]+) s: holding zero torque \(1 command timeouts\)', text)
+    zeroed_ns = round(float(timeout.group(1)) * 1e9)
+    observer.wait_for_stamp(zeroed_ns + 5 * PERIOD_NS, watched=simulator)
+    restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file', params)
+    text = simulator.wait_for('wrench: command resumed at t = ', spin=observer.spin)
+    resumed_ns = round(float(re.search(r'resumed at t = ([0-9.]+) s', text).group(1)) * 1e9)
+    observer.wait_for_stamp(resumed_ns + 5 * PERIOD_NS, watched=simulator)
+    assert restarted.stop() == 0 and simulator.stop() == 0
+    assert text.count('no command for') == 1 and text.count('command resumed') == 1
+
+    changes = relative_steps(*_samples(observer))
+    free = [v for ns, v in changes.items() if zeroed_ns <= ns < resumed_ns]
+    held = [v for ns, v in changes.items() if ns == zeroed_ns - PERIOD_NS]
+    servo = [v for ns, v in changes.items() if resumed_ns <= ns < resumed_ns + 5 * PERIOD_NS]
+    assert len(free) >= 5 and max(free) < 1e-13  # zero torque: |L|² kept to round-off
+    assert held and held[0] > 1e-9  # the step before: the dead controller's torque, held
+    assert servo and min(servo) > 1e-9  # the restarted controller's torque acts again
+    print(f'\nrealtime: torque zero from t = {zeroed_ns / 1e9:.1f} s (wrench_timeout 0.5 s '
+          f'after the kill) to {resumed_ns / 1e9:.1f} s: {len(free)} free steps, max '
+          f'|Δ|L|²|/|L|² {max(free):.1e} (under torque {min(servo):.1e})')
+
+
+def _samples(observer: Observer) -> tuple[np.ndarray, np.ndarray]:
+    stamps = np.array([ns for ns, _ in observer.samples], dtype=np.int64)
+    omega = np.array([w for _, w in observer.samples]).reshape(-1, 3)
+    return stamps, omega

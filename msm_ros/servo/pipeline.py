@@ -28,8 +28,8 @@ Rules, in order:
   ``imu streams`` in the diagnostics;
 * a sample the :class:`~msm_ros.servo.input_guard.SampleGuard` rejects gets no torque,
   except an exact re-send of the last answered sample (same stamp, same ω), which gets
-  the same torque again (:attr:`Action.RESEND`): a lockstep simulator re-sends its first
-  sample until it hears an answer; a rejection is worth a log line at most every
+  the same torque again (:attr:`Action.RESEND`) and feeds the watchdog: a lockstep
+  simulator re-sends its first sample until it hears an answer; a rejection is worth a log line at most every
   :data:`LOG_PERIOD` s per cause;
 * while ``estimate_bias_at_rest`` collects samples the torque is zero;
 * with every stage off (identity mounting, zero bias, no filter, no limits, no hold) ω and
@@ -289,7 +289,8 @@ class ServoPipeline:
     def _reject(self, cause: Rejection, sample: tuple[int, float, float, float],
                 frame_id: str, now: float) -> Reply:
         if cause is Rejection.DUPLICATE_STAMP and sample == self._answered:
-            # the same answer, not a new torque
+            # the same answer, not a new torque; the sensor is alive: no silence
+            self.watchdog.feed(now)
             return Reply(Action.RESEND, self._answer, dipole=self._answer_dipole)
         log = None
         if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
