@@ -152,18 +152,24 @@ def start_recorded_loop(start, params: str, bag: Path, **logger) -> tuple[Proces
 
 
 class Observer:
-    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run, and
-    ``/diagnostics`` (their header stamps, ns of the system clock)."""
+    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run,
+    ``wrench`` (stamps, ns) and ``/diagnostics`` (their header stamps, ns of the system
+    clock)."""
 
     def __init__(self, context) -> None:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import WrenchStamped
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import Imu
         self.node = Node('crash_observer', context=context)
         self.samples: list[tuple[int, np.ndarray]] = []
         self.diagnostics: list[int] = []
+        self.wrenches: list[int] = []
+        self.node.create_subscription(WrenchStamped, 'wrench', lambda msg: (
+            self.wrenches.append(msg.header.stamp.sec * 1_000_000_000
+                                 + msg.header.stamp.nanosec)), 10)
         self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
             depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         self.node.create_subscription(DiagnosticArray, '/diagnostics', lambda msg: (
@@ -437,7 +443,7 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
     start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
     end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
     inside = [v for ns, v in changes.items() if start_ns <= ns < end_ns]
-    around = [changes[ns] for ns in (start_ns - PERIOD_NS) if ns in changes]
+    around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
     assert inside and max(inside) < 1e-13
     assert around and min(around) > 1e-9
 
@@ -554,7 +560,7 @@ def test_logger_killed_and_restarted_leaves_two_readable_files_covering_the_run(
     logger.wait_for('recording /imu', spin=observer.spin)
     controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
     logger.wait_for('recording /wrench', spin=observer.spin)
-    observer.wait_for_stamp(observer.latest() + 10 * PERIOD_NS, watched=simulator)
+    until(lambda: bool(observer.wrenches), 60.0, observer.spin, 'a wrench', controller)
     size = first.stat().st_size
     until(lambda: first.stat().st_size > size, 60.0, observer.spin, 'a flush of the first file',
           logger)  # a chunk with samples of the run is on disk
