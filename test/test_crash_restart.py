@@ -157,10 +157,10 @@ class Observer:
     clock)."""
 
     def __init__(self, context) -> None:
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import WrenchStamped
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import Imu
         self.node = Node('crash_observer', context=context)
@@ -227,7 +227,7 @@ def relative_steps(stamps: np.ndarray, omega: np.ndarray) -> dict[int, float]:
     sq = momentum_sq(omega[first])
     whole = np.diff(unique) == PERIOD_NS
     change = np.abs(np.diff(sq)) / sq[:-1]
-    return dict(zip(unique[:-1][whole].tolist(), change[whole].tolist()))
+    return dict(zip(unique[:-1][whole].tolist(), change[whole].tolist(), strict=True))
 
 
 # -- pure: the gap report, the command timeout, the new stream -------------------------------
@@ -283,8 +283,8 @@ def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
     assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (2, 8, 1)
     assert gaps['intervals'] == [[1.0, 1.7], [2.5, 2.6]]
     assert gaps['longest_s'] == pytest.approx(0.7, rel=1e-15)
-    assert 'command gaps: 2 (8 samples stepped without a wrench), total 0.8 s, longest ' \
-        '0.7 s; 1–1.7 s; 2.5–2.6 s' in report
+    assert ('command gaps: 2 (8 samples stepped without a wrench), total 0.8 s, longest '
+            '0.7 s; 1–1.7 s; 2.5–2.6 s') in report
     assert analyze_main([*args, '--mode', 'realtime', '--output', str(tmp_path / 'rt')]) == 0
     gaps = json.loads((tmp_path / 'rt' / 'summary.json').read_text())['command_gaps']
     assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (1, 7, 3)
@@ -389,7 +389,7 @@ def test_exact_re_sends_of_the_first_sample_keep_the_stream_alive():
 
 
 # -- through DDS -----------------------------------------------------------------------------
-GAP_CASE = dict(gain=0.1, momentum=(0.1, 0.1, 1.0), duration=300.0)  # aligns with L(1)
+GAP_CASE = {'gain': 0.1, 'momentum': (0.1, 0.1, 1.0), 'duration': 300.0}  # aligns with L(1)
 
 
 @pytest.mark.dds
@@ -523,7 +523,7 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
     new_stamps, first = np.unique(stamps[restart:], return_index=True)
     assert new_stamps[0] == 0 and new_stamps[-1] == 10 * 10 * PERIOD_NS
     stream = [(int(ns), tuple(omega[restart + k].tolist()))
-              for ns, k in zip(new_stamps, first)]
+              for ns, k in zip(new_stamps, first, strict=True)]
     expected = np.array(fresh_torques(stream))
     after = recording.topics['/wrench'].log_time_ns >= imu_log[order][restart]
     answered, at = np.unique(wrench.stamp_ns[after], return_index=True)

@@ -29,8 +29,8 @@ Rules, in order:
 * a sample the :class:`~msm_ros.servo.input_guard.SampleGuard` rejects gets no torque,
   except an exact re-send of the last answered sample (same stamp, same ω), which gets
   the same torque again (:attr:`Action.RESEND`) and feeds the watchdog: a lockstep
-  simulator re-sends its first sample until it hears an answer; a rejection is worth a log line at most every
-  :data:`LOG_PERIOD` s per cause;
+  simulator re-sends its first sample until it hears an answer; a rejection is worth a log
+  line at most every :data:`LOG_PERIOD` s per cause;
 * while ``estimate_bias_at_rest`` collects samples the torque is zero;
 * with every stage off (identity mounting, zero bias, no filter, no limits, no hold) ω and
   τ stay 3 Python floats (:meth:`MetriplecticLaw.torque_floats`): no numpy per sample.
