@@ -128,9 +128,19 @@ def params_file(path: Path, *, simulator: str = '', controller: str = '') -> str
     return str(path)
 
 
-def logger_args(bag: Path, flush_period: float = 1.0) -> list[str]:
-    return ['--ros-args', '-p', f'output:={bag}', '-p', 'topics:=[imu, wrench]',
+def logger_args(bag: Path, flush_period: float = 1.0, topics: str = 'imu, wrench'
+                ) -> list[str]:
+    return ['--ros-args', '-p', f'output:={bag}', '-p', f'topics:=[{topics}]',
             '-p', 'discovery_period:=0.1', '-p', f'flush_period:={flush_period}']
+
+
+def recorded(bag: Path, topic: str):
+    """The topic as flushed so far into the file being written (TopicData), or None."""
+    from msm_ros.bag.errors import BagError
+    try:
+        return read_bag(bag, topics=[topic]).topics.get(topic)
+    except BagError:  # nothing readable yet
+        return None
 
 
 def start_recorded_loop(start, params: str, bag: Path, **logger) -> tuple[Process, ...]:
@@ -152,12 +162,10 @@ def start_recorded_loop(start, params: str, bag: Path, **logger) -> tuple[Proces
 
 
 class Observer:
-    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run,
-    ``wrench`` (stamps, ns) and ``/diagnostics`` (their header stamps, ns of the system
-    clock)."""
+    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run, and
+    subscribes to ``wrench`` (to see a controller's publisher matched)."""
 
     def __init__(self, context) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import WrenchStamped
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
@@ -165,16 +173,10 @@ class Observer:
         from sensor_msgs.msg import Imu
         self.node = Node('crash_observer', context=context)
         self.samples: list[tuple[int, np.ndarray]] = []
-        self.diagnostics: list[int] = []
-        self.wrenches: list[int] = []
-        self.node.create_subscription(WrenchStamped, 'wrench', lambda msg: (
-            self.wrenches.append(msg.header.stamp.sec * 1_000_000_000
-                                 + msg.header.stamp.nanosec)), 10)
+        self.wrench_subscription = self.node.create_subscription(  # for its matches only
+            WrenchStamped, 'wrench', lambda _msg: None, 10)
         self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
             depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', lambda msg: (
-            self.diagnostics.append(msg.header.stamp.sec * 1_000_000_000
-                                    + msg.header.stamp.nanosec)), 10)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
 
@@ -193,12 +195,6 @@ class Observer:
                        watched: Process | None = None) -> None:
         until(lambda: self.latest() >= stamp_ns, timeout, self.spin,
               f'imu stamped {stamp_ns} ns', watched)
-
-    def wait_for_diagnostics(self, after_ns: int, watched: Process) -> None:
-        """Until a /diagnostics stamped after ``after_ns`` (system clock) is heard: a
-        controller started after then is up."""
-        until(lambda: any(stamp > after_ns for stamp in self.diagnostics), 60.0, self.spin,
-              'diagnostics of the restarted controller', watched)
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -402,7 +398,8 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
         duration: {duration}
         lockstep_timeout: 0.5""", controller=f"gain: {GAP_CASE['gain']}")
     bag = tmp_path / 'run.mcap'
-    logger, controller, simulator = start_recorded_loop(start, params, bag)
+    logger, controller, simulator = start_recorded_loop(
+        start, params, bag, flush_period=0.2, topics='imu, wrench, /diagnostics')
     observer.wait_for_stamp(20 * 10 * PERIOD_NS, watched=simulator)  # 20 s: far from aligned
     killed_ns = time.time_ns()
     controller.kill()
@@ -415,8 +412,13 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
     try:
         restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file',
                           params)
-        observer.wait_for_diagnostics(killed_ns, restarted)
-        time.sleep(0.5)  # the logger's subscription matches the new publisher
+        # the new controller is discovered: its /diagnostics are in the recording and its
+        # wrench publisher matched here; the logger's wrench subscription matches with it
+        until(lambda: _recorded_after(bag, '/diagnostics', killed_ns), 120.0, observer.spin,
+              'diagnostics of the restarted controller in the recording', restarted)
+        until(lambda: observer.wrench_subscription.get_publisher_count() > 0, 60.0,
+              observer.spin, 'the restarted controller\'s wrench publisher', restarted)
+        time.sleep(0.5)
     finally:
         simulator.signal(signal.SIGCONT)
     until(lambda: simulator.proc.poll() is not None, 300.0, observer.spin, 'end of the run')
@@ -459,6 +461,12 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
 
 
 
+def _recorded_after(bag: Path, topic: str, after_ns: int) -> bool:
+    """Whether the file holds a message of ``topic`` received after ``after_ns`` (wall)."""
+    data = recorded(bag, topic)
+    return data is not None and bool(np.any(data.log_time_ns > after_ns))
+
+
 def _split_runs(stamps: np.ndarray) -> int:
     """The index (in log order) where the stamps go back: the restarted simulator's first."""
     back = np.flatnonzero(np.diff(stamps) < 0)
@@ -468,11 +476,7 @@ def _split_runs(stamps: np.ndarray) -> int:
 
 def _recorded_restart(bag: Path) -> bool:
     """Whether the file being written already holds imu stamps that go back (flushed)."""
-    from msm_ros.bag.errors import BagError
-    try:
-        imu = read_bag(bag, topics=['/imu']).topics.get('/imu')
-    except BagError:
-        return False
+    imu = recorded(bag, '/imu')
     if imu is None or imu.series is None:
         return False
     stamps = imu.series.stamp_ns[np.argsort(imu.log_time_ns, kind='stable')]
@@ -535,6 +539,12 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
           'to a fresh controller\'s bit for bit, bias estimated again on the first 5')
 
 
+class _NONE:
+    """No topic recorded yet: no message."""
+
+    count = 0
+
+
 def _contiguous(stamps: np.ndarray) -> tuple[int, int]:
     """First and last of the stamps (ns) of the run, asserted to be every control period
     between; not the controller's watchdog zero torques, stamped with the wall clock."""
@@ -560,10 +570,8 @@ def test_logger_killed_and_restarted_leaves_two_readable_files_covering_the_run(
     logger.wait_for('recording /imu', spin=observer.spin)
     controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
     logger.wait_for('recording /wrench', spin=observer.spin)
-    until(lambda: bool(observer.wrenches), 60.0, observer.spin, 'a wrench', controller)
-    size = first.stat().st_size
-    until(lambda: first.stat().st_size > size, 60.0, observer.spin, 'a flush of the first file',
-          logger)  # a chunk with samples of the run is on disk
+    until(lambda: (recorded(first, '/wrench') or _NONE).count > 0, 60.0, observer.spin,
+          'a flush of the first file with wrenches', logger)  # both topics are on disk
     observer.wait_for_stamp(observer.latest() + 3 * PERIOD_NS, watched=simulator)  # any time
     killed_ns = time.time_ns()
     logger.kill()
