@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,7 +45,8 @@ from scipy.spatial.transform import Rotation
 from msm_ros.errors import ConfigError
 from msm_ros.physics.attitude import Quaternion
 
-__all__ = ['DipoleOrbitField', 'rotate_inverse', 'EARTH_RADIUS', 'EARTH_MU', 'EARTH_ROTATION_RATE']
+__all__ = ['DipoleOrbitField', 'rotate_inverse', 'rotate_inverse_batch', 'EARTH_RADIUS', 'EARTH_MU',
+           'EARTH_ROTATION_RATE']
 
 Array = NDArray[np.float64]
 
@@ -164,10 +166,17 @@ class DipoleOrbitField:
 def rotate_inverse(quaternion: Quaternion, vector: Sequence[float]) -> tuple[float, float, float]:
     """Rᵀv for the rotation R of the unit quaternion (x, y, z, w): inertial → body.
 
-    v − 2w(u × v) + 2u × (u × v) with u = (x, y, z), on Python floats.
+    v − 2w(u × v) + 2u × (u × v) with u = (x, y, z), on Python floats (operators only:
+    :func:`rotate_inverse_batch` runs it on arrays).
     """
     x, y, z, w = quaternion
     a, b, c = vector
     p, q, r = y * c - z * b, z * a - x * c, x * b - y * a  # u × v
     s, t, u = y * r - z * q, z * p - x * r, x * q - y * p  # u × (u × v)
     return a - 2.0 * (w * p - s), b - 2.0 * (w * q - t), c - 2.0 * (w * r - u)
+
+
+def rotate_inverse_batch(quaternions: Array, vector: Sequence[float]) -> Array:
+    """:func:`rotate_inverse` of one inertial vector into B bodies: quaternions (B, 4) → (B, 3)."""
+    rotate: Any = rotate_inverse  # the same operators on the component arrays
+    return np.stack(rotate(tuple(quaternions.T), tuple(vector)), axis=-1)

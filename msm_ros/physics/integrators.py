@@ -15,6 +15,12 @@ Python floats from the previous step's collocation polynomial, ~10× fewer inter
 operations than numpy on 3-vectors, stopped by the contraction's own error bound. It hands
 over to Newton whenever the iteration stops contracting, so both reach the same round-off
 solution.
+
+:meth:`GaussLegendre.step_batch` is the same fixed-point iteration on a batch of states,
+shape (B, n), with a step h per row: every row stops by its own bound (a row's result does
+not depend on the others, so any partition of a batch gives the same bits), and the rows
+that stop contracting are redone one by one by Newton. On floats and on a batch of one it
+performs the same operations as :meth:`~GaussLegendre.step_floats`, hence the same bits.
 """
 
 from __future__ import annotations
@@ -30,7 +36,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import IntegrationError
 
-__all__ = ['VectorField', 'FloatField', 'GaussLegendre', 'Step', 'FloatStep']
+__all__ = ['VectorField', 'FloatField', 'BatchField', 'GaussLegendre', 'Step', 'FloatStep',
+           'BatchStep']
 
 Array = NDArray[np.float64]
 Vector3 = tuple[float, float, float]
@@ -56,6 +63,14 @@ class FloatField(VectorField, Protocol):
     def evaluate(self, y: Vector3, /) -> Vector3: ...
 
 
+class BatchField(Protocol):
+    """y' = f(y) of B independent systems: f on states (B, n), and one row's field."""
+
+    def __call__(self, y: Array, /) -> Array: ...
+
+    def body(self, index: int, /) -> VectorField: ...
+
+
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
     """h Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
     a = b = c = 0.0
@@ -65,6 +80,26 @@ def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: fl
         b += w * v
         c += w * x
     return h * a, h * b, h * c
+
+
+def _combine_rows(weights: Sequence[float], vectors: Sequence[Array],
+                  h: float | Array) -> Array:
+    """h Σ_j w_j v_j of (B, n) arrays, in :func:`_combine`'s order (the same bits)."""
+    total = weights[0] * vectors[0]
+    for w, v in zip(weights[1:], vectors[1:]):  # noqa: B905 - both s long
+        total = total + w * v
+    combined: Array = h * total
+    return combined
+
+
+def _row_max_abs(values: Array) -> Array:
+    """max_j |v_ij| per row of a (B, n) array (column by column: exact, and far cheaper
+    than a reduction over a short last axis)."""
+    size = np.abs(values)
+    peak = size[:, 0]
+    for j in range(1, size.shape[1]):
+        peak = np.maximum(peak, size[:, j])
+    return peak
 
 
 def _float_rows(matrix: Array) -> tuple[tuple[float, ...], ...]:
@@ -79,6 +114,14 @@ class Step:
     y: Array
     stages: Array
     stage_derivatives: Array
+
+
+class BatchStep(NamedTuple):
+    """:class:`Step` of B rows: y (B, n), and per stage i the values Y_i and f(Y_i), (B, n)."""
+
+    y: Array
+    stages: tuple[Array, ...]
+    stage_derivatives: tuple[Array, ...]
 
 
 class FloatStep(NamedTuple):
@@ -156,6 +199,65 @@ class GaussLegendre:
     def predict(self, derivatives: Sequence[Vector3], h: float) -> list[Vector3]:
         """Stage increments for the step after the one with stage derivatives ``derivatives``."""
         return [_combine(row, derivatives, h) for row in self._float_tables[2]]
+
+    def predict_batch(self, derivatives: Sequence[Array], h: float | Array) -> list[Array]:
+        """:meth:`predict` of a batch: stage derivatives (B, n) each, h a float or (B,)."""
+        h = h if np.ndim(h) == 0 else np.asarray(h, dtype=float)[:, None]
+        return [_combine_rows(row, derivatives, h) for row in self._float_tables[2]]
+
+    def step_batch(self, f: BatchField, y: Array, h: float | Array,
+                   start: Sequence[Array] | None = None) -> BatchStep:
+        """:meth:`step_floats` on B rows at once: y (B, n), h a float or one per row (B,).
+
+        Each row iterates until its own bound holds (as :meth:`step_floats` decides it) and
+        keeps the stages of that iteration; rows that stop contracting, or run out of
+        iterations, are redone by :meth:`step` on ``f.body(row)``, which raises
+        :class:`IntegrationError` if Newton fails too. ``start``: per stage the first guess
+        of the increments Z_i, (B, n) each (e.g. :meth:`predict_batch`); zero if None.
+        """
+        matrix, weights, _ = self._float_tables
+        y = np.asarray(y, dtype=float)
+        steps = h if np.ndim(h) == 0 else np.asarray(h, dtype=float)[:, None]
+        zero = np.zeros_like(y)
+        z = [zero] * self.stages if start is None else list(start)
+        scale = self.tolerance * (_row_max_abs(y) + 1e-300)
+        previous = np.full(y.shape[0], math.inf)
+        rate = np.zeros(y.shape[0])
+        active = np.ones(y.shape[0], dtype=bool)
+        failed = np.zeros(y.shape[0], dtype=bool)
+        solved = [zero.copy() for _ in range(self.stages)]
+        for _ in range(self.max_iterations):
+            derivatives = [f(y + zi) for zi in z]
+            new = [_combine_rows(row, derivatives, steps) for row in matrix]
+            change = _row_max_abs(new[0] - z[0])
+            for a, b in zip(new[1:], z[1:]):  # noqa: B905 - both s long
+                change = np.maximum(change, _row_max_abs(a - b))
+            contracting = change < previous
+            with np.errstate(divide='ignore', invalid='ignore'):
+                rate = np.where(contracting, np.maximum(rate, change / previous), rate)
+            stalled = change > _STALL * scale
+            done = np.where(contracting, (change <= scale) | (
+                (rate > 0.0) & (rate * change <= (1.0 - rate) * scale)), ~stalled)
+            finished = active & done
+            for kept, value in zip(solved, new):  # noqa: B905 - both s long
+                kept[finished] = value[finished]
+            failed |= active & ~contracting & stalled
+            active &= ~done & ~(~contracting & stalled)
+            if not active.any():
+                break
+            z, previous = new, change
+        failed |= active
+        stages = tuple([y + zi for zi in solved])
+        final = tuple([f(stage) for stage in stages])
+        result = y + _combine_rows(weights, final, steps)
+        for row in np.flatnonzero(failed):
+            one = self.step(f.body(int(row)), y[row],
+                            float(h if np.ndim(h) == 0 else np.asarray(h)[row]))
+            result[row] = one.y
+            for i in range(self.stages):
+                stages[i][row] = one.stages[i]
+                final[i][row] = one.stage_derivatives[i]
+        return BatchStep(result, stages, final)
 
     def step_floats(self, f: FloatField, y: Vector3, h: float,
                     start: Sequence[Vector3] | None = None) -> FloatStep:

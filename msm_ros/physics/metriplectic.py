@@ -79,6 +79,13 @@ class HeldTorqueField:
     def jacobian(self, momentum: Vector) -> Vector:
         return self.inertia.euler_jacobian(momentum)
 
+    def body(self, index: int) -> HeldTorqueField:
+        """Body ``index``'s field of a batch (σ of :meth:`InertiaTensor.principal`, τ of
+        shape (B, 3)): what Newton solves for one body that the batch step hands over."""
+        torque = np.asarray(self.torque, dtype=float)
+        return HeldTorqueField(self.inertia.body(index),
+                               torque[index] if torque.ndim == 2 else torque)
+
 
 @dataclass(frozen=True)
 class MetriplecticLaw:
@@ -97,10 +104,14 @@ class MetriplecticLaw:
             uses instead (``gain`` is then ignored by the torque); a
             :class:`~msm_ros.physics.casimir.ConstantCasimir` is stored as ``gain`` so the
             constant law keeps its float fast path.
+
+    A batch law (B bodies: σ from :meth:`InertiaTensor.principal`, ``gain`` an array of
+    shape (B,) or one float) serves :meth:`torque` on ω of shape (B, 3); the rest of the
+    methods (targets, rates, Jacobians, the float paths) are one body's.
     """
 
     inertia: InertiaTensor
-    gain: float = 0.0
+    gain: float | Vector = 0.0  # or one per body, shape (B,), for a batch law (torque only)
     casimir: Casimir | None = None
 
     def __post_init__(self) -> None:
@@ -114,7 +125,7 @@ class MetriplecticLaw:
     def form(self) -> Casimir:
         """The Casimir this law uses (a :class:`ConstantCasimir` of ``gain`` if constant)."""
         if self.casimir is None:
-            return ConstantCasimir(self.gain)
+            return ConstantCasimir(float(self.gain))
         return self.casimir
 
     def gain_at(self, momentum: ArrayLike) -> Vector:
@@ -123,10 +134,16 @@ class MetriplecticLaw:
         return self.form.derivative(_dot(momentum, momentum)[..., 0])
 
     def torque(self, omega: ArrayLike) -> Vector:
-        """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m."""
+        """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m.
+
+        ω of shape (3,) or (..., 3); a batch law (σ of :meth:`InertiaTensor.principal`,
+        ``gain`` of shape (B,)) takes ω of shape (B, 3), one row per body.
+        """
         omega = np.asarray(omega, dtype=float)
         momentum = self.inertia.angular_momentum(omega)
-        gain = self.gain if self.casimir is None else self.gain_at(momentum)[..., None]
+        gain = self.gain if self.casimir is None else self.gain_at(momentum)
+        if np.ndim(gain):
+            gain = np.asarray(gain)[..., None]
         torque: Vector = gain * (_dot(omega, omega) * momentum
                                  - _dot(omega, momentum) * omega)
         return torque
@@ -142,7 +159,7 @@ class MetriplecticLaw:
         a, b, c = self.inertia.angular_momentum_floats(omega)
         square = u * u + v * v + w * w
         along = u * a + v * b + w * c
-        g = self.gain
+        g: float = self.gain  # type: ignore[assignment]  # one body's law: a float
         return g * (square * a - along * u), g * (square * b - along * v), \
             g * (square * c - along * w)
 
@@ -253,6 +270,23 @@ class MetriplecticLaw:
         others = np.delete(moments, axis)
         gain = self.form.derivative_float(momentum_norm ** 2)  # 2kC' at that |L|
         return float(gain * rate ** 2 * np.sum((moments[axis] - others) / others))
+
+    def decay_rates(self, energy: ArrayLike) -> Vector:
+        """:meth:`decay_rate` at the target of each body of a batch law (constant gain of
+        shape (B,)), at the aligned |L| = √(2H·I_t) of its energy H (J, shape (B,)): 1/s,
+        NaN for a zero gain. The same sum, Σ_j (I_t − I_j)/I_j (its j = t term is 0).
+        """
+        if self.casimir is not None or self.inertia.batch is None:
+            raise ValueError('decay_rates needs a batch law with a constant gain')
+        gain = np.asarray(self.gain, dtype=float) * np.ones(self.inertia.batch)
+        moments = self.inertia.principal_moments
+        axis = np.where(gain > 0.0, 2, 0)
+        target = moments[np.arange(moments.shape[0]), axis]
+        norm = np.sqrt(2.0 * np.asarray(energy, dtype=float) * target)
+        spread = (target[:, None] - moments) / moments
+        total = spread[:, 0] + spread[:, 1] + spread[:, 2]
+        rates: Vector = np.where(gain != 0.0, gain * (norm / target) ** 2 * total, np.nan)
+        return rates
 
     def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
         """Energy change, J, when this law's torque τ_servo(L) is held for ``period`` s from L.

@@ -12,6 +12,11 @@ The step loop runs on Python floats (``GaussLegendre.step_floats``, quaternions 
 :mod:`msm_ros.physics.attitude`) whenever the field can evaluate floats, as the held-torque field
 of :meth:`RigidBodyPlant.advance` can: on 3-vectors that is several times cheaper than
 numpy, and it solves the same stage equations to the same round-off.
+
+:class:`RigidBodyBatch` is the same plant for B bodies at once (L of shape (B, 3), per-body
+diagonal σ from :meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal`): the same
+steps, predictor and Magnus increments on arrays (:meth:`GaussLegendre.step_batch`), which
+for a batch of one give :class:`RigidBodyPlant`'s bits.
 """
 
 from __future__ import annotations
@@ -25,12 +30,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from msm_ros.physics.attitude import Quaternion, compose, gauss2_from_collocation, magnus_quaternion
+from msm_ros.physics.attitude import (
+    Quaternion,
+    compose,
+    compose_batch,
+    gauss2_from_collocation,
+    magnus_quaternion,
+    magnus_quaternions,
+)
 from msm_ros.physics.integrators import FloatField, FloatStep, GaussLegendre, VectorField
 from msm_ros.physics.metriplectic import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, as_vector3
 
-__all__ = ['RigidBodyPlant', 'substeps']
+__all__ = ['RigidBodyPlant', 'RigidBodyBatch', 'substeps']
 
 Array = NDArray[np.float64]
 
@@ -124,3 +136,63 @@ class RigidBodyPlant:
         self.momentum = np.array(y)
         self.quaternion = q
         self.time += period
+
+
+@dataclass
+class RigidBodyBatch:
+    """B simulated bodies advanced together: :class:`RigidBodyPlant` on arrays.
+
+    Args:
+        inertia: the batch of diagonal σ (``InertiaTensor.principal``, B bodies).
+        momentum: L(0), shape (B, 3), N·m·s, body frames.
+        max_step: the integration step bound dt, s (one for the batch).
+        attitude: also integrate the attitude quaternions (B, 4), from the identity (the
+            magnetorquer needs it; the 2-stage method only).
+    """
+
+    inertia: InertiaTensor
+    momentum: Array
+    max_step: float
+    method: GaussLegendre = field(default_factory=GaussLegendre)
+    attitude: bool = False
+
+    def __post_init__(self) -> None:
+        self.momentum = np.array(self.momentum, dtype=float)
+        if self.momentum.shape != (self.inertia.batch, 3):
+            raise ValueError(f'initial_angular_momentum needs shape ({self.inertia.batch}, 3), '
+                             f'got {self.momentum.shape}')
+        if not self.max_step > 0.0:
+            raise ValueError(f'dt must be > 0 s, got {self.max_step}')
+        if self.attitude and self.method.stages != 2:
+            raise ValueError('the batch attitude needs the 2-stage method, got '
+                             f'{self.method.stages} stages')
+        self.initial_energy = self.energy
+        self.quaternion: Array = np.tile([0.0, 0.0, 0.0, 1.0], (len(self.momentum), 1))
+        self._previous: tuple[float, tuple[Array, ...]] | None = None
+
+    @property
+    def angular_velocity(self) -> Array:
+        return self.inertia.angular_velocity(self.momentum)
+
+    @property
+    def energy(self) -> Array:
+        """H of each body, J, shape (B,)."""
+        return np.asarray(self.inertia.hamiltonian(self.momentum))
+
+    def advance(self, torque: Array, period: float) -> None:
+        """Integrate ``period`` s with the body torques τ (B, 3), N·m, held constant."""
+        held = HeldTorqueField(self.inertia, torque)
+        count, h = substeps(period, self.max_step)
+        method = self.method
+        y, q = self.momentum, self.quaternion
+        for _ in range(count):
+            previous = self._previous
+            start = method.predict_batch(previous[1], h) \
+                if previous is not None and previous[0] == h else None
+            step = method.step_batch(held, y, h, start)
+            self._previous = h, step.stage_derivatives
+            if self.attitude:
+                omegas = [self.inertia.angular_velocity(stage) for stage in step.stages]
+                q = compose_batch(q, magnus_quaternions(omegas[0], omegas[1], h))
+            y = step.y
+        self.momentum, self.quaternion = y, q

@@ -8,6 +8,15 @@ energy (J, eq. H.rigidbody.L). Euler's equations with an applied body torque τ 
 dL/dt = L × ω + τ (eq. MPdotL without its metriplectic term).
 All functions accept a single vector of shape (3,) or a stack of shape (..., 3).
 
+**Batches of bodies.** :meth:`InertiaTensor.principal` builds the tensors of B bodies at
+once from their principal moments, shape (B, 3) (diagonal σ in each body frame); the
+state-first methods (:meth:`~InertiaTensor.angular_velocity`,
+:meth:`~InertiaTensor.angular_momentum`, :meth:`~InertiaTensor.hamiltonian`,
+:meth:`~InertiaTensor.euler_rhs`, :meth:`~InertiaTensor.axis_angles`) then take L or ω of
+shape (B, 3), row b for body b, so the same functions serve one body and 10⁴ bodies. The
+``*_floats`` fast paths, the Jacobians and the axis names are one body's
+(:meth:`~InertiaTensor.body` picks one).
+
 **Axis names.** Code indexes the principal axes like ``principal_moments`` (ascending, 0 the
 minor axis); users read the paper's names (§3, eq. rigidbody.CMS.equilibrium): L(1) the
 major axis (largest moment), L(2) the intermediate, L(3) the minor, each with its moment
@@ -50,11 +59,26 @@ def as_vector3(values: ArrayLike, name: str) -> Vector:
 
 
 _NEXT, _PREV = [1, 2, 0], [2, 0, 1]
+#: Rows from which :func:`cross` works by columns.
+_COLUMNS_FROM = 64
 
 
 def cross(a: Vector, b: Vector) -> Vector:
-    """a × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here."""
-    return a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
+    """a × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here.
+
+    A batch (more than :data:`_COLUMNS_FROM` rows of shape (B, 3)) is computed column by
+    column (the same products, without the gathers that dominate on large arrays).
+    """
+    if a.ndim == 2 and b.ndim == 2 and a.shape[0] > _COLUMNS_FROM:
+        out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+        a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+        b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+        np.subtract(a1 * b2, a2 * b1, out=out[:, 0])
+        np.subtract(a2 * b0, a0 * b2, out=out[:, 1])
+        np.subtract(a0 * b1, a1 * b0, out=out[:, 2])
+        return out
+    product: Vector = a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
+    return product
 
 
 def _matvec_floats(m: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
@@ -116,6 +140,51 @@ class InertiaTensor:
     inverse: Vector
     principal_moments: Vector
     principal_axes: Vector
+    #: σ⁻¹'s diagonal, shape (B, 3), for a batch of diagonal tensors (:meth:`principal`);
+    #: None for one body's tensor.
+    diagonal_inverse: Vector | None = None
+
+    @classmethod
+    def principal(cls, moments: ArrayLike) -> InertiaTensor:
+        """The diagonal tensors of B bodies from their principal moments (B, 3), kg·m².
+
+        Row b is body b's σ = diag(I_b) in its body frame (any order of the moments);
+        ``matrix`` and ``inverse`` are (B, 3, 3), ``principal_moments`` (B, 3) ascending,
+        ``principal_axes`` (B, 3, 3) (columns as for one body).
+
+        Raises:
+            InertiaError: not of shape (B, 3), or a moment that is not finite and > 0.
+        """
+        values = np.array(moments, dtype=float)
+        if values.ndim != 2 or values.shape[1] != 3:
+            raise InertiaError(f'batch inertia needs principal moments of shape (B, 3), '
+                               f'got shape {values.shape}')
+        bad = ~(np.isfinite(values) & (values > 0.0))
+        if np.any(bad):
+            row = int(np.flatnonzero(bad.any(axis=1))[0])
+            raise InertiaError('inertia must be finite principal moments > 0 kg·m², got '
+                               f'{values[row].tolist()} (body {row})')
+        inverse_diagonal = 1.0 / values
+        order = np.argsort(values, axis=1, kind='stable')
+        eye = np.eye(3)
+        matrix = values[:, :, None] * eye
+        inverse = inverse_diagonal[:, :, None] * eye
+        sorted_moments = np.take_along_axis(values, order, axis=1)
+        axes = np.transpose(eye[order], (0, 2, 1))  # column k = unit vector of axis order[k]
+        for array in (values, matrix, inverse, sorted_moments, axes, inverse_diagonal):
+            array.setflags(write=False)
+        return cls(matrix, inverse, sorted_moments, axes, inverse_diagonal)
+
+    @property
+    def batch(self) -> int | None:
+        """B for a batch of tensors (:meth:`principal`), None for one body."""
+        return None if self.diagonal_inverse is None else self.diagonal_inverse.shape[0]
+
+    def body(self, index: int) -> InertiaTensor:
+        """One body's tensor of a batch (itself for one body)."""
+        if self.diagonal_inverse is None:
+            return self
+        return InertiaTensor.from_values(self.matrix[index])
 
     @classmethod
     def from_values(cls, values: ArrayLike | Sequence[float]) -> InertiaTensor:
@@ -153,6 +222,9 @@ class InertiaTensor:
 
     def angular_velocity(self, momentum: ArrayLike) -> Vector:
         """ω = σ⁻¹L (eq. omegaL), rad/s."""
+        if self.diagonal_inverse is not None:
+            velocity: Vector = np.asarray(momentum, dtype=float) * self.diagonal_inverse
+            return velocity
         return np.asarray(momentum, dtype=float) @ self.inverse
 
     @cached_property
@@ -180,19 +252,29 @@ class InertiaTensor:
 
     def angular_momentum(self, omega: ArrayLike) -> Vector:
         """L = σω, N·m·s."""
+        if self.diagonal_inverse is not None:
+            momentum: Vector = np.asarray(omega, dtype=float) * self.principal_moments_by_axis
+            return momentum
         return np.asarray(omega, dtype=float) @ self.matrix
+
+    @cached_property
+    def principal_moments_by_axis(self) -> Vector:
+        """σ's diagonal in body-axis order, shape (3,) or (B, 3) (not sorted)."""
+        diagonal: Vector = np.diagonal(self.matrix, axis1=-2, axis2=-1)
+        return diagonal
 
     def hamiltonian(self, momentum: ArrayLike) -> NDArray[np.float64] | float:
         """Kinetic energy H = ½ L·σ⁻¹L (eq. H.rigidbody.L), J."""
         momentum = np.asarray(momentum, dtype=float)
         energy: NDArray[np.float64] | float = 0.5 * np.einsum('...i,...i->...', momentum,
-                                                               momentum @ self.inverse)
+                                                               self.angular_velocity(momentum))
         return energy
 
     def euler_rhs(self, momentum: ArrayLike, torque: ArrayLike = (0.0, 0.0, 0.0)) -> Vector:
         """dL/dt = L × ω + τ: Euler's equations in the body frame with applied torque τ."""
         momentum = np.asarray(momentum, dtype=float)
-        rate: Vector = cross(momentum, momentum @ self.inverse) + np.asarray(torque, dtype=float)
+        rate: Vector = cross(momentum, self.angular_velocity(momentum)) + np.asarray(
+            torque, dtype=float)
         return rate
 
     def euler_jacobian(self, momentum: Vector) -> Vector:
@@ -234,5 +316,8 @@ class InertiaTensor:
         """Angle (rad, in [0, π/2]) between the line of L and each principal axis."""
         momentum = np.asarray(momentum, dtype=float)
         norm = np.linalg.norm(momentum, axis=-1, keepdims=True)
-        cosines = np.abs(momentum @ self.principal_axes) / np.where(norm > 0.0, norm, np.inf)
-        return np.arccos(np.clip(cosines, 0.0, 1.0))
+        along = (momentum @ self.principal_axes if self.diagonal_inverse is None
+                 else np.einsum('bi,bik->bk', momentum, self.principal_axes))
+        cosines = np.abs(along) / np.where(norm > 0.0, norm, np.inf)
+        angles: Vector = np.arccos(np.clip(cosines, 0.0, 1.0))
+        return angles

@@ -37,6 +37,13 @@ with the projection. Given ``latency`` and the ``pending`` torque, the predictio
 propagates L over d under τ_{k−1}, then integrates W over the shifted window (split at the
 next sample, t_k + h, as a plant stepping at sample times does), so the drift returns to
 round-off for a known, constant d.
+
+**Batches.** :func:`propagate`, :func:`hold_integral` and :func:`energy_conserving_torque`
+also take B bodies at once: L and τ of shape (B, 3) with σ of
+:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal`; the steps are then
+:meth:`~msm_ros.physics.integrators.GaussLegendre.step_batch` (fixed point, row by row
+stopping; one body's path is Newton, the same stage equations to round-off) and each body
+stops the substitution by its own test, so a body's torque does not depend on the batch.
 """
 
 from __future__ import annotations
@@ -60,11 +67,19 @@ def propagate(momentum: Array, torque: Array, inertia: InertiaTensor, duration: 
               max_step: float, *, method: GaussLegendre = _DEFAULT_METHOD
               ) -> tuple[Array, Array]:
     """L after ``duration`` s under the held τ, and ∫ω dt over it (Gauss quadrature)."""
-    integral = np.zeros(3)
+    integral = np.zeros(np.shape(momentum))
     if duration <= 0.0:
         return momentum, integral
     field = HeldTorqueField(inertia, torque)
     count, h = substeps(duration, max_step)
+    if np.ndim(momentum) == 2:  # B bodies: the batch step, Gauss quadrature per row
+        weights = method.weights.tolist()
+        for _ in range(count):
+            batch = method.step_batch(field, momentum, h)
+            for weight, stage in zip(weights, batch.stages):  # noqa: B905 - both s long
+                integral = integral + (h * weight) * inertia.angular_velocity(stage)
+            momentum = batch.y
+        return momentum, integral
     for _ in range(count):
         step = method.step(field, momentum, h)
         integral += h * (method.weights @ inertia.angular_velocity(step.stages))
@@ -108,6 +123,10 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
     """
     torque = np.asarray(torque, dtype=float)
     max_step = period if max_step is None else max_step
+    if torque.ndim == 2:
+        return _energy_conserving_torques(np.asarray(momentum, dtype=float), torque, inertia,
+                                          period, max_step, latency=latency, pending=pending,
+                                          method=method, max_iterations=max_iterations)
     scale = np.max(np.abs(torque))
     if scale == 0.0:
         return torque
@@ -122,6 +141,31 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
         if converged:
             break
     return held
+
+
+def _energy_conserving_torques(momentum: Array, torque: Array, inertia: InertiaTensor,
+                               period: float, max_step: float, *, latency: float,
+                               pending: ArrayLike, method: GaussLegendre,
+                               max_iterations: int) -> Array:
+    """:func:`energy_conserving_torque` of B bodies, (B, 3): each row substitutes until its
+    own change is ≤ 1e-12 of its |τ| (a zero torque stays zero)."""
+    scale = np.max(np.abs(torque), axis=1)
+    active = scale > 0.0
+    held = torque.copy()
+    for _ in range(max_iterations):
+        if not active.any():
+            break
+        window = hold_integral(momentum, held, inertia, period, max_step, latency=latency,
+                               pending=pending, method=method)
+        norm = np.sqrt(np.einsum('bi,bi->b', window, window))
+        with np.errstate(divide='ignore', invalid='ignore'):
+            unit = window / norm[:, None]
+        updated = torque - np.einsum('bi,bi->b', torque, unit)[:, None] * unit
+        converged = np.max(np.abs(updated - held), axis=1) <= 1e-12 * scale
+        held[active] = updated[active]
+        active &= ~converged
+    result: Array = held
+    return result
 
 
 def simulate_hold(initial: ArrayLike, law: MetriplecticLaw, duration: float, period: float,

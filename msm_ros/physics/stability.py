@@ -119,7 +119,7 @@ def polhode_decay_rate(law: MetriplecticLaw, momentum: ArrayLike, *, duration: f
 def orbit_jacobian(rate: float, law: MetriplecticLaw, *,
                    dissipation: Literal['derived', 'printed'] = 'derived') -> Array:
     """6 × 6 Jacobian of eq022 on the orbit (χ*, p*) (eqs. 019, 020) of rate Ω, 1/s or so."""
-    field = CanonicalField(law.inertia, law.gain, dissipation=dissipation)
+    field = CanonicalField(law.inertia, float(law.gain), dissipation=dissipation)
     return field.jacobian(orbit(0.0, rate, law.inertia))
 
 

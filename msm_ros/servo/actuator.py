@@ -27,20 +27,35 @@ from numpy.typing import NDArray
 
 from msm_ros.physics.rigid_body import InertiaTensor
 
-__all__ = ['limit_norm', 'limit_slew', 'ActuatorModel', 'friction_power',
+__all__ = ['limit_norm', 'limit_norms', 'limit_slew', 'ActuatorModel', 'friction_power',
            'friction_energy_decay_time']
 
 Vector = NDArray[np.float64]
 
 
 def limit_norm(torque: Vector, limit: float) -> tuple[Vector, bool]:
-    """Scale τ so that |τ| ≤ ``limit`` (N·m; 0 or inf = no limit); returns (τ, saturated)."""
+    """Scale τ so that |τ| ≤ ``limit`` (N·m; 0 or inf = no limit); returns (τ, saturated).
+
+    One τ (3,) and one limit here; :func:`limit_norms` is the same on a batch.
+    """
     if not 0.0 < limit < math.inf:
         return torque, False
     norm = math.sqrt(float(torque @ torque))
     if norm <= limit:
         return torque, False
     return torque * (limit / norm), True
+
+
+def limit_norms(torque: Vector, limit: float | Vector) -> tuple[Vector, NDArray[np.bool_]]:
+    """:func:`limit_norm` of B torques (B, 3) with one limit or one per body (B,), N·m;
+    returns (τ, saturated (B,)). A row within its limit is returned unchanged."""
+    limit = np.broadcast_to(np.asarray(limit, dtype=float), torque.shape[:1])
+    norm = np.sqrt(np.einsum('bi,bi->b', torque, torque))
+    saturated = (limit > 0.0) & (limit < math.inf) & (norm > limit)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        factor = np.where(saturated, limit / norm, 1.0)
+    limited: Vector = np.where(saturated[:, None], torque * factor[:, None], torque)
+    return limited, saturated
 
 
 def limit_slew(torque: Vector, previous: Vector | None, max_rate: float,

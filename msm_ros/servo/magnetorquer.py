@@ -167,6 +167,25 @@ def _project(tau: Sequence[float], b: Sequence[float], w: Sequence[float],
     return (k * line[0], k * line[1], k * line[2]), None
 
 
+def _dots(a: Vector, b: Vector) -> Vector:
+    """a·b row by row, (B, 3) → (B,), in :func:`_dot`'s order (the same bits)."""
+    dots: Vector = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+    return dots
+
+
+def _project_rows(tau: Vector, b: Vector, w: Vector, tolerance: float) -> Vector:
+    """:func:`_project` of B rows (B, 3): τ_m, zero where :func:`_project` gives zero."""
+    b_square, w_square = _dots(b, b), _dots(w, w)
+    line = cross(b, w)
+    square = _dots(line, line)
+    defined = (b_square != 0.0) & (w_square != 0.0) & (
+        square > tolerance * tolerance * b_square * w_square)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        k = np.where(defined, _dots(tau, line) / square, 0.0)
+    projected: Vector = k[:, None] * line
+    return projected
+
+
 def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLike, *,
                              parallel_tolerance: float = PARALLEL_TOLERANCE
                              ) -> tuple[Vector, str | None]:
@@ -269,6 +288,55 @@ class MagnetorquerLaw:
         dipole, scale = limit_dipole(np.array(_cross(b, projected), dtype=float) / b_square,
                                      self.dipole_limit)
         return DipoleCommand(dipole, np.array(_cross(dipole.tolist(), b), dtype=float), scale)
+
+    def command_batch(self, omega: Vector, field: Vector, *,
+                      dipole_limit: float | Vector = 0.0) -> tuple[Vector, Vector]:
+        """:meth:`command` of B bodies (a batch law): ω and B (B, 3) → (m, m × B), (B, 3).
+
+        Rows :meth:`command` gives a zero command (B ∥ ω, zero field) are zero;
+        ``dipole_limit`` (A·m² on every body axis, 0 = none) is one value or one per body
+        (B,) and replaces the law's own.
+        """
+        return self._command_rows(self.law.torque(omega), field, omega, dipole_limit)
+
+    def _command_rows(self, tau: Vector, b: Vector, line_of: Vector,
+                      dipole_limit: float | Vector) -> tuple[Vector, Vector]:
+        projected = _project_rows(tau, b, line_of, self.parallel_tolerance)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            dipole = np.where((_dots(b, b) > 0.0)[:, None],
+                              cross(b, projected) / _dots(b, b)[:, None], 0.0)
+        limits = np.asarray(dipole_limit, dtype=float)
+        if np.any(limits):
+            bound = np.where(limits > 0.0, limits, np.inf)
+            peak = np.max(np.abs(dipole), axis=1) / bound
+            scaled = peak > 1.0
+            dipole = np.where(scaled[:, None], dipole * (1.0 / np.where(scaled, peak, 1.0))[
+                :, None], dipole)
+        return dipole, cross(dipole, b)
+
+    def held_command_batch(self, omega: Vector, field: Vector, *, period: float,
+                           max_step: float, dipole_limit: float | Vector = 0.0,
+                           max_iterations: int = 20) -> tuple[Vector, Vector]:
+        """:meth:`held_command` of B bodies, (B, 3) each: each row substitutes until its own
+        change is ≤ 1e-12 of its |m × B| (or its command is zero)."""
+        tau = self.law.torque(omega)
+        dipole, torque = self._command_rows(tau, field, omega, dipole_limit)
+        if period <= 0.0:
+            return dipole, torque
+        inertia = self.law.inertia
+        momentum = inertia.angular_momentum(omega)
+        scale = np.max(np.abs(torque), axis=1)
+        active = scale > 0.0
+        for _ in range(max_iterations):
+            if not active.any():
+                break
+            window = hold_integral(momentum, torque, inertia, period, max_step)
+            new_dipole, new_torque = self._command_rows(tau, field, window, dipole_limit)
+            converged = (np.max(np.abs(new_torque - torque), axis=1) <= 1e-12 * scale) | ~np.any(
+                new_torque, axis=1)
+            dipole[active], torque[active] = new_dipole[active], new_torque[active]
+            active &= ~converged
+        return dipole, torque
 
     def held_command(self, omega: ArrayLike, field: ArrayLike, *, period: float,
                      max_step: float, max_iterations: int = 20) -> DipoleCommand:

@@ -22,7 +22,7 @@ from dataclasses import KW_ONLY, dataclass, field
 from typing import Generic, TypeVar
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
@@ -66,13 +66,39 @@ class Mounting:
         matrix.setflags(write=False)
         return cls(rotation, matrix, bool(rotation.magnitude() < 1e-12))
 
+    @classmethod
+    def from_quaternions(cls, values: ArrayLike) -> Mounting:
+        """The mountings of B bodies, quaternions (B, 4) (x, y, z, w): ``matrix`` (B, 3, 3);
+        :meth:`to_body` and :meth:`to_sensor` then take vectors (B, 3), row b for body b."""
+        quats = np.asarray(values, dtype=float)
+        if quats.ndim != 2 or quats.shape[1] != 4 or not np.all(np.isfinite(quats)):
+            raise ConfigError(f'quaternions need shape (B, 4) of finite numbers, got shape '
+                              f'{quats.shape}')
+        if np.any(np.linalg.norm(quats, axis=1) < 1e-9):
+            raise ConfigError('quaternion must not be zero')
+        rotation = Rotation.from_quat(quats)
+        matrix = rotation.as_matrix()
+        matrix.setflags(write=False)
+        return cls(rotation, matrix, bool(np.all(rotation.magnitude() < 1e-12)))
+
     def to_body(self, omega_sensor: Vector) -> Vector:
         """Rotate a sensor-frame vector into the body frame."""
-        return omega_sensor if self.identity else self.matrix @ omega_sensor
+        if self.identity:
+            return omega_sensor
+        if self.matrix.ndim == 3:
+            body: Vector = (self.matrix @ omega_sensor[:, :, None])[:, :, 0]  # one's bits
+            return body
+        return self.matrix @ omega_sensor
 
     def to_sensor(self, omega_body: Vector) -> Vector:
         """Rotate a body-frame vector into the sensor frame (the gyro model's view)."""
-        return omega_body if self.identity else self.matrix.T @ omega_body
+        if self.identity:
+            return omega_body
+        if self.matrix.ndim == 3:
+            sensor: Vector = (omega_body[:, None, :] @ self.matrix)[:, 0, :]  # Rᵀω, one's bits
+            return sensor
+        rotated: Vector = self.matrix.T @ omega_body
+        return rotated
 
     def inertia_in_body(self, sigma: InertiaTensor, frame: str) -> InertiaTensor:
         """σ in the body frame from σ given in ``frame`` ('body' or 'sensor').
@@ -184,9 +210,20 @@ class GyroModel:
     def measure(self, omega_body: Vector) -> Vector | None:
         if self.dropout_probability and self.rng.random() < self.dropout_probability:
             return None
+        noise = self.rng.normal(0.0, self.noise_std, 3) if self.noise_std else None
+        return self.corrupt(omega_body, noise)
+
+    def corrupt(self, omega_body: Vector, noise: Vector | None = None) -> Vector:
+        """Q(Rᵀω + bias + noise), rad/s, sensor frame, for given noise draws (rad/s).
+
+        The deterministic part of :meth:`measure`. For B bodies (a batch ``mounting`` of
+        :meth:`Mounting.from_quaternions`, ``bias`` (B, 3)) ω and the noise are (B, 3):
+        the campaign draws each body's noise from its own generator, as :meth:`measure`
+        draws it (``rng.normal(0, noise_std, 3)`` per sample).
+        """
         omega = self.mounting.to_sensor(omega_body) + self.bias
-        if self.noise_std:
-            omega = omega + self.rng.normal(0.0, self.noise_std, 3)
+        if noise is not None:
+            omega = omega + noise
         if self.quantization:
             omega = np.round(omega / self.quantization) * self.quantization
         return omega

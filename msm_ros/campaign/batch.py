@@ -1,0 +1,289 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The vectorized campaign runner: B closed loops advanced together by the batch core.
+
+:func:`run_batch` runs each :class:`~msm_ros.campaign.schema.Case` as the nodes run it in
+lockstep (realtime with a ``latency``: the simulator's delay line), every control period:
+
+1. the simulator's gyro (:class:`~msm_ros.servo.sensor.GyroModel`): the true body ω = σ⁻¹L
+   rotated into the sensor frame by the mounting (``mounting_error``, unknown to the
+   controller), plus ``gyro_bias`` (unknown too: the controller subtracts none) and
+   Gaussian noise from the case's own generator ``default_rng(seed)``, drawn as the
+   simulator draws it (``normal(0, gyro_noise_std, 3)`` per sample, so a batch of one with
+   noise is the simulator's run); with ``actuation: magnetorquer`` B_true of the orbit
+   model (:class:`~msm_ros.servo.plant_actuation.FieldModel` defaults: the tilted dipole
+   of :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`, 500 km, 51.6°) at the
+   current attitude, the magnetometer sample Rᵀ B_true (no magnetometer noise or bias);
+2. ``latency``: the sample reaches the controller round(latency/period) periods later, as
+   through the simulator's :class:`~msm_ros.servo.sensor.DelayLine`; before the first one
+   the body is torque-free;
+3. the controller's pipeline (:class:`~msm_ros.servo.pipeline.ServoPipeline`): the law of
+   the model σ (``model_inertia``) and ``gain`` (eq. tau.servo.L), the ``torque_limit``
+   norm limit, the energy-conserving hold (hold period = ``control_period``, prediction
+   step = ``dt``) or, for the magnetorquer, the workless projection on B × ω (on B × W
+   with the hold), the dipole, ``dipole_limit`` by one common factor;
+4. the plant (:class:`~msm_ros.physics.plant.RigidBodyBatch`, the true σ) over the period
+   with the torque held: the command's, or m × B_true for the magnetorquer.
+
+**Batching.** Cases are grouped by (control_period, dt, actuation, energy_conserving_hold,
+latency in periods): one group is one array program; inside it every other field is a
+per-body array, and bodies whose ``duration`` is reached are masked (their state is kept,
+the others go on). A body's arithmetic never depends on the other rows (each iteration of
+the batch integrator and of the hold stops per row), so any partition of a campaign gives
+the same bits (test/test_campaign_batch.py).
+
+**Metrics** (:data:`~msm_ros.campaign.schema.RESULT_FIELDS`): ``final_L1..3`` are the body
+components x, y, z of the final L; the alignment is the angle between L and the principal
+axis the gain selects for the true σ (the major one for gain > 0, the minor for gain < 0,
+none for 0), sampled at every control period from t = 0 to the end;
+``time_to_aligned`` is :func:`~msm_ros.physics.convergence.settling_time` of that angle
+against :data:`~msm_ros.campaign.schema.ALIGNED_DEG`; the energy drift is
+(H_end − H_0)/H_0 with H = ½L·σ⁻¹L of the true σ, as the plant's summary gives it;
+``peak_torque`` is the largest |τ| the plant held, ``peak_dipole`` the largest commanded
+|m| (NaN for a wrench run); ``predicted_decay_rate`` is
+:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` of the true σ and the gain
+at the aligned |L| = √(2H_0·I_target).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.errors import ConfigError, InertiaError
+from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse_batch
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.physics.plant import RigidBodyBatch
+from msm_ros.physics.rigid_body import InertiaTensor, cross
+from msm_ros.physics.sampled_data import energy_conserving_torque
+from msm_ros.servo.actuator import limit_norms
+from msm_ros.servo.magnetorquer import MagnetorquerLaw
+from msm_ros.servo.parameters import parse_parameters, simulator_specs
+from msm_ros.servo.sensor import GyroModel, Mounting
+from msm_ros.units import NS_PER_S
+
+__all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
+
+Array = NDArray[np.float64]
+#: Control periods of gyro noise drawn at once per body (the same stream as one draw each).
+NOISE_BLOCK = 256
+
+
+def _fail(field: str, value: object, reason: str) -> ConfigError:
+    return ConfigError(f'campaign case field {field} = {value!r}: {reason}')
+
+
+def check_case(case: Case) -> None:
+    """Raise :class:`ConfigError` naming the field of ``case`` that a campaign cannot run."""
+    for name in ('control_period', 'dt', 'duration'):
+        value = getattr(case, name)
+        if not (math.isfinite(value) and value > 0.0):
+            raise _fail(name, value, 'must be finite and > 0 s')
+    for name in ('gain', 'gyro_noise_std', 'latency', 'torque_limit', 'dipole_limit'):
+        value = getattr(case, name)
+        if not math.isfinite(value) or (name != 'gain' and value < 0.0):
+            raise _fail(name, value, 'must be finite' + ('' if name == 'gain' else ' and >= 0'))
+    if case.actuation not in ACTUATIONS:
+        raise _fail('actuation', case.actuation, f'must be one of {", ".join(ACTUATIONS)}')
+    if case.actuation == 'magnetorquer' and case.torque_limit:
+        raise _fail('torque_limit', case.torque_limit, 'does not apply to actuation '
+                    'magnetorquer (the controller limits the dipole: dipole_limit)')
+    if case.actuation == 'wrench' and case.dipole_limit:
+        raise _fail('dipole_limit', case.dipole_limit, 'applies to actuation magnetorquer only')
+    if not (isinstance(case.seed, int) and case.seed >= 0):
+        raise _fail('seed', case.seed, 'must be an integer >= 0')
+    for name in ('inertia', 'model_inertia', 'initial_angular_momentum', 'gyro_bias',
+                 'mounting_error'):
+        value = getattr(case, name)
+        if value is None and name == 'model_inertia':
+            continue
+        try:
+            x, y, z = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise _fail(name, value, 'needs 3 finite numbers') from None
+        if not math.isfinite(x + y + z):
+            raise _fail(name, value, 'needs 3 finite numbers')
+        if name.endswith('inertia') and not min(x, y, z) > 0.0:
+            raise _fail(name, value, 'principal moments must be > 0 kg·m²')
+
+
+def _group_key(case: Case) -> tuple[float, float, str, bool, int]:
+    return (case.control_period, case.dt, case.actuation, case.energy_conserving_hold,
+            round(case.latency / case.control_period))
+
+
+def run_batch(cases: Sequence[Case]) -> list[dict[str, float]]:
+    """Run ``cases`` vectorized; one dict of :data:`RESULT_FIELDS` per case, in order.
+
+    Raises:
+        ConfigError: a case a campaign cannot run (:func:`check_case`), naming the field,
+            before any run starts.
+    """
+    for case in cases:
+        check_case(case)
+    groups: dict[tuple[float, float, str, bool, int], list[int]] = {}
+    for index, case in enumerate(cases):
+        groups.setdefault(_group_key(case), []).append(index)
+    results: list[dict[str, float]] = [{} for _ in cases]
+    for indices in groups.values():
+        for index, row in zip(indices, _run_group([cases[i] for i in indices])):  # noqa: B905
+            results[index] = row
+    return results
+
+
+def _column(cases: Sequence[Case], name: str) -> Array:
+    return np.array([getattr(case, name) for case in cases], dtype=float)
+
+
+class _Noise:
+    """Each body's gyro noise from its own generator, drawn :data:`NOISE_BLOCK` samples at a
+    time: ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``."""
+
+    def __init__(self, cases: Sequence[Case]) -> None:
+        self.noisy = np.flatnonzero(_column(cases, 'gyro_noise_std') > 0.0)
+        self.rngs = [np.random.default_rng(cases[int(i)].seed) for i in self.noisy]
+        self.std = [cases[int(i)].gyro_noise_std for i in self.noisy]
+        self.size = len(cases)
+        self.block = np.zeros((0, len(self.noisy), 3))
+        self.next = 0
+
+    def draw(self) -> Array | None:
+        """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None."""
+        if not self.rngs:
+            return None
+        if self.next == len(self.block):
+            self.block = np.stack([rng.normal(0.0, std, (NOISE_BLOCK, 3))
+                                   for rng, std in zip(self.rngs, self.std)], axis=1)  # noqa: B905
+            self.next = 0
+        noise = np.zeros((self.size, 3))
+        noise[self.noisy] = self.block[self.next]
+        self.next += 1
+        return noise
+
+
+def _target_index(gain: float) -> int | None:
+    """Index into the ascending moments of the axis the gain selects (as the law's target)."""
+    return 2 if gain > 0.0 else 0 if gain < 0.0 else None
+
+
+def _inertia(cases: Sequence[Case], name: str, moments: Array) -> InertiaTensor:
+    try:
+        return InertiaTensor.principal(moments)
+    except InertiaError as err:
+        raise ConfigError(f'campaign case field {name}: {err}') from err
+
+
+def _keep_larger(peak: Array, vectors: Array, mask: NDArray[np.bool_]) -> None:
+    """Replace the rows of ``peak`` (B, 3) by those of ``vectors`` that are longer (in mask)."""
+    larger = mask & (np.einsum('bi,bi->b', vectors, vectors) > np.einsum('bi,bi->b', peak, peak))
+    peak[larger] = vectors[larger]
+
+
+def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
+    """One array program: cases sharing period, dt, actuation, hold and delay."""
+    first = cases[0]
+    period_ns = int(round(first.control_period * NS_PER_S))
+    period = period_ns / NS_PER_S
+    delay = round(first.latency / first.control_period)
+    magnetic = first.actuation == 'magnetorquer'
+    count = len(cases)
+    true = _inertia(cases, 'inertia', np.array([c.inertia for c in cases], dtype=float))
+    model = _inertia(cases, 'model_inertia', np.array(
+        [c.model_inertia or c.inertia for c in cases], dtype=float))
+    gains = _column(cases, 'gain')
+    law = MetriplecticLaw(model, gains)
+    plant = RigidBodyBatch(true, np.array([c.initial_angular_momentum for c in cases]),
+                           first.dt, attitude=magnetic)
+    mountings = Rotation.from_rotvec(np.array([c.mounting_error for c in cases],
+                                              dtype=float)).as_quat()
+    gyro = GyroModel(Mounting.from_quaternions(mountings),
+                     bias=np.array([c.gyro_bias for c in cases], dtype=float))
+    noise = _Noise(cases)
+    torque_limit, dipole_limit = _column(cases, 'torque_limit'), _column(cases, 'dipole_limit')
+    simulator = parse_parameters(simulator_specs())  # the orbit model's defaults
+    orbit = DipoleOrbitField(altitude=simulator['orbit_altitude'],
+                             inclination=math.radians(simulator['orbit_inclination']),
+                             field_strength=simulator['field_strength'],
+                             dipole_tilt=math.radians(simulator['dipole_tilt']))
+    magnetorquer = MagnetorquerLaw(law) if magnetic else None
+    steps = np.array([math.ceil(int(round(c.duration * NS_PER_S)) / period_ns) for c in cases])
+    targets = [_target_index(g) for g in gains]
+    target_rows = np.array([t if t is not None else 0 for t in targets])
+    has_target = np.array([t is not None for t in targets])
+    settled = np.zeros(count)  # settling_time: the sample after the latest one not aligned
+    final_angle = np.full(count, math.nan)
+    # the applied τ and commanded m of largest norm so far; |·| as math.hypot at the end
+    peak_torque, peak_dipole = np.zeros((count, 3)), np.zeros((count, 3))
+    command, dipole = np.zeros((count, 3)), np.zeros((count, 3))
+    pending: deque[Array] = deque()
+    rows = np.arange(count)
+
+    def sample_alignment(k: int, mask: NDArray[np.bool_]) -> None:
+        angles = np.degrees(true.axis_angles(plant.momentum))[rows, target_rows]
+        above = mask & (angles >= ALIGNED_DEG)
+        settled[above] = (k + 1) * period  # the sample times of settling_time's caller
+        ending = mask & (steps == k)
+        final_angle[ending] = angles[ending]
+
+    for k in range(int(steps.max())):
+        active = k < steps
+        sample_alignment(k, active | (steps == k))
+        field_true = field_measured = None
+        if magnetorquer is not None:
+            inertial = orbit.inertial(k * period_ns / NS_PER_S).tolist()
+            field_true = rotate_inverse_batch(plant.quaternion, inertial)
+            field_measured = gyro.mounting.to_sensor(field_true)
+        measured = gyro.corrupt(plant.angular_velocity, noise.draw())
+        pending.append(measured)
+        omega = pending.popleft() if len(pending) > delay else None
+        if omega is not None:
+            if magnetorquer is not None and field_measured is not None:
+                if first.energy_conserving_hold:
+                    dipole, _ = magnetorquer.held_command_batch(
+                        omega, field_measured, period=period, max_step=first.dt,
+                        dipole_limit=dipole_limit)
+                else:
+                    dipole, _ = magnetorquer.command_batch(omega, field_measured,
+                                                           dipole_limit=dipole_limit)
+            else:
+                command, _ = limit_norms(law.torque(omega), torque_limit)
+                if first.energy_conserving_hold:
+                    command = energy_conserving_torque(model.angular_momentum(omega), command,
+                                                       model, period, first.dt)
+        applied = command if field_true is None else cross(dipole, field_true)
+        _keep_larger(peak_torque, applied, active)
+        if magnetic:
+            _keep_larger(peak_dipole, dipole, active)
+        before = (plant.momentum, plant.quaternion)
+        plant.advance(applied, period)
+        if not active.all():  # bodies past their duration keep their state
+            plant.momentum = np.where(active[:, None], plant.momentum, before[0])
+            plant.quaternion = np.where(active[:, None], plant.quaternion, before[1])
+    sample_alignment(int(steps.max()), steps == steps.max())
+    energy = plant.energy
+    drift = (energy - plant.initial_energy) / plant.initial_energy
+    rates = MetriplecticLaw(true, gains).decay_rates(plant.initial_energy)
+    results = []
+    for b in range(count):
+        last_above = final_angle[b] >= ALIGNED_DEG
+        row = {
+            'final_L1': float(plant.momentum[b, 0]), 'final_L2': float(plant.momentum[b, 1]),
+            'final_L3': float(plant.momentum[b, 2]),
+            'final_alignment_deg': float(final_angle[b]) if has_target[b] else math.nan,
+            'aligned': float(bool(has_target[b] and final_angle[b] <= ALIGNED_DEG)),
+            'time_to_aligned': (math.nan if not has_target[b] or last_above
+                                else float(settled[b])),
+            'relative_energy_drift': float(drift[b]),
+            'peak_torque': math.hypot(*peak_torque[b].tolist()),
+            'peak_dipole': math.hypot(*peak_dipole[b].tolist()) if magnetic else math.nan,
+            'predicted_decay_rate': float(rates[b]),
+            'steps': float(steps[b]),
+        }
+        results.append({name: row[name] for name in RESULT_FIELDS})
+    return results
