@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from msm_ros.physics.attitude import compose, magnus_quaternion
+from msm_ros.physics.attitude import compose, compose_batch, magnus_quaternion, magnus_quaternions
 from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
-from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.plant import RigidBodyBatch, RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
@@ -132,3 +132,77 @@ def test_free_body_energy_stays_at_round_off_over_many_fast_steps():
         plant.advance(zero, 0.1)
     assert abs(plant.energy - plant.initial_energy) <= 4e-15
     assert plant.time == pytest.approx(2000.0)
+
+
+# -- batches: the numpy fixed point on B rows is the float path, row by row -----------------
+def _batch_states(count: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return (np.array([10.0, 5.0, 1.0]) * rng.uniform(0.5, 1.5, (count, 3)),
+            rng.normal(size=(count, 3)), 0.01 * rng.normal(size=(count, 3)))
+
+
+@pytest.mark.parametrize('stages', [1, 2, 3])
+def test_batch_step_is_each_row_s_float_step_bit_for_bit_with_and_without_a_prediction(stages):
+    method, h = GaussLegendre(stages), 0.1
+    moments, momentum, torque = _batch_states(40, seed=stages)
+    field = HeldTorqueField(InertiaTensor.principal(moments), torque)
+    first = method.step_batch(field, momentum, h)
+    second = method.step_batch(field, first.y, h,
+                               method.predict_batch(first.stage_derivatives, h))
+    for b in range(40):
+        one = HeldTorqueField(InertiaTensor.from_values(moments[b]), torque[b])
+        cold = method.step_floats(one, tuple(momentum[b].tolist()), h)
+        warm = method.step_floats(one, cold.y, h, method.predict(cold.stage_derivatives, h))
+        assert first.y[b].tolist() == list(cold.y)
+        assert [stage[b].tolist() for stage in first.stages] == [list(s) for s in cold.stages]
+        assert second.y[b].tolist() == list(warm.y)
+
+
+def test_batch_step_hands_only_the_non_contracting_rows_to_newton(monkeypatch):
+    method = GaussLegendre(2)
+    field = HeldTorqueField(InertiaTensor.principal([[10.0, 5.0, 1.0]] * 3), np.zeros((3, 3)))
+    momentum = np.array([[0.1, 0.1, 0.1], [3.0, 2.0, 1.0], [0.2, -0.1, 0.1]])
+    newton_rows = []
+    newton = GaussLegendre.step
+    monkeypatch.setattr(GaussLegendre, 'step', lambda self, f, y, h, *rest: newton_rows.append(
+        y.tolist()) or newton(self, f, y, h, *rest))
+    batch = method.step_batch(field, momentum, 1.0)  # h‖J‖ > 1 for row 1 only
+    assert newton_rows == [[3.0, 2.0, 1.0]]
+    assert batch.y[1].tolist() == newton(method, HeldTorqueField(PAPER, np.zeros(3)),
+                                         momentum[1], 1.0).y.tolist()
+    for b in (0, 2):
+        one = method.step_floats(HeldTorqueField(PAPER, np.zeros(3)),
+                                 tuple(momentum[b].tolist()), 1.0)
+        assert batch.y[b].tolist() == list(one.y)
+
+
+def test_batch_plant_is_each_body_s_plant_bit_for_bit_in_momentum_and_attitude():
+    moments, momentum, torque = _batch_states(12, seed=9)
+    batch = RigidBodyBatch(InertiaTensor.principal(moments), momentum, 0.05, attitude=True)
+    plants = [RigidBodyPlant(InertiaTensor.from_values(moments[b]), momentum[b], 0.05)
+              for b in range(12)]
+    for k in range(30):  # periods of 2 substeps; the torque changes every period
+        held = torque * np.cos(0.3 * k)
+        batch.advance(held, 0.1)
+        for b, plant in enumerate(plants):
+            plant.advance(held[b], 0.1)
+    for b, plant in enumerate(plants):
+        assert batch.momentum[b].tolist() == plant.momentum.tolist()
+        # np.sin/np.cos against math's: the same to an ulp or two
+        assert np.allclose(batch.quaternion[b], plant.quaternion, rtol=0.0, atol=1e-15)
+    assert not np.allclose(batch.quaternion, [0.0, 0.0, 0.0, 1.0])
+
+
+def test_batch_magnus_and_composition_are_the_float_ones():
+    rng = np.random.default_rng(2)
+    w1, w2 = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
+    w2[0] = w1[0] = 1e-7  # the series branch
+    batch = magnus_quaternions(w1, w2, 0.1)
+    for b in range(50):
+        assert np.allclose(batch[b], magnus_quaternion(w1[b], w2[b], 0.1), rtol=0.0,
+                           atol=2e-16)
+    p = Rotation.random(50, random_state=1).as_quat()
+    q = Rotation.random(50, random_state=2).as_quat()
+    composed = compose_batch(p, q)
+    for b in range(50):
+        assert composed[b].tolist() == list(compose(tuple(p[b]), tuple(q[b])))

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from msm_ros.errors import InertiaError
 from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticField, MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -191,3 +192,60 @@ def test_axes_are_named_as_in_the_paper_major_first_with_ties_sharing_a_role():
         'isotropic'}
     with pytest.raises(IndexError, match='got 3'):
         tilted.principal_axis(3)
+
+
+# -- batches: one function serves one body and B bodies -------------------------------------
+BATCH_MOMENTS = np.array([10.0, 5.0, 1.0]) * np.random.default_rng(3).uniform(0.5, 1.5, (32, 3))
+BATCH_OMEGA = np.random.default_rng(4).normal(size=(32, 3))
+
+
+def test_a_batch_of_principal_tensors_maps_each_row_as_that_body_s_tensor():
+    batch = InertiaTensor.principal(BATCH_MOMENTS)
+    momentum = batch.angular_momentum(BATCH_OMEGA)
+    assert batch.batch == 32
+    for b, moments in enumerate(BATCH_MOMENTS):
+        one = InertiaTensor.from_values(moments)
+        assert momentum[b].tolist() == list(one.angular_momentum_floats(BATCH_OMEGA[b]))
+        assert batch.angular_velocity(momentum)[b].tolist() == list(
+            one.angular_velocity_floats(momentum[b]))
+        assert batch.euler_rhs(momentum, BATCH_OMEGA)[b].tolist() == list(
+            one.euler_rhs_floats(momentum[b], BATCH_OMEGA[b]))
+        assert batch.hamiltonian(momentum)[b] == pytest.approx(one.hamiltonian(momentum[b]),
+                                                               rel=1e-15)
+        assert batch.principal_moments[b].tolist() == one.principal_moments.tolist()
+        assert np.allclose(batch.axis_angles(momentum)[b], one.axis_angles(momentum[b]),
+                           rtol=0.0, atol=1e-15)
+
+
+def test_a_batch_tensor_refuses_a_non_positive_moment_naming_the_body():
+    bad = BATCH_MOMENTS.copy()
+    bad[7, 1] = -1.0
+    with pytest.raises(InertiaError, match=r'body 7'):
+        InertiaTensor.principal(bad)
+    with pytest.raises(InertiaError, match=r'shape \(B, 3\)'):
+        InertiaTensor.principal(BATCH_MOMENTS.ravel())
+
+
+@pytest.mark.parametrize('per_body', [True, False], ids=['gain per body', 'one gain'])
+def test_the_batch_torque_law_is_each_body_s_float_law_bit_for_bit(per_body):
+    gains = np.random.default_rng(5).uniform(-1.0, 1.0, 32) if per_body else 0.3
+    torque = MetriplecticLaw(InertiaTensor.principal(BATCH_MOMENTS), gains).torque(BATCH_OMEGA)
+    for b, moments in enumerate(BATCH_MOMENTS):
+        gain = float(gains[b]) if per_body else gains
+        law = MetriplecticLaw(InertiaTensor.from_values(moments), gain)
+        assert torque[b].tolist() == list(law.torque_floats(BATCH_OMEGA[b].tolist()))
+
+
+def test_the_batch_decay_rates_are_each_body_s_decay_rate_at_its_target():
+    gains = np.array([0.1, -0.1, 0.0, 0.5] * 8)
+    batch = InertiaTensor.principal(BATCH_MOMENTS)
+    energy = batch.hamiltonian(batch.angular_momentum(BATCH_OMEGA))
+    rates = MetriplecticLaw(batch, gains).decay_rates(energy)
+    for b, moments in enumerate(BATCH_MOMENTS):
+        law = MetriplecticLaw(InertiaTensor.from_values(moments), float(gains[b]))
+        norm = law.target_momentum_norm(float(energy[b]))
+        if norm is None:
+            assert np.isnan(rates[b])
+        else:
+            assert rates[b] == pytest.approx(law.decay_rate(norm), rel=1e-14)
+            assert rates[b] > 0.0  # both targets are stable

@@ -50,7 +50,7 @@ def limit_norms(torque: Vector, limit: float | Vector) -> tuple[Vector, NDArray[
     """:func:`limit_norm` of B torques (B, 3) with one limit or one per body (B,), N·m;
     returns (τ, saturated (B,)). A row within its limit is returned unchanged."""
     limit = np.broadcast_to(np.asarray(limit, dtype=float), torque.shape[:1])
-    norm = np.sqrt(np.einsum('bi,bi->b', torque, torque))
+    norm = np.sqrt((torque[:, None, :] @ torque[:, :, None])[:, 0, 0])  # τ @ τ's bits
     saturated = (limit > 0.0) & (limit < math.inf) & (norm > limit)
     with np.errstate(divide='ignore', invalid='ignore'):
         factor = np.where(saturated, limit / norm, 1.0)

@@ -1,0 +1,310 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The vectorized campaign runner is the nodes' loop: batch of one = the scalar core path,
+batch of N = N batches of one (bit for bit), and msm_graph's lockstep rows to 1e-9.
+
+The scalar reference here is the nodes' own objects in a loop without DDS
+(:class:`SimulatedBody` + :class:`ServoPipeline`, as lockstep pairs them; realtime's delay
+line for a latency), as ``msm_ros.campaign.scalar`` (sweep branch) runs them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from msm_ros.campaign.batch import run_batch
+from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.errors import ConfigError
+from msm_ros.physics.convergence import alignment_angles, settling_time
+from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.sampled_data import energy_conserving_torque
+from msm_ros.servo.actuator import limit_norm, limit_norms
+from msm_ros.servo.magnetorquer import MagnetorquerLaw
+from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
+from msm_ros.servo.pipeline import ServoPipeline
+from msm_ros.servo.sensor import GyroModel, Mounting
+from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.units import NS_PER_S
+
+
+def node_overrides(case: Case) -> tuple[dict, dict]:
+    """(simulator, controller) parameters of ``case`` (msm_ros.campaign.batch's docstring)."""
+    simulator = {
+        'inertia': list(case.inertia),
+        'initial_angular_momentum': list(case.initial_angular_momentum),
+        'dt': case.dt, 'control_period': case.control_period, 'duration': case.duration,
+        'gyro_noise_std': case.gyro_noise_std, 'gyro_bias': list(case.gyro_bias),
+        'sensor_to_body': Rotation.from_rotvec(case.mounting_error).as_quat().tolist(),
+        'latency': case.latency, 'seed': case.seed, 'actuation': case.actuation}
+    controller = {
+        'gain': case.gain, 'inertia': list(case.model_inertia or case.inertia),
+        'torque_limit': case.torque_limit, 'dipole_limit': case.dipole_limit,
+        'actuation': 'magnetorquer' if case.actuation == 'magnetorquer' else 'torque',
+        'energy_conserving_hold': case.energy_conserving_hold,
+        'hold_period': case.control_period, 'hold_step': case.dt}
+    return simulator, controller
+
+
+def scalar_row(case: Case) -> dict[str, float]:
+    """``case`` through the simulator's body and the controller's pipeline, one period at
+    a time; the metrics of msm_ros.campaign.batch's docstring."""
+    simulator, controller = node_overrides(case)
+    body = SimulatedBody(parse_parameters(simulator_specs(), simulator),
+                         lockstep=not case.latency)
+    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), controller))
+    magnetic = case.actuation == 'magnetorquer'
+    momenta, peak_torque, peak_dipole = [body.plant.momentum], 0.0, 0.0
+    while not body.done:
+        now = body.sim_ns / NS_PER_S
+        field = body.measure_field()
+        if field is not None:
+            servo.on_field(body.sim_ns, 'body', field, now=now)
+        sample = body.measure()
+        if sample is not None:  # else in the delay line: the latest command stays held
+            reply = servo.on_sample(sample.stamp_ns, 'body', sample.omega, now=now)
+            if magnetic:
+                body.take_dipole('body', reply.dipole)
+            else:
+                body.torque = reply.torque
+        torque = body.held_torque()
+        body.step(torque)
+        momenta.append(body.plant.momentum)
+        peak_torque = max(peak_torque, math.hypot(*torque))
+        peak_dipole = max(peak_dipole, math.hypot(*body.dipole))
+    summary = body.summary(case.gain)
+    law = MetriplecticLaw(body.plant.inertia, case.gain)
+    times = np.arange(len(momenta)) * (body.period_ns / NS_PER_S)
+    angles = np.degrees(alignment_angles(np.array(momenta), body.plant.inertia,
+                                         law.target_axis))
+    settled = settling_time(times, angles, ALIGNED_DEG)
+    return {'final_L1': summary.angular_momentum[0], 'final_L2': summary.angular_momentum[1],
+            'final_L3': summary.angular_momentum[2],
+            'final_alignment_deg': summary.alignment_deg,
+            'aligned': float(summary.alignment_deg <= ALIGNED_DEG),
+            'time_to_aligned': math.nan if settled is None else settled,
+            'relative_energy_drift': summary.relative_energy_drift,
+            'peak_torque': peak_torque, 'peak_dipole': peak_dipole if magnetic else math.nan,
+            'predicted_decay_rate': law.decay_rate(law.target_momentum_norm(
+                summary.initial_energy)),
+            'steps': float(body.steps)}
+
+
+def final_momentum(row: dict[str, float]) -> np.ndarray:
+    return np.array([row['final_L1'], row['final_L2'], row['final_L3']])
+
+
+def same_row(a: dict[str, float], b: dict[str, float]) -> bool:
+    """Every field equal, bit for bit (NaN equal to NaN)."""
+    return all(np.array_equal(a[name], b[name], equal_nan=True) for name in RESULT_FIELDS)
+
+
+BASE = {'gain': 0.5, 'duration': 250.0}
+OPTIONS = {
+    'plain': Case(**BASE),
+    'noise': Case(**BASE, gyro_noise_std=2e-3, seed=7),
+    'bias': Case(**BASE, gyro_bias=(1e-3, -2e-3, 5e-4)),
+    'mounting': Case(**BASE, mounting_error=(0.01, -0.02, 0.005)),
+    'latency': Case(**BASE, latency=0.3),
+    'torque_limit': Case(**BASE, torque_limit=2e-3),
+    'hold': Case(**BASE, energy_conserving_hold=True, control_period=0.2, dt=0.05),
+    'magnetorquer': Case(**BASE, actuation='magnetorquer'),
+    'magnetorquer_hold_limit': Case(**BASE, actuation='magnetorquer', dipole_limit=50.0,
+                                    energy_conserving_hold=True),
+    'model_inertia_minor_axis': Case(gain=-0.5, duration=250.0, model_inertia=(11.0, 5.0, 0.9),
+                                     initial_angular_momentum=(0.1, 0.1, 1.0)),
+}
+
+
+@pytest.mark.parametrize('case', OPTIONS.values(), ids=OPTIONS.keys())
+def test_a_batch_of_one_ends_where_the_scalar_core_path_ends(case):
+    batch, = run_batch([case])
+    scalar = scalar_row(case)
+    reference = final_momentum(scalar)
+    assert np.max(np.abs(final_momentum(batch) - reference)) <= 1e-12 * np.linalg.norm(
+        reference)
+    assert batch['steps'] == scalar['steps'] == round(case.duration / case.control_period)
+    assert batch['time_to_aligned'] == scalar['time_to_aligned']  # a number: it aligned
+    assert batch['aligned'] == scalar['aligned'] == 1.0
+    assert batch['final_alignment_deg'] == pytest.approx(scalar['final_alignment_deg'],
+                                                         rel=1e-9, abs=1e-12)
+    assert batch['relative_energy_drift'] == pytest.approx(scalar['relative_energy_drift'],
+                                                           rel=1e-9, abs=1e-14)
+    for name in ('peak_torque', 'predicted_decay_rate'):
+        assert batch[name] == pytest.approx(scalar[name], rel=1e-12), name
+    assert (math.isnan(batch['peak_dipole']) if case.actuation == 'wrench'
+            else batch['peak_dipole'] == pytest.approx(scalar['peak_dipole'], rel=1e-12))
+
+
+def test_without_latency_hold_or_mounting_a_batch_of_one_is_the_scalar_path_bit_for_bit():
+    for name in ('plain', 'noise', 'bias', 'torque_limit', 'magnetorquer',
+                 'model_inertia_minor_axis'):
+        batch, = run_batch([OPTIONS[name]])
+        assert final_momentum(batch).tolist() == final_momentum(scalar_row(OPTIONS[name])
+                                                                ).tolist(), name
+
+
+MIXED = [Case(gain=0.3, duration=30.0),
+         Case(gain=-0.2, duration=12.3, gyro_noise_std=1e-3, seed=1),
+         Case(gain=0.3, duration=30.0, gyro_noise_std=1e-3, seed=2, mounting_error=(0, .02, 0)),
+         Case(gain=0.1, duration=20.0, control_period=0.2, dt=0.05, torque_limit=1e-3),
+         Case(gain=0.3, duration=25.0, energy_conserving_hold=True, gyro_bias=(1e-3, 0, 0)),
+         Case(gain=0.3, duration=30.0, actuation='magnetorquer', dipole_limit=0.2),
+         Case(gain=0.3, duration=15.0, latency=0.2, initial_angular_momentum=(0.2, 1.0, 0.1)),
+         Case(gain=0.0, duration=10.0)]
+
+
+def test_a_batch_of_n_is_n_batches_of_one_bit_for_bit():
+    together = run_batch(MIXED)
+    for case, row in zip(MIXED, together, strict=True):
+        alone, = run_batch([case])
+        assert same_row(row, alone), case
+    # any partition, any order: the same rows
+    halves = run_batch(MIXED[5:]) + run_batch(MIXED[:5])
+    assert all(same_row(a, b) for a, b in zip(together, halves[3:] + halves[:3], strict=True))
+
+
+def test_bodies_of_one_group_with_different_durations_stop_at_their_own_end():
+    long, short = Case(gain=0.3, duration=30.0), Case(gain=0.3, duration=12.3)
+    rows = run_batch([long, short])
+    assert [row['steps'] for row in rows] == [300.0, 123.0]
+    assert final_momentum(rows[1]).tolist() == final_momentum(scalar_row(short)).tolist()
+
+
+def test_a_zero_gain_has_no_target_and_a_body_that_never_aligns_has_no_settling_time():
+    free, slow = run_batch([Case(gain=0.0, duration=10.0), Case(gain=0.01, duration=10.0)])
+    assert math.isnan(free['final_alignment_deg']) and free['aligned'] == 0.0
+    assert math.isnan(free['time_to_aligned']) and math.isnan(free['predicted_decay_rate'])
+    assert free['peak_torque'] == 0.0 and abs(free['relative_energy_drift']) < 1e-14
+    assert slow['final_alignment_deg'] > ALIGNED_DEG and math.isnan(slow['time_to_aligned'])
+
+
+@pytest.mark.parametrize('field, value, words', [
+    ('control_period', -0.1, 'control_period'),
+    ('duration', 0.0, 'duration'),
+    ('inertia', (10.0, -5.0, 1.0), 'inertia'),
+    ('model_inertia', (10.0, 5.0), 'model_inertia'),
+    ('gyro_noise_std', -1.0, 'gyro_noise_std'),
+    ('actuation', 'motors', 'actuation'),
+    ('seed', -3, 'seed'),
+])
+def test_a_case_a_campaign_cannot_run_is_refused_naming_its_field(field, value, words):
+    with pytest.raises(ConfigError, match=f'field {words} '):
+        run_batch([Case(), Case(**{field: value})])
+
+
+def test_a_limit_of_the_other_actuation_is_refused_not_ignored():
+    with pytest.raises(ConfigError, match=r'torque_limit.*magnetorquer'):
+        run_batch([Case(actuation='magnetorquer', torque_limit=0.1)])
+    with pytest.raises(ConfigError, match=r'dipole_limit.*magnetorquer only'):
+        run_batch([Case(dipole_limit=1.0)])
+
+
+# -- the core's batch paths, row by row against one body's ---------------------------------
+RNG = np.random.default_rng(5)
+MOMENTS = np.array([10.0, 5.0, 1.0]) * RNG.uniform(0.8, 1.2, (16, 3))
+OMEGA = 0.3 * RNG.normal(size=(16, 3))
+BATCH = InertiaTensor.principal(MOMENTS)
+ONE = [InertiaTensor.from_values(m) for m in MOMENTS]
+
+
+def test_the_batch_norm_limit_scales_exactly_the_rows_one_body_s_limit_scales():
+    torque = RNG.normal(size=(16, 3))
+    limits = np.where(np.arange(16) % 3 == 0, 0.0, RNG.uniform(0.5, 2.0, 16))
+    limited, saturated = limit_norms(torque, limits)
+    for b in range(16):
+        one, hit = limit_norm(torque[b], float(limits[b]))
+        assert limited[b].tolist() == one.tolist() and saturated[b] == hit
+
+
+def test_the_batch_gyro_with_block_draws_reports_what_each_body_s_gyro_reports():
+    quats = Rotation.from_rotvec(0.05 * RNG.normal(size=(16, 3))).as_quat()
+    bias = 1e-3 * RNG.normal(size=(16, 3))
+    batch = GyroModel(Mounting.from_quaternions(quats), bias=bias)
+    gyros = [GyroModel(Mounting.from_quaternion(quats[b]), noise_std=1e-3, bias=bias[b],
+                       rng=np.random.default_rng(b)) for b in range(16)]
+    blocks = [np.random.default_rng(b).normal(0.0, 1e-3, (4, 3)) for b in range(16)]
+    for k in range(4):  # one block of 4 draws = 4 successive draws of 3
+        measured = batch.corrupt(OMEGA, np.array([block[k] for block in blocks]))
+        assert measured.tolist() == [gyro.measure(OMEGA[b]).tolist()
+                                     for b, gyro in enumerate(gyros)]
+    mounting = Mounting.from_quaternions(quats)
+    assert np.allclose(mounting.to_body(mounting.to_sensor(OMEGA)), OMEGA, rtol=0.0, atol=1e-15)
+    assert not np.allclose(mounting.to_sensor(OMEGA), OMEGA, rtol=0.0, atol=1e-3)
+
+
+def test_the_batch_energy_conserving_hold_is_each_body_s_to_round_off():
+    gains = RNG.uniform(-0.5, 0.5, 16)
+    torque = MetriplecticLaw(BATCH, gains).torque(OMEGA)
+    momentum = BATCH.angular_momentum(OMEGA)
+    held = energy_conserving_torque(momentum, torque, BATCH, 0.2, 0.05)
+    for b in range(16):
+        one = energy_conserving_torque(momentum[b], torque[b], ONE[b], 0.2, 0.05)
+        assert np.max(np.abs(held[b] - one)) <= 1e-14 * np.max(np.abs(one))
+    zero = energy_conserving_torque(momentum, np.zeros((16, 3)), BATCH, 0.2, 0.05)
+    assert not np.any(zero)
+
+
+def test_the_batch_magnetorquer_commands_each_body_s_dipole():
+    gains = RNG.uniform(0.05, 0.5, 16)
+    field = 3e-5 * RNG.normal(size=(16, 3))
+    field[3] = 2.0 * OMEGA[3]  # B ∥ ω: no workless torque, a zero command
+    law = MagnetorquerLaw(MetriplecticLaw(BATCH, gains))
+    dipole, torque = law.command_batch(OMEGA, field, dipole_limit=0.3)
+    held, _ = law.held_command_batch(OMEGA, field, period=0.1, max_step=0.1, dipole_limit=0.3)
+    for b in range(16):
+        one = MagnetorquerLaw(MetriplecticLaw(ONE[b], float(gains[b])), 0.3)
+        command = one.command(OMEGA[b], field[b])
+        assert dipole[b].tolist() == command.dipole.tolist()
+        assert torque[b].tolist() == command.torque.tolist()
+        hold = one.held_command(OMEGA[b], field[b], period=0.1, max_step=0.1)
+        assert np.allclose(held[b], hold.dipole, rtol=1e-12, atol=0.0)
+    assert not np.any(dipole[3]) and not np.any(held[3])
+
+
+def test_the_batch_held_torque_field_hands_one_body_to_newton():
+    field = HeldTorqueField(BATCH, 1e-3 * RNG.normal(size=(16, 3)))
+    one = field.body(4)
+    assert one.inertia.principal_moments.tolist() == sorted(MOMENTS[4].tolist())
+    assert one(np.ones(3)).tolist() == field(np.ones((16, 3)))[4].tolist()
+
+
+# -- msm_graph in lockstep ------------------------------------------------------------------
+GRAPH_ROWS = {
+    'sensor_errors': Case(duration=40.0, gain=0.5, gyro_noise_std=2e-3, seed=11,
+                          gyro_bias=(1e-3, 0.0, -5e-4), mounting_error=(0.01, -0.02, 0.0),
+                          model_inertia=(10.5, 5.0, 0.9)),
+    'hold_limit': Case(duration=40.0, gain=-0.4, control_period=0.2, dt=0.05,
+                       torque_limit=5e-3, energy_conserving_hold=True),
+    'magnetorquer': Case(duration=40.0, gain=0.5, actuation='magnetorquer', dipole_limit=0.5),
+}
+
+
+@pytest.mark.dds
+@pytest.mark.parametrize('case', GRAPH_ROWS.values(), ids=GRAPH_ROWS.keys())
+def test_a_batch_row_rerun_through_msm_graph_in_lockstep_ends_on_the_same_momentum(
+        tmp_path, case):
+    simulator, controller = node_overrides(case)
+    params = {'/simulator': {'ros__parameters': {**simulator, 'mode': 'lockstep',
+                                                 'lockstep_timeout': 30.0}},
+              '/msm_controller': {'ros__parameters': controller}}
+    path, summary = tmp_path / 'params.yaml', tmp_path / 'summary.json'
+    path.write_text(json.dumps(params))  # YAML ⊃ JSON
+    result = subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--no-record',
+                             '--params-file', str(path), '--summary-json', str(summary)],
+                            capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    graph = json.loads(summary.read_text())
+    row, = run_batch([case])
+    assert graph['missed_replies'] == 0 and graph['steps'] == row['steps']
+    reference = np.array(graph['angular_momentum'])
+    assert np.max(np.abs(final_momentum(row) - reference)) <= 1e-9 * np.linalg.norm(reference)
+    assert row['relative_energy_drift'] == pytest.approx(graph['relative_energy_drift'],
+                                                         rel=1e-6, abs=1e-14)
