@@ -8,8 +8,9 @@ quarter with gyro noise (1e-4 rad/s), a quarter with a gyro bias, control period
 0.1 s, ``--duration`` s of sim time. One body-step is one control period of one body.
 
 1. ``msm_ros.campaign.batch.run_batch`` on all B cases (setup and metrics included):
-   body-steps per second, and the peak RSS growth over the run divided by B (memory per
-   body; ``ru_maxrss``).
+   body-steps per second of wall time and of this process's CPU time (the machine is
+   shared: the CPU figure is what an idle machine would give), and the peak RSS growth
+   over the run divided by B (memory per body; ``ru_maxrss``).
 2. The scalar plant path of the same run: ``RigidBodyPlant.advance`` with the law's float
    torque (``MetriplecticLaw.torque_floats``) per period, the cheapest scalar loop of the
    same physics (no gyro model, no pipeline), on the first ``--scalar-bodies`` cases:
@@ -52,9 +53,10 @@ def peak_rss_bytes() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
 
 
-def scalar_plant(cases: list[Case]) -> float:
-    """Seconds for the scalar plant path of ``cases`` (plant + float torque per period)."""
-    start = time.perf_counter()
+def scalar_plant(cases: list[Case]) -> tuple[float, float]:
+    """(wall, CPU) seconds of the scalar plant path of ``cases`` (plant + float torque per
+    period)."""
+    start, cpu = time.perf_counter(), time.process_time()
     for case in cases:
         inertia = InertiaTensor.from_values(case.inertia)
         law = MetriplecticLaw(inertia, case.gain)
@@ -62,7 +64,7 @@ def scalar_plant(cases: list[Case]) -> float:
         for _ in range(int(round(case.duration / case.control_period))):
             plant.advance(law.torque_floats(plant.angular_velocity.tolist()),
                           case.control_period)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main() -> None:
@@ -75,33 +77,37 @@ def main() -> None:
     cases = campaign(args.bodies, args.duration)
     steps = int(round(args.duration / cases[0].control_period))
     rss_before = peak_rss_bytes()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     rows = run_batch(cases)
-    batch_s = time.perf_counter() - start
+    batch_s, batch_cpu = time.perf_counter() - start, time.process_time() - cpu
     memory = (peak_rss_bytes() - rss_before) / args.bodies
-    batch_rate = args.bodies * steps / batch_s
+    work = args.bodies * steps
     sample = cases[:args.scalar_bodies]
-    scalar_rate = len(sample) * steps / scalar_plant(sample)
-    reference_rate = None
+    scalar_s, scalar_cpu = scalar_plant(sample)
+    scalar_work = len(sample) * steps
+    speedup = (work / batch_cpu) / (scalar_work / scalar_cpu)  # CPU: the load cancels
+    reference_speedup = None
     if importlib.util.find_spec('msm_ros.campaign.scalar') is not None:
         from msm_ros.campaign.scalar import run_scalar
-        start = time.perf_counter()
+        cpu = time.process_time()
         run_scalar(sample)
-        reference_rate = len(sample) * steps / (time.perf_counter() - start)
+        reference_speedup = (work / batch_cpu) / (scalar_work / (time.process_time() - cpu))
     aligned = float(np.mean([row['aligned'] for row in rows]))
-    print(f'batch of {args.bodies} bodies × {steps} periods: {batch_s:.2f} s, '
-          f'{batch_rate:.3g} body-steps/s, {memory:.0f} B of peak RSS per body '
+    print(f'batch of {args.bodies} bodies × {steps} periods: {batch_s:.2f} s wall, '
+          f'{batch_cpu:.2f} s CPU: {work / batch_s:.3g} body-steps/s wall, '
+          f'{work / batch_cpu:.3g} per CPU second; {memory:.0f} B of peak RSS per body '
           f'({aligned:.0%} aligned at {args.duration:g} s)')
-    print(f'scalar plant path ({len(sample)} of the same cases): {scalar_rate:.3g} '
-          f'body-steps/s; batch ÷ scalar = {batch_rate / scalar_rate:.1f}×')
-    if reference_rate is not None:
-        print(f'scalar reference runner (run_scalar): {reference_rate:.3g} body-steps/s; '
-              f'batch ÷ reference = {batch_rate / reference_rate:.1f}×')
-    emit('campaign', bodies=args.bodies, steps=steps, batch_s=batch_s,
-         batch_body_steps_per_s=batch_rate, scalar_body_steps_per_s=scalar_rate,
-         speedup=batch_rate / scalar_rate, reference_body_steps_per_s=reference_rate,
-         reference_speedup=None if reference_rate is None else batch_rate / reference_rate,
-         memory_bytes_per_body=memory)
+    print(f'scalar plant path ({len(sample)} of the same cases): {scalar_work / scalar_s:.3g} '
+          f'body-steps/s wall, {scalar_work / scalar_cpu:.3g} per CPU second; '
+          f'batch ÷ scalar (CPU) = {speedup:.1f}×')
+    if reference_speedup is not None:
+        print(f'batch ÷ the scalar reference runner run_scalar (CPU) = {reference_speedup:.1f}×')
+    emit('campaign', bodies=args.bodies, steps=steps, batch_s=batch_s, batch_cpu_s=batch_cpu,
+         batch_body_steps_per_s=work / batch_s,
+         batch_body_steps_per_cpu_s=work / batch_cpu,
+         scalar_body_steps_per_s=scalar_work / scalar_s,
+         scalar_body_steps_per_cpu_s=scalar_work / scalar_cpu, speedup=speedup,
+         reference_speedup=reference_speedup, memory_bytes_per_body=memory)
 
 
 if __name__ == '__main__':

@@ -163,6 +163,20 @@ def _figure(name: str) -> Extract:
 
 _NINE_TENTHS = '≥ 0.9 × raw ping-pong, {}'
 
+def _why_campaign(runs: list[dict]) -> str:
+    """A wall rate below target against the CPU rate of the same runs: the machine's load."""
+    wall, cpu = (_median(runs, lambda r, k=k: r[k]) for k in (
+        'batch_body_steps_per_s', 'batch_body_steps_per_cpu_s'))
+    if wall is None or cpu is None:
+        return 'not measured'
+    load = (f'the same runs give {_fmt(cpu)} body-steps per CPU second: the runner had '
+            f'{wall / cpu:.0%} of a core (the load of the shared machine)')
+    if cpu >= 1e6:
+        return load
+    return (load + '; below 10⁶ per CPU second too: the fixed-point iterations of the '
+            'plant step are the cost (docs/physics.md, batch core)')
+
+
 ROWS = [
     # like for like: each loop against the raw ping-pong of its own process layout, same run
     row('lockstep steps/s, msm_simulator + msm_controller (2 proc)', 'pingpong', 'steps/s',
@@ -269,6 +283,15 @@ ROWS = [
         lambda x: x <= 1e-12),
     row('  closed-loop plant step (advance + torque law)', 'integrator', 'µs',
         lambda r: r['energy_audit']['us_per_step']),
+    row('campaign: body-steps/s, batch of 10⁴ (run_batch; wall time)', 'campaign',
+        'steps/s', lambda r: r['batch_body_steps_per_s'], None, None, '≥ 10⁶',
+        lambda x: x >= 1e6, why=_why_campaign),
+    row('  the same per CPU second of the runner (load of the shared machine excluded)',
+        'campaign', 'steps/s', lambda r: r['batch_body_steps_per_cpu_s'],
+        lambda r: r['scalar_body_steps_per_cpu_s'], lambda r: r['speedup'],
+        '≥ 30 × the scalar plant path', lambda x: x >= 30.0),
+    row('  peak RSS growth per body of the batch', 'campaign', 'B',
+        lambda r: r['memory_bytes_per_body']),
     row("paper's 6 cases through msm_graph --no-record, end to end", 'paper_cases', 's',
         lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
     row("paper's 6 cases through msm_graph, recorded to MCAP (default)", 'paper_cases_recorded',
@@ -300,10 +323,12 @@ SUITE = {
     'decode_speed': ('decode_speed.py', (), 1),
     'scaling': ('scaling.py', (), 1),
     'actuation': ('actuation.py', (), 1),
+    'campaign': ('campaign.py', (), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5'),
-         'actuation': ('--steps', '1000', '--trials', '2')}
+         'actuation': ('--steps', '1000', '--trials', '2'),
+         'campaign': ('--bodies', '2000', '--duration', '5')}
 
 
 def _fmt(x: float | None) -> str:

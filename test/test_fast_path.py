@@ -206,3 +206,15 @@ def test_batch_magnus_and_composition_are_the_float_ones():
     composed = compose_batch(p, q)
     for b in range(50):
         assert composed[b].tolist() == list(compose(tuple(p[b]), tuple(q[b])))
+
+
+def test_batch_step_takes_one_step_length_per_row():
+    method = GaussLegendre(2)
+    moments, momentum, torque = _batch_states(8, seed=4)
+    h = np.linspace(0.02, 0.3, 8)
+    batch = method.step_batch(HeldTorqueField(InertiaTensor.principal(moments), torque),
+                              momentum, h)
+    for b in range(8):
+        one = method.step_floats(HeldTorqueField(InertiaTensor.from_values(moments[b]),
+                                                 torque[b]), tuple(momentum[b].tolist()), h[b])
+        assert batch.y[b].tolist() == list(one.y)

@@ -79,8 +79,33 @@ def _fail(field: str, value: object, reason: str) -> ConfigError:
     return ConfigError(f'campaign case field {field} = {value!r}: {reason}')
 
 
+def _runnable(case: Case) -> bool:
+    """The whole of :func:`check_case` in one expression (False: look for the field)."""
+    inf = math.inf
+
+    def vector(v: Sequence[float], low: float) -> bool:
+        x, y, z = v  # anything else raises: check_case names it
+        return bool(low < x < inf and low < y < inf and low < z < inf)
+
+    try:
+        return (0.0 < case.control_period < inf and 0.0 < case.dt < inf
+                and 0.0 < case.duration < inf and -inf < case.gain < inf
+                and 0.0 <= case.gyro_noise_std < inf and 0.0 <= case.latency < inf
+                and 0.0 <= case.torque_limit < inf and 0.0 <= case.dipole_limit < inf
+                and ((case.actuation == 'wrench' and not case.dipole_limit)
+                     or (case.actuation == 'magnetorquer' and not case.torque_limit))
+                and type(case.seed) is int and case.seed >= 0
+                and vector(case.inertia, 0.0) and vector(case.initial_angular_momentum, -inf)
+                and vector(case.gyro_bias, -inf) and vector(case.mounting_error, -inf)
+                and (case.model_inertia is None or vector(case.model_inertia, 0.0)))
+    except (TypeError, ValueError):
+        return False
+
+
 def check_case(case: Case) -> None:
     """Raise :class:`ConfigError` naming the field of ``case`` that a campaign cannot run."""
+    if _runnable(case):
+        return
     for name in ('control_period', 'dt', 'duration'):
         value = getattr(case, name)
         if not (math.isfinite(value) and value > 0.0):
@@ -179,10 +204,13 @@ def _inertia(cases: Sequence[Case], name: str, moments: Array) -> InertiaTensor:
         raise ConfigError(f'campaign case field {name}: {err}') from err
 
 
-def _keep_larger(peak: Array, vectors: Array, mask: NDArray[np.bool_]) -> None:
-    """Replace the rows of ``peak`` (B, 3) by those of ``vectors`` that are longer (in mask)."""
-    larger = mask & (np.einsum('bi,bi->b', vectors, vectors) > np.einsum('bi,bi->b', peak, peak))
-    peak[larger] = vectors[larger]
+def _keep_larger(peak: Array, square: Array, vectors: Array, mask: NDArray[np.bool_]) -> None:
+    """Replace the rows of ``peak`` (B, 3), of squared norms ``square``, by the rows of
+    ``vectors`` that are longer (where ``mask``)."""
+    length = np.einsum('bi,bi->b', vectors, vectors)
+    larger = mask & (length > square)
+    if larger.any():
+        peak[larger], square[larger] = vectors[larger], length[larger]
 
 
 def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
@@ -220,12 +248,12 @@ def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
     final_angle = np.full(count, math.nan)
     # the applied τ and commanded m of largest norm so far; |·| as math.hypot at the end
     peak_torque, peak_dipole = np.zeros((count, 3)), np.zeros((count, 3))
+    torque_square, dipole_square = np.zeros(count), np.zeros(count)
     command, dipole = np.zeros((count, 3)), np.zeros((count, 3))
     pending: deque[Array] = deque()
-    rows = np.arange(count)
 
     def sample_alignment(k: int, mask: NDArray[np.bool_]) -> None:
-        angles = np.degrees(true.axis_angles(plant.momentum))[rows, target_rows]
+        angles = np.degrees(true.axis_angles(plant.momentum, target_rows))
         above = mask & (angles >= ALIGNED_DEG)
         settled[above] = (k + 1) * period  # the sample times of settling_time's caller
         ending = mask & (steps == k)
@@ -257,9 +285,9 @@ def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
                     command = energy_conserving_torque(model.angular_momentum(omega), command,
                                                        model, period, first.dt)
         applied = command if field_true is None else cross(dipole, field_true)
-        _keep_larger(peak_torque, applied, active)
+        _keep_larger(peak_torque, torque_square, applied, active)
         if magnetic:
-            _keep_larger(peak_dipole, dipole, active)
+            _keep_larger(peak_dipole, dipole_square, dipole, active)
         before = (plant.momentum, plant.quaternion)
         plant.advance(applied, period)
         if not active.all():  # bodies past their duration keep their state
@@ -269,21 +297,20 @@ def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
     energy = plant.energy
     drift = (energy - plant.initial_energy) / plant.initial_energy
     rates = MetriplecticLaw(true, gains).decay_rates(plant.initial_energy)
+    nan = math.nan
+    final = plant.momentum.tolist()
+    columns = zip(final, final_angle.tolist(), has_target.tolist(), settled.tolist(),
+                  drift.tolist(), peak_torque.tolist(), peak_dipole.tolist(), rates.tolist(),
+                  steps.tolist(), strict=True)
     results = []
-    for b in range(count):
-        last_above = final_angle[b] >= ALIGNED_DEG
+    for momentum, angle, target, settle, change, torque, moment, rate, periods in columns:
         row = {
-            'final_L1': float(plant.momentum[b, 0]), 'final_L2': float(plant.momentum[b, 1]),
-            'final_L3': float(plant.momentum[b, 2]),
-            'final_alignment_deg': float(final_angle[b]) if has_target[b] else math.nan,
-            'aligned': float(bool(has_target[b] and final_angle[b] <= ALIGNED_DEG)),
-            'time_to_aligned': (math.nan if not has_target[b] or last_above
-                                else float(settled[b])),
-            'relative_energy_drift': float(drift[b]),
-            'peak_torque': math.hypot(*peak_torque[b].tolist()),
-            'peak_dipole': math.hypot(*peak_dipole[b].tolist()) if magnetic else math.nan,
-            'predicted_decay_rate': float(rates[b]),
-            'steps': float(steps[b]),
-        }
+            'final_L1': momentum[0], 'final_L2': momentum[1], 'final_L3': momentum[2],
+            'final_alignment_deg': angle if target else nan,
+            'aligned': float(target and angle <= ALIGNED_DEG),
+            'time_to_aligned': settle if target and angle < ALIGNED_DEG else nan,
+            'relative_energy_drift': change, 'peak_torque': math.hypot(*torque),
+            'peak_dipole': math.hypot(*moment) if magnetic else nan,
+            'predicted_decay_rate': rate, 'steps': float(periods)}
         results.append({name: row[name] for name in RESULT_FIELDS})
     return results

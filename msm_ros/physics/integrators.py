@@ -29,7 +29,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import NamedTuple, Protocol
+from typing import NamedTuple, Protocol, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -69,6 +69,8 @@ class BatchField(Protocol):
     def __call__(self, y: Array, /) -> Array: ...
 
     def body(self, index: int, /) -> VectorField: ...
+
+    def rows(self, indices: NDArray[np.intp], /) -> BatchField: ...
 
 
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
@@ -219,38 +221,50 @@ class GaussLegendre:
         y = np.asarray(y, dtype=float)
         steps = h if np.ndim(h) == 0 else np.asarray(h, dtype=float)[:, None]
         zero = np.zeros_like(y)
+        solved = [zero.copy() for _ in range(self.stages)]
+        # the work set: rows still iterating, compacted once half of them stopped
+        rows = np.arange(y.shape[0])
+        field, values, step = f, y, steps
         z = [zero] * self.stages if start is None else list(start)
         scale = self.tolerance * (_row_max_abs(y) + 1e-300)
         previous = np.full(y.shape[0], math.inf)
         rate = np.zeros(y.shape[0])
-        active = np.ones(y.shape[0], dtype=bool)
-        failed = np.zeros(y.shape[0], dtype=bool)
-        solved = [zero.copy() for _ in range(self.stages)]
-        for _ in range(self.max_iterations):
-            derivatives = [f(y + zi) for zi in z]
-            new = [_combine_rows(row, derivatives, steps) for row in matrix]
-            change = _row_max_abs(new[0] - z[0])
-            for a, b in zip(new[1:], z[1:]):  # noqa: B905 - both s long
-                change = np.maximum(change, _row_max_abs(a - b))
-            contracting = change < previous
-            with np.errstate(divide='ignore', invalid='ignore'):
+        live = np.ones(y.shape[0], dtype=bool)
+        failed: list[NDArray[np.intp]] = []
+        with np.errstate(divide='ignore', invalid='ignore'):  # change / previous of 0 / 0
+            for _ in range(self.max_iterations):
+                derivatives = [field(values + zi) for zi in z]
+                new = [_combine_rows(row, derivatives, step) for row in matrix]
+                change = _row_max_abs(new[0] - z[0])
+                for a, b in zip(new[1:], z[1:]):  # noqa: B905 - both s long
+                    change = np.maximum(change, _row_max_abs(a - b))
+                contracting = change < previous
                 rate = np.where(contracting, np.maximum(rate, change / previous), rate)
-            stalled = change > _STALL * scale
-            done = np.where(contracting, (change <= scale) | (
-                (rate > 0.0) & (rate * change <= (1.0 - rate) * scale)), ~stalled)
-            finished = active & done
-            for kept, value in zip(solved, new):  # noqa: B905 - both s long
-                kept[finished] = value[finished]
-            failed |= active & ~contracting & stalled
-            active &= ~done & ~(~contracting & stalled)
-            if not active.any():
-                break
-            z, previous = new, change
-        failed |= active
+                diverging = ~contracting & (change > _STALL * scale)
+                done = np.where(contracting, (change <= scale) | (
+                    (rate > 0.0) & (rate * change <= (1.0 - rate) * scale)), ~diverging)
+                finished = live & done
+                if finished.any():
+                    for kept, value in zip(solved, new):  # noqa: B905 - both s long
+                        kept[rows[finished]] = value[finished]
+                failed.append(rows[live & diverging])
+                live &= ~done & ~diverging
+                remaining = int(np.count_nonzero(live))
+                if remaining == 0:
+                    break
+                z, previous = new, change
+                if remaining <= len(rows) // 2:  # compact: the stopped rows cost nothing more
+                    keep = np.flatnonzero(live)
+                    rows, values, scale, rate = rows[keep], values[keep], scale[keep], rate[keep]
+                    z, previous = [zi[keep] for zi in z], previous[keep]
+                    step = step if np.ndim(step) == 0 else cast('Array', step)[keep]
+                    field = f.rows(rows)
+                    live = np.ones(len(rows), dtype=bool)
+        failed.append(rows[live])
         stages = tuple([y + zi for zi in solved])
         final = tuple([f(stage) for stage in stages])
         result = y + _combine_rows(weights, final, steps)
-        for row in np.flatnonzero(failed):
+        for row in np.concatenate(failed):
             one = self.step(f.body(int(row)), y[row],
                             float(h if np.ndim(h) == 0 else np.asarray(h)[row]))
             result[row] = one.y

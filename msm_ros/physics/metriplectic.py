@@ -34,6 +34,11 @@ Vector = NDArray[np.float64]
 
 
 def _dot(a: Vector, b: Vector) -> Vector:
+    """a·b over the last axis, kept as an axis of 1; a batch (B, 3) by columns (the same
+    sum, in the same order, without a reduction over a short axis)."""
+    if a.ndim == 2 and b.ndim == 2 and a.shape[0] > 64:
+        columns: Vector = (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2])[:, None]
+        return columns
     dot: Vector = (a * b).sum(axis=-1, keepdims=True)
     return dot
 
@@ -78,6 +83,11 @@ class HeldTorqueField:
 
     def jacobian(self, momentum: Vector) -> Vector:
         return self.inertia.euler_jacobian(momentum)
+
+    def rows(self, indices: NDArray[np.intp]) -> HeldTorqueField:
+        """The field of the bodies ``indices`` of a batch (τ of shape (B, 3))."""
+        return HeldTorqueField(self.inertia.rows(indices),
+                               np.asarray(self.torque, dtype=float)[indices])
 
     def body(self, index: int) -> HeldTorqueField:
         """Body ``index``'s field of a batch (σ of :meth:`InertiaTensor.principal`, τ of

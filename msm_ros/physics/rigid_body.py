@@ -180,6 +180,14 @@ class InertiaTensor:
         """B for a batch of tensors (:meth:`principal`), None for one body."""
         return None if self.diagonal_inverse is None else self.diagonal_inverse.shape[0]
 
+    def rows(self, indices: NDArray[np.intp]) -> InertiaTensor:
+        """The tensors of the bodies ``indices`` of a batch (no new validation)."""
+        if self.diagonal_inverse is None:
+            raise ValueError('rows() needs a batch of tensors (InertiaTensor.principal)')
+        return InertiaTensor(self.matrix[indices], self.inverse[indices],
+                             self.principal_moments[indices], self.principal_axes[indices],
+                             self.diagonal_inverse[indices])
+
     def body(self, index: int) -> InertiaTensor:
         """One body's tensor of a batch (itself for one body)."""
         if self.diagonal_inverse is None:
@@ -312,12 +320,21 @@ class InertiaTensor:
         values = np.asarray(values, dtype=float)
         return {axis.name: float(values[axis.index]) for axis in self.paper_axes}
 
-    def axis_angles(self, momentum: ArrayLike) -> Vector:
-        """Angle (rad, in [0, π/2]) between the line of L and each principal axis."""
+    def axis_angles(self, momentum: ArrayLike, axis: ArrayLike | None = None) -> Vector:
+        """Angle (rad, in [0, π/2]) between the line of L and each principal axis.
+
+        For a batch, ``axis`` (index into the ascending moments, one per body (B,)) gives
+        only that axis' angle per body, shape (B,).
+        """
         momentum = np.asarray(momentum, dtype=float)
         norm = np.linalg.norm(momentum, axis=-1, keepdims=True)
-        along = (momentum @ self.principal_axes if self.diagonal_inverse is None
-                 else np.einsum('bi,bik->bk', momentum, self.principal_axes))
+        if axis is not None and self.diagonal_inverse is not None:
+            rows = np.arange(momentum.shape[0])
+            columns = self.principal_axes[rows, :, np.asarray(axis)]
+            along = np.einsum('bi,bi->b', momentum, columns)[:, None]
+        else:
+            along = (momentum @ self.principal_axes if self.diagonal_inverse is None
+                     else np.einsum('bi,bik->bk', momentum, self.principal_axes))
         cosines = np.abs(along) / np.where(norm > 0.0, norm, np.inf)
         angles: Vector = np.arccos(np.clip(cosines, 0.0, 1.0))
-        return angles
+        return angles if axis is None or self.diagonal_inverse is None else angles[:, 0]
