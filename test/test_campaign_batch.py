@@ -143,9 +143,9 @@ def test_a_batch_of_one_ends_where_the_scalar_core_path_ends(case):
             else batch['peak_dipole'] == pytest.approx(scalar['peak_dipole'], rel=1e-12))
 
 
-def test_without_latency_hold_or_mounting_a_batch_of_one_is_the_scalar_path_bit_for_bit():
-    for name in ('plain', 'noise', 'bias', 'torque_limit', 'magnetorquer',
-                 'model_inertia_minor_axis'):
+def test_without_the_hold_a_batch_of_one_is_the_scalar_path_bit_for_bit():
+    for name in ('plain', 'noise', 'bias', 'mounting', 'latency', 'torque_limit',
+                 'magnetorquer', 'model_inertia_minor_axis'):
         batch, = run_batch([OPTIONS[name]])
         assert final_momentum(batch).tolist() == final_momentum(scalar_row(OPTIONS[name])
                                                                 ).tolist(), name
