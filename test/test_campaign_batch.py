@@ -171,6 +171,21 @@ def test_a_batch_of_n_is_n_batches_of_one_bit_for_bit():
     assert all(same_row(a, b) for a, b in zip(together, halves[3:] + halves[:3], strict=True))
 
 
+def test_a_large_batch_split_into_small_ones_gives_the_same_bits():
+    """B = 150 takes the column paths of the batch functions (> 64 rows), 10 rows the
+    small-array ones: the same operations in the same order."""
+    rng = np.random.default_rng(8)
+    cases = [Case(gain=float(g), duration=3.0, initial_angular_momentum=tuple(m.tolist()),
+                  inertia=tuple(i.tolist()), gyro_noise_std=1e-3 * (b % 2), seed=b,
+                  torque_limit=2e-3 * (b % 3 == 0))
+             for b, (g, m, i) in enumerate(zip(rng.uniform(-0.5, 0.5, 150),
+                                               rng.normal(size=(150, 3)),
+                                               rng.uniform(1.0, 10.0, (150, 3)), strict=True))]
+    together = run_batch(cases)
+    pieces = [row for start in range(0, 150, 10) for row in run_batch(cases[start:start + 10])]
+    assert all(same_row(a, b) for a, b in zip(together, pieces, strict=True))
+
+
 def test_bodies_of_one_group_with_different_durations_stop_at_their_own_end():
     long, short = Case(gain=0.3, duration=30.0), Case(gain=0.3, duration=12.3)
     rows = run_batch([long, short])

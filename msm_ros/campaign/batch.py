@@ -72,7 +72,7 @@ __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 
 Array = NDArray[np.float64]
 #: Control periods of gyro noise drawn at once per body (the same stream as one draw each).
-NOISE_BLOCK = 256
+NOISE_BLOCK = 64
 
 
 def _fail(field: str, value: object, reason: str) -> ConfigError:
