@@ -37,6 +37,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msm_ros.nodes import runtime
+from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import JointCommandsEncoder, WireError, WrenchDecoder
@@ -62,7 +63,11 @@ class AllocatorNode(Node):
         self._encode = JointCommandsEncoder(p['body_frame_id'], self.stage.joints).encode
         self.commands_pub = self.create_publisher(Float64MultiArray, 'commands', RELIABLE)
         self.joint_commands_pub = self.create_publisher(JointState, 'joint_commands', RELIABLE)
-        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE, raw=True)
+        sub = self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE,
+                                       raw=True)
+        self.authority = Authority(self, p, on_block=self._publish_zero,
+                                   report=self._publish_diagnostics)
+        self._admit = self.authority.guard(sub)  # one wrench source (command_source)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -85,6 +90,17 @@ class AllocatorNode(Node):
     def _configure(self, changed: set[str]) -> None:
         self.stage.configure(self.params.values)
 
+    def _publish(self, stamp: int | None, commands) -> None:
+        """``commands`` (joints order) on both outputs, stamped ``stamp`` (ns; None: now)."""
+        stamp = self.get_clock().now().nanoseconds if stamp is None else stamp
+        commands, joint_commands = self._encode(stamp, commands)
+        self.commands_pub.publish(commands)
+        self.joint_commands_pub.publish(joint_commands)
+
+    def _publish_zero(self, stamp: int | None = None) -> None:
+        """Zero commands: blocked (a second wrench source or an unauthorised one)."""
+        self._publish(stamp, [0.0] * len(self.stage.joints))
+
     def _on_wrench(self, raw: bytes) -> None:
         now = time.monotonic()
         try:
@@ -92,16 +108,17 @@ class AllocatorNode(Node):
         except WireError as err:  # no WrenchStamped: counted, nothing published
             reply = self.stage.malformed(str(err), now=now)
         else:
+            if not self._admit():  # blocked: zero commands, each with its wrench's stamp
+                self._publish_zero(stamp)
+                return
             reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now)
             if reply.commands is not None:
-                commands, joint_commands = self._encode(stamp, reply.commands)
-                self.commands_pub.publish(commands)
-                self.joint_commands_pub.publish(joint_commands)
+                self._publish(stamp, reply.commands)
         if reply.log is not None:
             self.get_logger().warn(reply.log)
 
     def _publish_diagnostics(self) -> None:
-        level, message, values = self.stage.diagnostics(time.monotonic())
+        level, message, values = self.authority.merge(*self.stage.diagnostics(time.monotonic()))
         self.diagnostics_pub.publish(diagnostic_array(
             f'{self.get_name()}: wrench → commands', level, message, values,
             hardware_id=', '.join(self.stage.joints), stamp=self.get_clock().now().to_msg()))

@@ -22,6 +22,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, MagneticField
 
 from msm_ros.nodes import runtime, wire
+from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterRecords, ParameterSet
 from msm_ros.servo.parameters import check_controller, controller_specs
@@ -50,17 +51,19 @@ class ControllerNode(Node):
         self.wrench_pub = self.create_publisher(
             WrenchStamped, 'wrench', wrench_qos,
             event_callbacks=PublisherEventCallbacks(incompatible_qos=incompatible))
-        self.create_subscription(  # raw: the callback gets the serialized Imu as bytes
+        self.authority = Authority(self, p, on_block=self._publish_zero,
+                                   report=self._publish_diagnostics)
+        self._admit = self.authority.guard(self.create_subscription(  # raw: Imu as bytes
             Imu, 'imu', self._on_imu, imu_qos, raw=True,
-            event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible))
+            event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible)))
         self.dipole_pub = self._dipole = None  # the last dipole published, serialized
         if self.pipeline.magnetorquer is not None:  # magnetorquer/dipole out, imu/mag in
             self._encode_dipole = wire.Vector3StampedEncoder(p['body_frame_id']).encode
             self._decode_field = wire.MagneticFieldDecoder().decode
             self.dipole_pub = self.create_publisher(Vector3Stamped, 'magnetorquer/dipole',
                                                     wrench_qos)
-            self.create_subscription(MagneticField, 'imu/mag', self._on_field, imu_qos,
-                                     raw=True)
+            self._admit_field = self.authority.guard(self.create_subscription(
+                MagneticField, 'imu/mag', self._on_field, imu_qos, raw=True))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.records = ParameterRecords(self, p)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
@@ -69,6 +72,8 @@ class ControllerNode(Node):
         self._publish_parameters(set(p.values))
 
     def _on_field(self, raw: bytes) -> None:
+        if not self._admit_field():  # blocked: a second imu/mag source or another one
+            return
         try:
             stamp, frame_id, x, y, z = self._decode_field(raw)
         except wire.WireError as err:
@@ -110,6 +115,9 @@ class ControllerNode(Node):
         except wire.WireError as err:  # no Imu: counted as a rejection, no torque
             stamp, reply = 0, self.pipeline.on_malformed(str(err), now=time.monotonic())
         else:
+            if not self._admit() or self.authority.blocking:  # zero torque for this sample
+                self._publish_zero(stamp)
+                return
             clock = self._clock  # ROS time now, ns: the system clock unless sim time is on
             received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
             reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
@@ -125,6 +133,14 @@ class ControllerNode(Node):
         if reply.log is not None:
             logger = self.get_logger()
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
+
+    def _publish_zero(self, stamp_ns: int | None = None) -> None:
+        """Zero dipole and torque stamped ``stamp_ns`` (None: now) while imu or imu/mag is
+        blocked: an explicit zero, not silence, which a holding actuator would read as the
+        last torque until its own timeout."""
+        stamp_ns = self._clock.now().nanoseconds if stamp_ns is None else stamp_ns
+        self._publish_dipole(stamp_ns, (0.0, 0.0, 0.0))
+        self.wrench_pub.publish(self._encode(stamp_ns, 0.0, 0.0, 0.0))
 
     def _check_watchdog(self) -> None:
         self.records.announce()
@@ -142,8 +158,8 @@ class ControllerNode(Node):
             f'{event.total_count} in total): its messages are dropped')
 
     def _publish_diagnostics(self) -> None:
-        level, message, values = self.pipeline.diagnostics(
-            time.monotonic(), qos_incompatible=self.qos_incompatible)
+        level, message, values = self.authority.merge(*self.pipeline.diagnostics(
+            time.monotonic(), qos_incompatible=self.qos_incompatible))
         self.diagnostics_pub.publish(diagnostic_array(
             f'{self.get_name()}: imu → wrench', level, message, values,
             hardware_id=self.pipeline.guard.frame_id, stamp=self.get_clock().now().to_msg()))

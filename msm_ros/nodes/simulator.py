@@ -24,6 +24,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState, MagneticField
 
 from msm_ros.nodes import runtime, wire
+from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.physics.summary import RunSummary
@@ -65,7 +66,9 @@ class SimulatorNode(Node):
         self.mag_pub = None
         self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
         self._decode, self._take = decoder().decode, body.take_command
-        self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
+        sub = self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
+        self.authority = Authority(self, p, on_block=self._hold_zero)
+        self._admit = self.authority.guard(sub)  # one command source (command_source)
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
             self.mag_pub = self.create_publisher(MagneticField, 'imu/mag', RELIABLE)
@@ -132,8 +135,15 @@ class SimulatorNode(Node):
         """:meth:`SimulatedBody.report`, as logged and written by msm_graph."""
         return self.body.report(summary, self.lockstep)
 
+    def _hold_zero(self) -> None:
+        """Blocked (command_source): realtime holds zero torque; lockstep takes no command,
+        the timeout steps with zero torque (counted as missed; docs/faults-and-security.md)."""
+        self.body.torque = self.body.dipole = (0.0, 0.0, 0.0)
+
     def _on_command(self, raw: bytes) -> None:
         """One command sample (serialized) turned into its torque by the body."""
+        if not self._admit():  # blocked: a second source or an unauthorised one
+            return
         try:
             stamp, frame_id, *values = self._decode(raw)
         except wire.WireError as err:

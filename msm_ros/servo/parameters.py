@@ -22,6 +22,7 @@ from typing import Any
 from msm_ros.errors import ConfigError
 from msm_ros.physics.casimir import FORMS, Casimir, check_bounded, make_casimir
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.authority import parse_source
 from msm_ros.servo.sensor import Mounting
 
 __all__ = ['Spec', 'controller_specs', 'simulator_specs', 'sensor_specs', 'field_specs',
@@ -181,6 +182,14 @@ def _sensor_to_body(what: str) -> Spec:
                 Mounting.from_quaternion, read_only=True)
 
 
+def _command_source(topics: str) -> Spec:
+    """``command_source`` of a node that acts on ``topics`` (:mod:`msm_ros.servo.authority`)."""
+    return Spec('command_source', '', f'The one node whose {topics} is used: /namespace/name, '
+                'or name (any namespace); empty = the first publisher seen. A second '
+                'publisher, or only another one, blocks (zero torque, /diagnostics ERROR '
+                'naming every publishing node) until it is gone', parse_source)
+
+
 def controller_specs() -> list[Spec]:
     """The parameters of ``msm_controller`` (:mod:`msm_ros.servo.pipeline`)."""
     return [
@@ -257,6 +266,7 @@ def controller_specs() -> list[Spec]:
              'instead of the MSM, k in A·m²·s/T, dB/dt from successive imu/mag samples (body '
              'frame), for comparison: it dissipates H; 0 = the MSM', non_negative,
              floating_point_range=(0.0, math.inf)),
+        _command_source('imu (and imu/mag)'),
     ]
 
 
@@ -319,6 +329,7 @@ def simulator_specs() -> list[Spec]:
         *_actuator_set_specs('motors: the simulated motors, which may differ from the '
                              "allocator's (a mounting error). "),
         *field_specs(),
+        _command_source('command (wrench, joint_commands or magnetorquer/dipole)'),
     ]
 
 
@@ -524,4 +535,5 @@ def allocator_specs() -> list[Spec]:
              'counted); empty accepts any', str, read_only=True),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
              floating_point_range=(0.01, 60.0)),
+        _command_source('wrench'),
     ]

@@ -1,0 +1,137 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The rclpy wiring of :mod:`msm_ros.servo.authority`, shared by the simulator, the allocator
+and the controller: one :class:`~msm_ros.servo.authority.CommandAuthority` per guarded
+subscription, the ``command_source`` parameter, the ERROR log and the ``/diagnostics``
+status: folded into the node's own (:meth:`Authority.merge`) or, for the simulator, its own
+``simulator: command authority``.
+
+Per sample (:meth:`Authority.admit`): the subscription's matched-publisher count (under a
+µs), a graph check (``get_publishers_info_by_topic``, ~50 µs) only when it changed or the
+last check was unsettled; also a check every :data:`GRAPH_PERIOD` s on a steady timer and
+at once when ``command_source`` is set. Each change of verdict or reason is logged (ERROR
+when blocking, naming every publishing node), reported on ``/diagnostics`` at once, and
+handed to ``on_block`` when the node turns to blocking, so that it commands zero now.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.subscription import Subscription
+
+from msm_ros.nodes.conversions import diagnostic_array
+from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.servo.authority import CommandAuthority, Verdict, node_name
+from msm_ros.servo.diagnostics import Level
+
+__all__ = ['Authority', 'GRAPH_PERIOD', 'DIAGNOSTICS_PERIOD']
+
+#: s between two periodic graph checks (a swap of publishers that leaves the count alone).
+GRAPH_PERIOD = 0.25
+#: s between two statuses of a node without diagnostics of its own (the simulator).
+DIAGNOSTICS_PERIOD = 1.0
+_DROPPING = (Verdict.BLOCK, Verdict.PENDING)
+
+
+class Authority:
+    """``command_source`` over the subscriptions :meth:`guard` names on ``node``.
+
+    ``on_block`` runs when a guarded topic turns to blocking. ``report`` publishes the
+    node's ``/diagnostics`` status with :meth:`merge` folded in, and runs on every change;
+    without it (the simulator) the status is this helper's own, published every
+    :data:`DIAGNOSTICS_PERIOD` s and on every change.
+    """
+
+    def __init__(self, node: Node, params: ParameterSet, *,
+                 on_block: Callable[[], None] | None = None,
+                 report: Callable[[], None] | None = None) -> None:
+        self._node, self._params, self._on_block = node, params, on_block
+        self._guards: list[tuple[Subscription, CommandAuthority, list[int]]] = []
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if report is None:
+            self._pub = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+            node.create_timer(DIAGNOSTICS_PERIOD, self.publish, clock=steady)
+        self._report_status = report or self.publish
+        node.create_timer(GRAPH_PERIOD, self.check, clock=steady)
+        node.add_post_set_parameters_callback(self._on_set)
+
+    @property
+    def authorities(self) -> list[CommandAuthority]:
+        return [authority for _, authority, _ in self._guards]
+
+    @property
+    def blocking(self) -> bool:
+        """Whether a guarded topic's samples are dropped now (BLOCK or PENDING)."""
+        return any(a.verdict in _DROPPING for _, a, _ in self._guards)
+
+    def guard(self, subscription: Subscription) -> Callable[[], bool]:
+        """Put ``subscription`` under ``command_source``; returns its per-sample check (True
+        = use the sample)."""
+        authority = CommandAuthority(subscription.topic_name, self._params['command_source'])
+        matched = [-1]  # the count at the last check, -1 = check on the next sample
+        self._guards.append((subscription, authority, matched))
+        count, admit = subscription.get_publisher_count, authority.admit
+
+        def check() -> bool:
+            if count() != matched[0]:
+                self._check(subscription, authority, matched)
+            return admit()
+        return check
+
+    def check(self) -> None:
+        """A graph check of every guarded topic."""
+        for guard in self._guards:
+            self._check(*guard)
+
+    def _check(self, subscription: Subscription, authority: CommandAuthority,
+               matched: list[int]) -> None:
+        count = subscription.get_publisher_count()
+        infos = self._node.get_publishers_info_by_topic(subscription.topic_name)
+        before = authority.verdict
+        if authority.observe([node_name(i.node_namespace, i.node_name) for i in infos],
+                             matched=count):
+            self._report(authority, before)
+        matched[0] = count if authority.settled else -1
+
+    def _on_set(self, parameters: Sequence[Parameter]) -> None:
+        if any(p.name == 'command_source' for p in parameters):
+            for subscription, authority, matched in self._guards:
+                before = authority.verdict
+                if authority.configure(self._params['command_source']):
+                    self._report(authority, before)
+                self._check(subscription, authority, matched)
+
+    def _report(self, authority: CommandAuthority, before: Verdict) -> None:
+        logger = self._node.get_logger()
+        if authority.verdict is Verdict.BLOCK:
+            logger.error(authority.reason)
+            if before is not Verdict.BLOCK and self._on_block is not None:
+                self._on_block()
+        else:
+            logger.info(authority.reason)
+        self._report_status()
+
+    def merge(self, level: int, message: str, values: list[tuple[str, str]]
+              ) -> tuple[int, str, list[tuple[str, str]]]:
+        """A node's status with the guarded topics' folded in: the worst level, a blocking
+        reason first, their key/value pairs appended (``publishers``, ``command_source``…;
+        those of a second topic prefixed with its name)."""
+        for index, authority in enumerate(self.authorities):
+            own, reason, more = authority.status(prefix=f'{authority.topic} ' if index else '')
+            if own > Level.OK:
+                message = reason if message == 'ok' else f'{reason}; {message}'
+            level, values = max(level, own), values + more
+        return level, message, values
+
+    def publish(self) -> None:
+        """The helper's own ``/diagnostics`` status (nodes without one of their own)."""
+        if self._guards:
+            self._pub.publish(diagnostic_array(
+                f'{self._node.get_name()}: command authority', *self.merge(Level.OK, 'ok', []),
+                hardware_id=', '.join(a.topic for a in self.authorities),
+                stamp=self._node.get_clock().now().to_msg()))
