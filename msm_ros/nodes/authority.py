@@ -6,12 +6,14 @@ subscription, the ``command_source`` parameter, the ERROR log and the ``/diagnos
 status: folded into the node's own (:meth:`Authority.merge`) or, for the simulator, its own
 ``simulator: command authority``.
 
-Per sample (:meth:`Authority.admit`): the subscription's matched-publisher count (under a
-µs), a graph check (``get_publishers_info_by_topic``, ~50 µs) only when it changed or the
-last check was unsettled; also a check every :data:`GRAPH_PERIOD` s on a steady timer and
-at once when ``command_source`` is set. Each change of verdict or reason is logged (ERROR
-when blocking, naming every publishing node), reported on ``/diagnostics`` at once, and
-handed to ``on_block`` when the node turns to blocking, so that it commands zero now.
+Per sample (the check :meth:`Authority.guard` returns): the subscription's matched-publisher
+count (under a µs), a graph check (``get_publishers_info_by_topic``, ~50 µs) only when it
+changed or the last check was unsettled; also a check every :data:`GRAPH_PERIOD` s on a
+steady timer and at once when ``command_source`` is set. Each change of verdict or reason
+is logged (ERROR when blocking, naming every publishing node), reported on ``/diagnostics``
+at once, and handed to ``on_block`` when the node turns to blocking, so that it commands
+zero now. The end of a block drops what the subscription still holds (and the sample at
+hand): those samples came while it lasted, maybe from the publisher just gone.
 """
 
 from __future__ import annotations
@@ -78,8 +80,9 @@ class Authority:
         count, admit = subscription.get_publisher_count, authority.admit
 
         def check() -> bool:
-            if count() != matched[0]:
-                self._check(subscription, authority, matched)
+            if count() != matched[0] and self._check(subscription, authority, matched):
+                authority.blocked += 1  # taken before the recovery: dropped with the queue
+                return False
             return admit()
         return check
 
@@ -89,24 +92,28 @@ class Authority:
             self._check(*guard)
 
     def _check(self, subscription: Subscription, authority: CommandAuthority,
-               matched: list[int]) -> None:
+               matched: list[int]) -> bool:
+        """One graph check; True when it ends a block (the queue is then dropped)."""
         count = subscription.get_publisher_count()
         infos = self._node.get_publishers_info_by_topic(subscription.topic_name)
         before = authority.verdict
-        if authority.observe([node_name(i.node_namespace, i.node_name) for i in infos],
-                             matched=count):
-            self._report(authority, before)
+        changed = authority.observe(
+            [node_name(i.node_namespace, i.node_name) for i in infos], matched=count)
         matched[0] = count if authority.settled else -1
+        return changed and self._report(subscription, authority, before)
 
     def _on_set(self, parameters: Sequence[Parameter]) -> None:
         if any(p.name == 'command_source' for p in parameters):
             for subscription, authority, matched in self._guards:
                 before = authority.verdict
                 if authority.configure(self._params['command_source']):
-                    self._report(authority, before)
+                    self._report(subscription, authority, before)
                 self._check(subscription, authority, matched)
 
-    def _report(self, authority: CommandAuthority, before: Verdict) -> None:
+    def _report(self, subscription: Subscription, authority: CommandAuthority,
+                before: Verdict) -> bool:
+        """Log and report a change; True when it ends a block: the samples still queued
+        then came while it lasted (maybe from the publisher just gone) and are dropped."""
         logger = self._node.get_logger()
         if authority.verdict is Verdict.BLOCK:
             logger.error(authority.reason)
@@ -114,7 +121,16 @@ class Authority:
                 self._on_block()
         else:
             logger.info(authority.reason)
+        recovered = before in _DROPPING and authority.verdict is Verdict.ACCEPT
+        if recovered:
+            with subscription.handle:
+                for _ in range(subscription.qos_profile.depth):
+                    if subscription.handle.take_message(subscription.msg_type,
+                                                        subscription.raw) is None:
+                        break
+                    authority.blocked += 1
         self._report_status()
+        return recovered
 
     def merge(self, level: int, message: str, values: list[tuple[str, str]]
               ) -> tuple[int, str, list[tuple[str, str]]]:

@@ -35,8 +35,8 @@ second publisher's samples are never used. The windows left:
 
 * a swap between two samples (the authorised publisher gone and another one matched, the
   count unchanged) is seen at the next periodic check (``GRAPH_PERIOD`` of the shell);
-* samples a rogue queued before it left can be taken after the recovery (at most the
-  subscription's depth);
+* the shell drops what the subscription holds when a block ends, so of a rogue that left
+  only samples still in flight in the transport (from another process) can come after;
 * a writer killed without a goodbye stays matched until its DDS lease expires, and blocks
   until then;
 * a participant that uses the authorised node's name is indistinguishable from it (DDS
