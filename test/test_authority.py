@@ -39,6 +39,8 @@ def test_the_first_publisher_seen_is_latched_and_accepted():
     assert authority.observe([CONTROLLER], matched=1)
     assert authority.verdict is Verdict.ACCEPT and authority.latched == CONTROLLER
     assert authority.admit() and authority.accepted == 1 and authority.blocked == 1
+    authority.drop()  # queued while a block lasted: dropped whatever the verdict
+    assert authority.blocked == 2 and authority.accepted == 1
     assert _status(authority)['level'] is Level.OK
 
 

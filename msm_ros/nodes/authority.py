@@ -81,7 +81,7 @@ class Authority:
 
         def check() -> bool:
             if count() != matched[0] and self._check(subscription, authority, matched):
-                authority.blocked += 1  # taken before the recovery: dropped with the queue
+                authority.drop()  # taken before the recovery: dropped with the queue
                 return False
             return admit()
         return check
@@ -128,7 +128,7 @@ class Authority:
                     if subscription.handle.take_message(subscription.msg_type,
                                                         subscription.raw) is None:
                         break
-                    authority.blocked += 1
+                    authority.drop()
         self._report_status()
         return recovered
 

@@ -167,6 +167,10 @@ class CommandAuthority:
         self.blocked += 1
         return False
 
+    def drop(self) -> None:
+        """One sample dropped whatever the verdict (queued while a block lasted)."""
+        self.blocked += 1
+
     def _judge(self) -> bool:
         nodes, hidden = self.publishers, self._hidden
         self.settled = not hidden and not any(_unknown(node) for node in nodes)
