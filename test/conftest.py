@@ -4,17 +4,22 @@
 
 Set at import, before any test imports rclpy, so every node and every child process of
 this run shares the domain and no other run (parallel CI jobs, a developer's graph) can
-cross-talk with it.
+cross-talk with it: the domain is one that no other run on this host holds (an exclusive
+lock on a file per domain, released with the process), since the nodes now refuse a
+second publisher on their command topics (docs/faults-and-security.md) and a run sharing
+the domain would be one.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import gc
 import os
 import random
 import subprocess
 import sys
+import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,7 +29,25 @@ import pytest
 if TYPE_CHECKING:
     from rclpy.context import Context
 
-os.environ['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 101))
+_DOMAIN_LOCKS = []  # held open for the life of the run
+
+
+def _claim_domain() -> int:
+    """A random domain in 1..101 that no other run on this host holds (any if all are)."""
+    domains = random.SystemRandom().sample(range(1, 102), 101)
+    for domain in domains:
+        lock = open(Path(tempfile.gettempdir()) / f'msm_ros_domain_{domain}.lock', 'a')  # noqa: SIM115
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.close()
+            continue
+        _DOMAIN_LOCKS.append(lock)
+        return domain
+    return domains[0]
+
+
+os.environ['ROS_DOMAIN_ID'] = str(_claim_domain())
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
 
