@@ -22,6 +22,7 @@ give DDS time to match a subscription that an event showed exists, as in test_tw
 from __future__ import annotations
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -32,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import executable
+from conftest import REPO, executable
 from msm_ros.apps.analyze import main as analyze_main
 from msm_ros.bag.analysis import command_gaps
 from msm_ros.bag.reader import read_bag
@@ -41,6 +42,11 @@ from msm_ros.servo.parameters import controller_specs, parse_parameters, simulat
 from msm_ros.servo.pipeline import Action, ServoPipeline
 from msm_ros.servo.simulation import SimulatedBody
 
+#: The deployment profile of config/fastdds.xml: a process killed without a goodbye leaves
+#: the graph within ~3 s instead of Fast DDS's 20 s. Until then command authority sees two
+#: publishers (the dead one and its restart) and commands zero: the tests give it to the
+#: processes they kill and restart only after the dead one has left the graph.
+SHORT_LEASE = REPO / 'config' / 'fastdds.xml'
 MOMENTS = np.array([10.0, 5.0, 1.0])
 PERIOD_NS = 100_000_000  # control_period 0.1 s
 MS = 1_000_000
@@ -50,11 +56,14 @@ MS = 1_000_000
 class Process:
     """One executable, its output in ``<folder>/<tag>.log``."""
 
-    def __init__(self, folder: Path, tag: str, name: str, *args: str) -> None:
+    def __init__(self, folder: Path, tag: str, name: str, *args: str,
+                 short_lease: bool = False) -> None:
         self.log = folder / f'{tag}.log'
+        env = {**os.environ, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(SHORT_LEASE)} \
+            if short_lease else None
         with open(self.log, 'w') as out:
             self.proc = subprocess.Popen([executable(name), *args], stdout=out,
-                                         stderr=subprocess.STDOUT)
+                                         stderr=subprocess.STDOUT, env=env)
 
     def text(self) -> str:
         return self.log.read_text()
@@ -107,8 +116,8 @@ def start(tmp_path) -> Iterator[Callable[..., Process]]:
     killed."""
     started: list[Process] = []
 
-    def launch(tag: str, name: str, *args: str) -> Process:
-        started.append(Process(tmp_path, tag, name, *args))
+    def launch(tag: str, name: str, *args: str, short_lease: bool = False) -> Process:
+        started.append(Process(tmp_path, tag, name, *args, short_lease=short_lease))
         return started[-1]
 
     yield launch
@@ -143,16 +152,20 @@ def recorded(bag: Path, topic: str):
         return None
 
 
-def start_recorded_loop(start, params: str, bag: Path, **logger) -> tuple[Process, ...]:
+def start_recorded_loop(start, params: str, bag: Path, *, short_lease: str = '', **logger
+                        ) -> tuple[Process, ...]:
     """Logger, controller and simulator, the logger subscribed to imu and wrench before the
     first step (as netns.lockstep_run does: the controller is held, SIGSTOP, until the
-    logger records /imu; the simulator re-sends its first sample meanwhile)."""
+    logger records /imu; the simulator re-sends its first sample meanwhile). The process
+    named by ``short_lease`` (the one the test kills) runs with :data:`SHORT_LEASE`."""
     log = start('logger', 'msm_logger', *logger_args(bag, **logger))
-    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
+                       short_lease=short_lease == 'controller')
     log.wait_for('recording /wrench')
     time.sleep(0.5)  # the logger's subscription matches the controller's publisher
     controller.signal(signal.SIGSTOP)
-    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params,
+                      short_lease=short_lease == 'simulator')
     try:
         log.wait_for('recording /imu')
         time.sleep(1.0)  # ... and the simulator's
@@ -175,7 +188,7 @@ class Observer:
         self.samples: list[tuple[int, np.ndarray]] = []
         self.wrench_subscription = self.node.create_subscription(  # for its matches only
             WrenchStamped, 'wrench', lambda _msg: None, 10)
-        self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
+        self.imu_subscription = self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
             depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -195,6 +208,15 @@ class Observer:
                        watched: Process | None = None) -> None:
         until(lambda: self.latest() >= stamp_ns, timeout, self.spin,
               f'imu stamped {stamp_ns} ns', watched)
+
+    def wait_until_gone(self, subscription, what: str) -> None:
+        """Until the killed process's publisher has left the graph (its lease expired,
+        :data:`SHORT_LEASE`): a restart before would find command authority blocking."""
+        until(lambda: subscription.get_publisher_count() == 0, 60.0, self.spin,
+              f'the killed {what} gone from the graph')
+        end = time.monotonic() + 0.5  # the other processes see the lease expire too
+        while time.monotonic() < end:
+            self.spin()
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -399,7 +421,8 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
         lockstep_timeout: 0.5""", controller=f"gain: {GAP_CASE['gain']}")
     bag = tmp_path / 'run.mcap'
     logger, controller, simulator = start_recorded_loop(
-        start, params, bag, flush_period=0.2, topics='imu, wrench, /diagnostics')
+        start, params, bag, short_lease='controller', flush_period=0.2,
+        topics='imu, wrench, /diagnostics')
     observer.wait_for_stamp(20 * 10 * PERIOD_NS, watched=simulator)  # 20 s: far from aligned
     killed_ns = time.time_ns()
     controller.kill()
@@ -408,6 +431,7 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
     # two more missed replies, then the restart, with the simulator held meanwhile so the
     # logger (running) matches the new controller before it can answer anything
     observer.wait_for_stamp(round(first_missed * 1e9) + 2 * PERIOD_NS, watched=simulator)
+    observer.wait_until_gone(observer.wrench_subscription, "controller's wrench publisher")
     simulator.signal(signal.SIGSTOP)
     try:
         restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file',
@@ -498,11 +522,13 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
         duration: 10.0
         lockstep_timeout: 30.0""")
     bag = tmp_path / 'run.mcap'
-    logger, ctl, simulator = start_recorded_loop(start, params, bag, flush_period=0.2)
+    logger, ctl, simulator = start_recorded_loop(start, params, bag, short_lease='simulator',
+                                                 flush_period=0.2)
     ctl.wait_for('gyro bias estimated at rest', spin=observer.spin)
     observer.wait_for_stamp(5 * 10 * PERIOD_NS, watched=simulator)
     simulator.kill()
     ctl.wait_for('no imu for 0.5 s', spin=observer.spin)  # the watchdog ends the stream
+    observer.wait_until_gone(observer.imu_subscription, "simulator's imu publisher")
     ctl.signal(signal.SIGSTOP)  # held until the logger has recorded the new simulator's
     try:  # first sample (re-sent until the controller answers)
         again = start('simulator2', 'msm_simulator', '--ros-args', '--params-file', second)
@@ -611,7 +637,8 @@ def test_realtime_controller_killed_leaves_a_free_body_after_wrench_timeout_then
         real_time_factor: 1.0
         duration: 0.0
         wrench_timeout: 0.5""")
-    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
+                       short_lease=True)
     simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
     observer.wait_for_stamp(10 * PERIOD_NS, watched=simulator)
     until(lambda: any(v > 1e-9 for v in relative_steps(*_samples(observer)).values()), 60.0,
@@ -621,6 +648,7 @@ def test_realtime_controller_killed_leaves_a_free_body_after_wrench_timeout_then
     timeout = re.search(r'at t = ([0-9.]+) s: holding zero torque \(1 command timeouts\)', text)
     zeroed_ns = round(float(timeout.group(1)) * 1e9)
     observer.wait_for_stamp(zeroed_ns + 5 * PERIOD_NS, watched=simulator)
+    observer.wait_until_gone(observer.wrench_subscription, "controller's wrench publisher")
     restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file', params)
     text = simulator.wait_for('wrench: command resumed at t = ', spin=observer.spin)
     resumed_ns = round(float(re.search(r'resumed at t = ([0-9.]+) s', text).group(1)) * 1e9)
