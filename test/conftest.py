@@ -84,3 +84,42 @@ def processes() -> Iterator[Callable[..., subprocess.Popen]]:
         if proc.poll() is None:
             proc.kill()
             proc.wait(timeout=10)
+
+
+# -- property-based tests (hypothesis): one reproducible profile, the number of cases run ---
+#: Cases (examples) run per fuzz test in this session, by test id; printed at the end.
+FUZZ_CASES: dict[str, int] = {}
+
+
+def _register_hypothesis_profiles() -> None:
+    """``ci`` (the default): derandomized, so a CI run is reproducible, no deadline (the
+    machine is shared), example counts sized so test_fuzz_*.py take well under a minute;
+    ``thorough`` (HYPOTHESIS_PROFILE=thorough): 10× the examples, random seeds."""
+    try:
+        from hypothesis import HealthCheck, settings
+    except ImportError:  # hypothesis is in the test extra; the other tests do not need it
+        return
+    relaxed = [HealthCheck.too_slow, HealthCheck.data_too_large]
+    settings.register_profile('ci', deadline=None, derandomize=True, max_examples=300,
+                              suppress_health_check=relaxed, print_blob=True)
+    settings.register_profile('thorough', deadline=None, max_examples=1000,
+                              suppress_health_check=relaxed, print_blob=True)
+    settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'ci'))
+
+
+_register_hypothesis_profiles()
+
+
+def count_case(test: str) -> None:
+    """One more case run by the fuzz test ``test`` (called from its body per example)."""
+    FUZZ_CASES[test] = FUZZ_CASES.get(test, 0) + 1
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    """The number of generated cases each fuzz test ran, and their total."""
+    if not FUZZ_CASES:
+        return
+    terminalreporter.section('fuzz cases run (hypothesis)')
+    for name, cases in sorted(FUZZ_CASES.items()):
+        terminalreporter.write_line(f'{cases:7d}  {name}')
+    terminalreporter.write_line(f'{sum(FUZZ_CASES.values()):7d}  in all')

@@ -62,6 +62,8 @@ Array = NDArray[np.float64]
 
 #: Singular values below this fraction of the largest count as zero (rank of A_a).
 RANK_TOLERANCE = 1e-9
+#: |τ|∞ (N·m) above which a request is allocated normalized (A⁺τ must not overflow).
+_HUGE = 1e150
 
 
 def _read_only(array: Array) -> Array:
@@ -277,7 +279,12 @@ class Allocator:
         target = requested
         if rate is not None and solver.rank < 3:
             target = self._workless(requested, solver.basis, rate)
-        local = solver.pseudo_inverse @ target
+        # a finite request so large that A⁺τ could overflow is allocated as τ/|τ|∞ (the
+        # saturation factor then includes 1/|τ|∞): the commands stay finite, within limits
+        peak = float(np.max(np.abs(target)))
+        size = peak if peak > _HUGE else 1.0
+        unit = target / size if size != 1.0 else target
+        local = solver.pseudo_inverse @ unit
         reach = self.actuators.axes[:, solver.columns] @ local
         limits = self.actuators.limits[solver.columns]
         scale = common_scale(local, limits)
@@ -287,8 +294,8 @@ class Allocator:
             commands = np.clip(commands, -self.actuators.limits, self.actuators.limits)
         delivered = reach * scale
         return Allocation(commands, requested, delivered, requested - delivered,
-                          requested - reach, scale, np.abs(commands) / self.actuators.limits,
-                          unavailable, solver.rank)
+                          requested - reach * size, scale / size,
+                          np.abs(commands) / self.actuators.limits, unavailable, solver.rank)
 
     @staticmethod
     def _workless(torque: Array, basis: Array, omega: Array) -> Array:

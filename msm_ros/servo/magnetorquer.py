@@ -327,5 +327,7 @@ class BDot:
         if previous is None or not time > previous[0]:
             return _zero('no field derivative yet')
         rate = (b - previous[1]) / (time - previous[0])
+        if not np.all(np.isfinite(-self.gain * rate)):  # samples too far apart for floats
+            return _zero(f'non-finite dipole of the field derivative {rate.tolist()} T/s')
         dipole, scale = limit_dipole(-self.gain * rate, self.dipole_limit)
         return DipoleCommand(dipole, dipole_torque(dipole, b), scale)

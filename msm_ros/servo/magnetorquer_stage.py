@@ -125,7 +125,8 @@ class MagnetorquerStage:
             command = self.law.held_command(omega, self.field, period=hold[0],
                                             max_step=hold[1])
         fault = None
-        if command.reason is not None and self.bdot is None:
+        if command.reason is not None and (self.bdot is None  # B-dot: its overflow only
+                                           or command.reason.startswith('non-finite')):
             fault = FieldFault.PARALLEL if 'parallel' in command.reason else FieldFault.NON_FINITE
             self.counts[fault] += 1
         m, t = command.dipole.tolist(), command.torque.tolist()

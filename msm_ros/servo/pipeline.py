@@ -27,6 +27,11 @@ Rules, in order:
   sample until it hears an answer; a rejection is worth a log line at most every
   :data:`LOG_PERIOD` s per cause;
 * while ``estimate_bias_at_rest`` collects samples the torque is zero;
+* when the energy-conserving hold's prediction cannot be integrated (a Gauss–Legendre
+  :class:`~msm_ros.errors.IntegrationError`: a gain, rate and hold period so large that the
+  held torque changes the motion within one period far from linearly) the torque is published
+  without the projection (still slew- and norm-limited), counted in :attr:`hold_failures`
+  and reported on ``/diagnostics``; the node never dies of it;
 * with every stage off (identity mounting, zero bias, no filter, no limits, no hold) ω and
   τ stay 3 Python floats (:meth:`MetriplecticLaw.torque_floats`): no numpy per sample.
 
@@ -43,6 +48,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from msm_ros.errors import IntegrationError
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.sampled_data import energy_conserving_torque
@@ -109,10 +115,11 @@ class ServoPipeline:
         self._answer: Torque = _ZERO
         self._answer_dipole: Torque | None = None
         self.magnetorquer: MagnetorquerStage | None = None
-        self._last_log: dict[Rejection | FieldFault, float] = {}
+        self._last_log: dict[Rejection | FieldFault | str, float] = {}
         self._window_start = now
         self._rejected_reported = 0
         self._stale_reported = 0
+        self.hold_failures = 0  # samples whose hold prediction failed (published unprojected)
         self._values: Mapping[str, Any] = {}
         self.configure(values, set(values))
 
@@ -200,7 +207,11 @@ class ServoPipeline:
             omega = self._body_rate(x, y, z, dt)
             period = self._hold_period or dt  # 0: from the stamps
             hold = (period, self._hold_step or period) if self._hold and period > 0 else None
-            dipole, torque, _ = self.magnetorquer.command(omega, now=now, hold=hold)
+            try:
+                dipole, torque, _ = self.magnetorquer.command(omega, now=now, hold=hold)
+            except IntegrationError as err:  # no prediction: the dipole of the sample's ω
+                log = self._hold_failed(err, now)
+                dipole, torque, _ = self.magnetorquer.command(omega, now=now)
             saturated = self.magnetorquer.limited
             self.omega = omega
         else:
@@ -212,9 +223,12 @@ class ServoPipeline:
                 shaped, saturated = limit_norm(shaped, self._limit)
                 period = self._hold_period or dt  # 0: from the stamps
                 if self._hold and period > 0.0:  # last: a projection never raises |τ|
-                    shaped = energy_conserving_torque(
-                        self.inertia.angular_momentum(omega), shaped, self.inertia,
-                        period, self._hold_step or period)
+                    try:
+                        shaped = energy_conserving_torque(
+                            self.inertia.angular_momentum(omega), shaped, self.inertia,
+                            period, self._hold_step or period)
+                    except IntegrationError as err:  # no prediction: τ as limited so far
+                        log = self._hold_failed(err, now)
                 u, v, w = shaped.tolist()
                 torque = u, v, w
             self.omega = omega
@@ -223,6 +237,15 @@ class ServoPipeline:
         latency = math.nan if received_ns is None else (received_ns - stamp_ns) / NS_PER_S
         self.window.add(latency, saturated)
         return Reply(Action.PUBLISH, torque, None, log, dipole)
+
+    def _hold_failed(self, err: IntegrationError, now: float) -> str | None:
+        """Count a hold prediction that failed; a log line at most every LOG_PERIOD s."""
+        self.hold_failures += 1
+        if now - self._last_log.get('hold', -math.inf) <= LOG_PERIOD:
+            return None
+        self._last_log['hold'] = now
+        return (f'energy-conserving hold skipped ({err}): torque published without the '
+                f'projection; {self.hold_failures} so far')
 
     def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
                  now: float) -> str | None:
@@ -307,6 +330,7 @@ class ServoPipeline:
         self._window_start = now
         self._rejected_reported = rejected
         level, message, values = assess(state)
+        values.append(('hold prediction failures', str(self.hold_failures)))
         if self.magnetorquer is not None:
             values += self.magnetorquer.diagnostics()
             stale = self.magnetorquer.counts[FieldFault.STALE]

@@ -172,14 +172,16 @@ class SimulatedBody:
     def take_wrench(self, frame_id: str, torque: Sequence[float]
                     ) -> tuple[Vector3 | None, str]:
         """The body torque τ (N·m) of one ``wrench`` sample, or (None, reason) for one not
-        in the body frame (counted in :attr:`rejected_frames`) or a non-finite one."""
+        in the body frame (counted in :attr:`rejected_frames`) or a non-finite one (counted
+        in :attr:`command_faults` as non_finite)."""
         if frame_id != self.body_frame:
             self.rejected_frames += 1
             return None, (f'frame_id {frame_id!r} is not the body frame {self.body_frame!r} '
                           '(torque must be given in body axes)')
         x, y, z = torque
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-            return None, 'non-finite torque'
+            self.command_faults[CommandFault.NON_FINITE] += 1
+            return None, f'non-finite torque {[x, y, z]} N·m'
         return (x, y, z), ''
 
     def malformed_command(self, reason: str) -> tuple[None, str]:
