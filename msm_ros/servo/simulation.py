@@ -181,7 +181,7 @@ class SimulatedBody:
         x, y, z = torque
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
             self.command_faults[CommandFault.NON_FINITE] += 1
-            return None, f'non-finite torque {[x, y, z]} N·m'
+            return None, 'non-finite torque'
         return (x, y, z), ''
 
     def malformed_command(self, reason: str) -> tuple[None, str]:
