@@ -404,7 +404,8 @@ class _Publisher:
         self.peer.destroy_node()
 
 
-NODE_CASES = settings(max_examples=60)
+#: Cases through DDS: a fifth of the profile's (each case up to 8 messages).
+NODE_CASES = settings(max_examples=max(10, settings.default.max_examples // 5))
 
 
 @pytest_dds
@@ -569,3 +570,9 @@ def test_a_bdot_dipole_that_overflows_is_zero_and_counted() -> None:
     reply = pipeline.on_sample(0, 'body', (0.1, 0.2, 0.3), now=0.0)
     assert reply.dipole == (0.0, 0.0, 0.0) and _finite(reply.torque)
     assert pipeline.magnetorquer.counts[FieldFault.NON_FINITE] == 1
+    # a finite dipole (1e305 A·m²) whose torque m × B overflows: zero too
+    pipeline.on_field(2, 'body', (0.0, 1e292, 0.0), now=0.0)
+    pipeline.on_field(3, 'body', (1e292, 0.0, 0.0), now=0.0)
+    reply = pipeline.on_sample(1, 'body', (0.1, 0.2, 0.3), now=0.0)
+    assert reply.dipole == (0.0, 0.0, 0.0) and _finite(reply.torque)
+    assert pipeline.magnetorquer.counts[FieldFault.NON_FINITE] == 2

@@ -14,6 +14,11 @@ only executes:
 * the per-topic drains (:meth:`Recorder.drainer`: take what is queued on a subscription,
   at most ``limit`` messages per pass, and write it with log_time = the receipt and
   publish_time = the source timestamp), run in order by :meth:`Recorder.drain`;
+* what was lost on the way (:class:`SequenceGaps`: the gaps in the publishers' sequence
+  numbers, per topic; :attr:`Recorder.dropped`): messages a publisher's or the
+  subscription's keep-last history overwrote before the drain took them, under a load the
+  logger cannot follow; reported in :meth:`Recorder.end_report` and by the node on
+  ``/diagnostics``;
 * the first write error stops everything (:meth:`Recorder.stop`), once; what is on disk stays
   readable (:class:`~msm_ros.bag.writer.BagWriter`).
 
@@ -34,8 +39,8 @@ from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
 from msm_ros.bag.writer import BagWriter
 from msm_ros.units import NS_PER_S
 
-__all__ = ['Recorder', 'TopicChannel', 'TakeHandle', 'open_writer', 'is_hidden',
-           'message_type']
+__all__ = ['Recorder', 'TopicChannel', 'TakeHandle', 'SequenceGaps', 'open_writer',
+           'is_hidden', 'message_type']
 
 S = TypeVar('S')
 M = TypeVar('M')
@@ -86,6 +91,40 @@ def message_type(type_name: str) -> Any:
     return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
+class SequenceGaps:
+    """Messages lost between the publishers and the recording, counted from the gaps in
+    their publication sequence numbers (rmw's per-publisher counter: +1 per message
+    published; rclpy's MessageInfo ``publication_sequence_number``).
+
+    rclpy hands no publisher id with a message, so each publisher's stream is followed as the
+    one whose last number is the largest below the new one: exact for one publisher per
+    topic, an estimate for several (it never counts a message that was received). What is
+    lost before the first message received from a publisher is not seen, and a number of 0
+    or None (an rmw that gives none) is ignored.
+    """
+
+    def __init__(self) -> None:
+        self.dropped = 0
+        self._last: list[int] = []  # the latest number of each publisher's stream
+
+    def add(self, sequence: int | None) -> None:
+        """One message received with publication sequence number ``sequence``."""
+        if not sequence:
+            return
+        last = self._last
+        if len(last) == 1 and last[0] < sequence:  # one publisher: the hot path
+            self.dropped += sequence - last[0] - 1
+            last[0] = sequence
+            return
+        below = [i for i, n in enumerate(last) if n < sequence]
+        if not below:  # a publisher not seen yet (or restarted)
+            last.append(sequence)
+            return
+        i = max(below, key=last.__getitem__)
+        self.dropped += sequence - last[i] - 1
+        last[i] = sequence
+
+
 @dataclass(frozen=True)
 class TopicChannel(Generic[M]):
     """A topic being recorded: its message type, channel id and the QoS policies to request
@@ -120,6 +159,8 @@ class Recorder(Generic[S]):
         self.skipped: set[str] = set()
         self.failure: BagWriteError | None = None
         self._drains: list[Callable[[], None]] = []
+        #: the losses of each recorded topic (:class:`SequenceGaps`), by topic name
+        self.gaps: dict[str, SequenceGaps] = {}
 
     def wants(self, topic: str) -> bool:
         """True if ``topic`` is to be subscribed now (wanted, not yet recorded nor skipped)."""
@@ -156,16 +197,20 @@ class Recorder(Generic[S]):
         self._drains.append(drain)
 
     def drainer(self, handle: TakeHandle, message_type: object, *, channel_id: int, limit: int,
-                sim_now: Callable[[], int] | None = None) -> Callable[[], None]:
+                sim_now: Callable[[], int] | None = None, topic: str | None = None
+                ) -> Callable[[], None]:
         """A drain: take and write up to ``limit`` queued messages from ``handle`` (the hot
         path). log_time is ``sim_now()`` (ns of the ROS clock, under ``use_sim_time``) or
         else rmw's received timestamp (the wall clock now if rmw gives none); publish_time
-        is the source timestamp.
+        is the source timestamp. With ``topic`` the messages lost before the take are
+        counted in ``gaps[topic]`` (:class:`SequenceGaps`).
 
         Raises (from the drain):
             BagWriteError: the bag cannot be written.
         """
         write = self.writer.write
+        gaps = None if topic is None else self.gaps.setdefault(topic, SequenceGaps())
+        seen = (lambda _: None) if gaps is None else gaps.add
 
         def drain() -> None:
             with handle:
@@ -174,6 +219,7 @@ class Recorder(Generic[S]):
                     if taken is None:
                         return
                     data, info = taken
+                    seen(info.get('publication_sequence_number'))
                     received = (sim_now() if sim_now is not None
                                 else info['received_timestamp'] or time.time_ns())
                     write(channel_id, data, received, info['source_timestamp'])
@@ -225,15 +271,25 @@ class Recorder(Generic[S]):
         """Messages written so far, all topics."""
         return self.writer.message_count
 
+    @property
+    def dropped(self) -> int:
+        """Messages lost before the drains took them so far, all topics (:class:`SequenceGaps`)."""
+        return sum(gaps.dropped for gaps in self.gaps.values())
+
     def start_report(self) -> str:
         """``recording to <first file> (<topics>|all topics)``."""
         return (f'recording to {self.writer.paths[0]} ('
                 + (', '.join(sorted(self.wanted)) or 'all topics') + ')')
 
     def end_report(self) -> str:
-        """``wrote <n> messages to <files>``."""
-        return (f'wrote {self.message_count} messages to '
-                + ', '.join(map(str, self.writer.paths)))
+        """``wrote <n> messages to <files>``, and when messages were lost
+        ``; dropped <d> before recording (<topic> <d>, ...)``."""
+        text = f'wrote {self.message_count} messages to ' + ', '.join(map(str, self.writer.paths))
+        if self.dropped:
+            text += f'; dropped {self.dropped} before recording (' + ', '.join(
+                f'{topic} {gaps.dropped}' for topic, gaps in sorted(self.gaps.items())
+                if gaps.dropped) + ')'
+        return text
 
     @staticmethod
     def failure_report(err: BagWriteError) -> str:

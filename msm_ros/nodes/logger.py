@@ -13,6 +13,12 @@ Topic choice, QoS, the times written and what a write error stops are
 :class:`msm_ros.bag.recorder.Recorder`'s, files and splitting
 :class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM end the spin
 (:mod:`msm_ros.nodes.runtime`) and the file is finalized with every message taken.
+
+Messages lost before the take (a keep-last history overwritten under a load the logger
+cannot follow) are counted per topic from the publishers' sequence numbers
+(:class:`msm_ros.bag.recorder.SequenceGaps`) and reported in the end report and every
+:data:`DIAGNOSTICS_PERIOD` s on ``/diagnostics`` (``mcap_logger: recording``: messages
+written and dropped, WARN while messages are being dropped).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import sys
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -31,10 +38,14 @@ from msm_ros.bag.errors import BagWriteError, TopicSkippedError
 from msm_ros.bag.qos import qos_offer
 from msm_ros.bag.recorder import Recorder, open_writer
 from msm_ros.nodes import runtime
+from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.parameters import logger_specs
 
-__all__ = ['LoggerNode', 'main', 'qos_offer']
+__all__ = ['LoggerNode', 'main', 'qos_offer', 'DIAGNOSTICS_PERIOD']
+
+#: Wall seconds between two ``/diagnostics`` reports of the logger.
+DIAGNOSTICS_PERIOD = 1.0
 
 
 def _undispatched(_message: object) -> None:
@@ -63,7 +74,10 @@ class LoggerNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(p['discovery_period'], self.discover, clock=steady)
         self._drain_timer = self.create_timer(p['drain_period'], self.drain, clock=steady)
-        self._timers = [self._timer, self._drain_timer]
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._reported_drops = 0
+        self._timers = [self._timer, self._drain_timer, self.create_timer(
+            DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=steady)]
         if p['flush_period'] > 0:
             self._timers.append(self.create_timer(p['flush_period'], self.flush,
                                                   clock=steady))
@@ -96,7 +110,7 @@ class LoggerNode(Node):
                                                         _undispatched, qos, raw=True)
         self.recorder.record(topic, subscription, self.recorder.drainer(
             subscription.handle, subscription.msg_type, channel_id=channel.channel_id,
-            limit=qos.depth, sim_now=self._sim_now))
+            limit=qos.depth, sim_now=self._sim_now, topic=topic))
         self.get_logger().info(channel.report())
 
     def drain(self) -> None:
@@ -124,6 +138,23 @@ class LoggerNode(Node):
         for subscription in subscriptions:
             self._reader.destroy_subscription(subscription)
         self.failed.set_result(err)
+
+    def publish_diagnostics(self) -> None:
+        """``/diagnostics``: messages written and dropped (in all and per topic); WARN when
+        messages were dropped since the last report."""
+        recorder = self.recorder
+        dropped = recorder.dropped
+        new = dropped - self._reported_drops
+        self._reported_drops = dropped
+        message = (f'{new} messages dropped before recording (the logger does not keep up)'
+                   if new else 'ok')
+        values = [('messages written', str(recorder.message_count)),
+                  ('messages dropped', str(dropped)),
+                  *((f'dropped {topic}', str(gaps.dropped))
+                    for topic, gaps in sorted(recorder.gaps.items()))]
+        self.diagnostics_pub.publish(diagnostic_array(
+            f'{self.get_name()}: recording', 1 if new else 0, message, values,
+            hardware_id=str(recorder.writer.paths[0]), stamp=self.get_clock().now().to_msg()))
 
     def hears(self, *topics: str) -> bool:
         """True once each topic is subscribed and matched with a publisher."""

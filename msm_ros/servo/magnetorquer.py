@@ -327,7 +327,9 @@ class BDot:
         if previous is None or not time > previous[0]:
             return _zero('no field derivative yet')
         rate = (b - previous[1]) / (time - previous[0])
-        if not np.all(np.isfinite(-self.gain * rate)):  # samples too far apart for floats
-            return _zero(f'non-finite dipole of the field derivative {rate.tolist()} T/s')
         dipole, scale = limit_dipole(-self.gain * rate, self.dipole_limit)
-        return DipoleCommand(dipole, dipole_torque(dipole, b), scale)
+        torque = dipole_torque(dipole, b)
+        if not (np.all(np.isfinite(dipole)) and np.all(np.isfinite(torque))):  # overflow
+            return _zero(f'non-finite dipole or torque of the field derivative '
+                         f'{rate.tolist()} T/s')
+        return DipoleCommand(dipole, torque, scale)

@@ -82,8 +82,15 @@ class Spec:
 
 
 # -- validators: each returns the parsed value or raises ValueError naming it ---------------
+def _number(value: float) -> float:
+    """``value`` as a float; a bool is refused (Python takes True for 1, a parameter must not)."""
+    if isinstance(value, bool):
+        raise ValueError(f'must be a number, got {value}')
+    return float(value)
+
+
 def finite(value: float) -> float:
-    value = float(value)
+    value = _number(value)
     if not math.isfinite(value):
         raise ValueError(f'must be finite, got {value}')
     return value
@@ -105,7 +112,7 @@ def non_negative(value: float) -> float:
 
 def limit(value: float) -> float:
     """A limit: ≥ 0, NaN rejected; 0 or inf switches it off."""
-    value = float(value)
+    value = _number(value)
     if math.isnan(value) or value < 0.0:
         raise ValueError(f'must be >= 0 (0 or inf = off), got {value}')
     return value

@@ -1,0 +1,295 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""Benchmark (and the runs of test/test_load.py): the graph under load.
+
+``flood``: the lockstep run of the paper's case (msm_simulator + msm_controller, separate
+processes, ``--steps`` steps of 0.1 s) without and with a third process flooding ``wrench``
+at ``--flood-rate`` msgs/s with stamps no sample carries (stale replies). Figures: the
+simulator's peak RSS (the kernel's ru_maxrss of the exited process) in both runs and their
+ratio, the stale replies it counted and dropped, the flood's achieved rate, and whether the
+final state (the summary report without the timing counters) is bit-identical.
+
+``overload``: msm_logger recording ``/imu`` offered ``--publishers`` tight loops of
+pre-serialized Imu (each its own process) for ``--seconds`` s, about twice what it sustains
+(benchmarks/logger_throughput.py): messages sent, recorded, dropped as the logger reports
+them (gaps in the publishers' sequence numbers), the file's damage (none expected).
+
+    python benchmarks/load.py [--steps 3000] [--flood-rate 10000] [--publishers 2]
+                              [--seconds 3] [--only flood|overload]
+
+Prints one ``RESULT {json}`` line (rows in run_all.py). Nothing here asserts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+BIN = Path(sys.executable).parent
+#: Report entries that count timing, not physics (as test/netns.py's TIMING).
+TIMING = frozenset({'stale_replies'})
+#: The stamp of every flood wrench: -1 s, which no sample of a run carries.
+FLOOD_STAMP_NS = -1_000_000_000
+
+
+def _stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
+    if proc.poll() is None:
+        proc.send_signal(sig)
+    try:
+        return proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.wait()
+
+
+# -- the flood ---------------------------------------------------------------------------
+def flood_child(rate: float, out: Path, topic: str = 'wrench') -> None:
+    """Child process: publish WrenchStamped bytes (frame body, stamp FLOOD_STAMP_NS, reliable,
+    as the simulator subscribes) at ``rate`` msgs/s, paced every ms, until SIGTERM; then
+    write ``{"sent", "seconds"}`` to ``out``."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+
+    from msm_ros.nodes.simulator import RELIABLE
+    from msm_ros.nodes.wire import WrenchEncoder
+
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    rclpy.init()
+    node = rclpy.create_node('wrench_flood')
+    pub = node.create_publisher(WrenchStamped, topic, RELIABLE)
+    data = WrenchEncoder('body').encode(FLOOD_STAMP_NS, 1.0, -1.0, 0.5)
+    sent, start = 0, time.perf_counter()
+    while not stop:
+        due = int((time.perf_counter() - start) * rate) + 1
+        while sent < due:
+            pub.publish(data)
+            sent += 1
+        time.sleep(0.001)
+    seconds = time.perf_counter() - start
+    out.write_text(json.dumps({'sent': sent, 'seconds': seconds}))
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def _params(path: Path, steps: int) -> Path:
+    """The paper's case (gain 0.1 s, L(0) = (1, 0.1, 0.1) N·m·s), lockstep, ``steps`` steps."""
+    path.write_text(f"""/**:
+  ros__parameters:
+    inertia: [10.0, 5.0, 1.0]
+/simulator:
+  ros__parameters:
+    initial_angular_momentum: [1.0, 0.1, 0.1]
+    mode: lockstep
+    dt: 0.1
+    control_period: 0.1
+    duration: {steps * 0.1}
+    lockstep_timeout: 30.0
+/msm_controller:
+  ros__parameters:
+    gain: 0.1
+""")
+    return path
+
+
+def wait_rusage(proc: subprocess.Popen, timeout: float) -> tuple[int, int]:
+    """Wait for ``proc`` to exit: (its exit code, its peak RSS in KiB, ru_maxrss)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return proc.returncode, usage.ru_maxrss
+        time.sleep(0.02)
+    proc.kill()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    raise TimeoutError(f'{proc.args[0]} did not finish within {timeout} s')
+
+
+def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
+                 timeout: float = 900.0) -> dict:
+    """One lockstep run of the paper's case, flooded on ``wrench`` at ``flood_rate`` msgs/s
+    (0: none): the simulator's summary report, peak RSS (KiB), wall s and the flood's
+    figures."""
+    folder.mkdir(parents=True, exist_ok=True)
+    params = str(_params(folder / 'params.yaml', steps))
+    procs: list[subprocess.Popen] = []
+
+    def start(argv: list[str], log: str) -> subprocess.Popen:
+        with open(folder / log, 'w') as out:
+            proc = subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT)
+        procs.append(proc)
+        return proc
+
+    try:
+        controller = start([str(BIN / 'msm_controller'), '--ros-args', '--params-file', params],
+                           'controller.log')
+        flood = None
+        if flood_rate:
+            flood = start([sys.executable, __file__, '--flood-child', str(folder / 'flood.json'),
+                           '--flood-rate', str(flood_rate)], 'flood.log')
+            time.sleep(1.0)  # the flood runs before the simulator's first sample
+        begin = time.monotonic()
+        simulator = start([str(BIN / 'msm_simulator'), '--ros-args', '--params-file', params],
+                          'simulator.log')
+        code, peak_kib = wait_rusage(simulator, timeout)
+        wall = time.monotonic() - begin
+        log = (folder / 'simulator.log').read_text()
+        if code != 0:
+            raise RuntimeError(f'msm_simulator exited with {code}:\n{log[-2000:]}')
+        sent = None
+        if flood is not None:
+            _stop(flood, signal.SIGTERM)
+            sent = json.loads((folder / 'flood.json').read_text())
+        _stop(controller)
+    finally:
+        for proc in procs:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    report = json.loads(log.split('summary: ', 1)[1].splitlines()[0])
+    return {'report': report, 'peak_rss_kib': peak_kib, 'wall_s': wall, 'flood': sent}
+
+
+def state(report: dict) -> dict:
+    """The report without the :data:`TIMING` counters: what a deterministic run fixes."""
+    return {k: v for k, v in report.items() if k not in TIMING}
+
+
+def flood_figures(steps: int, flood_rate: float) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        quiet = lockstep_run(Path(tmp) / 'quiet', steps=steps)
+        flooded = lockstep_run(Path(tmp) / 'flood', steps=steps, flood_rate=flood_rate)
+    sent = flooded['flood']
+    return {
+        'steps': steps, 'flood_rate_requested': flood_rate,
+        'flood_sent': sent['sent'], 'flood_rate': sent['sent'] / sent['seconds'],
+        'stale_replies': flooded['report']['stale_replies'],
+        'missed_replies': flooded['report']['missed_replies'],
+        'identical_state': state(quiet['report']) == state(flooded['report']),
+        'peak_rss_mib': flooded['peak_rss_kib'] / 1024,
+        'quiet_peak_rss_mib': quiet['peak_rss_kib'] / 1024,
+        'rss_ratio': flooded['peak_rss_kib'] / quiet['peak_rss_kib'],
+        'wall_s': flooded['wall_s'], 'quiet_wall_s': quiet['wall_s'],
+        'wall_ratio': flooded['wall_s'] / quiet['wall_s']}
+
+
+# -- the logger overload ---------------------------------------------------------------------
+def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') -> None:
+    """Child process: once the logger is matched, publish pre-serialized Imu on ``topic`` in
+    a tight loop for ``seconds`` s, stamp = (``index`` s, n ns) for message n; write
+    ``{"sent", "seconds"}`` to ``out``."""
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
+
+    rclpy.init()
+    node = rclpy.create_node(f'overload_{index}')
+    pub = node.create_publisher(Imu, topic, QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    msg = Imu()
+    msg.header.frame_id = 'body'
+    data = bytearray(serialize_message(msg))
+    data[4:8] = index.to_bytes(4, 'little')
+    while pub.get_subscription_count() == 0:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    sent, start = 0, time.perf_counter()
+    end = start + seconds
+    while sent % 256 or time.perf_counter() < end:
+        data[8:12] = sent.to_bytes(4, 'little')
+        pub.publish(bytes(data))
+        sent += 1
+    elapsed = time.perf_counter() - start
+    time.sleep(2.0)  # reliable: the logger takes what is still on its way
+    out.write_text(json.dumps({'sent': sent, 'seconds': elapsed}))
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def overload(publishers: int, seconds: float, folder: Path) -> dict:
+    """msm_logger on /imu against ``publishers`` tight-loop publisher processes: sent,
+    recorded, dropped (the logger's end report), the bag's damage and message count."""
+    from msm_ros.bag.reader import read_bag
+
+    bag = folder / 'overload.mcap'
+    log_path = folder / 'logger.log'
+    with open(log_path, 'w') as out:
+        logger = subprocess.Popen([str(BIN / 'msm_logger'), '--ros-args', '-p',
+                                   f'output:={bag}', '-p', 'topics:=[/imu]'],
+                                  stdout=out, stderr=subprocess.STDOUT)
+    children = []
+    try:
+        time.sleep(1.0)
+        for index in range(publishers):
+            children.append(subprocess.Popen(
+                [sys.executable, __file__, '--overload-child', str(index),
+                 str(folder / f'publisher{index}.json'), '--seconds', str(seconds)]))
+        for child in children:
+            child.wait(timeout=120 + seconds)
+        time.sleep(0.5)  # the logger's last drain
+        _stop(logger)
+    finally:
+        for proc in [logger, *children]:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    published = [json.loads((folder / f'publisher{i}.json').read_text())
+                 for i in range(publishers)]
+    log = log_path.read_text()
+    found = re.search(r'dropped (\d+) before recording', log)
+    recording = read_bag(bag)
+    recorded = int(recording.topics['/imu'].log_time_ns.size) if '/imu' in recording.topics \
+        else 0
+    sent = sum(p['sent'] for p in published)
+    return {'publishers': publishers, 'sent': sent,
+            'offered_rate': sum(p['sent'] / p['seconds'] for p in published),
+            'recorded': recorded, 'dropped_reported': int(found.group(1)) if found else 0,
+            'damage': [str(d) for d in recording.damage], 'end_report': _end_report(log)}
+
+
+def _end_report(log: str) -> str:
+    lines = [line for line in log.splitlines() if 'wrote ' in line and ' messages to ' in line]
+    return lines[-1] if lines else ''
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--steps', type=int, default=3000)
+    parser.add_argument('--flood-rate', type=float, default=10_000.0)
+    parser.add_argument('--publishers', type=int, default=2)
+    parser.add_argument('--seconds', type=float, default=3.0)
+    parser.add_argument('--only', choices=('flood', 'overload'))
+    parser.add_argument('--flood-child', type=Path, help=argparse.SUPPRESS)
+    parser.add_argument('--overload-child', nargs=2, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.flood_child:
+        return flood_child(args.flood_rate, args.flood_child)
+    if args.overload_child:
+        index, out = args.overload_child
+        return overload_child(int(index), args.seconds, Path(out))
+    sys.path.insert(0, str(HERE))
+    from harness import emit, isolate_dds
+    isolate_dds()
+    figures = {}
+    if args.only in (None, 'flood'):
+        figures['flood'] = flood_figures(args.steps, args.flood_rate)
+    if args.only in (None, 'overload'):
+        with tempfile.TemporaryDirectory() as tmp:
+            figures['overload'] = overload(args.publishers, args.seconds, Path(tmp))
+    emit('load', **figures)
+
+
+if __name__ == '__main__':
+    main()
