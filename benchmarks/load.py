@@ -55,7 +55,8 @@ def _stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.
 def flood_child(rate: float, out: Path, topic: str = 'wrench') -> None:
     """Child process: publish WrenchStamped bytes (frame body, stamp FLOOD_STAMP_NS, reliable,
     as the simulator subscribes) at ``rate`` msgs/s, paced every ms, until SIGTERM; then
-    write ``{"sent", "seconds"}`` to ``out``."""
+    write ``{"sent", "seconds"}`` to ``out``. ``out`` + ``.matched`` appears once a
+    subscriber (the simulator) is matched."""
     import rclpy
     from geometry_msgs.msg import WrenchStamped
 
@@ -68,8 +69,10 @@ def flood_child(rate: float, out: Path, topic: str = 'wrench') -> None:
     node = rclpy.create_node('wrench_flood')
     pub = node.create_publisher(WrenchStamped, topic, RELIABLE)
     data = WrenchEncoder('body').encode(FLOOD_STAMP_NS, 1.0, -1.0, 0.5)
-    sent, start = 0, time.perf_counter()
+    sent, start, matched = 0, time.perf_counter(), out.with_suffix('.matched')
     while not stop:
+        if not sent % 1000 and pub.get_subscription_count() and not matched.exists():
+            matched.touch()
         due = int((time.perf_counter() - start) * rate) + 1
         while sent < due:
             pub.publish(data)
@@ -81,8 +84,9 @@ def flood_child(rate: float, out: Path, topic: str = 'wrench') -> None:
     rclpy.try_shutdown()
 
 
-def _params(path: Path, steps: int) -> Path:
-    """The paper's case (gain 0.1 s, L(0) = (1, 0.1, 0.1) N·m·s), lockstep, ``steps`` steps."""
+def _params(path: Path, steps: int, lockstep_timeout: float) -> Path:
+    """The paper's case (gain 0.1 s, L(0) = (1, 0.1, 0.1) N·m·s), lockstep, ``steps`` steps
+    (a missing reply steps with zero torque after ``lockstep_timeout`` s)."""
     path.write_text(f"""/**:
   ros__parameters:
     inertia: [10.0, 5.0, 1.0]
@@ -93,7 +97,7 @@ def _params(path: Path, steps: int) -> Path:
     dt: 0.1
     control_period: 0.1
     duration: {steps * 0.1}
-    lockstep_timeout: 30.0
+    lockstep_timeout: {lockstep_timeout}
 /msm_controller:
   ros__parameters:
     gain: 0.1
@@ -117,12 +121,12 @@ def wait_rusage(proc: subprocess.Popen, timeout: float) -> tuple[int, int]:
 
 
 def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
-                 timeout: float = 900.0) -> dict:
+                 lockstep_timeout: float = 1.0, timeout: float = 900.0) -> dict:
     """One lockstep run of the paper's case, flooded on ``wrench`` at ``flood_rate`` msgs/s
     (0: none): the simulator's summary report, peak RSS (KiB), wall s and the flood's
     figures."""
     folder.mkdir(parents=True, exist_ok=True)
-    params = str(_params(folder / 'params.yaml', steps))
+    params = str(_params(folder / 'params.yaml', steps, lockstep_timeout))
     procs: list[subprocess.Popen] = []
 
     def start(argv: list[str], log: str) -> subprocess.Popen:
@@ -138,10 +142,15 @@ def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
         if flood_rate:
             flood = start([sys.executable, __file__, '--flood-child', str(folder / 'flood.json'),
                            '--flood-rate', str(flood_rate)], 'flood.log')
-            time.sleep(1.0)  # the flood runs before the simulator's first sample
+            controller.send_signal(signal.SIGSTOP)  # held until the flood reaches the simulator
         begin = time.monotonic()
         simulator = start([str(BIN / 'msm_simulator'), '--ros-args', '--params-file', params],
                           'simulator.log')
+        if flood is not None:  # the simulator re-sends its first sample meanwhile
+            try:
+                _wait_for(folder / 'flood.matched', flood, 120.0)
+            finally:
+                controller.send_signal(signal.SIGCONT)
         code, peak_kib = wait_rusage(simulator, timeout)
         wall = time.monotonic() - begin
         log = (folder / 'simulator.log').read_text()
@@ -159,6 +168,14 @@ def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
                 proc.wait()
     report = json.loads(log.split('summary: ', 1)[1].splitlines()[0])
     return {'report': report, 'peak_rss_kib': peak_kib, 'wall_s': wall, 'flood': sent}
+
+
+def _wait_for(path: Path, proc: subprocess.Popen, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while not path.exists():
+        if proc.poll() is not None or time.monotonic() > deadline:
+            raise RuntimeError(f'{path} did not appear (the flood never matched a subscriber)')
+        time.sleep(0.05)
 
 
 def state(report: dict) -> dict:

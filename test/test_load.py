@@ -1,0 +1,128 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The graph under load (real processes, benchmarks/load.py runs them): a ``wrench`` flood at
+a lockstep simulator, and msm_logger offered about twice what it sustains.
+
+No timing is asserted: memory as a ratio to the same run without the flood, counts exactly.
+The simulator's ``wrench`` subscription is reliable, keep last 10 (nodes/simulator.py
+``RELIABLE``): that depth bounds what a flood can queue in it, so the flood costs no memory;
+it also means a flood faster than the simulator takes messages evicts the awaited reply from
+that history now and then (counted as a missed reply, the step taken with zero torque after
+``lockstep_timeout``): the run is bit-identical only while no reply is missed.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from msm_ros.bag.recorder import SequenceGaps
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'benchmarks'))
+import load  # noqa: E402  (benchmarks/load.py)
+
+STEPS = 2000
+#: The simulator's peak RSS under the flood, at most this times that of the quiet run.
+RSS_RATIO = 1.5
+
+
+@pytest.fixture(scope='module')
+def quiet(tmp_path_factory) -> dict:
+    """The paper's case, lockstep, STEPS steps, no flood."""
+    run = load.lockstep_run(tmp_path_factory.mktemp('quiet'), steps=STEPS)
+    assert run['report']['missed_replies'] == 0 and run['report']['steps'] == STEPS
+    return run
+
+
+def _flooded(quiet: dict, folder: Path, rate: float) -> dict:
+    run = load.lockstep_run(folder, steps=STEPS, flood_rate=rate)
+    report, sent = run['report'], run['flood']['sent']
+    print(f'flood {rate:g}/s: sent {sent}, stale {report["stale_replies"]}, missed '
+          f'{report["missed_replies"]}, peak RSS {run["peak_rss_kib"] / 1024:.1f} MiB '
+          f'(quiet {quiet["peak_rss_kib"] / 1024:.1f} MiB), wall {run["wall_s"]:.1f} s '
+          f'(quiet {quiet["wall_s"]:.1f} s)')
+    assert report['steps'] == STEPS  # the run completes
+    assert 0 < report['stale_replies'] <= sent  # taken and dropped, or lost in the history
+    assert report['rejected_frames'] == report['malformed_wrenches'] == 0
+    assert run['peak_rss_kib'] <= RSS_RATIO * quiet['peak_rss_kib']  # bounded by the depth
+    return run
+
+
+@pytest.mark.dds
+def test_a_wrench_flood_the_simulator_keeps_up_with_is_dropped_and_the_run_bit_identical(
+        quiet, tmp_path) -> None:
+    """1 kHz of wrenches stamped -1 s: every one a stale reply (counted, dropped), the run
+    bit-identical to the quiet one."""
+    run = _flooded(quiet, tmp_path, 1_000.0)
+    assert run['report']['missed_replies'] == 0
+    assert load.state(run['report']) == load.state(quiet['report'])
+
+
+@pytest.mark.dds
+def test_a_10khz_wrench_flood_is_dropped_and_bounded_and_only_counted_misses_change_the_run(
+        quiet, tmp_path) -> None:
+    """10 kHz: more than the simulator takes on a loaded machine. Memory stays bounded and
+    the stale replies counted; the final state is the quiet run's unless replies were
+    missed, and every one of those is counted."""
+    run = _flooded(quiet, tmp_path, 10_000.0)
+    if run['report']['missed_replies'] == 0:
+        assert load.state(run['report']) == load.state(quiet['report'])
+    else:
+        assert load.state(run['report']) != load.state(quiet['report'])
+
+
+# -- the logger ---------------------------------------------------------------------------
+@pytest.mark.dds
+def test_an_overloaded_logger_reports_every_message_it_dropped_and_writes_no_damage(
+        tmp_path) -> None:
+    """Two tight-loop publishers (about twice the ~30k msgs/s msm_logger sustains): the
+    file reads without damage and recorded + reported dropped = sent, exactly (each
+    publisher's messages are numbered by rmw; the logger counts the gaps)."""
+    result = load.overload(2, 3.0, tmp_path)
+    print(f'logger overload: {result}')
+    assert result['damage'] == []
+    assert result['recorded'] + result['dropped_reported'] == result['sent']
+    assert result['recorded'] > 0
+
+
+def test_sequence_gaps_count_what_is_missing_per_publisher() -> None:
+    gaps = SequenceGaps()
+    for n in (1, 2, 5, 6, 10):  # one publisher: 3, 4, 7, 8, 9 lost
+        gaps.add(n)
+    assert gaps.dropped == 5
+    two = SequenceGaps()
+    for n in (100, 1, 101, 2, 104, 3, 4, 6):  # two interleaved publishers: 102, 103 and 5
+        two.add(n)
+    assert two.dropped == 3
+    none = SequenceGaps()
+    for n in (None, 0, None):  # an rmw that numbers nothing: nothing counted
+        none.add(n)
+    assert none.dropped == 0
+
+
+@pytest.mark.dds
+def test_the_logger_reports_its_drops_on_diagnostics(context, tmp_path) -> None:
+    from rclpy.parameter import Parameter
+
+    from msm_ros.nodes.logger import LoggerNode
+    node = LoggerNode(context=context, parameter_overrides=[
+        Parameter('output', value=str(tmp_path / 'd.mcap'))])
+    published = []
+    node.diagnostics_pub.publish = published.append
+    try:
+        node.publish_diagnostics()
+        gaps = node.recorder.gaps.setdefault('/imu', SequenceGaps())
+        for n in (1, 4):
+            gaps.add(n)
+        node.publish_diagnostics()
+        node.publish_diagnostics()
+    finally:
+        node.destroy_node()
+    levels = [status.level for array in published for status in array.status]
+    assert levels == [b'\x00', b'\x01', b'\x00']  # WARN in the period of the drops only
+    values = {kv.key: kv.value for kv in published[1].status[0].values}
+    assert values['messages dropped'] == '2' and values['dropped /imu'] == '2'
+    assert '2 messages dropped' in published[1].status[0].message
+    assert 'dropped 2 before recording (/imu 2)' in node.recorder.end_report()
