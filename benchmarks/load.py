@@ -39,6 +39,8 @@ BIN = Path(sys.executable).parent
 TIMING = frozenset({'stale_replies'})
 #: The stamp of every flood wrench: -1 s, which no sample of a run carries.
 FLOOD_STAMP_NS = -1_000_000_000
+#: Paced messages each overload publisher sends after its burst.
+TAIL_MARKERS = 20
 
 
 def _stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
@@ -203,9 +205,9 @@ def flood_figures(steps: int, flood_rate: float) -> dict:
 
 # -- the logger overload ---------------------------------------------------------------------
 def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') -> None:
-    """Child process: once the logger is matched, publish pre-serialized Imu on ``topic`` in
-    a tight loop for ``seconds`` s, stamp = (``index`` s, n ns) for message n; write
-    ``{"sent", "seconds"}`` to ``out``."""
+    """Child process: once the logger is matched, publish pre-serialized Imu on ``topic``:
+    one marker, a tight loop for ``seconds`` s, then :data:`TAIL_MARKERS` paced ones; stamp =
+    (``index`` s, n ns) for message n; write ``{"sent", "burst", "seconds"}`` to ``out``."""
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
@@ -219,18 +221,34 @@ def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') ->
     msg.header.frame_id = 'body'
     data = bytearray(serialize_message(msg))
     data[4:8] = index.to_bytes(4, 'little')
-    while pub.get_subscription_count() == 0:
-        time.sleep(0.05)
-    time.sleep(0.5)
-    sent, start = 0, time.perf_counter()
-    end = start + seconds
-    while sent % 256 or time.perf_counter() < end:
+    sent = 0
+
+    def send() -> None:
+        nonlocal sent
         data[8:12] = sent.to_bytes(4, 'little')
         pub.publish(bytes(data))
         sent += 1
+
+    while pub.get_subscription_count() == 0:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    # Paced markers before and after the burst: the logger sees the first and the last
+    # sequence numbers, so a loss at either end of the burst is a gap it can count.
+    send()
+    time.sleep(0.5)
+    start = time.perf_counter()
+    end = start + seconds
+    while time.perf_counter() < end:
+        for _ in range(256):
+            send()
     elapsed = time.perf_counter() - start
+    burst = sent - 1
+    time.sleep(1.0)
+    for _ in range(TAIL_MARKERS):
+        send()
+        time.sleep(0.01)
     time.sleep(2.0)  # reliable: the logger takes what is still on its way
-    out.write_text(json.dumps({'sent': sent, 'seconds': elapsed}))
+    out.write_text(json.dumps({'sent': sent, 'burst': burst, 'seconds': elapsed}))
     node.destroy_node()
     rclpy.try_shutdown()
 
@@ -271,7 +289,7 @@ def overload(publishers: int, seconds: float, folder: Path) -> dict:
         else 0
     sent = sum(p['sent'] for p in published)
     return {'publishers': publishers, 'sent': sent,
-            'offered_rate': sum(p['sent'] / p['seconds'] for p in published),
+            'offered_rate': sum(p['burst'] / p['seconds'] for p in published),
             'recorded': recorded, 'dropped_reported': int(found.group(1)) if found else 0,
             'damage': [str(d) for d in recording.damage], 'end_report': _end_report(log)}
 

@@ -279,6 +279,29 @@ ROWS = [
     *[row(f'  peak RSS reading {name} Imu', 'scaling', 'MiB',
           _scaled_at('bag_length', 'messages', count, 'peak_rss_mib'))
       for count, name in _LENGTHS.items()],
+    row('wrench flood at 10 kHz on a lockstep simulator: its peak RSS (baseline: no flood)',
+        'load', 'MiB', lambda r: r['flood']['peak_rss_mib'],
+        lambda r: r['flood']['quiet_peak_rss_mib'], lambda r: r['flood']['rss_ratio'],
+        '≤ 1.5 × no flood', lambda x: x <= 1.5),
+    row('  flood wrenches sent / counted stale by the simulator', 'load', 'msgs',
+        lambda r: r['flood']['stale_replies'], lambda r: r['flood']['flood_sent'],
+        lambda r: r['flood']['stale_replies'] / r['flood']['flood_sent']),
+    row('  replies missed under the flood (each a zero-torque step; 0 = bit-identical run)',
+        'load', 'steps', lambda r: r['flood']['missed_replies'], None, None, '0',
+        lambda x: x == 0),
+    row('  wall time of the flooded run (baseline: no flood)', 'load', 's',
+        lambda r: r['flood']['wall_s'], lambda r: r['flood']['quiet_wall_s'],
+        lambda r: r['flood']['wall_ratio']),
+    row('msm_logger offered 2 tight-loop Imu publishers: offered rate', 'load', 'msg/s',
+        lambda r: r['overload']['offered_rate']),
+    row('  recorded / sent', 'load', 'msgs', lambda r: r['overload']['recorded'],
+        lambda r: r['overload']['sent'],
+        lambda r: r['overload']['recorded'] / r['overload']['sent']),
+    row('  sent − recorded − dropped reported (the drop report\'s error)', 'load', 'msgs',
+        lambda r: r['overload']['sent'] - r['overload']['recorded']
+        - r['overload']['dropped_reported'], None, None, '0', lambda x: x == 0),
+    row('  damaged file parts', 'load', 'parts', lambda r: len(r['overload']['damage']),
+        None, None, '0', lambda x: x == 0),
     *[row(f'msm_logger, {n} Imu topic(s), 10,000 msgs/s in all: lost', 'scaling', 'msgs',
           _scaled_at('logged_topics', 'topics', n, 'lost'), None, None, '0',
           lambda x: x == 0) for n in _TOPICS],
@@ -300,10 +323,12 @@ SUITE = {
     'decode_speed': ('decode_speed.py', (), 1),
     'scaling': ('scaling.py', (), 1),
     'actuation': ('actuation.py', (), 1),
+    'load': ('load.py', (), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5'),
-         'actuation': ('--steps', '1000', '--trials', '2')}
+         'actuation': ('--steps', '1000', '--trials', '2'),
+         'load': ('--steps', '1000', '--seconds', '2')}
 
 
 def _fmt(x: float | None) -> str:

@@ -111,7 +111,7 @@ def test_every_decoder_returns_a_decoded_message_or_a_wire_error_on_any_bytes(ra
     count_case('decoders on arbitrary bytes')
     for decoder in DECODERS:
         try:
-            stamp, frame, *values = decoder().decode(raw)
+            stamp, frame, *_ = decoder().decode(raw)
         except wire.WireError as err:
             assert str(err)  # a reason
             continue

@@ -151,7 +151,7 @@ def test_every_controller_parameter_set_to_anything_keeps_a_valid_servo(context)
         limit = values['torque_limit']
         if 0.0 < limit < math.inf:
             assert math.sqrt(sum(t * t for t in reply.torque)) <= limit * (1.0 + 1e-9)
-        for name, value in values.items():  # what the node runs with is what it reports
+        for name in values:  # what the node runs with is what it reports
             assert node.params.raw[name] == node.get_parameter(name).value or \
                 _same(node.params.raw[name], node.get_parameter(name).value), name
 

@@ -21,7 +21,7 @@ import pytest
 from msm_ros.bag.recorder import SequenceGaps
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'benchmarks'))
-import load  # noqa: E402  (benchmarks/load.py)
+import load  # benchmarks/load.py
 
 STEPS = 2000
 #: The simulator's peak RSS under the flood, at most this times that of the quiet run.
