@@ -164,12 +164,21 @@ def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
             sent = json.loads((folder / 'flood.json').read_text())
         _stop(controller)
     finally:
-        for proc in procs:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-    report = json.loads(log.split('summary: ', 1)[1].splitlines()[0])
-    return {'report': report, 'peak_rss_kib': peak_kib, 'wall_s': wall, 'flood': sent}
+        _kill(procs)
+    return {'report': summary_report(log), 'peak_rss_kib': peak_kib, 'wall_s': wall,
+            'flood': sent}
+
+
+def summary_report(log: str) -> dict:
+    """The JSON report of the simulator's ``summary:`` log line."""
+    return json.loads(log.split('summary: ', 1)[1].splitlines()[0])
+
+
+def _kill(procs: list[subprocess.Popen]) -> None:
+    """Kill those of ``procs`` still running (after a failure)."""
+    for proc in (p for p in procs if p.poll() is None):
+        proc.kill()
+        proc.wait()
 
 
 def _wait_for(path: Path, proc: subprocess.Popen, timeout: float) -> None:
@@ -276,10 +285,7 @@ def overload(publishers: int, seconds: float, folder: Path) -> dict:
         time.sleep(0.5)  # the logger's last drain
         _stop(logger)
     finally:
-        for proc in [logger, *children]:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
+        _kill([logger, *children])
     published = [json.loads((folder / f'publisher{i}.json').read_text())
                  for i in range(publishers)]
     log = log_path.read_text()
