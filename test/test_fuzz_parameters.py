@@ -32,6 +32,7 @@ from msm_ros.servo.parameters import (
     logger_specs,
     simulator_specs,
 )
+from msm_ros.servo.pipeline import Action
 
 pytestmark = pytest.mark.dds
 
@@ -145,9 +146,11 @@ def test_every_controller_parameter_set_to_anything_keeps_a_valid_servo(context)
     def valid() -> None:
         pipeline, values = node.pipeline, node.params.values
         stamp[0] += 100_000_000
-        reply = pipeline.on_sample(stamp[0], values['imu_frame_id'], (0.3, -0.2, 0.5),
-                                   now=stamp[0] / 1e9)
-        assert reply.torque is not None and all(map(math.isfinite, reply.torque))
+        scale = min(1.0, 0.9 * values['max_angular_rate'] / 0.5)  # a plausible sample
+        reply = pipeline.on_sample(stamp[0], values['imu_frame_id'],
+                                   (0.3 * scale, -0.2 * scale, 0.5 * scale), now=stamp[0] / 1e9)
+        assert reply.action is Action.PUBLISH, reply
+        assert all(map(math.isfinite, reply.torque))
         limit = values['torque_limit']
         if 0.0 < limit < math.inf:
             assert math.sqrt(sum(t * t for t in reply.torque)) <= limit * (1.0 + 1e-9)
