@@ -1,0 +1,205 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The reference runner: each case through the scalar core the nodes run, one body at a time.
+
+:func:`run_scalar` builds, per :class:`~msm_ros.campaign.schema.Case`, the ``simulator``'s
+body (:class:`~msm_ros.servo.simulation.SimulatedBody`) and the ``msm_controller``'s
+pipeline (:class:`~msm_ros.servo.pipeline.ServoPipeline`) from node parameters parsed by
+:func:`~msm_ros.servo.parameters.parse_parameters` (so the nodes' validators apply), and
+closes the loop as lockstep does (:mod:`msm_ros.servo.lockstep`): at each control period
+the sample of the current state (after the ``imu/mag`` field sample, for the
+magnetorquer) goes to the pipeline, and the command it answers is held over the next
+period (eq. MPdotL with the zero-order hold of eq. tau.servo.L). The last sample, at
+``duration``, is answered but not applied, as in the graph. It is faithful, not fast:
+the baseline of the batch engine's fidelity and of its benchmark.
+
+Case field → node parameter (:data:`PARAMETERS`; the rest keep the nodes' defaults):
+
+- ``gain`` → controller ``gain`` (constant Casimir, 2kC' in s);
+- ``control_period`` → simulator ``control_period`` and controller ``hold_period``;
+  ``dt`` → simulator ``dt`` and controller ``hold_step`` (as ``msm_paper`` sets them);
+- ``duration``, ``initial_angular_momentum``, ``gyro_noise_std``, ``gyro_bias``,
+  ``latency``, ``seed`` → the simulator's parameters of the same name;
+- ``inertia`` → simulator ``inertia``; ``model_inertia`` → controller ``inertia``
+  (None: the true one);
+- ``mounting_error`` (rotation vector, rad) → simulator ``sensor_to_body`` (its
+  quaternion); the controller keeps the identity: it does not know the error;
+- ``torque_limit``, ``dipole_limit``, ``energy_conserving_hold`` → the controller's;
+- ``actuation`` → simulator ``actuation`` (wrench | magnetorquer) and controller
+  ``actuation`` (torque | magnetorquer).
+
+The gyro bias is the sensor's; the controller subtracts none (its ``gyro_bias`` stays 0).
+``latency`` is the simulator's delay line (rounded to whole control periods); the
+simulator allows it in realtime mode only, so a case with latency builds the body as for
+realtime and keeps the lockstep pairing: while the delayed sample is in flight the latest
+command stays held (zero before the first one), as the realtime simulator holds it.
+The pipeline's clock ``now`` is the sim time (s).
+
+Results (:data:`~msm_ros.campaign.schema.RESULT_FIELDS`): the target axis is the one the
+gain selects on the true body; the angle to it is sampled at every control period,
+t = 0 and the end included, and ``time_to_aligned`` is
+:func:`~msm_ros.physics.convergence.settling_time` of it at
+:data:`~msm_ros.campaign.schema.ALIGNED_DEG`; ``relative_energy_drift``,
+``final_alignment_deg`` and final L are the simulator's end-of-run summary
+(:func:`~msm_ros.physics.summary.summarize`); ``peak_torque`` is the largest |τ| applied to
+the body (N·m, Euclidean norm), ``peak_dipole`` the largest |m| commanded (A·m², Euclidean
+norm; NaN for wrench); ``predicted_decay_rate`` is
+:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` of the true body at
+|L| = √(2H₀·I_target).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.physics.convergence import alignment_angles, settling_time
+from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.servo.parameters import (
+    check_controller,
+    controller_specs,
+    parse_parameters,
+    simulator_specs,
+)
+from msm_ros.servo.pipeline import Action, ServoPipeline
+from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.units import NS_PER_S
+
+__all__ = ['PARAMETERS', 'simulator_overrides', 'controller_overrides', 'node_values',
+           'run_case', 'run_scalar']
+
+#: Case field → the (node, parameter) pairs it sets ('simulator' or 'controller').
+PARAMETERS: dict[str, tuple[tuple[str, str], ...]] = {
+    'gain': (('controller', 'gain'),),
+    'control_period': (('simulator', 'control_period'), ('controller', 'hold_period')),
+    'duration': (('simulator', 'duration'),),
+    'dt': (('simulator', 'dt'), ('controller', 'hold_step')),
+    'inertia': (('simulator', 'inertia'),),
+    'model_inertia': (('controller', 'inertia'),),
+    'initial_angular_momentum': (('simulator', 'initial_angular_momentum'),),
+    'gyro_noise_std': (('simulator', 'gyro_noise_std'),),
+    'gyro_bias': (('simulator', 'gyro_bias'),),
+    'mounting_error': (('simulator', 'sensor_to_body'),),
+    'latency': (('simulator', 'latency'),),
+    'torque_limit': (('controller', 'torque_limit'),),
+    'dipole_limit': (('controller', 'dipole_limit'),),
+    'actuation': (('simulator', 'actuation'), ('controller', 'actuation')),
+    'energy_conserving_hold': (('controller', 'energy_conserving_hold'),),
+    'seed': (('simulator', 'seed'),),
+}
+_CONTROLLER_ACTUATION = {'wrench': 'torque', 'magnetorquer': 'magnetorquer'}
+_FRAME = 'body'  # body_frame_id and imu_frame_id of both nodes (their defaults)
+
+
+def _mounting_quaternion(rotation_vector: Sequence[float]) -> list[float]:
+    """sensor_to_body (x, y, z, w) of a rotation vector (rad); exactly the identity for 0."""
+    if not any(rotation_vector):
+        return [0.0, 0.0, 0.0, 1.0]
+    quaternion: list[float] = Rotation.from_rotvec(np.asarray(rotation_vector, dtype=float)
+                                                   ).as_quat().tolist()
+    return quaternion
+
+
+def simulator_overrides(case: Case) -> dict[str, Any]:
+    """The ``simulator`` parameters (raw, as in a params file) of ``case``."""
+    return {'inertia': list(case.inertia),
+            'initial_angular_momentum': list(case.initial_angular_momentum),
+            'control_period': case.control_period, 'dt': case.dt, 'duration': case.duration,
+            'gyro_noise_std': case.gyro_noise_std, 'gyro_bias': list(case.gyro_bias),
+            'sensor_to_body': _mounting_quaternion(case.mounting_error),
+            'latency': case.latency, 'actuation': case.actuation, 'seed': case.seed}
+
+
+def controller_overrides(case: Case) -> dict[str, Any]:
+    """The ``msm_controller`` parameters (raw, as in a params file) of ``case``."""
+    model = case.inertia if case.model_inertia is None else case.model_inertia
+    return {'inertia': list(model), 'gain': case.gain,
+            'hold_period': case.control_period, 'hold_step': case.dt,
+            'torque_limit': case.torque_limit, 'dipole_limit': case.dipole_limit,
+            'energy_conserving_hold': case.energy_conserving_hold,
+            'actuation': _CONTROLLER_ACTUATION.get(case.actuation, case.actuation)}
+
+
+def node_values(case: Case) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The parsed (simulator, controller) parameters of ``case``, through the nodes' specs.
+
+    Raises:
+        ConfigError: a value a node refuses; the message names the node parameter.
+    """
+    return (parse_parameters(simulator_specs(), simulator_overrides(case)),
+            parse_parameters(controller_specs(), controller_overrides(case),
+                             check=check_controller))
+
+
+def run_case(case: Case) -> dict[str, float]:
+    """One closed-loop run of ``case`` (module docstring): its :data:`RESULT_FIELDS`."""
+    simulator, controller = node_values(case)
+    body = SimulatedBody(simulator, lockstep=not simulator['latency'])
+    servo = ServoPipeline.from_parameters(controller, now=0.0)
+    magnetorquer = body.actuation == 'magnetorquer'
+    momenta = [body.plant.momentum]
+    peak_torque = 0.0
+    peak_dipole = 0.0 if magnetorquer else math.nan
+    while True:
+        now = body.sim_ns / NS_PER_S
+        field = body.measure_field()  # before imu, as the simulator publishes them
+        if field is not None:
+            servo.on_field(body.sim_ns, _FRAME, field, now=now)
+        sample = body.measure()
+        if sample is None:  # in the delay line: the latest command stays held
+            torque = body.held_torque()
+        else:
+            reply = servo.on_sample(sample.stamp_ns, _FRAME, sample.omega, now=now)
+            if reply.action is not Action.PUBLISH:
+                raise RuntimeError(f'the controller answered {reply.action.value} to the '
+                                   f'sample at t = {now} s ({reply.rejection}): {case}')
+            command = reply.dipole if magnetorquer else reply.torque
+            taken, reason = body.take_command(_FRAME, command)
+            if taken is None:
+                raise RuntimeError(f'the simulator refused the command at t = {now} s '
+                                   f'({reason}): {case}')
+            torque = taken
+        if body.done:  # the last sample is answered, the body no longer steps
+            break
+        body.step(torque)
+        momenta.append(body.plant.momentum)
+        peak_torque = max(peak_torque, math.hypot(*torque))
+        if magnetorquer:
+            peak_dipole = max(peak_dipole, math.hypot(*body.dipole))
+    return _results(case, body, np.array(momenta), peak_torque, peak_dipole)
+
+
+def _results(case: Case, body: SimulatedBody, momenta: np.ndarray, peak_torque: float,
+             peak_dipole: float) -> dict[str, float]:
+    summary = body.summary(case.gain)
+    law = MetriplecticLaw(body.plant.inertia, case.gain)
+    target = law.target
+    time_to_aligned: float | None = None
+    rate: float | None = None
+    if target is not None:
+        times = np.arange(len(momenta)) * (body.period_ns / NS_PER_S)
+        angles = np.degrees(alignment_angles(momenta, body.plant.inertia, target.index))
+        time_to_aligned = settling_time(times, angles, ALIGNED_DEG)
+        norm = law.target_momentum_norm(summary.initial_energy)
+        rate = None if norm is None else law.decay_rate(norm)
+    alignment = math.nan if summary.alignment_deg is None else summary.alignment_deg
+    l1, l2, l3 = summary.angular_momentum
+    row = {'final_L1': l1, 'final_L2': l2, 'final_L3': l3,
+           'final_alignment_deg': alignment,
+           'aligned': float(alignment <= ALIGNED_DEG),
+           'time_to_aligned': math.nan if time_to_aligned is None else time_to_aligned,
+           'relative_energy_drift': summary.relative_energy_drift,
+           'peak_torque': peak_torque, 'peak_dipole': peak_dipole,
+           'predicted_decay_rate': math.nan if rate is None else rate,
+           'steps': float(body.steps)}
+    return {name: float(row[name]) for name in RESULT_FIELDS}
+
+
+def run_scalar(cases: Sequence[Case]) -> list[dict[str, float]]:
+    """:func:`run_case` of each case, in order (same fields as the batch engine's)."""
+    return [run_case(case) for case in cases]
