@@ -157,8 +157,10 @@ def run_case(case: Case) -> dict[str, float]:
             reply = servo.on_sample(sample.stamp_ns, _FRAME, sample.omega, now=now)
             if reply.action is not Action.PUBLISH:
                 raise RuntimeError(f'the controller answered {reply.action.value} to the '
-                                   f'sample at t = {now} s ({reply.rejection}): {case}')
+                                   f'sample at t = {now} s ({reply.cause}): {case}')
             command = reply.dipole if magnetorquer else reply.torque
+            if command is None:
+                raise RuntimeError(f'no command for the sample at t = {now} s: {case}')
             taken, reason = body.take_command(_FRAME, command)
             if taken is None:
                 raise RuntimeError(f'the simulator refused the command at t = {now} s '
