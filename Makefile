@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 $(STAMP): setup.py setup.cfg package.xml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade 'pip>=23' 'setuptools>=64,<80' wheel
-	$(BIN)/python -m pip install --quiet -e '.[ros,test,paper]'
+	$(BIN)/python -m pip install --quiet -e '.[ros,test,paper,campaign]'
 	@touch $@
 
 venv: $(STAMP)

@@ -26,6 +26,8 @@ setup(
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],
+        # msm_sweep on a Dask cluster (--scheduler, --dask-local); the local pool needs none
+        'campaign': ['dask[distributed]'],
         # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros',
                  'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5'],
@@ -47,6 +49,7 @@ setup(
             'msm_logger = msm_ros.nodes.logger:main',
             'msm_analyze = msm_ros.apps.analyze:main',
             'msm_allocator = msm_ros.nodes.allocator:main',
+            'msm_sweep = msm_ros.apps.sweep:main',
         ],
     },
 )
