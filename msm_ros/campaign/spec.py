@@ -194,8 +194,8 @@ def _typed(key: str, value: Any, where: str) -> Any:
         if value in ACTUATIONS:
             return value
         raise ConfigError(f'{where}: must be one of {", ".join(ACTUATIONS)}, got {value!r}')
-    raise ConfigError(f'{where}: must be {"a number" if kind == "number" else "an " + kind}'
-                      f', got {value!r} ({type(value).__name__})')
+    wanted = {'number': 'a number', 'bool': 'true or false', 'integer': 'an integer'}[kind]
+    raise ConfigError(f'{where}: must be {wanted}, got {value!r} ({type(value).__name__})')
 
 
 def _range(key: str, value: Mapping[str, Any], where: str) -> list[Any]:
