@@ -23,7 +23,6 @@ import time
 from pathlib import Path
 
 from harness import REPO, emit
-
 from msm_ros.campaign.runner import Backend, resolve_engine, run_campaign
 from msm_ros.campaign.spec import expand, load_spec
 
