@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from msm_ros.campaign.plots import linear_time_to_aligned
 from msm_ros.campaign.scalar import (
     controller_overrides,
     node_values,
@@ -93,3 +94,14 @@ def test_a_sweep_row_through_msm_graph_in_lockstep_ends_on_the_same_momentum(tmp
     assert final.tolist() == graph['angular_momentum']
     assert row['relative_energy_drift'] == pytest.approx(graph['relative_energy_drift'],
                                                          rel=1e-9, abs=1e-15)
+
+
+@pytest.mark.parametrize(('gain', 'initial'), [
+    (0.5, (1.0, 0.0875, 0.0)), (0.5, (1.0, 0.0, 0.0875)),
+    (-0.5, (0.0875, 0.0, 1.0)), (-0.5, (0.0, 0.0875, 1.0))])
+def test_near_the_axis_the_time_to_1deg_is_the_linear_models_settling_time(gain, initial):
+    """5° off the target axis, along either other axis: ln(|δ₀|/(a_min θ₁²))/r."""
+    case = Case(gain=gain, duration=300.0, control_period=0.05, initial_angular_momentum=initial)
+    row = run_case(case)
+    predicted = linear_time_to_aligned(case, row['predicted_decay_rate'])
+    assert row['time_to_aligned'] == pytest.approx(predicted, rel=0.05)

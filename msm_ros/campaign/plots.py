@@ -4,12 +4,10 @@
 
 - ``time_to_aligned.png`` (axes ``gain`` and ``control_period``): the median time to 1°
   (:data:`~.schema.ALIGNED_DEG`) over the converged runs of each cell as a heat map (grey:
-  none converged), with the linear prediction as contours: t_lin = (2/r)·ln(θ₀/1°), r the
-  Casimir deficit's linear decay rate (``predicted_decay_rate``, law.decay_rate: the angle
-  decays at r/2) and θ₀ the initial angle of L to the target axis (median of the cell). It
-  is the continuous-time model, blind to the control period: where the map departs from
-  the contours, sampling matters. With a ``gyro_noise_std`` axis only its lowest level is
-  mapped.
+  none converged), with the settling time the linear model predicts as contours (median of
+  the cell, :func:`linear_time_to_aligned`). It is the continuous-time model, blind to the
+  control period: where the map departs from the contours, sampling matters. With a
+  ``gyro_noise_std`` axis only its lowest level is mapped.
 - ``convergence_vs_noise.png`` (axis ``gyro_noise_std``): the fraction of runs aligned at
   the end against the noise level, one line per gain when ``gain`` is an axis.
 - ``energy_drift.png``: the median |H_end − H₀|/H₀ over (gain, control period), or
@@ -29,7 +27,7 @@ import numpy as np
 
 from msm_ros.campaign.schema import ALIGNED_DEG, Case
 from msm_ros.campaign.spec import Campaign, field_value
-from msm_ros.physics.convergence import alignment_angles
+from msm_ros.physics.convergence import alignment_angles, casimir_deficit
 from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -48,11 +46,28 @@ def initial_angle_deg(case: Case) -> float:
                                              inertia, target.index)))
 
 
-def linear_time_to_aligned(rate: float, initial_deg: float) -> float:
-    """t_lin = (2/r)·ln(θ₀/1°), s: the angle decays at r/2 in the linear model."""
-    if not (rate > 0.0 and initial_deg > ALIGNED_DEG):
-        return 0.0 if rate > 0.0 else math.nan
-    return 2.0 / rate * math.log(initial_deg / ALIGNED_DEG)
+def linear_time_to_aligned(case: Case, rate: float) -> float:
+    """The settling time (s) the linear model predicts for ``case`` at decay rate r (1/s).
+
+    Near the target axis k the Casimir deficit δ = 1 − |L|²/(2H·I_k)
+    (:func:`~msm_ros.physics.convergence.casimir_deficit`) is Σ_j a_j θ_j² with
+    a_j = |I_k − I_j|/I_j and θ_j the angle components; the Euler part keeps δ on the
+    polhode ellipse, whose largest angle is θ_max = √(δ/a_min), and the servo makes δ decay
+    as e^(−rt) (:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`). So the
+    angle stays below θ₁ = 1° from t_lin = ln(|δ₀| / (a_min θ₁²)) / r (0 when it already
+    does; NaN without a target or with r ≤ 0).
+    """
+    inertia = InertiaTensor.from_values(case.inertia)
+    target = MetriplecticLaw(inertia, case.gain).target
+    if target is None or not rate > 0.0:
+        return math.nan
+    moments = inertia.principal_moments
+    others = np.delete(moments, target.index)
+    a_min = float(np.min(np.abs(moments[target.index] - others) / others))
+    deficit = abs(float(casimir_deficit(np.array(case.initial_angular_momentum), inertia,
+                                        target.index)))
+    ratio = deficit / (a_min * math.radians(ALIGNED_DEG) ** 2)
+    return math.log(ratio) / rate if ratio > 1.0 else 0.0
 
 
 def _median(values: Sequence[float]) -> float:
@@ -98,9 +113,8 @@ def _time_map(rows: Rows, campaign: Campaign, folder: Path, plt: Any) -> Path:
         rows = [(c, r) for c, r in rows if c.gyro_noise_std == lowest]
     measured = _cells(rows, gains, periods, lambda cell: _median(
         [r['time_to_aligned'] for _, r in cell if r['aligned'] == 1.0]))
-    predicted = _cells(rows, gains, periods, lambda cell: linear_time_to_aligned(
-        _median([r['predicted_decay_rate'] for _, r in cell]),
-        _median([initial_angle_deg(c) for c, _ in cell])))
+    predicted = _cells(rows, gains, periods, lambda cell: _median(
+        [linear_time_to_aligned(c, r['predicted_decay_rate']) for c, r in cell]))
     fig, ax = plt.subplots(figsize=(7, 5))
     _heat(ax, measured, gains, periods, f'median time to {ALIGNED_DEG:g}° [s]')
     finite = predicted[np.isfinite(predicted)]
@@ -113,7 +127,8 @@ def _time_map(rows: Rows, campaign: Campaign, folder: Path, plt: Any) -> Path:
         for i in range(len(gains)):
             if math.isfinite(measured[j, i]):
                 ax.text(i, j, f'{measured[j, i]:.0f}', ha='center', va='center', fontsize=7)
-    ax.set_title(f'time to {ALIGNED_DEG:g}°; contours: linear prediction (2/r)·ln(θ₀/1°)')
+    ax.set_title(f'median time to {ALIGNED_DEG:g}°; contours: the linear model\'s settling '
+                 'time')
     return _save(fig, folder / 'time_to_aligned.png', plt)
 
 
@@ -143,11 +158,11 @@ def _map_or_line(rows: Rows, campaign: Campaign, folder: Path, plt: Any, name: s
         grid = _cells(rows, axes['gain'], axes['control_period'], value)
         _heat(ax, grid, axes['gain'], axes['control_period'], label, log=log)
     else:
-        key = next((k for k in ('gain', 'control_period') if k in axes), None)
-        key = key or next(iter(axes), None)
-        if key is None:
+        keys = [k for k in ('gain', 'control_period') if k in axes] + list(axes)
+        if not keys:
             plt.close(fig)
             return None
+        key = keys[0]
         values = axes[key]
         ys = [value([(c, r) for c, r in rows if field_value(c, key) == v]) for v in values]
         ax.plot(range(len(values)), ys, marker='o')
@@ -156,6 +171,12 @@ def _map_or_line(rows: Rows, campaign: Campaign, folder: Path, plt: Any, name: s
             y > 0 for y in ys if math.isfinite(y)) else 'linear')
     ax.set_title(label)
     return _save(fig, folder / name, plt)
+
+
+def _largest(field: str) -> Callable[[Rows], float]:
+    def largest(cell: Rows) -> float:
+        return max(r[field] for _, r in cell)
+    return largest
 
 
 def _save(fig: Any, path: Path, plt: Any) -> Path:
@@ -190,7 +211,6 @@ def draw_plots(campaign: Campaign, results: Sequence[Mapping[str, float]], folde
         if chosen and axes:
             unit = 'N·m' if kind == 'wrench' else 'A·m²'
             drawn.append(_map_or_line(
-                chosen, campaign, folder, plt, name,
-                lambda cell, field=field: max(r[field] for _, r in cell),
+                chosen, campaign, folder, plt, name, _largest(field),
                 f'largest {field.replace("_", " ")} [{unit}] ({kind} runs)', log=False))
     return [path for path in drawn if path is not None]
