@@ -14,7 +14,10 @@ import yaml
 
 from conftest import REPO
 from msm_ros.apps.sweep import main
-from msm_ros.campaign.outputs import COLUMNS
+from msm_ros.campaign.outputs import COLUMNS, write_runs
+from msm_ros.campaign.plots import draw_plots
+from msm_ros.campaign.scalar import run_scalar
+from msm_ros.campaign.spec import expand
 
 TINY = REPO / 'config' / 'sweep_tiny.yaml'
 
@@ -88,3 +91,27 @@ def test_scheduler_and_dask_local_exclude_each_other():
     with pytest.raises(SystemExit) as exit_:
         main([str(TINY), '--scheduler', 'tcp://localhost:8786', '--dask-local', '2'])
     assert exit_.value.code == 2
+
+
+def test_runs_parquet_holds_the_csv_table_when_pyarrow_is_installed(tmp_path):
+    parquet = pytest.importorskip('pyarrow.parquet')
+    campaign = expand({'base': {'duration': 2.0},
+                       'grid': {'model_inertia': [None, [11.0, 5.0, 1.0]]}})
+    results = run_scalar(campaign.cases)
+    written = write_runs(tmp_path, campaign.cases, results)
+    assert [p.name for p in written] == ['runs.csv', 'runs.parquet']
+    table = parquet.read_table(tmp_path / 'runs.parquet').to_pydict()
+    assert tuple(table) == COLUMNS
+    assert table['model_inertia_1'] == [None, 11.0]
+    assert table['final_L1'] == [r['final_L1'] for r in results]
+
+
+def test_only_the_plots_the_axes_allow_are_drawn(tmp_path):
+    campaign = expand({'base': {'duration': 2.0, 'control_period': 0.5, 'dt': 0.5},
+                       'grid': {'gyro_noise_std': [0.0, 1e-3],
+                                'actuation': ['wrench', 'magnetorquer']}})
+    drawn = draw_plots(campaign, run_scalar(campaign.cases), tmp_path / 'noise')
+    assert sorted(p.name for p in drawn) == ['convergence_vs_noise.png', 'peak_dipole.png',
+                                             'peak_torque.png']
+    single = expand({'base': {'duration': 2.0}})
+    assert draw_plots(single, run_scalar(single.cases), tmp_path / 'single') == []
