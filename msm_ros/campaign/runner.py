@@ -215,7 +215,7 @@ def _completed_local(pending: dict[int, Sequence[Case]], engine_name: str, jobs:
 
 
 def _completed_dask(pending: dict[int, Sequence[Case]], engine_name: str, backend: Backend,
-                    digest: str) -> Generator[tuple[int, list[dict[str, float]]], None, None]:
+                    tag: str) -> Generator[tuple[int, list[dict[str, float]]], None, None]:
     try:
         distributed = importlib.import_module('distributed')
     except ImportError as err:
@@ -230,7 +230,7 @@ def _completed_dask(pending: dict[int, Sequence[Case]], engine_name: str, backen
         client = distributed.Client(backend.scheduler)
     try:
         futures = {client.submit(run_partition, engine_name, list(cases), pure=False,
-                                 key=f'msm_sweep-{digest[:12]}-{index}'): index
+                                 key=f'msm_sweep-{tag}-{index}'): index
                    for index, cases in pending.items()}
         for future in distributed.as_completed(list(futures)):
             yield futures[future], future.result()
@@ -274,7 +274,8 @@ def run_campaign(cases: Sequence[Case], output: Path, *, digest: str,
     pending = {i: part for i, part in parts.items() if not (folder / f'{i}.csv').exists()}
     bar = Progress(len(cases), len(cases) - sum(map(len, pending.values())),
                    enabled=progress and bool(pending))
-    completed = (_completed_dask(pending, engine_name, backend, digest) if backend.dask
+    tag = f'{digest[:12]}-{engine_name}-{size}'  # the task keys: one campaign's partitions
+    completed = (_completed_dask(pending, engine_name, backend, tag) if backend.dask
                  else _completed_local(pending, engine_name, backend.workers))
     try:
         for index, results in completed:

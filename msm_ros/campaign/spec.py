@@ -364,8 +364,11 @@ def _parameter_specs() -> dict[str, dict[str, Spec]]:
 
 
 def _validate(case: Case, row: int, sources: Mapping[str, str],
-              specs: Mapping[str, Mapping[str, Spec]]) -> None:
-    """The nodes' validators on ``case`` (row ``row``); one error naming the SPEC key."""
+              specs: Mapping[str, Mapping[str, Spec]], checked: set[Any]) -> None:
+    """The nodes' validators on ``case`` (row ``row``); one error naming the SPEC key.
+
+    ``checked`` holds the (field, value) pairs and controller settings already found good
+    (rows share most values: each is checked once)."""
     raw = {'simulator': simulator_overrides(case), 'controller': controller_overrides(case)}
     where = f' (row {row})'
 
@@ -376,15 +379,23 @@ def _validate(case: Case, row: int, sources: Mapping[str, str],
     if case.duration <= 0.0:
         raise fail('duration', 'must be > 0 s (a campaign run ends)')
     for name, targets in PARAMETERS.items():
+        key = (name, getattr(case, name))
+        if key in checked:
+            continue
         for node, parameter in targets:
             try:
                 specs[node][parameter].check(raw[node][parameter])
             except (TypeError, ValueError) as err:
                 raise fail(name, f'{err} ({node} parameter {parameter})') from err
+        checked.add(key)
+    controller = tuple(sorted((k, repr(v)) for k, v in raw['controller'].items()))
+    if controller in checked:
+        return
     try:  # what spans several parameters (the Casimir's bound on |τ|)
-        parse_parameters(controller_specs(), raw['controller'], check=check_controller)
+        parse_parameters(specs['controller'].values(), raw['controller'], check=check_controller)
     except ConfigError as err:
         raise fail('gain', str(err)) from err
+    checked.add(controller)
 
 
 def expand(spec: Any) -> Campaign:
@@ -417,7 +428,7 @@ def expand(spec: Any) -> Campaign:
     specs = _parameter_specs()
     defaults = {f.name: getattr(_DEFAULTS, f.name) for f in fields(Case)}
     cases: list[Case] = []
-    checked: dict[Case, None] = {}
+    checked: set[Any] = set()
     for point in itertools.product(*axes.values()):
         for sample in range(samples):
             values = dict(defaults)
@@ -430,10 +441,7 @@ def expand(spec: Any) -> Campaign:
                 if not explicit_seed:
                     state = np.random.SeedSequence(seed, spawn_key=(0, row)).generate_state(1)
                     case = replace(case, seed=int(state[0]))
-                unseeded = replace(case, seed=0)
-                if unseeded not in checked:  # the seed changes no range
-                    _validate(case, row, sources, specs)
-                    checked[unseeded] = None
+                _validate(case, row, sources, specs, checked)
                 cases.append(case)
     return Campaign(spec, tuple(cases), axes, tuple(draws), sources, spec_digest(spec))
 
