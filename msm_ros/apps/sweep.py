@@ -37,8 +37,8 @@ def parser() -> argparse.ArgumentParser:
     dask.add_argument('--dask-local', type=int, default=0, metavar='N',
                       help='start a Dask LocalCluster of N workers for the run')
     p.add_argument('--partition-size', type=int, default=None, metavar='P',
-                   help='runs per partition (default: about 4 partitions per worker; a '
-                   'resumed run keeps its own)')
+                   help='runs per partition (default: batch one per worker, scalar about 4 '
+                   'per worker; a resumed run keeps its own)')
     p.add_argument('--engine', choices=ENGINES, default=None,
                    help='batch (vectorized, the default) or scalar (the nodes\' core, one '
                    'body at a time)')

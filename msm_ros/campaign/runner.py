@@ -96,9 +96,17 @@ def run_partition(engine_name: str, cases: Sequence[Case]) -> list[dict[str, flo
     return results
 
 
-def default_partition_size(count: int, workers: int) -> int:
-    """About four partitions per worker (load balance, a fine progress bar), ≤ 1000 runs."""
-    return max(1, min(1000, math.ceil(count / (4 * max(1, workers)))))
+def default_partition_size(count: int, workers: int, engine_name: str = 'scalar') -> int:
+    """The partition size P when none is given.
+
+    ``batch``: one partition per worker, at most 10⁴ runs (the vectorized loop pays per
+    step, not per body: large batches are what make it fast); ``scalar``: about four per
+    worker (load balance, a finer progress bar), at most 1000.
+    """
+    workers = max(1, workers)
+    if engine_name == 'batch':
+        return max(1, min(10_000, math.ceil(count / workers)))
+    return max(1, min(1000, math.ceil(count / (4 * workers))))
 
 
 @dataclass(frozen=True)
@@ -262,7 +270,7 @@ def run_campaign(cases: Sequence[Case], output: Path, *, digest: str,
     if partition_size is not None and partition_size < 1:
         raise ConfigError(f'--partition-size: must be >= 1, got {partition_size}')
     output.mkdir(parents=True, exist_ok=True)
-    size = partition_size or default_partition_size(len(cases), backend.workers)
+    size = partition_size or default_partition_size(len(cases), backend.workers, engine_name)
     manifest = _manifest(output, {'spec_digest': digest, 'cases': len(cases),
                                   'partition_size': size, 'engine': engine_name},
                          overwrite=overwrite, explicit_size=partition_size is not None)
