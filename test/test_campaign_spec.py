@@ -81,6 +81,11 @@ def test_model_inertia_per_component_starts_from_the_rows_true_inertia():
                     'grid': {'model_inertia_1': [11.0, 13.0]}}).cases
     assert [c.model_inertia for c in cases] == [(11.0, 6.0, 2.0), (13.0, 6.0, 2.0)]
     assert all(c.inertia == (12.0, 6.0, 2.0) for c in cases)
+    # a drawn true inertia: the model takes the drawn components it does not set itself
+    cases = expand({'samples': 3, 'grid': {'model_inertia_1': [11.0]},
+                    'random': {'inertia_2': {'uniform': [4.0, 6.0]}}}).cases
+    assert [c.model_inertia for c in cases] == [(11.0, c.inertia[1], 1.0) for c in cases]
+    assert len({c.inertia[1] for c in cases}) == 3
 
 
 def test_a_spec_without_axes_is_one_case_of_the_base():

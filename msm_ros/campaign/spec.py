@@ -318,20 +318,21 @@ def field_value(case: Case, key: str) -> Any:
 
 
 def _apply(values: dict[str, Any], settings: Mapping[str, Any]) -> None:
-    """Set whole fields, then components (onto the row's vector)."""
+    """Set whole fields, then components onto the row's vectors (those of model_inertia
+    last: they start from the row's final inertia)."""
     for key, value in settings.items():
         if key not in _COMPONENTS:
             values[key] = value
-    for key, value in settings.items():
-        if key in _COMPONENTS:
-            name, i = _COMPONENTS[key]
-            vector = values.get(name)
-            if vector is None:
-                vector = values['inertia'] if name == 'model_inertia' else getattr(_DEFAULTS,
-                                                                                   name)
-            vector = list(vector)
-            vector[i] = value
-            values[name] = tuple(vector)
+    components = sorted((key for key in settings if key in _COMPONENTS),
+                        key=lambda key: _COMPONENTS[key][0] == 'model_inertia')
+    for key in components:
+        name, i = _COMPONENTS[key]
+        vector = values.get(name)
+        if vector is None:  # model_inertia None: the true inertia
+            vector = values['inertia']
+        vector = list(vector)
+        vector[i] = settings[key]
+        values[name] = tuple(vector)
 
 
 def _check_overlaps(sections: dict[str, dict[str, Any]]) -> None:
@@ -432,9 +433,8 @@ def expand(spec: Any) -> Campaign:
     for point in itertools.product(*axes.values()):
         for sample in range(samples):
             values = dict(defaults)
-            _apply(values, base)
-            _apply(values, dict(zip(axes, point, strict=True)))
-            _apply(values, {key: draws[key][sample] for key in draws})
+            _apply(values, {**base, **dict(zip(axes, point, strict=True)),
+                            **{key: draws[key][sample] for key in draws}})
             for _ in range(repeats):
                 row = len(cases)
                 case = Case(**values)
