@@ -3,98 +3,29 @@
 """The vectorized campaign runner is the nodes' loop: batch of one = the scalar core path,
 batch of N = N batches of one (bit for bit), and msm_graph's lockstep rows to 1e-9.
 
-The scalar reference here is the nodes' own objects in a loop without DDS
-(:class:`SimulatedBody` + :class:`ServoPipeline`, as lockstep pairs them; realtime's delay
-line for a latency), as ``msm_ros.campaign.scalar`` (sweep branch) runs them.
+The scalar reference is :func:`msm_ros.campaign.scalar.run_case`: the nodes' own objects in a
+loop without DDS (:class:`SimulatedBody` + :class:`ServoPipeline`, as lockstep pairs them).
+The rows through msm_graph are in test_campaign_scalar.py (both engines against the graph).
 """
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 from msm_ros.campaign.batch import run_batch
+from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
 from msm_ros.errors import ConfigError
-from msm_ros.physics.convergence import alignment_angles, settling_time
 from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.physics.sampled_data import energy_conserving_torque
 from msm_ros.servo.actuator import limit_norm, limit_norms
 from msm_ros.servo.magnetorquer import MagnetorquerLaw
-from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
-from msm_ros.servo.pipeline import ServoPipeline
 from msm_ros.servo.sensor import GyroModel, Mounting
-from msm_ros.servo.simulation import SimulatedBody
-from msm_ros.units import NS_PER_S
-
-
-def node_overrides(case: Case) -> tuple[dict, dict]:
-    """(simulator, controller) parameters of ``case`` (msm_ros.campaign.batch's docstring)."""
-    simulator = {
-        'inertia': list(case.inertia),
-        'initial_angular_momentum': list(case.initial_angular_momentum),
-        'dt': case.dt, 'control_period': case.control_period, 'duration': case.duration,
-        'gyro_noise_std': case.gyro_noise_std, 'gyro_bias': list(case.gyro_bias),
-        'sensor_to_body': Rotation.from_rotvec(case.mounting_error).as_quat().tolist(),
-        'latency': case.latency, 'seed': case.seed, 'actuation': case.actuation}
-    controller = {
-        'gain': case.gain, 'inertia': list(case.model_inertia or case.inertia),
-        'torque_limit': case.torque_limit, 'dipole_limit': case.dipole_limit,
-        'actuation': 'magnetorquer' if case.actuation == 'magnetorquer' else 'torque',
-        'energy_conserving_hold': case.energy_conserving_hold,
-        'hold_period': case.control_period, 'hold_step': case.dt}
-    return simulator, controller
-
-
-def scalar_row(case: Case) -> dict[str, float]:
-    """``case`` through the simulator's body and the controller's pipeline, one period at
-    a time; the metrics of msm_ros.campaign.batch's docstring."""
-    simulator, controller = node_overrides(case)
-    body = SimulatedBody(parse_parameters(simulator_specs(), simulator),
-                         lockstep=not case.latency)
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), controller))
-    magnetic = case.actuation == 'magnetorquer'
-    momenta, peak_torque, peak_dipole = [body.plant.momentum], 0.0, 0.0
-    while not body.done:
-        now = body.sim_ns / NS_PER_S
-        field = body.measure_field()
-        if field is not None:
-            servo.on_field(body.sim_ns, 'body', field, now=now)
-        sample = body.measure()
-        if sample is not None:  # else in the delay line: the latest command stays held
-            reply = servo.on_sample(sample.stamp_ns, 'body', sample.omega, now=now)
-            if magnetic:
-                body.take_dipole('body', reply.dipole)
-            else:
-                body.torque = reply.torque
-        torque = body.held_torque()
-        body.step(torque)
-        momenta.append(body.plant.momentum)
-        peak_torque = max(peak_torque, math.hypot(*torque))
-        peak_dipole = max(peak_dipole, math.hypot(*body.dipole))
-    summary = body.summary(case.gain)
-    law = MetriplecticLaw(body.plant.inertia, case.gain)
-    times = np.arange(len(momenta)) * (body.period_ns / NS_PER_S)
-    angles = np.degrees(alignment_angles(np.array(momenta), body.plant.inertia,
-                                         law.target_axis))
-    settled = settling_time(times, angles, ALIGNED_DEG)
-    return {'final_L1': summary.angular_momentum[0], 'final_L2': summary.angular_momentum[1],
-            'final_L3': summary.angular_momentum[2],
-            'final_alignment_deg': summary.alignment_deg,
-            'aligned': float(summary.alignment_deg <= ALIGNED_DEG),
-            'time_to_aligned': math.nan if settled is None else settled,
-            'relative_energy_drift': summary.relative_energy_drift,
-            'peak_torque': peak_torque, 'peak_dipole': peak_dipole if magnetic else math.nan,
-            'predicted_decay_rate': law.decay_rate(law.target_momentum_norm(
-                summary.initial_energy)),
-            'steps': float(body.steps)}
 
 
 def final_momentum(row: dict[str, float]) -> np.ndarray:
@@ -126,7 +57,7 @@ OPTIONS = {
 @pytest.mark.parametrize('case', OPTIONS.values(), ids=OPTIONS.keys())
 def test_a_batch_of_one_ends_where_the_scalar_core_path_ends(case):
     batch, = run_batch([case])
-    scalar = scalar_row(case)
+    scalar = run_case(case)
     reference = final_momentum(scalar)
     assert np.max(np.abs(final_momentum(batch) - reference)) <= 1e-12 * np.linalg.norm(
         reference)
@@ -147,7 +78,7 @@ def test_without_the_hold_a_batch_of_one_is_the_scalar_path_bit_for_bit():
     for name in ('plain', 'noise', 'bias', 'mounting', 'latency', 'torque_limit',
                  'magnetorquer', 'model_inertia_minor_axis'):
         batch, = run_batch([OPTIONS[name]])
-        assert final_momentum(batch).tolist() == final_momentum(scalar_row(OPTIONS[name])
+        assert final_momentum(batch).tolist() == final_momentum(run_case(OPTIONS[name])
                                                                 ).tolist(), name
 
 
@@ -190,7 +121,7 @@ def test_bodies_of_one_group_with_different_durations_stop_at_their_own_end():
     long, short = Case(gain=0.3, duration=30.0), Case(gain=0.3, duration=12.3)
     rows = run_batch([long, short])
     assert [row['steps'] for row in rows] == [300.0, 123.0]
-    assert final_momentum(rows[1]).tolist() == final_momentum(scalar_row(short)).tolist()
+    assert final_momentum(rows[1]).tolist() == final_momentum(run_case(short)).tolist()
 
 
 def test_a_zero_gain_has_no_target_and_a_body_that_never_aligns_has_no_settling_time():
@@ -292,34 +223,3 @@ def test_the_batch_held_torque_field_hands_one_body_to_newton():
 
 
 # -- msm_graph in lockstep ------------------------------------------------------------------
-GRAPH_ROWS = {
-    'sensor_errors': Case(duration=40.0, gain=0.5, gyro_noise_std=2e-3, seed=11,
-                          gyro_bias=(1e-3, 0.0, -5e-4), mounting_error=(0.01, -0.02, 0.0),
-                          model_inertia=(10.5, 5.0, 0.9)),
-    'hold_limit': Case(duration=40.0, gain=-0.4, control_period=0.2, dt=0.05,
-                       torque_limit=5e-3, energy_conserving_hold=True),
-    'magnetorquer': Case(duration=40.0, gain=0.5, actuation='magnetorquer', dipole_limit=0.5),
-}
-
-
-@pytest.mark.dds
-@pytest.mark.parametrize('case', GRAPH_ROWS.values(), ids=GRAPH_ROWS.keys())
-def test_a_batch_row_rerun_through_msm_graph_in_lockstep_ends_on_the_same_momentum(
-        tmp_path, case):
-    simulator, controller = node_overrides(case)
-    params = {'/simulator': {'ros__parameters': {**simulator, 'mode': 'lockstep',
-                                                 'lockstep_timeout': 30.0}},
-              '/msm_controller': {'ros__parameters': controller}}
-    path, summary = tmp_path / 'params.yaml', tmp_path / 'summary.json'
-    path.write_text(json.dumps(params))  # YAML ⊃ JSON
-    result = subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--no-record',
-                             '--params-file', str(path), '--summary-json', str(summary)],
-                            capture_output=True, text=True, timeout=600, cwd=tmp_path)
-    assert result.returncode == 0, result.stdout + result.stderr
-    graph = json.loads(summary.read_text())
-    row, = run_batch([case])
-    assert graph['missed_replies'] == 0 and graph['steps'] == row['steps']
-    reference = np.array(graph['angular_momentum'])
-    assert np.max(np.abs(final_momentum(row) - reference)) <= 1e-9 * np.linalg.norm(reference)
-    assert row['relative_energy_drift'] == pytest.approx(graph['relative_energy_drift'],
-                                                         rel=1e-6, abs=1e-14)

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.plots import linear_time_to_aligned
 from msm_ros.campaign.scalar import (
     controller_overrides,
@@ -75,7 +76,7 @@ GRAPH_ROWS = [
 @pytest.mark.dds
 @pytest.mark.parametrize('case', GRAPH_ROWS, ids=['plain', 'sensor_errors', 'hold_limit',
                                                   'magnetorquer'])
-def test_a_sweep_row_through_msm_graph_in_lockstep_ends_on_the_same_momentum(tmp_path, case):
+def test_a_sweep_row_through_msm_graph_in_lockstep_ends_on_both_engines_momentum(tmp_path, case):
     params = {'/simulator': {'ros__parameters': {**simulator_overrides(case),
                                                  'mode': 'lockstep',
                                                  'lockstep_timeout': 30.0}},
@@ -87,13 +88,19 @@ def test_a_sweep_row_through_msm_graph_in_lockstep_ends_on_the_same_momentum(tmp
                             capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
     graph = json.loads(summary.read_text())
-    row = run_case(case)
-    assert graph['missed_replies'] == 0 and graph['steps'] == row['steps']
+    row, (batch,) = run_case(case), run_batch([case])
+    assert graph['missed_replies'] == 0 and graph['steps'] == row['steps'] == batch['steps']
     final = np.array([row['final_L1'], row['final_L2'], row['final_L3']])
     # the same objects in the same order: the same bits (the issue asks for 1e-9)
     assert final.tolist() == graph['angular_momentum']
     assert row['relative_energy_drift'] == pytest.approx(graph['relative_energy_drift'],
                                                          rel=1e-9, abs=1e-15)
+    # the vectorized engine: the issue's 1e-9 in final L (bit for bit but for the hold)
+    reference = np.array(graph['angular_momentum'])
+    batch_final = np.array([batch['final_L1'], batch['final_L2'], batch['final_L3']])
+    assert np.max(np.abs(batch_final - reference)) <= 1e-9 * np.linalg.norm(reference)
+    assert batch['relative_energy_drift'] == pytest.approx(graph['relative_energy_drift'],
+                                                           rel=1e-6, abs=1e-14)
 
 
 @pytest.mark.parametrize(('gain', 'initial'), [
