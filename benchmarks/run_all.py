@@ -292,6 +292,11 @@ ROWS = [
         '≥ 30 × the scalar plant path', lambda x: x >= 30.0),
     row('  peak RSS growth per body of the batch', 'campaign', 'B',
         lambda r: r['memory_bytes_per_body']),
+    row('campaign on a Dask LocalCluster of 2 (baseline: the local pool of 2)', 'campaign_dask',
+        's', lambda r: r['dask_local_s'], lambda r: r['pool_s'], lambda r: r['dask_over_pool']),
+    row('  results of inline, pool and Dask identical', 'campaign_dask', '',
+        lambda r: float(r['identical_results']), None, None, 'bit for bit',
+        lambda x: x == 1.0),
     row("paper's 6 cases through msm_graph --no-record, end to end", 'paper_cases', 's',
         lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
     row("paper's 6 cases through msm_graph, recorded to MCAP (default)", 'paper_cases_recorded',
@@ -347,12 +352,14 @@ SUITE = {
     'scaling': ('scaling.py', (), 1),
     'actuation': ('actuation.py', (), 1),
     'campaign': ('campaign.py', (), 1),
+    'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5'),
          'actuation': ('--steps', '1000', '--trials', '2'),
          'campaign': ('--bodies', '2000', '--duration', '5'),
+         'campaign_dask': ('--samples', '2', '--duration', '50', '--repeats', '1'),
          'load': ('--steps', '1000', '--seconds', '2')}
 
 
