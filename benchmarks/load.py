@@ -3,11 +3,14 @@
 """Benchmark (and the runs of test/test_load.py): the graph under load.
 
 ``flood``: the lockstep run of the paper's case (msm_simulator + msm_controller, separate
-processes, ``--steps`` steps of 0.1 s) without and with a third process flooding ``wrench``
-at ``--flood-rate`` msgs/s with stamps no sample carries (stale replies). Figures: the
-simulator's peak RSS (the kernel's ru_maxrss of the exited process) in both runs and their
-ratio, the stale replies it counted and dropped, the flood's achieved rate, and whether the
-final state (the summary report without the timing counters) is bit-identical.
+processes, ``--steps`` steps of 0.1 s), and the same run against a controller gone haywire:
+``msm_controller`` itself (:func:`flood_child`) flooding its own ``wrench`` publisher, between
+its answers, at ``--flood-rate`` msgs/s with stamps no sample carries (stale replies). The
+flood comes from the authorised source: a second publisher on ``wrench`` would instead block
+every command (command authority, docs/faults-and-security.md). Figures: the simulator's peak
+RSS (the kernel's ru_maxrss of the exited process) in both runs and their ratio, the stale
+and missed replies it counted, the flood's achieved rate, and whether the final state (the
+summary report without the timing counters) is bit-identical.
 
 ``overload``: msm_logger recording ``/imu`` offered ``--publishers`` tight loops of
 pre-serialized Imu (each its own process) for ``--seconds`` s, about twice what it sustains
@@ -54,36 +57,37 @@ def _stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.
 
 
 # -- the flood ---------------------------------------------------------------------------
-def flood_child(rate: float, out: Path, topic: str = 'wrench') -> None:
-    """Child process: publish WrenchStamped bytes (frame body, stamp FLOOD_STAMP_NS, reliable,
-    as the simulator subscribes) at ``rate`` msgs/s, paced every ms, until SIGTERM; then
-    write ``{"sent", "seconds"}`` to ``out``. ``out`` + ``.matched`` appears once a
-    subscriber (the simulator) is matched."""
-    import rclpy
-    from geometry_msgs.msg import WrenchStamped
+def flood_child(rate: float, out: Path, ros_args: list[str]) -> None:
+    """Child process: a controller gone haywire. It is ``msm_controller`` itself
+    (:class:`~msm_ros.nodes.controller.ControllerNode`, the same node name, parameters
+    ``ros_args``, spun as its executable spins it): every ``imu`` sample answered on its one
+    ``wrench`` publisher with the torque of eq. tau.servo.L stamped with the sample's stamp,
+    and between the answers, on that same publisher, wrenches stamped :data:`FLOOD_STAMP_NS`
+    (which no sample carries: stale replies) at ``rate`` msgs/s (0: none), paced every ms,
+    until SIGINT/SIGTERM; then ``{"sent", "seconds"}`` (flood wrenches) is written to ``out``.
+    The one publisher is what command authority accepts (msm_ros/servo/authority.py); a
+    flood from a second node would block every command instead."""
+    from msm_ros.nodes import runtime
+    from msm_ros.nodes.controller import ControllerNode
 
-    from msm_ros.nodes.simulator import RELIABLE
-    from msm_ros.nodes.wire import WrenchEncoder
+    class FloodingController(ControllerNode):
+        def __init__(self) -> None:
+            super().__init__()
+            self.sent, self.start = 0, time.perf_counter()
+            self._flood_data = self._encode(FLOOD_STAMP_NS, 1.0, -1.0, 0.5)
+            if rate:
+                self.create_timer(0.001, self._flood, clock=self._steady)
 
-    stop = []
-    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-    rclpy.init()
-    node = rclpy.create_node('wrench_flood')
-    pub = node.create_publisher(WrenchStamped, topic, RELIABLE)
-    data = WrenchEncoder('body').encode(FLOOD_STAMP_NS, 1.0, -1.0, 0.5)
-    sent, start, matched = 0, time.perf_counter(), out.with_suffix('.matched')
-    while not stop:
-        if not sent % 1000 and pub.get_subscription_count() and not matched.exists():
-            matched.touch()
-        due = int((time.perf_counter() - start) * rate) + 1
-        while sent < due:
-            pub.publish(data)
-            sent += 1
-        time.sleep(0.001)
-    seconds = time.perf_counter() - start
-    out.write_text(json.dumps({'sent': sent, 'seconds': seconds}))
-    node.destroy_node()
-    rclpy.try_shutdown()
+        def _flood(self) -> None:
+            due = int((time.perf_counter() - self.start) * rate) + 1
+            while self.sent < due:
+                self.wrench_pub.publish(self._flood_data)
+                self.sent += 1
+
+    runtime.init(['load.py', *ros_args])
+    node = FloodingController()
+    runtime.run(node)
+    out.write_text(json.dumps({'sent': node.sent, 'seconds': time.perf_counter() - node.start}))
 
 
 def _params(path: Path, steps: int, lockstep_timeout: float) -> Path:
@@ -122,13 +126,15 @@ def wait_rusage(proc: subprocess.Popen, timeout: float) -> tuple[int, int]:
     raise TimeoutError(f'{proc.args[0]} did not finish within {timeout} s')
 
 
-def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
+def lockstep_run(folder: Path, *, steps: int, flood_rate: float | None = None,
                  lockstep_timeout: float = 1.0, timeout: float = 900.0) -> dict:
-    """One lockstep run of the paper's case, flooded on ``wrench`` at ``flood_rate`` msgs/s
-    (0: none): the simulator's summary report, peak RSS (KiB), wall s and the flood's
-    figures."""
+    """One lockstep run of the paper's case against ``msm_controller`` (``flood_rate``
+    None) or against the flooding controller of :func:`flood_child`, which floods its own
+    ``wrench`` at ``flood_rate`` msgs/s (0: it is the plain controller): the simulator's
+    summary report, peak RSS (KiB), wall s and the flood's figures (None without one)."""
     folder.mkdir(parents=True, exist_ok=True)
     params = str(_params(folder / 'params.yaml', steps, lockstep_timeout))
+    ros_args = ['--ros-args', '--params-file', params]
     procs: list[subprocess.Popen] = []
 
     def start(argv: list[str], log: str) -> subprocess.Popen:
@@ -138,31 +144,23 @@ def lockstep_run(folder: Path, *, steps: int, flood_rate: float = 0.0,
         return proc
 
     try:
-        controller = start([str(BIN / 'msm_controller'), '--ros-args', '--params-file', params],
-                           'controller.log')
-        flood = None
-        if flood_rate:
-            flood = start([sys.executable, __file__, '--flood-child', str(folder / 'flood.json'),
-                           '--flood-rate', str(flood_rate)], 'flood.log')
-            controller.send_signal(signal.SIGSTOP)  # held until the flood reaches the simulator
+        if flood_rate is None:
+            controller = start([str(BIN / 'msm_controller'), *ros_args], 'controller.log')
+        else:
+            controller = start([sys.executable, __file__, '--flood-child',
+                                str(folder / 'flood.json'), '--flood-rate', str(flood_rate),
+                                *ros_args], 'controller.log')
         begin = time.monotonic()
-        simulator = start([str(BIN / 'msm_simulator'), '--ros-args', '--params-file', params],
-                          'simulator.log')
-        if flood is not None:  # the simulator re-sends its first sample meanwhile
-            try:
-                _wait_for(folder / 'flood.matched', flood, 120.0)
-            finally:
-                controller.send_signal(signal.SIGCONT)
+        simulator = start([str(BIN / 'msm_simulator'), *ros_args], 'simulator.log')
         code, peak_kib = wait_rusage(simulator, timeout)
         wall = time.monotonic() - begin
         log = (folder / 'simulator.log').read_text()
         if code != 0:
             raise RuntimeError(f'msm_simulator exited with {code}:\n{log[-2000:]}')
-        sent = None
-        if flood is not None:
-            _stop(flood, signal.SIGTERM)
-            sent = json.loads((folder / 'flood.json').read_text())
         _stop(controller)
+        sent = None
+        if flood_rate is not None:
+            sent = json.loads((folder / 'flood.json').read_text())
     finally:
         _kill(procs)
     return {'report': summary_report(log), 'peak_rss_kib': peak_kib, 'wall_s': wall,
@@ -179,14 +177,6 @@ def _kill(procs: list[subprocess.Popen]) -> None:
     for proc in (p for p in procs if p.poll() is None):
         proc.kill()
         proc.wait()
-
-
-def _wait_for(path: Path, proc: subprocess.Popen, timeout: float) -> None:
-    deadline = time.monotonic() + timeout
-    while not path.exists():
-        if proc.poll() is not None or time.monotonic() > deadline:
-            raise RuntimeError(f'{path} did not appear (the flood never matched a subscriber)')
-        time.sleep(0.05)
 
 
 def state(report: dict) -> dict:
@@ -314,9 +304,11 @@ def main() -> None:
     parser.add_argument('--only', choices=('flood', 'overload'))
     parser.add_argument('--flood-child', type=Path, help=argparse.SUPPRESS)
     parser.add_argument('--overload-child', nargs=2, help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    argv = sys.argv[1:]
+    cut = argv.index('--ros-args') if '--ros-args' in argv else len(argv)
+    args, ros_args = parser.parse_args(argv[:cut]), argv[cut:]
     if args.flood_child:
-        return flood_child(args.flood_rate, args.flood_child)
+        return flood_child(args.flood_rate, args.flood_child, ros_args)
     if args.overload_child:
         index, out = args.overload_child
         return overload_child(int(index), args.seconds, Path(out))

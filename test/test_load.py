@@ -3,6 +3,11 @@
 """The graph under load (real processes, benchmarks/load.py runs them): a ``wrench`` flood at
 a lockstep simulator, and msm_logger offered about twice what it sustains.
 
+The flood comes from the authorised source, a controller gone haywire: ``msm_controller``
+itself (load.flood_child) flooding its one ``wrench`` publisher between its answers (a second
+publisher would block every command instead: test/test_command_authority.py). The quiet runs
+are the real ``msm_controller`` executable.
+
 No timing is asserted: memory as a ratio to the same run without the flood, counts exactly.
 The simulator's ``wrench`` subscription is reliable, keep last 10 (nodes/simulator.py
 ``RELIABLE``): that depth bounds what a flood can queue in it, so the flood costs no memory;
@@ -36,25 +41,38 @@ def quiet(tmp_path_factory) -> dict:
     return run
 
 
-def _flooded(quiet: dict, folder: Path, rate: float) -> dict:
-    run = load.lockstep_run(folder, steps=STEPS, flood_rate=rate)
-    report, sent = run['report'], run['flood']['sent']
-    print(f'flood {rate:g}/s: sent {sent}, stale {report["stale_replies"]}, missed '
-          f'{report["missed_replies"]}, peak RSS {run["peak_rss_kib"] / 1024:.1f} MiB '
-          f'(quiet {quiet["peak_rss_kib"] / 1024:.1f} MiB), wall {run["wall_s"]:.1f} s '
+def _flooded(quiet: dict, folder: Path, rate: float, **options) -> dict:
+    run = load.lockstep_run(folder, steps=STEPS, flood_rate=rate, **options)
+    report, flood = run['report'], run['flood']
+    print(f'flood {rate:g}/s: sent {flood["sent"]} ({flood["sent"] / flood["seconds"]:.0f}/s), '
+          f'stale {report["stale_replies"]}, missed {report["missed_replies"]}, peak RSS '
+          f'{run["peak_rss_kib"] / 1024:.1f} MiB (quiet {quiet["peak_rss_kib"] / 1024:.1f} MiB, '
+          f'ratio {run["peak_rss_kib"] / quiet["peak_rss_kib"]:.3f}), wall {run["wall_s"]:.1f} s '
           f'(quiet {quiet["wall_s"]:.1f} s)')
     assert report['steps'] == STEPS  # the run completes
-    assert 0 < report['stale_replies'] <= sent  # taken and dropped, or lost in the history
+    assert 0 < report['stale_replies'] <= flood['sent']  # taken and dropped, or lost in the history
     assert report['rejected_frames'] == report['malformed_wrenches'] == 0
     assert run['peak_rss_kib'] <= RSS_RATIO * quiet['peak_rss_kib']  # bounded by the depth
     return run
 
 
 @pytest.mark.dds
+def test_the_flooding_controller_without_a_flood_is_msm_controller_bit_for_bit(
+        quiet, tmp_path) -> None:
+    """Rate 0: the flood child answers every sample as the msm_controller executable does (the
+    same final state, bit for bit), so what the flooded runs below change is the flood's."""
+    run = load.lockstep_run(tmp_path, steps=STEPS, flood_rate=0.0)
+    assert run['flood']['sent'] == 0
+    assert run['report']['missed_replies'] == run['report']['stale_replies'] == 0
+    assert load.state(run['report']) == load.state(quiet['report'])
+
+
+@pytest.mark.dds
 def test_a_wrench_flood_the_simulator_keeps_up_with_is_dropped_and_the_run_bit_identical(
         quiet, tmp_path) -> None:
-    """1 kHz of wrenches stamped -1 s: every one a stale reply (counted, dropped), the run
-    bit-identical to the quiet one."""
+    """1 kHz of wrenches stamped -1 s from the controller itself: every one a stale reply
+    (counted, dropped, or overwritten in the history), the run bit-identical to the quiet
+    one."""
     run = _flooded(quiet, tmp_path, 1_000.0)
     assert run['report']['missed_replies'] == 0
     assert load.state(run['report']) == load.state(quiet['report'])
@@ -63,10 +81,13 @@ def test_a_wrench_flood_the_simulator_keeps_up_with_is_dropped_and_the_run_bit_i
 @pytest.mark.dds
 def test_a_10khz_wrench_flood_is_dropped_and_bounded_and_only_counted_misses_change_the_run(
         quiet, tmp_path) -> None:
-    """10 kHz: more than the simulator takes on a loaded machine. Memory stays bounded and
+    """10 kHz: about what the simulator takes on a loaded machine. Memory stays bounded and
     the stale replies counted; the final state is the quiet run's unless replies were
-    missed, and every one of those is counted."""
-    run = _flooded(quiet, tmp_path, 10_000.0)
+    missed (the awaited one evicted from the keep-last-10 history by the flood behind it;
+    the controller's publisher, which now carries the flood too, keeps last 10 as well),
+    and every one of those is counted. A missed reply costs the step ``lockstep_timeout``:
+    0.25 s here (not 1 s) keeps the run short (a reply later than that is counted too)."""
+    run = _flooded(quiet, tmp_path, 10_000.0, lockstep_timeout=0.25)
     if run['report']['missed_replies'] == 0:
         assert load.state(run['report']) == load.state(quiet['report'])
     else:
