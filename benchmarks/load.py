@@ -208,6 +208,7 @@ def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') ->
     one marker, a tight loop for ``seconds`` s, then :data:`TAIL_MARKERS` paced ones; stamp =
     (``index`` s, n ns) for message n; write ``{"sent", "burst", "seconds"}`` to ``out``."""
     import rclpy
+    from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import Imu
@@ -246,7 +247,9 @@ def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') ->
     for _ in range(TAIL_MARKERS):
         send()
         time.sleep(0.01)
-    time.sleep(2.0)  # reliable: the logger takes what is still on its way
+    # reliable: every message in the writer's history, the tail markers last, has reached
+    # the logger's reader (a loaded logger can take seconds to catch up with a burst)
+    pub.wait_for_all_acked(Duration(seconds=60))
     out.write_text(json.dumps({'sent': sent, 'burst': burst, 'seconds': elapsed}))
     node.destroy_node()
     rclpy.try_shutdown()

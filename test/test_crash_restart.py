@@ -45,7 +45,8 @@ from msm_ros.servo.simulation import SimulatedBody
 #: The deployment profile of config/fastdds.xml: a process killed without a goodbye leaves
 #: the graph within ~3 s instead of Fast DDS's 20 s. Until then command authority sees two
 #: publishers (the dead one and its restart) and commands zero: the tests give it to the
-#: processes they kill and restart only after the dead one has left the graph.
+#: processes they kill and restart only once the node that listens to them has logged the
+#: dead one gone (:func:`gone`).
 SHORT_LEASE = REPO / 'config' / 'fastdds.xml'
 MOMENTS = np.array([10.0, 5.0, 1.0])
 PERIOD_NS = 100_000_000  # control_period 0.1 s
@@ -126,6 +127,12 @@ def start(tmp_path) -> Iterator[Callable[..., Process]]:
             process.kill()
 
 
+def gone(listener: Process, topic: str, before: int, spin: Callable[[], None]) -> None:
+    """Until ``listener``'s command authority has logged ``no publisher on <topic>`` more
+    often than ``before`` times: the killed publisher has left its graph (its lease expired)."""
+    listener.wait_for(f'no publisher on {topic}', count=before + 1, spin=spin)
+
+
 def params_file(path: Path, *, simulator: str = '', controller: str = '') -> str:
     """σ of the paper for both nodes, plus the given YAML lines of each section."""
     def section(lines: str) -> str:
@@ -188,7 +195,7 @@ class Observer:
         self.samples: list[tuple[int, np.ndarray]] = []
         self.wrench_subscription = self.node.create_subscription(  # for its matches only
             WrenchStamped, 'wrench', lambda _msg: None, 10)
-        self.imu_subscription = self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
+        self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
             depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -208,15 +215,6 @@ class Observer:
                        watched: Process | None = None) -> None:
         until(lambda: self.latest() >= stamp_ns, timeout, self.spin,
               f'imu stamped {stamp_ns} ns', watched)
-
-    def wait_until_gone(self, subscription, what: str) -> None:
-        """Until the killed process's publisher has left the graph (its lease expired,
-        :data:`SHORT_LEASE`): a restart before would find command authority blocking."""
-        until(lambda: subscription.get_publisher_count() == 0, 60.0, self.spin,
-              f'the killed {what} gone from the graph')
-        end = time.monotonic() + 0.5  # the other processes see the lease expire too
-        while time.monotonic() < end:
-            self.spin()
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -424,14 +422,14 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
         start, params, bag, short_lease='controller', flush_period=0.2,
         topics='imu, wrench, /diagnostics')
     observer.wait_for_stamp(20 * 10 * PERIOD_NS, watched=simulator)  # 20 s: far from aligned
-    killed_ns = time.time_ns()
+    killed_ns, before = time.time_ns(), simulator.text().count('no publisher on /wrench')
     controller.kill()
     text = simulator.wait_for('stepping with zero torque (1 missed)', spin=observer.spin)
     first_missed = float(re.search(r'no wrench for t = ([0-9.]+) s', text).group(1))
     # two more missed replies, then the restart, with the simulator held meanwhile so the
     # logger (running) matches the new controller before it can answer anything
     observer.wait_for_stamp(round(first_missed * 1e9) + 2 * PERIOD_NS, watched=simulator)
-    observer.wait_until_gone(observer.wrench_subscription, "controller's wrench publisher")
+    gone(simulator, '/wrench', before, observer.spin)
     simulator.signal(signal.SIGSTOP)
     try:
         restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file',
@@ -526,9 +524,10 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
                                                  flush_period=0.2)
     ctl.wait_for('gyro bias estimated at rest', spin=observer.spin)
     observer.wait_for_stamp(5 * 10 * PERIOD_NS, watched=simulator)
+    before = ctl.text().count('no publisher on /imu')
     simulator.kill()
     ctl.wait_for('no imu for 0.5 s', spin=observer.spin)  # the watchdog ends the stream
-    observer.wait_until_gone(observer.imu_subscription, "simulator's imu publisher")
+    gone(ctl, '/imu', before, observer.spin)
     ctl.signal(signal.SIGSTOP)  # held until the logger has recorded the new simulator's
     try:  # first sample (re-sent until the controller answers)
         again = start('simulator2', 'msm_simulator', '--ros-args', '--params-file', second)
@@ -604,6 +603,9 @@ def test_logger_killed_and_restarted_leaves_two_readable_files_covering_the_run(
     restarted = start('logger2', 'msm_logger', *logger_args(second, flush))
     restarted.wait_for('recording /imu', spin=observer.spin)
     restarted.wait_for('recording /wrench', spin=observer.spin)
+    until(lambda: all((recorded(second, topic) or _NONE).count > 0
+                      for topic in ('/imu', '/wrench')), 60.0, observer.spin,
+          'a flush of the second file with both topics', restarted)
     observer.wait_for_stamp(observer.latest() + 20 * PERIOD_NS, watched=simulator)
     end_ns = observer.latest()
     assert simulator.stop() == 0
@@ -643,12 +645,13 @@ def test_realtime_controller_killed_leaves_a_free_body_after_wrench_timeout_then
     observer.wait_for_stamp(10 * PERIOD_NS, watched=simulator)
     until(lambda: any(v > 1e-9 for v in relative_steps(*_samples(observer)).values()), 60.0,
           observer.spin, 'a step under the servo torque', controller)
+    before = simulator.text().count('no publisher on /wrench')
     controller.kill()
     text = simulator.wait_for('wrench: no command for 0.5 s at t = ', spin=observer.spin)
     timeout = re.search(r'at t = ([0-9.]+) s: holding zero torque \(1 command timeouts\)', text)
     zeroed_ns = round(float(timeout.group(1)) * 1e9)
     observer.wait_for_stamp(zeroed_ns + 5 * PERIOD_NS, watched=simulator)
-    observer.wait_until_gone(observer.wrench_subscription, "controller's wrench publisher")
+    gone(simulator, '/wrench', before, observer.spin)
     restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file', params)
     text = simulator.wait_for('wrench: command resumed at t = ', spin=observer.spin)
     resumed_ns = round(float(re.search(r'resumed at t = ([0-9.]+) s', text).group(1)) * 1e9)
