@@ -539,8 +539,12 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
     assert again.proc.returncode == 0, again.text()
     assert again.summary()['steps'] == 100
     text = ctl.wait_for('gyro bias estimated at rest', count=2, spin=observer.spin)
-    assert text.count('new imu stream from stamp 0 ns after ') == 1
+    assert text.count('new imu stream from stamp ') == 1
     assert 'estimating the gyro bias at rest again' in text
+    # The stream starts at stamp 0, or a few periods later: samples of a publisher the
+    # controller's graph does not name yet are answered zero, not used (command authority)
+    begin = int(re.search(r'new imu stream from stamp (\d+) ns', text).group(1))
+    assert begin <= 5 * PERIOD_NS
     assert ctl.stop() == 0 and logger.stop() == 0
 
     recording = read_bag(bag)
@@ -551,6 +555,7 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
     restart = _split_runs(stamps)
     new_stamps, first = np.unique(stamps[restart:], return_index=True)
     assert new_stamps[0] == 0 and new_stamps[-1] == 10 * 10 * PERIOD_NS
+    new_stamps, first = new_stamps[new_stamps >= begin], first[new_stamps >= begin]
     stream = [(int(ns), tuple(omega[restart + k].tolist()))
               for ns, k in zip(new_stamps, first, strict=True)]
     expected = np.array(fresh_torques(stream))
@@ -560,7 +565,8 @@ def test_simulator_killed_and_restarted_gets_a_fresh_controllers_torques_bit_for
     assert common.size == new_stamps.size  # every sample of the new run was answered
     np.testing.assert_array_equal(wrench.torque[after][at[i_answer]], expected[i_new])
     assert np.all(expected[:5] == 0.0) and np.all(np.abs(expected[5:]).max(axis=1) > 0.0)
-    print(f'\nnew stream after the simulator restart: {new_stamps.size} samples, torques equal '
+    print(f'\nnew stream after the simulator restart from {begin} ns: {new_stamps.size} samples, '
+          'torques equal '
           'to a fresh controller\'s bit for bit, bias estimated again on the first 5')
 
 
