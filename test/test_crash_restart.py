@@ -457,25 +457,28 @@ def test_controller_killed_in_lockstep_is_counted_stepped_free_and_reported_as_a
     assert recording.damage == []
     imu, wrench = recording.imu(), recording.wrench()
     gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
-    # every missed reply is a sample stepped without a wrench in the bag, and no other is
-    assert gaps.samples == report['missed_replies'] and gaps.count >= 1
+    # every missed reply is a sample stepped without a wrench in the bag; the bag's gap may
+    # be longer: the logger can match the restarted controller's wrench late (seen in CI)
+    assert gaps.samples >= report['missed_replies'] and gaps.count >= 1
     kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
     assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
-    # ... and each was stepped with zero torque: the free body keeps |L|² (round-off), the
-    # servo changes it by far more on the steps around the gap
+    # ... and exactly the missed replies were stepped with zero torque, one run of them from
+    # the kill: the free body keeps |L|² (round-off), the servo changes it by far more
     changes = relative_steps(imu.stamp_ns, imu.angular_velocity)
     start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
     end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
-    inside = [v for ns, v in changes.items() if start_ns <= ns < end_ns]
+    inside = {ns: v for ns, v in changes.items() if start_ns <= ns < end_ns}
+    free = sorted(ns for ns, v in inside.items() if v < 1e-13)
+    assert len(free) == report['missed_replies'] and free[0] == start_ns
+    assert free == list(range(free[0], free[0] + len(free) * PERIOD_NS, PERIOD_NS))
     around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
-    assert inside and max(inside) < 1e-13
     assert around and min(around) > 1e-9
 
     out = tmp_path / 'analysis'
     assert subprocess.run([executable('msm_analyze'), str(bag), '--inertia', '10', '5', '1',
                            '--gain', '0.1', '--no-plots', '--no-csv', '--output', str(out)],
                           capture_output=True, text=True, check=True).stdout.count(
-        f"command gaps: {gaps.count} ({report['missed_replies']} samples stepped") == 1
+        f"command gaps: {gaps.count} ({gaps.samples} samples stepped") == 1
     assert json.loads((out / 'summary.json').read_text())['command_gaps'] == gaps.as_dict()
     print(f"\ncontroller killed at t ≈ {first_missed:.1f} s: {report['missed_replies']} missed "
           f'replies, {gaps.count} gap(s), total {gaps.total_s:.1f} s, longest '
