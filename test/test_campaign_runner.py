@@ -42,11 +42,9 @@ def reference():
 
 @pytest.fixture(scope='module', params=runner.ENGINES)
 def engine_reference(request):
-    """(engine, its results of CASES in one call) for each engine this tree has."""
-    try:
-        return request.param, runner.engine(request.param)(CASES)
-    except ConfigError as err:  # batch not merged yet, or an option it does not take
-        pytest.skip(str(err))
+    """(engine, its results of CASES in one call) for each engine (both are in the tree:
+    an engine that cannot run CASES fails the tests, it is not skipped)."""
+    return request.param, runner.engine(request.param)(CASES)
 
 
 class Interrupted(Exception):
