@@ -2,7 +2,7 @@
 """Actuation costs, measured in one run: allocation per sample, and lockstep steps/s with the
 allocator in the loop against without.
 
-* ``allocation_us``: the allocator node's per-wrench core (:class:`AllocationStage`
+* ``allocation_us``: the allocator node's per-wrench core (:class:`AllocatorCore`
   ``on_wrench``: checks, minimum-norm allocation over 4 wheels on a pyramid with the cached
   pseudo-inverse, common-factor saturation, the diagnostics window), µs per sample, median
   of ``--trials`` timings of ``--samples`` calls; also the bare ``Allocator.allocate``.
@@ -27,9 +27,10 @@ import rclpy
 from rclpy.parameter import Parameter
 
 from harness import emit, isolate_dds
+from msm_ros.allocator.core import AllocatorCore
+from msm_ros.allocator.parameters import allocator_specs
 from msm_ros.servo.allocation import ActuatorSet, Allocator
-from msm_ros.servo.allocation_stage import AllocationStage
-from msm_ros.servo.parameters import allocator_specs, parse_parameters
+from msm_ros.servo.spec import parse_parameters
 
 E = math.radians(30.0)
 PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
@@ -39,7 +40,7 @@ PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
 
 
 def allocation_us(samples: int, trials: int) -> dict[str, float]:
-    stage = AllocationStage(parse_parameters(allocator_specs(), PYRAMID))
+    stage = AllocatorCore(parse_parameters(allocator_specs(), PYRAMID))
     allocator = Allocator(ActuatorSet.from_values(np.reshape(PYRAMID['actuator_axes'], (3, 4)),
                                                   10.0))
     torques = [tuple(t) for t in np.random.default_rng(0).normal(scale=1e-3,

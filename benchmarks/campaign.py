@@ -32,7 +32,7 @@ import numpy as np
 from harness import emit
 from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.schema import Case
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 

@@ -17,15 +17,15 @@ import numpy as np
 import rclpy
 from rclpy.parameter import Parameter
 
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.wire import ImuEncoder
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 SAMPLES, REPEATS = 20_000, 5
 FEATURES = {'sensor_to_body': [0.5, 0.5, 0.5, 0.5], 'gyro_bias': [0.01, -0.02, 0.015],
             'lowpass_cutoff_hz': 20.0, 'slew_rate_limit': 10.0, 'torque_limit': 0.05}
-#: A non-constant Casimir (msm_ros.physics.casimir): 2kC'(L²) evaluated per sample.
+#: A non-constant Casimir (msm_ros.law.casimir): 2kC'(L²) evaluated per sample.
 TANH = {'casimir': 'tanh', 'gain': 1.0, 'casimir_reference_momentum': 0.6}
 
 

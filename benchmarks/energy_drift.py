@@ -21,9 +21,9 @@ import tempfile
 from pathlib import Path
 
 from msm_ros.apps.paper import CASES, PAPER_INERTIA, graph_params, run_graph
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import simulate_hold
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import simulate_hold
 
 PERIODS = (0.5, 0.1, 0.05, 0.01)
 

@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The hold choice, measured: plain zero-order hold against the energy-conserving hold, both ways.
 
-The closed loop is the real controller logic (:class:`~msm_ros.servo.pipeline.ServoPipeline`,
+The closed loop is the real controller logic (:class:`~msm_ros.controller.core.ControllerCore`,
 hold period and step taken from the stamps: ``hold_period 0``, ``hold_step 0``) driving the
-simulator's body (:class:`~msm_ros.servo.simulation.SimulatedBody`: the Gauss–Legendre plant,
+simulator's body (:class:`~msm_ros.simulator.core.SimulatorCore`: the Gauss–Legendre plant,
 dt = control period = 0.1 s, the gyro model, the IMU delay line, the actuator model), with no
 DDS in between, for the paper's six cases (2kC' = ±0.1 s, L(0) = (1, .1, .1), (.1, 1, .1),
 (.1, .1, 1) N·m·s) under each condition:
@@ -40,10 +40,12 @@ from typing import Any
 import numpy as np
 
 from harness import emit
-from msm_ros.physics.convergence import alignment_angles, settling_time
-from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.law.convergence import alignment_angles, settling_time
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 from msm_ros.units import NS_PER_S
 
 CASES = [(gain, momentum) for gain in (0.1, -0.1)
@@ -68,11 +70,11 @@ def run(gain: float, momentum: tuple[float, ...], duration: float, *, hold: bool
         torque_limit: float = 0.0) -> dict[str, Any]:
     """One closed loop; the figures of the module docstring."""
     realtime = bool(simulator.get('latency'))
-    body = SimulatedBody(parse_parameters(simulator_specs(), {
+    body = SimulatorCore(parse_parameters(simulator_specs(), {
         'initial_angular_momentum': list(momentum), 'duration': duration,
         'mode': 'realtime' if realtime else 'lockstep', 'seed': 7,
         'actuator_torque_limit': torque_limit, **simulator}), lockstep=not realtime)
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), {
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), {
         'gain': gain, 'energy_conserving_hold': hold, 'hold_period': 0.0, 'hold_step': 0.0,
         'torque_limit': torque_limit, **(controller or {})}))
     torque = (0.0, 0.0, 0.0)

@@ -24,8 +24,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from harness import emit
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 

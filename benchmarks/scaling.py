@@ -5,8 +5,9 @@
 Bag length: Imu-only bags of 10⁴ … ``--max`` messages, written with
 :class:`msm_ros.bag.writer.BagWriter` from pre-serialized messages (distinct stamps at
 1 kHz, a slowly turning ω), then read, decoded and analysed as ``msm_analyze`` does
-(:func:`~msm_ros.bag.reader.read_bag`, :meth:`Bag.imu`, :func:`~msm_ros.bag.analysis.time_series`,
-:func:`~msm_ros.bag.analysis.analyze`; no CSV, no plots) in a fresh process each, which
+(:func:`~msm_ros.bag.reader.read_bag`, :meth:`Bag.imu`,
+:func:`~msm_ros.analysis.metrics.time_series`,
+:func:`~msm_ros.analysis.metrics.analyze`; no CSV, no plots) in a fresh process each, which
 reports its wall time per stage (``read_bag`` decodes as it reads, so ``decode_s`` is
 ≈ 0), its RSS once the bag is read and decoded, and its peak RSS. Topics: ``msm_logger``
 recording 1, 4 and 16 Imu topics at ``--total-rate`` msgs/s in all
@@ -66,9 +67,9 @@ def write_bag(path: Path, count: int) -> float:
 
 def analyse(path: Path) -> dict:
     """Child process: msm_analyze's read → decode → time series → analysis, timed."""
-    from msm_ros.bag.analysis import analyze, time_series
+    from msm_ros.analysis.metrics import analyze, time_series
     from msm_ros.bag.reader import read_bag
-    from msm_ros.physics.metriplectic import MetriplecticLaw
+    from msm_ros.law.metriplectic import MetriplecticLaw
     from msm_ros.physics.rigid_body import InertiaTensor
 
     inertia = InertiaTensor.from_values(list(INERTIA))

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import (
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.stability import (
     eq023_matrix,
     is_stable,
     linear_decay_rate,
@@ -19,6 +18,7 @@ from msm_ros.physics.stability import (
     orbit_transverse_block,
     transverse_eigenvalues,
 )
+from msm_ros.physics.rigid_body import InertiaTensor
 
 
 def _complex(values) -> str:

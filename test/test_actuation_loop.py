@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 """The actuation modes closed without ROS: the controller's pipeline, the allocator's stage and
-the simulator's body in lockstep, as the nodes run them (msm_ros.servo.pipeline,
+the simulator's body in lockstep, as the nodes run them (msm_ros.controller.core,
 allocation_stage, simulation), for the paper's case 1."""
 
 from __future__ import annotations
@@ -10,19 +10,17 @@ import math
 import numpy as np
 import pytest
 
-from msm_ros.physics.convergence import alignment_angles
-from msm_ros.servo.allocation_stage import AllocationStage
+from msm_ros.allocator.core import AllocatorCore
+from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.field import FieldFault
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.law.convergence import alignment_angles
 from msm_ros.servo.magnetorquer import BDot
-from msm_ros.servo.magnetorquer_stage import FieldFault
-from msm_ros.servo.parameters import (
-    allocator_specs,
-    controller_specs,
-    parse_parameters,
-    simulator_specs,
-)
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.plant_actuation import CommandFault
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.actuators import CommandFault
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 
 E = math.radians(30.0)
 PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
@@ -33,13 +31,13 @@ PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
 
 
 def loop(duration: float, *, controller=None, simulator=None, allocator=None,
-         fail=None) -> tuple[SimulatedBody, ServoPipeline, np.ndarray]:
+         fail=None) -> tuple[SimulatorCore, ControllerCore, np.ndarray]:
     """Lockstep: sample → controller → (allocator) → body; ``fail(t)`` → available mask."""
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), controller))
-    body = SimulatedBody(parse_parameters(simulator_specs(), {'duration': duration,
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), controller))
+    body = SimulatorCore(parse_parameters(simulator_specs(), {'duration': duration,
                                                               **(simulator or {})}),
                          lockstep=True)
-    stage = None if allocator is None else AllocationStage(
+    stage = None if allocator is None else AllocatorCore(
         parse_parameters(allocator_specs(), allocator))
     momenta = [body.plant.momentum]
     now = 0.0
@@ -67,11 +65,11 @@ def loop(duration: float, *, controller=None, simulator=None, allocator=None,
     return body, servo, np.array(momenta)
 
 
-def norm(body: SimulatedBody) -> float:
+def norm(body: SimulatorCore) -> float:
     return float(np.linalg.norm(body.plant.momentum))
 
 
-def final_angle(body: SimulatedBody) -> float:
+def final_angle(body: SimulatorCore) -> float:
     return float(np.degrees(alignment_angles(body.plant.momentum[None, :],
                                              body.plant.inertia, 2))[0])
 
@@ -131,9 +129,9 @@ def test_the_magnetorquer_energy_conserving_hold_from_the_stamps_keeps_h_to_roun
 
 
 def test_magnetorquer_torque_is_workless_and_perpendicular_to_the_true_field():
-    body = SimulatedBody(parse_parameters(simulator_specs(), {'actuation': 'magnetorquer'}),
+    body = SimulatorCore(parse_parameters(simulator_specs(), {'actuation': 'magnetorquer'}),
                          lockstep=True)
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(),
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(),
                                                            {'actuation': 'magnetorquer'}))
     field = body.measure_field()
     sample = body.measure()
@@ -150,10 +148,10 @@ def test_magnetorquer_torque_is_workless_and_perpendicular_to_the_true_field():
 
 def test_a_field_measurement_error_becomes_a_torque_error():
     options = {'actuation': 'magnetorquer'}
-    body = SimulatedBody(parse_parameters(simulator_specs(), {**options,
+    body = SimulatorCore(parse_parameters(simulator_specs(), {**options,
                                                               'mag_bias': [5e-6, 0.0, 0.0]}),
                          lockstep=True)
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), options))
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), options))
     field = body.measure_field()
     sample = body.measure()
     servo.on_field(sample.stamp_ns, 'body', field, now=0.0)
@@ -163,7 +161,7 @@ def test_a_field_measurement_error_becomes_a_torque_error():
 
 
 def test_without_a_field_sample_the_dipole_is_zero_and_the_diagnostics_say_error():
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(),
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(),
                                                            {'actuation': 'magnetorquer'}))
     reply = servo.on_sample(1, 'body', (0.1, 0.02, 0.1), now=0.0)
     assert reply.dipole == (0.0, 0.0, 0.0) and reply.torque == (0.0, 0.0, 0.0)
@@ -172,7 +170,7 @@ def test_without_a_field_sample_the_dipole_is_zero_and_the_diagnostics_say_error
 
 
 def test_the_exact_resend_carries_the_same_dipole_and_the_watchdog_zeroes_it():
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(),
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(),
                                                            {'actuation': 'magnetorquer'}))
     servo.on_field(1, 'body', (2e-5, -1e-5, 3e-5), now=0.0)
     first = servo.on_sample(1, 'body', (0.1, 0.02, 0.1), now=0.0)
@@ -183,7 +181,7 @@ def test_the_exact_resend_carries_the_same_dipole_and_the_watchdog_zeroes_it():
 
 
 def test_a_bad_joint_command_is_counted_by_the_simulated_body():
-    body = SimulatedBody(parse_parameters(simulator_specs(), {'actuation': 'motors'}),
+    body = SimulatorCore(parse_parameters(simulator_specs(), {'actuation': 'motors'}),
                          lockstep=True)
     torque, reason = body.joint_torque([], [0.1, 0.2])
     assert torque is None and 'needs 3 efforts' in reason
@@ -205,9 +203,9 @@ def test_the_controllers_bdot_option_dissipates_h_where_the_msm_keeps_it():
     assert np.max(np.abs(msm_energy / msm_energy[0] - 1.0)) < 1e-2
     # the same as the pure B-dot law on the same field samples
     law = BDot(1e7)
-    body = SimulatedBody(parse_parameters(simulator_specs(), {**options, 'duration': 0.3}),
+    body = SimulatorCore(parse_parameters(simulator_specs(), {**options, 'duration': 0.3}),
                          lockstep=True)
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), {
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), {
         'actuation': 'magnetorquer', 'bdot_gain': 1e7}))
     for step in range(3):
         field = body.measure_field()

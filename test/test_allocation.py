@@ -13,11 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.convergence import alignment_angles
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.convergence import alignment_angles
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque, hold_integral
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral
 from msm_ros.servo.allocation import ActuatorSet, Allocator, axes_of, common_scale
 from msm_ros.servo.magnetorquer import workless_magnetic_torque
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-"""The allocator node's pure core (msm_ros.servo.allocation_stage): parameters that must agree,
+"""The allocator node's pure core (msm_ros.allocator.core): parameters that must agree,
 bad wrenches counted with a reason, run-time availability and the diagnostics content."""
 
 from __future__ import annotations
@@ -9,10 +9,11 @@ import math
 import numpy as np
 import pytest
 
+from msm_ros.allocator.core import AllocatorCore, Fault, actuator_config
+from msm_ros.allocator.parameters import allocator_specs
 from msm_ros.errors import ConfigError
-from msm_ros.servo.allocation_stage import AllocationStage, Fault, allocator_config
-from msm_ros.servo.diagnostics import Level
-from msm_ros.servo.parameters import allocator_specs, parse_parameters
+from msm_ros.servo.core import Level
+from msm_ros.servo.spec import parse_parameters
 
 C, S = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
 PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
@@ -21,8 +22,8 @@ PYRAMID = {'joints': ['w1', 'w2', 'w3', 'w4'],
 AXES = np.array(PYRAMID['actuator_axes']).reshape(3, 4)
 
 
-def stage(**overrides) -> AllocationStage:
-    return AllocationStage(parse_parameters(allocator_specs(), {**PYRAMID, **overrides}))
+def stage(**overrides) -> AllocatorCore:
+    return AllocatorCore(parse_parameters(allocator_specs(), {**PYRAMID, **overrides}))
 
 
 def test_commands_deliver_the_wrench_torque_in_joints_order():
@@ -36,7 +37,7 @@ def test_commands_deliver_the_wrench_torque_in_joints_order():
 
 
 def test_the_default_is_three_unit_motors_on_the_body_axes():
-    reply = AllocationStage(parse_parameters(allocator_specs())).on_wrench(
+    reply = AllocatorCore(parse_parameters(allocator_specs())).on_wrench(
         'body', (0.1, -0.2, 0.3), now=0.0)
     assert reply.commands == pytest.approx((0.1, -0.2, 0.3), abs=1e-15)
 
@@ -119,7 +120,7 @@ def test_an_availability_of_another_length_is_refused_naming_the_counts():
 ])
 def test_parameters_that_disagree_stop_the_start_with_the_reason(overrides, match):
     with pytest.raises(ConfigError, match=match):
-        allocator_config(parse_parameters(allocator_specs(), {**PYRAMID, **overrides}))
+        actuator_config(parse_parameters(allocator_specs(), {**PYRAMID, **overrides}))
 
 
 @pytest.mark.parametrize('name, value, match', [

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import pytest
 
+from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.controller.parameters import controller_specs
 from msm_ros.errors import ConfigError
 from msm_ros.servo.authority import (
     UNKNOWN_NAME,
@@ -16,13 +18,9 @@ from msm_ros.servo.authority import (
     node_name,
     parse_source,
 )
-from msm_ros.servo.diagnostics import Level
-from msm_ros.servo.parameters import (
-    allocator_specs,
-    controller_specs,
-    parse_parameters,
-    simulator_specs,
-)
+from msm_ros.servo.core import Level
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.parameters import simulator_specs
 
 CONTROLLER, ROGUE = '/msm_controller', '/test/rogue'
 UNKNOWN = node_name(UNKNOWN_NAMESPACE, UNKNOWN_NAME)

@@ -16,11 +16,11 @@ import numpy as np
 
 from msm_ros.apps import paper
 from msm_ros.apps.analyze import main as analyze_main
+from msm_ros.controller.diagnostics import ControllerState, InputWindow, assess
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.summary import summarize
-from msm_ros.servo.diagnostics import ControllerState, InputWindow, assess
-from msm_ros.servo.input_guard import WatchdogState
+from msm_ros.servo.core import WatchdogState
+from msm_ros.simulator.summary import summarize
 from test_bag_analysis import MOMENTS, trajectory, write_recording
 
 #: "axis 2", "axis0", "angle_axis1", "axes 0": an axis named by its index.

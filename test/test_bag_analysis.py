@@ -251,7 +251,7 @@ def test_vectorized_decode_equals_rosbags_deserialization(little_endian):
 
 
 def test_plot_envelope_keeps_every_bins_extremes_the_ends_and_time_order():
-    from msm_ros.bag.plots import envelope
+    from msm_ros.analysis.plots import envelope
     rng = np.random.default_rng(3)
     n, bins = 10_003, 100
     time = np.cumsum(rng.uniform(0.5, 1.5, n))

@@ -4,7 +4,7 @@
 batch of N = N batches of one (bit for bit), and msm_graph's lockstep rows to 1e-9.
 
 The scalar reference is :func:`msm_ros.campaign.scalar.run_case`: the nodes' own objects in a
-loop without DDS (:class:`SimulatedBody` + :class:`ServoPipeline`, as lockstep pairs them).
+loop without DDS (:class:`SimulatorCore` + :class:`ControllerCore`, as lockstep pairs them).
 The rows through msm_graph are in test_campaign_scalar.py (both engines against the graph).
 """
 
@@ -20,10 +20,11 @@ from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
 from msm_ros.errors import ConfigError
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque
+from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import energy_conserving_torque
-from msm_ros.servo.actuator import limit_norm, limit_norms
+from msm_ros.servo.limits import limit_norm, limit_norms
 from msm_ros.servo.magnetorquer import MagnetorquerLaw
 from msm_ros.servo.sensor import GyroModel, Mounting
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from msm_ros.physics.canonical import (
+from msm_ros.law.canonical import (
     CanonicalField,
     CanonicalPlant,
     EulerSingularityError,
@@ -20,7 +20,7 @@ from msm_ros.physics.canonical import (
     momentum_from_canonical,
     orbit,
 )
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 

@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The Casimir forms (msm_ros.physics.casimir): G' is the derivative of G, the constant form is
+"""The Casimir forms (msm_ros.law.casimir): G' is the derivative of G, the constant form is
 today's torque bit for bit, a sign change of 2kC' selects a polhode with the chosen |L| at the
 same H (attracting for + → −, repelling for − → +), and unusable forms are refused."""
 
@@ -13,8 +13,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from msm_ros.controller.core import ControllerCore
+from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.errors import ConfigError
-from msm_ros.physics.casimir import (
+from msm_ros.law.casimir import (
     ConstantCasimir,
     PolynomialCasimir,
     TanhCasimir,
@@ -23,11 +25,10 @@ from msm_ros.physics.casimir import (
     make_casimir,
     selected_sets,
 )
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.parameters import check_controller, controller_specs, parse_parameters
-from msm_ros.servo.pipeline import ServoPipeline
+from msm_ros.servo.spec import parse_parameters
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
 L0 = np.array([1.0, 0.1, 0.1])  # the paper's L(0): H = 0.056 J, |L| ∈ [0.335, 1.058] N·m·s
@@ -69,7 +70,7 @@ def test_constant_law_torque_is_bit_for_bit_the_numbers_of_main():
 
 
 def test_default_controller_parameters_give_the_constant_law_of_gain():
-    pipeline = ServoPipeline.from_parameters(parse_parameters(controller_specs()))
+    pipeline = ControllerCore.from_parameters(parse_parameters(controller_specs()))
     assert pipeline.law == MetriplecticLaw(pipeline.inertia, 0.1)
     reply = pipeline.on_sample(1, 'body', (0.1, 0.02, 0.1), now=0.0)
     assert [x.hex() for x in reply.torque] == [
@@ -235,7 +236,7 @@ def test_pipeline_diagnostics_of_a_tanh_casimir_report_its_gain_and_no_target_ax
     values = parse_parameters(controller_specs(), {'casimir': 'tanh', 'gain': 1.0,
                                                    'casimir_reference_momentum': 0.6},
                               check=check_controller)
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     omega = (0.1, 0.02, 0.1)  # L = (1, .1, .1): |L|² = 1.02 > 0.36, 2kC' < 0
     reply = pipeline.on_sample(1, 'body', omega, now=0.0)
     expected = MetriplecticLaw(pipeline.inertia, math.tanh((0.36 - 1.02) / 0.12)).torque(omega)

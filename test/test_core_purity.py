@@ -14,7 +14,7 @@ import msm_ros
 def test_core_modules_import_without_rclpy():
     core = [m.name for m in pkgutil.walk_packages(msm_ros.__path__, 'msm_ros.')
             if not m.name.startswith('msm_ros.nodes')]
-    assert 'msm_ros.physics.metriplectic' in core
+    assert 'msm_ros.law.metriplectic' in core
     code = ('import importlib, sys\n'
             f'for name in {core!r}: importlib.import_module(name)\n'
             "leaked = sorted(m for m in sys.modules if m.split('.')[0] in "

@@ -5,7 +5,7 @@ pure logic behind what the others do about it.
 
 * controller killed in a lockstep run: the simulator counts the missed replies and steps
   them with zero torque, the restarted controller resumes the loop, the paper's case still
-  aligns, and the bag and ``msm_analyze`` show the gap (:func:`~msm_ros.bag.analysis.
+  aligns, and the bag and ``msm_analyze`` show the gap (:func:`~msm_ros.analysis.metrics.
   command_gaps`);
 * simulator killed and restarted: the controller's watchdog ends the old stream, and the
   new one gets the torques of a fresh controller, bias re-estimated, bit for bit;
@@ -34,13 +34,15 @@ import numpy as np
 import pytest
 
 from conftest import REPO, executable
+from msm_ros.analysis.metrics import command_gaps
 from msm_ros.apps.analyze import main as analyze_main
-from msm_ros.bag.analysis import command_gaps
 from msm_ros.bag.reader import read_bag
-from msm_ros.servo.input_guard import WatchdogState
-from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.servo.core import WatchdogState
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 
 #: The deployment profile of config/fastdds.xml: a process killed without a goodbye leaves
 #: the graph within ~3 s instead of Fast DDS's 20 s. Until then command authority sees two
@@ -306,25 +308,25 @@ def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
     assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (1, 7, 3)
 
 
-def simulated(**overrides) -> SimulatedBody:
-    return SimulatedBody(parse_parameters(simulator_specs(), {'mode': 'realtime', **overrides}),
+def simulated(**overrides) -> SimulatorCore:
+    return SimulatorCore(parse_parameters(simulator_specs(), {'mode': 'realtime', **overrides}),
                          lockstep=False)
 
 
 def test_realtime_held_torque_drops_to_zero_after_wrench_timeout_once_per_silence():
     body = simulated(wrench_timeout=0.5)
-    assert body.expire_command(100.0) is None  # no command yet: nothing held, no timeout
+    assert body.poll(100.0) is None  # no command yet: nothing held, no timeout
     assert body.hold_command((0.01, -0.02, 0.03), now=10.0) is None
-    assert body.expire_command(10.5) is None and body.held_torque() == (0.01, -0.02, 0.03)
+    assert body.poll(10.5) is None and body.held_torque() == (0.01, -0.02, 0.03)
     body.step(body.held_torque())
-    log = body.expire_command(10.51)
+    log = body.poll(10.51)
     assert log == 'no command for 0.5 s at t = 0.100 s: holding zero torque (1 command timeouts)'
     assert body.held_torque() == (0.0, 0.0, 0.0) and body.command_timeouts == 1
-    assert body.expire_command(20.0) is None and body.command_timeouts == 1  # once per silence
+    assert body.poll(20.0) is None and body.command_timeouts == 1  # once per silence
     assert body.hold_command((0.0, 0.0, 0.1), now=21.0) == 'command resumed at t = 0.100 s'
     assert body.held_torque() == (0.0, 0.0, 0.1)
-    assert body.expire_command(21.4) is None  # the next command is held again
-    assert body.expire_command(21.6) is not None and body.command_timeouts == 2
+    assert body.poll(21.4) is None  # the next command is held again
+    assert body.poll(21.6) is not None and body.command_timeouts == 2
     summary = body.summary()
     assert body.report(summary, _Lockstep())['command_timeouts'] == 2
 
@@ -338,7 +340,7 @@ class _Lockstep:
 def test_wrench_timeout_zero_holds_the_latest_command_forever():
     body = simulated(wrench_timeout=0.0)
     body.hold_command((0.01, 0.0, 0.0), now=0.0)
-    assert body.expire_command(1e9) is None and body.held_torque() == (0.01, 0.0, 0.0)
+    assert body.poll(1e9) is None and body.held_torque() == (0.01, 0.0, 0.0)
     assert body.command_timeouts == 0
 
 
@@ -348,7 +350,7 @@ def test_magnetorquer_dipole_is_released_after_wrench_timeout():
     torque, reason = body.take_dipole('body', [5.0, -3.0, 2.0])
     assert reason == '' and body.hold_command(torque, now=0.0) is None
     assert np.linalg.norm(body.held_torque()) > 0.0
-    assert body.expire_command(0.3) is not None
+    assert body.poll(0.3) is not None
     assert body.dipole == (0.0, 0.0, 0.0) and body.held_torque() == (0.0, 0.0, 0.0)
 
 
@@ -357,10 +359,10 @@ CONTROLLER = {'estimate_bias_at_rest': True, 'rest_bias_samples': 5, 'lowpass_cu
 
 
 def fresh_torques(stream: list[tuple[int, tuple[float, float, float]]],
-                  servo: ServoPipeline | None = None, start: float = 0.0) -> list:
+                  servo: ControllerCore | None = None, start: float = 0.0) -> list:
     """The torques a pipeline (default: a fresh one with :data:`CONTROLLER`) publishes for
     ``stream`` (stamp ns, ω rad/s), in order; exact re-sends are answered again."""
-    servo = servo or ServoPipeline.from_parameters(
+    servo = servo or ControllerCore.from_parameters(
         parse_parameters(controller_specs(), CONTROLLER))
     out = []
     for k, (stamp, omega) in enumerate(stream):
@@ -374,7 +376,7 @@ def test_a_new_stream_after_silence_gets_the_torques_of_a_fresh_controller_bit_f
     rng = np.random.default_rng(5)
     old = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
     new = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
     fresh_torques(old, servo)
     old_bias = servo.bias.copy()
     assert servo.bias_estimator is None and np.any(old_bias)
@@ -395,7 +397,7 @@ def test_a_new_stream_after_silence_gets_the_torques_of_a_fresh_controller_bit_f
 def test_exact_re_sends_of_the_first_sample_keep_the_stream_alive():
     """A lockstep simulator re-sends its first sample until its reply arrives (discovery):
     the IMU is not silent, so no new stream (and no new bias estimate) starts meanwhile."""
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
     omega = (0.1, 0.02, 0.1)
     assert servo.on_sample(0, 'body', omega, now=0.0).action is Action.PUBLISH
     for k in range(1, 10):  # every 0.1 s for 0.9 s, longer than imu_timeout 0.5 s

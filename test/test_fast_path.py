@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.attitude import compose, compose_batch, magnus_quaternion, magnus_quaternions
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
-from msm_ros.physics.plant import RigidBodyBatch, RigidBodyPlant
+from msm_ros.physics.plant import HeldTorqueField, RigidBodyBatch, RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])

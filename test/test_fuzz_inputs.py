@@ -3,9 +3,9 @@
 """Fuzzed inputs at every receiving end (property-based, hypothesis; profile in conftest).
 
 For each receiving end of the graph: the controller's ``imu`` and ``imu/mag``
-(:class:`ServoPipeline` and the wire decoders), the simulator's ``wrench``,
-``joint_commands`` and ``magnetorquer/dipole`` (:meth:`SimulatedBody.take_command` and the
-decoders) and the allocator's ``wrench`` (:class:`AllocationStage`), on arbitrary bytes and
+(:class:`ControllerCore` and the wire decoders), the simulator's ``wrench``,
+``joint_commands`` and ``magnetorquer/dipole`` (:meth:`SimulatorCore.take_command` and the
+decoders) and the allocator's ``wrench`` (:class:`AllocatorCore`), on arbitrary bytes and
 on valid CDR with arbitrary values (NaN, ±inf, huge, subnormal, zero, wrong frame ids,
 stamps going back): no exception escapes, every command produced is finite and within its
 limit (``torque_limit``, ``dipole_limit``, ``actuator_limits``), and every input refused is
@@ -24,17 +24,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import count_case
+from msm_ros.allocator.core import AllocatorCore, Fault
+from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.field import FieldFault
+from msm_ros.controller.parameters import controller_specs
 from msm_ros.nodes import wire
-from msm_ros.servo.allocation_stage import AllocationStage, Fault
-from msm_ros.servo.magnetorquer_stage import FieldFault
-from msm_ros.servo.parameters import (
-    allocator_specs,
-    controller_specs,
-    parse_parameters,
-    simulator_specs,
-)
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 
 #: Relative slack on a limit: the scaling that enforces it rounds.
 SLACK = 1e-9
@@ -158,7 +156,7 @@ samples = st.tuples(st.booleans(), messages(), stamps, frames, vector,
                     st.sampled_from([0.0, 0.01, 0.1, 2.0]))
 
 
-def _feed_imu(pipeline: ServoPipeline, arrival, now: float):
+def _feed_imu(pipeline: ControllerCore, arrival, now: float):
     """What ControllerNode._on_imu does with one arrival (decode or take as decoded)."""
     as_bytes, raw, stamp, frame, omega, _ = arrival
     if as_bytes:
@@ -174,7 +172,7 @@ def test_controller_torque_is_finite_and_limited_and_every_rejection_is_counted(
         options, arrivals) -> None:
     count_case('controller imu (torque)')
     values = parse_parameters(controller_specs(), options)
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     limit, now = values['torque_limit'], 0.0
     for arrival in arrivals:
         now += arrival[-1]
@@ -211,7 +209,7 @@ def test_controller_dipole_is_finite_and_limited_and_every_refused_field_is_coun
         options, arrivals) -> None:
     count_case('controller imu + imu/mag (dipole)')
     values = parse_parameters(controller_specs(), options)
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     stage = pipeline.magnetorquer
     assert stage is not None
     limit, now = values['dipole_limit'], 0.0
@@ -243,19 +241,19 @@ DECODER_OF = {'wrench': wire.WrenchDecoder, 'motors': wire.JointStateDecoder,
               'magnetorquer': wire.Vector3StampedDecoder}
 
 
-def _simulated(actuation: str) -> SimulatedBody:
+def _simulated(actuation: str) -> SimulatorCore:
     values = parse_parameters(simulator_specs(), {'actuation': actuation,
                                                   **SIMULATORS[actuation]})
-    body = SimulatedBody(values, lockstep=True)
+    body = SimulatorCore(values, lockstep=True)
     body.measure_field()  # the field of the current state, as the node does before imu
     return body
 
 
-def _refusals(body: SimulatedBody) -> int:
+def _refusals(body: SimulatorCore) -> int:
     return body.rejected_frames + body.malformed + sum(body.command_faults.values())
 
 
-def _take(body: SimulatedBody, decoder, raw: bytes):
+def _take(body: SimulatorCore, decoder, raw: bytes):
     """What SimulatorNode._on_command does with one command sample."""
     try:
         _, frame, *values = decoder.decode(raw)
@@ -325,7 +323,7 @@ def test_simulator_command_is_a_finite_torque_or_refused_and_counted(actuation) 
 
 
 def _lockstep():
-    from msm_ros.servo.lockstep import Lockstep
+    from msm_ros.simulator.lockstep import Lockstep
     return Lockstep(1.0, now=0.0)
 
 
@@ -346,7 +344,7 @@ def test_allocator_commands_are_finite_and_within_their_limits_and_faults_counte
         config, wrenches) -> None:
     count_case('allocator wrench')
     values = parse_parameters(allocator_specs(), config)
-    stage = AllocationStage(values)
+    stage = AllocatorCore(values)
     limits = stage.config.actuators.limits
     for frame, torque, mask in wrenches:
         available = mask[:len(stage.joints)]
@@ -525,7 +523,7 @@ def test_allocator_node_survives_fuzzed_wrench_bytes_and_counts_every_fault(cont
 def test_a_huge_finite_wrench_is_allocated_to_finite_saturated_commands() -> None:
     """A⁺τ overflowed for |τ| ~ 1e308 with axes < 1 N·m per unit: the common factor was 0
     and the commands NaN."""
-    stage = AllocationStage(parse_parameters(allocator_specs(), {
+    stage = AllocatorCore(parse_parameters(allocator_specs(), {
         'joints': ['a', 'b', 'c', 'd'], 'actuator_limits': [0.2, 0.1, 0.3, 0.05],
         'actuator_axes': [0.5, 0.0, 0.0, -0.5, 0.0, 0.5, 0.0, 0.5, 0.0, 0.0, 0.5, 0.5]}))
     reply = stage.on_wrench('body', (8.98846567431158e307, 0.0, 0.0), now=0.0)
@@ -552,7 +550,7 @@ def test_a_hold_prediction_that_cannot_be_integrated_publishes_the_limited_torqu
     values = parse_parameters(controller_specs(), {
         'gain': 3.0, 'energy_conserving_hold': True, 'hold_period': 0.1,
         'torque_limit': 1e3})
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     reply = pipeline.on_sample(0, 'body', (0.0, 3.0, 3.0), now=0.0)
     assert reply.action is Action.PUBLISH and 'hold skipped' in reply.log
     assert reply.torque == pytest.approx(pipeline.law.torque_floats((0.0, 3.0, 3.0)))
@@ -564,7 +562,7 @@ def test_a_hold_prediction_that_cannot_be_integrated_publishes_the_limited_torqu
 def test_a_bdot_dipole_that_overflows_is_zero_and_counted() -> None:
     values = parse_parameters(controller_specs(), {'actuation': 'magnetorquer',
                                                    'bdot_gain': 1e4})
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     pipeline.on_field(0, 'body', (0.0, 0.0, 0.0), now=0.0)
     pipeline.on_field(1, 'body', (1e300, 0.0, 0.0), now=0.0)  # dB/dt = 1e309 T/s
     reply = pipeline.on_sample(0, 'body', (0.1, 0.2, 0.3), now=0.0)

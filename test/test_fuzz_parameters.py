@@ -4,7 +4,7 @@
 set-parameters path (rclpy ``Node.set_parameters`` / ``set_parameters_atomically``
 in-process: the same callbacks as the ``~/set_parameters`` services).
 
-The parameters are enumerated from the Specs of :mod:`msm_ros.servo.parameters`, so a new
+The parameters are enumerated from the Specs of :mod:`msm_ros.servo.spec`, so a new
 parameter is fuzzed without a change here. Values of every parameter type (bool, integer,
 double with NaN/±inf/huge/subnormal, unicode strings, byte, bool, integer, double and string
 arrays, empty arrays of each, wrong lengths): the node never raises; a set is either accepted
@@ -25,14 +25,12 @@ from hypothesis import strategies as st
 from rclpy.parameter import Parameter
 
 from conftest import count_case
-from msm_ros.servo.parameters import (
-    EmptyArray,
-    allocator_specs,
-    controller_specs,
-    logger_specs,
-    simulator_specs,
-)
-from msm_ros.servo.pipeline import Action
+from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.bag.parameters import logger_specs
+from msm_ros.controller.core import Action
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.servo.spec import EmptyArray
+from msm_ros.simulator.parameters import simulator_specs
 
 pytestmark = pytest.mark.dds
 

@@ -1,20 +1,22 @@
 # SPDX-License-Identifier: Apache-2.0
 """The energy-conserving hold with its period taken from the sample stamps (hold_period 0)
-instead of a parameter matched to the simulator by hand (msm_ros.servo.pipeline)."""
+instead of a parameter matched to the simulator by hand (msm_ros.controller.core)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
-from msm_ros.servo.pipeline import ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.controller.core import ControllerCore
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 
 
 def energies(controller: dict, period: float = 0.3, duration: float = 300.0) -> np.ndarray:
     """H/H₀ of paper case 1 per sample, in lockstep with control period and step ``period``."""
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), controller))
-    body = SimulatedBody(parse_parameters(simulator_specs(), {
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), controller))
+    body = SimulatorCore(parse_parameters(simulator_specs(), {
         'duration': duration, 'control_period': period, 'dt': period}), lockstep=True)
     values = [body.plant.inertia.hamiltonian(body.plant.momentum)]
     while not body.done:
@@ -41,7 +43,7 @@ def test_the_hold_from_stamps_matches_a_hand_matched_hold_and_beats_a_mismatched
 
 
 def test_the_first_sample_of_a_stream_has_no_interval_and_is_held_plain():
-    servo = ServoPipeline.from_parameters(parse_parameters(controller_specs(), {
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), {
         'energy_conserving_hold': True, 'hold_period': 0.0}))
     omega = (0.1, 0.02, 0.1)
     first = servo.on_sample(1, 'body', omega, now=0.0).torque

@@ -9,9 +9,10 @@ import math
 import numpy as np
 import pytest
 
+from msm_ros.controller.diagnostics import ControllerState, InputWindow, assess
+from msm_ros.controller.input_guard import Rejection, SampleGuard
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
-from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
+from msm_ros.servo.core import Level, Watchdog, WatchdogState
 
 
 def test_guard_rejects_each_bad_sample_with_its_cause_and_counts_it() -> None:

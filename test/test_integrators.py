@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
-from msm_ros.physics.plant import RigidBodyPlant
+from msm_ros.physics.plant import HeldTorqueField, RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])

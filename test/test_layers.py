@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The layout shows the architecture: each layer imports only the layers below it.
 
-foundations (errors, units, config, compat) → physics → servo → bag, campaign (side by side)
-→ nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py checks that).
+foundations (errors, units, config, compat, typing) → physics → law → servo (the shared
+laws) → the node cores (controller, simulator, allocator) and bag, side by side → analysis,
+campaign → nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py).
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from pathlib import Path
 
 from conftest import REPO
 
-LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'physics': 1, 'servo': 2,
-          'bag': 3, 'campaign': 3, 'nodes': 4, 'apps': 5}
+LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'typing': 0, 'physics': 1,
+          'law': 2, 'servo': 3, 'controller': 4, 'simulator': 4, 'allocator': 4, 'bag': 4,
+          'analysis': 5, 'campaign': 5, 'nodes': 6, 'apps': 7}
 
 
 def _layer(module: str) -> int:
@@ -58,4 +60,4 @@ def test_no_module_imports_a_higher_layer():
 def test_the_layer_check_sees_an_upward_import(tmp_path):
     planted = tmp_path / 'planted.py'
     planted.write_text('from msm_ros.nodes.runtime import spin\nimport msm_ros.apps.paper\n')
-    assert {_layer(name) for name in _imports(planted)} == {4, 5}
+    assert {_layer(name) for name in _imports(planted)} == {6, 7}

@@ -1,12 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The simulator's lockstep protocol as a pure state machine (msm_ros.servo.lockstep)."""
+"""The simulator's lockstep protocol as a pure state machine (msm_ros.simulator.lockstep)."""
 
 from __future__ import annotations
 
 import pytest
 
-from msm_ros.servo.lockstep import HANDSHAKE_PERIOD, WAIT_LOG_PERIOD, Lockstep, Poll
+from msm_ros.servo.core import LOG_PERIOD
+from msm_ros.simulator.lockstep import HANDSHAKE_PERIOD, Lockstep, Poll
 
 STEP = 100_000_000
 
@@ -21,9 +22,9 @@ def test_the_first_sample_is_resent_until_answered_and_never_times_out_meanwhile
     protocol.sent(0, 0.0)
     polls = [protocol.poll(t) for t in (0.1, 0.2, 1.0, 4.0)]
     assert polls == [Poll.RESEND] * 4 and protocol.missed == 0
-    assert protocol.poll(WAIT_LOG_PERIOD + 0.1) is Poll.RESEND_AND_LOG
-    assert protocol.poll(WAIT_LOG_PERIOD + 0.2) is Poll.RESEND  # one line per period
-    assert protocol.poll(2 * WAIT_LOG_PERIOD + 0.2) is Poll.RESEND_AND_LOG
+    assert protocol.poll(LOG_PERIOD + 0.1) is Poll.RESEND_AND_LOG
+    assert protocol.poll(LOG_PERIOD + 0.2) is Poll.RESEND  # one line per period
+    assert protocol.poll(2 * LOG_PERIOD + 0.2) is Poll.RESEND_AND_LOG
     assert protocol.reply(0) and protocol.answered
     assert protocol.poll(20.0) is Poll.NOTHING  # nothing is awaited until the next sample
 

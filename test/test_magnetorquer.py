@@ -14,12 +14,12 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.convergence import alignment_angles, casimir_deficit
+from msm_ros.law.convergence import alignment_angles, casimir_deficit
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import hold_integral
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import hold_integral
 from msm_ros.servo.magnetorquer import (
     BDot,
     MagnetorquerLaw,

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from msm_ros.errors import InertiaError
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticField, MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticField, MetriplecticLaw
+from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor
 
 moments = st.lists(st.floats(0.05, 50.0), min_size=3, max_size=3)

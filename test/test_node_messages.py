@@ -16,13 +16,15 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import controller_specs
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.conversions import set_stamp, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
-from msm_ros.servo.parameters import controller_specs, parse_parameters, simulator_specs
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 
 pytestmark = pytest.mark.dds
 
@@ -70,8 +72,8 @@ class Listener(Node):
 
 def expected_loop() -> tuple[dict[int, Imu], dict[int, WrenchStamped]]:
     """The same lockstep run on the pure cores, each sample and answer built as an object."""
-    body = SimulatedBody(parse_parameters(simulator_specs(), SIMULATOR), lockstep=True)
-    pipeline = ServoPipeline.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    body = SimulatorCore(parse_parameters(simulator_specs(), SIMULATOR), lockstep=True)
+    pipeline = ControllerCore.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
     imu, wrench = {}, {}
     while True:
         sample = body.measure()

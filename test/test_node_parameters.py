@@ -11,9 +11,9 @@ from rclpy.exceptions import InvalidParameterValueException
 from rclpy.parameter import Parameter
 
 from msm_ros.errors import ConfigError
+from msm_ros.law.casimir import TanhCasimir
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.simulator import SimulatorNode
-from msm_ros.physics.casimir import TanhCasimir
 
 
 def test_controller_rejects_invalid_values_with_reasons_and_keeps_the_old_ones(context):

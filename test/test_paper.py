@@ -18,15 +18,11 @@ from msm_ros.apps.paper import (
     main,
     run_continuous,
 )
-from msm_ros.physics.convergence import fit_decay, settling_time
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.controller.parameters import check_controller, controller_casimir, controller_specs
+from msm_ros.law.convergence import fit_decay, settling_time
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.parameters import (
-    check_controller,
-    controller_casimir,
-    controller_specs,
-    parse_parameters,
-)
+from msm_ros.servo.spec import parse_parameters
 
 SIGMA = InertiaTensor.from_values(PAPER_INERTIA)
 

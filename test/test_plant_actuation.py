@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-"""The simulator's actuator and field models (msm_ros.servo.plant_actuation) and the
-controller's magnetorquer stage (msm_ros.servo.magnetorquer_stage), pure."""
+"""The simulator's actuator and field models (msm_ros.simulator.actuators) and the
+controller's magnetorquer stage (msm_ros.controller.field), pure."""
 
 from __future__ import annotations
 
@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from msm_ros.controller.field import FieldFault, FieldStep
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.geomagnetic import DipoleOrbitField
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet
-from msm_ros.servo.magnetorquer_stage import FieldFault, MagnetorquerStage
-from msm_ros.servo.plant_actuation import CommandFault, FieldModel, MotorModel, dipole_torque
 from msm_ros.servo.sensor import Mounting
+from msm_ros.simulator.actuators import CommandFault, FieldModel, MotorModel, dipole_command_torque
 
 IDENTITY = Mounting.from_quaternion([0.0, 0.0, 0.0, 1.0])
 TILTED = Mounting.from_quaternion([0.0, 0.0, math.sin(0.3), math.cos(0.3)])  # 34° about z
@@ -54,11 +54,12 @@ def test_a_bad_joint_command_applies_nothing_and_names_the_reason(names, efforts
 
 def test_the_dipole_torque_is_m_cross_b_and_a_bad_dipole_is_refused():
     m = (1.0, -2.0, 0.5)
-    torque, fault, _ = dipole_torque('body', 'body', m, FIELD)
+    torque, fault, _ = dipole_command_torque('body', 'body', m, FIELD)
     assert fault is None
     np.testing.assert_allclose(torque, np.cross(m, FIELD), rtol=0.0, atol=1e-20)
-    assert dipole_torque('sensor', 'body', m, FIELD)[1] is CommandFault.WRONG_FRAME
-    assert dipole_torque('body', 'body', (math.nan, 0.0, 0.0), FIELD)[1] is CommandFault.NON_FINITE
+    assert dipole_command_torque('sensor', 'body', m, FIELD)[1] is CommandFault.WRONG_FRAME
+    fault = dipole_command_torque('body', 'body', (math.nan, 0.0, 0.0), FIELD)[1]
+    assert fault is CommandFault.NON_FINITE
 
 
 def test_the_field_model_rotates_the_orbit_field_into_body_then_sensor_frame():
@@ -83,9 +84,9 @@ def test_magnetometer_noise_has_the_set_spread():
     assert np.all(np.abs(np.mean(samples, axis=0)) < 1e-8)
 
 
-def stage(**overrides) -> MagnetorquerStage:
+def stage(**overrides) -> FieldStep:
     options = {'dipole_limit': 0.0, 'frame_id': 'body', 'mounting': IDENTITY, 'timeout': 0.5}
-    return MagnetorquerStage(LAW, **{**options, **overrides})
+    return FieldStep(LAW, **{**options, **overrides})
 
 
 def test_the_dipole_delivers_the_workless_part_of_the_msm_torque():

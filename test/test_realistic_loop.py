@@ -18,7 +18,7 @@ from msm_ros.errors import ConfigError
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.runtime import spin_until
 from msm_ros.nodes.simulator import RELIABLE, SimulatorNode
-from msm_ros.servo.input_guard import WatchdogState
+from msm_ros.servo.core import WatchdogState
 
 pytestmark = pytest.mark.dds
 

@@ -14,9 +14,9 @@ import pytest
 import yaml
 
 from conftest import executable
+from msm_ros.analysis.replay import recorded_parameters
 from msm_ros.apps.analyze import main
 from msm_ros.bag.reader import read_bag
-from msm_ros.bag.replay import recorded_parameters
 
 MOUNT = [0.0, 0.0, 0.7071067811865476, 0.7071067811865476]  # IMU turned 90° about z
 REST_SAMPLES = 10
@@ -124,7 +124,7 @@ def test_a_parameter_set_during_the_run_is_recorded_and_replayed_from_the_right_
     assert result['parameter_records'] == 3 and result['mismatches'] == 0
     assert result['matched'] + result['imu_without_wrench'] == 41  # the last may be unsent
     # the same bag with only the first record (the change ignored) differs from there on
-    from msm_ros.bag.replay import replay
+    from msm_ros.analysis.replay import replay
     data = read_bag(bag, topics=['/imu', '/wrench'])
     ignored = replay(data.imu('/imu'), data.wrench('/wrench'), parameters={},
                      records=records[:1])

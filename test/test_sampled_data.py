@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The energy-conserving hold (msm_ros.physics.sampled_data): drift, order, Casimir sign,
+"""The energy-conserving hold (msm_ros.law.sampled_data): drift, order, Casimir sign,
 latency."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import pytest
 
 from conftest import executable
 from msm_ros.apps.paper import CASES, graph_params, run_continuous
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import energy_conserving_torque, hold_integral, simulate_hold
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 LAW = MetriplecticLaw(SIGMA, 0.1)

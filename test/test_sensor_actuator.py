@@ -13,16 +13,10 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.actuator import (
-    ActuatorModel,
-    friction_energy_decay_time,
-    friction_power,
-    limit_norm,
-    limit_slew,
-)
+from msm_ros.servo.limits import limit_norm, limit_slew
 from msm_ros.servo.sensor import (
     DelayLine,
     GyroModel,
@@ -32,6 +26,7 @@ from msm_ros.servo.sensor import (
     lowpass_delay,
     lowpass_phase_lag,
 )
+from msm_ros.simulator.actuators import ActuatorModel, friction_energy_decay_time, friction_power
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 vectors = st.lists(st.floats(-10.0, 10.0), min_size=3, max_size=3).map(np.array)

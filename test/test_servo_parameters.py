@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The nodes' parameter specs and their parser (msm_ros.servo.parameters), no rclpy."""
+"""The nodes' parameter specs and their parser (msm_ros.servo.spec), no rclpy."""
 
 from __future__ import annotations
 
@@ -8,18 +8,13 @@ import math
 
 import pytest
 
+from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.bag.parameters import logger_specs
+from msm_ros.bag.writer import COMPRESSIONS
+from msm_ros.controller.parameters import controller_specs
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import (
-    COMPRESSIONS,
-    STRING_ARRAY,
-    allocator_specs,
-    controller_specs,
-    logger_specs,
-    parameters_from_json,
-    parameters_json,
-    parse_parameters,
-    simulator_specs,
-)
+from msm_ros.servo.spec import STRING_ARRAY, parameters_from_json, parameters_json, parse_parameters
+from msm_ros.simulator.parameters import simulator_specs
 
 ALL = {'controller': controller_specs, 'simulator': simulator_specs, 'logger': logger_specs,
        'allocator': allocator_specs}

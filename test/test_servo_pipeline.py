@@ -1,25 +1,27 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The controller's per-sample rules on the pure pipeline (msm_ros.servo.pipeline), no rclpy."""
+"""The controller's per-sample rules on the pure pipeline (msm_ros.controller.core), no rclpy."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.physics.sampled_data import energy_conserving_torque
-from msm_ros.servo.actuator import limit_norm, limit_slew
-from msm_ros.servo.input_guard import Rejection, WatchdogState
-from msm_ros.servo.parameters import controller_specs, parse_parameters
-from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.input_guard import Rejection
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque
+from msm_ros.servo.core import LOG_PERIOD, WatchdogState
+from msm_ros.servo.limits import limit_norm, limit_slew
+from msm_ros.servo.spec import parse_parameters
 
 MS = 1_000_000
 OMEGA = (0.3, -0.2, 0.5)
 
 
-def pipeline(**overrides) -> ServoPipeline:
-    return ServoPipeline.from_parameters(parse_parameters(controller_specs(), overrides))
+def pipeline(**overrides) -> ControllerCore:
+    return ControllerCore.from_parameters(parse_parameters(controller_specs(), overrides))
 
 
 def samples(count: int, seed: int = 11) -> list[tuple[int, tuple[float, float, float]]]:
@@ -28,7 +30,7 @@ def samples(count: int, seed: int = 11) -> list[tuple[int, tuple[float, float, f
             for k in range(1, count + 1)]
 
 
-def run(servo: ServoPipeline, stream, frame: str = 'body', start: float = 0.0) -> np.ndarray:
+def run(servo: ControllerCore, stream, frame: str = 'body', start: float = 0.0) -> np.ndarray:
     torques = []
     for k, (stamp, omega) in enumerate(stream):
         reply = servo.on_sample(stamp, frame, omega, now=start + 1e-3 * k)

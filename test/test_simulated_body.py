@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The simulator's body without ROS (msm_ros.servo.simulation)."""
+"""The simulator's body without ROS (msm_ros.simulator.core)."""
 
 from __future__ import annotations
 
@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.lockstep import Lockstep
-from msm_ros.servo.parameters import parse_parameters, simulator_specs
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.lockstep import Lockstep
+from msm_ros.simulator.parameters import simulator_specs
 
 
-def body(*, lockstep: bool = True, **overrides) -> SimulatedBody:
-    return SimulatedBody(parse_parameters(simulator_specs(), overrides), lockstep=lockstep)
+def body(*, lockstep: bool = True, **overrides) -> SimulatorCore:
+    return SimulatorCore(parse_parameters(simulator_specs(), overrides), lockstep=lockstep)
 
 
 def test_the_exact_gyro_reports_sigma_inverse_L_stamped_with_the_sim_time():

@@ -9,13 +9,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from msm_ros.apps.paper import run_continuous
-from msm_ros.physics.canonical import CanonicalField, momentum_from_canonical, orbit
-from msm_ros.physics.casimir import TanhCasimir
-from msm_ros.physics.convergence import casimir_deficit, fit_decay
-from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.stability import (
+from msm_ros.law.canonical import CanonicalField, momentum_from_canonical, orbit
+from msm_ros.law.casimir import TanhCasimir
+from msm_ros.law.convergence import casimir_deficit, fit_decay
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.stability import (
     eq023_matrix,
     linear_decay_rate,
     orbit_jacobian,
@@ -24,6 +22,8 @@ from msm_ros.physics.stability import (
     stable_axes,
     transverse_eigenvalues,
 )
+from msm_ros.physics.integrators import GaussLegendre
+from msm_ros.physics.rigid_body import InertiaTensor
 
 SIGMA = InertiaTensor.from_values([10.0, 5.0, 1.0])
 

@@ -6,7 +6,7 @@ BAG is a ``.mcap`` or ``.db3`` file or a bag directory (rosbag2's, MCAP or SQLit
 with metadata.yaml, or split files).
 σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
 installed config/msm.yaml). ``--replay`` runs the controller's own pipeline
-(:mod:`msm_ros.bag.replay`) on the recorded IMU and compares each torque bit for bit with
+(:mod:`msm_ros.analysis.replay`) on the recorded IMU and compares each torque bit for bit with
 the recorded wrench of the same stamp (for a magnetorquer run fed the recorded field too,
 and comparing the recorded dipole as well); the controller's parameters come from the params
 file (its ``msm_controller`` section, then ``/**``), overridden by the run's own parameters
@@ -22,11 +22,11 @@ motors.png (commands per joint and, with ``--actuator-limits`` or ``actuator_lim
 the params file, their utilisation) and a ``motors`` entry (peak commands, peak
 utilisation, saturated samples).
 
-The summary's ``command_gaps`` (:func:`msm_ros.bag.analysis.command_gaps`) lists the
+The summary's ``command_gaps`` (:func:`msm_ros.analysis.metrics.command_gaps`) lists the
 sim-time intervals stepped without a wrench of the IMU sample's stamp (a controller that
 crashed or was restarted): count, samples, total and longest; in ``--mode`` realtime (default:
 the simulator's ``mode`` in the params file) only runs of
-:data:`~msm_ros.bag.analysis.REALTIME_GAP_SAMPLES` samples or more.
+:data:`~msm_ros.analysis.metrics.REALTIME_GAP_SAMPLES` samples or more.
 
 ``msm_analyze IN --recover OUT`` analyses nothing: it rewrites the MCAP file IN (cut short
 by a SIGKILL or a power cut, or damaged) into OUT, a valid indexed ``.mcap`` with summary and
@@ -46,26 +46,22 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from msm_ros.bag.analysis import (
+from msm_ros.analysis.metrics import (
     REALTIME_GAP_SAMPLES,
     analyze,
     command_gaps,
     time_series,
     utilisation,
 )
+from msm_ros.analysis.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.bag.cdr import IMU_TYPE, MAGNETIC_FIELD_TYPE, VECTOR3_STAMPED_TYPE
 from msm_ros.bag.errors import BagError, MissingTopicError
-from msm_ros.bag.replay import controller_parameter_names, recorded_parameters, replay
 from msm_ros.config import default_params_file
+from msm_ros.controller.parameters import check_controller, controller_casimir, controller_specs
 from msm_ros.errors import MsmError
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
-from msm_ros.servo.parameters import (
-    check_controller,
-    controller_casimir,
-    controller_specs,
-    parse_parameters,
-)
+from msm_ros.servo.spec import parse_parameters
 from msm_ros.units import NS_PER_S
 
 __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
@@ -246,7 +242,7 @@ def run(options: argparse.Namespace) -> dict:
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
     if not options.no_plots:
-        from msm_ros.bag.plots import (
+        from msm_ros.analysis.plots import (
             plot_all,
             plot_bdot_comparison,
             plot_magnetorquer,
@@ -327,9 +323,10 @@ def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float
     attitude identity at t = 0) in the simulator's default field, for comparison with a
     magnetorquer MSM run: B-dot dissipates H, the MSM keeps it."""
     from msm_ros.servo.magnetorquer import BDot
-    from msm_ros.servo.parameters import parse_parameters, simulator_specs
-    from msm_ros.servo.simulation import SimulatedBody
-    body = SimulatedBody(parse_parameters(simulator_specs(), {
+    from msm_ros.servo.spec import parse_parameters
+    from msm_ros.simulator.core import SimulatorCore
+    from msm_ros.simulator.parameters import simulator_specs
+    body = SimulatorCore(parse_parameters(simulator_specs(), {
         'inertia': inertia.matrix.ravel().tolist(), 'initial_angular_momentum': list(momentum),
         'actuation': 'magnetorquer', 'control_period': period, 'dt': period,
         'duration': duration}), lockstep=True)

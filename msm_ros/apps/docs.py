@@ -47,12 +47,10 @@ class DocsError(MsmError, ValueError):
 def spec_lists() -> dict[str, Sequence[Any]]:
     """The parameter specs of each node, by the name used in the ``params:`` markers
     (the one place that knows where the specs live)."""
-    from msm_ros.servo.parameters import (
-        allocator_specs,
-        controller_specs,
-        logger_specs,
-        simulator_specs,
-    )
+    from msm_ros.allocator.parameters import allocator_specs
+    from msm_ros.bag.parameters import logger_specs
+    from msm_ros.controller.parameters import controller_specs
+    from msm_ros.simulator.parameters import simulator_specs
     return {'controller': controller_specs(), 'simulator': simulator_specs(),
             'logger': logger_specs(), 'allocator': allocator_specs()}
 

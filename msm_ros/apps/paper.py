@@ -5,25 +5,25 @@
 Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1, 1, .1),
 (.1, .1, 1). Each case is run two ways:
 
-- **continuous**: eq. MPdotL (:class:`msm_ros.physics.metriplectic.MetriplecticField`) inside the
+- **continuous**: eq. MPdotL (:class:`msm_ros.law.metriplectic.MetriplecticField`) inside the
   3-stage Gauss–Legendre method (order 6), which keeps H and |L|² (both quadratic) exactly
   up to the servo: the reference (|L| → √(2H₀·I_target) to ≤ 1e-6, H drift at round-off);
 - **graph**: the real DDS graph in lockstep (``msm_graph`` as a subprocess, sampled data:
   τ held over each control period), with or without the energy-conserving hold
-  (:mod:`msm_ros.physics.sampled_data`).
+  (:mod:`msm_ros.law.sampled_data`).
 
 ``--cases design`` (or ``all``) adds cases the paper describes only in words ("the dynamics
 may be designed to make the system relax to any stable equilibrium"): a Casimir whose 2kC'
 changes sign at L_ref² inside [2H·I₃, 2H·I₁] (:data:`DESIGN_CASES`, tanh and polynomial,
-:mod:`msm_ros.physics.casimir`), which ends on the polhode |L| = L_ref at the same H; their
+:mod:`msm_ros.law.casimir`), which ends on the polhode |L| = L_ref at the same H; their
 row compares |L| with L_ref and the fitted decay of |L|²/L_ref² − 1 with the linear rate
 −2·2kC''(L_ref²)·⟨|ω × L|²⟩ over the final polhode
-(:func:`msm_ros.physics.stability.polhode_decay_rate`).
+(:func:`msm_ros.law.stability.polhode_decay_rate`).
 
 Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
 L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
 of the Casimir deficit against the linear prediction r
-(:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`) and the relative H drift.
+(:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate`) and the relative H drift.
 Time-series metrics come from the continuous run; the graph gives its end-of-run summary.
 """
 
@@ -39,25 +39,24 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
-from msm_ros.physics.casimir import (
+from msm_ros.law.casimir import (
     Casimir,
     PolynomialCasimir,
     TanhCasimir,
     casimir_parameters,
     selected_sets,
 )
-from msm_ros.physics.convergence import alignment_angles, casimir_deficit, fit_decay, settling_time
+from msm_ros.law.convergence import alignment_angles, casimir_deficit, fit_decay, settling_time
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.stability import polhode_decay_rate
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, axis_label
-from msm_ros.physics.stability import polhode_decay_rate
+from msm_ros.typing import Array
 
 __all__ = ['Case', 'CASES', 'DESIGN_CASES', 'PAPER_INERTIA', 'run_continuous', 'case_metrics',
            'graph_params', 'run_graph', 'main']
 
-Array = NDArray[np.float64]
 
 PAPER_INERTIA = (10.0, 5.0, 1.0)
 _INITIAL = ((1.0, 0.1, 0.1), (0.1, 1.0, 0.1), (0.1, 0.1, 1.0))

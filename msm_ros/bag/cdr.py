@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
 from msm_ros.bag.errors import UnknownSchemaError
+from msm_ros.typing import Array
 from msm_ros.units import NS_PER_S
 
 __all__ = ['ImuSeries', 'WrenchSeries', 'VectorSeries', 'Packed', 'gather', 'decode_imu',
@@ -54,7 +55,6 @@ _HEAD = 4 + 12  # encapsulation + sec, nanosec, string length
 # 0x0001 / 0x0003; byte 1 bit 0 is the endianness.
 _LITTLE = 1
 
-Array = NDArray[np.float64]
 Index = NDArray[np.int64]
 
 

@@ -11,13 +11,13 @@ lockstep (realtime with a ``latency``: the simulator's delay line), every contro
    Gaussian noise from the case's own generator ``default_rng(seed)``, drawn as the
    simulator draws it (``normal(0, gyro_noise_std, 3)`` per sample, so a batch of one with
    noise is the simulator's run); with ``actuation: magnetorquer`` B_true of the orbit
-   model (:class:`~msm_ros.servo.plant_actuation.FieldModel` defaults: the tilted dipole
+   model (:class:`~msm_ros.simulator.actuators.FieldModel` defaults: the tilted dipole
    of :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`, 500 km, 51.6°) at the
    current attitude, the magnetometer sample Rᵀ B_true (no magnetometer noise or bias);
 2. ``latency``: the sample reaches the controller round(latency/period) periods later, as
    through the simulator's :class:`~msm_ros.servo.sensor.DelayLine`; before the first one
    the body is torque-free;
-3. the controller's pipeline (:class:`~msm_ros.servo.pipeline.ServoPipeline`): the law of
+3. the controller's pipeline (:class:`~msm_ros.controller.core.ControllerCore`): the law of
    the model σ (``model_inertia``) and ``gain`` (eq. tau.servo.L), the ``torque_limit``
    norm limit, the energy-conserving hold (hold period = ``control_period``, prediction
    step = ``dt``) or, for the magnetorquer, the workless projection on B × ω (on B × W
@@ -36,12 +36,12 @@ the same bits (test/test_campaign_batch.py).
 components x, y, z of the final L; the alignment is the angle between L and the principal
 axis the gain selects for the true σ (the major one for gain > 0, the minor for gain < 0,
 none for 0), sampled at every control period from t = 0 to the end;
-``time_to_aligned`` is :func:`~msm_ros.physics.convergence.settling_time` of that angle
+``time_to_aligned`` is :func:`~msm_ros.law.convergence.settling_time` of that angle
 against :data:`~msm_ros.campaign.schema.ALIGNED_DEG`; the energy drift is
 (H_end − H_0)/H_0 with H = ½L·σ⁻¹L of the true σ, as the plant's summary gives it;
 ``peak_torque`` is the largest |τ| the plant held, ``peak_dipole`` the largest commanded
 |m| (NaN for a wrench run); ``predicted_decay_rate`` is
-:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` of the true σ and the gain
+:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` of the true σ and the gain
 at the aligned |L| = √(2H_0·I_target).
 """
 
@@ -57,20 +57,21 @@ from scipy.spatial.transform import Rotation
 
 from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, Case
 from msm_ros.errors import ConfigError, InertiaError
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse_batch
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyBatch
 from msm_ros.physics.rigid_body import InertiaTensor, cross
-from msm_ros.physics.sampled_data import energy_conserving_torque
-from msm_ros.servo.actuator import limit_norms
+from msm_ros.servo.limits import limit_norms
 from msm_ros.servo.magnetorquer import MagnetorquerLaw
-from msm_ros.servo.parameters import parse_parameters, simulator_specs
 from msm_ros.servo.sensor import GyroModel, Mounting
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.parameters import simulator_specs
+from msm_ros.typing import Array
 from msm_ros.units import NS_PER_S
 
 __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 
-Array = NDArray[np.float64]
 #: Control periods of gyro noise drawn at once per body (the same stream as one draw each).
 NOISE_BLOCK = 64
 

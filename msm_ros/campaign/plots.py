@@ -27,8 +27,8 @@ import numpy as np
 
 from msm_ros.campaign.schema import ALIGNED_DEG, Case
 from msm_ros.campaign.spec import Campaign, field_value
-from msm_ros.physics.convergence import alignment_angles, casimir_deficit
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.convergence import alignment_angles, casimir_deficit
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
 
 __all__ = ['draw_plots', 'initial_angle_deg', 'linear_time_to_aligned']
@@ -50,10 +50,10 @@ def linear_time_to_aligned(case: Case, rate: float) -> float:
     """The settling time (s) the linear model predicts for ``case`` at decay rate r (1/s).
 
     Near the target axis k the Casimir deficit δ = 1 − |L|²/(2H·I_k)
-    (:func:`~msm_ros.physics.convergence.casimir_deficit`) is Σ_j a_j θ_j² with
+    (:func:`~msm_ros.law.convergence.casimir_deficit`) is Σ_j a_j θ_j² with
     a_j = |I_k − I_j|/I_j and θ_j the angle components; the Euler part keeps δ on the
     polhode ellipse, whose largest angle is θ_max = √(δ/a_min), and the servo makes δ decay
-    as e^(−rt) (:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`). So the
+    as e^(−rt) (:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate`). So the
     angle stays below θ₁ = 1° from t_lin = ln(|δ₀| / (a_min θ₁²)) / r (0 when it already
     does; NaN without a target or with r ≤ 0).
     """

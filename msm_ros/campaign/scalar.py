@@ -3,10 +3,10 @@
 """The reference runner: each case through the scalar core the nodes run, one body at a time.
 
 :func:`run_scalar` builds, per :class:`~msm_ros.campaign.schema.Case`, the ``simulator``'s
-body (:class:`~msm_ros.servo.simulation.SimulatedBody`) and the ``msm_controller``'s
-pipeline (:class:`~msm_ros.servo.pipeline.ServoPipeline`) from node parameters parsed by
-:func:`~msm_ros.servo.parameters.parse_parameters` (so the nodes' validators apply), and
-closes the loop as lockstep does (:mod:`msm_ros.servo.lockstep`): at each control period
+body (:class:`~msm_ros.simulator.core.SimulatorCore`) and the ``msm_controller``'s
+pipeline (:class:`~msm_ros.controller.core.ControllerCore`) from node parameters parsed by
+:func:`~msm_ros.servo.spec.parse_parameters` (so the nodes' validators apply), and
+closes the loop as lockstep does (:mod:`msm_ros.simulator.lockstep`): at each control period
 the sample of the current state (after the ``imu/mag`` field sample, for the
 magnetorquer) goes to the pipeline, and the command it answers is held over the next
 period (eq. MPdotL with the zero-order hold of eq. tau.servo.L). The last sample, at
@@ -38,13 +38,13 @@ The pipeline's clock ``now`` is the sim time (s).
 Results (:data:`~msm_ros.campaign.schema.RESULT_FIELDS`): the target axis is the one the
 gain selects on the true body; the angle to it is sampled at every control period,
 t = 0 and the end included, and ``time_to_aligned`` is
-:func:`~msm_ros.physics.convergence.settling_time` of it at
+:func:`~msm_ros.law.convergence.settling_time` of it at
 :data:`~msm_ros.campaign.schema.ALIGNED_DEG`; ``relative_energy_drift``,
 ``final_alignment_deg`` and final L are the simulator's end-of-run summary
-(:func:`~msm_ros.physics.summary.summarize`); ``peak_torque`` is the largest |τ| applied to
+(:func:`~msm_ros.simulator.summary.summarize`); ``peak_torque`` is the largest |τ| applied to
 the body (N·m, Euclidean norm), ``peak_dipole`` the largest |m| commanded (A·m², Euclidean
 norm; NaN for wrench); ``predicted_decay_rate`` is
-:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` of the true body at
+:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` of the true body at
 |L| = √(2H₀·I_target).
 """
 
@@ -58,16 +58,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
-from msm_ros.physics.convergence import alignment_angles, settling_time
-from msm_ros.physics.metriplectic import MetriplecticLaw
-from msm_ros.servo.parameters import (
-    check_controller,
-    controller_specs,
-    parse_parameters,
-    simulator_specs,
-)
-from msm_ros.servo.pipeline import Action, ServoPipeline
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import check_controller, controller_specs
+from msm_ros.law.convergence import alignment_angles, settling_time
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
 from msm_ros.units import NS_PER_S
 
 __all__ = ['PARAMETERS', 'simulator_overrides', 'controller_overrides', 'node_values',
@@ -139,8 +136,8 @@ def node_values(case: Case) -> tuple[dict[str, Any], dict[str, Any]]:
 def run_case(case: Case) -> dict[str, float]:
     """One closed-loop run of ``case`` (module docstring): its :data:`RESULT_FIELDS`."""
     simulator, controller = node_values(case)
-    body = SimulatedBody(simulator, lockstep=not simulator['latency'])
-    servo = ServoPipeline.from_parameters(controller, now=0.0)
+    body = SimulatorCore(simulator, lockstep=not simulator['latency'])
+    servo = ControllerCore.from_parameters(controller, now=0.0)
     magnetorquer = body.actuation == 'magnetorquer'
     momenta = [body.plant.momentum]
     peak_torque = 0.0
@@ -176,7 +173,7 @@ def run_case(case: Case) -> dict[str, float]:
     return _results(case, body, np.array(momenta), peak_torque, peak_dipole)
 
 
-def _results(case: Case, body: SimulatedBody, momenta: np.ndarray, peak_torque: float,
+def _results(case: Case, body: SimulatorCore, momenta: np.ndarray, peak_torque: float,
              peak_dipole: float) -> dict[str, float]:
     summary = body.summary(case.gain)
     law = MetriplecticLaw(body.plant.inertia, case.gain)

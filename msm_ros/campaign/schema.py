@@ -14,9 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Literal
 
+from msm_ros.typing import Vector3
+
 __all__ = ['Case', 'CASE_FIELDS', 'RESULT_FIELDS', 'ACTUATIONS', 'ALIGNED_DEG']
 
-Vector3 = tuple[float, float, float]
 #: Actuation modes a campaign can sweep (the simulator's ``actuation`` values).
 ACTUATIONS = ('wrench', 'magnetorquer')
 #: The angle (degrees) between L and the target axis at which a run counts as aligned.

@@ -33,7 +33,7 @@ grid point (common random numbers: the axes are compared on the same bodies).
 
 Validation happens before any run: the SPEC's shape, then every row's values through the
 validators of the node parameters they stand for (:data:`~.scalar.PARAMETERS`,
-:mod:`msm_ros.servo.parameters`), plus ``duration`` > 0. A bad SPEC raises ONE
+:mod:`msm_ros.servo.spec`), plus ``duration`` > 0. A bad SPEC raises ONE
 :class:`~msm_ros.errors.ConfigError` that names the key (``grid.control_period``,
 ``random.inertia_2``, ...) and, for an unknown key, suggests the closest name.
 """
@@ -55,14 +55,10 @@ import yaml
 
 from msm_ros.campaign.scalar import PARAMETERS, controller_overrides, simulator_overrides
 from msm_ros.campaign.schema import ACTUATIONS, CASE_FIELDS, Case
+from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import (
-    Spec,
-    check_controller,
-    controller_specs,
-    parse_parameters,
-    simulator_specs,
-)
+from msm_ros.servo.spec import Spec, parse_parameters
+from msm_ros.simulator.parameters import simulator_specs
 
 __all__ = ['Campaign', 'load_spec', 'expand', 'field_value', 'spec_digest', 'TOP_KEYS',
            'FIELD_KEYS', 'VECTOR_FIELDS', 'DISTRIBUTIONS', 'RANGES']

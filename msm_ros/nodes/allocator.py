@@ -13,7 +13,7 @@ Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m in the body f
 
 The allocation (minimum norm over the ``available`` actuators, saturation by one common
 factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wrench are
-:class:`msm_ros.servo.allocation_stage.AllocationStage`; this shell wires parameters and
+:class:`msm_ros.allocator.core.AllocatorCore`; this shell wires parameters and
 publishes. ``wrench`` is taken raw and both outputs go out as bytes
 (:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped are counted as malformed.
 ``available`` can be set at run time: a failed actuator is dropped and the others take over
@@ -36,13 +36,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from msm_ros.allocator.core import AllocatorCore
+from msm_ros.allocator.parameters import allocator_specs
 from msm_ros.nodes import runtime
 from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import JointCommandsEncoder, WireError, WrenchDecoder
-from msm_ros.servo.allocation_stage import AllocationStage
-from msm_ros.servo.parameters import allocator_specs
 
 __all__ = ['AllocatorNode', 'main', 'RELIABLE']
 
@@ -51,13 +51,13 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class AllocatorNode(Node):
-    """Thin shell: WrenchStamped → :class:`AllocationStage` → Float64MultiArray + JointState."""
+    """Thin shell: WrenchStamped → :class:`AllocatorCore` → Float64MultiArray + JointState."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('allocator', **kwargs)
         self._specs = {spec.name: spec for spec in allocator_specs()}
         self.params = p = ParameterSet(self, self._specs.values(), on_change=self._configure)
-        self.stage = AllocationStage(p.values, now=time.monotonic())
+        self.stage = AllocatorCore(p.values, now=time.monotonic())
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
         self._decode = WrenchDecoder().decode
         self._encode = JointCommandsEncoder(p['body_frame_id'], self.stage.joints).encode

@@ -29,7 +29,7 @@ from rclpy.subscription import Subscription
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.authority import CommandAuthority, Verdict, node_name
-from msm_ros.servo.diagnostics import Level
+from msm_ros.servo.core import Level
 
 __all__ = ['Authority', 'GRAPH_PERIOD', 'DIAGNOSTICS_PERIOD']
 

@@ -5,9 +5,9 @@
 ``imu`` (sensor_msgs/Imu) in, ``wrench`` (geometry_msgs/WrenchStamped, body frame) out with
 the sample's stamp; with ``actuation: magnetorquer`` also ``imu/mag`` (MagneticField) in and
 ``magnetorquer/dipole`` (Vector3Stamped) out first. The per-sample logic (eq. tau.servo.L and
-its stages): :class:`msm_ros.servo.pipeline.ServoPipeline`; all topics as bytes:
+its stages): :class:`msm_ros.controller.core.ControllerCore`; all topics as bytes:
 :mod:`msm_ros.nodes.wire`. Also ``/diagnostics`` and ``~/parameters`` (JSON of
-:func:`~msm_ros.servo.parameters.parameters_json`, for ``msm_logger`` and replay).
+:func:`~msm_ros.servo.spec.parameters_json`, for ``msm_logger`` and replay).
 """
 
 from __future__ import annotations
@@ -21,17 +21,18 @@ from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallba
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, MagneticField
 
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterRecords, ParameterSet
-from msm_ros.servo.parameters import check_controller, controller_specs
-from msm_ros.servo.pipeline import LOG_PERIOD, Action, ServoPipeline
+from msm_ros.servo.core import LOG_PERIOD
 
 __all__ = ['ControllerNode', 'main']
 
 class ControllerNode(Node):
-    """Thin shell: Imu bytes → :class:`ServoPipeline` → WrenchStamped bytes."""
+    """Thin shell: Imu bytes → :class:`ControllerCore` → WrenchStamped bytes."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__('msm_controller', **kwargs)
@@ -41,7 +42,7 @@ class ControllerNode(Node):
         self.qos_incompatible = 0
         self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure,
                                        check=check_controller)
-        self.pipeline = ServoPipeline.from_parameters(p.values, now=time.monotonic())
+        self.pipeline = ControllerCore.from_parameters(p.values, now=time.monotonic())
         self._decode = wire.ImuDecoder().decode
         self._encode = wire.WrenchEncoder(p['body_frame_id']).encode
         self._answer = b''  # the last wrench published for a sample, serialized

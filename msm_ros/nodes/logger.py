@@ -35,12 +35,12 @@ from rclpy.subscription import Subscription
 from rclpy.task import Future
 
 from msm_ros.bag.errors import BagWriteError, TopicSkippedError
+from msm_ros.bag.parameters import logger_specs
 from msm_ros.bag.qos import qos_offer
 from msm_ros.bag.recorder import Recorder, open_writer
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.servo.parameters import logger_specs
 
 __all__ = ['LoggerNode', 'main', 'qos_offer', 'DIAGNOSTICS_PERIOD']
 

@@ -1,8 +1,8 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Node parameters declared from the pure specs (:mod:`msm_ros.servo.parameters`).
+"""Node parameters declared from the pure specs (:mod:`msm_ros.servo.spec`).
 
-:class:`ParameterSet` declares each :class:`~msm_ros.servo.parameters.Spec` with a
+:class:`ParameterSet` declares each :class:`~msm_ros.servo.spec.Spec` with a
 ParameterDescriptor (description, read-only, constraints, FloatingPointRange/IntegerRange)
 and keeps the parsed values. The same parser guards the initial value (params file,
 ``-p``) and every later change, so a bad value fails at start-up or comes back in
@@ -26,7 +26,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import EmptyArray, Spec, parameters_json
+from msm_ros.servo.spec import EmptyArray, Spec, parameters_json
 
 __all__ = ['ParameterSet', 'ParameterRecords', 'descriptor', 'PARAMETERS_QOS']
 
@@ -68,7 +68,7 @@ class ParameterSet:
 
     ``on_change`` is called with the names that changed after a successful update, so the
     node can rebuild what depends on them; it must not fail. ``check`` (e.g.
-    :func:`~msm_ros.servo.parameters.check_controller`) sees all values after each set and
+    :func:`~msm_ros.servo.spec.check_controller`) sees all values after each set and
     refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
     """
 
@@ -117,7 +117,7 @@ class ParameterSet:
 
 class ParameterRecords:
     """``~/parameters`` (std_msgs/String): the node's parameters as JSON records
-    (:func:`~msm_ros.servo.parameters.parameters_json`), for ``msm_logger`` and replay."""
+    (:func:`~msm_ros.servo.spec.parameters_json`), for ``msm_logger`` and replay."""
 
     def __init__(self, node: Node, params: ParameterSet) -> None:
         self._node, self._params = node, params
@@ -133,7 +133,7 @@ class ParameterRecords:
 
     def announce(self) -> None:
         """A new subscriber (the logger) gets the latest record; the others get it twice,
-        which :func:`~msm_ros.bag.replay.recorded_parameters` drops."""
+        which :func:`~msm_ros.analysis.replay.recorded_parameters` drops."""
         subscribers = self.publisher.get_subscription_count()
         if subscribers > self._subscribers:
             self.publisher.publish(self._record)

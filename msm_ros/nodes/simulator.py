@@ -6,8 +6,8 @@ The command is ``wrench`` (geometry_msgs/WrenchStamped), or by ``actuation``
 ``joint_commands`` (sensor_msgs/JointState) or ``magnetorquer/dipole``
 (geometry_msgs/Vector3Stamped, with ``imu/mag``, sensor_msgs/MagneticField, published just
 before each ``imu`` with its stamp). Body, sensors and what a command is worth:
-:class:`msm_ros.servo.simulation.SimulatedBody`; ``lockstep`` and ``realtime``:
-:mod:`msm_ros.servo.lockstep`; all topics as bytes: :mod:`msm_ros.nodes.wire`.
+:class:`msm_ros.simulator.core.SimulatorCore`; ``lockstep`` and ``realtime``:
+:mod:`msm_ros.simulator.lockstep`; all topics as bytes: :mod:`msm_ros.nodes.wire`.
 """
 
 from __future__ import annotations
@@ -27,10 +27,11 @@ from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.physics.summary import RunSummary
-from msm_ros.servo.lockstep import Lockstep, Poll
-from msm_ros.servo.parameters import simulator_specs
-from msm_ros.servo.simulation import SimulatedBody
+from msm_ros.servo.core import LOG_PERIOD
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.lockstep import Lockstep, Poll
+from msm_ros.simulator.parameters import simulator_specs
+from msm_ros.simulator.summary import RunSummary
 from msm_ros.units import NS_PER_S
 
 __all__ = ['SimulatorNode', 'main', 'RELIABLE']
@@ -44,7 +45,7 @@ COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
 
 
 class SimulatorNode(Node):
-    """Thin shell around :class:`SimulatedBody` (:attr:`body`) and :class:`Lockstep`;
+    """Thin shell around :class:`SimulatorCore` (:attr:`body`) and :class:`Lockstep`;
     :attr:`finished` completes at ``duration``. ``log_summary=False`` leaves the end-of-run
     summary to the caller (msm_graph prints one)."""
 
@@ -53,7 +54,7 @@ class SimulatorNode(Node):
         self._log_summary = log_summary
         self.params = p = ParameterSet(self, simulator_specs(), on_change=self._on_parameters)
         self._lockstep = p['mode'] == 'lockstep'
-        self.body = body = SimulatedBody(p.values, lockstep=self._lockstep)
+        self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
         self.frame_id = p['body_frame_id']
         self.finished = Future()
@@ -132,7 +133,7 @@ class SimulatorNode(Node):
         return self.body.summary(gain)
 
     def report(self, summary: RunSummary) -> dict:
-        """:meth:`SimulatedBody.report`, as logged and written by msm_graph."""
+        """:meth:`SimulatorCore.report`, as logged and written by msm_graph."""
         return self.body.report(summary, self.lockstep)
 
     def _hold_zero(self) -> None:
@@ -152,7 +153,7 @@ class SimulatorNode(Node):
             torque, reason = self._take(frame_id, values)
         if torque is None:
             self.get_logger().warn(f'{self._topic} rejected: {reason}',
-                                   throttle_duration_sec=5.0)
+                                   throttle_duration_sec=LOG_PERIOD)
         elif not self._lockstep:
             resumed = self.body.hold_command(torque, now=time.monotonic())
             if resumed is not None:
@@ -162,7 +163,7 @@ class SimulatorNode(Node):
 
     def _pace(self) -> None:
         """realtime: one step with the held torque (zero once wrench_timeout expired it)."""
-        expired = self.body.expire_command(time.monotonic())
+        expired = self.body.poll(time.monotonic())
         if expired is not None:
             self.get_logger().warn(f'{self._topic}: {expired}')
         self._step(self.body.held_torque())
@@ -181,7 +182,7 @@ class SimulatorNode(Node):
             self.get_logger().warn(
                 f'no {self._topic} for t = {self.body.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.lockstep.timeout} s; stepping with zero torque '
-                f'({self.missed_replies} missed)', throttle_duration_sec=5.0)
+                f'({self.missed_replies} missed)', throttle_duration_sec=LOG_PERIOD)
             self._step((0.0, 0.0, 0.0))
 
 

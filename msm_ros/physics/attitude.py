@@ -19,12 +19,12 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+
+from msm_ros.typing import Array
 
 __all__ = ['magnus_quaternion', 'magnus_quaternions', 'compose', 'compose_batch',
            'gauss2_from_collocation']
 
-Array = NDArray[np.float64]
 Quaternion = tuple[float, float, float, float]
 
 _GAUSS2_NODES = np.array([0.5 - np.sqrt(3.0) / 6.0, 0.5 + np.sqrt(3.0) / 6.0])

@@ -39,16 +39,15 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
 from msm_ros.physics.attitude import Quaternion
+from msm_ros.typing import Array
 
 __all__ = ['DipoleOrbitField', 'rotate_inverse', 'rotate_inverse_batch', 'EARTH_RADIUS', 'EARTH_MU',
            'EARTH_ROTATION_RATE']
 
-Array = NDArray[np.float64]
 
 #: IGRF reference radius, m (the sphere on which B₀ is given and altitude is measured).
 EARTH_RADIUS = 6.3712e6

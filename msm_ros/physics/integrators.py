@@ -35,12 +35,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import IntegrationError
+from msm_ros.typing import Array, Vector3
 
 __all__ = ['VectorField', 'FloatField', 'BatchField', 'GaussLegendre', 'Step', 'FloatStep',
            'BatchStep']
 
-Array = NDArray[np.float64]
-Vector3 = tuple[float, float, float]
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0

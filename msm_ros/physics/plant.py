@@ -22,8 +22,9 @@ for a batch of one give :class:`RigidBodyPlant`'s bits.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import cast
 
 import numpy as np
@@ -39,12 +40,65 @@ from msm_ros.physics.attitude import (
     magnus_quaternions,
 )
 from msm_ros.physics.integrators import FloatField, FloatStep, GaussLegendre, VectorField
-from msm_ros.physics.metriplectic import HeldTorqueField
-from msm_ros.physics.rigid_body import InertiaTensor, as_vector3
+from msm_ros.physics.rigid_body import InertiaTensor, as_vector3, row_dot
+from msm_ros.typing import Array
 
-__all__ = ['RigidBodyPlant', 'RigidBodyBatch', 'substeps']
+__all__ = ['HeldTorqueField', 'RigidBodyPlant', 'RigidBodyBatch', 'substeps']
 
-Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class HeldTorqueField:
+    """Euler's equations dL/dt = L × σ⁻¹L + τ with τ (N·m) held constant (zero-order hold)."""
+
+    inertia: InertiaTensor
+    torque: ArrayLike
+
+    def __call__(self, momentum: ArrayLike) -> Array:
+        return self.inertia.euler_rhs(momentum, self.torque)
+
+    def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
+        """The same field on Python floats (``GaussLegendre.step_floats``)."""
+        return self.inertia.euler_rhs_floats(momentum, self.torque_floats)
+
+    def work_estimate(self, momentum: ArrayLike, period: float) -> Array:
+        """Leading-order energy change, J, when τ is held for ``period`` s from state L.
+
+        Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes for
+        the servo torque (τ·ω(t_k) = 0, eq. tau.servo.L), leaving ½h² τ·σ⁻¹(L × ω + τ).
+        Summed over a run it predicts the sampled-data energy drift, first order in h.
+        L of shape (3,) or (..., 3), with τ of the same shape or (3,).
+        """
+        torque = np.asarray(self.torque, dtype=float)
+        omega_dot = self.inertia.angular_velocity(self(momentum))
+        return 0.5 * period ** 2 * row_dot(torque, omega_dot)[..., 0]
+
+    def work_estimate_floats(self, momentum: Sequence[float], period: float) -> float:
+        """:meth:`work_estimate` of one state on Python floats (the plant's per-step path)."""
+        t = self.torque_floats
+        a, b, c = self.inertia.angular_velocity_floats(self.evaluate(momentum))
+        return 0.5 * period ** 2 * (t[0] * a + t[1] * b + t[2] * c)
+
+    @cached_property
+    def torque_floats(self) -> tuple[float, float, float]:
+        """τ as 3 Python floats (τ of shape (3,) here; numpy types ArrayLike as not iterable)."""
+        x, y, z = cast('Iterable[float]', self.torque)
+        return float(x), float(y), float(z)
+
+    def jacobian(self, momentum: Array) -> Array:
+        return self.inertia.euler_jacobian(momentum)
+
+    def rows(self, indices: NDArray[np.intp]) -> HeldTorqueField:
+        """The field of the bodies ``indices`` of a batch (τ of shape (B, 3))."""
+        return HeldTorqueField(self.inertia.rows(indices),
+                               np.asarray(self.torque, dtype=float)[indices])
+
+    def body(self, index: int) -> HeldTorqueField:
+        """Body ``index``'s field of a batch (σ of :meth:`InertiaTensor.principal`, τ of
+        shape (B, 3)): what Newton solves for one body that the batch step hands over."""
+        torque = np.asarray(self.torque, dtype=float)
+        return HeldTorqueField(self.inertia.body(index),
+                               torque[index] if torque.ndim == 2 else torque)
 
 
 def substeps(period: float, max_step: float) -> tuple[int, float]:

@@ -37,10 +37,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import InertiaError
+from msm_ros.typing import Array
 
-__all__ = ['InertiaTensor', 'PrincipalAxis', 'axis_label', 'as_vector3', 'cross', 'cross_matrix']
+__all__ = ['InertiaTensor', 'PrincipalAxis', 'axis_label', 'as_vector3', 'cross', 'cross_matrix',
+           'row_dot']
 
-Vector = NDArray[np.float64]
 
 #: Relative asymmetry of σ accepted as round-off.
 _SYMMETRY_RTOL = 1e-9
@@ -48,7 +49,7 @@ _SYMMETRY_RTOL = 1e-9
 _EQUAL_MOMENTS_RTOL = 1e-9
 
 
-def as_vector3(values: ArrayLike, name: str) -> Vector:
+def as_vector3(values: ArrayLike, name: str) -> Array:
     """Return *values* as a finite float vector of shape (3,), or raise ValueError naming it."""
     vec = np.asarray(values, dtype=float)
     if vec.shape != (3,):
@@ -63,7 +64,17 @@ _NEXT, _PREV = [1, 2, 0], [2, 0, 1]
 _COLUMNS_FROM = 64
 
 
-def cross(a: Vector, b: Vector) -> Vector:
+def row_dot(a: Array, b: Array) -> Array:
+    """a·b over the last axis, kept as an axis of 1; a batch (B, 3) by columns (the same
+    sum, in the same order, without a reduction over a short axis)."""
+    if a.ndim == 2 and b.ndim == 2 and a.shape[0] > 64:
+        columns: Array = (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2])[:, None]
+        return columns
+    dot: Array = (a * b).sum(axis=-1, keepdims=True)
+    return dot
+
+
+def cross(a: Array, b: Array) -> Array:
     """a × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here.
 
     A batch (more than :data:`_COLUMNS_FROM` rows of shape (B, 3)) is computed column by
@@ -77,7 +88,7 @@ def cross(a: Vector, b: Vector) -> Vector:
         np.subtract(a2 * b0, a0 * b2, out=out[:, 1])
         np.subtract(a0 * b1, a1 * b0, out=out[:, 2])
         return out
-    product: Vector = a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
+    product: Array = a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
     return product
 
 
@@ -120,7 +131,7 @@ class PrincipalAxis:
         return axis_label(self.name, self.role, self.moment)
 
 
-def cross_matrix(v: Vector) -> Vector:
+def cross_matrix(v: Array) -> Array:
     """The matrix [v]× with [v]× u = v × u."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -136,13 +147,13 @@ class InertiaTensor:
         principal_axes: unit eigenvectors as columns, matching ``principal_moments``.
     """
 
-    matrix: Vector
-    inverse: Vector
-    principal_moments: Vector
-    principal_axes: Vector
+    matrix: Array
+    inverse: Array
+    principal_moments: Array
+    principal_axes: Array
     #: σ⁻¹'s diagonal, shape (B, 3), for a batch of diagonal tensors (:meth:`principal`);
     #: None for one body's tensor.
-    diagonal_inverse: Vector | None = None
+    diagonal_inverse: Array | None = None
 
     @classmethod
     def principal(cls, moments: ArrayLike) -> InertiaTensor:
@@ -228,10 +239,10 @@ class InertiaTensor:
             array.setflags(write=False)
         return cls(matrix, inverse, moments, axes)
 
-    def angular_velocity(self, momentum: ArrayLike) -> Vector:
+    def angular_velocity(self, momentum: ArrayLike) -> Array:
         """ω = σ⁻¹L (eq. omegaL), rad/s."""
         if self.diagonal_inverse is not None:
-            velocity: Vector = np.asarray(momentum, dtype=float) * self.diagonal_inverse
+            velocity: Array = np.asarray(momentum, dtype=float) * self.diagonal_inverse
             return velocity
         return np.asarray(momentum, dtype=float) @ self.inverse
 
@@ -258,17 +269,17 @@ class InertiaTensor:
         u, v, w = self.angular_velocity_floats(momentum)
         return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
 
-    def angular_momentum(self, omega: ArrayLike) -> Vector:
+    def angular_momentum(self, omega: ArrayLike) -> Array:
         """L = σω, N·m·s."""
         if self.diagonal_inverse is not None:
-            momentum: Vector = np.asarray(omega, dtype=float) * self.principal_moments_by_axis
+            momentum: Array = np.asarray(omega, dtype=float) * self.principal_moments_by_axis
             return momentum
         return np.asarray(omega, dtype=float) @ self.matrix
 
     @cached_property
-    def principal_moments_by_axis(self) -> Vector:
+    def principal_moments_by_axis(self) -> Array:
         """σ's diagonal in body-axis order, shape (3,) or (B, 3) (not sorted)."""
-        diagonal: Vector = np.diagonal(self.matrix, axis1=-2, axis2=-1)
+        diagonal: Array = np.diagonal(self.matrix, axis1=-2, axis2=-1)
         return diagonal
 
     def hamiltonian(self, momentum: ArrayLike) -> NDArray[np.float64] | float:
@@ -278,14 +289,14 @@ class InertiaTensor:
                                                                self.angular_velocity(momentum))
         return energy
 
-    def euler_rhs(self, momentum: ArrayLike, torque: ArrayLike = (0.0, 0.0, 0.0)) -> Vector:
+    def euler_rhs(self, momentum: ArrayLike, torque: ArrayLike = (0.0, 0.0, 0.0)) -> Array:
         """dL/dt = L × ω + τ: Euler's equations in the body frame with applied torque τ."""
         momentum = np.asarray(momentum, dtype=float)
-        rate: Vector = cross(momentum, self.angular_velocity(momentum)) + np.asarray(
+        rate: Array = cross(momentum, self.angular_velocity(momentum)) + np.asarray(
             torque, dtype=float)
         return rate
 
-    def euler_jacobian(self, momentum: Vector) -> Vector:
+    def euler_jacobian(self, momentum: Array) -> Array:
         """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
         return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
 
@@ -320,7 +331,7 @@ class InertiaTensor:
         values = np.asarray(values, dtype=float)
         return {axis.name: float(values[axis.index]) for axis in self.paper_axes}
 
-    def axis_angles(self, momentum: ArrayLike, axis: ArrayLike | None = None) -> Vector:
+    def axis_angles(self, momentum: ArrayLike, axis: ArrayLike | None = None) -> Array:
         """Angle (rad, in [0, π/2]) between the line of L and each principal axis.
 
         For a batch, ``axis`` (index into the ascending moments, one per body (B,)) gives
@@ -336,5 +347,5 @@ class InertiaTensor:
             along = (momentum @ self.principal_axes if self.diagonal_inverse is None
                      else np.einsum('bi,bik->bk', momentum, self.principal_axes))
         cosines = np.abs(along) / np.where(norm > 0.0, norm, np.inf)
-        angles: Vector = np.arccos(np.clip(cosines, 0.0, 1.0))
+        angles: Array = np.arccos(np.clip(cosines, 0.0, 1.0))
         return angles if axis is None or self.diagonal_inverse is None else angles[:, 0]

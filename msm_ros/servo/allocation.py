@@ -48,17 +48,19 @@ error and over-optimistic limits, and then the applied torque differs from the a
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from msm_ros.errors import ConfigError
+from msm_ros.typing import Array
 
-__all__ = ['ActuatorSet', 'Allocation', 'Allocator', 'as_availability', 'axes_of', 'common_scale']
+__all__ = ['ActuatorConfig', 'actuator_config', 'ActuatorSet', 'Allocation', 'Allocator',
+           'as_availability', 'axes_of', 'common_scale']
 
-Array = NDArray[np.float64]
 
 #: Singular values below this fraction of the largest count as zero (rank of A_a).
 RANK_TOLERANCE = 1e-9
@@ -252,7 +254,7 @@ class Allocator:
             omega: body rate ω, rad/s; when given, a rank-deficient set delivers the
                 projection onto the workless reachable torques (range ∩ ω^⊥) instead of the
                 orthogonal projection onto the range (see the module docstring). Behind the
-                energy-conserving hold (:mod:`msm_ros.physics.sampled_data`), whose torque is
+                energy-conserving hold (:mod:`msm_ros.law.sampled_data`), whose torque is
                 ⊥ the hold integral W rather than ω, pass W here.
 
         All actuators unavailable or a non-finite τ or ω give zero commands and a
@@ -313,3 +315,32 @@ def axes_of(vectors: Sequence[Sequence[float]]) -> Array:
     """A (3 × N) from N axis vectors given one per actuator (the transpose of a list of rows)."""
     axes: Array = np.asarray(vectors, dtype=float).T
     return axes
+
+
+@dataclass(frozen=True)
+class ActuatorConfig:
+    """The checked parameters: joint names, the actuator set and the availability mask."""
+
+    joints: tuple[str, ...]
+    actuators: ActuatorSet
+    available: tuple[bool, ...]
+    frame_id: str
+
+
+def actuator_config(values: Mapping[str, Any]) -> ActuatorConfig:
+    """The :class:`ActuatorConfig` of parsed allocator parameters.
+
+    Raises:
+        ConfigError: ``actuator_axes``, ``actuator_limits`` or ``available`` do not have
+            one entry per joint (the message names the counts and the values).
+    """
+    joints = tuple(values['joints'])
+    limits = list(values['actuator_limits'])
+    axes = list(values['actuator_axes'])
+    if len(axes) != 3 * len(joints):
+        raise ConfigError(f'actuator_axes needs 3 × {len(joints)} numbers (row major: the x '
+                          f'row, the y row, the z row) for joints {list(joints)}, '
+                          f'got {len(axes)}: {axes}')
+    actuators = ActuatorSet.from_values(axes, limits[0] if len(limits) == 1 else limits)
+    available = as_availability(values['available'] or None, len(joints))
+    return ActuatorConfig(joints, actuators, available, values['body_frame_id'])

@@ -56,7 +56,7 @@ import enum
 import re
 from collections.abc import Iterable
 
-from msm_ros.servo.diagnostics import Level
+from msm_ros.servo.core import Level
 
 __all__ = ['Verdict', 'CommandAuthority', 'parse_source', 'is_source', 'node_name',
            'UNKNOWN_NAME', 'UNKNOWN_NAMESPACE']

@@ -58,7 +58,7 @@ B_⊥ turns in the body frame at the spin rate while L_⊥ turns at the nutation
 sin²ψ averages ½ and the linear decay rate is about half the unconstrained one (measured in
 the tests and in docs/actuation.md).
 
-**The energy-conserving hold** (:mod:`msm_ros.physics.sampled_data`, the controller's
+**The energy-conserving hold** (:mod:`msm_ros.law.sampled_data`, the controller's
 ``energy_conserving_hold`` with ``actuation: magnetorquer``;
 :meth:`MagnetorquerLaw.held_command`). The dipole m is held for the period h and the
 simulator applies τ = m × B over it (B taken at the sample), so the energy changes by
@@ -71,7 +71,7 @@ is the one above with W in place of ω,
 so ΔH = τ_W·W = 0 over each hold exactly, whatever the dipole limit (one common factor keeps
 m, hence τ_W, on the line). W depends on the held torque itself (ω̇ = σ⁻¹(L × ω + τ)), at
 O(h²): the fixed point is found by substitution as in
-:func:`~msm_ros.physics.sampled_data.energy_conserving_torque` (W of the current torque,
+:func:`~msm_ros.law.sampled_data.energy_conserving_torque` (W of the current torque,
 project, limit, repeat). With the prediction step equal to the plant's the drift per hold is
 at round-off. W = ωh + O(h²), so n_W = h(B × ω) + O(h²) and the Casimir rate of the
 projection above, L·τ_W = g ω² [L·n_W]²/|n_W|² + O(h), keeps the sign of the gain up to O(h).
@@ -88,18 +88,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import hold_integral
 from msm_ros.physics.rigid_body import cross
-from msm_ros.physics.sampled_data import hold_integral
 from msm_ros.servo.allocation import common_scale
+from msm_ros.typing import Array
 
 __all__ = ['PARALLEL_TOLERANCE', 'DipoleCommand', 'workless_magnetic_torque', 'dipole_for',
            'dipole_torque', 'limit_dipole', 'casimir_rate_ratio', 'MagnetorquerLaw', 'BDot']
 
-Vector = NDArray[np.float64]
 
 #: sin∠(B, ω) at or below which the line B × ω is taken as undefined (zero command). The
 #: direction of B × ω has an error of about δ/sin∠ for a relative measurement error δ of B
@@ -118,8 +118,8 @@ class DipoleCommand:
         reason: why the command is zero (B ∥ ω, no field, non-finite input), or None.
     """
 
-    dipole: Vector
-    torque: Vector
+    dipole: Array
+    torque: Array
     scale: float = 1.0
     reason: str | None = None
 
@@ -167,13 +167,13 @@ def _project(tau: Sequence[float], b: Sequence[float], w: Sequence[float],
     return (k * line[0], k * line[1], k * line[2]), None
 
 
-def _dots(a: Vector, b: Vector) -> Vector:
+def _dots(a: Array, b: Array) -> Array:
     """a·b row by row, (B, 3) → (B,), in :func:`_dot`'s order (the same bits)."""
-    dots: Vector = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+    dots: Array = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
     return dots
 
 
-def _project_rows(tau: Vector, b: Vector, w: Vector, tolerance: float) -> Vector:
+def _project_rows(tau: Array, b: Array, w: Array, tolerance: float) -> Array:
     """:func:`_project` of B rows (B, 3): τ_m, zero where :func:`_project` gives zero."""
     b_square, w_square = _dots(b, b), _dots(w, w)
     line = cross(b, w)
@@ -182,13 +182,13 @@ def _project_rows(tau: Vector, b: Vector, w: Vector, tolerance: float) -> Vector
         square > tolerance * tolerance * b_square * w_square)
     with np.errstate(divide='ignore', invalid='ignore'):
         k = np.where(defined, _dots(tau, line) / square, 0.0)
-    projected: Vector = k[:, None] * line
+    projected: Array = k[:, None] * line
     return projected
 
 
 def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLike, *,
                              parallel_tolerance: float = PARALLEL_TOLERANCE
-                             ) -> tuple[Vector, str | None]:
+                             ) -> tuple[Array, str | None]:
     """τ_m = [τ·n/|n|²] n with n = B × ω: the part of τ a magnetorquer can make without work.
 
     Returns (τ_m N·m, reason): a zero τ_m with a reason for a non-finite input, a zero field
@@ -205,18 +205,18 @@ def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLi
     return np.array(projected), reason
 
 
-def dipole_for(torque: ArrayLike, field: ArrayLike) -> Vector:
+def dipole_for(torque: ArrayLike, field: ArrayLike) -> Array:
     """m = B × τ / |B|², A·m², the smallest dipole with m × B = τ for τ ⊥ B (B in T, τ in N·m)."""
     b = np.asarray(field, dtype=float)
     return cross(b, np.asarray(torque, dtype=float)) / float(b @ b)
 
 
-def dipole_torque(dipole: ArrayLike, field: ArrayLike) -> Vector:
+def dipole_torque(dipole: ArrayLike, field: ArrayLike) -> Array:
     """τ = m × B, N·m, of a dipole m (A·m²) in the field B (T)."""
     return cross(np.asarray(dipole, dtype=float), np.asarray(field, dtype=float))
 
 
-def limit_dipole(dipole: Vector, limit: float | ArrayLike) -> tuple[Vector, float]:
+def limit_dipole(dipole: Array, limit: float | ArrayLike) -> tuple[Array, float]:
     """Scale m by one factor so that every |m_i| ≤ limit_i (A·m², one value or one per body
     axis: three rods along x, y, z; 0 = no limit). Returns (m, s); the direction is kept,
     so m × B stays on the workless line."""
@@ -289,8 +289,8 @@ class MagnetorquerLaw:
                                      self.dipole_limit)
         return DipoleCommand(dipole, np.array(_cross(dipole.tolist(), b), dtype=float), scale)
 
-    def command_batch(self, omega: Vector, field: Vector, *,
-                      dipole_limit: float | Vector = 0.0) -> tuple[Vector, Vector]:
+    def command_batch(self, omega: Array, field: Array, *,
+                      dipole_limit: float | Array = 0.0) -> tuple[Array, Array]:
         """:meth:`command` of B bodies (a batch law): ω and B (B, 3) → (m, m × B), (B, 3).
 
         Rows :meth:`command` gives a zero command (B ∥ ω, zero field) are zero;
@@ -299,8 +299,8 @@ class MagnetorquerLaw:
         """
         return self._command_rows(self.law.torque(omega), field, omega, dipole_limit)
 
-    def _command_rows(self, tau: Vector, b: Vector, line_of: Vector,
-                      dipole_limit: float | Vector) -> tuple[Vector, Vector]:
+    def _command_rows(self, tau: Array, b: Array, line_of: Array,
+                      dipole_limit: float | Array) -> tuple[Array, Array]:
         projected = _project_rows(tau, b, line_of, self.parallel_tolerance)
         with np.errstate(divide='ignore', invalid='ignore'):
             dipole = np.where((_dots(b, b) > 0.0)[:, None],
@@ -314,9 +314,9 @@ class MagnetorquerLaw:
                 :, None], dipole)
         return dipole, cross(dipole, b)
 
-    def held_command_batch(self, omega: Vector, field: Vector, *, period: float,
-                           max_step: float, dipole_limit: float | Vector = 0.0,
-                           max_iterations: int = 20) -> tuple[Vector, Vector]:
+    def held_command_batch(self, omega: Array, field: Array, *, period: float,
+                           max_step: float, dipole_limit: float | Array = 0.0,
+                           max_iterations: int = 20) -> tuple[Array, Array]:
         """:meth:`held_command` of B bodies, (B, 3) each: each row substitutes until its own
         change is ≤ 1e-12 of its |m × B| (or its command is zero)."""
         tau = self.law.torque(omega)
@@ -343,7 +343,7 @@ class MagnetorquerLaw:
         """The dipole whose torque m × B, held for ``period`` s, does no work: m × B ⊥ W.
 
         W = ∫ω dt over the hold (rad) is predicted from L = σω at the sample with the held
-        torque itself (:func:`~msm_ros.physics.sampled_data.hold_integral`, steps no
+        torque itself (:func:`~msm_ros.law.sampled_data.hold_integral`, steps no
         longer than ``max_step`` s: the plant's dt for a round-off match); ω (rad/s) and
         B (T) in the body frame. Fixed point by substitution, from :meth:`command`.
         """
@@ -379,7 +379,7 @@ class BDot:
 
     gain: float
     dipole_limit: float | tuple[float, float, float] = 0.0
-    previous: tuple[float, Vector] | None = field(default=None, repr=False)
+    previous: tuple[float, Array] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.gain < math.inf:

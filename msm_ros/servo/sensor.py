@@ -22,16 +22,16 @@ from dataclasses import KW_ONLY, dataclass, field
 from typing import Generic, TypeVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.typing import Array
 
 __all__ = ['quaternion', 'Mounting', 'RestBiasEstimator', 'LowPass', 'lowpass_phase_lag',
            'lowpass_delay', 'GyroModel', 'DelayLine']
 
-Vector = NDArray[np.float64]
 T = TypeVar('T')
 
 
@@ -56,7 +56,7 @@ class Mounting:
     """
 
     rotation: Rotation
-    matrix: Vector
+    matrix: Array
     identity: bool
 
     @classmethod
@@ -81,23 +81,23 @@ class Mounting:
         matrix.setflags(write=False)
         return cls(rotation, matrix, bool(np.all(rotation.magnitude() < 1e-12)))
 
-    def to_body(self, omega_sensor: Vector) -> Vector:
+    def to_body(self, omega_sensor: Array) -> Array:
         """Rotate a sensor-frame vector into the body frame."""
         if self.identity:
             return omega_sensor
         if self.matrix.ndim == 3:
-            body: Vector = (self.matrix @ omega_sensor[:, :, None])[:, :, 0]  # one's bits
+            body: Array = (self.matrix @ omega_sensor[:, :, None])[:, :, 0]  # one's bits
             return body
         return self.matrix @ omega_sensor
 
-    def to_sensor(self, omega_body: Vector) -> Vector:
+    def to_sensor(self, omega_body: Array) -> Array:
         """Rotate a body-frame vector into the sensor frame (the gyro model's view)."""
         if self.identity:
             return omega_body
         if self.matrix.ndim == 3:
-            sensor: Vector = (omega_body[:, None, :] @ self.matrix)[:, 0, :]  # Rᵀω, one's bits
+            sensor: Array = (omega_body[:, None, :] @ self.matrix)[:, 0, :]  # Rᵀω, one's bits
             return sensor
-        rotated: Vector = self.matrix.T @ omega_body
+        rotated: Array = self.matrix.T @ omega_body
         return rotated
 
     def inertia_in_body(self, sigma: InertiaTensor, frame: str) -> InertiaTensor:
@@ -122,10 +122,10 @@ class RestBiasEstimator:
     """
 
     samples: int
-    _sum: Vector = field(default_factory=lambda: np.zeros(3))
+    _sum: Array = field(default_factory=lambda: np.zeros(3))
     _count: int = 0
 
-    def add(self, omega_sensor: Vector) -> Vector | None:
+    def add(self, omega_sensor: Array) -> Array | None:
         """Take one reading; returns the bias estimate once ``samples`` were taken."""
         self._sum += omega_sensor
         self._count += 1
@@ -152,12 +152,12 @@ class LowPass:
 
     def __init__(self, cutoff: float = 0.0) -> None:
         self.cutoff = float(cutoff)
-        self.state: Vector | None = None
+        self.state: Array | None = None
 
     def reset(self) -> None:
         self.state = None
 
-    def __call__(self, x: Vector, dt: float) -> Vector:
+    def __call__(self, x: Array, dt: float) -> Array:
         if self.cutoff <= 0.0:
             return x
         if self.state is None or dt <= 0.0:
@@ -196,7 +196,7 @@ class GyroModel:
     mounting: Mounting
     _: KW_ONLY  # the error model's options
     noise_std: float = 0.0
-    bias: Vector = field(default_factory=lambda: np.zeros(3))
+    bias: Array = field(default_factory=lambda: np.zeros(3))
     quantization: float = 0.0
     dropout_probability: float = 0.0
     rng: np.random.Generator = field(default_factory=np.random.default_rng)
@@ -207,13 +207,13 @@ class GyroModel:
         return (self.mounting.identity and self.noise_std == 0.0 and not np.any(self.bias)
                 and self.quantization == 0.0 and self.dropout_probability == 0.0)
 
-    def measure(self, omega_body: Vector) -> Vector | None:
+    def measure(self, omega_body: Array) -> Array | None:
         if self.dropout_probability and self.rng.random() < self.dropout_probability:
             return None
         noise = self.rng.normal(0.0, self.noise_std, 3) if self.noise_std else None
         return self.corrupt(omega_body, noise)
 
-    def corrupt(self, omega_body: Vector, noise: Vector | None = None) -> Vector:
+    def corrupt(self, omega_body: Array, noise: Array | None = None) -> Array:
         """Q(Rᵀω + bias + noise), rad/s, sensor frame, for given noise draws (rad/s).
 
         The deterministic part of :meth:`measure`. For B bodies (a batch ``mounting`` of

@@ -3,11 +3,11 @@
 """Convergence of a sampled L(t) series to a principal axis: settling time and decay rate.
 
 Pure helpers on arrays (times in s, body angular momenta in N·m·s), used by
-:mod:`msm_ros.apps.paper`, :mod:`msm_ros.bag.analysis` and the stability tests. The decay is
+:mod:`msm_ros.apps.paper`, :mod:`msm_ros.analysis.metrics` and the stability tests. The decay is
 measured on the Casimir deficit δ = 1 − |L|²/(2H·I_k): Euler's equations conserve both H and
 |L|², so δ moves only through the servo and, near L(k), decays as exp(−r t) up to a ripple
 at twice the nutation frequency; r is
-:meth:`~msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate`. The angle goes as √δ.
+:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate`. The angle goes as √δ.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.typing import Array
 
 __all__ = ['alignment_angles', 'casimir_deficit', 'settling_time', 'DecayFit', 'fit_decay']
 
-Array = NDArray[np.float64]
 
 
 def alignment_angles(momenta: ArrayLike, inertia: InertiaTensor, axis: int) -> Array:

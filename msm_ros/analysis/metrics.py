@@ -3,21 +3,21 @@
 """What a recording says about the MSM: invariants, alignment, gap decay, energy drift.
 
 Per IMU sample (body frame, SI units): L = σω, H = ½L·σ⁻¹L (eq. H.rigidbody.L), |L|², the
-Casimir G = 2kC(L²(t)) of the controller's form (:mod:`msm_ros.physics.casimir`; without one,
+Casimir G = 2kC(L²(t)) of the controller's form (:mod:`msm_ros.law.casimir`; without one,
 G = L²/2, i.e. the constant form with 2kC' = ½ s), the free energy F = H + ζ_G·G
 (eq. free.energy.F.rigidbody, ζ_G = ζ/(2k) < 0 of
-:func:`~msm_ros.physics.casimir.free_energy_multiplier`: F decreases monotonically under
+:func:`~msm_ros.law.casimir.free_energy_multiplier`: F decreases monotonically under
 the MSM), the angle between L and each principal axis, the servo power τ·ω (zero for the
 continuous law eq. tau.servo.L; the held torque of a sampled controller makes it small but
 not zero) and the relative energy drift (H − H₀)/H₀.
 
 Gap decay. At fixed H the target state has |L|² = 2H·I_t (I_t the target principal moment),
 so the relative gap |δ| = |2H·I_t − |L|²|/(2H·I_t) (the Casimir deficit of
-:func:`msm_ros.physics.convergence.casimir_deficit`) measures the distance to the target.
+:func:`msm_ros.law.convergence.casimir_deficit`) measures the distance to the target.
 Near the target it decays as exp(−r t) with the linear rate r of
-:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` (derivation there), evaluated
+:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (derivation there), evaluated
 at the |L| of the aligned state at the mean H; :func:`analyze` compares it with the
-least-squares slope of ln|δ| (:func:`msm_ros.physics.convergence.fit_decay`).
+least-squares slope of ln|δ| (:func:`msm_ros.law.convergence.fit_decay`).
 
 Command gaps (:func:`command_gaps`). The simulator steps each IMU sample with the torque of
 the command stamped like it; a sample stepped without one (a controller that crashed, hung
@@ -45,16 +45,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, JointSeries, WrenchSeries
-from msm_ros.physics.casimir import Casimir, ConstantCasimir, free_energy_multiplier, selected_sets
-from msm_ros.physics.convergence import casimir_deficit, fit_decay, settling_time
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.casimir import Casimir, ConstantCasimir, free_energy_multiplier, selected_sets
+from msm_ros.law.convergence import casimir_deficit, fit_decay, settling_time
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.typing import Array
 from msm_ros.units import NS_PER_S
 
 __all__ = ['TimeSeries', 'Analysis', 'CommandGaps', 'time_series', 'analyze', 'match_stamps',
            'utilisation', 'command_gaps', 'REALTIME_GAP_SAMPLES']
 
-Array = NDArray[np.float64]
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
 #: bottom the gap is well clear of float64 round-off in |L|² and 2H·I_t.
 GAP_FIT_WINDOW = (1e-12, 1e-3)
@@ -142,7 +142,7 @@ class Analysis:
     non-constant Casimir, ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and
     ``*_free_energy`` F = H + ζ_G·G, J, at both ends; ``free_energy_rise`` the largest
     increase of F between two samples (0 when monotone); ``selected_sets`` the candidate
-    end states at the mean H (:func:`~msm_ros.physics.casimir.selected_sets`), and for an
+    end states at the mean H (:func:`~msm_ros.law.casimir.selected_sets`), and for an
     attracting polhode its |L| (``selected_momentum_norm``, N·m·s) and the final relative
     miss (``selected_momentum_error``)."""
 

@@ -7,13 +7,13 @@ e_k itself the Jacobian J has a zero eigenvalue (|L| is free), and J maps the pl
 into itself. There, with Ω = |L|/I_k, the Euler part of J has eigenvalues ±iν with
 ν² = Ω²(I_k − I_i)(I_k − I_j)/(I_i I_j) (k major or minor) or a real saddle (k
 intermediate), and the servo part is diagonal with trace −r, the rate of
-:meth:`msm_ros.physics.metriplectic.MetriplecticLaw.decay_rate` (closed form and derivation
+:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (closed form and derivation
 there; :func:`linear_decay_rate` is its numeric check). So L(k) is asymptotically stable iff
 k is the major axis and g > 0 or the minor axis and g < 0
-(:attr:`~msm_ros.physics.metriplectic.MetriplecticLaw.target_axis`); near it the Casimir
+(:attr:`~msm_ros.law.metriplectic.MetriplecticLaw.target_axis`); near it the Casimir
 deficit 2H·I_k − |L|² ∝ (misalignment angle)² decays as exp(−r t).
 
-**Polhode selected by a non-constant Casimir** (:mod:`msm_ros.physics.casimir`). Where
+**Polhode selected by a non-constant Casimir** (:mod:`msm_ros.law.casimir`). Where
 2kC' changes sign at L_ref² inside [2H·I_min, 2H·I_max] the whole polhode |L| = L_ref at
 that H is a set of equilibria of |L| (the torque vanishes on it), not of L; the deficit
 δ = |L|² − L_ref² obeys dδ/dt ≈ 2·2kC''(L_ref²)|ω × L|² δ, so averaged over the free motion
@@ -29,7 +29,7 @@ perturbations of ω decay (axis 2 the target axis) or grow (otherwise); the cyli
 ω but is only neutrally stable in the direction of L in space.
 The printed eq023 differs from this block in two ways, shown by :func:`eq023_matrix`:
 its dissipative entries are those of the printed eq021.Delta.p (σ² where σ⁻¹ and σ belong,
-see :mod:`msm_ros.physics.canonical`), and the Hamiltonian entries of δṗ₁ have the wrong sign
+see :mod:`msm_ros.law.canonical`), and the Hamiltonian entries of δṗ₁ have the wrong sign
 (it should read δṗ₁ = −I₂Ω²δχ₁ − Ωδp₃ + …). With it, the paper's own claim fails: for
 I₂ the major axis and β > 0 eq023 has an eigenvalue with positive real part.
 """
@@ -41,16 +41,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from msm_ros.physics.canonical import CanonicalField, orbit
+from msm_ros.law.canonical import CanonicalField, orbit
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor, cross
+from msm_ros.typing import Array
 
 __all__ = ['equilibrium', 'reduced_jacobian', 'transverse_jacobian', 'transverse_eigenvalues',
            'is_stable', 'stable_axes', 'linear_decay_rate', 'orbit_jacobian',
            'orbit_transverse_block', 'eq023_matrix', 'ORBIT_TRANSVERSE', 'polhode_decay_rate']
 
-Array = NDArray[np.float64]
 
 #: Indices of (δχ₁, δχ₃, δp₁, δp₃) in the canonical state (χ₁, χ₂, χ₃, p₁, p₂, p₃).
 ORBIT_TRANSVERSE = [0, 2, 3, 5]

@@ -29,7 +29,7 @@ but drops the two factors σ⁻¹ of ∂/∂L = σ⁻¹∂/∂ω on either side 
 energy degeneracy: ω·σΓσ²ω ≠ 0, so H is not conserved. It vanishes on the orbit too, which
 is why the paper's orbit argument holds for both. Its linearization is exactly eq023 (the
 dissipative entries 2β(I₁²−I₂²)Ω², 2β(I₃²−I₂²)Ω², 2βI₂(I₁²−I₂²)Ω³ come from σ²), see
-:mod:`msm_ros.physics.stability`; the derived Δp gives 2β(I₁−I₂)Ω²/I₁ and 2β(I₃−I₂)Ω²/I₃ instead.
+:mod:`msm_ros.law.stability`; the derived Δp gives 2β(I₁−I₂)Ω²/I₁ and 2β(I₃−I₂)Ω²/I₃ instead.
 Both printed and derived forms are available (``dissipation='printed'``) so the tests show
 the printed one failing the reduction check.
 
@@ -47,19 +47,19 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import MsmError
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
-from msm_ros.physics.plant import RigidBodyPlant, substeps
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.physics.plant import HeldTorqueField, RigidBodyPlant, substeps
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.typing import Array
 
 __all__ = ['EulerSingularityError', 'SINGULAR_SIN', 'RECHART_SIN', 'euler_matrix',
            'euler_matrix_inverse', 'momentum_from_canonical', 'canonical_from_momentum',
            'euler_attitude', 'check_chart', 'orbit', 'CanonicalField', 'CanonicalPlant']
 
-Array = NDArray[np.float64]
 
 #: |sin χ₁| below which the Euler chart is refused (cond D = 1/|sin χ₁|).
 SINGULAR_SIN = 1e-6

@@ -13,31 +13,20 @@ ideal MSM, eq. tau.servo.L).
 
 from __future__ import annotations
 
-import enum
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 
-from msm_ros.physics.casimir import Casimir
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.controller.input_guard import Rejection
+from msm_ros.law.casimir import Casimir
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.servo.input_guard import Rejection, WatchdogState
+from msm_ros.servo.core import Level, WatchdogState
+from msm_ros.typing import Array
 
-__all__ = ['Level', 'InputWindow', 'ControllerState', 'assess', 'LATENCY_BOUND']
-
-Vector = NDArray[np.float64]
-
-
-class Level(enum.IntEnum):
-    """diagnostic_msgs/DiagnosticStatus levels."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
-
+__all__ = ['InputWindow', 'ControllerState', 'assess', 'LATENCY_BOUND']
 
 #: Largest |receive time − stamp|, s, still taken for a latency: beyond it the stamps come
 #: from another clock than the node's (sim-time stamps on a wall-clock node, a device clock).
@@ -96,9 +85,9 @@ class ControllerState:
     qos_incompatible: int
     inertia: InertiaTensor
     gain: float
-    omega: Vector | None
-    torque: Vector | None
-    bias: Vector = field(default_factory=lambda: np.zeros(3))
+    omega: Array | None
+    torque: Array | None
+    bias: Array = field(default_factory=lambda: np.zeros(3))
     estimating_bias: bool = False
     saturation_warn_ratio: float = 0.5
     casimir: Casimir | None = None  # a non-constant form: no target axis, its 2kC' reported

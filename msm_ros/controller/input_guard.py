@@ -14,7 +14,7 @@ import enum
 import math
 from collections import Counter
 
-__all__ = ['Rejection', 'SampleGuard', 'WatchdogState', 'Watchdog']
+__all__ = ['Rejection', 'SampleGuard']
 
 
 class Rejection(str, enum.Enum):
@@ -79,40 +79,3 @@ class SampleGuard:
         if stamp == 0:
             return Rejection.ZERO_STAMP
         return Rejection.OUT_OF_ORDER if stamp < last else None
-
-
-class WatchdogState(str, enum.Enum):
-    WAITING = 'waiting'      # no sample yet
-    ACTIVE = 'active'        # samples arrive within the timeout
-    TIMED_OUT = 'timed_out'  # silent for longer than the timeout; torque zeroed
-
-
-class Watchdog:
-    """No sample for ``timeout`` s → zero the torque once, then stay quiet until data returns.
-
-    Times are seconds of a monotonic clock. :meth:`poll` returns True exactly once per
-    silence, at the first poll after the timeout: the caller publishes zero torque then.
-    """
-
-    def __init__(self, timeout: float) -> None:
-        self.timeout = timeout
-        self.state = WatchdogState.WAITING
-        self.last_sample: float | None = None
-        self.trips = 0
-
-    def feed(self, now: float) -> None:
-        self.last_sample = now
-        self.state = WatchdogState.ACTIVE
-
-    def poll(self, now: float) -> bool:
-        last = self.last_sample  # set by feed(), which also makes the state ACTIVE
-        if (self.state is WatchdogState.ACTIVE and last is not None
-                and now - last > self.timeout):
-            self.state = WatchdogState.TIMED_OUT
-            self.trips += 1
-            return True
-        return False
-
-    def silence(self, now: float) -> float | None:
-        """Seconds since the last sample, None before the first."""
-        return None if self.last_sample is None else now - self.last_sample

@@ -49,15 +49,15 @@ from dataclasses import dataclass
 from typing import ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from msm_ros.errors import ConfigError
+from msm_ros.typing import Array
 
 __all__ = ['Casimir', 'ConstantCasimir', 'PolynomialCasimir', 'TanhCasimir', 'FORMS',
            'SelectedSet', 'make_casimir', 'check_bounded', 'selected_sets',
            'free_energy_multiplier', 'casimir_parameters']
 
-Array = NDArray[np.float64]
 #: The forms, as the ``casimir`` parameter names them.
 FORMS = ('constant', 'polynomial', 'tanh')
 

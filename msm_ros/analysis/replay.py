@@ -3,7 +3,7 @@
 """Replay a recording through the controller's own pipeline and compare torques bit for bit.
 
 :func:`replay` feeds the recorded IMU samples (stamp, frame_id, ω, in recording order,
-handshake re-sends included) to a :class:`~msm_ros.servo.pipeline.ServoPipeline` built
+handshake re-sends included) to a :class:`~msm_ros.controller.core.ControllerCore` built
 from the controller's parameters, exactly as ``msm_controller`` did, with the samples' log
 times (receive times, ns) as its clock for the watchdog. Each stamp's first answer
 (a published torque or an exact re-send) is compared with the first recorded wrench of the
@@ -11,7 +11,7 @@ same stamp: with the parameters of the run every torque agrees to the last bit, 
 the mounting, bias estimation, low-pass, slew and torque limits or energy-conserving hold.
 
 The parameters of a run: ``msm_controller`` publishes them on ``/msm_controller/parameters``
-(std_msgs/String, JSON of :func:`~msm_ros.servo.parameters.parameters_json`) at start-up,
+(std_msgs/String, JSON of :func:`~msm_ros.servo.spec.parameters_json`) at start-up,
 on every accepted change and to every new subscriber, and ``msm_logger`` records that topic
 (:func:`recorded_parameters` reads it back). The first record applies from the first
 sample; a later one names the stamp of the last sample the controller had accepted when
@@ -20,7 +20,7 @@ occurrence in the recording.
 
 A magnetorquer run (``actuation: magnetorquer``) also needs the field: the recorded
 ``imu/mag`` samples (sensor_msgs/MagneticField, T) go to
-:meth:`~msm_ros.servo.pipeline.ServoPipeline.on_field` in receive order, each one before the
+:meth:`~msm_ros.controller.core.ControllerCore.on_field` in receive order, each one before the
 first IMU sample logged at or after it (with no log times: stamped at or after it), and the
 recorded ``magnetorquer/dipole`` (A·m²) is compared bit for bit by stamp as the wrench is.
 
@@ -40,14 +40,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.bag.cdr import ImuSeries, VectorSeries, WrenchSeries, decode_string
+from msm_ros.controller.core import ControllerCore
+from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.errors import ConfigError
-from msm_ros.servo.parameters import (
-    check_controller,
-    controller_specs,
-    parameters_from_json,
-    parse_parameters,
-)
-from msm_ros.servo.pipeline import ServoPipeline
+from msm_ros.servo.spec import parameters_from_json, parse_parameters
 from msm_ros.units import NS_PER_S
 
 __all__ = ['ParameterRecord', 'ReplayComparison', 'replay', 'recorded_parameters',
@@ -173,7 +169,7 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     records = sorted(records, key=lambda record: record.log_time_ns)
     first = {**parameters, **(records[0].values if records else {}), **overrides}
     values = _parsed(first)
-    pipeline = ServoPipeline.from_parameters(values)
+    pipeline = ControllerCore.from_parameters(values)
     stamps = imu.stamp_ns.tolist()
     times = (imu.stamp_ns if imu_log_time_ns is None else imu_log_time_ns).tolist()
     omegas = imu.angular_velocity.tolist()
@@ -235,7 +231,7 @@ def _single_frame(frame_ids: Sequence[str], what: str) -> str:
 class _FieldFeed:
     """The recorded field samples, handed to the pipeline in receive order."""
 
-    def __init__(self, pipeline: ServoPipeline, series: VectorSeries | None,
+    def __init__(self, pipeline: ControllerCore, series: VectorSeries | None,
                  log_time_ns: NDArray[np.int64] | None) -> None:
         self.pipeline = pipeline
         self.fed = 0

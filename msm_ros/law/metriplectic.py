@@ -8,7 +8,7 @@ The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::
 
 ``gain`` is the paper's 2kC'(L²), held constant as in its numerical examples; with ω in
 rad/s and L in N·m·s it carries units of seconds so that τ is in N·m. A non-constant
-Casimir (:mod:`msm_ros.physics.casimir`: polynomial, tanh) is passed as ``casimir``; the
+Casimir (:mod:`msm_ros.law.casimir`: polynomial, tanh) is passed as ``casimir``; the
 torque then uses its 2kC'(|L|²). τ·ω = 0, so the
 servo does no work and H is conserved, while d|L|²/dt = 2·gain·(ω²L² − (ω·L)²) has the
 sign of the gain: a positive gain drives L onto the major principal axis (the largest |L|
@@ -17,84 +17,20 @@ at fixed H), a negative one onto the minor axis.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property
 from typing import cast, overload
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from msm_ros.physics.casimir import Casimir, ConstantCasimir
-from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross
+from msm_ros.law.casimir import Casimir, ConstantCasimir
+from msm_ros.physics.plant import HeldTorqueField
+from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross, row_dot
+from msm_ros.typing import Array
 
-__all__ = ['HeldTorqueField', 'MetriplecticField', 'MetriplecticLaw']
+__all__ = ['MetriplecticField', 'MetriplecticLaw']
 
-Vector = NDArray[np.float64]
-
-
-def _dot(a: Vector, b: Vector) -> Vector:
-    """a·b over the last axis, kept as an axis of 1; a batch (B, 3) by columns (the same
-    sum, in the same order, without a reduction over a short axis)."""
-    if a.ndim == 2 and b.ndim == 2 and a.shape[0] > 64:
-        columns: Vector = (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2])[:, None]
-        return columns
-    dot: Vector = (a * b).sum(axis=-1, keepdims=True)
-    return dot
-
-
-@dataclass(frozen=True)
-class HeldTorqueField:
-    """Euler's equations dL/dt = L × σ⁻¹L + τ with τ (N·m) held constant (zero-order hold)."""
-
-    inertia: InertiaTensor
-    torque: ArrayLike
-
-    def __call__(self, momentum: ArrayLike) -> Vector:
-        return self.inertia.euler_rhs(momentum, self.torque)
-
-    def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
-        """The same field on Python floats (``GaussLegendre.step_floats``)."""
-        return self.inertia.euler_rhs_floats(momentum, self.torque_floats)
-
-    def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
-        """Leading-order energy change, J, when τ is held for ``period`` s from state L.
-
-        Zero-order hold: ΔH = τ·∫ω dt = τ·(ω h + ½h² dω/dt + …); the first term vanishes for
-        the servo torque (τ·ω(t_k) = 0, eq. tau.servo.L), leaving ½h² τ·σ⁻¹(L × ω + τ).
-        Summed over a run it predicts the sampled-data energy drift, first order in h.
-        L of shape (3,) or (..., 3), with τ of the same shape or (3,).
-        """
-        torque = np.asarray(self.torque, dtype=float)
-        omega_dot = self.inertia.angular_velocity(self(momentum))
-        return 0.5 * period ** 2 * _dot(torque, omega_dot)[..., 0]
-
-    def work_estimate_floats(self, momentum: Sequence[float], period: float) -> float:
-        """:meth:`work_estimate` of one state on Python floats (the plant's per-step path)."""
-        t = self.torque_floats
-        a, b, c = self.inertia.angular_velocity_floats(self.evaluate(momentum))
-        return 0.5 * period ** 2 * (t[0] * a + t[1] * b + t[2] * c)
-
-    @cached_property
-    def torque_floats(self) -> tuple[float, float, float]:
-        """τ as 3 Python floats (τ of shape (3,) here; numpy types ArrayLike as not iterable)."""
-        x, y, z = cast('Iterable[float]', self.torque)
-        return float(x), float(y), float(z)
-
-    def jacobian(self, momentum: Vector) -> Vector:
-        return self.inertia.euler_jacobian(momentum)
-
-    def rows(self, indices: NDArray[np.intp]) -> HeldTorqueField:
-        """The field of the bodies ``indices`` of a batch (τ of shape (B, 3))."""
-        return HeldTorqueField(self.inertia.rows(indices),
-                               np.asarray(self.torque, dtype=float)[indices])
-
-    def body(self, index: int) -> HeldTorqueField:
-        """Body ``index``'s field of a batch (σ of :meth:`InertiaTensor.principal`, τ of
-        shape (B, 3)): what Newton solves for one body that the batch step hands over."""
-        torque = np.asarray(self.torque, dtype=float)
-        return HeldTorqueField(self.inertia.body(index),
-                               torque[index] if torque.ndim == 2 else torque)
 
 
 @dataclass(frozen=True)
@@ -112,7 +48,7 @@ class MetriplecticLaw:
             L onto the major principal axis (the paper's L(1)), < 0 onto the minor one, L(3).
         casimir: None (the constant ``gain``), or a Casimir form whose 2kC'(|L|²) the torque
             uses instead (``gain`` is then ignored by the torque); a
-            :class:`~msm_ros.physics.casimir.ConstantCasimir` is stored as ``gain`` so the
+            :class:`~msm_ros.law.casimir.ConstantCasimir` is stored as ``gain`` so the
             constant law keeps its float fast path.
 
     A batch law (B bodies: σ from :meth:`InertiaTensor.principal`, ``gain`` an array of
@@ -121,7 +57,7 @@ class MetriplecticLaw:
     """
 
     inertia: InertiaTensor
-    gain: float | Vector = 0.0  # or one per body, shape (B,), for a batch law (torque only)
+    gain: float | Array = 0.0  # or one per body, shape (B,), for a batch law (torque only)
     casimir: Casimir | None = None
 
     def __post_init__(self) -> None:
@@ -138,12 +74,12 @@ class MetriplecticLaw:
             return ConstantCasimir(float(self.gain))
         return self.casimir
 
-    def gain_at(self, momentum: ArrayLike) -> Vector:
+    def gain_at(self, momentum: ArrayLike) -> Array:
         """2kC'(|L|²) at L, s, shape (...,) (the constant ``gain`` broadcast if constant)."""
         momentum = np.asarray(momentum, dtype=float)
-        return self.form.derivative(_dot(momentum, momentum)[..., 0])
+        return self.form.derivative(row_dot(momentum, momentum)[..., 0])
 
-    def torque(self, omega: ArrayLike) -> Vector:
+    def torque(self, omega: ArrayLike) -> Array:
         """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m.
 
         ω of shape (3,) or (..., 3); a batch law (σ of :meth:`InertiaTensor.principal`,
@@ -154,8 +90,8 @@ class MetriplecticLaw:
         gain = self.gain if self.casimir is None else self.gain_at(momentum)
         if np.ndim(gain):
             gain = np.asarray(gain)[..., None]
-        torque: Vector = gain * (_dot(omega, omega) * momentum
-                                 - _dot(omega, momentum) * omega)
+        torque: Array = gain * (row_dot(omega, omega) * momentum
+                                 - row_dot(omega, momentum) * omega)
         return torque
 
     def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
@@ -183,11 +119,11 @@ class MetriplecticLaw:
         return g * (square * a - along * u), g * (square * b - along * v), \
             g * (square * c - along * w)
 
-    def torque_of_momentum(self, momentum: ArrayLike) -> Vector:
+    def torque_of_momentum(self, momentum: ArrayLike) -> Array:
         """τ_servo as a function of L (ω = σ⁻¹L, eq. omegaL), N·m."""
         return self.torque(self.inertia.angular_velocity(momentum))
 
-    def jacobian(self, momentum: Vector) -> Vector:
+    def jacobian(self, momentum: Array) -> Array:
         """∂τ_servo/∂L at L, shape (3, 3): g·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹], 1/s, with
         g = 2kC'(L²); a non-constant Casimir adds 2g'(L²)·P Lᵀ, P = ω²L − (ω·L)ω."""
         inverse = self.inertia.inverse
@@ -201,13 +137,13 @@ class MetriplecticLaw:
         return (float(self.casimir.derivative_float(norm_sq)) * shape
                 + 2.0 * float(self.casimir.curvature(norm_sq)) * np.outer(projected, momentum))
 
-    def casimir_rate(self, momentum: ArrayLike) -> Vector:
+    def casimir_rate(self, momentum: ArrayLike) -> Array:
         """d|L|²/dt = 2L·τ_servo = 2·2kC'(L²)·(ω²L² − (ω·L)²), N²·m²·s; ≥ 0 where 2kC' > 0."""
         momentum = np.asarray(momentum, dtype=float)
         omega = self.inertia.angular_velocity(momentum)
         gain = self.gain if self.casimir is None else self.gain_at(momentum)
-        return 2.0 * gain * (_dot(omega, omega) * _dot(momentum, momentum)
-                                  - _dot(omega, momentum) ** 2)[..., 0]
+        return 2.0 * gain * (row_dot(omega, omega) * row_dot(momentum, momentum)
+                                  - row_dot(omega, momentum) ** 2)[..., 0]
 
     @property
     def target_axis(self) -> int | None:
@@ -216,7 +152,7 @@ class MetriplecticLaw:
         2 (the major axis, the paper's L(1)) for gain > 0, 0 (the minor axis, L(3)) for
         gain < 0, None for 0 (eq. rigidbody.CMS.equilibrium: L(1) and L(3) are the stable
         equilibria). Users read it as :attr:`target`. None for a non-constant Casimir too:
-        where it ends depends on H (:func:`msm_ros.physics.casimir.selected_sets`).
+        where it ends depends on H (:func:`msm_ros.law.casimir.selected_sets`).
         """
         if self.casimir is not None:
             return None
@@ -236,9 +172,9 @@ class MetriplecticLaw:
     def target_momentum_norm(self, energy: float) -> float | None: ...
 
     @overload
-    def target_momentum_norm(self, energy: ArrayLike) -> Vector | float | None: ...
+    def target_momentum_norm(self, energy: ArrayLike) -> Array | float | None: ...
 
-    def target_momentum_norm(self, energy: ArrayLike) -> Vector | float | None:
+    def target_momentum_norm(self, energy: ArrayLike) -> Array | float | None:
         """|L| = √(2H·I_t) of the state aligned with the target axis at energy H (J), N·m·s.
 
         The MSM keeps H and moves |L|² monotonically to this value (the energy ellipsoid
@@ -258,12 +194,12 @@ class MetriplecticLaw:
 
             r = g Ω² Σ_{j≠k} (I_k − I_j)/I_j
 
-        **Derivation** (the one place it is written; :mod:`msm_ros.physics.stability`, the
+        **Derivation** (the one place it is written; :mod:`msm_ros.law.stability`, the
         bag analysis and msm_paper refer here). Linearize eq. MPdotL about L = |L| e_k. The
         Euler part of the Jacobian on the plane ⟂ e_k has trace 0 (eigenvalues ±iν, or a
         saddle at the intermediate axis); the servo part (:meth:`jacobian`) there is
         g Ω² diag((I_j − I_k)/I_j)_{j≠k}. So r = −tr J⊥ (checked against the numeric
-        trace, :func:`msm_ros.physics.stability.linear_decay_rate`), and the deficit
+        trace, :func:`msm_ros.law.stability.linear_decay_rate`), and the deficit
         2H·I_k − |L|² ∝ (angle to the axis)², conserved by the Euler part, decays as
         exp(−r t); the angle decays at r/2. Averaging the exact dG/dt = −2|g||ω × L|² over
         one precession gives the same r. At fixed H the aligned state has
@@ -281,7 +217,7 @@ class MetriplecticLaw:
         gain = self.form.derivative_float(momentum_norm ** 2)  # 2kC' at that |L|
         return float(gain * rate ** 2 * np.sum((moments[axis] - others) / others))
 
-    def decay_rates(self, energy: ArrayLike) -> Vector:
+    def decay_rates(self, energy: ArrayLike) -> Array:
         """:meth:`decay_rate` at the target of each body of a batch law (constant gain of
         shape (B,)), at the aligned |L| = √(2H·I_t) of its energy H (J, shape (B,)): 1/s,
         NaN for a zero gain. The same sum, Σ_j (I_t − I_j)/I_j (its j = t term is 0).
@@ -295,10 +231,10 @@ class MetriplecticLaw:
         norm = np.sqrt(2.0 * np.asarray(energy, dtype=float) * target)
         spread = (target[:, None] - moments) / moments
         total = spread[:, 0] + spread[:, 1] + spread[:, 2]
-        rates: Vector = np.where(gain != 0.0, gain * (norm / target) ** 2 * total, np.nan)
+        rates: Array = np.where(gain != 0.0, gain * (norm / target) ** 2 * total, np.nan)
         return rates
 
-    def work_estimate(self, momentum: ArrayLike, period: float) -> Vector:
+    def work_estimate(self, momentum: ArrayLike, period: float) -> Array:
         """Energy change, J, when this law's torque τ_servo(L) is held for ``period`` s from L.
 
         :meth:`HeldTorqueField.work_estimate` with τ = :meth:`torque_of_momentum`: ½h² τ·ω̇.
@@ -318,10 +254,10 @@ class MetriplecticField:
 
     law: MetriplecticLaw
 
-    def __call__(self, momentum: Vector) -> Vector:
+    def __call__(self, momentum: Array) -> Array:
         inertia = self.law.inertia
         omega = inertia.angular_velocity(momentum)
         return cross(momentum, omega) + self.law.torque(omega)
 
-    def jacobian(self, momentum: Vector) -> Vector:
+    def jacobian(self, momentum: Array) -> Array:
         return self.law.inertia.euler_jacobian(momentum) + self.law.jacobian(momentum)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import axis_label
 
@@ -22,7 +22,7 @@ class RunSummary:
 
     ``relative_energy_drift`` is (H − H₀)/H₀ as integrated; ``servo_work`` is the work the
     held torque did (equal to H − H₀ up to round-off); ``work_estimate`` is the sampling
-    prediction Σ ½h² τ·ω̇ (see :meth:`msm_ros.physics.metriplectic.HeldTorqueField.work_estimate`).
+    prediction Σ ½h² τ·ω̇ (see :meth:`msm_ros.law.metriplectic.HeldTorqueField.work_estimate`).
     ``target_momentum_norm`` is √(2H·I_target), the |L| of the aligned state at this H.
     Axes carry the paper's names (:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`):
     ``principal_moments`` and ``axis_angles_deg`` map L(1) (major), L(2), L(3) (minor), in

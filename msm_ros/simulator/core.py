@@ -2,12 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """The simulator's body (pure, no rclpy): plant, gyro model, actuator and IMU delay.
 
-:class:`SimulatedBody` is what the ``simulator`` node advances: the free rigid body
+:class:`SimulatorCore` is what the ``simulator`` node advances: the free rigid body
 (eq. MPdotL, :class:`~msm_ros.physics.plant.RigidBodyPlant`, or the canonical model of
 eq022) under a torque held for one sample period, seen through the gyro model
 (:class:`~msm_ros.servo.sensor.GyroModel`: mounting, bias, noise, quantization, dropout)
 and the transport delay, driven through the actuator model
-(:class:`~msm_ros.servo.actuator.ActuatorModel`). Stamps are sim time in ns; ω is rad/s
+(:class:`~msm_ros.servo.limits.ActuatorModel`). Stamps are sim time in ns; ω is rad/s
 in the sensor frame, the attitude that of the sensor frame in the inertial frame.
 
 The options are off by default and work in both modes of the node, except
@@ -16,7 +16,7 @@ sample would only stall it for ``lockstep_timeout``. With ``imu_rate`` each samp
 is 1/``imu_rate`` s of sim time with the latest torque held; ``latency`` is rounded to
 whole IMU periods.
 
-``actuation`` (:mod:`msm_ros.servo.plant_actuation`) says what the command is: the body
+``actuation`` (:mod:`msm_ros.simulator.actuators`) says what the command is: the body
 torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model)
 or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
 B_true taken at the state the sample was measured in and held with m over the period).
@@ -25,9 +25,9 @@ The field sample is neither delayed nor dropped.
 Command timeout (realtime only; lockstep pairs each sample with its command and steps with
 zero torque after ``lockstep_timeout``): the latest command is held, but not forever. When
 none has been taken for ``wrench_timeout`` s of wall time (a steady clock, times passed in),
-the held torque drops to zero, once per silence, counted in :attr:`SimulatedBody.
-command_timeouts`; the next command is held again (:meth:`SimulatedBody.hold_command`,
-:meth:`SimulatedBody.expire_command`). This is what ros2_control's controllers do with a
+the held torque drops to zero, once per silence, counted in :attr:`SimulatorCore.
+command_timeouts`; the next command is held again (:meth:`SimulatorCore.hold_command`,
+:meth:`SimulatorCore.poll`). This is what ros2_control's controllers do with a
 stale command: diff_drive_controller zeroes its stored ``cmd_vel`` in ``update()`` once the
 command's age exceeds ``cmd_vel_timeout`` (default 0.5 s, "timeout after which input command
 on cmd_vel topic is considered staled"; ros-controls/ros2_controllers,
@@ -46,19 +46,24 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.canonical import CanonicalPlant
+from msm_ros.law.canonical import CanonicalPlant
 from msm_ros.physics.plant import RigidBodyPlant
-from msm_ros.physics.summary import RunSummary, summarize
-from msm_ros.servo.actuator import ActuatorModel
-from msm_ros.servo.input_guard import Watchdog, WatchdogState
-from msm_ros.servo.lockstep import Lockstep
-from msm_ros.servo.plant_actuation import CommandFault, FieldModel, MotorModel, dipole_torque
+from msm_ros.servo.core import NodeCore, Watchdog, WatchdogState
 from msm_ros.servo.sensor import DelayLine, GyroModel
+from msm_ros.simulator.actuators import (
+    ActuatorModel,
+    CommandFault,
+    FieldModel,
+    MotorModel,
+    dipole_command_torque,
+)
+from msm_ros.simulator.lockstep import Lockstep
+from msm_ros.simulator.summary import RunSummary, summarize
+from msm_ros.typing import Vector3
 from msm_ros.units import NS_PER_S
 
-__all__ = ['ImuSample', 'SimulatedBody', 'REALTIME_ONLY']
+__all__ = ['ImuSample', 'SimulatorCore', 'REALTIME_ONLY']
 
-Vector3 = tuple[float, float, float]
 
 #: Options that need mode realtime: lockstep pairs every sample with its wrench, so a lost
 #: or late sample would only stall it for lockstep_timeout.
@@ -77,7 +82,7 @@ def _seconds_to_ns(seconds: float) -> int:
     return int(round(seconds * NS_PER_S))
 
 
-class SimulatedBody:
+class SimulatorCore(NodeCore):
     """The body of the parsed simulator parameters ``values`` (``simulator_specs()``).
 
     Raises:
@@ -85,6 +90,7 @@ class SimulatedBody:
     """
 
     def __init__(self, values: Mapping[str, Any], *, lockstep: bool) -> None:
+        super().__init__()
         realtime_only = [name for name in REALTIME_ONLY if values[name]]
         if lockstep and realtime_only:
             raise ConfigError(f'{", ".join(realtime_only)} need mode realtime (lockstep pairs '
@@ -158,7 +164,7 @@ class SimulatedBody:
     def measure_field(self) -> Vector3 | None:
         """With ``actuation: magnetorquer``: B_true of the current state (kept for the
         dipole torque) and the magnetometer sample of it to publish now (T, sensor frame;
-        :class:`~msm_ros.servo.plant_actuation.FieldModel`); else None."""
+        :class:`~msm_ros.simulator.actuators.FieldModel`); else None."""
         if self.field is None:
             return None
         self.true_field = self.field.true_field(self.sim_ns / NS_PER_S, self.plant.quaternion)
@@ -178,7 +184,7 @@ class SimulatedBody:
     def take_dipole(self, frame_id: str, dipole: Sequence[float]) -> tuple[Vector3 | None, str]:
         """Hold the dipole m (A·m², body frame): its torque m × B_true (N·m) at the current
         state, or (None, reason) for a refused one (counted in :attr:`command_faults`)."""
-        torque, fault, reason = dipole_torque(frame_id, self.body_frame, dipole,
+        torque, fault, reason = dipole_command_torque(frame_id, self.body_frame, dipole,
                                               self.true_field)
         if fault is not None:
             self.command_faults[fault] += 1
@@ -215,7 +221,7 @@ class SimulatedBody:
 
     def hold_command(self, torque: Vector3, *, now: float) -> str | None:
         """realtime: hold the body torque τ (N·m) of a command taken at ``now`` (s, steady
-        clock) until the next one or :meth:`expire_command`; returns a line for the log
+        clock) until the next one or :meth:`poll`; returns a line for the log
         when it ends a silence in which the held torque had dropped to zero, else None."""
         resumed = self.command_watchdog.state is WatchdogState.TIMED_OUT
         self.torque = torque
@@ -224,7 +230,7 @@ class SimulatedBody:
             return None
         return f'command resumed at t = {self.sim_ns / NS_PER_S:.3f} s'
 
-    def expire_command(self, now: float) -> str | None:
+    def poll(self, now: float) -> str | None:
         """realtime, before each step: once no command has been held for ``wrench_timeout``
         s (> 0) at ``now`` (s, steady clock), drop the held torque (and dipole) to zero,
         count it and return a line for the log; once per silence, else None."""
@@ -250,7 +256,7 @@ class SimulatedBody:
         the current true field for ``magnetorquer``, else the latest torque)."""
         if self.field is None:
             return self.torque
-        torque, _, _ = dipole_torque(self.body_frame, self.body_frame, self.dipole,
+        torque, _, _ = dipole_command_torque(self.body_frame, self.body_frame, self.dipole,
                                      self.true_field)
         return self.torque if torque is None else torque
 

@@ -30,14 +30,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.servo.magnetorquer import BDot, DipoleCommand, MagnetorquerLaw
 from msm_ros.servo.sensor import Mounting
+from msm_ros.typing import Vector3
 from msm_ros.units import NS_PER_S
 
-__all__ = ['FieldFault', 'MagnetorquerStage']
+__all__ = ['FieldFault', 'FieldStep']
 
-Vector3 = tuple[float, float, float]
 _ZERO: Vector3 = (0.0, 0.0, 0.0)
 
 
@@ -50,7 +50,7 @@ class FieldFault(enum.Enum):
     PARALLEL = 'field_parallel_to_omega'  # B ∥ ω: no workless magnetic torque
 
 
-class MagnetorquerStage:
+class FieldStep:
     """The latest body-frame field and the dipole law.
 
     Args:

@@ -29,20 +29,23 @@ from __future__ import annotations
 import enum
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
-from msm_ros.servo.allocation import ActuatorSet
-from msm_ros.servo.allocation_stage import allocator_config
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.allocation import ActuatorSet, actuator_config
+from msm_ros.servo.limits import limit_norm
 from msm_ros.servo.sensor import Mounting
+from msm_ros.typing import Array, Vector3
 
-__all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_torque']
+__all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_command_torque',
+           'ActuatorModel', 'friction_power', 'friction_energy_decay_time']
 
 #: The values of the simulator parameter ``actuation``.
 ACTUATIONS = ('wrench', 'motors', 'magnetorquer')
-Torque = tuple[float, float, float]
 
 
 class CommandFault(enum.Enum):
@@ -67,12 +70,12 @@ class MotorModel:
     def from_parameters(cls, values: Mapping[str, Any]) -> MotorModel:
         """From parsed simulator parameters (``joints``, ``actuator_axes``,
         ``actuator_limits``); ConfigError when they disagree
-        (:func:`~msm_ros.servo.allocation_stage.allocator_config`)."""
-        config = allocator_config({**values, 'available': []})
+        (:func:`~msm_ros.servo.allocation.actuator_config`)."""
+        config = actuator_config({**values, 'available': []})
         return cls(config.joints, config.actuators)
 
     def torque(self, names: Sequence[str], efforts: Sequence[float]
-               ) -> tuple[Torque | None, CommandFault | None, str]:
+               ) -> tuple[Vector3 | None, CommandFault | None, str]:
         """The body torque (N·m) of one JointState: (τ, None, '') or (None, fault, reason).
 
         ``names`` may be empty (then ``efforts`` are in ``joints`` order) or name every
@@ -99,8 +102,8 @@ class MotorModel:
         return (x, y, z), None, ''
 
 
-def dipole_torque(frame_id: str, body_frame: str, dipole: Sequence[float],
-                  field: Sequence[float]) -> tuple[Torque | None, CommandFault | None, str]:
+def dipole_command_torque(frame_id: str, body_frame: str, dipole: Sequence[float],
+                  field: Sequence[float]) -> tuple[Vector3 | None, CommandFault | None, str]:
     """τ = m × B (N·m) of a body-frame dipole m (A·m²) in the true field B (T, body frame),
     or (None, fault, reason) for a dipole in another frame or a non-finite one."""
     if frame_id != body_frame:
@@ -145,16 +148,57 @@ class FieldModel:
         return cls(orbit, values['sensor_to_body'], noise_std=values['mag_noise_std'],
                    bias=values['mag_bias'], rng=rng)
 
-    def true_field(self, time: float, quaternion: Sequence[float]) -> Torque:
+    def true_field(self, time: float, quaternion: Sequence[float]) -> Vector3:
         """B_true in the body frame, T, at ``time`` (s) for the body → ECI attitude
         (unit quaternion x, y, z, w)."""
         x, y, z, w = quaternion
         return rotate_inverse((x, y, z, w), self.orbit.inertial(time).tolist())
 
-    def measure(self, field_body: Sequence[float]) -> Torque:
+    def measure(self, field_body: Sequence[float]) -> Vector3:
         """The magnetometer sample of B_true (body frame, T): sensor frame, bias, noise."""
         measured = self.mounting.to_sensor(np.asarray(field_body, dtype=float)) + self.bias
         if self.noise_std:
             measured = measured + self.rng.normal(0.0, self.noise_std, 3)
         x, y, z = measured.tolist()
         return x, y, z
+
+
+def friction_power(omega: Array, friction: float) -> float:
+    """Power of viscous friction τ_f = −c ω: dH/dt = τ_f·ω = −c|ω|², W."""
+    return -friction * float(omega @ omega)
+
+
+def friction_energy_decay_time(inertia: InertiaTensor, friction: float, axis: int = 2) -> float:
+    """e-folding time I/(2c), s, of H under friction while spinning about ``axis``."""
+    return float(inertia.principal_moments[axis]) / (2.0 * friction) if friction else math.inf
+
+
+@dataclass(kw_only=True)
+class ActuatorModel:
+    """Commanded → applied torque of a real actuator, per control period.
+
+    Args:
+        torque_limit: saturation of |τ|, N·m (0 = none), applied by norm.
+        time_constant: first-order lag T, s (0 = none); over a held period h the
+            applied torque moves by (1 − e^(−h/T)) toward the command.
+        friction: viscous friction coefficient c, N·m·s (0 = none), τ_f = −c ω.
+    """
+
+    torque_limit: float = 0.0
+    time_constant: float = 0.0
+    friction: float = 0.0
+    applied: Array = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def ideal(self) -> bool:
+        return not (self.torque_limit or self.time_constant or self.friction)
+
+    def apply(self, command: Array, omega: Array, period: float) -> Array:
+        """The torque held over the next ``period`` s for ``command`` at body rate ω."""
+        command, _ = limit_norm(command, self.torque_limit)
+        if self.time_constant:
+            keep = math.exp(-period / self.time_constant)
+            self.applied = command + (self.applied - command) * keep
+        else:
+            self.applied = command
+        return self.applied - self.friction * omega if self.friction else self.applied

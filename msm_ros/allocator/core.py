@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The allocator node's per-sample logic (pure, no rclpy): body torque in, actuator commands out.
 
-:class:`AllocationStage` is what ``msm_allocator`` does with each ``wrench``
+:class:`AllocatorCore` is what ``msm_allocator`` does with each ``wrench``
 (geometry_msgs/WrenchStamped, torque in N·m in the body frame): check it, allocate it to
 the N actuators of ``joints`` with :class:`~msm_ros.servo.allocation.Allocator` (minimum
 norm over the available ones, saturation by one common factor so that the delivered torque
@@ -12,7 +12,7 @@ figures of ``/diagnostics``. The node converts messages and publishes ``commands
 Rules:
 
 * a wrench whose ``frame_id`` is not ``body_frame_id`` (a second source, another frame),
-  or bytes that are no WrenchStamped (:meth:`AllocationStage.malformed`), are ignored:
+  or bytes that are no WrenchStamped (:meth:`AllocatorCore.malformed`), are ignored:
   nothing is published, the cause counted;
 * a non-finite torque, or no available actuator, commands **zero** on every actuator (a
   motor must not keep the last command of a broken controller), the cause counted;
@@ -22,7 +22,7 @@ Rules:
 
 Parameters: ``joints`` (N names), ``actuator_axes`` (3N numbers, the 3 × N matrix A row
 major: N·m per unit command, body frame), ``actuator_limits`` (N bounds on |u_i|, or one for
-all) and ``available`` (N booleans; empty = all); :func:`allocator_config` checks that they
+all) and ``available`` (N booleans; empty = all); :func:`actuator_config` checks that they
 agree.
 """
 
@@ -31,17 +31,16 @@ from __future__ import annotations
 import enum
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.errors import ConfigError
-from msm_ros.servo.allocation import ActuatorSet, Allocation, Allocator, as_availability
-from msm_ros.servo.diagnostics import Level
+from msm_ros.servo.allocation import Allocation, Allocator, actuator_config
+from msm_ros.servo.core import Level, NodeCore
 
-__all__ = ['Fault', 'AllocatorConfig', 'allocator_config', 'StageReply', 'AllocationStage',
+__all__ = ['Fault', 'AllocatorReply', 'AllocatorCore',
            'STRUCTURE']
 
 #: The parameters that fix the actuator set (read-only on the node).
@@ -57,36 +56,7 @@ class Fault(str, enum.Enum):
     MALFORMED = 'malformed'          # ignored: bytes that are no WrenchStamped
 
 
-@dataclass(frozen=True)
-class AllocatorConfig:
-    """The checked parameters: joint names, the actuator set and the availability mask."""
-
-    joints: tuple[str, ...]
-    actuators: ActuatorSet
-    available: tuple[bool, ...]
-    frame_id: str
-
-
-def allocator_config(values: Mapping[str, Any]) -> AllocatorConfig:
-    """The :class:`AllocatorConfig` of parsed allocator parameters.
-
-    Raises:
-        ConfigError: ``actuator_axes``, ``actuator_limits`` or ``available`` do not have
-            one entry per joint (the message names the counts and the values).
-    """
-    joints = tuple(values['joints'])
-    limits = list(values['actuator_limits'])
-    axes = list(values['actuator_axes'])
-    if len(axes) != 3 * len(joints):
-        raise ConfigError(f'actuator_axes needs 3 × {len(joints)} numbers (row major: the x '
-                          f'row, the y row, the z row) for joints {list(joints)}, '
-                          f'got {len(axes)}: {axes}')
-    actuators = ActuatorSet.from_values(axes, limits[0] if len(limits) == 1 else limits)
-    available = as_availability(values['available'] or None, len(joints))
-    return AllocatorConfig(joints, actuators, available, values['body_frame_id'])
-
-
-class StageReply(NamedTuple):
+class AllocatorReply(NamedTuple):
     """The decision on one wrench: the commands to publish (None: publish nothing), the
     allocation behind them (None when ignored), the fault if any and a log line (or None)."""
 
@@ -96,13 +66,9 @@ class StageReply(NamedTuple):
     log: str | None = None
 
 
-#: s between two log lines about the same fault.
-LOG_PERIOD = 5.0
-
-
-class AllocationStage:
+class AllocatorCore(NodeCore):
     """Everything ``msm_allocator`` does per wrench; ``values`` are the parsed parameters
-    (:func:`~msm_ros.servo.parameters.allocator_specs`).
+    (:func:`~msm_ros.servo.spec.allocator_specs`).
 
     Attributes: ``config``, ``allocator``, ``counts`` (faults so far), ``last`` (the latest
     fault-free :class:`Allocation`), and the figures of the current diagnostics window
@@ -110,11 +76,11 @@ class AllocationStage:
     """
 
     def __init__(self, values: Mapping[str, Any], *, now: float = 0.0) -> None:
-        self.config = allocator_config(values)
+        super().__init__()
+        self.config = actuator_config(values)
         self.allocator = Allocator(self.config.actuators)
         self.counts: dict[Fault, int] = dict.fromkeys(Fault, 0)
         self.last: Allocation | None = None
-        self._last_log: dict[Fault, float] = {}
         self._reported = 0
         self._window_start = now
         self._samples = self._saturated = 0
@@ -131,7 +97,7 @@ class AllocationStage:
         """Why the parsed ``values`` cannot be applied (None: they can): the reason a
         run-time set of ``available`` is refused."""
         try:
-            allocator_config(values)
+            actuator_config(values)
         except ConfigError as err:
             return str(err)
         return None
@@ -139,7 +105,7 @@ class AllocationStage:
     def configure(self, values: Mapping[str, Any]) -> None:
         """Apply checked ``values`` (:meth:`check`): a new ``available`` mask is used from
         the next wrench on; the solvers of masks seen before are kept."""
-        config = allocator_config(values)
+        config = actuator_config(values)
         old = self.config.actuators
         rebuilt = not (np.array_equal(config.actuators.axes, old.axes)
                        and np.array_equal(config.actuators.limits, old.limits))
@@ -149,11 +115,11 @@ class AllocationStage:
             self._peak_utilisation = np.zeros(config.actuators.count)
 
     # -- per sample -----------------------------------------------------------------------
-    def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float) -> StageReply:
+    def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float) -> AllocatorReply:
         """Allocate one wrench (torque in N·m, body frame) received at ``now`` (s)."""
         expected = self.config.frame_id
         if expected and frame_id != expected:
-            return StageReply(None, None, Fault.WRONG_FRAME, self._log(
+            return AllocatorReply(None, None, Fault.WRONG_FRAME, self._log(
                 Fault.WRONG_FRAME, now, f'wrench ignored: frame_id {frame_id!r} is not the '
                 f'body frame {expected!r}'))
         allocation = self.allocator.allocate(torque, self.config.available)
@@ -167,18 +133,17 @@ class AllocationStage:
         commands = tuple(allocation.commands.tolist())
         log = None if fault is None else self._log(
             fault, now, f'zero commands: {allocation.reason}')
-        return StageReply(commands, allocation, fault, log)
+        return AllocatorReply(commands, allocation, fault, log)
 
-    def malformed(self, reason: str, *, now: float) -> StageReply:
+    def malformed(self, reason: str, *, now: float) -> AllocatorReply:
         """Bytes that are no WrenchStamped (``reason``): ignored, counted."""
-        return StageReply(None, None, Fault.MALFORMED, self._log(
+        return AllocatorReply(None, None, Fault.MALFORMED, self._log(
             Fault.MALFORMED, now, f'wrench ignored (malformed): {reason}'))
 
     def _log(self, fault: Fault, now: float, text: str) -> str | None:
         self.counts[fault] += 1
-        if now - self._last_log.get(fault, -math.inf) <= LOG_PERIOD:
+        if not self.log.due(fault, now):
             return None
-        self._last_log[fault] = now
         return f'{text}; {self.counts[fault]} so far'
 
     def _record(self, allocation: Allocation) -> None:

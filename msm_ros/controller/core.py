@@ -2,17 +2,17 @@
 # SPDX-License-Identifier: Apache-2.0
 """The controller's whole per-sample logic (pure, no rclpy): IMU sample in, wrench decision out.
 
-:class:`ServoPipeline` is what ``msm_controller`` does with each IMU sample (stamp in ns,
+:class:`ControllerCore` is what ``msm_controller`` does with each IMU sample (stamp in ns,
 ``frame_id``, ω in rad/s in the sensor frame); the node only converts messages and
-publishes, and :mod:`msm_ros.bag.replay` runs the very same object over a recording:
+publishes, and :mod:`msm_ros.analysis.replay` runs the very same object over a recording:
 
     guard → (rest-bias estimation: τ = 0) → ω_body = R (ω_sensor − bias) → low-pass
           → τ_servo (eq. tau.servo.L) → slew → |τ| limit → energy-conserving hold
 
 or, with ``actuation: magnetorquer``, after the low-pass: the latest field sample
-(:meth:`ServoPipeline.on_field`) → the workless projection of τ_servo on B × ω → dipole m
+(:meth:`ControllerCore.on_field`) → the workless projection of τ_servo on B × ω → dipole m
 (``dipole_limit`` by one common factor) → torque m × B_measured
-(:mod:`msm_ros.servo.magnetorquer_stage`; with ``bdot_gain`` > 0 B-dot detumbling instead,
+(:mod:`msm_ros.controller.field`; with ``bdot_gain`` > 0 B-dot detumbling instead,
 for comparison; with ``energy_conserving_hold`` m × B is made ⊥
 the hold integral W = ∫ω dt, so it does no work over the hold; slew and |τ| limit do not
 apply);
@@ -26,7 +26,7 @@ Rules, in order:
   ``estimate_bias_at_rest`` set the bias is estimated anew; the stream then gets, sample for
   sample, the torques of a freshly started controller; logged, and counted as
   ``imu streams`` in the diagnostics;
-* a sample the :class:`~msm_ros.servo.input_guard.SampleGuard` rejects gets no torque,
+* a sample the :class:`~msm_ros.controller.input_guard.SampleGuard` rejects gets no torque,
   except an exact re-send of the last answered sample (same stamp, same ω), which gets
   the same torque again (:attr:`Action.RESEND`) and feeds the watchdog: a lockstep
   simulator re-sends its first sample until it hears an answer; a rejection is worth a log
@@ -53,24 +53,23 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from msm_ros.controller.diagnostics import ControllerState, InputWindow, assess
+from msm_ros.controller.field import FieldFault, FieldStep
+from msm_ros.controller.input_guard import Rejection, SampleGuard
+from msm_ros.controller.parameters import controller_casimir
 from msm_ros.errors import IntegrationError
-from msm_ros.physics.metriplectic import MetriplecticLaw
+from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.law.sampled_data import energy_conserving_torque
 from msm_ros.physics.rigid_body import InertiaTensor
-from msm_ros.physics.sampled_data import energy_conserving_torque
-from msm_ros.servo.actuator import limit_norm, limit_slew
-from msm_ros.servo.diagnostics import ControllerState, InputWindow, Level, assess
-from msm_ros.servo.input_guard import Rejection, SampleGuard, Watchdog, WatchdogState
-from msm_ros.servo.magnetorquer_stage import FieldFault, MagnetorquerStage
-from msm_ros.servo.parameters import controller_casimir
+from msm_ros.servo.core import Level, NodeCore, Watchdog, WatchdogState
+from msm_ros.servo.limits import limit_norm, limit_slew
 from msm_ros.servo.sensor import LowPass, Mounting, RestBiasEstimator
+from msm_ros.typing import Vector3
 from msm_ros.units import NS_PER_S
 
-__all__ = ['Action', 'Reply', 'ServoPipeline', 'LOG_PERIOD']
+__all__ = ['Action', 'Reply', 'ControllerCore']
 
-#: s between two log lines about the same rejection cause.
-LOG_PERIOD = 5.0
-Torque = tuple[float, float, float]
-_ZERO: Torque = (0.0, 0.0, 0.0)
+_ZERO: Vector3 = (0.0, 0.0, 0.0)
 
 
 class Action(str, enum.Enum):
@@ -89,13 +88,13 @@ class Reply(NamedTuple):
     m × B_measured is ``torque``)."""
 
     action: Action
-    torque: Torque | None = None
+    torque: Vector3 | None = None
     cause: Rejection | None = None
     log: str | None = None
-    dipole: Torque | None = None
+    dipole: Vector3 | None = None
 
 
-class ServoPipeline:
+class ControllerCore(NodeCore):
     """Everything ``msm_controller`` does per sample; build it with :meth:`from_parameters`.
 
     Attributes (read by the node and by tests): ``guard``, ``watchdog``, ``inertia`` (σ in
@@ -107,6 +106,7 @@ class ServoPipeline:
     law: MetriplecticLaw
 
     def __init__(self, values: Mapping[str, Any], *, now: float = 0.0) -> None:
+        super().__init__()
         self.mounting: Mounting = values['sensor_to_body']
         self.guard = SampleGuard(values['imu_frame_id'], values['max_angular_rate'])
         self.watchdog = Watchdog(values['imu_timeout'])
@@ -115,12 +115,11 @@ class ServoPipeline:
         self.bias = np.zeros(3)
         self.bias_estimator: RestBiasEstimator | None = None
         self.omega: Sequence[float] | None = None
-        self.torque: Torque | None = None
+        self.torque: Vector3 | None = None
         self._answered: tuple[int, float, float, float] | None = None
-        self._answer: Torque = _ZERO
-        self._answer_dipole: Torque | None = None
-        self.magnetorquer: MagnetorquerStage | None = None
-        self._last_log: dict[Rejection | FieldFault | str, float] = {}
+        self._answer: Vector3 = _ZERO
+        self._answer_dipole: Vector3 | None = None
+        self.magnetorquer: FieldStep | None = None
         self._window_start = now
         self._rejected_reported = 0
         self._stale_reported = 0
@@ -130,9 +129,9 @@ class ServoPipeline:
         self.configure(values, set(values))
 
     @classmethod
-    def from_parameters(cls, values: Mapping[str, Any], *, now: float = 0.0) -> ServoPipeline:
+    def from_parameters(cls, values: Mapping[str, Any], *, now: float = 0.0) -> ControllerCore:
         """The pipeline of parsed controller parameters
-        (:func:`~msm_ros.servo.parameters.parse_parameters` of ``controller_specs()``)."""
+        (:func:`~msm_ros.servo.spec.parse_parameters` of ``controller_specs()``)."""
         return cls(values, now=now)
 
     # -- configuration ------------------------------------------------------------------
@@ -143,7 +142,7 @@ class ServoPipeline:
 
         Raises:
             ConfigError: a Casimir the torque cannot use
-                (:func:`~msm_ros.servo.parameters.controller_casimir`).
+                (:func:`~msm_ros.servo.spec.controller_casimir`).
         """
         self._values = values
         if changed & {'inertia', 'inertia_frame'}:
@@ -171,7 +170,7 @@ class ServoPipeline:
             return
         limit = values['dipole_limit'] if math.isfinite(values['dipole_limit']) else 0.0
         if self.magnetorquer is None:
-            self.magnetorquer = MagnetorquerStage(
+            self.magnetorquer = FieldStep(
                 self.law, dipole_limit=limit, frame_id=values['imu_frame_id'],
                 mounting=self.mounting, timeout=values['imu_timeout'],
                 bdot_gain=values['bdot_gain'])
@@ -204,7 +203,7 @@ class ServoPipeline:
         self.watchdog.feed(now)
         dt = (stamp_ns - previous[0]) / NS_PER_S if previous is not None else 0.0
         saturated, log, dipole = False, None, None
-        torque: Torque
+        torque: Vector3
         if self.bias_estimator is not None:
             log = self._estimate_bias(self.bias_estimator, np.array((x, y, z)))
             torque = _ZERO
@@ -269,9 +268,8 @@ class ServoPipeline:
     def _hold_failed(self, err: IntegrationError, now: float) -> str | None:
         """Count a hold prediction that failed; a log line at most every LOG_PERIOD s."""
         self.hold_failures += 1
-        if now - self._last_log.get('hold', -math.inf) <= LOG_PERIOD:
+        if not self.log.due('hold', now):
             return None
-        self._last_log['hold'] = now
         return (f'energy-conserving hold skipped ({err}): torque published without the '
                 f'projection; {self.hold_failures} so far')
 
@@ -283,9 +281,8 @@ class ServoPipeline:
         if self.magnetorquer is None:
             return None
         fault = self.magnetorquer.on_field(stamp_ns, frame_id, field, now=now)
-        if fault is None or now - self._last_log.get(fault, -math.inf) <= LOG_PERIOD:
+        if fault is None or not self.log.due(fault, now):
             return None
-        self._last_log[fault] = now
         return (f'imu/mag rejected ({fault.value}): stamp {stamp_ns} ns, frame_id '
                 f'{frame_id!r} (expected {self.magnetorquer.frame_id or "any"!r}), B = '
                 f'{list(field)} T; {self.magnetorquer.counts[fault]} so far')
@@ -296,8 +293,7 @@ class ServoPipeline:
         cause = Rejection.MALFORMED
         self.guard.counts[cause] += 1
         log = None
-        if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
-            self._last_log[cause] = now
+        if self.log.due(cause, now):
             log = f'imu rejected (malformed): {reason}; {self.guard.counts[cause]} so far'
         return Reply(Action.REJECT, None, cause, log)
 
@@ -316,8 +312,7 @@ class ServoPipeline:
             self.watchdog.feed(now)
             return Reply(Action.RESEND, self._answer, dipole=self._answer_dipole)
         log = None
-        if now - self._last_log.get(cause, -math.inf) > LOG_PERIOD:
-            self._last_log[cause] = now
+        if self.log.due(cause, now):
             log = (f'imu rejected ({cause.value}): stamp {sample[0]} ns, frame_id '
                    f'{frame_id!r} (expected {self.guard.frame_id or "any"!r}), '
                    f'ω = {list(sample[1:])} rad/s; {self.guard.counts[cause]} so far')

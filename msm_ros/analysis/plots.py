@@ -26,7 +26,7 @@ matplotlib.use('Agg')  # before pyplot is imported
 import matplotlib.pyplot as plt
 import numpy as np
 
-from msm_ros.bag.analysis import TimeSeries, utilisation
+from msm_ros.analysis.metrics import TimeSeries, utilisation
 from msm_ros.bag.cdr import JointSeries, VectorSeries
 from msm_ros.physics.rigid_body import PrincipalAxis
 

@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ['Lockstep', 'Poll', 'HANDSHAKE_PERIOD', 'WAIT_LOG_PERIOD']
+from msm_ros.servo.core import LOG_PERIOD
+
+__all__ = ['Lockstep', 'Poll', 'HANDSHAKE_PERIOD']
 
 #: s between two re-sends of the first sample at most.
 HANDSHAKE_PERIOD = 0.1
 #: s between two "waiting for a controller" log lines.
-WAIT_LOG_PERIOD = 5.0
 
 
 class Poll(str, enum.Enum):
@@ -79,7 +80,7 @@ class Lockstep:
         if self.awaited is None:
             return Poll.NOTHING
         if not self.answered:
-            if now - self._last_wait_log > WAIT_LOG_PERIOD:
+            if now - self._last_wait_log > LOG_PERIOD:
                 self._last_wait_log = now
                 return Poll.RESEND_AND_LOG
             return Poll.RESEND

@@ -8,7 +8,7 @@
 
     ΔH_k = τ_k · W_k,   W_k = ∫_{t_k}^{t_k+h} ω dt = ω_k h + ½h² ω̇_k + O(h³),
 
-i.e. ½h² τ_k·ω̇_k per period (:meth:`msm_ros.physics.metriplectic.HeldTorqueField.work_estimate`),
+i.e. ½h² τ_k·ω̇_k per period (:meth:`msm_ros.law.metriplectic.HeldTorqueField.work_estimate`),
 a relative drift O(h) over a fixed time.
 
 **The option.** Predict W_k from the body model — Euler's equations with the held torque
@@ -49,16 +49,16 @@ stops the substitution by its own test, so a body's torque does not depend on th
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.physics.integrators import GaussLegendre
-from msm_ros.physics.metriplectic import HeldTorqueField, MetriplecticLaw
-from msm_ros.physics.plant import RigidBodyPlant, substeps
+from msm_ros.physics.plant import HeldTorqueField, RigidBodyPlant, substeps
 from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.typing import Array
 
 __all__ = ['propagate', 'hold_integral', 'energy_conserving_torque', 'simulate_hold']
 
-Array = NDArray[np.float64]
 
 _DEFAULT_METHOD = GaussLegendre()
 

@@ -1,0 +1,120 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The parameters of ``simulator``: the body, its sensors, actuators and field."""
+
+from __future__ import annotations
+
+import math
+
+from msm_ros.servo.spec import (
+    INT_MAX,
+    Spec,
+    actuator_set_specs,
+    command_source_spec,
+    inertia_spec,
+    integer_range,
+    non_negative,
+    number_range,
+    one_of,
+    positive,
+    sensor_to_body_spec,
+    vector3,
+)
+
+__all__ = ['simulator_specs', 'sensor_specs', 'field_specs']
+
+
+def simulator_specs() -> list[Spec]:
+    """The parameters of ``simulator``, including :func:`sensor_specs`."""
+    return [
+        inertia_spec('body frame', read_only=True),
+        Spec('initial_angular_momentum', [1.0, 0.1, 0.1],
+             'L(0) in the body frame, N·m·s', vector3, read_only=True),
+        Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
+             '(wall-clock paced, torque held from the latest wrench)',
+             one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
+        Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
+             'conjugate momenta (χ, p), eq022; msm_ros.law.canonical)',
+             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
+        Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', positive,
+             read_only=True, floating_point_range=(1e-6, 10.0)),
+        Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', positive,
+             read_only=True, floating_point_range=(1e-6, 10.0)),
+        Spec('duration', 0.0, 'Sim time to run, s; 0 runs forever', non_negative,
+             read_only=True, floating_point_range=(0.0, math.inf)),
+        Spec('real_time_factor', 1.0, 'realtime mode: sim seconds per wall second', positive,
+             floating_point_range=(1e-3, 1e3)),
+        Spec('lockstep_timeout', 1.0, 'lockstep: wall seconds to wait for a wrench before '
+             'stepping with zero torque', positive, floating_point_range=(1e-3, 60.0)),
+        Spec('wrench_timeout', 0.5, 'realtime: wall seconds (steady clock) without a command '
+             '(wrench, joint_commands or magnetorquer/dipole, by actuation) after which the '
+             'held torque drops to zero until the next one, like the command timeouts of '
+             "ros2_control's controllers (diff_drive_controller cmd_vel_timeout, also 0.5 s); "
+             '0 holds the latest command forever', non_negative,
+             floating_point_range=(0.0, 3600.0)),
+        Spec('body_frame_id', 'body', 'frame_id of imu, and the only one accepted on wrench',
+             str, read_only=True),
+        *sensor_specs(),
+        Spec('actuation', 'wrench', 'What drives the body: wrench (the torque of wrench), '
+             'motors (joint_commands through the motor model joints, actuator_axes, '
+             'actuator_limits; lockstep pairs them by stamp) or magnetorquer '
+             '(magnetorquer/dipole m, A·m², body frame, in the true field: τ = m × B; the '
+             'field sample goes out on imu/mag)', one_of('wrench', 'motors', 'magnetorquer'),
+             read_only=True, constraints='wrench | motors | magnetorquer'),
+        *actuator_set_specs('motors: the simulated motors, which may differ from the '
+                             "allocator's (a mounting error). "),
+        *field_specs(),
+        command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
+    ]
+
+
+def field_specs() -> list[Spec]:
+    """The simulator's geomagnetic field (a tilted dipole along a circular orbit,
+    :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`) and its magnetometer."""
+    return [
+        Spec('orbit_altitude', 500e3, 'magnetorquer: circular orbit altitude, m', positive,
+             read_only=True, floating_point_range=(1e3, 1e8)),
+        Spec('orbit_inclination', 51.6, 'magnetorquer: orbit inclination, degrees',
+             number_range(0.0, 180.0), read_only=True, floating_point_range=(0.0, 180.0)),
+        Spec('field_strength', 3.12e-5, 'magnetorquer: equatorial surface field B₀ of the '
+             'dipole, T', positive, read_only=True, floating_point_range=(1e-9, 1.0)),
+        Spec('dipole_tilt', 9.4, 'magnetorquer: tilt of the dipole axis from the rotation '
+             'axis, degrees (0 with inclination 0: a constant field, see docs/actuation.md)',
+             number_range(0.0, 180.0), read_only=True, floating_point_range=(0.0, 180.0)),
+        Spec('mag_noise_std', 0.0, 'Magnetometer white noise per sample and axis, T',
+             non_negative, read_only=True, floating_point_range=(0.0, math.inf)),
+        Spec('mag_bias', [0.0, 0.0, 0.0], 'Magnetometer bias, T, sensor frame', vector3,
+             read_only=True),
+    ]
+
+
+def sensor_specs() -> list[Spec]:
+    """Options that make the simulator publish like a real IMU and act like a real actuator."""
+    unbounded = (0.0, math.inf)
+    return [
+        Spec('imu_frame_id', '', 'frame_id of imu; empty = body_frame_id (use another name '
+             'when sensor_to_body is not the identity)', str, read_only=True),
+        sensor_to_body_spec('simulated IMU'),
+        Spec('gyro_noise_std', 0.0, 'Gyro white noise per sample and axis, rad/s',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('gyro_bias', [0.0, 0.0, 0.0], 'Gyro bias, rad/s, sensor frame', vector3,
+             read_only=True),
+        Spec('gyro_quantization', 0.0, 'Gyro resolution, rad/s per LSB; 0 = exact',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('imu_rate', 0.0, 'realtime: IMU samples per sim second (each one a step with '
+             'the torque held); 0 = one per control_period', non_negative, read_only=True,
+             floating_point_range=(0.0, 1e5)),
+        Spec('dropout_probability', 0.0, 'realtime: probability that a sample is lost',
+             number_range(0.0, 1.0), read_only=True, floating_point_range=(0.0, 1.0)),
+        Spec('latency', 0.0, 'realtime: transport delay of imu, s (whole IMU periods)',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('seed', 0, 'Seed of the noise and dropout generator', integer_range(0),
+             read_only=True, integer_range=(0, INT_MAX)),
+        Spec('actuator_torque_limit', 0.0, 'Actuator saturation of |τ|, N·m; 0 = none',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('actuator_time_constant', 0.0, 'Actuator first-order lag, s; 0 = none',
+             non_negative, read_only=True, floating_point_range=unbounded),
+        Spec('viscous_friction', 0.0, 'Viscous friction c, N·m·s: τ_f = −c ω is added to '
+             'the applied torque (breaks H conservation)', non_negative, read_only=True,
+             floating_point_range=unbounded),
+    ]
