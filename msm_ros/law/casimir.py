@@ -1,44 +1,12 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The Casimir C(L²) of the MSM as a choice of forms (pure; SI units, body frame).
+"""The Casimir C(L²) of the MSM as a registry of forms (pure; SI units, body frame).
 
-Any function C(L²) of |L|² is a Casimir of the rigid-body bracket (eq. Li.Poisson.Lj ff.),
-and the servo torque only ever uses its derivative (eq. tau.servo.L)::
-
-    τ_servo = 2kC'(L²) [ω² L − (ω·L) ω]
-
-The paper's k and ζ never appear apart from C in the dynamics (Γ = (k/ζ)(ω²𝟙 − ωω),
-eq. Gamma.Rigidbody.01, so ζ(A, C) = 2kC'·(…), eq. MPdotL), so the forms here are written
-for the product **G(L²) = 2kC(L²)** with G(0) = 0: its derivative G' = 2kC' (s) is the gain
-the torque uses, G itself (s·(N·m·s)²) is the Casimir the analysis reports.
-
-Forms (the parameter ``casimir`` of ``msm_controller``):
-
-* ``constant`` — G' = ``gain`` (the paper's numerical examples; today's default),
-  G = gain·L².
-* ``polynomial`` — G' = Σᵢ cᵢ (L²)ⁱ, cᵢ = ``casimir_coefficients[i]`` in s/(N·m·s)²ⁱ,
-  G = Σᵢ cᵢ (L²)ⁱ⁺¹/(i+1).
-* ``tanh`` (bounded, |G'| < |gain|) — G' = gain·tanh((L_ref² − L²)/W) with
-  W = 2·L_ref·w, L_ref = ``casimir_reference_momentum`` and w = ``casimir_width``
-  (both N·m·s; near L_ref the argument is ≈ (L_ref − |L|)/w),
-  G = gain·W·[ln cosh(L_ref²/W) − ln cosh((L_ref² − L²)/W)].
-
-**What a sign change of C' does.** d|L|²/dt = 2L·τ = 2G'(L²)·|ω × L|² (τ·ω = 0, so H is
-conserved): |L|² grows where G' > 0 and shrinks where G' < 0, and nothing moves where
-G' = 0 or L is on a principal axis. At fixed H the reachable |L|² is [2H·I_min, 2H·I_max]
-(the minor and the major axis). A root L_ref² of G' inside that range where G' goes from
-+ to − (G'' < 0) attracts |L|²: the torque vanishes there and the body relaxes onto the
-torque-free motion (the polhode) with |L| = L_ref at the same H. A root where G' goes from
-− to + repels. An end of the range attracts when G' pushes towards it (G' > 0 at the major
-end, G' < 0 at the minor end). :func:`selected_sets` lists them; near an interior root the
-deficit δ = |L|² − L_ref² obeys dδ/dt ≈ 2G''(L_ref²)·|ω × L|²·δ.
-
-**Free energy** (eq. free.energy.F.rigidbody). F = H + ζC = H + ζ_G·G with ζ_G = ζ/(2k).
-dG/dt = G'·d|L|²/dt = 2G'²|ω × L|² ≥ 0 for every form, so with the paper's sign (ζ < 0,
-k > 0 so that Γ is semi-definite) F decreases monotonically, whatever the sign of G'. ζ
-does not enter the motion; the analysis uses ζ_G = −1/(2·I_max·s_G) with s_G the form's
-gain scale (:attr:`Casimir.scale`, s), which for the constant form with gain > 0 gives
-F = H − L²/(2I_max) ≥ 0, zero exactly on the major axis (eq. rigidbody.CMS.equilibrium).
+Each form is written for G(L²) = 2kC(L²), G(0) = 0: the torque uses its derivative
+G' = 2kC' (s, eq. tau.servo.L), the analysis reports G (s·(N·m·s)²) and the free energy
+F = H + ζ_G·G (eq. free.energy.F.rigidbody). :data:`CASIMIRS` maps the controller
+parameter ``casimir`` to its class; each class names the parameters it is built from.
+Derivation, the sets a sign change of C' selects, worked examples: docs/physics.md §7.
 """
 
 from __future__ import annotations
@@ -56,19 +24,16 @@ from msm_ros.typing import Array
 
 __all__ = ['Casimir', 'ConstantCasimir', 'PolynomialCasimir', 'TanhCasimir', 'FORMS',
            'SelectedSet', 'make_casimir', 'check_bounded', 'selected_sets',
-           'free_energy_multiplier', 'casimir_parameters']
-
-#: The forms, as the ``casimir`` parameter names them.
-FORMS = ('constant', 'polynomial', 'tanh')
+           'free_energy_multiplier', 'casimir_parameters', 'CASIMIRS']
 
 
 @runtime_checkable
 class Casimir(Protocol):
-    """G(L²) = 2kC(L²) (module docstring); arguments are |L|² in (N·m·s)²."""
+    """G(L²) = 2kC(L²) of one form; arguments are |L|² in (N·m·s)²."""
 
     @property
     def form(self) -> str:
-        """The form's name (:data:`FORMS`)."""
+        """The form's name (a key of :data:`CASIMIRS`)."""
         ...
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
@@ -107,27 +72,39 @@ class ConstantCasimir:
 
     gain: float
     form: ClassVar[str] = 'constant'
+    #: (controller parameter, attribute) pairs the form is built from.
+    parameters: ClassVar[tuple[tuple[str, str], ...]] = (('gain', 'gain'),)
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
+        """G' = gain at every L²."""
         return np.full_like(np.asarray(norm_sq, dtype=float), self.gain)
 
     def derivative_float(self, norm_sq: float) -> float:
+        """G' = gain."""
+        del norm_sq  # the Protocol's argument; G' is constant
         return self.gain
 
     def curvature(self, norm_sq: ArrayLike) -> Array:
+        """G'' = 0."""
         return np.zeros_like(np.asarray(norm_sq, dtype=float))
 
     def value(self, norm_sq: ArrayLike) -> Array:
+        """G = gain·L²."""
         return self.gain * np.asarray(norm_sq, dtype=float)
 
     def bound(self, norm_sq_max: float) -> float:
+        """|gain|, on any range."""
+        del norm_sq_max  # the Protocol's argument; G' is constant
         return abs(self.gain)
 
     def roots(self, low: float, high: float) -> list[float]:
+        """None: a constant G' never changes sign."""
+        del low, high  # the Protocol's arguments
         return []
 
     @property
     def scale(self) -> float:
+        """|gain|, 1 s if zero."""
         return abs(self.gain) or 1.0
 
 
@@ -137,6 +114,9 @@ class PolynomialCasimir:
 
     coefficients: tuple[float, ...]
     form: ClassVar[str] = 'polynomial'
+    #: (controller parameter, attribute) pairs the form is built from.
+    parameters: ClassVar[tuple[tuple[str, str], ...]] = (
+        ('casimir_coefficients', 'coefficients'),)
 
     def __post_init__(self) -> None:
         if not self.coefficients:
@@ -151,25 +131,30 @@ class PolynomialCasimir:
         return np.polynomial.Polynomial(self.coefficients)
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
+        """G' = Σᵢ cᵢ (L²)ⁱ."""
         result: Array = np.polynomial.polynomial.polyval(np.asarray(norm_sq, dtype=float),
                                                          self.coefficients)
         return result
 
     def derivative_float(self, norm_sq: float) -> float:
+        """G' of one float, by Horner's rule."""
         total = 0.0
-        for c in reversed(self.coefficients):  # Horner
+        for c in reversed(self.coefficients):
             total = total * norm_sq + c
         return total
 
     def curvature(self, norm_sq: ArrayLike) -> Array:
+        """G'' = Σᵢ i·cᵢ (L²)ⁱ⁻¹."""
         result: Array = self._poly.deriv()(np.asarray(norm_sq, dtype=float))
         return result
 
     def value(self, norm_sq: ArrayLike) -> Array:
+        """G = Σᵢ cᵢ (L²)ⁱ⁺¹/(i+1)."""
         result: Array = self._poly.integ()(np.asarray(norm_sq, dtype=float))
         return result
 
     def bound(self, norm_sq_max: float) -> float:
+        """Σᵢ |cᵢ| (L²_max)ⁱ, inf if it overflows."""
         with np.errstate(over='ignore', invalid='ignore'):
             powers = np.power(np.float64(norm_sq_max), np.arange(len(self.coefficients)))
             terms = np.abs(self.coefficients) * powers
@@ -177,6 +162,7 @@ class PolynomialCasimir:
         return total if math.isfinite(total) else math.inf
 
     def roots(self, low: float, high: float) -> list[float]:
+        """The real roots in (low, high) where G' changes sign (not the even ones)."""
         found = []
         for root in self._poly.roots():
             x = float(root.real)
@@ -189,11 +175,12 @@ class PolynomialCasimir:
 
     @property
     def scale(self) -> float:
+        """|c₀|, 1 s if zero."""
         return abs(self.coefficients[0]) or 1.0
 
 
 def _log_cosh(x: Array) -> Array:
-    """ln cosh x without overflow."""
+    """Return ln cosh x without overflow."""
     a = np.abs(x)
     result: Array = a + np.log1p(np.exp(-2.0 * a)) - math.log(2.0)
     return result
@@ -201,8 +188,9 @@ def _log_cosh(x: Array) -> Array:
 
 @dataclass(frozen=True)
 class TanhCasimir:
-    """G' = gain·tanh((L_ref² − L²)/W), W = 2·L_ref·w (bounded by |gain|); gain > 0 makes
-    |L| = L_ref attract, gain < 0 repel (module docstring).
+    """G' = gain·tanh((L_ref² − L²)/W), W = 2·L_ref·w, bounded by |gain|.
+
+    gain > 0 makes |L| = L_ref attract, gain < 0 repel (docs/physics.md §7).
 
     Attributes:
         gain: amplitude of G', s.
@@ -214,6 +202,10 @@ class TanhCasimir:
     reference: float
     width: float
     form: ClassVar[str] = 'tanh'
+    #: (controller parameter, attribute) pairs the form is built from.
+    parameters: ClassVar[tuple[tuple[str, str], ...]] = (
+        ('gain', 'gain'), ('casimir_reference_momentum', 'reference'),
+        ('casimir_width', 'width'))
 
     def __post_init__(self) -> None:
         for name, value in (('gain', self.gain),
@@ -230,66 +222,91 @@ class TanhCasimir:
         return 2.0 * self.reference * self.width
 
     def derivative(self, norm_sq: ArrayLike) -> Array:
+        """G' = gain·tanh((L_ref² − L²)/W)."""
         x = np.asarray(norm_sq, dtype=float)
         result: Array = self.gain * np.tanh((self.reference ** 2 - x) / self._scale_sq)
         return result
 
     def derivative_float(self, norm_sq: float) -> float:
+        """G' of one float."""
         return self.gain * math.tanh((self.reference ** 2 - norm_sq) / self._scale_sq)
 
     def curvature(self, norm_sq: ArrayLike) -> Array:
+        """G'' = −(gain/W)/cosh²((L_ref² − L²)/W)."""
         x = np.asarray(norm_sq, dtype=float)
         w = self._scale_sq
         result: Array = -self.gain / w / np.cosh((self.reference ** 2 - x) / w) ** 2
         return result
 
     def value(self, norm_sq: ArrayLike) -> Array:
+        """G = gain·W·[ln cosh(L_ref²/W) − ln cosh((L_ref² − L²)/W)]."""
         x = np.asarray(norm_sq, dtype=float)
         w, r = self._scale_sq, self.reference ** 2
         result: Array = self.gain * w * (_log_cosh(np.asarray(r / w)) - _log_cosh((r - x) / w))
         return result
 
     def bound(self, norm_sq_max: float) -> float:
+        """|gain|, on any range."""
+        del norm_sq_max  # the Protocol's argument; tanh is bounded everywhere
         return abs(self.gain)
 
     def roots(self, low: float, high: float) -> list[float]:
+        """L_ref² if it lies in (low, high) and gain ≠ 0."""
         r = self.reference ** 2
         return [r] if low < r < high and self.gain != 0.0 else []
 
     @property
     def scale(self) -> float:
+        """|gain|, 1 s if zero."""
         return abs(self.gain) or 1.0
+
+
+#: The forms by the name the ``casimir`` parameter gives them.
+CASIMIRS: dict[str, type[ConstantCasimir | PolynomialCasimir | TanhCasimir]] = {
+    cls.form: cls for cls in (ConstantCasimir, PolynomialCasimir, TanhCasimir)}
+#: The forms' names, in the registry's order.
+FORMS = tuple(CASIMIRS)
 
 
 def make_casimir(form: str, *, gain: float, coefficients: Sequence[float] = (),
                  reference_momentum: float = 1.0, width: float = 0.1) -> Casimir:
-    """The Casimir of the controller parameters ``casimir`` (the form), ``gain`` (s),
-    ``casimir_coefficients``, ``casimir_reference_momentum`` and ``casimir_width`` (N·m·s).
+    """Build the Casimir of the controller parameters.
+
+    Args:
+        form: ``casimir``, a key of :data:`CASIMIRS`.
+        gain: ``gain``, s.
+        coefficients: ``casimir_coefficients``, s/(N·m·s)²ⁱ.
+        reference_momentum: ``casimir_reference_momentum``, N·m·s.
+        width: ``casimir_width``, N·m·s.
 
     Raises:
         ConfigError: an unknown form or a coefficient it cannot use, named with its value.
     """
     if not math.isfinite(gain):
         raise ConfigError(f'gain must be finite, got {gain}')
-    if form == 'constant':
-        return ConstantCasimir(float(gain))
-    if form == 'polynomial':
-        return PolynomialCasimir(tuple(float(c) for c in coefficients))
-    if form == 'tanh':
-        return TanhCasimir(float(gain), float(reference_momentum), float(width))
-    raise ConfigError(f'casimir must be one of {", ".join(FORMS)}, got {form!r}')
+    cls = CASIMIRS.get(form)
+    if cls is None:
+        raise ConfigError(f'casimir must be one of {", ".join(FORMS)}, got {form!r}')
+    values = {'gain': gain, 'casimir_coefficients': coefficients,
+              'casimir_reference_momentum': reference_momentum, 'casimir_width': width}
+    return cls(**{attribute: _field(values[parameter])  # type: ignore[arg-type]
+                  for parameter, attribute in cls.parameters})
+
+
+def _field(value: ArrayLike) -> float | tuple[float, ...]:
+    """A parameter value as the form holds it: a float, or a tuple of floats."""
+    array = np.asarray(value, dtype=float)
+    return tuple(float(c) for c in array) if array.ndim else float(array)
 
 
 def casimir_parameters(casimir: Casimir) -> dict[str, object]:
     """The ``msm_controller`` parameter values of ``casimir`` (inverse of :func:`make_casimir`)."""
-    if isinstance(casimir, ConstantCasimir):
-        return {'casimir': 'constant', 'gain': casimir.gain}
-    if isinstance(casimir, PolynomialCasimir):
-        return {'casimir': 'polynomial', 'casimir_coefficients': list(casimir.coefficients)}
-    if isinstance(casimir, TanhCasimir):
-        return {'casimir': 'tanh', 'gain': casimir.gain,
-                'casimir_reference_momentum': casimir.reference, 'casimir_width': casimir.width}
-    raise ConfigError(f'no controller parameters for the Casimir {casimir!r}')
+    cls = CASIMIRS.get(getattr(casimir, 'form', ''))
+    if cls is None or not isinstance(casimir, cls):
+        raise ConfigError(f'no controller parameters for the Casimir {casimir!r}')
+    values = {parameter: getattr(casimir, attribute) for parameter, attribute in cls.parameters}
+    return {'casimir': cls.form,
+            **{k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}}
 
 
 def check_bounded(casimir: Casimir, momentum_norm_max: float, angular_rate_max: float) -> None:
