@@ -115,8 +115,8 @@ def test_load_spec_reads_yaml_floats_without_a_dot_and_the_digest_ignores_layout
     ({'grid': {'gain': {'linspace': [0.1, 1.0, 0]}}}, 'grid.gain.linspace: an empty range'),
     ({'random': {'gain': {'uniform': [1.0, 0.5]}}}, 'random.gain.uniform: an empty range'),
     ({'grid': {'control_period': [0.1, -0.1]}},
-     'grid.control_period (row 1): control_period = -0.1: must be > 0'),
-    ({'base': {'dt': 0.0}}, 'base.dt (row 0): dt = 0.0: must be > 0'),
+     'grid.control_period (row 1): control_period = -0.1: must be in [1e-06, 10.0]'),
+    ({'base': {'dt': 0.0}}, 'base.dt (row 0): dt = 0.0: must be in [1e-06, 10.0], got 0.0'),
     ({'base': {'duration': 0.0}}, 'base.duration (row 0): duration = 0.0: must be > 0 s'),
     ({'base': {'gain': 'high'}}, "base.gain: must be a number, got 'high' (str)"),
     ({'grid': {'gain': [0.1, True]}}, 'grid.gain[1]: must be a number, got True (bool)'),
@@ -126,7 +126,7 @@ def test_load_spec_reads_yaml_floats_without_a_dot_and_the_digest_ignores_layout
     ({'base': {'actuation': 'motors'}},
      "base.actuation: must be one of wrench, magnetorquer, got 'motors'"),
     ({'base': {'torque_limit': -1.0}}, ('base.torque_limit (row 0): torque_limit = -1.0: must '
-     'be >= 0 (0 or inf = off), got -1.0 (controller parameter torque_limit)')),
+     'be >= 0.0, got -1.0 (controller parameter torque_limit)')),
     ({'grid': {'inertia_3': [1.0, -1.0]}}, ('grid.inertia_3 (row 1): inertia = (10.0, 5.0, '
      '-1.0): inertia tensor must be positive definite')),
     ({'base': {'gyro_noise_std': -1e-3}}, ('base.gyro_noise_std (row 0): gyro_noise_std = '

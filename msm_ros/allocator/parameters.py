@@ -10,7 +10,7 @@ from msm_ros.servo.spec import (
     actuator_set_specs,
     booleans,
     command_source_spec,
-    positive,
+    finite,
 )
 
 __all__ = ['allocator_specs']
@@ -27,7 +27,7 @@ def allocator_specs() -> list[Spec]:
              booleans),
         Spec('body_frame_id', 'body', 'frame_id expected on wrench (others are ignored, '
              'counted); empty accepts any', str, read_only=True),
-        Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
+        Spec('diagnostics_period', 1.0, '/diagnostics period, s', finite, read_only=True,
              floating_point_range=(0.01, 60.0)),
         command_source_spec('wrench'),
     ]

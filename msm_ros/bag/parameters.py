@@ -11,11 +11,9 @@ from msm_ros.servo.spec import (
     INT_MAX,
     STRING_ARRAY,
     Spec,
-    count,
-    integer_range,
-    non_negative,
+    finite,
+    integer,
     one_of,
-    positive,
     topics,
 )
 
@@ -34,23 +32,23 @@ def logger_specs() -> list[Spec]:
              '<name>_0.mcap, <name>_1.mcap… and metadata.yaml', str, read_only=True),
         Spec('compression', 'zstd', 'Chunk compression: ' + ' | '.join(COMPRESSIONS),
              one_of(*COMPRESSIONS), read_only=True, constraints=' | '.join(COMPRESSIONS)),
-        Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', integer_range(0),
+        Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', integer,
              read_only=True, integer_range=(0, INT_MAX)),
         Spec('split_size', 0, 'Start a new file after this many bytes; 0 never',
-             integer_range(0), read_only=True, integer_range=(0, INT_MAX)),
+             integer, read_only=True, integer_range=(0, INT_MAX)),
         Spec('split_duration', 0.0, 'Start a new file after this many seconds of '
-             'log time; 0 never', non_negative, read_only=True,
+             'log time; 0 never', finite, read_only=True,
              floating_point_range=(0.0, math.inf)),
         Spec('queue_depth', 10000, 'Subscription history depth (keep last): the messages '
-             'that may arrive between two drains without loss', count, read_only=True,
+             'that may arrive between two drains without loss', integer, read_only=True,
              integer_range=(1, INT_MAX)),
         Spec('drain_period', 0.005, 'Wall seconds between two takes of everything queued',
-             positive, read_only=True, floating_point_range=(1e-4, 1.0)),
+             finite, read_only=True, floating_point_range=(1e-4, 1.0)),
         Spec('discovery_period', 0.5, 'Wall seconds between topic discovery passes',
-             positive, read_only=True, floating_point_range=(0.01, 60.0)),
+             finite, read_only=True, floating_point_range=(0.01, 60.0)),
         Spec('flush_period', 1.0, 'Wall seconds between two closes of the open chunk, '
              'whatever chunk_size is: the most a SIGKILL loses (with fsync, a power cut '
-             'too); 0 never (only full chunks are written)', non_negative, read_only=True,
+             'too); 0 never (only full chunks are written)', finite, read_only=True,
              floating_point_range=(0.0, 3600.0)),
         Spec('fsync', False, 'fsync the file at every flush and on close (power-loss '
              'safety; one disk sync per flush_period)', bool, read_only=True),

@@ -15,12 +15,10 @@ from msm_ros.servo.spec import (
     RELIABILITY,
     Spec,
     command_source_spec,
-    count,
     finite,
     inertia_spec,
-    integer_range,
+    integer,
     limit,
-    non_negative,
     numbers,
     one_of,
     positive,
@@ -58,10 +56,10 @@ def controller_specs() -> list[Spec]:
              'sampled-data H drift', bool),
         Spec('hold_period', 0.0, 'Hold interval the wrench is applied for, s (the simulator '
              'control_period); 0 = from the stamps: the interval since the previous sample '
-             '(none for the first one of a stream)', non_negative,
+             '(none for the first one of a stream)', finite,
              floating_point_range=(0.0, 10.0)),
         Spec('hold_step', 0.0, 'Integration step of the hold prediction, s (the simulator '
-             'dt for an exact match); 0 = one step per hold period', non_negative,
+             'dt for an exact match); 0 = one step per hold period', finite,
              floating_point_range=(0.0, 10.0)),
         Spec('imu_frame_id', 'body', 'frame_id expected on imu (the sensor frame); empty '
              'accepts any', str, read_only=True),
@@ -72,28 +70,28 @@ def controller_specs() -> list[Spec]:
         Spec('estimate_bias_at_rest', False, 'When set (at start-up or later) the body is '
              'known to be at rest: average rest_bias_samples samples into gyro bias, '
              'publishing zero torque meanwhile', bool),
-        Spec('rest_bias_samples', 200, 'Samples averaged by estimate_bias_at_rest', count,
+        Spec('rest_bias_samples', 200, 'Samples averaged by estimate_bias_at_rest', integer,
              integer_range=(1, INT_MAX)),
         Spec('lowpass_cutoff_hz', 0.0, 'First-order low-pass cutoff on ω, Hz; 0 = off. Adds '
-             'a delay ≈ 1/(2π f_c) s', non_negative, floating_point_range=(0.0, 1e4)),
+             'a delay ≈ 1/(2π f_c) s', finite, floating_point_range=(0.0, 1e4)),
         Spec('torque_limit', 0.0, '|τ| limit, N·m, applied by scaling the norm (τ·ω = 0 '
              'kept); 0 or inf = off', limit, floating_point_range=(0.0, math.inf)),
         Spec('slew_rate_limit', 0.0, '|dτ/dt| limit, N·m/s; 0 or inf = off', limit,
              floating_point_range=(0.0, math.inf)),
         Spec('imu_timeout', 0.5, 'Watchdog: no imu for this long (s) publishes zero torque '
-             'once', positive, floating_point_range=(1e-3, 60.0)),
+             'once', finite, floating_point_range=(1e-3, 60.0)),
         Spec('max_angular_rate', 100.0, 'Largest plausible |ω| component, rad/s; larger '
-             'samples are rejected', positive, floating_point_range=(1e-3, 1e4)),
+             'samples are rejected', finite, floating_point_range=(1e-3, 1e4)),
         Spec('imu_qos_reliability', 'best_effort', 'imu subscription reliability '
              '(sensor-data QoS by default)', RELIABILITY, read_only=True,
              constraints='best_effort | reliable'),
-        Spec('imu_qos_depth', 5, 'imu subscription keep-last depth', integer_range(*QOS_DEPTH),
+        Spec('imu_qos_depth', 5, 'imu subscription keep-last depth', integer,
              read_only=True, integer_range=QOS_DEPTH),
         Spec('wrench_qos_reliability', 'reliable', 'wrench publisher reliability',
              RELIABILITY, read_only=True, constraints='best_effort | reliable'),
         Spec('wrench_qos_depth', 10, 'wrench publisher keep-last depth',
-             integer_range(*QOS_DEPTH), read_only=True, integer_range=QOS_DEPTH),
-        Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
+             integer, read_only=True, integer_range=QOS_DEPTH),
+        Spec('diagnostics_period', 1.0, '/diagnostics period, s', finite, read_only=True,
              floating_point_range=(0.01, 60.0)),
         Spec('actuation', 'torque', 'torque (publish the MSM torque on wrench) or '
              'magnetorquer (also subscribe imu/mag, tesla, frame imu_frame_id, and publish '
@@ -105,7 +103,7 @@ def controller_specs() -> list[Spec]:
              '= off', limit, floating_point_range=(0.0, math.inf)),
         Spec('bdot_gain', 0.0, 'magnetorquer: > 0 commands B-dot detumbling m = −k dB/dt '
              'instead of the MSM, k in A·m²·s/T, dB/dt from successive imu/mag samples (body '
-             'frame), for comparison: it dissipates H; 0 = the MSM', non_negative,
+             'frame), for comparison: it dissipates H; 0 = the MSM', finite,
              floating_point_range=(0.0, math.inf)),
         command_source_spec('imu (and imu/mag)'),
     ]

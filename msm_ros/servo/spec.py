@@ -1,14 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The parameters of the three nodes (pure, no rclpy): specs, validators and a parser.
+"""The nodes' parameter machinery (pure, no rclpy): :class:`Spec`, validators, a parser.
 
 Each :class:`Spec` is one parameter: name, default, description (with units), a parser that
-turns the raw value into what the core uses or raises ValueError with the reason, and the
-range shown by ``ros2 param describe``. :func:`controller_specs`, :func:`simulator_specs`
-and :func:`logger_specs` list the nodes' parameters (the docs' parameter tables are
-generated from them); :func:`parse_parameters` applies defaults and overrides through the
-same parsers, as the nodes do at start-up, so the replay of a recording
-(:mod:`msm_ros.analysis.replay`) builds the controller exactly as the node did.
+turns the raw value into what the core uses (or raises ValueError with the reason), and the
+range ``ros2 param describe`` shows, which :meth:`Spec.check` enforces. Each node's
+``parameters`` module lists its specs (the docs' parameter tables are generated from them);
+:func:`parse_parameters` applies defaults and overrides as the nodes do at start-up, so the
+replay of a recording builds the controller exactly as the node did.
 """
 
 from __future__ import annotations
@@ -26,19 +25,20 @@ from msm_ros.servo.sensor import Mounting
 
 __all__ = ['Spec', 'EmptyArray', 'STRING_ARRAY', 'INT_MAX', 'parse_parameters',
            'parameters_json', 'parameters_from_json',
-           # validators
-           'finite', 'positive', 'non_negative', 'limit', 'count', 'integer_range',
-           'number_range', 'one_of', 'vector3', 'numbers', 'names', 'bounds', 'booleans',
-           'topics', 'RELIABILITY', 'QOS_DEPTH',
+           # validators (a declared range is enforced by Spec.check, not by these)
+           'finite', 'positive', 'limit', 'integer', 'one_of', 'vector3', 'numbers', 'names',
+           'bounds', 'booleans', 'topics', 'RELIABILITY', 'QOS_DEPTH',
            # specs shared by several nodes
            'inertia_spec', 'sensor_to_body_spec', 'command_source_spec', 'actuator_set_specs']
 
 
-
 @dataclass(frozen=True)
 class EmptyArray:
-    """The default of an array parameter that starts empty: rclpy declares it by type,
-    ``Parameter.Type.<name>`` (:mod:`msm_ros.nodes.parameters` maps it)."""
+    """The default of an array parameter that starts empty.
+
+    rclpy declares it by type, ``Parameter.Type.<name>`` (:mod:`msm_ros.nodes.parameters`
+    maps it).
+    """
 
     name: str
 
@@ -50,10 +50,11 @@ INT_MAX = 2 ** 63 - 1
 
 @dataclass(frozen=True)
 class Spec:
-    """One parameter: name, default, description (with units), parser and ranges.
+    """One parameter: name, default, description (with units), parser and range.
 
     ``floating_point_range``/``integer_range`` (inclusive bounds) are shown in the
-    parameter descriptor; the parser enforces them (and may enforce more: ``constraints``
+    parameter descriptor and enforced by :meth:`check`; the parser converts the type and
+    enforces what such a range cannot say (finite, an open bound, a choice: ``constraints``
     says what in words).
     """
 
@@ -75,19 +76,22 @@ class Spec:
         value = self.parse(raw)
         bounds = self.integer_range or self.floating_point_range
         if bounds is not None and not bounds[0] <= value <= bounds[1]:
-            raise ValueError(f'must be in [{bounds[0]}, {bounds[1]}], got {value}')
+            low, high = bounds
+            raise ValueError(f'must be >= {low}, got {value}' if high in (math.inf, INT_MAX)
+                             else f'must be in [{low}, {high}], got {value}')
         return value
 
 
 # -- validators: each returns the parsed value or raises ValueError naming it ---------------
 def _number(value: float) -> float:
-    """``value`` as a float; a bool is refused (Python takes True for 1, a parameter must not)."""
+    """Return ``value`` as a float; a bool is refused (Python takes it for 1, a parameter not)."""
     if isinstance(value, bool):
         raise ValueError(f'must be a number, got {value}')
     return float(value)
 
 
 def finite(value: float) -> float:
+    """A finite number (the parser of a float whose range Spec declares)."""
     value = _number(value)
     if not math.isfinite(value):
         raise ValueError(f'must be finite, got {value}')
@@ -95,49 +99,28 @@ def finite(value: float) -> float:
 
 
 def positive(value: float) -> float:
+    """A finite number > 0 (an open bound, which a declared range cannot say)."""
     value = finite(value)
     if value <= 0.0:
         raise ValueError(f'must be > 0, got {value}')
     return value
 
 
-def non_negative(value: float) -> float:
-    value = finite(value)
-    if value < 0.0:
-        raise ValueError(f'must be >= 0, got {value}')
-    return value
-
-
 def limit(value: float) -> float:
-    """A limit: ≥ 0, NaN rejected; 0 or inf switches it off."""
+    """A limit: a number, inf allowed (0 or inf switches it off), NaN refused."""
     value = _number(value)
-    if math.isnan(value) or value < 0.0:
-        raise ValueError(f'must be >= 0 (0 or inf = off), got {value}')
+    if math.isnan(value):
+        raise ValueError(f'must be a number (0 or inf = off), got {value}')
     return value
 
 
-def integer_range(low: int, high: int = INT_MAX) -> Callable[[int], int]:
-    def parse(value: int) -> int:
-        if not low <= int(value) <= high:
-            raise ValueError(f'must be in [{low}, {high}], got {value}' if high < INT_MAX
-                             else f'must be >= {low}, got {value}')
-        return int(value)
-    return parse
-
-
-count = integer_range(1)
-
-
-def number_range(low: float, high: float) -> Callable[[float], float]:
-    def parse(value: float) -> float:
-        value = finite(value)
-        if not low <= value <= high:
-            raise ValueError(f'must be in [{low}, {high}], got {value}')
-        return value
-    return parse
+def integer(value: int) -> int:
+    """An integer (the parser of an integer whose range Spec declares)."""
+    return int(value)
 
 
 def one_of(*choices: str) -> Callable[[str], str]:
+    """A parser that accepts one of ``choices``."""
     def parse(value: str) -> str:
         if value not in choices:
             raise ValueError(f'must be one of {", ".join(choices)}, got {value!r}')
@@ -146,6 +129,7 @@ def one_of(*choices: str) -> Callable[[str], str]:
 
 
 def vector3(value: Sequence[float]) -> list[float]:
+    """Three finite numbers."""
     values = [finite(v) for v in value]
     if len(values) != 3:
         raise ValueError(f'needs 3 numbers, got {len(values)}')
@@ -161,6 +145,7 @@ def numbers(value: Sequence[float]) -> list[float]:
 
 
 def topics(value: Sequence[str] | None) -> list[str]:
+    """Topic names, none empty (None: no topics)."""
     names = list(value or [])
     if any(not name for name in names):
         raise ValueError('topic names must not be empty')
@@ -173,6 +158,7 @@ QOS_DEPTH = (1, 1000)
 
 
 def inertia_spec(frame: str, *, read_only: bool = False) -> Spec:
+    """``inertia``, σ given in ``frame``."""
     return Spec('inertia', [10.0, 5.0, 1.0],
                 'Inertia tensor σ, kg·m²: 3 principal moments or 9 entries (row-major, '
                 f'symmetric positive definite) in the {frame}', InertiaTensor.from_values,
@@ -180,6 +166,7 @@ def inertia_spec(frame: str, *, read_only: bool = False) -> Spec:
 
 
 def sensor_to_body_spec(what: str) -> Spec:
+    """``sensor_to_body``, the mounting of the ``what`` frame."""
     return Spec('sensor_to_body', [0.0, 0.0, 0.0, 1.0], f'Rotation R of the {what} frame '
                 'into the body frame, ω_body = R ω_sensor: quaternion x, y, z, w',
                 Mounting.from_quaternion, read_only=True)
@@ -196,8 +183,10 @@ def command_source_spec(topics: str) -> Spec:
 def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None = None, *,
                      check: Callable[[Mapping[str, Any]], None] | None = None
                      ) -> dict[str, Any]:
-    """Defaults of ``specs`` with ``overrides`` (raw values, as in a params file), parsed,
-    then ``check`` (e.g. :func:`check_controller`) on all of them.
+    """Parse the defaults of ``specs`` with ``overrides``, then run ``check`` on all of them.
+
+    ``overrides`` are raw values, as in a params file; ``check`` is e.g.
+    :func:`~msm_ros.controller.parameters.check_controller`.
 
     Raises:
         ConfigError: an override names no parameter of ``specs``, or a value its parser
@@ -231,16 +220,20 @@ def _plain(value: Any) -> Any:
 
 def parameters_json(raw: Mapping[str, Any], changed: Iterable[str], *, node: str,
                     after_stamp_ns: int | None = None) -> str:
-    """The record of a node's parameters: every raw value, the names just set and the stamp
-    (ns) of the last sample accepted before they took effect (None: before any), as JSON
-    (what ``msm_controller`` publishes on ``~/parameters``; inf/NaN as JSON's Infinity/NaN)."""
+    """Return the JSON record of a node's parameters (what ``~/parameters`` carries).
+
+    The record holds every raw value, the names just set and the stamp (ns) of the last
+    sample accepted before they took effect (None: before any); inf/NaN as JSON's
+    Infinity/NaN.
+    """
     return json.dumps({'node': node, 'parameters': {k: _plain(v) for k, v in raw.items()},
                        'changed': sorted(changed), 'after_stamp_ns': after_stamp_ns})
 
 
 def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str], int | None]:
-    """The raw values, the changed names and ``after_stamp_ns`` of a
-    :func:`parameters_json` record.
+    """Return the raw values, the changed names and ``after_stamp_ns`` of a record.
+
+    ``text`` is a :func:`parameters_json` record.
 
     Raises:
         ConfigError: ``text`` is not such a record.
@@ -255,6 +248,7 @@ def parameters_from_json(text: str) -> tuple[dict[str, Any], set[str], int | Non
 
 
 def names(value: Sequence[str]) -> list[str]:
+    """One or more distinct, non-empty names."""
     names = [str(name) for name in value]
     if not names or any(not name for name in names) or len(set(names)) != len(names):
         raise ValueError(f'needs one or more distinct, non-empty names, got {names}')
@@ -262,6 +256,7 @@ def names(value: Sequence[str]) -> list[str]:
 
 
 def bounds(value: Sequence[float]) -> list[float]:
+    """One or more finite numbers, all > 0."""
     bounds = numbers(value)
     if any(b <= 0.0 for b in bounds):
         raise ValueError(f'must all be > 0, got {bounds}')
@@ -269,6 +264,7 @@ def bounds(value: Sequence[float]) -> list[float]:
 
 
 def booleans(value: Sequence[bool]) -> list[bool]:
+    """Booleans (None: none)."""
     flags = list(value or [])
     if not all(isinstance(flag, bool) for flag in flags):
         raise ValueError(f'must be booleans, got {flags}')
