@@ -1,29 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The allocator node's per-sample logic (pure, no rclpy): body torque in, actuator commands out.
 
-:class:`AllocatorCore` is what ``msm_allocator`` does with each ``wrench``
-(geometry_msgs/WrenchStamped, torque in N·m in the body frame): check it, allocate it to
-the N actuators of ``joints`` with :class:`~msm_ros.servo.allocation.Allocator` (minimum
-norm over the available ones, saturation by one common factor so that the delivered torque
-stays parallel to the MSM torque of eq. tau.servo.L and τ·ω = 0 survives), and keep the
-figures of ``/diagnostics``. The node converts messages and publishes ``commands`` and
-``joint_commands`` with the wrench's stamp.
-
-Rules:
-
-* a wrench whose ``frame_id`` is not ``body_frame_id`` (a second source, another frame),
-  or bytes that are no WrenchStamped (:meth:`AllocatorCore.malformed`), are ignored:
-  nothing is published, the cause counted;
-* a non-finite torque, or no available actuator, commands **zero** on every actuator (a
-  motor must not keep the last command of a broken controller), the cause counted;
-* every command is finite and within its ``actuator_limits`` bound;
-* ``available`` may change at run time: the next sample is allocated over the new set (the
-  pseudo-inverse of each mask is computed once, :class:`~msm_ros.servo.allocation.Allocator`).
-
-Parameters: ``joints`` (N names), ``actuator_axes`` (3N numbers, the 3 × N matrix A row
-major: N·m per unit command, body frame), ``actuator_limits`` (N bounds on |u_i|, or one for
-all) and ``available`` (N booleans; empty = all); :func:`actuator_config` checks that they
-agree.
+:class:`AllocatorCore` is what ``msm_allocator`` does with each ``wrench`` (torque in N·m,
+body frame): check it, allocate it to the N actuators of ``joints`` with
+:class:`~msm_ros.servo.allocation.Allocator` (minimum norm, one common saturation factor,
+so τ·ω = 0 of eq. tau.servo.L survives), and keep the figures of ``/diagnostics``. A
+wrench in another frame or malformed is ignored; a non-finite one, or no available
+actuator, commands zero; every command is finite and within its bound. What it refuses
+and counts: docs/actuation.md#through-ros.
 """
 
 from __future__ import annotations

@@ -2,46 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """The controller's whole per-sample logic (pure, no rclpy): IMU sample in, wrench decision out.
 
-:class:`ControllerCore` is what ``msm_controller`` does with each IMU sample (stamp in ns,
-``frame_id``, ω in rad/s in the sensor frame); the node only converts messages and
-publishes, and :mod:`msm_ros.analysis.replay` runs the very same object over a recording:
+:class:`ControllerCore` is what ``msm_controller`` (and the replay of a recording) does
+with each IMU sample (stamp in ns, ``frame_id``, ω in rad/s in the sensor frame)::
 
     guard → (rest-bias estimation: τ = 0) → ω_body = R (ω_sensor − bias) → low-pass
           → τ_servo (eq. tau.servo.L) → slew → |τ| limit → energy-conserving hold
 
-or, with ``actuation: magnetorquer``, after the low-pass: the latest field sample
-(:meth:`ControllerCore.on_field`) → the workless projection of τ_servo on B × ω → dipole m
-(``dipole_limit`` by one common factor) → torque m × B_measured
-(:mod:`msm_ros.controller.field`; with ``bdot_gain`` > 0 B-dot detumbling instead,
-for comparison; with ``energy_conserving_hold`` m × B is made ⊥
-the hold integral W = ∫ω dt, so it does no work over the hold; slew and |τ| limit do not
-apply);
-
-Rules, in order:
-
-* after a watchdog silence a sample starts a new stream (a restarted simulator or driver:
-  its stamps go back, which the guard rejects until the watchdog trips, ``imu_timeout``):
-  the guard forgets the stamps, the low-pass its state, the torque hold its last torque
-  (slew limit, hold interval) and the last answer is forgotten, and with
-  ``estimate_bias_at_rest`` set the bias is estimated anew; the stream then gets, sample for
-  sample, the torques of a freshly started controller; logged, and counted as
-  ``imu streams`` in the diagnostics;
-* a sample the :class:`~msm_ros.controller.input_guard.SampleGuard` rejects gets no torque,
-  except an exact re-send of the last answered sample (same stamp, same ω), which gets
-  the same torque again (:attr:`Action.RESEND`) and feeds the watchdog: a lockstep
-  simulator re-sends its first sample until it hears an answer; a rejection is worth a log
-  line at most every :data:`LOG_PERIOD` s per cause;
-* while ``estimate_bias_at_rest`` collects samples the torque is zero;
-* when the energy-conserving hold's prediction cannot be integrated (a Gauss–Legendre
-  :class:`~msm_ros.errors.IntegrationError`: a gain, rate and hold period so large that the
-  held torque changes the motion within one period far from linearly) the torque is published
-  without the projection (still slew- and norm-limited), counted in :attr:`hold_failures`
-  and reported on ``/diagnostics``; the node never dies of it;
-* with every stage off (identity mounting, zero bias, no filter, no limits, no hold) ω and
-  τ stay 3 Python floats (:meth:`MetriplecticLaw.torque_floats`): no numpy per sample.
-
-Times: ``now`` is a monotonic clock in s (watchdog, log throttling, diagnostics windows);
-``received_ns`` is the node clock at reception in ns, for the latency figure only.
+or, with ``actuation: magnetorquer``, the dipole of :mod:`msm_ros.controller.field`.
+Rejections, re-sends and new streams: docs/real-imu.md#bad-input-never-makes-a-torque.
 """
 
 from __future__ import annotations

@@ -1,25 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The controller's magnetorquer stage (pure, no rclpy): field samples in, a dipole per IMU sample.
 
-With the controller parameter ``actuation: magnetorquer`` the MSM torque (eq. tau.servo.L)
-is made workless for τ = m × B (:class:`~msm_ros.servo.magnetorquer.MagnetorquerLaw`: the
-projection on B × ω, then m = B × τ_m/|B|², limited by ``dipole_limit`` with one common
-factor) with the latest ``imu/mag`` sample (sensor_msgs/MagneticField, tesla, in the sensor
-frame ``imu_frame_id``, rotated into the body frame by ``sensor_to_body``). The controller
-publishes the dipole on ``magnetorquer/dipole`` (A·m², body frame) and on ``wrench`` the
-torque it expects, m × B_measured. With ``energy_conserving_hold`` that torque is made ⊥ the
-hold integral W = ∫ω dt instead of ω, so held over the period it does no work.
-
-A field sample is refused, counted, when its frame is not ``imu_frame_id`` or a component is
-not finite; the field is **stale** when its latest good sample was received more than
-``imu_timeout`` s ago (or none came yet), and is then handled as a stale IMU: zero dipole,
-counted. B nearly ∥ ω (sin∠ ≤ :data:`~msm_ros.servo.magnetorquer.PARALLEL_TOLERANCE`)
-has no workless magnetic torque: zero dipole, counted.
-
-With ``bdot_gain`` k > 0 the stage commands B-dot detumbling instead
-(:class:`~msm_ros.servo.magnetorquer.BDot`, m = −k dB/dt from successive good field samples,
-body frame, same ``dipole_limit``), for comparison: it dissipates H where the MSM keeps it.
-The first field sample of a stream has no derivative: zero dipole.
+With ``actuation: magnetorquer`` the MSM torque (eq. tau.servo.L) is made workless for
+τ = m × B with the latest ``imu/mag`` sample (tesla, sensor frame, rotated into the body
+frame) by :class:`~msm_ros.servo.magnetorquer.MagnetorquerLaw`, or replaced by B-dot
+detumbling with ``bdot_gain`` > 0. The dipole (A·m², body frame) goes on
+``magnetorquer/dipole``, the torque it expects, m × B_measured, on ``wrench``. A field in
+another frame, non-finite, stale (``imu_timeout``) or ∥ ω gives a zero dipole, counted.
+Derivation and behaviour: docs/actuation.md#magnetorquers.
 """
 
 from __future__ import annotations

@@ -1,44 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The unreduced rigid body in canonical variables (χ, p) and its metriplectic reduction (paper §4).
+"""The rigid body in canonical variables (χ, p) and its metriplectic reduction (paper §4).
 
-χ = (χ₁, χ₂, χ₃) are the paper's Euler angles (Goldstein z-x-z: nutation θ, precession φ,
-spin ψ; rad) and p their conjugate momenta (N·m·s). The body angular velocity is
-ω = D(χ) χ̇ with (eq. reduction and the matrix below it)
-
-    D(χ) = [[cos χ₃, sin χ₁ sin χ₃, 0], [−sin χ₃, sin χ₁ cos χ₃, 0], [0, cos χ₁, 1]],
-    A(χ) = σ⁻¹ (D⁻¹)ᵀ,   ω = A p,   L = σω = D⁻ᵀ p,   p = Dᵀ L.
-
-The attitude (body → inertial) is R = R₀ · Rz(χ₂) Rx(χ₁) Rz(χ₃) (scipy ``'ZXZ'`` with angles
-(χ₂, χ₁, χ₃)); R₀ is the chart, see below. H(χ, p) = ½ pᵀ Aᵀσ A p (eq. H.rigidbody.Chi.P) and
-the Hamiltonian part of eq. 016 is χ̇ = ∂H/∂p = D⁻¹ω, ṗ_k = −∂H/∂χ_k = L·(∂D/∂χ_k) χ̇.
-
-**Δp, derived** (eq. MPR). Since L = D⁻ᵀp, dL/dt = d(D⁻ᵀ)/dt p + D⁻ᵀ ṗ; the Hamiltonian terms
-give Euler's L × ω, so a term Δp in ṗ adds D⁻ᵀΔp to dL/dt. Eq. MPdotL asks for
-D⁻ᵀΔp = τ_servo = 2ζC' Γ L (eq. Gamma.Rigidbody.01, tau.servo.L), hence
-
-    Δp = D(χ)ᵀ τ_servo(ω) = 2ζC' A⁻¹ σ⁻¹ Γ σ A p        (A⁻¹σ⁻¹ = Dᵀ),
-
-the generalized force of the servo torque (virtual work τ·ω δt = (Dᵀτ)·δχ). It reduces to
-eq. MPdotL exactly, conserves H (χ̇·Δp = ω·τ_servo = 0) and vanishes on the orbit
-χ* = (π/2, Ωt + χ₂(0), 0), p* = (0, I₂Ω, 0) (eqs. 019, 020), where τ_servo(Ωe₂) = 0.
-
-**The printed eq021.Delta.p does not reduce as printed.** It reads Δp = 2ζC' A⁻¹ Γ σ² A p,
-i.e. D⁻ᵀΔp = 2kC' σ(ω²𝟙 − ω⊗ω)σ²ω ≠ τ_servo unless σ ∝ 𝟙: it applies Γ to ∂C/∂ω = 2C'σ²ω
-but drops the two factors σ⁻¹ of ∂/∂L = σ⁻¹∂/∂ω on either side of Γ. It also breaks the
-energy degeneracy: ω·σΓσ²ω ≠ 0, so H is not conserved. It vanishes on the orbit too, which
-is why the paper's orbit argument holds for both. Its linearization is exactly eq023 (the
-dissipative entries 2β(I₁²−I₂²)Ω², 2β(I₃²−I₂²)Ω², 2βI₂(I₁²−I₂²)Ω³ come from σ²), see
-:mod:`msm_ros.law.stability`; the derived Δp gives 2β(I₁−I₂)Ω²/I₁ and 2β(I₃−I₂)Ω²/I₃ instead.
-Both printed and derived forms are available (``dissipation='printed'``) so the tests show
-the printed one failing the reduction check.
-
-**Singularity.** det D = sin χ₁: the chart fails at χ₁ ∈ {0, π}. :func:`check_chart` raises
-:class:`EulerSingularityError` when |sin χ₁| < ``SINGULAR_SIN``. :class:`CanonicalPlant` never
-gets there: before each step with |sin χ₁| < ``RECHART_SIN`` it re-charts, i.e. it picks a
-new reference frame R₀ in which the current attitude has χ = (π/2, 0, 0) and sets p = DᵀL
-there (D = 𝟙). The dynamics do not depend on R₀ (H and Δp involve only the body frame),
-so re-charting changes coordinates, not the motion.
+χ are the paper's Euler angles (Goldstein z-x-z, rad), p their conjugate momenta (N·m·s):
+ω = D(χ)χ̇, L = σω = D⁻ᵀp (eq. reduction), H(χ, p) (eq. H.rigidbody.Chi.P), the
+Hamiltonian part of eq. 016 and the servo's Δp = D(χ)ᵀτ_servo (eq. MPR), which reduces to
+eq. MPdotL exactly; ``dissipation='printed'`` keeps the printed eq021.Delta.p, which does
+not. :class:`CanonicalPlant` re-charts before the singularity det D = sin χ₁ = 0.
+Derivation, stability of the orbit and errata: docs/physics.md §3 and §6.
 """
 
 from __future__ import annotations

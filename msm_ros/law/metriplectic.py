@@ -6,13 +6,9 @@ The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::
 
     τ_servo = 2kC'(L²) [ω² L − (ω·L) ω],   L = σω
 
-``gain`` is the paper's 2kC'(L²), held constant as in its numerical examples; with ω in
-rad/s and L in N·m·s it carries units of seconds so that τ is in N·m. A non-constant
-Casimir (:mod:`msm_ros.law.casimir`: polynomial, tanh) is passed as ``casimir``; the
-torque then uses its 2kC'(|L|²). τ·ω = 0, so the
-servo does no work and H is conserved, while d|L|²/dt = 2·gain·(ω²L² − (ω·L)²) has the
-sign of the gain: a positive gain drives L onto the major principal axis (the largest |L|
-at fixed H), a negative one onto the minor axis.
+``gain`` is 2kC' (s, so that τ is in N·m for ω in rad/s), held constant as in the paper's
+examples, or a :mod:`msm_ros.law.casimir` form. τ·ω = 0 keeps H; |L|² moves with the sign of
+the gain: > 0 drives L onto the major principal axis, < 0 onto the minor (docs/physics.md).
 """
 
 from __future__ import annotations

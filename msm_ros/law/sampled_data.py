@@ -2,48 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Sampled-data MSM without energy drift: the held torque projected so it does no work.
 
-**The drift.** A digital controller samples ω(t_k) and holds τ_k = τ_servo(ω(t_k))
-(eq. tau.servo.L) for the hold interval h. The servo does no work only instantaneously
-(τ·ω = 0); over the hold the body turns, and the energy changes by
-
-    ΔH_k = τ_k · W_k,   W_k = ∫_{t_k}^{t_k+h} ω dt = ω_k h + ½h² ω̇_k + O(h³),
-
-i.e. ½h² τ_k·ω̇_k per period (:meth:`msm_ros.law.metriplectic.HeldTorqueField.work_estimate`),
-a relative drift O(h) over a fixed time.
-
-**The option.** Predict W_k from the body model — Euler's equations with the held torque
-itself (the torque changes ω during the hold, ω̇ = σ⁻¹(L × ω + τ)) — and hold instead
-
-    τ̃_k = τ_k − (τ_k·Ŵ_k) Ŵ_k,   Ŵ_k = W_k(τ̃_k)/|W_k(τ̃_k)|,
-
-so τ̃_k·W_k = 0: the held torque does no work over the interval. W depends on τ̃ only at
-O(h²), so the fixed point is found by a few substitutions (:func:`energy_conserving_torque`).
-W is computed as the plant computes its work: Gauss–Legendre steps no longer than
-``max_step`` and W = Σ h Σ_i b_i ω(Y_i), for which H(t+h) − H(t) = τ·W holds exactly for a
-quadratic H. With the controller's steps equal to the plant's, the simulated drift is at
-round-off. Against an exact (continuous) body the residual is the quadrature error of W:
-O(h·h_s^{2s}) per period, a global relative drift O(h_s^{2s}) (fourth order in the
-prediction step h_s for s = 2), instead of first order in h.
-
-**Metriplectic character.** The correction is along Ŵ = ω̂ + O(h), and τ·Ŵ = O(h)|τ|, so
-L·τ̃ = L·τ − O(h)·(τ·Ŵ)(L·Ŵ): the Casimir |L|² still moves with the sign of the gain at the
-rate of eq. tau.servo.L up to O(h) (checked in the tests), and the equilibria are unchanged
-(τ = 0 there, so τ̃ = 0).
-
-**Latency.** If the torque computed from the sample at t_k is applied only from t_k + d
-(transport latency d ≤ h), the previous torque τ_{k−1} acts on [t_k, t_k + d] and τ_k on
-[t_k + d, t_k + d + h]. Uncompensated this adds τ_k·ω̇ d h per period, O(d) drift even
-with the projection. Given ``latency`` and the ``pending`` torque, the prediction first
-propagates L over d under τ_{k−1}, then integrates W over the shifted window (split at the
-next sample, t_k + h, as a plant stepping at sample times does), so the drift returns to
-round-off for a known, constant d.
-
-**Batches.** :func:`propagate`, :func:`hold_integral` and :func:`energy_conserving_torque`
-also take B bodies at once: L and τ of shape (B, 3) with σ of
-:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal`; the steps are then
-:meth:`~msm_ros.physics.integrators.GaussLegendre.step_batch` (fixed point, row by row
-stopping; one body's path is Newton, the same stage equations to round-off) and each body
-stops the substitution by its own test, so a body's torque does not depend on the batch.
+A torque τ_k = τ_servo(ω(t_k)) (eq. tau.servo.L) held for h does work τ_k·W_k, with
+W_k = ∫ω dt over the hold (first order in h). :func:`energy_conserving_torque` predicts W_k
+with the body model and the held torque itself (Gauss–Legendre, the plant's own
+quadrature) and holds τ̃ = τ − (τ·Ŵ)Ŵ, a fixed point found by substitution; an optional
+transport latency is propagated first. L and τ may be one body (3,) or B bodies (B, 3).
+Derivation, orders and measurements: docs/physics.md §2.
 """
 
 from __future__ import annotations

@@ -2,36 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Linear stability of the MSM: the reduced equilibria L(1), L(2), L(3) and the canonical orbit.
 
-**Reduced system** (eq. MPdotL). Every L on a principal axis e_k is an equilibrium; along
-e_k itself the Jacobian J has a zero eigenvalue (|L| is free), and J maps the plane ⟂ e_k
-into itself. There, with Ω = |L|/I_k, the Euler part of J has eigenvalues ±iν with
-ν² = Ω²(I_k − I_i)(I_k − I_j)/(I_i I_j) (k major or minor) or a real saddle (k
-intermediate), and the servo part is diagonal with trace −r, the rate of
-:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (closed form and derivation
-there; :func:`linear_decay_rate` is its numeric check). So L(k) is asymptotically stable iff
-k is the major axis and g > 0 or the minor axis and g < 0
-(:attr:`~msm_ros.law.metriplectic.MetriplecticLaw.target_axis`); near it the Casimir
-deficit 2H·I_k − |L|² ∝ (misalignment angle)² decays as exp(−r t).
-
-**Polhode selected by a non-constant Casimir** (:mod:`msm_ros.law.casimir`). Where
-2kC' changes sign at L_ref² inside [2H·I_min, 2H·I_max] the whole polhode |L| = L_ref at
-that H is a set of equilibria of |L| (the torque vanishes on it), not of L; the deficit
-δ = |L|² − L_ref² obeys dδ/dt ≈ 2·2kC''(L_ref²)|ω × L|² δ, so averaged over the free motion
-it decays at r = −2·2kC''(L_ref²)⟨|ω × L|²⟩ (:func:`polhode_decay_rate`): the polhode
-attracts where 2kC' falls through zero and repels where it rises.
-
-**Canonical orbit** (eq023). On χ* = (π/2, Ωt + χ₂(0), 0), p* = (0, I₂Ω, 0) the linearization
-of eq022 does not depend on t (χ₂ is cyclic). (δχ₂, δp₂) decouple with zero eigenvalues,
-as the paper says. The remaining (δχ₁, δχ₃, δp₁, δp₃) block has, with the derived Δp,
-the transverse eigenvalues of the reduced J at L(2) plus a neutral pair ±iΩ: tilting the
-rotation axis in space gives a neighbouring uniform rotation, not a decaying one. So
-perturbations of ω decay (axis 2 the target axis) or grow (otherwise); the cylinder attracts
-ω but is only neutrally stable in the direction of L in space.
-The printed eq023 differs from this block in two ways, shown by :func:`eq023_matrix`:
-its dissipative entries are those of the printed eq021.Delta.p (σ² where σ⁻¹ and σ belong,
-see :mod:`msm_ros.law.canonical`), and the Hamiltonian entries of δṗ₁ have the wrong sign
-(it should read δṗ₁ = −I₂Ω²δχ₁ − Ωδp₃ + …). With it, the paper's own claim fails: for
-I₂ the major axis and β > 0 eq023 has an eigenvalue with positive real part.
+Reduced system (eq. MPdotL): L(k) is asymptotically stable iff k is the target axis of the
+gain's sign, and the Casimir deficit decays near it at the rate r of
+:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (:func:`linear_decay_rate`
+checks it numerically). A non-constant Casimir selects a polhode (:func:`polhode_decay_rate`).
+Canonical orbit (eq023): the transverse block of the linearized eq022, and the printed eq023
+(:func:`eq023_matrix`). Derivation and tables: docs/physics.md §4.
 """
 
 from __future__ import annotations

@@ -2,14 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Attitude of the body frame in the inertial frame, integrated from body angular velocity.
 
-R maps body-frame vectors to the inertial frame and obeys dR/dt = R [ω]× with ω in the
-body frame. Over a step the increment is the fourth-order Magnus exponential built from ω
-at the two Gauss points t + (½ ∓ √3/6)h:
-    θ = h/2 (ω₁ + ω₂) + (√3/12) h² (ω₁ × ω₂),   R ← R · exp([θ]×).
-The per-step work is done on unit quaternions (x, y, z, w), scipy's scalar-last convention,
-as Python floats: building a scipy :class:`~scipy.spatial.transform.Rotation` costs ~10 µs,
-more than the whole increment; the tests hold both functions to scipy's own ``from_rotvec``
-and composition.
+R maps body-frame vectors to the inertial frame and obeys dR/dt = R [ω]× (ω in the body
+frame); each step applies the fourth-order Magnus exponential of ω at the two Gauss points,
+on unit quaternions (x, y, z, w; scipy's scalar-last) as Python floats, since a scipy
+Rotation costs more than the whole increment. The formula: docs/physics.md#the-model.
 """
 
 from __future__ import annotations

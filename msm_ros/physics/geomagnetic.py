@@ -2,33 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """The geomagnetic field along a circular orbit: a tilted dipole (pure numpy/scipy).
 
-**Frames.** The inertial frame is Earth-centred inertial (ECI): z along Earth's rotation
-axis, x towards the orbit's ascending node at t = 0 when the right ascension of the node
-``raan`` is 0. The plant's attitude (:attr:`msm_ros.physics.plant.RigidBodyPlant.attitude`,
-body → inertial) is read as body → ECI, so B_body = Rᵀ B_ECI.
-
-**Orbit.** Circular, radius r = R + altitude, mean motion n = √(μ/r³); the position at
-time t is r·R_z(Ω)R_x(i)(cos u, sin u, 0) with argument of latitude u = u₀ + n t.
-
-**Field.** A centred dipole of reference radius R (IGRF's 6371.2 km) and equatorial
-surface strength B₀ (T):
-
-    B(r) = B₀ (R/|r|)³ [3(m̂·r̂) r̂ − m̂],
-
-with m̂ the unit dipole moment, pointing to the southern hemisphere (Earth's north
-magnetic pole is a south pole of the dipole, so at the magnetic equator B points north,
-B = +B₀(R/r)³ along the dipole's axis towards the north). The axis is tilted by θ from
-the rotation axis and turns with the Earth (rate ω_E, longitude λ₀ in ECI at t = 0):
-m̂ = −(sin θ cos λ, sin θ sin λ, cos θ), λ = λ₀ + ω_E t.
-
-All angles are in **radians** (use ``math.radians``); defaults are a low Earth orbit like
-the ISS's: 500 km, 51.6°, B₀ = 3.12e-5 T, tilt 9.4° (IGRF-13 epoch 2020, geomagnetic
-north pole near 80.7° N). (R/r)³ ≈ 0.80 at 500 km, and |B| along that orbit ranges over
-2.49–4.51e-5 T (from the magnetic equator to the highest magnetic latitude, 51.6° + 9.4°).
-
-**Special geometries** (:mod:`msm_ros.servo.magnetorquer`): with tilt 0 and inclination 0
-the field along the orbit is constant, B = B₀(R/r)³ ẑ. A magnetorquer then conserves L·B̂,
-which blocks the minor axis when |L·B̂| is too large.
+:class:`DipoleOrbitField` gives B (tesla) in the Earth-centred inertial frame (ECI: z along
+Earth's rotation axis) along a circular orbit, and in the body frame as B_body = Rᵀ B_ECI
+with the plant's attitude R (body → ECI). A centred dipole B = B₀(R/|r|)³[3(m̂·r̂)r̂ − m̂],
+its axis tilted from Earth's and turning with it. Angles in radians; defaults a low Earth
+orbit like the ISS's. Frames, conventions and the special geometries:
+docs/actuation.md#the-field-model.
 """
 
 from __future__ import annotations

@@ -2,25 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Gauss–Legendre collocation, the implicit Runge–Kutta family that keeps quadratic invariants.
 
-Every s-stage Gauss–Legendre method (order 2s; s = 1 is the implicit midpoint rule) is
-symplectic and conserves each quadratic first integral exactly. For the metriplectic rigid
-body both H = ½L·σ⁻¹L (conserved) and |L|² (the Casimir, moved only by the servo) are
-quadratic, so the integrator keeps H to round-off with no projection step. scipy has no
-such method, hence this module; its solvers remain the independent reference in the tests.
-
-Two solvers of the same stage equations: :meth:`GaussLegendre.step` (numpy, simplified
-Newton, any step the method allows) and :meth:`GaussLegendre.step_floats`, the fast path
-for a non-stiff 3-vector system such as the rigid body's L: fixed-point iteration on
-Python floats from the previous step's collocation polynomial, ~10× fewer interpreter
-operations than numpy on 3-vectors, stopped by the contraction's own error bound. It hands
-over to Newton whenever the iteration stops contracting, so both reach the same round-off
-solution.
-
-:meth:`GaussLegendre.step_batch` is the same fixed-point iteration on a batch of states,
-shape (B, n), with a step h per row: every row stops by its own bound (a row's result does
-not depend on the others, so any partition of a batch gives the same bits), and the rows
-that stop contracting are redone one by one by Newton. On floats and on a batch of one it
-performs the same operations as :meth:`~GaussLegendre.step_floats`, hence the same bits.
+Every s-stage Gauss–Legendre method (order 2s) conserves each quadratic first integral
+exactly, so the rigid body's H = ½L·σ⁻¹L (eq. H.rigidbody.L) is kept to round-off with no
+projection step; scipy has no such method, and its solvers stay the reference in the tests.
+:meth:`GaussLegendre.step` (numpy, simplified Newton), :meth:`GaussLegendre.step_floats`
+(fixed point on Python floats) and :meth:`GaussLegendre.step_batch` (the fixed point on B
+rows) solve the same stage equations to the same round-off. Why and how: docs/physics.md.
 """
 
 from __future__ import annotations

@@ -3,20 +3,11 @@
 """The simulated plant: a free rigid body under a torque held over each control period.
 
 :class:`RigidBodyPlant` advances L (eq. MPdotL with the servo term replaced by the applied,
-held torque) with Gauss–Legendre steps and the attitude with the Magnus increment, and
-keeps an exact energy audit: with H quadratic, Gauss–Legendre gives
-H(t+h) − H(t) = h Σ b_i τ·ω(Y_i) to round-off, so ``servo_work`` accounts for every joule
-that the held torque put in or took out.
-
-The step loop runs on Python floats (``GaussLegendre.step_floats``, quaternions from
-:mod:`msm_ros.physics.attitude`) whenever the field can evaluate floats, as the held-torque field
-of :meth:`RigidBodyPlant.advance` can: on 3-vectors that is several times cheaper than
-numpy, and it solves the same stage equations to the same round-off.
-
-:class:`RigidBodyBatch` is the same plant for B bodies at once (L of shape (B, 3), per-body
-diagonal σ from :meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal`): the same
-steps, predictor and Magnus increments on arrays (:meth:`GaussLegendre.step_batch`), which
-for a batch of one give :class:`RigidBodyPlant`'s bits.
+held torque) with Gauss–Legendre steps and the attitude with the Magnus increment, and keeps
+an exact energy audit (H(t+h) − H(t) = h Σ b_i τ·ω(Y_i), so ``servo_work`` accounts for
+every joule). Its step loop runs on Python floats where the field allows;
+:class:`RigidBodyBatch` is the same plant for B bodies at once, with the same bits for a
+batch of one. See docs/physics.md#the-model.
 """
 
 from __future__ import annotations

@@ -4,27 +4,11 @@
 
 σ is the inertia tensor (kg·m²) in body-fixed axes, L the body angular momentum (N·m·s),
 ω = σ⁻¹L the body angular velocity (rad/s, eq. omegaL), H = ½ L·σ⁻¹L the kinetic
-energy (J, eq. H.rigidbody.L). Euler's equations with an applied body torque τ (N·m) read
-dL/dt = L × ω + τ (eq. MPdotL without its metriplectic term).
-All functions accept a single vector of shape (3,) or a stack of shape (..., 3).
-
-**Batches of bodies.** :meth:`InertiaTensor.principal` builds the tensors of B bodies at
-once from their principal moments, shape (B, 3) (diagonal σ in each body frame); the
-state-first methods (:meth:`~InertiaTensor.angular_velocity`,
-:meth:`~InertiaTensor.angular_momentum`, :meth:`~InertiaTensor.hamiltonian`,
-:meth:`~InertiaTensor.euler_rhs`, :meth:`~InertiaTensor.axis_angles`) then take L or ω of
-shape (B, 3), row b for body b, so the same functions serve one body and 10⁴ bodies. The
-``*_floats`` fast paths, the Jacobians and the axis names are one body's
-(:meth:`~InertiaTensor.body` picks one).
-
-**Axis names.** Code indexes the principal axes like ``principal_moments`` (ascending, 0 the
-minor axis); users read the paper's names (§3, eq. rigidbody.CMS.equilibrium): L(1) the
-major axis (largest moment), L(2) the intermediate, L(3) the minor, each with its moment
-(:meth:`InertiaTensor.principal_axis`). Equal moments (relative difference ≤ 1e-9): eigh's
-order still numbers them, so every name stays distinct, and they share the role of the
-largest (or smallest) one: for I = (5, 5, 1) kg·m² L(1) and L(2) are both "major" (any two
-orthogonal directions of the degenerate plane are principal axes, so which one is called
-L(1) is a choice, not a property); for a sphere all three are "isotropic".
+energy (J, eq. H.rigidbody.L); Euler's equations with an applied body torque τ (N·m) read
+dL/dt = L × ω + τ (eq. MPdotL without its metriplectic term). Functions take one vector
+(3,) or a stack (..., 3); :meth:`InertiaTensor.principal` holds B bodies at once. Axes are
+indexed ascending in code and named L(1), L(2), L(3) for users (eq.
+rigidbody.CMS.equilibrium). Axis names and batches: docs/physics.md.
 """
 
 from __future__ import annotations

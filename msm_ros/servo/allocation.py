@@ -2,47 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """Allocation of the MSM body torque to N torque actuators, keeping τ·ω = 0 (pure numpy).
 
-**Convention.** Actuator i has a body-frame axis a_i (column i of A, shape 3 × N): the
-torque, N·m, it puts on the body per unit command, and a bound ℓ_i > 0 on |u_i| (command
-units: A, V, N·m, whatever a_i is per). The torque delivered by the commands u is
-
-    τ_delivered = A u    (N·m, body frame; a positive u_i pushes along +a_i).
-
-A torque motor about a body axis has a_i = that axis; a thruster pair has a_i = r × f̂
-(moment arm × thrust direction) per newton.
-
-**Minimum-norm allocation** (Basilisk ``rwMotorTorque``: u = Aᵀ(AAᵀ)⁻¹τ; PX4 and
-auv_controllers: u = A⁺τ). Over the available actuators (columns A_a) the command is
-u = A_a⁺ τ, the Moore–Penrose pseudo-inverse, the smallest |u| with A_a u = Pτ, where
-P = A_a A_a⁺ projects onto range(A_a). When the available axes span the body (rank 3)
-P = 𝟙 and the request is delivered exactly; a rank-deficient set (2 axes, or 3 coplanar
-ones) delivers the reachable part Pτ and reports ``unreachable`` = (𝟙 − P)τ.
-
-**The workless variant.** Pτ need not be ⊥ ω: the orthogonal projection onto a plane
-turns the torque out of the plane ⊥ ω, and the servo then does work. Given ω
-(``omega=``), the allocator instead delivers the projection of τ onto the workless
-reachable torques range(A_a) ∩ ω^⊥: with Q an orthonormal basis of range(A_a) and
-w = Qᵀω, the coordinates c = Qᵀτ lose their component along w, c′ = c − (c·w)w/|w|²,
-and τ_delivered = Qc′ satisfies ω·Qc′ = w·c′ = 0. For rank 3 (τ ⊥ ω already) it changes
-nothing; for two axes spanning the plane ⊥ B it is exactly the magnetorquer projection of
-:mod:`msm_ros.servo.magnetorquer` (tested), so that formula extends eq. tau.servo.L the
-same way for any actuator set.
-
-**Saturation by one common factor** (Basilisk ``thrForceMapping``). If some |u_i| > ℓ_i,
-all commands are multiplied by s = min_i ℓ_i/|u_i| ∈ (0, 1], so τ_delivered = s·(the
-unsaturated delivery) stays parallel to the request and τ·ω = 0 survives to round-off.
-Clipping each actuator on its own (PX4's pseudo-inverse mode, NASA 42's per-wheel limit)
-turns τ off the plane ⊥ ω and makes the servo do work. ``unallocated`` = τ − τ_delivered
-is everything the request did not get: the unreachable part plus the saturation shortfall
-(PX4's ``ControlAllocatorStatus.unallocated_torque``).
-
-**The plant side.** :meth:`ActuatorSet.applied_torque` is what real actuators do with a
-command: each one clips at its own limit (a motor saturates by itself; Basilisk puts the
-u_max clip in ``ReactionWheelStateEffector``, the plant, not the controller). With the
-allocator's limits no larger than the plant's, the common factor keeps every command in
-range and the plant never clips; a simulator given its own axes and limits models mounting
-error and over-optimistic limits, and then the applied torque differs from the allocated one
-(τ·ω ≠ 0 by the misalignment).
+Actuator i has a body-frame axis a_i (column i of A, 3 × N, N·m per unit command) and a
+bound ℓ_i on |u_i|; the commands u deliver τ = A u (N·m, body frame). :class:`Allocator`
+gives the minimum-norm u = A_a⁺τ over the available actuators, optionally projected on the
+workless reachable torques (given ω), saturated by one common factor so that the delivered
+torque stays parallel to the request (the extension of eq. tau.servo.L to any actuator
+set). :meth:`ActuatorSet.applied_torque` is the plant side: each actuator clips on its own.
+Derivation and measurements: docs/actuation.md#torque-actuators.
 """
 
 from __future__ import annotations

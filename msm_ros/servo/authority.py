@@ -1,53 +1,14 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Command authority: one source per command topic (pure, no rclpy; issue 12).
+"""Command authority: one source per command topic (pure, no rclpy).
 
 The simulator (``wrench`` / ``joint_commands`` / ``magnetorquer/dipole``), the allocator
 (``wrench``) and the controller (``imu``, ``imu/mag``) act on a topic only while exactly one
-publisher is on it and it is the authorised node: two streams mixed into one give a wrong
-torque (two controllers' τ_servo of eq. tau.servo.L alternating, or two gyros' ω). The
-authorised node is ``command_source``: a node name, ``/namespace/name`` (that node only) or
-``name`` (a node of that name in any namespace); empty = the first publisher seen, latched
-by its fully qualified name (a restarted controller keeps its authority, a second one
-never gets it).
-
-:class:`CommandAuthority` judges each graph check (the publishing node of every publisher
-endpoint, ``/namespace/name``): :attr:`Verdict.ACCEPT` (one publisher, the authorised one),
-:attr:`Verdict.BLOCK` (a second publisher, or an unauthorised one), :attr:`Verdict.NONE`
-(no publisher) or :attr:`Verdict.PENDING` (one publisher the graph does not name yet, while
-another node is authorised, for the few ms until it does). On either the node shells drop
-the samples and command zero torque (only BLOCK is an ERROR);
-:attr:`CommandAuthority.reason` names every publishing node.
-
-Why graph checks and not per-sample attribution: rclpy Jazzy (7.1) hands a subscription
-callback of two arguments a MessageInfo with ``source_timestamp``, ``received_timestamp``,
-``publication_sequence_number`` and ``reception_sequence_number`` only: no
-``publisher_gid`` (measured, rclpy 7.1.6), so a sample cannot be traced to its publisher;
-and the EventsExecutor the executables spin serves neither MessageInfo callbacks nor matched
-events (:mod:`msm_ros.nodes.runtime`). Hence also: while two publishers are on the topic
-nothing can be accepted, even from the authorised one (their samples cannot be told
-apart); ``command_source`` decides which one is accepted once it is alone. The shell
-(:mod:`msm_ros.nodes.authority`) compares the subscription's matched-publisher count (under
-a µs) with the one of the last check on every sample and re-checks the graph when it
-changed; a DDS reader matches a writer before it takes any of its samples (measured: none
-of 9 894 samples of a rogue started in another process arrived before the count rose), so a
-second publisher's samples are never used. The windows left:
-
-* a swap between two samples (the authorised publisher gone and another one matched, the
-  count unchanged) is seen at the next periodic check (``GRAPH_PERIOD`` of the shell);
-* the shell drops what the subscription holds when a block ends, so of a rogue that left
-  only samples still in flight in the transport (from another process) can come after;
-* a writer killed without a goodbye stays matched until its DDS lease expires, and blocks
-  until then;
-* a participant that uses the authorised node's name is indistinguishable from it (DDS
-  without security authenticates nobody; docs/faults-and-security.md).
-
-The graph lists a publisher before it knows its node (rmw's ``_NODE_NAME_UNKNOWN_``, for some
-30 ms after a new participant's writer matched), and may not list a matched one yet: such a
-check is unsettled (:attr:`CommandAuthority.settled`) and the shell re-checks on every
-sample until it settles. Alone and with nobody latched yet it is the first publisher and is
-accepted (latched once named); alone while another node is authorised it is PENDING; with
-another publisher it is a second one: BLOCK.
+publisher is on it and it is ``command_source`` (``/namespace/name``, ``name`` in any
+namespace, or empty: the first one seen): two streams mixed give a wrong τ_servo (eq. tau.servo.L).
+:class:`CommandAuthority` judges each graph check (:class:`Verdict`); the shell
+(:mod:`msm_ros.nodes.authority`) re-checks whenever the matched-publisher count changes.
+Why graph checks, and the windows left: docs/faults-and-security.md (command authority).
 """
 
 from __future__ import annotations

@@ -2,19 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Actuator limits (controller) and an actuator model (simulator); torques in N·m, body frame.
 
-The MSM torque is perpendicular to ω (eq. tau.servo.L: τ·ω = 0, the servo does no work).
-A torque limit must keep that: :func:`limit_norm` scales the whole vector, which keeps its
-direction; clipping components would turn it and make the servo do work. A slew-rate
-limit (:func:`limit_slew`) blends in the previous torque, which was perpendicular to the
-previous ω, so while it is active τ·ω = 0 holds only approximately.
-
-:class:`ActuatorModel` is the plant-side actuator of the simulator: norm saturation, a
-first-order lag and viscous friction τ_f = −c ω. Friction is outside the metriplectic
-picture (the paper: "provided friction is minimized, so that the present metriplectic
-dynamics holds"): it does work dH/dt = −c|ω|² (:func:`friction_power`), so H is no longer
-conserved; once aligned with the major axis I₃, H decays as exp(−2ct/I₃)
-(:func:`friction_energy_decay_time`) while the servo, whose Casimir rate vanishes there,
-cannot restore it.
+The MSM torque is ⊥ ω (eq. tau.servo.L): :func:`limit_norm` scales the whole vector, which
+keeps that, where clipping components would not; :func:`limit_slew` blends in the previous
+torque, so while active τ·ω = 0 holds only approximately. :class:`ActuatorModel` is the
+simulator's actuator: norm saturation, a first-order lag and viscous friction τ_f = −c ω,
+which does work −c|ω|² and breaks H conservation (docs/physics.md §5).
 """
 
 from __future__ import annotations

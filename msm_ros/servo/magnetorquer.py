@@ -2,83 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Magnetorquers: the MSM torque made workless with τ = m × B, and B-dot for comparison.
 
-Body frame throughout: ω rad/s, L = σω N·m·s, B tesla, dipole m A·m², torque N·m.
-
-**The projection** (an extension of eq. tau.servo.L). A dipole m makes τ = m × B, which is
-always ⊥ B. The MSM torque is ⊥ ω (eq. 03.HsymmA.zero: H is conserved). A torque ⊥ both lies
-on the line of n = B × ω, so the workless magnetic part of the MSM torque τ = τ_servo is
-its orthogonal projection on that line,
-
-    τ_m = [τ·n / |n|²] n,      m = B × τ_m / |B|².
-
-Then τ_m·ω = 0 and τ_m·B = 0 (n is ⊥ both), and m × B = [τ_m|B|² − (τ_m·B)B]/|B|² = τ_m:
-the dipole delivers τ_m exactly; m·B = 0 makes it the smallest such dipole, |m| = |τ_m|/|B|.
-
-**The Casimir rate.** Write τ_servo = g[ω²L − (ω·L)ω] with g = 2kC'(L²). Because ω·n = 0,
-the second term has no component on n: τ·n = g[ω²(L·n) − (ω·L)(ω·n)] = g ω² (L·n). So
-
-    τ_m = g ω² (L·n) n / |n|²,   L·τ_m = g ω² [L·(B×ω)]² / |B×ω|²,
-
-with just ω² (not ω²L − (ω·L)ω: that combination collapses on n). Euler's equations keep
-|L|² and H, so d|L|²/dt = 2L·τ_m has the sign of the gain, as for the unconstrained law,
-and H stays constant (τ_m·ω = 0). Since τ_servo = gω²L_⊥ with L_⊥ = L − (L·ω̂)ω̂, and in the
-plane ⊥ ω the line n is the projection B_⊥ of B turned by 90°,
-
-    L·τ_m = sin²ψ · L·τ_servo,    ψ = the angle between B_⊥ and L_⊥ (both ⊥ ω):
-
-the magnetorquer moves the Casimir at the unconstrained rate times sin²ψ ∈ [0, 1]
-(:func:`casimir_rate_ratio`).
-
-**When it converges.** |L|² is monotone and, at constant H, bounded by 2H·I_target, so it
-converges; the motion ends where L·τ_m stays 0. That happens at the equilibria (L ∥ ω, a
-principal axis, as for eq. tau.servo.L), or wherever B lies in the plane of L and ω
-(ψ = 0 or π), or B ∥ ω. For the rate to stay 0 the body must be torque-free over that
-stretch: L is then fixed in the inertial frame while ω precesses about it, and
-L·(B×ω) = B·(ω×L) with ω×L sweeping every direction ⊥ L once per precession period. The stall
-persists only if **B stays parallel to L** (in the inertial frame), which needs a field
-that does not turn. The geometries:
-
-1. *B constant, any direction* (an untilted dipole seen from an equatorial orbit is
-   constant, B ∥ Earth's axis; a Helmholtz cage on a bench): every magnetic torque is ⊥ B,
-   so L·B̂ is conserved in the inertial frame, |L| ≥ |L·B̂|, and L ∥ B is a stationary
-   state (τ_m = 0, the body tumbles freely). For a positive gain |L| grows, L leaves B
-   (the state L ∥ B repels: round-off suffices) and the major axis is reached with L·B̂
-   kept. For a negative gain |L| shrinks towards |L·B̂|: if |L₀·B̂| > √(2H·I_min) the minor
-   axis is unreachable, L is drawn onto B and the body ends tumbling about L ∥ B, not
-   aligned with any principal axis.
-2. *B ∥ ω*: n = 0, no workless magnetic torque exists; the command is 0, with a reason,
-   whenever sin∠(B, ω) ≤ ``parallel_tolerance``. Momentary while the body nutates; on the
-   target axis it means B ∥ L (case 1 for a field that stays there).
-3. *B in the plane of L and ω* at an instant: the rate is 0 there, but the body keeps
-   turning, so this only slows the law unless the field stays ∥ L (case 1).
-
-A field that turns in the inertial frame (any inclined orbit, or a tilted dipole) keeps
-none of them, and the law converges to the same axis as the unconstrained one. Near the axis
-B_⊥ turns in the body frame at the spin rate while L_⊥ turns at the nutation rate, so
-sin²ψ averages ½ and the linear decay rate is about half the unconstrained one (measured in
-the tests and in docs/actuation.md).
-
-**The energy-conserving hold** (:mod:`msm_ros.law.sampled_data`, the controller's
-``energy_conserving_hold`` with ``actuation: magnetorquer``;
-:meth:`MagnetorquerLaw.held_command`). The dipole m is held for the period h and the
-simulator applies τ = m × B over it (B taken at the sample), so the energy changes by
-ΔH = τ·W with W = ∫ω dt over the hold, not by τ·ω h. A held torque that does no work must be
-⊥ B (it is m × B) and ⊥ W: it lies on the line of n_W = B × W, and the workless projection
-is the one above with W in place of ω,
-
-    τ_W = [τ_servo·n_W / |n_W|²] n_W,   m = B × τ_W / |B|²,   τ_W·W = 0,  τ_W·B = 0,
-
-so ΔH = τ_W·W = 0 over each hold exactly, whatever the dipole limit (one common factor keeps
-m, hence τ_W, on the line). W depends on the held torque itself (ω̇ = σ⁻¹(L × ω + τ)), at
-O(h²): the fixed point is found by substitution as in
-:func:`~msm_ros.law.sampled_data.energy_conserving_torque` (W of the current torque,
-project, limit, repeat). With the prediction step equal to the plant's the drift per hold is
-at round-off. W = ωh + O(h²), so n_W = h(B × ω) + O(h²) and the Casimir rate of the
-projection above, L·τ_W = g ω² [L·n_W]²/|n_W|² + O(h), keeps the sign of the gain up to O(h).
-
-**B-dot** (m = −k dB/dt, NASA 42, with dB/dt by finite differences of body-frame samples).
-For a fast tumble dB/dt ≈ −ω × B, so τ = m × B ≈ k(ω × B) × B and τ·ω ≈ −k|B × ω|² ≤ 0: B-dot
-dissipates H (detumbling), the MSM keeps it and reorients.
+Body frame throughout: ω rad/s, L = σω N·m·s, B tesla, dipole m A·m², torque N·m. The
+workless magnetic part of τ_servo (eq. tau.servo.L) is its projection on n = B × ω,
+τ_m = [τ·n/|n|²] n, delivered by m = B × τ_m/|B|²: it keeps H and moves the Casimir at
+sin²ψ times the unconstrained rate. Held over a period it is projected on B × W instead
+(W = ∫ω dt, :meth:`MagnetorquerLaw.held_command`). B-dot, m = −k dB/dt, dissipates H.
+Derivation, convergence and measurements: docs/actuation.md#magnetorquers.
 """
 
 from __future__ import annotations

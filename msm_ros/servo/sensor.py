@@ -3,14 +3,11 @@
 """The gyro between the body and the MSM: mounting, bias, low-pass filter, and a gyro model.
 
 Frames: ``body`` is the frame of σ and of the torque (eq. tau.servo.L); ``sensor`` is the
-IMU's own frame, in which a real gyro reports ω. ``sensor_to_body`` is the rotation R with
-ω_body = R ω_sensor (quaternion x, y, z, w, as in geometry_msgs/Quaternion and scipy).
-A bias b is given, estimated and subtracted in the sensor frame: ω_body = R (ω_meas − b).
-
-The controller side (:class:`Mounting`, :class:`RestBiasEstimator`, :class:`LowPass`) runs
-once per IMU sample, so it works on plain 3×3 numpy matrices prepared at start-up; scipy's
-Rotation is only used to build them. The simulator side (:class:`GyroModel`,
-:class:`DelayLine`) turns the plant's exact body ω into what a real gyro would publish.
+IMU's own frame. ``sensor_to_body`` is the rotation R with ω_body = R ω_sensor (quaternion
+x, y, z, w, as in geometry_msgs and scipy); a bias b is subtracted in the sensor frame,
+ω_body = R (ω_meas − b). The controller side (:class:`Mounting`, :class:`RestBiasEstimator`,
+:class:`LowPass`) runs per sample on 3×3 matrices prepared at start-up; the simulator side
+(:class:`GyroModel`, :class:`DelayLine`) turns the plant's exact ω into what a gyro publishes.
 """
 
 from __future__ import annotations

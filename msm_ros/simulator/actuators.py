@@ -1,27 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The simulator's actuators (pure, no rclpy): joint commands or a dipole in, body torque out.
 
-The simulator parameter ``actuation`` says what drives the body:
-
-* ``wrench`` (default): the body torque of ``wrench`` (geometry_msgs/WrenchStamped, N·m);
-* ``motors``: ``joint_commands`` (sensor_msgs/JointState, ``effort`` = one command per
-  joint) through the simulator's **own** actuator model (:class:`MotorModel`: its own
-  ``joints``, ``actuator_axes`` and ``actuator_limits``, which may differ from the
-  allocator's to model a mounting error): τ = A·clip(u, −ℓ, ℓ), each motor saturating on
-  its own as hardware does (:meth:`~msm_ros.servo.allocation.ActuatorSet.applied_torque`);
-* ``magnetorquer``: ``magnetorquer/dipole`` (geometry_msgs/Vector3Stamped, A·m², body
-  frame) in the true field of :class:`FieldModel`: τ = m × B_true, so a magnetometer error
-  becomes a torque error (the extension of eq. tau.servo.L in
-  :mod:`msm_ros.servo.magnetorquer`).
-
-Bad commands (a wrong number of efforts, unknown joint names, a non-finite value, a dipole
-in another frame) are refused with a :class:`CommandFault` and apply nothing; the node
-counts them (lockstep then steps with zero torque at ``lockstep_timeout``).
-
-:class:`FieldModel` is the magnetometer side: B_true in the body frame from the tilted
-dipole along a circular orbit (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`,
-body → ECI attitude of the plant), and the ``imu/mag`` sample in the sensor frame,
-B_meas = Rᵀ B_body + bias + n, n ~ N(0, mag_noise_std²) per axis, tesla.
+The simulator parameter ``actuation`` says what drives the body: ``wrench`` (the body
+torque, N·m), ``motors`` (``joint_commands`` through the simulator's own
+:class:`MotorModel`, each motor clipping on its own) or ``magnetorquer`` (a dipole m,
+A·m², body frame, in the true field of :class:`FieldModel`: τ = m × B_true, eq.
+tau.servo.L extended in :mod:`msm_ros.servo.magnetorquer`). A bad command raises
+:class:`CommandFault` and applies nothing. :class:`FieldModel` also gives the ``imu/mag``
+sample, tesla, sensor frame. Details: docs/actuation.md#through-ros.
 """
 
 from __future__ import annotations

@@ -3,38 +3,12 @@
 """The simulator's body (pure, no rclpy): plant, gyro model, actuator and IMU delay.
 
 :class:`SimulatorCore` is what the ``simulator`` node advances: the free rigid body
-(eq. MPdotL, :class:`~msm_ros.physics.plant.RigidBodyPlant`, or the canonical model of
-eq022) under a torque held for one sample period, seen through the gyro model
-(:class:`~msm_ros.servo.sensor.GyroModel`: mounting, bias, noise, quantization, dropout)
-and the transport delay, driven through the actuator model
-(:class:`~msm_ros.servo.limits.ActuatorModel`). Stamps are sim time in ns; ω is rad/s
-in the sensor frame, the attitude that of the sensor frame in the inertial frame.
-
-The options are off by default and work in both modes of the node, except
-:data:`REALTIME_ONLY`: lockstep pairs every sample with its wrench, so a lost or late
-sample would only stall it for ``lockstep_timeout``. With ``imu_rate`` each sample period
-is 1/``imu_rate`` s of sim time with the latest torque held; ``latency`` is rounded to
-whole IMU periods.
-
-``actuation`` (:mod:`msm_ros.simulator.actuators`) says what the command is: the body
-torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model)
-or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
-B_true taken at the state the sample was measured in and held with m over the period).
-The field sample is neither delayed nor dropped.
-
-Command timeout (realtime only; lockstep pairs each sample with its command and steps with
-zero torque after ``lockstep_timeout``): the latest command is held, but not forever. When
-none has been taken for ``wrench_timeout`` s of wall time (a steady clock, times passed in),
-the held torque drops to zero, once per silence, counted in :attr:`SimulatorCore.
-command_timeouts`; the next command is held again (:meth:`SimulatorCore.hold_command`,
-:meth:`SimulatorCore.poll`). This is what ros2_control's controllers do with a
-stale command: diff_drive_controller zeroes its stored ``cmd_vel`` in ``update()`` once the
-command's age exceeds ``cmd_vel_timeout`` (default 0.5 s, "timeout after which input command
-on cmd_vel topic is considered staled"; ros-controls/ros2_controllers,
-diff_drive_controller/src/diff_drive_controller_parameter.yaml). The age here is measured
-on reception by the steady clock, not from the stamp: stamps are sim time. A crashed or
-hung controller then leaves a free rigid body (eq. MPdotL with τ = 0: L, H and |L|²
-conserved), not a body spun on by a stale torque that does work at every step.
+(eq. MPdotL, or the canonical model of eq022) under a command held for one sample period,
+driven through ``actuation`` (:mod:`msm_ros.simulator.actuators`) and seen through the gyro
+model and the transport delay. Stamps are sim time in ns; ω is rad/s in the sensor frame,
+the attitude that of the sensor frame in the inertial frame. The options are off by
+default; :data:`REALTIME_ONLY` ones need mode realtime. In realtime the held command drops
+to zero after ``wrench_timeout`` s of steady-clock silence (docs/faults-and-security.md).
 """
 
 from __future__ import annotations
