@@ -41,8 +41,11 @@ class Fault(str, enum.Enum):
 
 
 class AllocatorReply(NamedTuple):
-    """The decision on one wrench: the commands to publish (None: publish nothing), the
-    allocation behind them (None when ignored), the fault if any and a log line (or None)."""
+    """The decision on one wrench.
+
+    The commands to publish (None: publish nothing), the allocation behind them (None when ignored),
+    the fault if any and a log line (or None).
+    """
 
     commands: tuple[float, ...] | None
     allocation: Allocation | None = None
@@ -51,8 +54,9 @@ class AllocatorReply(NamedTuple):
 
 
 class AllocatorCore(NodeCore):
-    """Everything ``msm_allocator`` does per wrench; ``values`` are the parsed parameters
-    (:func:`~msm_ros.servo.spec.allocator_specs`).
+    """Everything ``msm_allocator`` does per wrench.
+
+    ``values`` are the parsed parameters (:func:`~msm_ros.allocator.parameters.allocator_specs`).
 
     Attributes: ``config``, ``allocator``, ``counts`` (faults so far), ``last`` (the latest
     fault-free :class:`Allocation`), and the figures of the current diagnostics window
@@ -75,11 +79,14 @@ class AllocatorCore(NodeCore):
 
     @property
     def joints(self) -> tuple[str, ...]:
+        """The actuator (joint) names, in command order."""
         return self.config.joints
 
     def check(self, values: Mapping[str, Any]) -> str | None:
-        """Why the parsed ``values`` cannot be applied (None: they can): the reason a
-        run-time set of ``available`` is refused."""
+        """Return why the parsed ``values`` cannot be applied (None: they can).
+
+        The reason a run-time set of ``available`` is refused.
+        """
         try:
             actuator_config(values)
         except ConfigError as err:
@@ -87,8 +94,11 @@ class AllocatorCore(NodeCore):
         return None
 
     def configure(self, values: Mapping[str, Any]) -> None:
-        """Apply checked ``values`` (:meth:`check`): a new ``available`` mask is used from
-        the next wrench on; the solvers of masks seen before are kept."""
+        """Apply checked ``values`` (:meth:`check`).
+
+        A new ``available`` mask is used from the next wrench on; the solvers of masks seen before
+        are kept.
+        """
         config = actuator_config(values)
         old = self.config.actuators
         rebuilt = not (np.array_equal(config.actuators.axes, old.axes)
@@ -148,11 +158,13 @@ class AllocatorCore(NodeCore):
 
     # -- diagnostics ----------------------------------------------------------------------
     def diagnostics(self, now: float) -> tuple[Level, str, list[tuple[str, str]]]:
-        """Level, reason and key/value pairs of one ``/diagnostics`` report of the window
-        since the last one (which it closes): input rate, saturation factor (smallest in
+        """Close the window since the last report and return its ``/diagnostics`` report.
+
+        Level, reason and key/value pairs: input rate, saturation factor (smallest in
         the window), unallocated torque (largest |·| in the window and the latest vector,
         N·m, body frame), per-actuator utilisation |u_i|/ℓ_i (largest in the window),
-        unavailable actuators, rank of the available axes and the fault counts."""
+        unavailable actuators, rank of the available axes and the fault counts.
+        """
         joints, last = self.config.joints, self.last
         unavailable = [name for name, up in zip(joints, self.config.available, strict=True)
                        if not up]

@@ -17,8 +17,10 @@ __all__ = ['allocator_specs']
 
 
 def allocator_specs() -> list[Spec]:
-    """The parameters of ``allocator`` (executable ``msm_allocator``,
-    :mod:`msm_ros.allocator.core`): N actuators named by ``joints``."""
+    """The parameters of ``allocator`` (executable ``msm_allocator``).
+
+    N actuators named by ``joints`` (:mod:`msm_ros.allocator.core`).
+    """
     return [
         *actuator_set_specs('', 'saturation scales all commands by one factor (τ·ω = 0 '
                              'kept)'),

@@ -50,10 +50,12 @@ class Action(str, enum.Enum):
 
 
 class Reply(NamedTuple):
-    """The decision on one sample: the torque to publish (N·m, body frame) unless
-    :attr:`Action.REJECT`, the rejection cause, a line for the node's log (or None), and
-    with ``actuation: magnetorquer`` the dipole to publish (A·m², body frame; its torque
-    m × B_measured is ``torque``)."""
+    """The decision on one sample.
+
+    The torque to publish (N·m, body frame) unless :attr:`Action.REJECT`, the rejection cause, a
+    line for the node's log (or None), and with ``actuation: magnetorquer`` the dipole to publish
+    (A·m², body frame; its torque m × B_measured is ``torque``).
+    """
 
     action: Action
     torque: Vector3 | None = None
@@ -98,19 +100,22 @@ class ControllerCore(NodeCore):
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any], *, now: float = 0.0) -> ControllerCore:
-        """The pipeline of parsed controller parameters
-        (:func:`~msm_ros.servo.spec.parse_parameters` of ``controller_specs()``)."""
+        """Build the core of parsed controller parameters.
+
+        ``values``: :func:`~msm_ros.servo.spec.parse_parameters` of ``controller_specs()``.
+        """
         return cls(values, now=now)
 
     # -- configuration ------------------------------------------------------------------
     def configure(self, values: Mapping[str, Any], changed: set[str]) -> None:
-        """Apply the parsed ``values``, of which ``changed`` were just set (at start-up: all
-        of them): a set ``estimate_bias_at_rest`` starts a new estimate, a changed cutoff
+        """Apply the parsed ``values``, of which ``changed`` were just set (at start-up: all).
+
+        A set ``estimate_bias_at_rest`` starts a new estimate, a changed cutoff
         resets the filter; the next sample sees the new values.
 
         Raises:
             ConfigError: a Casimir the torque cannot use
-                (:func:`~msm_ros.servo.spec.controller_casimir`).
+                (:func:`~msm_ros.controller.parameters.controller_casimir`).
         """
         self._values = values
         if changed & {'inertia', 'inertia_frame'}:
@@ -148,8 +153,11 @@ class ControllerCore(NodeCore):
                                         bdot_gain=values['bdot_gain'])
 
     def _plan(self) -> None:
-        """Decide which optional stages run per sample: with all of them off (the default)
-        ω and τ stay 3 Python floats, with no numpy call per sample."""
+        """Decide which optional stages run per sample.
+
+        With all of them off (the default) ω and τ stay 3 Python floats, with no numpy call
+        per sample.
+        """
         self.corrects_omega = (not self.mounting.identity or bool(np.any(self.bias))
                                or self.lowpass.cutoff > 0.0)
         self.shapes_torque = bool(self._slew or self._limit or self._hold)
@@ -214,10 +222,12 @@ class ControllerCore(NodeCore):
         return Reply(Action.PUBLISH, torque, None, log, dipole)
 
     def _new_stream(self, stamp_ns: int, now: float) -> str:
-        """Forget the stream that fell silent (the watchdog is not active): stamps,
-        low-pass, torque hold and last answer, and re-estimate the bias if
+        """Forget the stream that fell silent (the watchdog is not active).
+
+        Stamps, low-pass, torque hold and last answer are forgotten, and re-estimate the bias if
         ``estimate_bias_at_rest`` is set; returns the line to log once the stream's first
-        sample is accepted."""
+        sample is accepted.
+        """
         self.guard.restart()
         self.lowpass.reset()
         self._answered = None
@@ -243,9 +253,11 @@ class ControllerCore(NodeCore):
 
     def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
                  now: float) -> str | None:
-        """Take one magnetometer sample (``imu/mag``: T, sensor frame) received at ``now``
-        (s); returns a log line for a refused one (throttled per cause), else None.
-        Ignored unless ``actuation`` is magnetorquer."""
+        """Take one magnetometer sample (``imu/mag``: T, sensor frame) received at ``now`` (s).
+
+        Returns a log line for a refused one (throttled per cause), else None. Ignored
+        unless ``actuation`` is magnetorquer.
+        """
         if self.magnetorquer is None:
             return None
         fault = self.magnetorquer.on_field(stamp_ns, frame_id, field, now=now)
@@ -256,8 +268,11 @@ class ControllerCore(NodeCore):
                 f'{list(field)} T; {self.magnetorquer.counts[fault]} so far')
 
     def on_malformed(self, reason: str, *, now: float) -> Reply:
-        """Bytes that are no IMU sample (``reason``: what the decoder found), received at
-        ``now`` (s): no torque, counted as :attr:`Rejection.MALFORMED`, logged per cause."""
+        """Take bytes that are no IMU sample, received at ``now`` (s).
+
+        ``reason`` is what the decoder found. No torque, counted as :attr:`Rejection.MALFORMED`,
+        logged per cause.
+        """
         cause = Rejection.MALFORMED
         self.guard.counts[cause] += 1
         log = None

@@ -35,8 +35,10 @@ LATENCY_BOUND = 10.0
 
 @dataclass
 class InputWindow:
-    """Figures of the samples accepted since the last report; a latency (s) of NaN is a
-    sample without a receive time."""
+    """Figures of the samples accepted since the last report.
+
+    A latency (s) of NaN is a sample without a receive time.
+    """
 
     samples: int = 0
     saturated: int = 0
@@ -46,6 +48,7 @@ class InputWindow:
     latency_min: float = math.inf
 
     def add(self, latency: float, saturated: bool) -> None:
+        """Count one accepted sample: its latency (s; NaN: unknown) and whether τ saturated."""
         self.samples += 1
         self.saturated += saturated
         if latency == latency:  # not NaN

@@ -66,6 +66,7 @@ class FieldStep:
 
     def configure(self, law: MetriplecticLaw, *, dipole_limit: float, timeout: float,
                   bdot_gain: float = 0.0) -> None:
+        """Use ``law`` with ``dipole_limit`` (A·m²), field ``timeout`` (s) and ``bdot_gain``."""
         self.law = MagnetorquerLaw(law, dipole_limit)
         self.timeout = timeout
         gain = 0.0 if self.bdot is None else self.bdot.gain
@@ -99,7 +100,8 @@ class FieldStep:
         """(m A·m², m × B_measured N·m, fault) for the body rate ω (rad/s) at ``now`` (s).
 
         ``hold`` = (period, step) s: the energy-conserving hold, m × B ⊥ W = ∫ω dt over the
-        period (:meth:`~msm_ros.servo.magnetorquer.MagnetorquerLaw.held_command`)."""
+        period (:meth:`~msm_ros.servo.magnetorquer.MagnetorquerLaw.held_command`).
+        """
         if self.field is None or now - self._received > self.timeout:
             self.counts[FieldFault.STALE] += 1
             self.dipole, self.limited = _ZERO, False

@@ -110,8 +110,9 @@ def controller_specs() -> list[Spec]:
 
 
 def controller_casimir(values: Mapping[str, Any]) -> Casimir:
-    """The Casimir of parsed controller parameters, checked to keep τ_servo bounded on what
-    the input guard lets through: |ω| ≤ √3·max_angular_rate, |L| ≤ I_max·|ω|.
+    """The Casimir of parsed controller parameters, checked to keep τ_servo bounded.
+
+    Bounded on what the input guard lets through: |ω| ≤ √3·max_angular_rate, |L| ≤ I_max·|ω|.
 
     Raises:
         ConfigError: with the reason (an unusable coefficient, an unbounded torque).

@@ -124,6 +124,7 @@ class CanonicalField:
     dissipation: Literal['derived', 'printed'] = 'derived'
 
     def __call__(self, y: Array) -> Array:
+        """(χ̇, ṗ) at y = (χ, p), the Hamiltonian part plus Δp."""
         chi, p = y[..., :3], y[..., 3:]
         d_inv = euler_matrix_inverse(chi)
         momentum = np.einsum('...ji,...j->...i', d_inv, p)
@@ -167,7 +168,7 @@ class CanonicalPlant(RigidBodyPlant):
 
     ``momentum`` and ``attitude`` are kept in step with the canonical ``state``; the body
     starts at the identity attitude, in the chart where its Euler angles are (π/2, 0, 0)
-    (see the module docstring on re-charting).
+    (re-charting: docs/physics.md §3).
     """
 
     recharts: int = 0

@@ -310,8 +310,10 @@ def casimir_parameters(casimir: Casimir) -> dict[str, object]:
 
 
 def check_bounded(casimir: Casimir, momentum_norm_max: float, angular_rate_max: float) -> None:
-    """Raise ConfigError unless τ_servo stays finite for |L| ≤ ``momentum_norm_max`` (N·m·s)
-    and |ω| ≤ ``angular_rate_max`` (rad/s): |τ| ≤ max|G'|·|ω|²·|L| (eq. tau.servo.L).
+    """Raise ConfigError unless τ_servo stays finite on the reachable range.
+
+    That is |L| ≤ ``momentum_norm_max`` (N·m·s) and |ω| ≤ ``angular_rate_max`` (rad/s):
+    |τ| ≤ max|G'|·|ω|²·|L| (eq. tau.servo.L).
 
     The controller passes the largest |L| and |ω| its input guard lets through; with H
     known (msm_paper) |L| ≤ √(2H·I_max).
@@ -350,9 +352,12 @@ class SelectedSet:
 
 
 def selected_sets(casimir: Casimir, energy: float, moments: ArrayLike) -> list[SelectedSet]:
-    """The candidate end states at energy H (J) for principal moments (kg·m², any order),
-    ascending in |L|²: the minor axis (2H·I_min), every sign change of G' inside, and the
-    major axis (2H·I_max), each attracting or repelling (module docstring)."""
+    """The candidate end states at energy H (J), ascending in |L|².
+
+    For principal moments (kg·m², any order): the minor axis (2H·I_min), every sign change
+    of G' inside, and the major axis (2H·I_max), each attracting or repelling
+    (docs/physics.md §7).
+    """
     values = np.asarray(moments, dtype=float)
     low, high = 2.0 * energy * float(values.min()), 2.0 * energy * float(values.max())
 
@@ -370,6 +375,8 @@ def selected_sets(casimir: Casimir, energy: float, moments: ArrayLike) -> list[S
 
 
 def free_energy_multiplier(casimir: Casimir, moments: ArrayLike) -> float:
-    """ζ_G = ζ/(2k) of the reported F = H + ζ_G·G: −1/(2·I_max·s_G), 1/(kg·m²·s) (module
-    docstring; negative, the paper's sign, so F decreases monotonically)."""
+    """ζ_G = ζ/(2k) of the reported F = H + ζ_G·G: −1/(2·I_max·s_G), 1/(kg·m²·s).
+
+    Negative, the paper's sign, so F decreases monotonically (docs/physics.md §7).
+    """
     return -1.0 / (2.0 * float(np.max(moments)) * casimir.scale)

@@ -38,8 +38,11 @@ def casimir_deficit(momenta: ArrayLike, inertia: InertiaTensor, axis: int) -> Ar
 
 
 def settling_time(times: ArrayLike, values: ArrayLike, threshold: float) -> float | None:
-    """First time after which ``values`` stay strictly below ``threshold``; None if the last
-    sample is not below it (a sample equal to the threshold has not settled)."""
+    """First time after which ``values`` stay strictly below ``threshold``.
+
+    None if the last sample is not below it (a sample equal to the threshold has not
+    settled).
+    """
     times, values = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
     above = np.flatnonzero(values >= threshold)
     if above.size == 0:

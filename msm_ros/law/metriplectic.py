@@ -120,8 +120,11 @@ class MetriplecticLaw:
         return self.torque(self.inertia.angular_velocity(momentum))
 
     def jacobian(self, momentum: Array) -> Array:
-        """∂τ_servo/∂L at L, shape (3, 3): g·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹], 1/s, with
-        g = 2kC'(L²); a non-constant Casimir adds 2g'(L²)·P Lᵀ, P = ω²L − (ω·L)ω."""
+        """∂τ_servo/∂L at L, shape (3, 3), 1/s.
+
+        g·[2Lωᵀσ⁻¹ + ω²𝟙 − 2ωωᵀ − (ω·L)σ⁻¹] with g = 2kC'(L²); a non-constant Casimir adds
+        2g'(L²)·P Lᵀ, P = ω²L − (ω·L)ω.
+        """
         inverse = self.inertia.inverse
         omega = self.inertia.angular_velocity(momentum)
         shape = (2.0 * np.outer(momentum, omega @ inverse) + (omega @ omega) * np.eye(3)
@@ -214,9 +217,10 @@ class MetriplecticLaw:
         return float(gain * rate ** 2 * np.sum((moments[axis] - others) / others))
 
     def decay_rates(self, energy: ArrayLike) -> Array:
-        """:meth:`decay_rate` at the target of each body of a batch law (constant gain of
-        shape (B,)), at the aligned |L| = √(2H·I_t) of its energy H (J, shape (B,)): 1/s,
-        NaN for a zero gain. The same sum, Σ_j (I_t − I_j)/I_j (its j = t term is 0).
+        """:meth:`decay_rate` at the target of each body of a batch law, 1/s.
+
+        For a constant gain of shape (B,), at the aligned |L| = √(2H·I_t) of its energy H (J, shape
+        (B,)): 1/s, NaN for a zero gain. The same sum, Σ_j (I_t − I_j)/I_j (its j = t term is 0).
         """
         if self.casimir is not None or self.inertia.batch is None:
             raise ValueError('decay_rates needs a batch law with a constant gain')
@@ -251,9 +255,11 @@ class MetriplecticField:
     law: MetriplecticLaw
 
     def __call__(self, momentum: Array) -> Array:
+        """dL/dt = L × ω + τ_servo (eq. MPdotL), N·m."""
         inertia = self.law.inertia
         omega = inertia.angular_velocity(momentum)
         return cross(momentum, omega) + self.law.torque(omega)
 
     def jacobian(self, momentum: Array) -> Array:
+        """∂(dL/dt)/∂L, 1/s: Euler's part plus the servo's."""
         return self.law.inertia.euler_jacobian(momentum) + self.law.jacobian(momentum)

@@ -83,7 +83,11 @@ def energy_conserving_torque(momentum: ArrayLike, torque: ArrayLike, inertia: In
         period: the hold interval h, s.
         max_step: the prediction step h_s (default h); equal to the plant's dt for an
             exact match with :class:`msm_ros.physics.plant.RigidBodyPlant`.
-        latency, pending: transport latency d (0 ≤ d ≤ h, s) and the torque held before.
+        inertia: σ of the body model (one body, or B of :meth:`InertiaTensor.principal`).
+        latency: transport latency d, 0 ≤ d ≤ h, s.
+        pending: the torque held before, over the latency, N·m.
+        method: the Gauss–Legendre method of the prediction.
+        max_iterations: bound on the fixed-point substitutions.
     """
     torque = np.asarray(torque, dtype=float)
     max_step = period if max_step is None else max_step
@@ -111,8 +115,10 @@ def _energy_conserving_torques(momentum: Array, torque: Array, inertia: InertiaT
                                period: float, max_step: float, *, latency: float,
                                pending: ArrayLike, method: GaussLegendre,
                                max_iterations: int) -> Array:
-    """:func:`energy_conserving_torque` of B bodies, (B, 3): each row substitutes until its
-    own change is ≤ 1e-12 of its |τ| (a zero torque stays zero)."""
+    """:func:`energy_conserving_torque` of B bodies, (B, 3).
+
+    Each row substitutes until its own change is ≤ 1e-12 of its |τ| (a zero torque stays zero).
+    """
     scale = np.max(np.abs(torque), axis=1)
     active = scale > 0.0
     held = torque.copy()

@@ -51,8 +51,10 @@ def transverse_jacobian(momentum_norm: float, law: MetriplecticLaw, axis: int) -
 
 def transverse_eigenvalues(momentum_norm: float, law: MetriplecticLaw,
                            axis: int) -> NDArray[np.inexact[Any]]:
-    """The two eigenvalues of J off the line of equilibria, 1/s (a real array when both are
-    real, as numpy's ``eigvals`` returns them)."""
+    """The two eigenvalues of J off the line of equilibria, 1/s.
+
+    A real array when both are real, as numpy's ``eigvals`` returns them.
+    """
     return np.linalg.eigvals(transverse_jacobian(momentum_norm, law, axis))
 
 
@@ -76,9 +78,11 @@ def linear_decay_rate(momentum_norm: float, law: MetriplecticLaw, axis: int) -> 
 
 def polhode_decay_rate(law: MetriplecticLaw, momentum: ArrayLike, *, duration: float = 200.0,
                        step: float = 0.05) -> float:
-    """r = −2·2kC''(|L|²)·⟨|ω × L|²⟩ (1/s; > 0 attracting) of the polhode through L
-    (N·m·s), the mean taken over ``duration`` s of the torque-free motion from L (module
-    docstring). For L on a root of 2kC' this is the linear rate of the deficit |L|² − L_ref²."""
+    """R = −2·2kC''(|L|²)·⟨|ω × L|²⟩ of the polhode through L (N·m·s), 1/s; > 0 attracting.
+
+    The mean is taken over ``duration`` s of the torque-free motion from L (docs/physics.md §7). For
+    L on a root of 2kC' this is the linear rate of the deficit |L|² − L_ref².
+    """
     momentum = np.asarray(momentum, dtype=float)
     free = MetriplecticLaw(law.inertia, 0.0).field
     method = GaussLegendre()

@@ -30,8 +30,10 @@ _SERIES_BELOW = 1e-4  # rad: sin(θ/2)/θ by its series, exact to round-off belo
 
 def _magnus_vector(omega_1: Sequence[Any], omega_2: Sequence[Any],
                    h: Any) -> tuple[Any, Any, Any]:
-    """The Magnus-4 rotation vector θ over h from ω at the two Gauss points: operators only,
-    so it runs on Python floats (the plant) and on arrays of B bodies alike."""
+    """The Magnus-4 rotation vector θ over h from ω at the two Gauss points.
+
+    Operators only, so it runs on Python floats (the plant) and on arrays of B bodies alike.
+    """
     a, b, c = omega_1
     u, v, w = omega_2
     k = _COMMUTATOR * h * h

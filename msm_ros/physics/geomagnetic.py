@@ -85,7 +85,7 @@ class DipoleOrbitField:
 
     @property
     def mean_motion(self) -> float:
-        """n = √(μ/r³), rad/s."""
+        """N = √(μ/r³), rad/s."""
         return math.sqrt(self.mu / self.radius ** 3)
 
     @property

@@ -38,29 +38,35 @@ class VectorField(Protocol):
     The state is positional-only, so implementations name it as they like (``momentum``).
     """
 
-    def __call__(self, y: Array, /) -> Array: ...
+    def __call__(self, y: Array, /) -> Array:
+        """f(y)."""
 
-    def jacobian(self, y: Array, /) -> Array: ...
+    def jacobian(self, y: Array, /) -> Array:
+        """∂f/∂y at y."""
 
 
 class FloatField(VectorField, Protocol):
     """A :class:`VectorField` of 3-vectors that also evaluates f on 3 Python floats."""
 
-    def evaluate(self, y: Vector3, /) -> Vector3: ...
+    def evaluate(self, y: Vector3, /) -> Vector3:
+        """f(y) on 3 Python floats."""
 
 
 class BatchField(Protocol):
     """y' = f(y) of B independent systems: f on states (B, n), and one row's field."""
 
-    def __call__(self, y: Array, /) -> Array: ...
+    def __call__(self, y: Array, /) -> Array:
+        """Evaluate f on states (B, n)."""
 
-    def body(self, index: int, /) -> VectorField: ...
+    def body(self, index: int, /) -> VectorField:
+        """Row ``index``'s field alone."""
 
-    def rows(self, indices: NDArray[np.intp], /) -> BatchField: ...
+    def rows(self, indices: NDArray[np.intp], /) -> BatchField:
+        """The field of the rows ``indices``."""
 
 
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
-    """h Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
+    """H Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
     a = b = c = 0.0
     # both s long; no strict=: a zip keyword costs ~0.1 µs per call on this hot path
     for w, (u, v, x) in zip(weights, vectors):  # noqa: B905
@@ -72,7 +78,7 @@ def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: fl
 
 def _combine_rows(weights: Sequence[float], vectors: Sequence[Array],
                   h: float | Array) -> Array:
-    """h Σ_j w_j v_j of (B, n) arrays, in :func:`_combine`'s order (the same bits)."""
+    """H Σ_j w_j v_j of (B, n) arrays, in :func:`_combine`'s order (the same bits)."""
     total = weights[0] * vectors[0]
     for w, v in zip(weights[1:], vectors[1:]):  # noqa: B905 - both s long
         total = total + w * v
@@ -81,8 +87,10 @@ def _combine_rows(weights: Sequence[float], vectors: Sequence[Array],
 
 
 def _row_max_abs(values: Array) -> Array:
-    """max_j |v_ij| per row of a (B, n) array (column by column: exact, and far cheaper
-    than a reduction over a short last axis)."""
+    """Return max_j |v_ij| per row of a (B, n) array.
+
+    Column by column: exact, and far cheaper than a reduction over a short last axis.
+    """
     size = np.abs(values)
     peak = size[:, 0]
     for j in range(1, size.shape[1]):
@@ -147,6 +155,7 @@ class GaussLegendre:
 
     @property
     def order(self) -> int:
+        """The method's order, 2s."""
         return 2 * self.stages
 
     @cached_property
@@ -170,8 +179,11 @@ class GaussLegendre:
 
     @cached_property
     def extrapolation(self) -> Array:
-        """E with E_ij = ∫₁^{1+c_i} ℓ_j: the next step's stage increments Z_i ≈ h Σ_j E_ij F_j
-        from this step's stage derivatives F_j (its collocation polynomial continued)."""
+        """E with E_ij = ∫₁^{1+c_i} ℓ_j, the predictor of the next step's stages.
+
+        The next step's stage increments Z_i ≈ h Σ_j E_ij F_j from this step's stage derivatives F_j
+        (its collocation polynomial continued).
+        """
         powers = np.arange(1, self.stages + 1)
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = ((1.0 + self.nodes[:, None]) ** powers - 1.0) / powers
@@ -264,6 +276,9 @@ class GaussLegendre:
         """:meth:`step` for a 3-vector on floats: Z_i = h Σ_j a_ij f(y + Z_j) by fixed point.
 
         Args:
+            f: the field, evaluated on 3 floats.
+            y: the state at the start of the step.
+            h: the step.
             start: first guess of the stage increments Z_i (e.g. :meth:`predict`); zero if None.
 
         Stops when the remaining error of the stages is below ``tolerance`` times the state

@@ -46,6 +46,7 @@ class HeldTorqueField:
     torque: ArrayLike
 
     def __call__(self, momentum: ArrayLike) -> Array:
+        """dL/dt = L × ω + τ with the held τ, N·m."""
         return self.inertia.euler_rhs(momentum, self.torque)
 
     def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
@@ -77,6 +78,7 @@ class HeldTorqueField:
         return float(x), float(y), float(z)
 
     def jacobian(self, momentum: Array) -> Array:
+        """∂(L × ω)/∂L, 1/s (the held τ does not depend on L)."""
         return self.inertia.euler_jacobian(momentum)
 
     def rows(self, indices: NDArray[np.intp]) -> HeldTorqueField:
@@ -85,8 +87,11 @@ class HeldTorqueField:
                                np.asarray(self.torque, dtype=float)[indices])
 
     def body(self, index: int) -> HeldTorqueField:
-        """Body ``index``'s field of a batch (σ of :meth:`InertiaTensor.principal`, τ of
-        shape (B, 3)): what Newton solves for one body that the batch step hands over."""
+        """Body ``index``'s field of a batch.
+
+        σ of :meth:`InertiaTensor.principal`, τ of shape (B, 3): what Newton solves for one body
+        that the batch step hands over.
+        """
         torque = np.asarray(self.torque, dtype=float)
         return HeldTorqueField(self.inertia.body(index),
                                torque[index] if torque.ndim == 2 else torque)
@@ -138,10 +143,12 @@ class RigidBodyPlant:
 
     @property
     def angular_velocity(self) -> Array:
+        """ω = σ⁻¹L, rad/s, body frame."""
         return self.inertia.angular_velocity(self.momentum)
 
     @property
     def energy(self) -> float:
+        """H = ½ L·σ⁻¹L, J."""
         return float(self.inertia.hamiltonian(self.momentum))
 
     def advance(self, torque: ArrayLike, period: float) -> None:
@@ -217,6 +224,7 @@ class RigidBodyBatch:
 
     @property
     def angular_velocity(self) -> Array:
+        """ω of each body, rad/s, shape (B, 3)."""
         return self.inertia.angular_velocity(self.momentum)
 
     @property

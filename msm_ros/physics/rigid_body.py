@@ -49,8 +49,11 @@ _COLUMNS_FROM = 64
 
 
 def row_dot(a: Array, b: Array) -> Array:
-    """a·b over the last axis, kept as an axis of 1; a batch (B, 3) by columns (the same
-    sum, in the same order, without a reduction over a short axis)."""
+    """Return a·b over the last axis, kept as an axis of 1.
+
+    A batch (B, 3) by columns: the same sum, in the same order, without a reduction over a
+    short axis.
+    """
     if a.ndim == 2 and b.ndim == 2 and a.shape[0] > 64:
         columns: Array = (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2])[:, None]
         return columns
@@ -59,7 +62,7 @@ def row_dot(a: Array, b: Array) -> Array:
 
 
 def cross(a: Array, b: Array) -> Array:
-    """a × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here.
+    """A × b over the last axis; twice as fast as ``np.cross`` on the small stacks used here.
 
     A batch (more than :data:`_COLUMNS_FROM` rows of shape (B, 3)) is computed column by
     column (the same products, without the gathers that dominate on large arrays).
@@ -90,7 +93,7 @@ def axis_label(name: str, role: str, moment: float) -> str:
 
 @dataclass(frozen=True)
 class PrincipalAxis:
-    """A principal axis as the paper names it (module docstring, "Axis names").
+    """A principal axis as the paper names it (docs/physics.md, axis names).
 
     Attributes:
         index: position in ``InertiaTensor.principal_moments`` (ascending): code only.
@@ -285,7 +288,7 @@ class InertiaTensor:
         return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
 
     def principal_axis(self, axis: int) -> PrincipalAxis:
-        """The paper's name, role and moment of ``principal_moments[axis]`` (module docstring)."""
+        """The paper's name, role and moment of ``principal_moments[axis]`` (docs/physics.md)."""
         moments = self.principal_moments
         if not 0 <= axis <= 2:
             raise IndexError(f'principal axis index must be 0, 1 or 2, got {axis}')

@@ -160,6 +160,7 @@ class Allocation:
 
     @property
     def saturated(self) -> bool:
+        """Whether the common factor scaled the commands down."""
         return self.saturation < 1.0
 
 
@@ -219,7 +220,7 @@ class Allocator:
                 over on this very call.
             omega: body rate ω, rad/s; when given, a rank-deficient set delivers the
                 projection onto the workless reachable torques (range ∩ ω^⊥) instead of the
-                orthogonal projection onto the range (see the module docstring). Behind the
+                orthogonal projection onto the range (docs/actuation.md). Behind the
                 energy-conserving hold (:mod:`msm_ros.law.sampled_data`), whose torque is
                 ⊥ the hold integral W rather than ω, pass W here.
 

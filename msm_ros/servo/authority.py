@@ -40,8 +40,10 @@ class Verdict(str, enum.Enum):
 
 
 def parse_source(value: str) -> str:
-    """A ``command_source`` value: '' (the first publisher seen), ``/namespace/name`` or
-    ``name``; a trailing ``/`` is no node name.
+    """Parse a ``command_source`` value.
+
+    '' (the first publisher seen), ``/namespace/name`` or ``name``; a trailing ``/`` is no
+    node name.
 
     Raises:
         ValueError: naming the value.
@@ -60,8 +62,11 @@ def node_name(namespace: str, name: str) -> str:
 
 
 def is_source(source: str, node: str) -> bool:
-    """Whether the fully qualified ``node`` is the one ``source`` (a ``command_source``
-    value or a latched name) names: the same name, or for a bare name the same last part."""
+    """Whether the fully qualified ``node`` is the one ``source`` names.
+
+    ``source`` is a ``command_source`` value or a latched name: the same name, or for a bare
+    name the same last part.
+    """
     if '/' in source:
         return '/' + source.lstrip('/') == node
     return node.rsplit('/', 1)[-1] == source
@@ -72,8 +77,9 @@ def _unknown(node: str) -> bool:
 
 
 class CommandAuthority:
-    """The verdict on one command ``topic`` from its publishers (graph checks) and
-    ``command_source``; counters of checks, blocks and samples.
+    """The verdict on one command ``topic`` from its publishers and ``command_source``.
+
+    It also counts graph checks, blocks and samples.
 
     Attributes:
         publishers: the node of every publisher endpoint at the last check, sorted (a node
@@ -102,26 +108,32 @@ class CommandAuthority:
         return self.command_source or self.latched
 
     def configure(self, command_source: str) -> bool:
-        """A new ``command_source`` (set back to '': the current sole publisher, if any, is
-        latched afresh); re-judged on the last publishers. Returns whether the verdict or
-        its reason changed."""
+        """Take a new ``command_source`` and re-judge the last publishers.
+
+        Set back to '': the current sole publisher, if any, is latched afresh. Returns
+        whether the verdict or its reason changed.
+        """
         self.command_source = parse_source(command_source)
         self.latched = None
         return self._judge()
 
     def observe(self, publishers: Iterable[str], *, matched: int | None = None) -> bool:
-        """One graph check: ``publishers`` (the node of each publisher endpoint, fully
-        qualified) and, if known, the subscription's matched-publisher count (a matched
-        publisher the graph does not list yet blocks). Returns whether the verdict or its
-        reason changed (log and report it then)."""
+        """Judge one graph check; return whether the verdict or its reason changed.
+
+        ``publishers`` is the node of each publisher endpoint, fully qualified; ``matched``,
+        if known, the subscription's matched-publisher count (a matched publisher the graph
+        does not list yet blocks). Log and report a change.
+        """
         self.checks += 1
         self.publishers = tuple(sorted(publishers))
         self._hidden = max(0, (matched or 0) - len(self.publishers))
         return self._judge()
 
     def admit(self) -> bool:
-        """One sample arrived: True = use it (counted in :attr:`accepted`, else in
-        :attr:`blocked`)."""
+        """Count one sample that arrived; True = use it.
+
+        Counted in :attr:`accepted`, else in :attr:`blocked`.
+        """
         if self.verdict is Verdict.ACCEPT:
             self.accepted += 1
             return True
@@ -175,9 +187,11 @@ class CommandAuthority:
         return 'none yet (command_source empty: the first publisher alone)'
 
     def status(self, prefix: str = '') -> tuple[Level, str, list[tuple[str, str]]]:
-        """A ``/diagnostics`` status: ERROR while blocking, the reason, and key/value pairs
+        """A ``/diagnostics`` status: ERROR while blocking, the reason, and key/value pairs.
+
         (``publishers`` lists every publishing node, ``command_source`` the parameter), each
-        key after ``prefix``."""
+        key after ``prefix``.
+        """
         level = {Verdict.BLOCK: Level.ERROR, Verdict.PENDING: Level.WARN}.get(self.verdict,
                                                                             Level.OK)
         return level, self.reason, [(prefix + key, value) for key, value in [

@@ -71,6 +71,8 @@ class NodeCore:
 
 
 class WatchdogState(str, enum.Enum):
+    """Where the watchdog stands."""
+
     WAITING = 'waiting'      # no sample yet
     ACTIVE = 'active'        # samples arrive within the timeout
     TIMED_OUT = 'timed_out'  # silent for longer than the timeout; torque zeroed
@@ -90,10 +92,12 @@ class Watchdog:
         self.trips = 0
 
     def feed(self, now: float) -> None:
+        """A sample arrived at ``now`` (s)."""
         self.last_sample = now
         self.state = WatchdogState.ACTIVE
 
     def poll(self, now: float) -> bool:
+        """Check the timeout at ``now`` (s); True once per silence, when it trips."""
         last = self.last_sample  # set by feed(), which also makes the state ACTIVE
         if (self.state is WatchdogState.ACTIVE and last is not None
                 and now - last > self.timeout):

@@ -36,8 +36,10 @@ def limit_norm(torque: Array, limit: float) -> tuple[Array, bool]:
 
 
 def limit_norms(torque: Array, limit: float | Array) -> tuple[Array, NDArray[np.bool_]]:
-    """:func:`limit_norm` of B torques (B, 3) with one limit or one per body (B,), N·m;
-    returns (τ, saturated (B,)). A row within its limit is returned unchanged."""
+    """:func:`limit_norm` of B torques (B, 3) with one limit or one per body (B,), N·m.
+
+    Returns (τ, saturated (B,)). A row within its limit is returned unchanged.
+    """
     limit = np.broadcast_to(np.asarray(limit, dtype=float), torque.shape[:1])
     norm = np.sqrt((torque[:, None, :] @ torque[:, :, None])[:, 0, 0])  # τ @ τ's bits
     saturated = (limit > 0.0) & (limit < math.inf) & (norm > limit)

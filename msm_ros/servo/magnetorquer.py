@@ -54,6 +54,7 @@ class DipoleCommand:
 
     @property
     def limited(self) -> bool:
+        """Whether the dipole limit scaled m down."""
         return self.scale < 1.0
 
 
@@ -135,7 +136,7 @@ def workless_magnetic_torque(torque: ArrayLike, field: ArrayLike, omega: ArrayLi
 
 
 def dipole_for(torque: ArrayLike, field: ArrayLike) -> Array:
-    """m = B × τ / |B|², A·m², the smallest dipole with m × B = τ for τ ⊥ B (B in T, τ in N·m)."""
+    """M = B × τ / |B|², A·m², the smallest dipole with m × B = τ for τ ⊥ B (B in T, τ in N·m)."""
     b = np.asarray(field, dtype=float)
     return cross(b, np.asarray(torque, dtype=float)) / float(b @ b)
 
@@ -146,9 +147,12 @@ def dipole_torque(dipole: ArrayLike, field: ArrayLike) -> Array:
 
 
 def limit_dipole(dipole: Array, limit: float | ArrayLike) -> tuple[Array, float]:
-    """Scale m by one factor so that every |m_i| ≤ limit_i (A·m², one value or one per body
-    axis: three rods along x, y, z; 0 = no limit). Returns (m, s); the direction is kept,
-    so m × B stays on the workless line."""
+    """Scale m by one factor so that every |m_i| ≤ limit_i.
+
+    ``limit`` is A·m², one value or one per body axis (three rods along x, y, z; 0 = no
+    limit). Returns (m, s); the direction is kept,
+    so m × B stays on the workless line.
+    """
     limits = np.broadcast_to(np.asarray(limit, dtype=float), (3,))
     if not np.any(limits):
         return dipole, 1.0
@@ -246,8 +250,11 @@ class MagnetorquerLaw:
     def held_command_batch(self, omega: Array, field: Array, *, period: float,
                            max_step: float, dipole_limit: float | Array = 0.0,
                            max_iterations: int = 20) -> tuple[Array, Array]:
-        """:meth:`held_command` of B bodies, (B, 3) each: each row substitutes until its own
-        change is ≤ 1e-12 of its |m × B| (or its command is zero)."""
+        """:meth:`held_command` of B bodies, (B, 3) each.
+
+        Each row substitutes until its own change is ≤ 1e-12 of its |m × B| (or its command is
+        zero).
+        """
         tau = self.law.torque(omega)
         dipole, torque = self._command_rows(tau, field, omega, dipole_limit)
         if period <= 0.0:

@@ -58,6 +58,7 @@ class Mounting:
 
     @classmethod
     def from_quaternion(cls, values: Sequence[float]) -> Mounting:
+        """The mounting of a quaternion x, y, z, w."""
         rotation = quaternion(values)
         matrix = rotation.as_matrix()
         matrix.setflags(write=False)
@@ -65,8 +66,11 @@ class Mounting:
 
     @classmethod
     def from_quaternions(cls, values: ArrayLike) -> Mounting:
-        """The mountings of B bodies, quaternions (B, 4) (x, y, z, w): ``matrix`` (B, 3, 3);
-        :meth:`to_body` and :meth:`to_sensor` then take vectors (B, 3), row b for body b."""
+        """The mountings of B bodies from quaternions (B, 4) (x, y, z, w).
+
+        ``matrix`` is then (B, 3, 3); :meth:`to_body` and :meth:`to_sensor` then take vectors
+        (B, 3), row b for body b.
+        """
         quats = np.asarray(values, dtype=float)
         if quats.ndim != 2 or quats.shape[1] != 4 or not np.all(np.isfinite(quats)):
             raise ConfigError(f'quaternions need shape (B, 4) of finite numbers, got shape '
@@ -130,6 +134,7 @@ class RestBiasEstimator:
 
     @property
     def count(self) -> int:
+        """Samples averaged so far."""
         return self._count
 
 
@@ -152,9 +157,11 @@ class LowPass:
         self.state: Array | None = None
 
     def reset(self) -> None:
+        """Forget the filter state (the next sample passes unfiltered)."""
         self.state = None
 
     def __call__(self, x: Array, dt: float) -> Array:
+        """Filter x over ``dt`` s since the previous sample."""
         if self.cutoff <= 0.0:
             return x
         if self.state is None or dt <= 0.0:
@@ -205,6 +212,7 @@ class GyroModel:
                 and self.quantization == 0.0 and self.dropout_probability == 0.0)
 
     def measure(self, omega_body: Array) -> Array | None:
+        """What the gyro reports for the body ω, rad/s, sensor frame; None when dropped."""
         if self.dropout_probability and self.rng.random() < self.dropout_probability:
             return None
         noise = self.rng.normal(0.0, self.noise_std, 3) if self.noise_std else None
@@ -237,6 +245,7 @@ class DelayLine(Generic[T]):
         self._items: deque[T] = deque()
 
     def push(self, item: T) -> T | None:
+        """Put ``item`` in; return the one that comes out, or None while filling."""
         if self.length == 0:
             return item
         self._items.append(item)

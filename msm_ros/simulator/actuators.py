@@ -54,9 +54,11 @@ class MotorModel:
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any]) -> MotorModel:
-        """From parsed simulator parameters (``joints``, ``actuator_axes``,
-        ``actuator_limits``); ConfigError when they disagree
-        (:func:`~msm_ros.servo.allocation.actuator_config`)."""
+        """Build the motor model of parsed simulator parameters.
+
+        ``joints``, ``actuator_axes``, ``actuator_limits``; ConfigError when they disagree
+        (:func:`~msm_ros.servo.allocation.actuator_config`).
+        """
         config = actuator_config({**values, 'available': []})
         return cls(config.joints, config.actuators)
 
@@ -90,8 +92,10 @@ class MotorModel:
 
 def dipole_command_torque(frame_id: str, body_frame: str, dipole: Sequence[float],
                   field: Sequence[float]) -> tuple[Vector3 | None, CommandFault | None, str]:
-    """τ = m × B (N·m) of a body-frame dipole m (A·m²) in the true field B (T, body frame),
-    or (None, fault, reason) for a dipole in another frame or a non-finite one."""
+    """τ = m × B (N·m) of a body-frame dipole m (A·m²) in the true field B (T, body frame).
+
+    (None, fault, reason) for a dipole in another frame or a non-finite one.
+    """
     if frame_id != body_frame:
         return None, CommandFault.WRONG_FRAME, (
             f'dipole frame_id {frame_id!r} is not the body frame {body_frame!r}')
@@ -124,9 +128,11 @@ class FieldModel:
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any],
                         rng: np.random.Generator | None = None) -> FieldModel:
-        """From parsed simulator parameters (``orbit_altitude`` m, ``orbit_inclination``
-        and ``dipole_tilt`` in degrees, ``field_strength`` T, ``mag_noise_std``,
-        ``mag_bias``, ``sensor_to_body``)."""
+        """Build the field model of parsed simulator parameters.
+
+        ``orbit_altitude`` m, ``orbit_inclination`` and ``dipole_tilt`` in degrees,
+        ``field_strength`` T, ``mag_noise_std``, ``mag_bias``, ``sensor_to_body``.
+        """
         orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
                                  inclination=math.radians(values['orbit_inclination']),
                                  field_strength=values['field_strength'],
@@ -135,8 +141,10 @@ class FieldModel:
                    bias=values['mag_bias'], rng=rng)
 
     def true_field(self, time: float, quaternion: Sequence[float]) -> Vector3:
-        """B_true in the body frame, T, at ``time`` (s) for the body → ECI attitude
-        (unit quaternion x, y, z, w)."""
+        """B_true in the body frame, T, at ``time`` (s).
+
+        ``attitude`` is the body → ECI attitude (unit quaternion x, y, z, w).
+        """
         x, y, z, w = quaternion
         return rotate_inverse((x, y, z, w), self.orbit.inertial(time).tolist())
 
@@ -177,6 +185,7 @@ class ActuatorModel:
 
     @property
     def ideal(self) -> bool:
+        """No saturation, lag or friction."""
         return not (self.torque_limit or self.time_constant or self.friction)
 
     def apply(self, command: Array, omega: Array, period: float) -> Array:

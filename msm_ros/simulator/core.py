@@ -117,8 +117,10 @@ class SimulatorCore(NodeCore):
         return bool(self.end_ns) and self.sim_ns >= self.end_ns
 
     def measure(self) -> ImuSample | None:
-        """The gyro sample of the current state to publish now: None when it is lost
-        (dropout) or still in the delay line."""
+        """The gyro sample of the current state to publish now.
+
+        None when it is lost (dropout) or still in the delay line.
+        """
         gyro, plant = self.gyro, self.plant
         omega: Sequence[float]
         if self._exact_gyro:  # ω = σ⁻¹L on floats: no numpy per sample
@@ -136,9 +138,11 @@ class SimulatorCore(NodeCore):
         return self._delay.push(ImuSample(self.sim_ns, omega, quaternion))
 
     def measure_field(self) -> Vector3 | None:
-        """With ``actuation: magnetorquer``: B_true of the current state (kept for the
-        dipole torque) and the magnetometer sample of it to publish now (T, sensor frame;
-        :class:`~msm_ros.simulator.actuators.FieldModel`); else None."""
+        """The magnetometer sample to publish now (T, sensor frame), or None.
+
+        With ``actuation: magnetorquer`` B_true of the current state is kept for the dipole
+        torque (:class:`~msm_ros.simulator.actuators.FieldModel`); else None.
+        """
         if self.field is None:
             return None
         self.true_field = self.field.true_field(self.sim_ns / NS_PER_S, self.plant.quaternion)
@@ -146,8 +150,10 @@ class SimulatorCore(NodeCore):
 
     def joint_torque(self, names: Sequence[str], efforts: Sequence[float]
                      ) -> tuple[Vector3 | None, str]:
-        """The body torque of one joint_commands sample through the motor model, or
-        (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        """The body torque of one joint_commands sample through the motor model.
+
+        (None, reason) for a refused one (counted in :attr:`command_faults`).
+        """
         if self.motors is None:
             raise ConfigError(f'joint_commands need actuation motors, not {self.actuation}')
         torque, fault, reason = self.motors.torque(names, efforts)
@@ -156,8 +162,11 @@ class SimulatorCore(NodeCore):
         return torque, reason
 
     def take_dipole(self, frame_id: str, dipole: Sequence[float]) -> tuple[Vector3 | None, str]:
-        """Hold the dipole m (A·m², body frame): its torque m × B_true (N·m) at the current
-        state, or (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        """Take the dipole m (A·m², body frame) and return its torque m × B_true (N·m).
+
+        B_true at the current state; (None, reason) for a refused one (counted in
+        :attr:`command_faults`).
+        """
         torque, fault, reason = dipole_command_torque(frame_id, self.body_frame, dipole,
                                               self.true_field)
         if fault is not None:
@@ -169,9 +178,11 @@ class SimulatorCore(NodeCore):
 
     def take_wrench(self, frame_id: str, torque: Sequence[float]
                     ) -> tuple[Vector3 | None, str]:
-        """The body torque τ (N·m) of one ``wrench`` sample, or (None, reason) for one not
-        in the body frame (counted in :attr:`rejected_frames`) or a non-finite one (counted
-        in :attr:`command_faults` as non_finite)."""
+        """The body torque τ (N·m) of one ``wrench`` sample.
+
+        (None, reason) for one not in the body frame (counted in :attr:`rejected_frames`) or a
+        non-finite one (counted in :attr:`command_faults` as non_finite).
+        """
         if frame_id != self.body_frame:
             self.rejected_frames += 1
             return None, (f'frame_id {frame_id!r} is not the body frame {self.body_frame!r} '
@@ -183,8 +194,10 @@ class SimulatorCore(NodeCore):
         return (x, y, z), ''
 
     def malformed_command(self, reason: str) -> tuple[None, str]:
-        """Bytes that are no command message (``reason``: what the decoder found):
-        (None, reason), counted in :attr:`malformed`."""
+        """Take bytes that are no command message: (None, reason), counted.
+
+        ``reason`` is what the decoder found; counted in :attr:`malformed`.
+        """
         self.malformed += 1
         return None, f'malformed: {reason}'
 
@@ -194,9 +207,11 @@ class SimulatorCore(NodeCore):
         return self.command_watchdog.trips
 
     def hold_command(self, torque: Vector3, *, now: float) -> str | None:
-        """realtime: hold the body torque τ (N·m) of a command taken at ``now`` (s, steady
-        clock) until the next one or :meth:`poll`; returns a line for the log
-        when it ends a silence in which the held torque had dropped to zero, else None."""
+        """Realtime: hold the body torque τ (N·m) of a command taken at ``now``.
+
+        ``now`` is s on a steady clock; held until the next one or :meth:`poll`. Returns a line for
+        the log when it ends a silence in which the held torque had dropped to zero, else None.
+        """
         resumed = self.command_watchdog.state is WatchdogState.TIMED_OUT
         self.torque = torque
         self.command_watchdog.feed(now)
@@ -205,9 +220,12 @@ class SimulatorCore(NodeCore):
         return f'command resumed at t = {self.sim_ns / NS_PER_S:.3f} s'
 
     def poll(self, now: float) -> str | None:
-        """realtime, before each step: once no command has been held for ``wrench_timeout``
-        s (> 0) at ``now`` (s, steady clock), drop the held torque (and dipole) to zero,
-        count it and return a line for the log; once per silence, else None."""
+        """Realtime, before each step: drop a command held past ``wrench_timeout``.
+
+        Once no command has been held for ``wrench_timeout`` s (> 0) at ``now`` (s, steady
+        clock), drop the held torque (and dipole) to zero,
+        count it and return a line for the log; once per silence, else None.
+        """
         watchdog = self.command_watchdog
         if not watchdog.timeout or not watchdog.poll(now):
             return None
@@ -216,8 +234,11 @@ class SimulatorCore(NodeCore):
                 f'holding zero torque ({watchdog.trips} command timeouts)')
 
     def report(self, summary: RunSummary, lockstep: Lockstep) -> dict[str, Any]:
-        """``summary`` plus the step, lockstep, command-timeout and refused-command
-        counters, as the node logs it and msm_graph writes it."""
+        """The run's summary with the node's counters.
+
+        ``summary`` plus the step, lockstep, command-timeout and refused-command counters,
+        as the node logs it and msm_graph writes it.
+        """
         return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': lockstep.missed,
                 'stale_replies': lockstep.stale, 'command_timeouts': self.command_timeouts,
                 'rejected_frames': self.rejected_frames,
@@ -226,8 +247,10 @@ class SimulatorCore(NodeCore):
                                       for fault, n in self.command_faults.items()}}
 
     def held_torque(self) -> Vector3:
-        """realtime: the torque of the latest command at the current state (the dipole in
-        the current true field for ``magnetorquer``, else the latest torque)."""
+        """Realtime: the torque of the latest command at the current state.
+
+        The dipole in the current true field for ``magnetorquer``, else the latest torque.
+        """
         if self.field is None:
             return self.torque
         torque, _, _ = dipole_command_torque(self.body_frame, self.body_frame, self.dipole,
@@ -246,4 +269,5 @@ class SimulatorCore(NodeCore):
         self.steps += 1
 
     def summary(self, gain: float | None = None) -> RunSummary:
+        """The run's summary at the current sim time (``summarize``)."""
         return summarize(self.plant, gain, time=self.sim_ns / NS_PER_S)

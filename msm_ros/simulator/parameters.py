@@ -67,8 +67,10 @@ def simulator_specs() -> list[Spec]:
 
 
 def field_specs() -> list[Spec]:
-    """The simulator's geomagnetic field (a tilted dipole along a circular orbit,
-    :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`) and its magnetometer."""
+    """The simulator's geomagnetic field and its magnetometer.
+
+    A tilted dipole along a circular orbit (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`).
+    """
     return [
         Spec('orbit_altitude', 500e3, 'magnetorquer: circular orbit altitude, m', finite,
              read_only=True, floating_point_range=(1e3, 1e8)),

@@ -49,6 +49,7 @@ class RunSummary:
     target_momentum_norm: float | None
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a dict, for JSON."""
         return asdict(self)
 
     def format(self) -> str:
@@ -84,8 +85,10 @@ def _sign_fixed(axis: np.ndarray) -> np.ndarray:
 
 def summarize(plant: RigidBodyPlant, gain: float | None = None, *,
               time: float | None = None) -> RunSummary:
-    """Summarize ``plant``; with the controller's ``gain`` (the law is then
-    ``MetriplecticLaw(plant.inertia, gain)``) the target axis is known too.
+    """Summarize ``plant``.
+
+    With the controller's ``gain`` (the law is then ``MetriplecticLaw(plant.inertia,
+    gain)``) the target axis is known too.
 
     ``time`` overrides ``plant.time`` (the nodes count sim time in integer nanoseconds).
     """
