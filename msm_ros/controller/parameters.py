@@ -31,6 +31,11 @@ __all__ = ['controller_specs', 'controller_casimir', 'check_controller']
 
 def controller_specs() -> list[Spec]:
     """The parameters of ``msm_controller`` (:mod:`msm_ros.controller.core`)."""
+    return [*_law_specs(), *_input_specs(), *_output_specs(), *_actuation_specs()]
+
+
+def _law_specs() -> list[Spec]:
+    """The body model, the Casimir and the hold."""
     return [
         inertia_spec('frame inertia_frame'),
         Spec('inertia_frame', 'body', 'Frame inertia is given in: body, or sensor (rotated '
@@ -61,6 +66,12 @@ def controller_specs() -> list[Spec]:
         Spec('hold_step', 0.0, 'Integration step of the hold prediction, s (the simulator '
              'dt for an exact match); 0 = one step per hold period', finite,
              floating_point_range=(0.0, 10.0)),
+    ]
+
+
+def _input_specs() -> list[Spec]:
+    """The IMU sample: frames, bias, filter, limits and the watchdog."""
+    return [
         Spec('imu_frame_id', 'body', 'frame_id expected on imu (the sensor frame); empty '
              'accepts any', str, read_only=True),
         Spec('body_frame_id', 'body', 'frame_id of the published wrench', str, read_only=True),
@@ -82,6 +93,12 @@ def controller_specs() -> list[Spec]:
              'once', finite, floating_point_range=(1e-3, 60.0)),
         Spec('max_angular_rate', 100.0, 'Largest plausible |ω| component, rad/s; larger '
              'samples are rejected', finite, floating_point_range=(1e-3, 1e4)),
+    ]
+
+
+def _output_specs() -> list[Spec]:
+    """QoS of imu and wrench, and the diagnostics period."""
+    return [
         Spec('imu_qos_reliability', 'best_effort', 'imu subscription reliability '
              '(sensor-data QoS by default)', RELIABILITY, read_only=True,
              constraints='best_effort | reliable'),
@@ -93,6 +110,12 @@ def controller_specs() -> list[Spec]:
              integer, read_only=True, integer_range=QOS_DEPTH),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', finite, read_only=True,
              floating_point_range=(0.01, 60.0)),
+    ]
+
+
+def _actuation_specs() -> list[Spec]:
+    """Torque or magnetorquer, and who may command."""
+    return [
         Spec('actuation', 'torque', 'torque (publish the MSM torque on wrench) or '
              'magnetorquer (also subscribe imu/mag, tesla, frame imu_frame_id, and publish '
              'magnetorquer/dipole, A·m², body frame: the workless projection of the torque '

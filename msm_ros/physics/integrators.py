@@ -65,6 +65,21 @@ class BatchField(Protocol):
         """The field of the rows ``indices``."""
 
 
+def _batch_verdict(change: Array, previous: Array, rate: Array,
+                   scale: Array) -> tuple[Array, NDArray[np.bool_], NDArray[np.bool_]]:
+    """One fixed-point iteration of each row judged: (rate, done, diverging).
+
+    The contraction rate θ so far; done when the Banach bound θ/(1−θ)·Δ or Δ itself is
+    within ``scale`` (or, not contracting, stalled within a few ulps); diverging otherwise.
+    """
+    contracting = change < previous
+    rate = np.where(contracting, np.maximum(rate, change / previous), rate)
+    diverging = ~contracting & (change > _STALL * scale)
+    done = np.where(contracting, (change <= scale) | (
+        (rate > 0.0) & (rate * change <= (1.0 - rate) * scale)), ~diverging)
+    return rate, done, diverging
+
+
 def _combine(weights: Sequence[float], vectors: Sequence[Sequence[float]], h: float) -> Vector3:
     """H Σ_j w_j v_j of 3-vectors, unrolled: the inner loop of the float path."""
     a = b = c = 0.0
@@ -236,11 +251,7 @@ class GaussLegendre:
                 change = _row_max_abs(new[0] - z[0])
                 for a, b in zip(new[1:], z[1:]):  # noqa: B905 - both s long
                     change = np.maximum(change, _row_max_abs(a - b))
-                contracting = change < previous
-                rate = np.where(contracting, np.maximum(rate, change / previous), rate)
-                diverging = ~contracting & (change > _STALL * scale)
-                done = np.where(contracting, (change <= scale) | (
-                    (rate > 0.0) & (rate * change <= (1.0 - rate) * scale)), ~diverging)
+                rate, done, diverging = _batch_verdict(change, previous, rate, scale)
                 finished = live & done
                 if finished.any():
                     for kept, value in zip(solved, new):  # noqa: B905 - both s long
@@ -262,14 +273,20 @@ class GaussLegendre:
         stages = tuple([y + zi for zi in solved])
         final = tuple([f(stage) for stage in stages])
         result = y + _combine_rows(weights, final, steps)
-        for row in np.concatenate(failed):
+        step_result = BatchStep(result, stages, final)
+        self._redo_by_newton(f, y, h, np.concatenate(failed), step_result)
+        return step_result
+
+    def _redo_by_newton(self, f: BatchField, y: Array, h: float | Array,
+                        rows: NDArray[np.intp], into: BatchStep) -> None:
+        """Redo ``rows`` of a batch step by :meth:`step` and write them ``into`` its arrays."""
+        for row in rows:
             one = self.step(f.body(int(row)), y[row],
                             float(h if np.ndim(h) == 0 else np.asarray(h)[row]))
-            result[row] = one.y
+            into.y[row] = one.y
             for i in range(self.stages):
-                stages[i][row] = one.stages[i]
-                final[i][row] = one.stage_derivatives[i]
-        return BatchStep(result, stages, final)
+                into.stages[i][row] = one.stages[i]
+                into.stage_derivatives[i][row] = one.stage_derivatives[i]
 
     def step_floats(self, f: FloatField, y: Vector3, h: float,
                     start: Sequence[Vector3] | None = None) -> FloatStep:
