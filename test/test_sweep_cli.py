@@ -70,7 +70,7 @@ def test_a_bad_spec_exits_2_with_one_line_naming_the_key(tmp_path, capsys):
     assert main([str(path), '--output', str(tmp_path / 'out'), '--engine', 'scalar']) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [('msm_sweep: grid.control_period (row 4): control_period = -0.5: must be '
-                   '> 0, got -0.5 (simulator parameter control_period)')]
+                   'in [1e-06, 10.0], got -0.5 (simulator parameter control_period)')]
     assert not (tmp_path / 'out').exists()  # before any run starts
 
 
