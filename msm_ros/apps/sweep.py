@@ -61,6 +61,10 @@ def main(argv: list[str] | None = None) -> int:
         engine = resolve_engine(options.engine)
         print(f'msm_sweep: {len(campaign.cases)} runs from {options.spec} '
               f'(engine {engine}) into {output}', flush=True)
+        if campaign.unphysical_rows:
+            print(f'msm_sweep: {len(campaign.unphysical_rows)} rows have an inertia no rigid '
+                  'body has (I_max > I_mid + I_min, as the paper\'s σ = (10, 5, 1)); '
+                  '"unphysical_inertia: refuse" in the SPEC refuses them', file=sys.stderr)
         results = run_campaign(
             campaign.cases, output, digest=campaign.digest, engine_name=engine,
             partition_size=options.partition_size,

@@ -170,7 +170,8 @@ def summarize_runs(campaign: Campaign, results: Sequence[Mapping[str, float]]
     summary = {'spec_digest': campaign.digest, 'axes': {k: [_plain(v) for v in values]
                                                          for k, values in campaign.axes.items()},
                'sampled': list(campaign.sampled), 'aligned_deg': ALIGNED_DEG,
-               'all': _statistics(results), 'per_axis': per_axis}
+               'all': _statistics(results), 'per_axis': per_axis,
+               'unphysical_inertia_rows': len(campaign.unphysical_rows)}
     finite: dict[str, Any] = _finite(summary)
     return finite
 

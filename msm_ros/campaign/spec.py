@@ -57,13 +57,18 @@ from msm_ros.campaign.scalar import PARAMETERS, controller_overrides, simulator_
 from msm_ros.campaign.schema import ACTUATIONS, CASE_FIELDS, Case
 from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.errors import ConfigError
+from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.spec import Spec, parse_parameters
 from msm_ros.simulator.parameters import simulator_specs
 
 __all__ = ['Campaign', 'load_spec', 'expand', 'field_value', 'spec_digest', 'TOP_KEYS',
+           'UNPHYSICAL',
            'FIELD_KEYS', 'VECTOR_FIELDS', 'DISTRIBUTIONS', 'RANGES']
 
-TOP_KEYS = ('description', 'seed', 'samples', 'repeats', 'base', 'grid', 'random')
+TOP_KEYS = ('description', 'seed', 'samples', 'repeats', 'unphysical_inertia', 'base', 'grid',
+            'random')
+#: What ``unphysical_inertia`` does with rows whose σ breaks I_max ≤ I_mid + I_min.
+UNPHYSICAL = ('flag', 'refuse')
 DISTRIBUTIONS = {'uniform': ('low', 'high'), 'normal': ('mean', 'std'),
                  'lognormal': ('mean', 'sigma')}
 RANGES = ('linspace', 'logspace')
@@ -92,6 +97,8 @@ class Campaign:
     sampled: tuple[str, ...]
     sources: dict[str, str]
     digest: str
+    #: rows whose true or model inertia no rigid body has (InertiaTensor.physical_problem)
+    unphysical_rows: tuple[int, ...] = ()
 
 
 class _Loader(yaml.SafeLoader):  # type: ignore[misc]  # PyYAML ships no types
@@ -439,5 +446,35 @@ def expand(spec: Any) -> Campaign:
                     case = replace(case, seed=int(state[0]))
                 _validate(case, row, sources, specs, checked)
                 cases.append(case)
-    return Campaign(spec, tuple(cases), axes, tuple(draws), sources, spec_digest(spec))
+    unphysical = _unphysical_rows(cases, spec.get('unphysical_inertia', 'flag'))
+    return Campaign(spec, tuple(cases), axes, tuple(draws), sources, spec_digest(spec),
+                    unphysical)
+
+
+def _unphysical_rows(cases: Sequence[Case], policy: object) -> tuple[int, ...]:
+    """The rows whose true or model σ no rigid body has; with ``refuse``, an error instead.
+
+    Raises:
+        ConfigError: ``policy`` is not one of :data:`UNPHYSICAL`, or it is ``refuse`` and a
+            row's inertia breaks the triangle inequality (the message names the first).
+    """
+    if policy not in UNPHYSICAL:
+        raise ConfigError(f'unphysical_inertia: must be one of {", ".join(UNPHYSICAL)}, got '
+                          f'{policy!r}')
+    rows, problems = [], {}
+    for row, case in enumerate(cases):
+        for name in ('inertia', 'model_inertia'):
+            moments = getattr(case, name)
+            if moments is None:
+                continue
+            key = tuple(moments)
+            if key not in problems:
+                problems[key] = InertiaTensor.from_values(key).physical_problem
+            if problems[key] is not None:
+                if policy == 'refuse':
+                    raise ConfigError(f'unphysical_inertia: refuse: row {row}: {name} '
+                                      f'{list(key)}: {problems[key]}')
+                rows.append(row)
+                break
+    return tuple(rows)
 

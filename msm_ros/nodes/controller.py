@@ -43,6 +43,8 @@ class ControllerNode(Node):
         self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure,
                                        check=check_controller)
         self.pipeline = ControllerCore.from_parameters(p.values, now=time.monotonic())
+        if (problem := self.pipeline.inertia.physical_problem) is not None:
+            self.get_logger().warning(f'inertia: {problem}')
         self._decode = wire.ImuDecoder().decode
         self._encode = wire.WrenchEncoder(p['body_frame_id']).encode
         self._answer = b''  # the last wrench published for a sample, serialized

@@ -56,6 +56,8 @@ class SimulatorNode(Node):
         self._lockstep = p['mode'] == 'lockstep'
         self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
+        if (problem := body.plant.inertia.physical_problem) is not None:
+            self.get_logger().warning(f'inertia: {problem}')
         self.frame_id = p['body_frame_id']
         self.finished = Future()
         self.lockstep = Lockstep(p['lockstep_timeout'], now=time.monotonic())

@@ -300,6 +300,23 @@ class InertiaTensor:
         """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
         return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
 
+    @property
+    def physical_problem(self) -> str | None:
+        """Why no mass distribution has these principal moments, or None if one can.
+
+        A rigid body's moments obey the triangle inequality I_max ≤ I_mid + I_min (each
+        moment is a sum of two of the three second moments of the mass); MuJoCo and
+        Basilisk refuse a tensor that breaks it. The paper's σ = (10, 5, 1) does, so it is
+        accepted and reported, not refused (docs/physics.md, "The model").
+        """
+        low, mid, high = (float(m) for m in self.principal_moments)
+        if high <= (low + mid) * (1.0 + _EQUAL_MOMENTS_RTOL):
+            return None
+        return (f'principal moments ({high:g}, {mid:g}, {low:g}) kg·m² break the triangle '
+                f'inequality I_max ≤ I_mid + I_min ({high:g} > {mid + low:g}): no rigid body '
+                'has them (as the paper\'s σ = (10, 5, 1)); check the value if it came from '
+                'CAD')
+
     def principal_axis(self, axis: int) -> PrincipalAxis:
         """The paper's name, role and moment of ``principal_moments[axis]`` (module docstring)."""
         moments = self.principal_moments

@@ -47,6 +47,7 @@ class RunSummary:
     target_direction: list[float] | None
     alignment_deg: float | None
     target_momentum_norm: float | None
+    inertia_problem: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -74,6 +75,8 @@ class RunSummary:
                 'body direction [{:.3f}, {:.3f}, {:.3f}]: '.format(*direction)
                 + f'alignment {self.alignment_deg:.4f} deg, |L|/sqrt(2H I) = '
                 f'{self.momentum_norm / norm:.9f}')
+        if self.inertia_problem is not None:
+            lines.append(f'not a physical body: {self.inertia_problem}')
         return '\n'.join(lines)
 
 
@@ -113,4 +116,5 @@ def summarize(plant: RigidBodyPlant, gain: float | None = None, *,
             inertia.principal_axes[:, target.index]).tolist(),
         alignment_deg=None if target is None else float(angles[target.index]),
         target_momentum_norm=None if law is None else law.target_momentum_norm(energy),
+        inertia_problem=inertia.physical_problem,
     )
