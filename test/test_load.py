@@ -29,6 +29,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'benchmarks'))
 import load  # benchmarks/load.py
 
 STEPS = 2000
+#: s a lockstep step waits for its reply where no reply may be missed: far beyond a reply's
+#: time on a loaded machine, and never waited out when every reply comes.
+PATIENT = 30.0
 #: The simulator's peak RSS under the flood, at most this times that of the quiet run.
 RSS_RATIO = 1.5
 
@@ -36,7 +39,8 @@ RSS_RATIO = 1.5
 @pytest.fixture(scope='module')
 def quiet(tmp_path_factory) -> dict:
     """The paper's case, lockstep, STEPS steps, no flood."""
-    run = load.lockstep_run(tmp_path_factory.mktemp('quiet'), steps=STEPS)
+    run = load.lockstep_run(tmp_path_factory.mktemp('quiet'), steps=STEPS,
+                           lockstep_timeout=PATIENT)
     assert run['report']['missed_replies'] == 0 and run['report']['steps'] == STEPS
     return run
 
@@ -61,7 +65,7 @@ def test_the_flooding_controller_without_a_flood_is_msm_controller_bit_for_bit(
         quiet, tmp_path) -> None:
     """Rate 0: the flood child answers every sample as the msm_controller executable does (the
     same final state, bit for bit), so what the flooded runs below change is the flood's."""
-    run = load.lockstep_run(tmp_path, steps=STEPS, flood_rate=0.0)
+    run = load.lockstep_run(tmp_path, steps=STEPS, flood_rate=0.0, lockstep_timeout=PATIENT)
     assert run['flood']['sent'] == 0
     assert run['report']['missed_replies'] == run['report']['stale_replies'] == 0
     assert load.state(run['report']) == load.state(quiet['report'])
@@ -73,7 +77,7 @@ def test_a_wrench_flood_the_simulator_keeps_up_with_is_dropped_and_the_run_bit_i
     """1 kHz of wrenches stamped -1 s from the controller itself: every one a stale reply
     (counted, dropped, or overwritten in the history), the run bit-identical to the quiet
     one."""
-    run = _flooded(quiet, tmp_path, 1_000.0)
+    run = _flooded(quiet, tmp_path, 1_000.0, lockstep_timeout=PATIENT)
     assert run['report']['missed_replies'] == 0
     assert load.state(run['report']) == load.state(quiet['report'])
 
