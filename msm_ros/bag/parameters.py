@@ -31,7 +31,7 @@ def logger_specs() -> list[Spec]:
         Spec('output', 'recording.mcap', 'A .mcap file, or a bag directory that gets '
              '<name>_0.mcap, <name>_1.mcap… and metadata.yaml', str, read_only=True),
         Spec('compression', 'zstd', 'Chunk compression: ' + ' | '.join(COMPRESSIONS),
-             one_of(*COMPRESSIONS), read_only=True, constraints=' | '.join(COMPRESSIONS)),
+             one_of(*COMPRESSIONS), read_only=True),
         Spec('chunk_size', _MIB, 'Uncompressed bytes per chunk', integer,
              read_only=True, integer_range=(0, INT_MAX)),
         Spec('split_size', 0, 'Start a new file after this many bytes; 0 never',

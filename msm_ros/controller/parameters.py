@@ -40,7 +40,7 @@ def _law_specs() -> list[Spec]:
         inertia_spec('frame inertia_frame'),
         Spec('inertia_frame', 'body', 'Frame inertia is given in: body, or sensor (rotated '
              'to the body frame with sensor_to_body)', one_of('body', 'sensor'),
-             read_only=True, constraints='body | sensor'),
+             read_only=True),
         Spec('gain', 0.1, "The paper's 2kC'(L²), s: > 0 aligns L with the major principal "
              'axis, < 0 with the minor one (casimir constant); the amplitude of 2kC\' '
              '(casimir tanh)', finite),
@@ -48,7 +48,7 @@ def _law_specs() -> list[Spec]:
              'uses (msm_ros.law.casimir): constant (= gain), polynomial '
              "(2kC' = Σ casimir_coefficients[i]·(L²)ⁱ) or tanh (2kC' = gain·tanh((L_ref² − "
              'L²)/(2 L_ref w)), L_ref = casimir_reference_momentum, w = casimir_width)',
-             one_of(*FORMS), constraints=' | '.join(FORMS)),
+             one_of(*FORMS)),
         Spec('casimir_coefficients', [0.1], "casimir polynomial: cᵢ of 2kC'(L²) = Σ cᵢ "
              '(L²)ⁱ, lowest power first, in s/(N·m·s)²ⁱ', numbers),
         Spec('casimir_reference_momentum', 1.0, "casimir tanh: L_ref, the |L| where 2kC' "
@@ -100,12 +100,11 @@ def _output_specs() -> list[Spec]:
     """QoS of imu and wrench, and the diagnostics period."""
     return [
         Spec('imu_qos_reliability', 'best_effort', 'imu subscription reliability '
-             '(sensor-data QoS by default)', RELIABILITY, read_only=True,
-             constraints='best_effort | reliable'),
+             '(sensor-data QoS by default)', RELIABILITY, read_only=True),
         Spec('imu_qos_depth', 5, 'imu subscription keep-last depth', integer,
              read_only=True, integer_range=QOS_DEPTH),
         Spec('wrench_qos_reliability', 'reliable', 'wrench publisher reliability',
-             RELIABILITY, read_only=True, constraints='best_effort | reliable'),
+             RELIABILITY, read_only=True),
         Spec('wrench_qos_depth', 10, 'wrench publisher keep-last depth',
              integer, read_only=True, integer_range=QOS_DEPTH),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', finite, read_only=True,
@@ -120,7 +119,7 @@ def _actuation_specs() -> list[Spec]:
              'magnetorquer (also subscribe imu/mag, tesla, frame imu_frame_id, and publish '
              'magnetorquer/dipole, A·m², body frame: the workless projection of the torque '
              'on B × ω; wrench then carries m × B_measured)', one_of('torque', 'magnetorquer'),
-             read_only=True, constraints='torque | magnetorquer'),
+             read_only=True),
         Spec('dipole_limit', 0.0, 'magnetorquer: bound on each body-axis dipole component, '
              'A·m², applied by one common factor (the torque keeps its direction); 0 or inf '
              '= off', limit, floating_point_range=(0.0, math.inf)),

@@ -26,8 +26,8 @@ from msm_ros.servo.sensor import Mounting
 __all__ = ['Spec', 'EmptyArray', 'STRING_ARRAY', 'INT_MAX', 'parse_parameters',
            'parameters_json', 'parameters_from_json',
            # validators (a declared range is enforced by Spec.check, not by these)
-           'finite', 'positive', 'limit', 'integer', 'one_of', 'vector3', 'numbers', 'names',
-           'bounds', 'booleans', 'topics', 'RELIABILITY', 'QOS_DEPTH',
+           'finite', 'positive', 'limit', 'integer', 'one_of', 'Choice', 'vector3', 'numbers',
+           'names', 'bounds', 'booleans', 'topics', 'RELIABILITY', 'QOS_DEPTH',
            # specs shared by several nodes
            'inertia_spec', 'sensor_to_body_spec', 'command_source_spec', 'actuator_set_specs']
 
@@ -54,8 +54,8 @@ class Spec:
 
     ``floating_point_range``/``integer_range`` (inclusive bounds) are shown in the
     parameter descriptor and enforced by :meth:`check`; the parser converts the type and
-    enforces what such a range cannot say (finite, an open bound, a choice: ``constraints``
-    says what in words).
+    enforces what such a range cannot say (finite, an open bound, a choice). ``constraints``
+    says it in words; a :func:`one_of` parser fills it with its choices.
     """
 
     name: str
@@ -66,6 +66,10 @@ class Spec:
     constraints: str = ''
     floating_point_range: tuple[float, float] | None = None
     integer_range: tuple[int, int] | None = None
+
+    def __post_init__(self) -> None:
+        if not self.constraints and isinstance(self.parse, Choice):
+            object.__setattr__(self, 'constraints', ' | '.join(self.parse.choices))
 
     def check(self, raw: Any) -> Any:
         """``raw`` parsed, and within the declared range (as rclpy checks it on a node).
@@ -119,13 +123,21 @@ def integer(value: int) -> int:
     return int(value)
 
 
-def one_of(*choices: str) -> Callable[[str], str]:
-    """A parser that accepts one of ``choices``."""
-    def parse(value: str) -> str:
-        if value not in choices:
-            raise ValueError(f'must be one of {", ".join(choices)}, got {value!r}')
+@dataclass(frozen=True)
+class Choice:
+    """A parser that accepts one of ``choices`` (the parameter's constraints)."""
+
+    choices: tuple[str, ...]
+
+    def __call__(self, value: str) -> str:
+        if value not in self.choices:
+            raise ValueError(f'must be one of {", ".join(self.choices)}, got {value!r}')
         return value
-    return parse
+
+
+def one_of(*choices: str) -> Choice:
+    """A parser that accepts one of ``choices``."""
+    return Choice(choices)
 
 
 def vector3(value: Sequence[float]) -> list[float]:

@@ -30,10 +30,10 @@ def simulator_specs() -> list[Spec]:
              'L(0) in the body frame, N·m·s', vector3, read_only=True),
         Spec('mode', 'lockstep', 'lockstep (wait for the wrench of each sample) or realtime '
              '(wall-clock paced, torque held from the latest wrench)',
-             one_of('lockstep', 'realtime'), read_only=True, constraints='lockstep | realtime'),
+             one_of('lockstep', 'realtime'), read_only=True),
         Spec('model', 'reduced', 'reduced (L, eq. MPdotL) or canonical (Euler angles and '
              'conjugate momenta (χ, p), eq022; msm_ros.law.canonical)',
-             one_of('reduced', 'canonical'), read_only=True, constraints='reduced | canonical'),
+             one_of('reduced', 'canonical'), read_only=True),
         Spec('dt', 0.1, 'Integration step bound, s (Gauss–Legendre order 4)', finite,
              read_only=True, floating_point_range=(1e-6, 10.0)),
         Spec('control_period', 0.1, 'Sample and zero-order-hold period, s', finite,
@@ -58,7 +58,7 @@ def simulator_specs() -> list[Spec]:
              'actuator_limits; lockstep pairs them by stamp) or magnetorquer '
              '(magnetorquer/dipole m, A·m², body frame, in the true field: τ = m × B; the '
              'field sample goes out on imu/mag)', one_of('wrench', 'motors', 'magnetorquer'),
-             read_only=True, constraints='wrench | motors | magnetorquer'),
+             read_only=True),
         *actuator_set_specs('motors: the simulated motors, which may differ from the '
                              "allocator's (a mounting error). "),
         *field_specs(),
