@@ -30,9 +30,11 @@ __all__ = ['mcap_stream_reader', 'mcap_hook_works', 'index_skipping_reader_type'
 
 @cache
 def index_skipping_reader_type() -> type:
-    """mcap's ``StreamReader`` with ``_read_record`` overridden to skip Message Index
-    records: it reads their bytes through the reader's own stream (so the data-section CRC
-    still sees them) and yields nothing for them."""
+    """Mcap's ``StreamReader`` with ``_read_record`` overridden to skip Message Index records.
+
+    It reads their bytes through the reader's own stream (so the data-section CRC still sees them)
+    and yields nothing for them.
+    """
     from mcap.opcode import Opcode
     from mcap.stream_reader import StreamReader
 
@@ -47,8 +49,11 @@ def index_skipping_reader_type() -> type:
 
 
 def _probe_file() -> bytes:
-    """A small chunked MCAP file: schema, channel, messages in two chunks, each chunk
-    followed by its Message Index records, and a summary."""
+    """A small chunked MCAP file.
+
+    Schema, channel, messages in two chunks, each chunk followed by its Message Index records, and a
+    summary.
+    """
     from mcap.writer import Writer
     out = BytesIO()
     writer = Writer(out, chunk_size=64)
@@ -62,9 +67,12 @@ def _probe_file() -> bytes:
 
 
 def mcap_hook_works(reader_type: type | None = None) -> bool:
-    """Whether ``reader_type`` (default: :func:`index_skipping_reader_type`) has mcap's
-    private hook with the expected signature and, on a probe file, yields exactly the
-    records of mcap's plain reader less the Message Index ones (there are some)."""
+    """Whether ``reader_type`` skips exactly mcap's Message Index records.
+
+    Whether ``reader_type`` (default: :func:`index_skipping_reader_type`) has mcap's private hook
+    with the expected signature and, on a probe file, yields exactly the records of mcap's plain
+    reader less the Message Index ones (there are some).
+    """
     from mcap.records import MessageIndex
     from mcap.stream_reader import StreamReader
     reader_type = reader_type or index_skipping_reader_type()
@@ -89,18 +97,23 @@ def _hook_usable() -> bool:
 
 
 def mcap_stream_reader(stream: IO[bytes], *, validate_crcs: bool = True) -> Any:
-    """A stream reader of ``stream`` yielding chunks whole (``emit_chunks``): the
-    index-skipping one if :func:`mcap_hook_works` (checked once per process), else mcap's
-    plain ``StreamReader``, whose Message Index records the caller ignores."""
+    """A stream reader of ``stream`` yielding chunks whole (``emit_chunks``).
+
+    The index-skipping one if :func:`mcap_hook_works` (checked once per process), else mcap's plain
+    ``StreamReader``, whose Message Index records the caller ignores.
+    """
     from mcap.stream_reader import StreamReader
     reader_type = index_skipping_reader_type() if _hook_usable() else StreamReader
     return reader_type(stream, emit_chunks=True, validate_crcs=validate_crcs)
 
 
 def events_executor_factory() -> Callable[..., Any] | None:
-    """rclpy's experimental ``EventsExecutor`` (called as ``EventsExecutor(context=None)``,
-    it returns an Executor), or None if this rclpy has no
-    ``rclpy.experimental.events_executor`` (imported here, on call)."""
+    """Rclpy's experimental ``EventsExecutor``, or None if this rclpy has none.
+
+    Rclpy's experimental ``EventsExecutor`` (called as ``EventsExecutor(context=None)``, it returns
+    an Executor), or None if this rclpy has no ``rclpy.experimental.events_executor`` (imported
+    here, on call).
+    """
     try:
         from rclpy.experimental.events_executor import EventsExecutor
     except ImportError:

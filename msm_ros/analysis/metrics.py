@@ -71,8 +71,11 @@ def match_stamps(a: NDArray[np.int64],
 
 @dataclass(frozen=True)
 class TimeSeries:
-    """Per-sample quantities; shapes (N,) or (N, 3); ``time`` in s since the first sample
-    (stamped ``start_stamp`` s); ``torque``/``power`` NaN where no wrench has the stamp."""
+    """Per-sample quantities.
+
+    Shapes (N,) or (N, 3); ``time`` in s since the first sample (stamped ``start_stamp`` s);
+    ``torque``/``power`` NaN where no wrench has the stamp.
+    """
 
     start_stamp: float
     inertia: InertiaTensor
@@ -109,9 +112,12 @@ HALF_SQUARE = ConstantCasimir(0.5)
 
 def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
                 inertia: InertiaTensor, *, casimir: Casimir = HALF_SQUARE) -> TimeSeries:
-    """The time series of a recording; repeated IMU stamps (a lockstep handshake re-sends
-    the first sample) are kept once, in stamp order. ``casimir``: the controller's form
-    (``MetriplecticLaw.form``), for the Casimir and free-energy columns."""
+    """The time series of a recording.
+
+    Repeated IMU stamps (a lockstep handshake re-sends the first sample) are kept once, in stamp
+    order. ``casimir``: the controller's form (``MetriplecticLaw.form``), for the Casimir and
+    free-energy columns.
+    """
     stamps, first = np.unique(imu.stamp_ns, return_index=True)
     omega = imu.angular_velocity[first]
     momentum = inertia.angular_momentum(omega)
@@ -135,16 +141,17 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
 
 @dataclass(frozen=True)
 class Analysis:
-    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹); times are
-    seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
-    figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis``
-    is the name of the axis the gain selects, ``target_role`` its role (None for a
-    non-constant Casimir, ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and
-    ``*_free_energy`` F = H + ζ_G·G, J, at both ends; ``free_energy_rise`` the largest
-    increase of F between two samples (0 when monotone); ``selected_sets`` the candidate
-    end states at the mean H (:func:`~msm_ros.law.casimir.selected_sets`), and for an
-    attracting polhode its |L| (``selected_momentum_norm``, N·m·s) and the final relative
-    miss (``selected_momentum_error``)."""
+    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹).
+
+    Times are seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
+    figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis`` is the
+    name of the axis the gain selects, ``target_role`` its role (None for a non-constant Casimir,
+    ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and ``*_free_energy`` F = H +
+    ζ_G·G, J, at both ends; ``free_energy_rise`` the largest increase of F between two samples (0
+    when monotone); ``selected_sets`` the candidate end states at the mean H
+    (:func:`~msm_ros.law.casimir.selected_sets`), and for an attracting polhode its |L|
+    (``selected_momentum_norm``, N·m·s) and the final relative miss (``selected_momentum_error``).
+    """
 
     samples: int
     start_stamp: float
@@ -182,16 +189,19 @@ class Analysis:
     selected_momentum_error: float | None
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
         return asdict(self)
 
 
 def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
-    """Summarize ``series`` for the controller's ``law`` (a constant gain's sign picks the
-    target axis; a sign change of 2kC' an attracting polhode, ``selected_momentum_norm``,
-    whose |L| the final state misses by ``selected_momentum_error``, relative).
-    ``free_energy_rise`` is the largest increase of F between two samples, J (0 when F
-    is monotone, as the paper states)."""
+    """Summarize ``series`` for the controller's ``law``.
+
+    Summarize ``series`` for the controller's ``law`` (a constant gain's sign picks the target axis;
+    a sign change of 2kC' an attracting polhode, ``selected_momentum_norm``, whose |L| the final
+    state misses by ``selected_momentum_error``, relative). ``free_energy_rise`` is the largest
+    increase of F between two samples, J (0 when F is monotone, as the paper states).
+    """
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')
     inertia = law.inertia
@@ -247,8 +257,10 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
 
 
 def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
-    """max_i |u_i|/ℓ_i per sample of the allocator's commands: 1 where its common factor
-    saturated the sample (one limit, or one per joint)."""
+    """max_i |u_i|/ℓ_i per sample of the allocator's commands.
+
+    1 where its common factor saturated the sample (one limit, or one per joint).
+    """
     bounds = np.broadcast_to(np.asarray(limits, dtype=float), (len(commands.names),))
     peak: Array = np.max(np.abs(commands.effort) / bounds, axis=1, initial=0.0)
     return peak
@@ -256,10 +268,12 @@ def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
 
 @dataclass(frozen=True)
 class CommandGaps:
-    """The intervals of sim time stepped without a command (module docstring): ``count``
-    gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s`` and
-    ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
-    first IMU sample; ``min_samples`` the shortest run counted as a gap."""
+    """The intervals of sim time stepped without a command (module docstring).
+
+    ``count`` gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s``
+    and ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
+    first IMU sample; ``min_samples`` the shortest run counted as a gap.
+    """
 
     count: int
     samples: int
@@ -269,15 +283,17 @@ class CommandGaps:
     min_samples: int
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
         return asdict(self)
 
 
 def command_gaps(imu_stamp_ns: NDArray[np.int64], command_stamp_ns: NDArray[np.int64], *,
                  min_samples: int = 1) -> CommandGaps:
-    """The command gaps of a recording: IMU stamps (ns; re-sends of a sample counted once)
-    and the stamps of the commands the simulator took (``wrench``, ns). Only stepped samples
-    count (the last one is not stepped); a run of fewer than ``min_samples`` (≥ 1)
-    consecutive samples without a command is no gap.
+    """The command gaps of a recording.
+
+    IMU stamps (ns; re-sends of a sample counted once) and the stamps of the commands the simulator
+    took (``wrench``, ns). Only stepped samples count (the last one is not stepped); a run of fewer
+    than ``min_samples`` (≥ 1) consecutive samples without a command is no gap.
 
     Raises:
         ValueError: ``min_samples`` < 1.

@@ -46,9 +46,11 @@ CURVE_POINTS = 20_000
 
 def envelope(time: np.ndarray, values: np.ndarray, bins: int = BINS
              ) -> tuple[np.ndarray, np.ndarray]:
-    """What a line plot of a long series can show, in ≈ 2·bins points: the first and last
-    sample and each bin's minimum and maximum, in time order. matplotlib would otherwise
-    draw every sample (≈ 6 s for 10⁶ samples and four figures). Short series unchanged."""
+    """What a line plot of a long series can show, in ≈ 2·bins points.
+
+    The first and last sample and each bin's minimum and maximum, in time order. matplotlib would
+    otherwise draw every sample (≈ 6 s for 10⁶ samples and four figures). Short series unchanged.
+    """
     n = time.size
     width = n // bins
     if width < 2:
@@ -73,6 +75,7 @@ def _save(fig: Figure, path: Path) -> Path:
 
 
 def plot_momentum(series: TimeSeries, path: Path, title: str = '') -> Path:
+    """Plot the body-frame angular momentum L(t) into ``path``."""
     fig, ax = plt.subplots(figsize=(7, 4))
     for k, name in enumerate('xyz'):
         _line(ax, series.time, series.angular_momentum[:, k], label=f'$L_{name}$')
@@ -92,6 +95,7 @@ def _surface(ax: Axes3D, axes_matrix: np.ndarray, radii: np.ndarray, color: str,
 
 
 def plot_phase_portrait(series: TimeSeries, path: Path, title: str = '') -> Path:
+    """Plot L(t) on the energy ellipsoid and the momentum sphere into ``path``."""
     inertia = series.inertia
     fig = plt.figure(figsize=(6, 6))
     ax = cast('Axes3D', fig.add_subplot(projection='3d'))
@@ -100,12 +104,12 @@ def plot_phase_portrait(series: TimeSeries, path: Path, title: str = '') -> Path
              'tab:orange', f'energy ellipsoid H = {energy:.4g} J')
     radius = float(np.sqrt(series.momentum_norm_sq[-1]))
     _surface(ax, np.eye(3), np.full(3, radius), 'tab:blue', f'momentum sphere |L| = {radius:.4g}')
-    L = series.angular_momentum
-    curve = L[::-(-len(L) // CURVE_POINTS)] if len(L) else L
-    curve = np.vstack([curve, L[-1:]])
+    momentum = series.angular_momentum
+    curve = momentum[::-(-len(momentum) // CURVE_POINTS)] if len(momentum) else momentum
+    curve = np.vstack([curve, momentum[-1:]])
     ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], color='black', linewidth=0.8, label='L(t)')
-    ax.scatter(*L[0], color='green', s=30, label='start')
-    ax.scatter(*L[-1], color='red', s=30, label='end')
+    ax.scatter(*momentum[0], color='green', s=30, label='start')
+    ax.scatter(*momentum[-1], color='red', s=30, label='end')
     for axis, style in zip(inertia.paper_axes, ('-', '--', ':'), strict=True):
         end = radius * inertia.principal_axes[:, axis.index]
         ax.plot(*np.stack([-end, end]).T, color='gray', linestyle=style, linewidth=0.8,
@@ -133,8 +137,10 @@ def plot_invariants(series: TimeSeries, path: Path, target: PrincipalAxis | None
 
 
 def plot_free_energy(series: TimeSeries, path: Path) -> Path:
-    """The Casimir G = 2kC(L²(t)) and the free energy F = H + ζ_G·G (eq.
-    free.energy.F.rigidbody; monotonically decreasing under the MSM)."""
+    """Plot the Casimir G = 2kC(L²(t)) and the free energy F = H + ζ_G·G.
+
+    (eq. free.energy.F.rigidbody; monotonically decreasing under the MSM).
+    """
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     _line(top, series.time, series.casimir)
     top.set(ylabel='2kC(L²) [s·N²·m²·s²]', title='Casimir C(L²(t)) (the entropy) and the '
@@ -147,6 +153,7 @@ def plot_free_energy(series: TimeSeries, path: Path) -> Path:
 
 
 def plot_power(series: TimeSeries, path: Path) -> Path:
+    """Plot the servo power τ·ω (zero for eq. tau.servo.L) into ``path``."""
     fig, ax = plt.subplots(figsize=(7, 3.5))
     _line(ax, series.time, series.power)
     ax.set(xlabel='t [s]', ylabel='τ·ω [W]', title='Servo power (zero for eq. tau.servo.L)')
@@ -156,8 +163,11 @@ def plot_power(series: TimeSeries, path: Path) -> Path:
 
 def plot_magnetorquer(start_stamp: float, dipole: VectorSeries, field: VectorSeries,
                       path: Path) -> Path:
-    """The magnetorquer's dipole m (A·m², body frame) and the measured field B (µT, sensor
-    frame) against time since the first IMU sample (``start_stamp``, s)."""
+    """Plot the magnetorquer's dipole m and the measured field B.
+
+    The magnetorquer's dipole m (A·m², body frame) and the measured field B (µT, sensor frame)
+    against time since the first IMU sample (``start_stamp``, s).
+    """
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     for ax, series, scale, unit in ((top, dipole, 1.0, 'm [A·m²] (body frame)'),
                                     (bottom, field, 1e6, 'B [µT] (sensor frame)')):
@@ -174,8 +184,11 @@ def plot_magnetorquer(start_stamp: float, dipole: VectorSeries, field: VectorSer
 
 def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
                 limits: Sequence[float] | None = None) -> Path:
-    """The allocator's commands per joint against time since the first IMU sample, and
-    with the actuator limits known the utilisation max_i |u_i|/ℓ_i (1 = saturated)."""
+    """Plot the allocator's commands per joint and their utilisation.
+
+    The allocator's commands per joint against time since the first IMU sample, and with the
+    actuator limits known the utilisation max_i |u_i|/ℓ_i (1 = saturated).
+    """
     rows = 1 if limits is None else 2
     fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 2.5 + 2.5 * rows),
                              squeeze=False)
@@ -200,8 +213,11 @@ def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
 
 def plot_bdot_comparison(series: TimeSeries, time: np.ndarray, drift: np.ndarray,
                          path: Path) -> Path:
-    """(H − H₀)/H₀ of the recorded MSM run and of a B-dot run (``time`` s, ``drift``) from
-    the same start: B-dot detumbles (dissipates H), the MSM keeps H and reorients."""
+    """Plot (H − H₀)/H₀ of the recorded MSM run and of a B-dot run.
+
+    (H − H₀)/H₀ of the recorded MSM run and of a B-dot run (``time`` s, ``drift``) from the same
+    start: B-dot detumbles (dissipates H), the MSM keeps H and reorients.
+    """
     fig, ax = plt.subplots(figsize=(7, 3.5))
     _line(ax, series.time, series.relative_energy_drift, label='MSM through magnetorquers')
     _line(ax, time, drift, label='B-dot, m = −k dB/dt')

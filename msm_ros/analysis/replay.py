@@ -54,14 +54,17 @@ PARAMETERS_TOPIC = '/msm_controller/parameters'
 
 
 def controller_parameter_names() -> list[str]:
+    """The names of the controller's parameters, in declaration order."""
     return [spec.name for spec in controller_specs()]
 
 
 @dataclass(frozen=True)
 class ParameterRecord:
-    """The controller's raw parameter values as of log time ``log_time_ns``; ``changed``
-    are the names that were just set (at start-up: all), after the sample stamped
-    ``after_stamp_ns`` (None: before any sample)."""
+    """The controller's raw parameter values as of log time ``log_time_ns``.
+
+    ``changed`` are the names that were just set (at start-up: all), after the sample stamped
+    ``after_stamp_ns`` (None: before any sample).
+    """
 
     log_time_ns: int
     values: Mapping[str, Any]
@@ -97,14 +100,17 @@ class ReplayComparison:
     dipole: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
         return asdict(self)
 
 
 def recorded_parameters(paths: Iterable[Path], topic: str = PARAMETERS_TOPIC
                         ) -> list[ParameterRecord]:
-    """The parameter records of ``topic`` in the MCAP files ``paths``, by log time, each
-    repeat of the one before dropped; none if the topic is missing. A file cut short
-    yields the records before the break."""
+    """The parameter records of ``topic`` in the MCAP files ``paths``, by log time.
+
+    Each repeat of the one before dropped; none if the topic is missing. A file cut short yields the
+    records before the break.
+    """
     from mcap.reader import make_reader
     records = []
     for path in paths:
@@ -134,8 +140,7 @@ def _parsed(raw: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _due(record: ParameterRecord, previous_stamp: int | None) -> bool:
-    """Whether ``record`` applies before the sample after the one stamped ``previous_stamp``
-    (None: before the first)."""
+    """Whether ``record`` applies before the sample after ``previous_stamp``."""
     return record.after_stamp_ns is None or previous_stamp == record.after_stamp_ns
 
 
@@ -148,6 +153,8 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     """Run the controller's pipeline over ``imu`` and compare with ``wrench`` by stamp.
 
     Args:
+        imu: the recorded gyro samples the controller answered.
+        wrench: the recorded commands, compared by stamp.
         parameters: raw controller parameter values to start from (a params file's);
             names that are not the controller's are ignored.
         records: the run's own parameter records (:func:`recorded_parameters`); their
@@ -155,8 +162,9 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         overrides: raw values that win over both (explicit command-line flags).
         imu_log_time_ns: receive time of each IMU sample (the watchdog's clock); without
             it the stamps serve.
-        magnetic_field, field_log_time_ns: the recorded imu/mag samples (T, sensor frame)
-            and their receive times (both clocks as for the IMU: give both or neither).
+        magnetic_field: the recorded imu/mag samples (T, sensor frame).
+        field_log_time_ns: their receive times (both clocks as for the IMU: give both
+            ``magnetic_field`` and these or neither).
         dipole: the recorded magnetorquer/dipole (A·m², body frame), compared by stamp.
 
     Raises:
@@ -170,35 +178,11 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
     first = {**parameters, **(records[0].values if records else {}), **overrides}
     values = _parsed(first)
     pipeline = ControllerCore.from_parameters(values)
-    stamps = imu.stamp_ns.tolist()
     times = (imu.stamp_ns if imu_log_time_ns is None else imu_log_time_ns).tolist()
-    omegas = imu.angular_velocity.tolist()
-    pending = list(reversed(records[1:]))  # the next one last
-    answers: dict[int, tuple[float, float, float]] = {}
-    dipoles: dict[int, tuple[float, float, float]] = {}
-    order: list[int] = []
     fields = _FieldFeed(pipeline, magnetic_field, field_log_time_ns if imu_log_time_ns
                         is not None else None)
-    count, previous, raw = 0, None, first
-    for stamp, log_time, omega in zip(stamps, times, omegas, strict=True):
-        fields.until(log_time)
-        while pending and _due(pending[-1], previous):
-            record = pending.pop()
-            now_raw = {**parameters, **record.values, **overrides}
-            changed = set(record.changed) | {k for k in now_raw if now_raw[k] != raw.get(k)}
-            pipeline.configure(_parsed(now_raw), changed - set(overrides))
-            raw = now_raw
-        previous = stamp
-        now = log_time / NS_PER_S
-        pipeline.poll(now)
-        reply = pipeline.on_sample(stamp, frame_id, omega, now=now)
-        if reply.torque is not None:  # a published torque or a re-send
-            count += 1
-            if stamp not in answers:
-                answers[stamp] = reply.torque
-                order.append(stamp)
-                if reply.dipole is not None:
-                    dipoles[stamp] = reply.dipole
+    configure = _Reconfigure(pipeline, parameters, records[1:], overrides, first)
+    count, order, answers, dipoles = _answer(pipeline, imu, frame_id, times, fields, configure)
     torque = _compare(order, answers, wrench.stamp_ns, wrench.torque)
     if torque is None:
         raise ValueError('no wrench carries the stamp of an IMU sample; nothing to replay')
@@ -210,7 +194,7 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
             k: compared[k] for k in ('matched', 'mismatches', 'max_abs_difference',
                                      'first_mismatch')}
     return ReplayComparison(
-        samples=len(stamps), answers=count,
+        samples=len(imu.stamp_ns), answers=count,
         rejected={cause.value: n for cause, n in pipeline.guard.counts.items() if n},
         matched=torque['matched'], imu_without_wrench=len(order) - torque['matched'],
         wrench_without_imu=torque['recorded'] - torque['matched'],
@@ -219,6 +203,58 @@ def replay(imu: ImuSeries, wrench: WrenchSeries, *, parameters: Mapping[str, Any
         first_mismatch=torque['first_mismatch'], parameter_records=len(records),
         parameters={k: v for k, v in first.items() if k in set(controller_parameter_names())},
         field_samples=fields.fed, dipole=dipole_comparison)
+
+
+class _Reconfigure:
+    """The run's later parameter records, applied to the pipeline as they fell due."""
+
+    def __init__(self, pipeline: ControllerCore, parameters: Mapping[str, Any],
+                 records: Sequence[ParameterRecord], overrides: Mapping[str, Any],
+                 raw: Mapping[str, Any]) -> None:
+        self.pipeline, self.parameters, self.overrides = pipeline, parameters, overrides
+        self.pending = list(reversed(records))  # the next one last
+        self.raw = raw
+
+    def before(self, previous: int | None) -> None:
+        """Apply every record due before the sample after the one stamped ``previous``."""
+        while self.pending and _due(self.pending[-1], previous):
+            record = self.pending.pop()
+            now_raw = {**self.parameters, **record.values, **self.overrides}
+            changed = set(record.changed) | {k for k in now_raw
+                                             if now_raw[k] != self.raw.get(k)}
+            self.pipeline.configure(_parsed(now_raw), changed - set(self.overrides))
+            self.raw = now_raw
+
+
+def _answer(pipeline: ControllerCore, imu: ImuSeries, frame_id: str, times: Sequence[int],
+            fields: _FieldFeed, configure: _Reconfigure
+            ) -> tuple[int, list[int], dict[int, tuple[float, float, float]],
+                       dict[int, tuple[float, float, float]]]:
+    """The pipeline's replies to every IMU sample received at ``times`` (ns).
+
+    Returns the count of replies (re-sends included), the stamps answered in order, and the
+    first torque and dipole of each stamp.
+    """
+    answers: dict[int, tuple[float, float, float]] = {}
+    dipoles: dict[int, tuple[float, float, float]] = {}
+    order: list[int] = []
+    count, previous = 0, None
+    for stamp, log_time, omega in zip(imu.stamp_ns.tolist(), times,
+                                      imu.angular_velocity.tolist(), strict=True):
+        fields.until(log_time)
+        configure.before(previous)
+        previous = stamp
+        now = log_time / NS_PER_S
+        pipeline.poll(now)
+        reply = pipeline.on_sample(stamp, frame_id, omega, now=now)
+        if reply.torque is not None:  # a published torque or a re-send
+            count += 1
+            if stamp not in answers:
+                answers[stamp] = reply.torque
+                order.append(stamp)
+                if reply.dipole is not None:
+                    dipoles[stamp] = reply.dipole
+    return count, order, answers, dipoles
 
 
 def _single_frame(frame_ids: Sequence[str], what: str) -> str:
@@ -255,8 +291,10 @@ class _FieldFeed:
 def _compare(order: Sequence[int], answers: Mapping[int, Sequence[float]],
              recorded_stamp_ns: NDArray[np.int64], recorded_vectors: NDArray[np.float64]
              ) -> dict[str, Any] | None:
-    """Each replayed answer against the first recorded vector of its stamp, bit for bit;
-    None when no stamp has both."""
+    """Each replayed answer against the first recorded vector of its stamp, bit for bit.
+
+    None when no stamp has both.
+    """
     recorded_stamps, first = np.unique(recorded_stamp_ns, return_index=True)
     recorded = dict(zip(recorded_stamps.tolist(), recorded_vectors[first], strict=True))
     both = [stamp for stamp in order if stamp in recorded]

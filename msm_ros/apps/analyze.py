@@ -48,6 +48,7 @@ import yaml
 
 from msm_ros.analysis.metrics import (
     REALTIME_GAP_SAMPLES,
+    TimeSeries,
     analyze,
     command_gaps,
     time_series,
@@ -68,8 +69,10 @@ __all__ = ['main', 'parameters_from_file', 'controller_parameters_from_file']
 
 
 def _sections(path: Path) -> list[tuple[str, dict]]:
-    """(node name, ros__parameters) of a ROS params file: the controller's section first,
-    then the wildcard ``/**``, then any other node's."""
+    """(node name, ros__parameters) of a ROS params file.
+
+    The controller's section first, then the wildcard ``/**``, then any other node's.
+    """
     try:
         document = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as err:
@@ -89,8 +92,10 @@ def _first(sections: list[tuple[str, dict]], names: list[str]) -> dict:
 
 
 def parameters_from_file(path: Path) -> dict:
-    """``inertia`` and ``gain`` from a ROS params file: the controller's section first, then
-    the wildcard ``/**`` and any other node's section."""
+    """``inertia`` and ``gain`` from a ROS params file.
+
+    The controller's section first, then the wildcard ``/**`` and any other node's section.
+    """
     return _first(_sections(path), ['inertia', 'gain'])
 
 
@@ -177,7 +182,6 @@ def _parse(argv: list[str]) -> argparse.Namespace:
 
 def run(options: argparse.Namespace) -> dict:
     """Analyse ``options.bag``; returns the summary that was written."""
-    from msm_ros.bag.reader import read_bag
     params_file = options.params_file or default_params_file()
     params = parameters_from_file(params_file)
     inertia = InertiaTensor.from_values(options.inertia or params.get('inertia', []))
@@ -186,6 +190,35 @@ def run(options: argparse.Namespace) -> dict:
         raise BagError('no gain: give --gain or a params file that sets it')
     gain = float(gain)
     started = time.monotonic()
+    bag, imu, wrench = _read(options)
+    law = _law(inertia, gain, params_file, bag.paths, dict(options.param))
+    series = time_series(imu, wrench, inertia, casimir=law.form)
+    result = analyze(series, law, tolerance_deg=options.tolerance_deg)
+    summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
+               'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
+               'casimir': repr(law.form),
+               **result.as_dict(),
+               'command_gaps': None if wrench is None else command_gaps(
+                   imu.stamp_ns, wrench.stamp_ns,
+                   min_samples=_gap_samples(options.mode, params_file)).as_dict()}
+    if options.replay:
+        summary['replay'] = _replay(options, bag, imu, wrench, params_file)
+    motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
+    bdot = None
+    if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
+        bdot = _bdot(series, options.bdot_gain, summary['magnetorquer'])
+    folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
+    outputs = _write(folder, summary, series, options)
+    if not options.no_plots:
+        outputs += _plot(folder, series, law, motors, limits, magnetorquer, bdot)
+    summary['outputs'] = [str(p) for p in outputs]
+    summary['seconds'] = time.monotonic() - started
+    return summary
+
+
+def _read(options: argparse.Namespace):
+    """The bag of ``options`` with its IMU and wrench series (None: an IMU-only bag)."""
+    from msm_ros.bag.reader import read_bag
     bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic,
                                         options.dipole_topic, options.field_topic,
                                         options.joints_topic],
@@ -199,40 +232,40 @@ def run(options: argparse.Namespace) -> dict:
         if options.replay:
             raise
         wrench = None  # an IMU-only bag: no torque, no power
-    law = _law(inertia, gain, params_file, bag.paths, dict(options.param))
-    series = time_series(imu, wrench, inertia, casimir=law.form)
-    result = analyze(series, law, tolerance_deg=options.tolerance_deg)
-    summary = {'bag': [str(p) for p in bag.paths], 'complete': not bag.damage,
-               'damage': bag.damage, 'inertia': inertia.matrix.tolist(), 'gain': gain,
-               'casimir': repr(law.form),
-               **result.as_dict(),
-               'command_gaps': None if wrench is None else command_gaps(
-                   imu.stamp_ns, wrench.stamp_ns,
-                   min_samples=_gap_samples(options.mode, params_file)).as_dict()}
-    if options.replay:
-        flags = {**({'inertia': options.inertia} if options.inertia else {}),
-                 **({'gain': options.gain} if options.gain is not None else {}),
-                 **dict(options.param)}
-        field = _optional(lambda: bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE,
-                                              option='--field-topic'))
-        summary['replay'] = replay(
-            imu, wrench, parameters=controller_parameters_from_file(params_file),
-            records=recorded_parameters(bag.paths), overrides=flags,
-            imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns,
-            magnetic_field=field, field_log_time_ns=None if field is None else bag.topic(
-                options.field_topic, MAGNETIC_FIELD_TYPE).log_time_ns,
-            dipole=_optional(lambda: bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
-                                                 option='--dipole-topic'))).as_dict()
-    motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
-    bdot = None
-    if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
-        bdot = bdot_run(inertia, series.angular_momentum[0].tolist(),
-                        period=float(np.median(np.diff(series.time))),
-                        duration=float(series.time[-1]), gain=options.bdot_gain)
-        summary['magnetorquer']['bdot'] = {
-            'gain': options.bdot_gain, 'final_relative_energy_change': float(bdot[1][-1]),
-            'msm_final_relative_energy_change': float(series.relative_energy_drift[-1])}
-    folder = options.output or options.bag.with_name(options.bag.stem + '_analysis')
+    return bag, imu, wrench
+
+
+def _replay(options: argparse.Namespace, bag, imu, wrench, params_file: Path) -> dict:
+    """The controller replayed over the bag's samples against its recorded replies."""
+    flags = {**({'inertia': options.inertia} if options.inertia else {}),
+             **({'gain': options.gain} if options.gain is not None else {}),
+             **dict(options.param)}
+    field = _optional(lambda: bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE,
+                                          option='--field-topic'))
+    return replay(
+        imu, wrench, parameters=controller_parameters_from_file(params_file),
+        records=recorded_parameters(bag.paths), overrides=flags,
+        imu_log_time_ns=bag.topic(options.imu_topic, IMU_TYPE).log_time_ns,
+        magnetic_field=field, field_log_time_ns=None if field is None else bag.topic(
+            options.field_topic, MAGNETIC_FIELD_TYPE).log_time_ns,
+        dipole=_optional(lambda: bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
+                                             option='--dipole-topic'))).as_dict()
+
+
+def _bdot(series: TimeSeries, gain: float, summary: dict) -> tuple[np.ndarray, np.ndarray]:
+    """B-dot from the run's start (:func:`bdot_run`); its figures go into ``summary``."""
+    bdot = bdot_run(series.inertia, series.angular_momentum[0].tolist(),
+                    period=float(np.median(np.diff(series.time))),
+                    duration=float(series.time[-1]), gain=gain)
+    summary['bdot'] = {
+        'gain': gain, 'final_relative_energy_change': float(bdot[1][-1]),
+        'msm_final_relative_energy_change': float(series.relative_energy_drift[-1])}
+    return bdot
+
+
+def _write(folder: Path, summary: dict, series: TimeSeries,
+           options: argparse.Namespace) -> list[Path]:
+    """summary.json and, unless ``--no-csv``, timeseries.csv into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / 'summary.json').write_text(json.dumps(summary, indent=2))
     outputs = [folder / 'summary.json']
@@ -241,32 +274,36 @@ def run(options: argparse.Namespace) -> dict:
         np.savetxt(folder / 'timeseries.csv', np.column_stack(list(columns.values())),
                    delimiter=',', header=','.join(columns), comments='', fmt='%.17g')
         outputs.append(folder / 'timeseries.csv')
-    if not options.no_plots:
-        from msm_ros.analysis.plots import (
-            plot_all,
-            plot_bdot_comparison,
-            plot_magnetorquer,
-            plot_motors,
-        )
-        outputs += plot_all(series, folder, law.target)
-        if motors is not None:
-            outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png',
-                                       limits))
-        if magnetorquer is not None:
-            outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
-                                             folder / 'magnetorquer.png'))
-        if bdot is not None:
-            outputs.append(plot_bdot_comparison(series, *bdot, folder / 'bdot.png'))
-    summary['outputs'] = [str(p) for p in outputs]
-    summary['seconds'] = time.monotonic() - started
-    return summary
+    return outputs
+
+
+def _plot(folder: Path, series: TimeSeries, law: MetriplecticLaw, motors, limits,
+          magnetorquer, bdot) -> list[Path]:
+    """The paper's plots and, for the runs in the bag, the actuators' and B-dot's."""
+    from msm_ros.analysis.plots import (
+        plot_all,
+        plot_bdot_comparison,
+        plot_magnetorquer,
+        plot_motors,
+    )
+    outputs = plot_all(series, folder, law.target)
+    if motors is not None:
+        outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png', limits))
+    if magnetorquer is not None:
+        outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
+                                         folder / 'magnetorquer.png'))
+    if bdot is not None:
+        outputs.append(plot_bdot_comparison(series, *bdot, folder / 'bdot.png'))
+    return outputs
 
 
 def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence[Path],
          flags: Mapping[str, object]) -> MetriplecticLaw:
-    """The controller's law: σ and the gain as given, its Casimir form (``casimir*``) from
-    the params file, overridden by the run's first parameter record in the bag (its
-    start-up values), overridden by ``--param``."""
+    """The controller's law.
+
+    σ and the gain as given, its Casimir form (``casimir*``) from the params file, overridden by the
+    run's first parameter record in the bag (its start-up values), overridden by ``--param``.
+    """
     raw = dict(controller_parameters_from_file(params_file))
     records = recorded_parameters(paths)
     if records:
@@ -280,16 +317,20 @@ def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence
 
 
 def _gap_samples(mode: str | None, params_file: Path) -> int:
-    """The shortest run of samples without a wrench that is a command gap, by the
-    simulator's ``mode`` (``--mode``, else the params file's, else lockstep)."""
+    """The shortest run of samples without a wrench that is a command gap.
+
+    By the simulator's ``mode`` (``--mode``, else the params file's, else lockstep).
+    """
     mode = mode or _first(_sections(params_file), ['mode']).get('mode', 'lockstep')
     return REALTIME_GAP_SAMPLES if mode == 'realtime' else 1
 
 
 def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dict):
-    """The allocator's commands (with the actuator limits, if known) and the magnetorquer's
-    dipole and field, each None when the bag has no such run; their figures go into
-    ``summary``."""
+    """The allocator's commands and the magnetorquer's dipole and field of the bag.
+
+    The allocator's commands (with the actuator limits, if known) and the magnetorquer's dipole and
+    field, each None when the bag has no such run; their figures go into ``summary``.
+    """
     motors = _optional(lambda: bag.joints(options.joints_topic, option='--joints-topic'))
     limits = options.actuator_limits or _first(_sections(params_file),
                                                ['actuator_limits']).get('actuator_limits')
@@ -318,10 +359,13 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
 
 def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float,
              duration: float, gain: float) -> tuple[np.ndarray, np.ndarray]:
-    """Time (s) and H/H₀ − 1 of B-dot detumbling (m = −k dB/dt,
-    :class:`~msm_ros.servo.magnetorquer.BDot`) from L(0) = ``momentum`` (N·m·s, body frame,
-    attitude identity at t = 0) in the simulator's default field, for comparison with a
-    magnetorquer MSM run: B-dot dissipates H, the MSM keeps it."""
+    """Time (s) and H/H₀ − 1 of B-dot detumbling from L(0) = ``momentum``.
+
+    Time (s) and H/H₀ − 1 of B-dot detumbling (m = −k dB/dt,
+    :class:`~msm_ros.servo.magnetorquer.BDot`) from L(0) = ``momentum`` (N·m·s, body frame, attitude
+    identity at t = 0) in the simulator's default field, for comparison with a magnetorquer MSM run:
+    B-dot dissipates H, the MSM keeps it.
+    """
     from msm_ros.servo.magnetorquer import BDot
     from msm_ros.servo.spec import parse_parameters
     from msm_ros.simulator.core import SimulatorCore
@@ -351,6 +395,14 @@ def _optional(read):
 
 
 def _report(summary: dict) -> str:
+    """The summary as msm_analyze prints it."""
+    lines = (_report_run(summary) + _report_replay(summary) + _report_actuators(summary)
+             + ['wrote ' + ', '.join(summary['outputs'])])
+    return '\n'.join(lines)
+
+
+def _report_run(summary: dict) -> list[str]:
+    """The run: samples, final L, alignment, Casimir, free energy, drift, command gaps."""
     lines = [f"{summary['samples']} IMU samples over {summary['final_time']:.3f} s from "
              f"stamp {summary['start_stamp']:.3f} s" + ('' if summary['complete'] else
                                                  ' (damaged file: partial)'),
@@ -386,6 +438,12 @@ def _report(summary: dict) -> str:
                      f"{gaps['longest_s']:.4g} s" + ''.join(
                          f"; {start:.4g}–{end:.4g} s" for start, end in gaps['intervals'][:3])
                      + ('; …' if gaps['count'] > 3 else ''))
+    return lines
+
+
+def _report_replay(summary: dict) -> list[str]:
+    """The replay's figures, if it ran."""
+    lines: list[str] = []
     if 'replay' in summary:
         r = summary['replay']
         lines.append(f"replay: {r['matched']} samples, {r['mismatches']} mismatches, |Δτ| max "
@@ -400,6 +458,12 @@ def _report(summary: dict) -> str:
             lines.append(f"replay: {d['matched']} dipoles ({r['field_samples']} field samples "
                          f"fed), {d['mismatches']} mismatches, |Δm| max "
                          f"{d['max_abs_difference']:.3e} A·m²")
+    return lines
+
+
+def _report_actuators(summary: dict) -> list[str]:
+    """The allocator's and the magnetorquer's figures, for the runs in the bag."""
+    lines: list[str] = []
     if 'motors' in summary:
         m = summary['motors']
         saturated = ('' if m['saturated_samples'] is None else
@@ -415,11 +479,11 @@ def _report(summary: dict) -> str:
             lines.append(f"B-dot from the same start (k = {b['gain']:g}): H changed by "
                          f"{100 * b['final_relative_energy_change']:+.3g} %, the MSM's by "
                          f"{100 * b['msm_final_relative_energy_change']:+.3g} %")
-    lines.append('wrote ' + ', '.join(summary['outputs']))
-    return '\n'.join(lines)
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``msm_analyze``; returns the exit status."""
     options = _parse(sys.argv[1:] if argv is None else argv)
     try:
         if options.recover is not None:

@@ -45,8 +45,10 @@ class DocsError(MsmError, ValueError):
 
 
 def spec_lists() -> dict[str, Sequence[Any]]:
-    """The parameter specs of each node, by the name used in the ``params:`` markers
-    (the one place that knows where the specs live)."""
+    """The parameter specs of each node, by the name of its ``params:`` markers.
+
+    (the one place that knows where the specs live).
+    """
     from msm_ros.allocator.parameters import allocator_specs
     from msm_ros.bag.parameters import logger_specs
     from msm_ros.controller.parameters import controller_specs
@@ -151,8 +153,11 @@ def render(text: str, tables: Mapping[str, str], *, source: str = '<text>') -> s
 
 def out_of_step(folder: Path, tables: Mapping[str, str] | None = None
                 ) -> dict[Path, tuple[str, str]]:
-    """``{page: (current text, generated text)}`` for the pages of ``folder`` whose
-    ``params:`` blocks differ from the specs (``tables`` defaults to every node's)."""
+    """The pages of ``folder`` whose ``params:`` blocks differ from the specs.
+
+    ``{page: (current text, generated text)}`` for the pages of ``folder`` whose ``params:`` blocks
+    differ from the specs (``tables`` defaults to every node's).
+    """
     if tables is None:
         tables = {node: parameter_table(specs) for node, specs in spec_lists().items()}
     changed = {}
@@ -185,8 +190,11 @@ _CELL_SPLIT = re.compile(r'(?<!\\)\|')  # a table row's cells; \| is a pipe in a
 
 
 def _rows(body: str) -> list[str]:
-    """The lines of a multi-line display: split at ``\\\\`` outside braces and nested
-    environments (a matrix's rows are not lines of the display)."""
+    r"""The lines of a multi-line display.
+
+    Split at ``\\`` outside braces and nested environments (a matrix's rows are not lines of the
+    display).
+    """
     rows, depth, start = [], 0, 0
     for token in _TOKEN.finditer(body):
         text = token.group()
@@ -202,11 +210,11 @@ def _rows(body: str) -> list[str]:
 
 
 def numbered_equations(tex: str) -> list[Equation]:
-    """The numbered equations of a LaTeX source, in order.
+    r"""The numbered equations of a LaTeX source, in order.
 
     Rule: in document order, an ``equation`` (or ``multline``) is one number, and each line
-    of an ``eqnarray``/``align``/``gather`` is one, unless it carries ``\\nonumber`` or
-    ``\\notag``; starred environments and comments count for nothing; a ``\\label`` on an
+    of an ``eqnarray``/``align``/``gather`` is one, unless it carries ``\nonumber`` or
+    ``\notag``; starred environments and comments count for nothing; a ``\label`` on an
     unnumbered line names the next number (LaTeX's counter has not moved yet).
     """
     tex = re.sub(r'(?<!\\)%.*', '', tex)
@@ -289,6 +297,7 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the docs check or update; returns the exit status."""
     options = _parse(sys.argv[1:] if argv is None else argv)
     try:
         if not options.docs.is_dir():

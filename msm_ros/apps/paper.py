@@ -64,8 +64,11 @@ _INITIAL = ((1.0, 0.1, 0.1), (0.1, 1.0, 0.1), (0.1, 0.1, 1.0))
 
 @dataclass(frozen=True)
 class Case:
-    """One numerical example: figure numbers, gain 2kC' (s) and L(0) (N·m·s); a
-    non-constant ``casimir`` replaces the constant gain (:data:`DESIGN_CASES`)."""
+    """One numerical example.
+
+    Figure numbers, gain 2kC' (s) and L(0) (N·m·s); a non-constant ``casimir`` replaces the constant
+    gain (:data:`DESIGN_CASES`).
+    """
 
     figures: tuple[int, int]
     gain: float
@@ -74,11 +77,13 @@ class Case:
 
     @property
     def name(self) -> str:
+        """The case's file stem: figure, law and L(0)."""
         sign = '+' if self.gain > 0 else '-'
         law = f'gain{sign}' if self.casimir is None else f'casimir_{self.casimir.form}'
         return f'fig{self.figures[0]:02d}_{law}_L0_' + '_'.join(f'{v:g}' for v in self.initial)
 
     def law(self, inertia: InertiaTensor) -> MetriplecticLaw:
+        """The controller's law for the true ``inertia``."""
         return MetriplecticLaw(inertia, self.gain, casimir=self.casimir)
 
 
@@ -286,6 +291,7 @@ def _graph_metrics(summary: dict, law: MetriplecticLaw) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``msm_paper``; returns the exit status."""
     parser = argparse.ArgumentParser(prog='msm_paper', description=__doc__.split('\n')[0])
     parser.add_argument('--output-dir', type=Path, required=True)
     parser.add_argument('--duration', type=float, default=1500.0, help='sim time per case, s')

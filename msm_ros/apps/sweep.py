@@ -25,6 +25,7 @@ __all__ = ['main', 'parser']
 
 
 def parser() -> argparse.ArgumentParser:
+    """The command line of ``msm_sweep``."""
     p = argparse.ArgumentParser(prog='msm_sweep', description=__doc__.split('\n')[0])
     p.add_argument('spec', type=Path, help='the campaign SPEC (YAML)')
     p.add_argument('--output', type=Path, default=None,
@@ -50,6 +51,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``msm_sweep``; returns the exit status."""
     options = parser().parse_args(argv)
     try:
         if options.jobs < 0:

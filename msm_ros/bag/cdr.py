@@ -60,8 +60,11 @@ Index = NDArray[np.int64]
 
 @dataclass(frozen=True)
 class ImuSeries:
-    """N Imu messages: stamps (ns), orientation (N, 4) as x, y, z, w, angular velocity
-    (N, 3) rad/s and linear acceleration (N, 3) m/s², plus their distinct frame_ids."""
+    """N decoded Imu messages.
+
+    Stamps (ns), orientation (N, 4) as x, y, z, w, angular velocity (N, 3) rad/s and linear
+    acceleration (N, 3) m/s², plus their distinct frame_ids.
+    """
 
     stamp_ns: NDArray[np.int64]
     orientation: Array
@@ -82,8 +85,11 @@ class WrenchSeries:
 
 @dataclass(frozen=True)
 class VectorSeries:
-    """N stamped 3-vectors: stamps (ns) and ``vector`` (N, 3), in the message's units
-    (Vector3Stamped: as published, e.g. a dipole in A·m²; MagneticField: T)."""
+    """N stamped 3-vectors.
+
+    Stamps (ns) and ``vector`` (N, 3), in the message's units (Vector3Stamped: as published, e.g. a
+    dipole in A·m²; MagneticField: T).
+    """
 
     stamp_ns: NDArray[np.int64]
     vector: Array
@@ -92,8 +98,10 @@ class VectorSeries:
 
 @dataclass(frozen=True)
 class JointSeries:
-    """N JointState messages of the same joints: stamps (ns), the joint ``names`` and
-    ``effort`` (N, joints), in the joints' command units."""
+    """N JointState messages of the same joints.
+
+    Stamps (ns), the joint ``names`` and ``effort`` (N, joints), in the joints' command units.
+    """
 
     stamp_ns: NDArray[np.int64]
     names: tuple[str, ...]
@@ -104,7 +112,9 @@ class JointSeries:
 @dataclass(frozen=True)
 class Packed:
     """Serialized messages in one buffer: message k is ``buffer[start[k]:start[k] + length[k]]``.
-    ``first`` is the index of message 0 in its topic, for error messages."""
+
+    ``first`` is the index of message 0 in its topic, for error messages.
+    """
 
     buffer: bytes
     start: Index
@@ -122,9 +132,12 @@ class Packed:
 
 def gather(buffer: bytes, at: Index, dtype: DTypeLike, *,
            columns: int | Sequence[int] = 1) -> NDArray[Any]:
-    """Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns``
-    (a count n: 0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read
-    through one view of ``buffer`` per phase ``at % itemsize``."""
+    """Values of ``dtype`` at each byte offset ``at`` of ``buffer``, as a 2-D array.
+
+    Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns`` (a count n:
+    0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read through one view of
+    ``buffer`` per phase ``at % itemsize``.
+    """
     dtype = np.dtype(dtype)
     size = dtype.itemsize
     offsets = np.arange(columns) if isinstance(columns, int) else np.asarray(columns)
@@ -217,8 +230,10 @@ def decode_vector3_stamped(payloads: Sequence[bytes] | Packed) -> VectorSeries:
 
 
 def decode_magnetic_field(payloads: Sequence[bytes] | Packed) -> VectorSeries:
-    """Decode serialized sensor_msgs/MagneticField messages (the field; the covariance,
-    9 doubles after it, is skipped)."""
+    """Decode serialized sensor_msgs/MagneticField messages (the field).
+
+    The covariance, 9 doubles after it, is skipped).
+    """
     stamps, v, frames = _decode(payloads, 12, {'b': (0, 3)}, MAGNETIC_FIELD_TYPE)
     return VectorSeries(stamps, v['b'], frames)
 

@@ -71,8 +71,10 @@ class QosProfileLike(Protocol):
 
 
 def qos_offer(profile: QosProfileLike) -> QosOffer:
-    """A publisher's QoS profile as :class:`QosOffer` (policy names lower-case, durations
-    in ns)."""
+    """A publisher's QoS profile as :class:`QosOffer`.
+
+    (policy names lower-case, durations in ns).
+    """
     return QosOffer(
         history=profile.history.name.lower(), depth=int(profile.depth),
         reliability=profile.reliability.name.lower(),

@@ -101,8 +101,11 @@ _IN_CHUNK: dict[int, type[Schema] | type[Channel]] = {Opcode.SCHEMA: Schema,
 
 @dataclass
 class TopicData:
-    """One topic: type, schema text and log times (ns); for Imu and WrenchStamped the
-    decoded messages, ``series``, or ``error``, why they do not decode."""
+    """One topic of a recording, decoded where its type is known.
+
+    One topic: type, schema text and log times (ns); for Imu and WrenchStamped the decoded messages,
+    ``series``, or ``error``, why they do not decode.
+    """
 
     topic: str
     type_name: str
@@ -114,13 +117,17 @@ class TopicData:
 
     @property
     def count(self) -> int:
+        """The number of messages read."""
         return int(self.log_time_ns.size)
 
 
 @dataclass
 class Bag:
-    """What was read from one recording: ``topics`` the topics read (all, or those asked
-    for), ``channels`` every topic in the files with its type, read or not."""
+    """What was read from one recording.
+
+    ``topics`` the topics read (all, or those asked for), ``channels`` every topic in the files with
+    its type, read or not.
+    """
 
     paths: list[Path]
     topics: dict[str, TopicData]
@@ -131,9 +138,10 @@ class Bag:
 
     def topic(self, name: str, type_name: str, *, option: str = '') -> TopicData:
         """The topic ``name`` (with or without the leading ``/``), checked to be ``type_name``.
-        The errors list the bag's topics with their types and point at those of
-        ``type_name``, as ``did you mean <option> <topic>?`` (``option``: the command-line
-        option that names the topic, if any).
+
+        The errors list the bag's topics with their types and point at those of ``type_name``, as
+        ``did you mean <option> <topic>?`` (``option``: the command-line option that names the
+        topic, if any).
 
         Raises:
             MissingTopicError: no such topic in the bag, or it was not read.
@@ -190,8 +198,10 @@ class Bag:
         return self._series(name, WRENCH_TYPE, option, WrenchSeries)
 
     def vectors(self, name: str, type_name: str, *, option: str = '') -> VectorSeries:
-        """The decoded Vector3Stamped or MagneticField messages of ``name`` (raises as
-        :meth:`imu`)."""
+        """The decoded Vector3Stamped or MagneticField messages of ``name``.
+
+        (raises as :meth:`imu`).
+        """
         return self._series(name, type_name, option, VectorSeries)
 
     def joints(self, name: str, *, option: str = '') -> JointSeries:
@@ -199,12 +209,16 @@ class Bag:
         return self._series(name, JOINT_STATE_TYPE, option, JointSeries)
 
     def describe(self) -> str:
+        """The recording's files, for messages."""
         return ', '.join(map(str, self.paths))
 
 
 def bag_files(path: str | os.PathLike[str]) -> list[Path]:
-    """The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
-    directory), in order."""
+    """The storage files of a recording at ``path``, in order.
+
+    The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
+    directory), in order.
+    """
     return _layout(path).files
 
 
@@ -256,6 +270,7 @@ def _split_index(path: Path) -> tuple[str, int]:
 def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = None,
              progress: Progress | None = None) -> Bag:
     """Read every message (of ``topics``, if given) from the recording at ``path``.
+
     ``progress(bytes_read, bytes_total)`` is called as the files are read.
 
     Raises:
@@ -287,8 +302,10 @@ def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = Non
 
 
 class _Collector:
-    """The topics of one recording while it is read: every channel's type in ``bag``, and
-    the :class:`_Columns` of those ``wanted`` (all if None)."""
+    """The topics of one recording while it is read.
+
+    Every channel's type in ``bag``, and the :class:`_Columns` of those ``wanted`` (all if None).
+    """
 
     def __init__(self, bag: Bag, wanted: set[str] | None,
                  expected: Mapping[str, int] | None = None) -> None:
@@ -327,10 +344,12 @@ _DEFINITION_ENCODING = {'MSG': 'ros2msg', 'IDL': 'ros2idl', 'NONE': ''}
 
 def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
                   progress: Progress | None, offset: int, size: int, total: int) -> None:
-    """Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression
-    of either storage): ``source`` a bag directory with metadata.yaml (split files,
-    compression) or one ``.db3`` file, ``files`` its storage files, ``size`` their bytes for
-    ``progress``."""
+    """Read through rosbags' Reader (SQLite3 storage, or rosbag2's compression).
+
+    Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression of either
+    storage): ``source`` a bag directory with metadata.yaml (split files, compression) or one
+    ``.db3`` file, ``files`` its storage files, ``size`` their bytes for ``progress``.
+    """
     from rosbags.rosbag2 import Reader, ReaderError
     collect.bag.damage.extend(_unmerged_logs(files))
     try:
@@ -370,10 +389,12 @@ def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
 
 
 def _unmerged_logs(files: list[Path]) -> list[str]:
-    """Damage notes for databases with a write-ahead log beside them: rosbag2's
-    ``resilient`` preset records in WAL mode, and a recorder that did not close the database
-    (killed, crashed) leaves its last messages in ``<file>-wal``, which rosbags (opening the
-    database immutable, read-only) does not read."""
+    """Damage notes for databases with a write-ahead log beside them.
+
+    rosbag2's ``resilient`` preset records in WAL mode, and a recorder that did not close the
+    database (killed, crashed) leaves its last messages in ``<file>-wal``, which rosbags (opening
+    the database immutable, read-only) does not read.
+    """
     notes = []
     for file in files:
         log = file.with_name(file.name + '-wal')
@@ -385,8 +406,11 @@ def _unmerged_logs(files: list[Path]) -> list[str]:
 
 
 class _Columns:
-    """One topic while it is read: log times and decoded fields in arrays preallocated to
-    the summary's message count and grown in place (realloc, no copy of what is there)."""
+    """One topic while it is read.
+
+    Log times and decoded fields in arrays preallocated to the summary's message count and grown in
+    place (realloc, no copy of what is there).
+    """
 
     def __init__(self, data: TopicData, expected: int) -> None:
         self.data = data
@@ -474,8 +498,10 @@ class _Columns:
 
 
 def _expected_counts(files: list[Path]) -> Counter[str]:
-    """Messages per topic in the files' summaries: the columns' initial capacity. A file
-    without a readable summary (cut short, say) adds nothing; the columns grow then."""
+    """Messages per topic in the files' summaries: the columns' initial capacity.
+
+    A file without a readable summary (cut short, say) adds nothing; the columns grow then.
+    """
     counts: Counter[str] = Counter()
     for file in files:
         try:
@@ -492,9 +518,12 @@ def _expected_counts(files: list[Path]) -> Counter[str]:
 
 def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                            list[tuple[int, int, int]]] | None:
-    """:func:`_walk_records` of the usual chunk, one topic with messages of one size, without
-    the walk: if each stride-th byte starts a Message record of the first one's length, those
-    are the records. None for any other chunk."""
+    """The records of the usual chunk found without :func:`_walk_records`.
+
+    :func:`_walk_records` of the usual chunk, one topic with messages of one size, without the walk:
+    if each stride-th byte starts a Message record of the first one's length, those are the records.
+    None for any other chunk.
+    """
     if len(data) < _RECORD.size:
         return None
     opcode, length = _RECORD.unpack_from(data)
@@ -511,8 +540,11 @@ def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
 
 def _walk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                         list[tuple[int, int, int]]]:
-    """Start and length of each Message record in a chunk's records, and the other records
-    as (opcode, start, length), by a walk over the records' 9-byte headers."""
+    """Walk a chunk's records over their 9-byte headers.
+
+    Start and length of each Message record in a chunk's records, and the other records as (opcode,
+    start, length), by a walk over the records' 9-byte headers.
+    """
     starts, lengths, others = [], [], []
     at = 0
     while at < len(data):

@@ -50,8 +50,10 @@ _UNLOADABLE = (ImportError, AttributeError, ValueError, SchemaNotFoundError)
 
 
 def open_writer(parameters: Mapping[str, Any]) -> BagWriter:
-    """The writer of the logger's parameters ``output``, ``compression``, ``chunk_size``
-    (bytes), ``split_size`` (bytes), ``split_duration`` (s; 0 never) and ``fsync``.
+    """The writer the logger's parameters describe.
+
+    The writer of the logger's parameters ``output``, ``compression``, ``chunk_size`` (bytes),
+    ``split_size`` (bytes), ``split_duration`` (s; 0 never) and ``fsync``.
 
     Raises:
         BagWriteError: the output cannot be created.
@@ -68,16 +70,20 @@ def is_hidden(topic: str) -> bool:
 
 
 class TakeHandle(Protocol):
-    """A subscription handle that takes serialized messages (``rclpy`` ``Subscription.handle``:
-    held with ``with`` while taking; ``take_message(type, raw=True)`` gives the CDR bytes and
-    the message info, times in ns, or None when nothing is queued)."""
+    """A subscription handle that takes serialized messages.
+
+    (``rclpy`` ``Subscription.handle``: held with ``with`` while taking; ``take_message(type,
+    raw=True)`` gives the CDR bytes and the message info, times in ns, or None when nothing is
+    queued).
+    """
 
     def __enter__(self) -> object: ...
 
     def __exit__(self, *exc: object) -> object: ...
 
     def take_message(self, message_type: Any, raw: bool
-                     ) -> tuple[bytes, Mapping[str, int]] | None: ...
+                     ) -> tuple[bytes, Mapping[str, int]] | None:
+        """Take one queued message: CDR bytes and message info, or None."""
 
 
 def message_type(type_name: str) -> Any:
@@ -92,9 +98,10 @@ def message_type(type_name: str) -> Any:
 
 
 class SequenceGaps:
-    """Messages lost between the publishers and the recording, counted from the gaps in
-    their publication sequence numbers (rmw's per-publisher counter: +1 per message
-    published; rclpy's MessageInfo ``publication_sequence_number``).
+    """Messages lost between the publishers and the recording.
+
+    Counted from the gaps in their publication sequence numbers (rmw's per-publisher counter: +1 per
+    message published; rclpy's MessageInfo ``publication_sequence_number``).
 
     rclpy hands no publisher id with a message, so each publisher's stream is followed as the
     one whose last number is the largest below the new one: exact for one publisher per
@@ -127,8 +134,11 @@ class SequenceGaps:
 
 @dataclass(frozen=True)
 class TopicChannel(Generic[M]):
-    """A topic being recorded: its message type, channel id and the QoS policies to request
-    (rmw's names: ``reliable``/``best_effort``, ``volatile``/``transient_local``)."""
+    """A topic being recorded.
+
+    Its message type, channel id and the QoS policies to request (rmw's names:
+    ``reliable``/``best_effort``, ``volatile``/``transient_local``).
+    """
 
     topic: str
     type_name: str
@@ -144,8 +154,10 @@ class TopicChannel(Generic[M]):
 
 
 class Recorder(Generic[S]):
-    """The logger's state: ``writer``, the wanted topics, what is recorded or skipped, the
-    drains and the first write error (``failure``).
+    """The logger's state.
+
+    ``writer``, the wanted topics, what is recorded or skipped, the drains and the first write error
+    (``failure``).
 
     Args:
         writer: the bag being written (its errors are :class:`BagWriteError`).
@@ -171,9 +183,11 @@ class Recorder(Generic[S]):
     def open_channel(self, topic: str, type_name: str, offers: Sequence[QosOffer], *,
                      type_hash: str, load: Callable[[str], M] = message_type
                      ) -> TopicChannel[M]:
-        """Load ``type_name`` (``pkg/msg/Type``) with ``load`` (default
-        :func:`message_type`) and add its channel, with the publishers' ``offers`` as
-        ``offered_qos_profiles`` and ``type_hash`` as ``topic_type_hash``.
+        """Load ``type_name`` (``pkg/msg/Type``) and add its channel.
+
+        Load ``type_name`` (``pkg/msg/Type``) with ``load`` (default :func:`message_type`) and add
+        its channel, with the publishers' ``offers`` as ``offered_qos_profiles`` and ``type_hash``
+        as ``topic_type_hash``.
 
         Raises:
             TopicSkippedError: the type or its schema is not installed; the topic is not
@@ -199,11 +213,12 @@ class Recorder(Generic[S]):
     def drainer(self, handle: TakeHandle, message_type: object, *, channel_id: int, limit: int,
                 sim_now: Callable[[], int] | None = None, topic: str | None = None
                 ) -> Callable[[], None]:
-        """A drain: take and write up to ``limit`` queued messages from ``handle`` (the hot
-        path). log_time is ``sim_now()`` (ns of the ROS clock, under ``use_sim_time``) or
-        else rmw's received timestamp (the wall clock now if rmw gives none); publish_time
-        is the source timestamp. With ``topic`` the messages lost before the take are
-        counted in ``gaps[topic]`` (:class:`SequenceGaps`).
+        """A drain: take and write up to ``limit`` queued messages from ``handle`` (the hot path).
+
+        log_time is ``sim_now()`` (ns of the ROS clock, under ``use_sim_time``) or else rmw's
+        received timestamp (the wall clock now if rmw gives none); publish_time is the source
+        timestamp. With ``topic`` the messages lost before the take are counted in ``gaps[topic]``
+        (:class:`SequenceGaps`).
 
         Raises (from the drain):
             BagWriteError: the bag cannot be written.
@@ -235,8 +250,9 @@ class Recorder(Generic[S]):
             drain()
 
     def flush(self) -> None:
-        """Run every drain, then close the open chunk (:meth:`BagWriter.flush`): what was
-        received so far survives a SIGKILL (and a power cut, with ``fsync``). Nothing once
+        """Run every drain, then close the open chunk (:meth:`BagWriter.flush`).
+
+        What was received so far survives a SIGKILL (and a power cut, with ``fsync``). Nothing once
         stopped.
 
         Raises:
@@ -247,8 +263,11 @@ class Recorder(Generic[S]):
             self.writer.flush()
 
     def stop(self, err: BagWriteError) -> list[S] | None:
-        """Stop recording after ``err``: forget the topics and drains and return the
-        subscriptions to destroy; None if it had stopped already (report an error once)."""
+        """Stop recording after ``err``.
+
+        Forget the topics and drains and return the subscriptions to destroy; None if it had stopped
+        already (report an error once).
+        """
         if self.failure is not None:
             return None
         self.failure = err
@@ -258,8 +277,11 @@ class Recorder(Generic[S]):
         return subscriptions
 
     def close(self) -> str | None:
-        """Finalize the bag (:meth:`BagWriter.close`); the error text if that fails, for the
-        shell to log as it shuts down (None if it closed cleanly)."""
+        """Finalize the bag (:meth:`BagWriter.close`).
+
+        The error text if that fails, for the shell to log as it shuts down (None if it closed
+        cleanly).
+        """
         try:
             self.writer.close()
         except BagWriteError as err:
@@ -282,8 +304,11 @@ class Recorder(Generic[S]):
                 + (', '.join(sorted(self.wanted)) or 'all topics') + ')')
 
     def end_report(self) -> str:
-        """``wrote <n> messages to <files>``, and when messages were lost
-        ``; dropped <d> before recording (<topic> <d>, ...)``."""
+        """The end-of-recording report.
+
+        ``wrote <n> messages to <files>``, and when messages were lost ``; dropped <d> before
+        recording (<topic> <d>, ...)``.
+        """
         text = f'wrote {self.message_count} messages to ' + ', '.join(map(str, self.writer.paths))
         if self.dropped:
             text += f'; dropped {self.dropped} before recording (' + ', '.join(

@@ -35,8 +35,11 @@ __all__ = ['Recovery', 'recover']
 
 @dataclass
 class Recovery:
-    """What :func:`recover` kept: ``messages`` per topic, ``chunks`` read whole, and
-    ``damage``, where and why the input broke off (None for an intact input)."""
+    """What :func:`recover` kept.
+
+    ``messages`` per topic, ``chunks`` read whole, and ``damage``, where and why the input broke off
+    (None for an intact input).
+    """
 
     source: Path
     output: Path
@@ -46,11 +49,14 @@ class Recovery:
 
     @property
     def message_count(self) -> int:
+        """The number of messages kept."""
         return sum(self.messages.values())
 
     def report(self) -> str:
-        """``recovered <n> messages (<topic> <count>, …) from <in> into <out>`` and the
-        damage, if any."""
+        """The recovery report.
+
+        ``recovered <n> messages (<topic> <count>, …) from <in> into <out>`` and the damage, if any.
+        """
         topics = ', '.join(f'{t} {n}' for t, n in sorted(self.messages.items())) or 'none'
         text = (f'recovered {self.message_count} messages ({topics}) in {self.chunks} chunks '
                 f'from {self.source} into {self.output}')
@@ -58,8 +64,10 @@ class Recovery:
 
 
 class _Copy:
-    """The output file while records are copied into it, with the input's ids mapped to
-    the output's (schemas and channels are registered on first use)."""
+    """The output file while records are copied into it.
+
+    With the input's ids mapped to the output's (schemas and channels are registered on first use).
+    """
 
     def __init__(self, writer: Writer, recovery: Recovery) -> None:
         self.writer, self.recovery = writer, recovery
@@ -109,8 +117,10 @@ class _Copy:
 
 def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
             compression: str = 'zstd', chunk_size: int = 1 << 20) -> Recovery:
-    """Rewrite the MCAP file ``source`` into ``output`` (a new ``.mcap`` file) with every
-    complete message, indexed, with summary and statistics.
+    """Rewrite the MCAP file ``source`` into the new, indexed ``output``.
+
+    Rewrite the MCAP file ``source`` into ``output`` (a new ``.mcap`` file) with every complete
+    message, indexed, with summary and statistics.
 
     Raises:
         BagError: ``source`` is not a file, is ``output`` itself, or does not start as an
@@ -157,8 +167,11 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
 
 
 def _copy(records: object, stream: IO[bytes], copy: _Copy, source: Path) -> None:
-    """Copy the records after the header; the first that does not read whole (or whose
-    chunk fails its CRC) ends the copy and is reported in ``copy.recovery.damage``."""
+    """Copy the records after the header.
+
+    The first that does not read whole (or whose chunk fails its CRC) ends the copy and is reported
+    in ``copy.recovery.damage``.
+    """
     good = stream.tell()
     size = source.stat().st_size
     iterator = iter(cast('list[object]', records))

@@ -29,8 +29,11 @@ _PRIMITIVES = frozenset({'bool', 'byte', 'char', 'float32', 'float64', 'int8', '
 
 
 def share_prefixes() -> list[Path]:
-    """Install prefixes to search: AMENT_PREFIX_PATH (colcon/apt), then the interpreter's
-    prefix (the PyPI wheels put ``share/<pkg>`` into the virtual environment)."""
+    """Install prefixes to search.
+
+    AMENT_PREFIX_PATH (colcon/apt), then the interpreter's prefix (the PyPI wheels put
+    ``share/<pkg>`` into the virtual environment).
+    """
     prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
     return [*prefixes, Path(sys.prefix)]
 

@@ -44,10 +44,12 @@ _T = TypeVar('_T')
 
 
 class _DirectFile:
-    """An unbuffered file for mcap's Writer: each finished chunk reaches the OS at once,
-    so it survives a SIGKILL (io.FileIO itself would be wrapped in a BufferedWriter).
-    With ``fsync``, :meth:`flush` (mcap's ``Writer.flush``) and :meth:`close` also reach
-    the disk."""
+    """An unbuffered file for mcap's Writer.
+
+    Each finished chunk reaches the OS at once, so it survives a SIGKILL (io.FileIO itself would be
+    wrapped in a BufferedWriter). With ``fsync``, :meth:`flush` (mcap's ``Writer.flush``) and
+    :meth:`close` also reach the disk.
+    """
 
     def __init__(self, path: Path, *, fsync: bool = False) -> None:
         self._raw = open(path, 'wb', buffering=0)  # noqa: SIM115 - open until close()
@@ -229,10 +231,12 @@ class BagWriter:
             self.start_ns = log_time
 
     def flush(self) -> None:
-        """Close the open chunk (if it holds messages) so that it is on disk whole, and fsync
-        if the writer was made with ``fsync``: a SIGKILL after it loses nothing written
-        before it. Compression works per chunk: flushing more often than chunks fill costs
-        compression ratio. A no-op once closed or failed.
+        """Close the open chunk so that it is on disk whole.
+
+        Close the open chunk (if it holds messages) so that it is on disk whole, and fsync if the
+        writer was made with ``fsync``: a SIGKILL after it loses nothing written before it.
+        Compression works per chunk: flushing more often than chunks fill costs compression ratio. A
+        no-op once closed or failed.
 
         Raises:
             BagWriteError: the chunk cannot be written (the writer refuses messages after).
@@ -248,6 +252,7 @@ class BagWriter:
 
     @property
     def message_count(self) -> int:
+        """The number of messages written so far."""
         return sum(channel.count for channel in self._channels)
 
     def _split(self) -> None:

@@ -168,8 +168,10 @@ def _column(cases: Sequence[Case], name: str) -> Array:
 
 
 class _Noise:
-    """Each body's gyro noise from its own generator, drawn :data:`NOISE_BLOCK` samples at a
-    time: ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``."""
+    """Each body's gyro noise from its own generator, drawn :data:`NOISE_BLOCK` samples at a time.
+
+    ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``.
+    """
 
     def __init__(self, cases: Sequence[Case]) -> None:
         self.noisy = np.flatnonzero(_column(cases, 'gyro_noise_std') > 0.0)
@@ -198,7 +200,10 @@ def _target_index(gain: float) -> int | None:
     return 2 if gain > 0.0 else 0 if gain < 0.0 else None
 
 
-def _inertia(cases: Sequence[Case], name: str, moments: Array) -> InertiaTensor:
+def _inertia(cases: Sequence[Case], name: str) -> InertiaTensor:
+    """The batch σ of the field ``name`` of ``cases`` (a ``model_inertia`` None: the true σ)."""
+    moments = np.array([case.inertia if getattr(case, name) is None else getattr(case, name)
+                        for case in cases], dtype=float)
     try:
         return InertiaTensor.principal(moments)
     except InertiaError as err:
@@ -206,8 +211,11 @@ def _inertia(cases: Sequence[Case], name: str, moments: Array) -> InertiaTensor:
 
 
 def _keep_larger(peak: Array, square: Array, vectors: Array, mask: NDArray[np.bool_]) -> None:
-    """Replace the rows of ``peak`` (B, 3), of squared norms ``square``, by the rows of
-    ``vectors`` that are longer (where ``mask``)."""
+    """Keep, per row of ``peak``, the longest of it and ``vectors``.
+
+    Replace the rows of ``peak`` (B, 3), of squared norms ``square``, by the rows of ``vectors``
+    that are longer (where ``mask``).
+    """
     length = np.einsum('bi,bi->b', vectors, vectors)
     larger = mask & (length > square)
     if larger.any():
@@ -216,102 +224,131 @@ def _keep_larger(peak: Array, square: Array, vectors: Array, mask: NDArray[np.bo
 
 def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
     """One array program: cases sharing period, dt, actuation, hold and delay."""
-    first = cases[0]
-    period_ns = int(round(first.control_period * NS_PER_S))
-    period = period_ns / NS_PER_S
-    delay = round(first.latency / first.control_period)
-    magnetic = first.actuation == 'magnetorquer'
-    count = len(cases)
-    true = _inertia(cases, 'inertia', np.array([c.inertia for c in cases], dtype=float))
-    model = _inertia(cases, 'model_inertia', np.array(
-        [c.model_inertia or c.inertia for c in cases], dtype=float))
-    gains = _column(cases, 'gain')
-    law = MetriplecticLaw(model, gains)
-    plant = RigidBodyBatch(true, np.array([c.initial_angular_momentum for c in cases]),
-                           first.dt, attitude=magnetic)
-    mountings = Rotation.from_rotvec(np.array([c.mounting_error for c in cases],
-                                              dtype=float)).as_quat()
-    gyro = GyroModel(Mounting.from_quaternions(mountings),
-                     bias=np.array([c.gyro_bias for c in cases], dtype=float))
-    noise = _Noise(cases)
-    torque_limit, dipole_limit = _column(cases, 'torque_limit'), _column(cases, 'dipole_limit')
-    simulator = parse_parameters(simulator_specs())  # the orbit model's defaults
-    orbit = DipoleOrbitField(altitude=simulator['orbit_altitude'],
-                             inclination=math.radians(simulator['orbit_inclination']),
-                             field_strength=simulator['field_strength'],
-                             dipole_tilt=math.radians(simulator['dipole_tilt']))
-    magnetorquer = MagnetorquerLaw(law) if magnetic else None
-    steps = np.array([math.ceil(int(round(c.duration * NS_PER_S)) / period_ns) for c in cases])
-    targets = [_target_index(g) for g in gains]
-    target_rows = np.array([t if t is not None else 0 for t in targets])
-    has_target = np.array([t is not None for t in targets])
-    settled = np.zeros(count)  # settling_time: the sample after the latest one not aligned
-    final_angle = np.full(count, math.nan)
-    # the applied τ and commanded m of largest norm so far; |·| as math.hypot at the end
-    peak_torque, peak_dipole = np.zeros((count, 3)), np.zeros((count, 3))
-    torque_square, dipole_square = np.zeros(count), np.zeros(count)
-    command, dipole = np.zeros((count, 3)), np.zeros((count, 3))
-    pending: deque[Array] = deque()
+    return _Group(cases).run()
 
-    def sample_alignment(k: int, mask: NDArray[np.bool_]) -> None:
-        angles = np.degrees(true.axis_angles(plant.momentum, target_rows))
+
+class _Group:
+    """The closed loops of one group: the plant, the sensors, the law and the metrics."""
+
+    def __init__(self, cases: Sequence[Case]) -> None:
+        first = self.first = cases[0]
+        self.period_ns = int(round(first.control_period * NS_PER_S))
+        self.period = self.period_ns / NS_PER_S
+        self.delay = round(first.latency / first.control_period)
+        self.magnetic = first.actuation == 'magnetorquer'
+        count = len(cases)
+        self.true, self.model = _inertia(cases, 'inertia'), _inertia(cases, 'model_inertia')
+        self.gains = _column(cases, 'gain')
+        self.law = MetriplecticLaw(self.model, self.gains)
+        self.plant = RigidBodyBatch(self.true,
+                                    np.array([c.initial_angular_momentum for c in cases]),
+                                    first.dt, attitude=self.magnetic)
+        mountings = Rotation.from_rotvec(np.array([c.mounting_error for c in cases],
+                                                  dtype=float)).as_quat()
+        self.gyro = GyroModel(Mounting.from_quaternions(mountings),
+                              bias=np.array([c.gyro_bias for c in cases], dtype=float))
+        self.noise = _Noise(cases)
+        self.torque_limit = _column(cases, 'torque_limit')
+        self.dipole_limit = _column(cases, 'dipole_limit')
+        simulator = parse_parameters(simulator_specs())  # the orbit model's defaults
+        self.orbit = DipoleOrbitField(altitude=simulator['orbit_altitude'],
+                                      inclination=math.radians(simulator['orbit_inclination']),
+                                      field_strength=simulator['field_strength'],
+                                      dipole_tilt=math.radians(simulator['dipole_tilt']))
+        self.magnetorquer = MagnetorquerLaw(self.law) if self.magnetic else None
+        self.steps = np.array([math.ceil(int(round(c.duration * NS_PER_S)) / self.period_ns)
+                               for c in cases])
+        targets = [_target_index(g) for g in self.gains]
+        self.target_rows = np.array([t if t is not None else 0 for t in targets])
+        self.has_target = np.array([t is not None for t in targets])
+        self.settled = np.zeros(count)  # settling_time: the sample after the last not aligned
+        self.final_angle = np.full(count, math.nan)
+        # the applied τ and commanded m of largest norm so far; |·| as math.hypot at the end
+        self.peak_torque, self.peak_dipole = np.zeros((count, 3)), np.zeros((count, 3))
+        self.torque_square, self.dipole_square = np.zeros(count), np.zeros(count)
+        self.command, self.dipole = np.zeros((count, 3)), np.zeros((count, 3))
+        self.pending: deque[Array] = deque()
+
+    def run(self) -> list[dict[str, float]]:
+        """Every control period of the longest case, then the metrics of each."""
+        steps = self.steps
+        for k in range(int(steps.max())):
+            active = k < steps
+            self._sample_alignment(k, active | (steps == k))
+            field_true, field_measured = self._fields(k)
+            self.pending.append(self.gyro.corrupt(self.plant.angular_velocity,
+                                                  self.noise.draw()))
+            if len(self.pending) > self.delay:
+                self._control(self.pending.popleft(), field_measured)
+            applied = (self.command if field_true is None
+                       else cross(self.dipole, field_true))
+            _keep_larger(self.peak_torque, self.torque_square, applied, active)
+            if self.magnetic:
+                _keep_larger(self.peak_dipole, self.dipole_square, self.dipole, active)
+            self._advance(applied, active)
+        self._sample_alignment(int(steps.max()), steps == steps.max())
+        return self._results()
+
+    def _sample_alignment(self, k: int, mask: NDArray[np.bool_]) -> None:
+        """The alignment angle at sample ``k``: settling time and, at the end, final angle."""
+        angles = np.degrees(self.true.axis_angles(self.plant.momentum, self.target_rows))
         above = mask & (angles >= ALIGNED_DEG)
-        settled[above] = (k + 1) * period  # the sample times of settling_time's caller
-        ending = mask & (steps == k)
-        final_angle[ending] = angles[ending]
+        self.settled[above] = (k + 1) * self.period  # the sample times of settling_time's caller
+        ending = mask & (self.steps == k)
+        self.final_angle[ending] = angles[ending]
 
-    for k in range(int(steps.max())):
-        active = k < steps
-        sample_alignment(k, active | (steps == k))
-        field_true = field_measured = None
-        if magnetorquer is not None:
-            inertial = orbit.inertial(k * period_ns / NS_PER_S).tolist()
-            field_true = rotate_inverse_batch(plant.quaternion, inertial)
-            field_measured = gyro.mounting.to_sensor(field_true)
-        measured = gyro.corrupt(plant.angular_velocity, noise.draw())
-        pending.append(measured)
-        omega = pending.popleft() if len(pending) > delay else None
-        if omega is not None:
-            if magnetorquer is not None and field_measured is not None:
-                if first.energy_conserving_hold:
-                    dipole, _ = magnetorquer.held_command_batch(
-                        omega, field_measured, period=period, max_step=first.dt,
-                        dipole_limit=dipole_limit)
-                else:
-                    dipole, _ = magnetorquer.command_batch(omega, field_measured,
-                                                           dipole_limit=dipole_limit)
+    def _fields(self, k: int) -> tuple[Array | None, Array | None]:
+        """B_true (body frame) and the magnetometer's sample at period ``k``; None for wrench."""
+        if self.magnetorquer is None:
+            return None, None
+        inertial = self.orbit.inertial(k * self.period_ns / NS_PER_S).tolist()
+        field_true = rotate_inverse_batch(self.plant.quaternion, inertial)
+        return field_true, self.gyro.mounting.to_sensor(field_true)
+
+    def _control(self, omega: Array, field_measured: Array | None) -> None:
+        """The controller's reply to the gyro sample ``omega``: the dipole or the torque."""
+        first, period = self.first, self.period
+        if self.magnetorquer is not None and field_measured is not None:
+            if first.energy_conserving_hold:
+                self.dipole, _ = self.magnetorquer.held_command_batch(
+                    omega, field_measured, period=period, max_step=first.dt,
+                    dipole_limit=self.dipole_limit)
             else:
-                command, _ = limit_norms(law.torque(omega), torque_limit)
-                if first.energy_conserving_hold:
-                    command = energy_conserving_torque(model.angular_momentum(omega), command,
-                                                       model, period, first.dt)
-        applied = command if field_true is None else cross(dipole, field_true)
-        _keep_larger(peak_torque, torque_square, applied, active)
-        if magnetic:
-            _keep_larger(peak_dipole, dipole_square, dipole, active)
+                self.dipole, _ = self.magnetorquer.command_batch(
+                    omega, field_measured, dipole_limit=self.dipole_limit)
+            return
+        self.command, _ = limit_norms(self.law.torque(omega), self.torque_limit)
+        if first.energy_conserving_hold:
+            self.command = energy_conserving_torque(self.model.angular_momentum(omega),
+                                                    self.command, self.model, period, first.dt)
+
+    def _advance(self, applied: Array, active: NDArray[np.bool_]) -> None:
+        """The plant over one period with ``applied`` held; bodies past their end keep still."""
+        plant = self.plant
         before = (plant.momentum, plant.quaternion)
-        plant.advance(applied, period)
-        if not active.all():  # bodies past their duration keep their state
+        plant.advance(applied, self.period)
+        if not active.all():
             plant.momentum = np.where(active[:, None], plant.momentum, before[0])
             plant.quaternion = np.where(active[:, None], plant.quaternion, before[1])
-    sample_alignment(int(steps.max()), steps == steps.max())
-    energy = plant.energy
-    drift = (energy - plant.initial_energy) / plant.initial_energy
-    rates = MetriplecticLaw(true, gains).decay_rates(plant.initial_energy)
-    nan = math.nan
-    final = plant.momentum.tolist()
-    columns = zip(final, final_angle.tolist(), has_target.tolist(), settled.tolist(),
-                  drift.tolist(), peak_torque.tolist(), peak_dipole.tolist(), rates.tolist(),
-                  steps.tolist(), strict=True)
-    results = []
-    for momentum, angle, target, settle, change, torque, moment, rate, periods in columns:
-        row = {
-            'final_L1': momentum[0], 'final_L2': momentum[1], 'final_L3': momentum[2],
-            'final_alignment_deg': angle if target else nan,
-            'aligned': float(target and angle <= ALIGNED_DEG),
-            'time_to_aligned': settle if target and angle < ALIGNED_DEG else nan,
-            'relative_energy_drift': change, 'peak_torque': math.hypot(*torque),
-            'peak_dipole': math.hypot(*moment) if magnetic else nan,
-            'predicted_decay_rate': rate, 'steps': float(periods)}
-        results.append({name: row[name] for name in RESULT_FIELDS})
-    return results
+
+    def _results(self) -> list[dict[str, float]]:
+        """One dict of :data:`RESULT_FIELDS` per case."""
+        plant, nan = self.plant, math.nan
+        drift = (plant.energy - plant.initial_energy) / plant.initial_energy
+        rates = MetriplecticLaw(self.true, self.gains).decay_rates(plant.initial_energy)
+        columns = zip(plant.momentum.tolist(), self.final_angle.tolist(),
+                      self.has_target.tolist(), self.settled.tolist(), drift.tolist(),
+                      self.peak_torque.tolist(), self.peak_dipole.tolist(), rates.tolist(),
+                      self.steps.tolist(), strict=True)
+        results = []
+        for momentum, angle, target, settle, change, torque, moment, rate, periods in columns:
+            row = {
+                'final_L1': momentum[0], 'final_L2': momentum[1], 'final_L3': momentum[2],
+                'final_alignment_deg': angle if target else nan,
+                'aligned': float(target and angle <= ALIGNED_DEG),
+                'time_to_aligned': settle if target and angle < ALIGNED_DEG else nan,
+                'relative_energy_drift': change, 'peak_torque': math.hypot(*torque),
+                'peak_dipole': math.hypot(*moment) if self.magnetic else nan,
+                'predicted_decay_rate': rate, 'steps': float(periods)}
+            results.append({name: row[name] for name in RESULT_FIELDS})
+        return results

@@ -186,6 +186,7 @@ def _finite(value: Any) -> Any:
 
 
 def write_summary(folder: Path, summary: Mapping[str, Any]) -> Path:
+    """Write ``summary`` to ``folder``/summary.json, atomically."""
     path = folder / 'summary.json'
     text = json.dumps(summary, indent=2)
     write_atomic(path, lambda p: p.write_text(text + '\n'))

@@ -73,8 +73,11 @@ def engine(name: str) -> Engine:
 
 
 def resolve_engine(name: str | None, *, warn: TextIO | None = sys.stderr) -> str:
-    """``name``, or for None the :data:`DEFAULT_ENGINE` when importable, else ``scalar``
-    (said on ``warn``)."""
+    """The engine to run: ``name``, else the default one when importable.
+
+    ``name``, or for None the :data:`DEFAULT_ENGINE` when importable, else ``scalar`` (said on
+    ``warn``).
+    """
     if name is not None:
         engine(name)
         return name
@@ -111,8 +114,11 @@ def default_partition_size(count: int, workers: int, engine_name: str = 'scalar'
 
 @dataclass(frozen=True)
 class Backend:
-    """Where partitions run: ``jobs`` local processes (1 = this process), or Dask:
-    ``scheduler`` (an address) or ``dask_local`` (a LocalCluster of that many workers)."""
+    """Where partitions run.
+
+    ``jobs`` local processes (1 = this process), or Dask: ``scheduler`` (an address) or
+    ``dask_local`` (a LocalCluster of that many workers).
+    """
 
     jobs: int = 0  # 0: os.cpu_count()
     scheduler: str | None = None
@@ -120,12 +126,14 @@ class Backend:
 
     @property
     def workers(self) -> int:
+        """The number of processes or Dask workers."""
         if self.dask_local:
             return self.dask_local
         return self.jobs or os.cpu_count() or 1
 
     @property
     def dask(self) -> bool:
+        """Whether the partitions run on Dask."""
         return self.scheduler is not None or self.dask_local > 0
 
 
@@ -149,6 +157,7 @@ class Progress:
                                       desc='msm_sweep', smoothing=0.1)
 
     def update(self, runs: int) -> None:
+        """Count ``runs`` more finished runs."""
         self.done += runs
         if self._bar is not None:
             self._bar.update(runs)
@@ -167,6 +176,7 @@ class Progress:
               file=self.stream, flush=True)
 
     def close(self) -> None:
+        """Close the progress bar, if any."""
         if self._bar is not None:
             self._bar.close()
 

@@ -314,8 +314,10 @@ def field_value(case: Case, key: str) -> Any:
 
 
 def _apply(values: dict[str, Any], settings: Mapping[str, Any]) -> None:
-    """Set whole fields, then components onto the row's vectors (those of model_inertia
-    last: they start from the row's final inertia)."""
+    """Set whole fields, then components onto the row's vectors.
+
+    (those of model_inertia last: they start from the row's final inertia).
+    """
     for key, value in settings.items():
         if key not in _COMPONENTS:
             values[key] = value
@@ -365,7 +367,8 @@ def _validate(case: Case, row: int, sources: Mapping[str, str],
     """The nodes' validators on ``case`` (row ``row``); one error naming the SPEC key.
 
     ``checked`` holds the (field, value) pairs and controller settings already found good
-    (rows share most values: each is checked once)."""
+    (rows share most values: each is checked once).
+    """
     raw = {'simulator': simulator_overrides(case), 'controller': controller_overrides(case)}
     where = f' (row {row})'
 

@@ -56,7 +56,8 @@ class AllocatorNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('allocator', **kwargs)
         self._specs = {spec.name: spec for spec in allocator_specs()}
-        self.params = p = ParameterSet(self, self._specs.values(), on_change=self._configure)
+        self.params = p = ParameterSet(self, self._specs.values(),
+                                       on_change=lambda _: self._configure())
         self.stage = AllocatorCore(p.values, now=time.monotonic())
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
         self._decode = WrenchDecoder().decode
@@ -73,9 +74,11 @@ class AllocatorNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _check(self, parameters: Sequence[Parameter]) -> SetParametersResult:
-        """Refuse a set whose values disagree with each other (``available`` of another
-        length than ``joints``); a value its own parser refuses is left to the ParameterSet,
-        which names it."""
+        """Refuse a set whose values disagree with each other.
+
+        (``available`` of another length than ``joints``); a value its own parser refuses is left to
+        the ParameterSet, which names it.
+        """
         proposed = dict(self.params.values)
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
@@ -87,7 +90,7 @@ class AllocatorNode(Node):
         reason = self.stage.check(proposed)
         return SetParametersResult(successful=reason is None, reason=reason or '')
 
-    def _configure(self, changed: set[str]) -> None:
+    def _configure(self) -> None:
         self.stage.configure(self.params.values)
 
     def _publish(self, stamp: int | None, commands) -> None:
@@ -125,6 +128,7 @@ class AllocatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    """Run the ``msm_allocator`` executable."""
     runtime.init(args)
     runtime.run(AllocatorNode())
 

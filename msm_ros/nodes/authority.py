@@ -64,6 +64,7 @@ class Authority:
 
     @property
     def authorities(self) -> list[CommandAuthority]:
+        """The command authority of each guarded subscription."""
         return [authority for _, authority, _ in self._guards]
 
     @property
@@ -72,8 +73,10 @@ class Authority:
         return any(a.verdict in _DROPPING for _, a, _ in self._guards)
 
     def guard(self, subscription: Subscription) -> Callable[[], bool]:
-        """Put ``subscription`` under ``command_source``; returns its per-sample check (True
-        = use the sample)."""
+        """Put ``subscription`` under ``command_source``.
+
+        Returns its per-sample check (True = use the sample).
+        """
         authority = CommandAuthority(subscription.topic_name, self._params['command_source'])
         matched = [-1]  # the count at the last check, -1 = check on the next sample
         self._guards.append((subscription, authority, matched))
@@ -112,8 +115,11 @@ class Authority:
 
     def _report(self, subscription: Subscription, authority: CommandAuthority,
                 before: Verdict) -> bool:
-        """Log and report a change; True when it ends a block: the samples still queued
-        then came while it lasted (maybe from the publisher just gone) and are dropped."""
+        """Log and report a change.
+
+        True when it ends a block: the samples still queued then came while it lasted (maybe from
+        the publisher just gone) and are dropped.
+        """
         logger = self._node.get_logger()
         if authority.verdict is Verdict.BLOCK:
             logger.error(authority.reason)
@@ -134,9 +140,11 @@ class Authority:
 
     def merge(self, level: int, message: str, values: list[tuple[str, str]]
               ) -> tuple[int, str, list[tuple[str, str]]]:
-        """A node's status with the guarded topics' folded in: the worst level, a blocking
-        reason first, their key/value pairs appended (``publishers``, ``command_source``…;
-        those of a second topic prefixed with its name)."""
+        """A node's status with the guarded topics' folded in.
+
+        The worst level, a blocking reason first, their key/value pairs appended (``publishers``,
+        ``command_source``…; those of a second topic prefixed with its name).
+        """
         for index, authority in enumerate(self.authorities):
             own, reason, more = authority.status(prefix=f'{authority.topic} ' if index else '')
             if own > Level.OK:

@@ -136,9 +136,11 @@ class ControllerNode(Node):
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
 
     def _publish_zero(self, stamp_ns: int | None = None) -> None:
-        """Zero dipole and torque stamped ``stamp_ns`` (None: now) while imu or imu/mag is
-        blocked: an explicit zero, not silence, which a holding actuator would read as the
-        last torque until its own timeout."""
+        """Zero dipole and torque stamped ``stamp_ns`` (None: now) while imu or imu/mag is blocked.
+
+        An explicit zero, not silence, which a holding actuator would read as the last torque until
+        its own timeout.
+        """
         stamp_ns = self._clock.now().nanoseconds if stamp_ns is None else stamp_ns
         self._publish_dipole(stamp_ns, (0.0, 0.0, 0.0))
         self.wrench_pub.publish(self._encode(stamp_ns, 0.0, 0.0, 0.0))
@@ -167,6 +169,7 @@ class ControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    """Run the ``msm_controller`` executable."""
     runtime.init(args)
     runtime.run(ControllerNode())
 

@@ -71,6 +71,7 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``msm_graph``; returns the exit status."""
     options, ros_args = _parse(sys.argv[1:] if argv is None else argv)
     params_file = options.params_file or default_params_file()
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])

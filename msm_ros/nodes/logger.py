@@ -55,7 +55,9 @@ def _undispatched(_message: object) -> None:
 
 class LoggerNode(Node):
     """Records to :attr:`writer`; :attr:`failed` completes if the file cannot be written.
-    Raises :class:`BagWriteError` at construction when the output cannot be created."""
+
+    Raises :class:`BagWriteError` at construction when the output cannot be created.
+    """
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('mcap_logger', **kwargs)
@@ -140,8 +142,11 @@ class LoggerNode(Node):
         self.failed.set_result(err)
 
     def publish_diagnostics(self) -> None:
-        """``/diagnostics``: messages written and dropped (in all and per topic); WARN when
-        messages were dropped since the last report."""
+        """``/diagnostics``.
+
+        Messages written and dropped (in all and per topic); WARN when messages were dropped since
+        the last report.
+        """
         recorder = self.recorder
         dropped = recorder.dropped
         new = dropped - self._reported_drops
@@ -163,6 +168,7 @@ class LoggerNode(Node):
 
     @property
     def message_count(self) -> int:
+        """The number of messages written."""
         return self.recorder.message_count
 
     def destroy_node(self) -> None:
@@ -178,6 +184,7 @@ class LoggerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
+    """Run the ``msm_logger`` executable; returns the exit status."""
     runtime.init(args)
     try:
         node = LoggerNode()

@@ -54,17 +54,22 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
 
 
 def _is_real(default: Any) -> bool:
-    """A float or a list of floats: such a parameter also takes integers (``-p gain:=0``,
-    ``gyro_bias:=[0, 0, 0]``), which rclpy would refuse as another type before the spec's
-    parser could turn them into floats; any other type gets the parser's reason."""
+    """A float or a list of floats.
+
+    Such a parameter also takes integers (``-p gain:=0``, ``gyro_bias:=[0, 0, 0]``), which rclpy
+    would refuse as another type before the spec's parser could turn them into floats; any other
+    type gets the parser's reason.
+    """
     if isinstance(default, list):
         return bool(default) and all(isinstance(v, float) for v in default)
     return isinstance(default, float)
 
 
 class ParameterSet:
-    """Declares ``specs`` on ``node`` and keeps their parsed values in :attr:`values` (and
-    the raw ones, as set, in :attr:`raw`).
+    """Declares ``specs`` on ``node`` and keeps their parsed values.
+
+    Declares ``specs`` on ``node`` and keeps their parsed values in :attr:`values` (and the raw
+    ones, as set, in :attr:`raw`).
 
     ``on_change`` is called with the names that changed after a successful update, so the
     node can rebuild what depends on them; it must not fail. ``check`` (e.g.
@@ -116,8 +121,11 @@ class ParameterSet:
 
 
 class ParameterRecords:
-    """``~/parameters`` (std_msgs/String): the node's parameters as JSON records
-    (:func:`~msm_ros.servo.spec.parameters_json`), for ``msm_logger`` and replay."""
+    """``~/parameters`` (std_msgs/String).
+
+    The node's parameters as JSON records (:func:`~msm_ros.servo.spec.parameters_json`), for
+    ``msm_logger`` and replay.
+    """
 
     def __init__(self, node: Node, params: ParameterSet) -> None:
         self._node, self._params = node, params
@@ -132,8 +140,10 @@ class ParameterRecords:
         self.publisher.publish(self._record)
 
     def announce(self) -> None:
-        """A new subscriber (the logger) gets the latest record; the others get it twice,
-        which :func:`~msm_ros.analysis.replay.recorded_parameters` drops."""
+        """A new subscriber (the logger) gets the latest record.
+
+        The others get it twice, which :func:`~msm_ros.analysis.replay.recorded_parameters` drops.
+        """
         subscribers = self.publisher.get_subscription_count()
         if subscribers > self._subscribers:
             self.publisher.publish(self._record)

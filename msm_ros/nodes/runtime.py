@@ -44,9 +44,12 @@ def init(args: Sequence[str] | None = None) -> None:
 
 
 def make_executor(events: bool = False) -> Executor:
-    """SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks;
-    :func:`msm_ros.compat.events_executor_factory`). An rclpy without the EventsExecutor
-    gets a SingleThreadedExecutor and a RuntimeWarning."""
+    """The executor of a node: SingleThreadedExecutor or EventsExecutor.
+
+    SingleThreadedExecutor, or the EventsExecutor (which serves no MessageInfo callbacks;
+    :func:`msm_ros.compat.events_executor_factory`). An rclpy without the EventsExecutor gets a
+    SingleThreadedExecutor and a RuntimeWarning.
+    """
     factory = events_executor_factory() if events else SingleThreadedExecutor
     if factory is None:
         warnings.warn('this rclpy has no rclpy.experimental.events_executor: spinning a '
@@ -80,8 +83,10 @@ def spin(executor: Executor, until: Future | None = None) -> int | None:
 
 
 def run(node: Node, until: Future | None = None, *, events: bool = True) -> None:
-    """An executable's whole life after start-up, as Jazzy's demo_nodes_py mains: ``node``
-    alone in an executor, spun until ``until`` or a signal, then torn down in order."""
+    """An executable's whole life after start-up, as Jazzy's demo_nodes_py mains.
+
+    ``node`` alone in an executor, spun until ``until`` or a signal, then torn down in order.
+    """
     executor = make_executor(events)
     executor.add_node(node)
     try:
@@ -99,9 +104,11 @@ from collections.abc import Callable  # noqa: E402
 
 
 def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float) -> bool:
-    """Spin ``executor`` in slices of 50 ms until ``predicate()`` is true or ``timeout`` wall
-    seconds pass; returns whether it became true (the start-up waits of msm_graph and the
-    tests)."""
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout`` passes.
+
+    Spin ``executor`` in slices of 50 ms until ``predicate()`` is true or ``timeout`` wall seconds
+    pass; returns whether it became true (the start-up waits of msm_graph and the tests).
+    """
     deadline = time.monotonic() + timeout
     while not predicate():
         if time.monotonic() > deadline:

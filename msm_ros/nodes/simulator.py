@@ -45,14 +45,17 @@ COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
 
 
 class SimulatorNode(Node):
-    """Thin shell around :class:`SimulatorCore` (:attr:`body`) and :class:`Lockstep`;
-    :attr:`finished` completes at ``duration``. ``log_summary=False`` leaves the end-of-run
-    summary to the caller (msm_graph prints one)."""
+    """Thin shell around :class:`SimulatorCore` (:attr:`body`) and :class:`Lockstep`.
+
+    :attr:`finished` completes at ``duration``. ``log_summary=False`` leaves the end-of-run summary
+    to the caller (msm_graph prints one).
+    """
 
     def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
         self._log_summary = log_summary
-        self.params = p = ParameterSet(self, simulator_specs(), on_change=self._on_parameters)
+        self.params = p = ParameterSet(self, simulator_specs(),
+                                       on_change=lambda _: self._on_parameters())
         self._lockstep = p['mode'] == 'lockstep'
         self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
@@ -87,7 +90,7 @@ class SimulatorNode(Node):
         return (self.lockstep.poll_period if self._lockstep
                 else self.body.period_ns / NS_PER_S / self.params['real_time_factor'])
 
-    def _on_parameters(self, changed: set[str]) -> None:
+    def _on_parameters(self) -> None:
         self.lockstep.timeout = self.params['lockstep_timeout']
         self.body.command_watchdog.timeout = self.params['wrench_timeout']
         self.pacing_timer.timer_period_ns = int(round(self._pacing_period() * NS_PER_S))
@@ -130,6 +133,7 @@ class SimulatorNode(Node):
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
+        """The run summary so far (:meth:`SimulatorCore.summary`)."""
         return self.body.summary(gain)
 
     def report(self, summary: RunSummary) -> dict:
@@ -137,8 +141,11 @@ class SimulatorNode(Node):
         return self.body.report(summary, self.lockstep)
 
     def _hold_zero(self) -> None:
-        """Blocked (command_source): realtime holds zero torque; lockstep takes no command,
-        the timeout steps with zero torque (counted as missed; docs/faults-and-security.md)."""
+        """Blocked (command_source).
+
+        Realtime holds zero torque; lockstep takes no command, the timeout steps with zero torque
+        (counted as missed; docs/faults-and-security.md).
+        """
         self.body.torque = self.body.dipole = (0.0, 0.0, 0.0)
 
     def _on_command(self, raw: bytes) -> None:
@@ -187,6 +194,7 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    """Run the ``msm_simulator`` executable."""
     runtime.init(args)
     node = SimulatorNode()
     runtime.run(node, node.finished)

@@ -1,8 +1,10 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The nodes' wire path: sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock
-(and the actuation's Float64MultiArray, JointState, MagneticField and Vector3Stamped) as the
-serialized bytes rmw carries, without building message objects.
+"""The nodes' wire path.
+
+sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock (and the actuation's
+Float64MultiArray, JointState, MagneticField and Vector3Stamped) as the serialized bytes rmw
+carries, without building message objects.
 
 A subscription created with ``raw=True`` hands its callback the serialized message as
 ``bytes``, and ``Publisher.publish`` accepts ``bytes`` as an already serialized message
@@ -53,13 +55,19 @@ _ZERO3 = (0.0, 0.0, 0.0)
 
 
 class WireError(MsmError, ValueError):
-    """Bytes that are not the CDR of the expected message type, or a value that cannot be
-    serialized (a stamp outside int32 seconds, a frame_id with a NUL)."""
+    """Bytes that are not the expected CDR, or a value that cannot be serialized.
+
+    Bytes that are not the CDR of the expected message type, or a value that cannot be serialized (a
+    stamp outside int32 seconds, a frame_id with a NUL).
+    """
 
 
 def _aligned(frame_length: int) -> int:
-    """Offset of the first float64 from the message start for a frame_id of
-    ``frame_length`` bytes with its NUL."""
+    """Offset of the first float64 after a frame_id of ``frame_length`` bytes.
+
+    Offset of the first float64 from the message start for a frame_id of ``frame_length`` bytes with
+    its NUL.
+    """
     return 4 + (12 + frame_length + 7) // 8 * 8
 
 
@@ -105,8 +113,11 @@ def _doubles(values: Sequence[float] | None, count: int, what: str) -> tuple[flo
 
 
 class _Decoder:
-    """Stamp, frame_id and three consecutive doubles (from ``first``) of a Header-led type
-    with ``doubles`` float64 fields after the header; either byte order."""
+    """Stamp, frame_id and three consecutive doubles of a Header-led type.
+
+    Stamp, frame_id and three consecutive doubles (from ``first``) of a Header-led type with
+    ``doubles`` float64 fields after the header; either byte order.
+    """
 
     type_name = ''
     doubles = 0
@@ -120,8 +131,10 @@ class _Decoder:
                         0: (struct.Struct('>iII'), struct.Struct('>3d'))}
 
     def decode(self, raw: bytes) -> tuple[int, str, float, float, float]:
-        """(stamp ns, frame_id, x, y, z) of one serialized message; :class:`WireError` when
-        ``raw`` is not that type's CDR."""
+        """(stamp ns, frame_id, x, y, z) of one serialized message.
+
+        :class:`WireError` when ``raw`` is not that type's CDR.
+        """
         try:  # byte 0 is 0 for plain CDR, byte 1 bit 0 the byte order (1: little endian)
             head, vector = self._orders[raw[1] + 256 * raw[0]]
             sec, nanosec, length = head.unpack_from(raw, 4)
@@ -152,8 +165,10 @@ class _Decoder:
 
 
 class ImuDecoder(_Decoder):
-    """``decode(raw) -> (stamp_ns, frame_id, ωx, ωy, ωz)`` of a serialized sensor_msgs/Imu:
-    the angular velocity in rad/s in the frame ``frame_id``; nothing else is read."""
+    """``decode(raw) -> (stamp_ns, frame_id, ωx, ωy, ωz)`` of a serialized sensor_msgs/Imu.
+
+    The angular velocity in rad/s in the frame ``frame_id``; nothing else is read.
+    """
 
     type_name = 'sensor_msgs/msg/Imu'
     doubles = IMU_DOUBLES
@@ -161,8 +176,11 @@ class ImuDecoder(_Decoder):
 
 
 class WrenchDecoder(_Decoder):
-    """``decode(raw) -> (stamp_ns, frame_id, τx, τy, τz)`` of a serialized
-    geometry_msgs/WrenchStamped: the torque in N·m in the frame ``frame_id`` (force unread)."""
+    """Decoder of a serialized geometry_msgs/WrenchStamped.
+
+    ``decode(raw) -> (stamp_ns, frame_id, τx, τy, τz)`` of a serialized geometry_msgs/WrenchStamped:
+    the torque in N·m in the frame ``frame_id`` (force unread).
+    """
 
     type_name = 'geometry_msgs/msg/WrenchStamped'
     doubles = WRENCH_DOUBLES
@@ -170,8 +188,11 @@ class WrenchDecoder(_Decoder):
 
 
 class MagneticFieldDecoder(_Decoder):
-    """``decode(raw) -> (stamp_ns, frame_id, Bx, By, Bz)`` of a serialized
-    sensor_msgs/MagneticField: the field in T in the frame ``frame_id`` (covariance unread)."""
+    """Decoder of a serialized sensor_msgs/MagneticField.
+
+    ``decode(raw) -> (stamp_ns, frame_id, Bx, By, Bz)`` of a serialized sensor_msgs/MagneticField:
+    the field in T in the frame ``frame_id`` (covariance unread).
+    """
 
     type_name = 'sensor_msgs/msg/MagneticField'
     doubles = 12
@@ -179,8 +200,11 @@ class MagneticFieldDecoder(_Decoder):
 
 
 class Vector3StampedDecoder(_Decoder):
-    """``decode(raw) -> (stamp_ns, frame_id, x, y, z)`` of a serialized
-    geometry_msgs/Vector3Stamped (the magnetorquer dipole: A·m² in the frame ``frame_id``)."""
+    """Decoder of a serialized geometry_msgs/Vector3Stamped.
+
+    ``decode(raw) -> (stamp_ns, frame_id, x, y, z)`` of a serialized geometry_msgs/Vector3Stamped
+    (the magnetorquer dipole: A·m² in the frame ``frame_id``).
+    """
 
     type_name = 'geometry_msgs/msg/Vector3Stamped'
     doubles = 3
@@ -188,15 +212,18 @@ class Vector3StampedDecoder(_Decoder):
 
 
 class JointStateDecoder:
-    """``decode(raw) -> (stamp_ns, frame_id, names, efforts)`` of a serialized
-    sensor_msgs/JointState (``joint_commands``): the joint names and their efforts (N·m);
-    position and velocity are skipped. Either byte order; :class:`WireError` when ``raw`` is
-    not that type's CDR (the layout is :class:`JointCommandsEncoder`'s; bytes after the
-    efforts are ignored: rmw leaves some there)."""
+    """Decoder of a serialized sensor_msgs/JointState.
+
+    ``decode(raw) -> (stamp_ns, frame_id, names, efforts)`` of a serialized sensor_msgs/JointState
+    (``joint_commands``): the joint names and their efforts (N·m); position and velocity are
+    skipped. Either byte order; :class:`WireError` when ``raw`` is not that type's CDR (the layout
+    is :class:`JointCommandsEncoder`'s; bytes after the efforts are ignored: rmw leaves some there).
+    """
 
     type_name = 'sensor_msgs/msg/JointState'
 
     def decode(self, raw: bytes) -> tuple[int, str, tuple[str, ...], tuple[float, ...]]:
+        """Decode ``raw`` into (stamp_ns, frame_id, names, efforts)."""
         try:
             order = {1: '<', 0: '>'}[raw[1] + 256 * raw[0]]
             count = struct.Struct(order + 'I')
@@ -240,9 +267,11 @@ class JointStateDecoder:
 
 
 class _Vector3Encoder:
-    """``encode(stamp_ns, x, y, z) -> bytes`` of a Header-led type whose doubles are
-    ``before``, the vector x, y, z, ``after`` (fixed bytes), ready for
-    ``publisher.publish``."""
+    """Encoder of a Header-led type holding one vector.
+
+    ``encode(stamp_ns, x, y, z) -> bytes`` of a Header-led type whose doubles are ``before``, the
+    vector x, y, z, ``after`` (fixed bytes), ready for ``publisher.publish``.
+    """
 
     what, unit = 'vector', ''
 
@@ -263,8 +292,11 @@ class _Vector3Encoder:
 
 
 class WrenchEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, τx, τy, τz) -> bytes``: a WrenchStamped in ``frame_id`` with torque
-    τ (N·m) and zero force, ready for ``publisher.publish``."""
+    """``encode(stamp_ns, τx, τy, τz) -> bytes``.
+
+    A WrenchStamped in ``frame_id`` with torque τ (N·m) and zero force, ready for
+    ``publisher.publish``.
+    """
 
     what, unit = 'torque', ' N·m'
 
@@ -273,15 +305,20 @@ class WrenchEncoder(_Vector3Encoder):
 
 
 class Vector3StampedEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, x, y, z) -> bytes``: a Vector3Stamped in ``frame_id`` (the
-    controller's ``magnetorquer/dipole``, A·m², body frame)."""
+    """``encode(stamp_ns, x, y, z) -> bytes``.
+
+    A Vector3Stamped in ``frame_id`` (the controller's ``magnetorquer/dipole``, A·m², body frame).
+    """
 
     what, unit = 'dipole', ' A·m²'
 
 
 class MagneticFieldEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, Bx, By, Bz) -> bytes``: a MagneticField in ``frame_id`` (T) with
-    the ``covariance`` fixed here (9 values, row-major, T²; zero by default)."""
+    """``encode(stamp_ns, Bx, By, Bz) -> bytes``.
+
+    A MagneticField in ``frame_id`` (T) with the ``covariance`` fixed here (9 values, row-major, T²;
+    zero by default).
+    """
 
     what, unit = 'magnetic field', ' T'
 
@@ -291,10 +328,11 @@ class MagneticFieldEncoder(_Vector3Encoder):
 
 
 class JointCommandsEncoder:
-    """``encode(stamp_ns, commands) -> (Float64MultiArray bytes, JointState bytes)``: the
-    allocator's ``commands`` (one value per joint, no layout dimensions) and
-    ``joint_commands`` (header stamp and ``frame_id``, ``name`` = ``joints``, no position or
-    velocity, ``effort`` = the commands), for ``len(joints)`` commands.
+    """``encode(stamp_ns, commands) -> (Float64MultiArray bytes, JointState bytes)``.
+
+    The allocator's ``commands`` (one value per joint, no layout dimensions) and ``joint_commands``
+    (header stamp and ``frame_id``, ``name`` = ``joints``, no position or velocity, ``effort`` = the
+    commands), for ``len(joints)`` commands.
 
     JointState after the stamp: frame_id, the names (a uint32 count, then each a 4-aligned
     string), two empty sequences, the effort count and, aligned to 8, the doubles; fixed for
@@ -315,6 +353,7 @@ class JointCommandsEncoder:
         self._array = struct.Struct(f'<4sIII4x{count}d').pack
 
     def encode(self, stamp_ns: int, commands: Sequence[float]) -> tuple[bytes, bytes]:
+        """Encode ``commands`` stamped ``stamp_ns`` as both messages' bytes."""
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
         try:
             return (self._array(CDR_LE, 0, 0, self.count, *commands),
@@ -325,11 +364,12 @@ class JointCommandsEncoder:
 
 
 class ImuEncoder:
-    """``encode(stamp_ns, orientation, angular_velocity, linear_acceleration=(0, 0, 0))
-    -> bytes``: an Imu in ``frame_id`` with the attitude quaternion (x, y, z, w) of that frame
-    in the world frame, ω in rad/s and a in m/s², and the covariances fixed here (9 values
-    each, row-major; zero by default; REP-145: element 0 = −1 marks a quantity not
-    reported)."""
+    """``encode(stamp_ns, orientation, angular_velocity, linear_acceleration=(0, 0, 0)) -> bytes``.
+
+    An Imu in ``frame_id`` with the attitude quaternion (x, y, z, w) of that frame in the world
+    frame, ω in rad/s and a in m/s², and the covariances fixed here (9 values each, row-major; zero
+    by default; REP-145: element 0 = −1 marks a quantity not reported).
+    """
 
     def __init__(self, frame_id: str, *, orientation_covariance: Sequence[float] | None = None,
                  angular_velocity_covariance: Sequence[float] | None = None,
@@ -346,6 +386,7 @@ class ImuEncoder:
     def encode(self, stamp_ns: int, orientation: Sequence[float],
                angular_velocity: Sequence[float],
                linear_acceleration: Sequence[float] = _ZERO3) -> bytes:
+        """Encode one Imu stamped ``stamp_ns``."""
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
         try:
             return self._pack(CDR_LE, sec, nanosec, self._block, *orientation,
