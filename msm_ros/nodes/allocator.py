@@ -118,7 +118,7 @@ class AllocatorNode(Node):
             if reply.commands is not None:
                 self._publish(stamp, reply.commands)
         if reply.log is not None:
-            self.get_logger().warn(reply.log)
+            self.get_logger().warning(reply.log)
 
     def _publish_diagnostics(self) -> None:
         level, message, values = self.authority.merge(*self.stage.diagnostics(time.monotonic()))

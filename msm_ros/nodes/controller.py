@@ -78,12 +78,12 @@ class ControllerNode(Node):
         try:
             stamp, frame_id, x, y, z = self._decode_field(raw)
         except wire.WireError as err:
-            self.get_logger().warn(f'imu/mag ignored (malformed): {err}',
+            self.get_logger().warning(f'imu/mag ignored (malformed): {err}',
                                    throttle_duration_sec=LOG_PERIOD)
             return
         log = self.pipeline.on_field(stamp, frame_id, (x, y, z), now=time.monotonic())
         if log is not None:
-            self.get_logger().warn(log)
+            self.get_logger().warning(log)
 
     def _publish_dipole(self, stamp_ns: int | None, dipole) -> None:
         """The dipole (A·m², body frame) stamped ``stamp_ns`` (None: the same as last)."""
@@ -133,7 +133,7 @@ class ControllerNode(Node):
             self.wrench_pub.publish(self._answer)  # the same answer again, not a new torque
         if reply.log is not None:
             logger = self.get_logger()
-            (logger.warn if action is Action.REJECT else logger.info)(reply.log)
+            (logger.warning if action is Action.REJECT else logger.info)(reply.log)
 
     def _publish_zero(self, stamp_ns: int | None = None) -> None:
         """Zero dipole and torque stamped ``stamp_ns`` (None: now) while imu or imu/mag is blocked.
@@ -152,7 +152,7 @@ class ControllerNode(Node):
             now = self.get_clock().now().nanoseconds
             self._publish_dipole(now, reply.dipole)
             self.wrench_pub.publish(self._encode(now, *reply.torque))
-            self.get_logger().warn(reply.log)
+            self.get_logger().warning(reply.log)
 
     def _on_incompatible(self, event) -> None:
         self.qos_incompatible += 1

@@ -100,7 +100,7 @@ class LoggerNode(Node):
                 topic, type_name, [qos_offer(info.qos_profile) for info in publishers],
                 type_hash=str(publishers[0].topic_type_hash))
         except TopicSkippedError as err:
-            self.get_logger().warn(str(err))
+            self.get_logger().warning(str(err))
             return
         except BagWriteError as err:
             self._fail(err)

@@ -68,13 +68,13 @@ def _is_real(default: Any) -> bool:
 class ParameterSet:
     """Declares ``specs`` on ``node`` and keeps their parsed values.
 
-    Declares ``specs`` on ``node`` and keeps their parsed values in :attr:`values` (and the raw
-    ones, as set, in :attr:`raw`).
-
+    The parsed values are in :attr:`values`, the raw ones, as set, in :attr:`raw`. As
+    rclpy's own demo (demo_nodes_py ``set_parameters_callback``) has it, a set is validated
+    in the on-set callback and applied in the post-set one, after rclpy has stored it.
     ``on_change`` is called with the names that changed after a successful update, so the
     node can rebuild what depends on them; it must not fail. ``check`` (e.g.
-    :func:`~msm_ros.servo.spec.check_controller`) sees all values after each set and
-    refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
+    :func:`~msm_ros.controller.parameters.check_controller`) sees all values of each set
+    and refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
     """
 
     def __init__(self, node: Node, specs: Iterable[Spec],
@@ -87,6 +87,7 @@ class ParameterSet:
         self.raw: dict[str, Any] = {}
         self._declared = False
         node.add_on_set_parameters_callback(self._validate)
+        node.add_post_set_parameters_callback(self._apply)
         for spec in self._specs.values():
             default = (Parameter.Type[spec.default.name]
                        if isinstance(spec.default, EmptyArray) else spec.default)
@@ -98,26 +99,39 @@ class ParameterSet:
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
 
-    def _validate(self, parameters: Sequence[Parameter]) -> SetParametersResult:
+    def _parsed(self, parameters: Sequence[Parameter]) -> dict[str, Any]:
+        """The parsed values of the parameters that are ours (others are left alone).
+
+        Raises:
+            ValueError: a value its spec refuses, the reason prefixed with the name.
+        """
         parsed = {}
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
-            if spec is None:
-                continue
-            try:
-                parsed[parameter.name] = spec.check(parameter.value)
-            except (TypeError, ValueError) as err:
-                return SetParametersResult(successful=False, reason=f'{parameter.name}: {err}')
-        if self._declared and self._check is not None:
-            try:
+            if spec is not None:
+                try:
+                    parsed[parameter.name] = spec.check(parameter.value)
+                except (TypeError, ValueError) as err:
+                    raise ValueError(f'{parameter.name}: {err}') from err
+        return parsed
+
+    def _validate(self, parameters: Sequence[Parameter]) -> SetParametersResult:
+        """The on-set callback: refuse a set a spec or ``check`` refuses, change nothing."""
+        try:
+            parsed = self._parsed(parameters)
+            if self._declared and self._check is not None:
                 self._check({**self.values, **parsed})
-            except ConfigError as err:
-                return SetParametersResult(successful=False, reason=str(err))
+        except (ValueError, ConfigError) as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, parameters: Sequence[Parameter]) -> None:
+        """The post-set callback: keep the values rclpy has set, tell ``on_change``."""
+        parsed = self._parsed(parameters)  # validated: the parsers take them again
         self.values.update(parsed)
         self.raw.update((p.name, p.value) for p in parameters if p.name in parsed)
         if parsed and self._declared and self._on_change is not None:
             self._on_change(set(parsed))
-        return SetParametersResult(successful=True)
 
 
 class ParameterRecords:

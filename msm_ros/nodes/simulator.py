@@ -159,7 +159,7 @@ class SimulatorNode(Node):
         else:
             torque, reason = self._take(frame_id, values)
         if torque is None:
-            self.get_logger().warn(f'{self._topic} rejected: {reason}',
+            self.get_logger().warning(f'{self._topic} rejected: {reason}',
                                    throttle_duration_sec=LOG_PERIOD)
         elif not self._lockstep:
             resumed = self.body.hold_command(torque, now=time.monotonic())
@@ -172,7 +172,7 @@ class SimulatorNode(Node):
         """realtime: one step with the held torque (zero once wrench_timeout expired it)."""
         expired = self.body.poll(time.monotonic())
         if expired is not None:
-            self.get_logger().warn(f'{self._topic}: {expired}')
+            self.get_logger().warning(f'{self._topic}: {expired}')
         self._step(self.body.held_torque())
 
     def _check_lockstep(self) -> None:
@@ -186,7 +186,7 @@ class SimulatorNode(Node):
             self.imu_pub.publish(self._sample)
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:
-            self.get_logger().warn(
+            self.get_logger().warning(
                 f'no {self._topic} for t = {self.body.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.lockstep.timeout} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=LOG_PERIOD)
