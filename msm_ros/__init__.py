@@ -2,14 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """msm_ros: the metriplectic servo-motor (Materassi & Morrison) on a ROS 2 graph.
 
-Layers, each importing only those before it:
-
-1. :mod:`msm_ros.errors`, :mod:`msm_ros.units`, :mod:`msm_ros.config`: foundations;
-2. :mod:`msm_ros.physics`: the rigid body, the law (eq. tau.servo.L), integrators, plant;
-3. :mod:`msm_ros.servo`: sensing and actuation, the controller's per-sample pipeline;
-4. :mod:`msm_ros.bag`: MCAP writing, reading, decoding and analysis;
-5. :mod:`msm_ros.nodes`: the ROS 2 shells (the only layer that imports rclpy);
-6. :mod:`msm_ros.apps`: ``msm_paper`` and ``msm_analyze``.
+Layers, each importing only those before it (test/test_layers.py): the foundations
+(:mod:`msm_ros.errors`, :mod:`msm_ros.units`, :mod:`msm_ros.config`, :mod:`msm_ros.compat`,
+:mod:`msm_ros.typing`); :mod:`msm_ros.physics` (rigid body, integrators, plant);
+:mod:`msm_ros.law` (the MSM torque, eq. tau.servo.L, and its Casimirs); :mod:`msm_ros.servo`
+(the laws the nodes share and the NodeCore contract); the node cores :mod:`msm_ros.controller`,
+:mod:`msm_ros.simulator`, :mod:`msm_ros.allocator` beside :mod:`msm_ros.bag`;
+:mod:`msm_ros.analysis` and :mod:`msm_ros.campaign`; :mod:`msm_ros.nodes` (the rclpy shells, the
+only layer that imports rclpy); :mod:`msm_ros.apps`.
 """
 
 __all__ = ['__version__']

@@ -2,18 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """The third-party internals msm_ros relies on, in one place, each with a public-API fallback.
 
-- mcap's private ``StreamReader._read_record(opcode, length)`` (tested: mcap 1.6),
-  overridden so that a linear scan skips Message Index records unparsed (mcap parses them
-  entry by entry, ≈ 1 µs per message, and a scan does not need them). Whether the hook
-  behaves as expected is checked once, on a small in-memory file (:func:`mcap_hook_works`);
-  if it does not, :func:`mcap_stream_reader` returns mcap's plain public reader, which
-  parses and yields the Message Index records (slower, same messages).
-- rclpy's experimental EventsExecutor (``rclpy.experimental.events_executor``, Jazzy):
-  :func:`events_executor_factory` is its factory (a function in Jazzy, building the C++
-  executor), or None where rclpy does not have it.
-
-Pure import-wise: neither mcap nor rclpy is imported when this module is (mcap and rclpy are
-imported inside the functions), so the functional core can import it without ROS.
+mcap's private ``StreamReader._read_record`` hook (:func:`mcap_stream_reader`, checked once by
+:func:`mcap_hook_works`) and rclpy's experimental EventsExecutor
+(:func:`events_executor_factory`). Neither mcap nor rclpy is imported with this module. Details:
+docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations

@@ -2,37 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """What a recording says about the MSM: invariants, alignment, gap decay, energy drift.
 
-Per IMU sample (body frame, SI units): L = σω, H = ½L·σ⁻¹L (eq. H.rigidbody.L), |L|², the
-Casimir G = 2kC(L²(t)) of the controller's form (:mod:`msm_ros.law.casimir`; without one,
-G = L²/2, i.e. the constant form with 2kC' = ½ s), the free energy F = H + ζ_G·G
-(eq. free.energy.F.rigidbody, ζ_G = ζ/(2k) < 0 of
-:func:`~msm_ros.law.casimir.free_energy_multiplier`: F decreases monotonically under
-the MSM), the angle between L and each principal axis, the servo power τ·ω (zero for the
-continuous law eq. tau.servo.L; the held torque of a sampled controller makes it small but
-not zero) and the relative energy drift (H − H₀)/H₀.
-
-Gap decay. At fixed H the target state has |L|² = 2H·I_t (I_t the target principal moment),
-so the relative gap |δ| = |2H·I_t − |L|²|/(2H·I_t) (the Casimir deficit of
-:func:`msm_ros.law.convergence.casimir_deficit`) measures the distance to the target.
-Near the target it decays as exp(−r t) with the linear rate r of
-:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (derivation there), evaluated
-at the |L| of the aligned state at the mean H; :func:`analyze` compares it with the
-least-squares slope of ln|δ| (:func:`msm_ros.law.convergence.fit_decay`).
-
-Command gaps (:func:`command_gaps`). The simulator steps each IMU sample with the torque of
-the command stamped like it; a sample stepped without one (a controller that crashed, hung
-or was restarted: lockstep steps it with zero torque after ``lockstep_timeout``, realtime
-holds the last torque until ``wrench_timeout``) leaves an IMU stamp with no wrench of the
-same stamp in the recording. Consecutive such samples form one gap, the sim-time interval
-from the first of them to the next IMU sample (the time stepped without a command); the
-report gives their count, total and longest. Lockstep counts every such sample (each one is
-a missed reply of the simulator's summary); realtime only runs of ``min_samples`` or more
-(:data:`REALTIME_GAP_SAMPLES` control periods: a lone sample the controller's best-effort
-queue dropped is held over, not a gap).
-
-Axes are named as in the paper (L(1) major, L(2), L(3) minor, with their moments) in every
-field and CSV column users read
-(:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
+:func:`time_series` gives per IMU sample (body frame, SI units) L = σω, H (eq. H.rigidbody.L),
+|L|², the Casimir and the free energy F (eq. free.energy.F.rigidbody), the angles to the
+principal axes, τ·ω and the energy drift; :func:`analyze` summarizes them (the gap decay against
+its linear rate), :func:`command_gaps` finds the intervals stepped without a command.
+Definitions: docs/recording-analysis.md (Inside the analysis).
 """
 
 from __future__ import annotations
@@ -197,10 +171,10 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
     """Summarize ``series`` for the controller's ``law``.
 
-    Summarize ``series`` for the controller's ``law`` (a constant gain's sign picks the target axis;
-    a sign change of 2kC' an attracting polhode, ``selected_momentum_norm``, whose |L| the final
-    state misses by ``selected_momentum_error``, relative). ``free_energy_rise`` is the largest
-    increase of F between two samples, J (0 when F is monotone, as the paper states).
+    A constant gain's sign picks the target axis; a sign change of 2kC' an attracting polhode,
+    ``selected_momentum_norm``, whose |L| the final state misses by ``selected_momentum_error``,
+    relative. ``free_energy_rise`` is the largest increase of F between two samples, J (0 when
+    F is monotone, as the paper states).
     """
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')

@@ -2,16 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """PNG plots of a recording in the style of the paper's figures (matplotlib, Agg backend).
 
-:func:`plot_momentum` — L components against time (Figs 1, 3, 5, …);
-:func:`plot_phase_portrait` — L(t) in L-space on the energy ellipsoid L·σ⁻¹L = 2H and the
-final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
-:func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
-:func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run;
-:func:`plot_motors` — the allocator's commands and their utilisation;
-:func:`plot_bdot_comparison` — H of a magnetorquer MSM run against B-dot's.
-Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
-L(2), L(3) (minor) with their moments
-(:meth:`~msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
+L against time (Figs 1, 3, 5, …), the phase portrait on the energy ellipsoid and the momentum
+sphere (Figs 2, 4, 6, …), the invariants, the power and the actuation runs' figures; principal
+axes carry the paper's names L(1), L(2), L(3). The list: docs/recording-analysis.md (Inside the
+analysis).
 """
 
 from __future__ import annotations
@@ -215,8 +209,8 @@ def plot_bdot_comparison(series: TimeSeries, time: np.ndarray, drift: np.ndarray
                          path: Path) -> Path:
     """Plot (H − H₀)/H₀ of the recorded MSM run and of a B-dot run.
 
-    (H − H₀)/H₀ of the recorded MSM run and of a B-dot run (``time`` s, ``drift``) from the same
-    start: B-dot detumbles (dissipates H), the MSM keeps H and reorients.
+    The B-dot run (``time`` s, ``drift``) starts from the same state: B-dot detumbles
+    (dissipates H), the MSM keeps H and reorients.
     """
     fig, ax = plt.subplots(figsize=(7, 3.5))
     _line(ax, series.time, series.relative_energy_drift, label='MSM through magnetorquers')

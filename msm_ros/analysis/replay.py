@@ -2,31 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Replay a recording through the controller's own pipeline and compare torques bit for bit.
 
-:func:`replay` feeds the recorded IMU samples (stamp, frame_id, ω, in recording order,
-handshake re-sends included) to a :class:`~msm_ros.controller.core.ControllerCore` built
-from the controller's parameters, exactly as ``msm_controller`` did, with the samples' log
-times (receive times, ns) as its clock for the watchdog. Each stamp's first answer
-(a published torque or an exact re-send) is compared with the first recorded wrench of the
-same stamp: with the parameters of the run every torque agrees to the last bit, whatever
-the mounting, bias estimation, low-pass, slew and torque limits or energy-conserving hold.
-
-The parameters of a run: ``msm_controller`` publishes them on ``/msm_controller/parameters``
-(std_msgs/String, JSON of :func:`~msm_ros.servo.spec.parameters_json`) at start-up,
-on every accepted change and to every new subscriber, and ``msm_logger`` records that topic
-(:func:`recorded_parameters` reads it back). The first record applies from the first
-sample; a later one names the stamp of the last sample the controller had accepted when
-it took effect (None: none yet), and applies from the sample after that stamp's next
-occurrence in the recording.
-
-A magnetorquer run (``actuation: magnetorquer``) also needs the field: the recorded
-``imu/mag`` samples (sensor_msgs/MagneticField, T) go to
-:meth:`~msm_ros.controller.core.ControllerCore.on_field` in receive order, each one before the
-first IMU sample logged at or after it (with no log times: stamped at or after it), and the
-recorded ``magnetorquer/dipole`` (A·m²) is compared bit for bit by stamp as the wrench is.
-
-Limits: the watchdog is polled once per sample (the node polls every imu_timeout/4 s),
-and the IMU frame_id must be one value for the whole recording (per-sample frame ids are
-not decoded).
+:func:`replay` feeds the recorded IMU samples (and a magnetorquer run's field) to a
+:class:`~msm_ros.controller.core.ControllerCore` with the run's recorded parameters
+(:func:`recorded_parameters`), the log times (ns) as its clock, and compares each stamp's first
+answer with the recorded wrench (and dipole). How records apply, and the limits:
+docs/recording-analysis.md (Inside the analysis).
 """
 
 from __future__ import annotations

@@ -2,36 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """``msm_analyze BAG``: summary JSON, time-series CSV and the paper's plots of a recording.
 
-BAG is a ``.mcap`` or ``.db3`` file or a bag directory (rosbag2's, MCAP or SQLite3 storage,
-with metadata.yaml, or split files).
-σ and the gain come from ``--inertia``/``--gain`` or from a ROS params file (default: the
-installed config/msm.yaml). ``--replay`` runs the controller's own pipeline
-(:mod:`msm_ros.analysis.replay`) on the recorded IMU and compares each torque bit for bit with
-the recorded wrench of the same stamp (for a magnetorquer run fed the recorded field too,
-and comparing the recorded dipole as well); the controller's parameters come from the params
-file (its ``msm_controller`` section, then ``/**``), overridden by the run's own parameters
-when the bag has ``/msm_controller/parameters`` (recorded by msm_logger), overridden by
-``--inertia``, ``--gain`` and ``--param NAME=VALUE``. Exit status: 0 done (also for a
-damaged file, which is analysed as far as it could be read and flagged in the summary,
-and for a replay with mismatches, which the summary and the report name), 2 bad input.
-A magnetorquer run (``--dipole-topic`` and ``--field-topic`` in the bag) also gets
-magnetorquer.png (dipole and measured field against time) and a ``magnetorquer`` entry in
-the summary, with bdot.png: H of a B-dot run from the same start in the simulator's default
-field (``--bdot-gain``) against the MSM's; an allocator run (``--joints-topic``)
-motors.png (commands per joint and, with ``--actuator-limits`` or ``actuator_limits`` in
-the params file, their utilisation) and a ``motors`` entry (peak commands, peak
-utilisation, saturated samples).
-
-The summary's ``command_gaps`` (:func:`msm_ros.analysis.metrics.command_gaps`) lists the
-sim-time intervals stepped without a wrench of the IMU sample's stamp (a controller that
-crashed or was restarted): count, samples, total and longest; in ``--mode`` realtime (default:
-the simulator's ``mode`` in the params file) only runs of
-:data:`~msm_ros.analysis.metrics.REALTIME_GAP_SAMPLES` samples or more.
-
-``msm_analyze IN --recover OUT`` analyses nothing: it rewrites the MCAP file IN (cut short
-by a SIGKILL or a power cut, or damaged) into OUT, a valid indexed ``.mcap`` with summary and
-statistics holding every complete message (:func:`msm_ros.bag.recover.recover`), and prints
-what it kept and where IN broke off. Exit status 0 (also when IN was damaged), 2 bad input.
+σ and the gain come from ``--inertia``/``--gain`` or a ROS params file; ``--replay`` checks the
+controller's own pipeline against the recorded torques bit for bit
+(:mod:`msm_ros.analysis.replay`); ``IN --recover OUT`` rewrites a damaged MCAP file
+(:mod:`msm_ros.bag.recover`). Exit status: 0 done (also for a damaged file or a replay with
+mismatches, which the summary names), 2 bad input. Usage and outputs:
+docs/recording-analysis.md.
 """
 
 from __future__ import annotations
@@ -361,10 +337,9 @@ def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float
              duration: float, gain: float) -> tuple[np.ndarray, np.ndarray]:
     """Time (s) and H/H₀ − 1 of B-dot detumbling from L(0) = ``momentum``.
 
-    Time (s) and H/H₀ − 1 of B-dot detumbling (m = −k dB/dt,
-    :class:`~msm_ros.servo.magnetorquer.BDot`) from L(0) = ``momentum`` (N·m·s, body frame, attitude
-    identity at t = 0) in the simulator's default field, for comparison with a magnetorquer MSM run:
-    B-dot dissipates H, the MSM keeps it.
+    B-dot is m = −k dB/dt (:class:`~msm_ros.servo.magnetorquer.BDot`); ``momentum`` in N·m·s,
+    body frame, attitude identity at t = 0, in the simulator's default field. For comparison
+    with a magnetorquer MSM run: B-dot dissipates H, the MSM keeps it.
     """
     from msm_ros.servo.magnetorquer import BDot
     from msm_ros.servo.spec import parse_parameters

@@ -2,20 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """``python -m msm_ros.apps.docs``: the parameter tables in docs/ written from the specs.
 
-Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` in a Markdown file of the docs
-folder is replaced by the table of NODE's parameter specs (``controller``, ``simulator``,
-``logger``, ``allocator``): name, type, default, range/constraints, read-only, description.
-The specs are what the nodes declare, so the tables are what ``ros2 param describe`` shows.
-``--check`` writes nothing and exits 1 with a unified diff when a table disagrees with the
-specs.
-
-The equation table of docs/physics.md (between ``<!-- equations -->`` and
-``<!-- /equations -->``) maps the paper's ``\\label``s to the numbers of the printed paper;
-:func:`numbered_equations` counts them in the LaTeX source and ``--paper TEX`` checks the
-table against it.
-
-Run from the repository root (``--docs`` names another folder). Exit status: 0 in step
-(or rewritten), 1 out of step (``--check``, ``--paper``), 2 a malformed block or a missing file.
+Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` of a docs page becomes the table of
+NODE's specs (what ``ros2 param describe`` shows); ``--check`` writes nothing and exits 1 with a
+diff when a table is stale. ``--paper TEX`` checks the equation table of docs/physics.md against
+the numbers :func:`numbered_equations` counts in the LaTeX source. Run from the repository root
+(``--docs`` names another folder). Exit status: 0 in step (or rewritten), 1 out of step, 2 a
+malformed block or a missing file.
 """
 
 from __future__ import annotations

@@ -2,29 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """``msm_paper``: the paper's six numerical examples (Figs 1–12), as figures and a table.
 
-Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, L(0) = (1, .1, .1), (.1, 1, .1),
-(.1, .1, 1). Each case is run two ways:
-
-- **continuous**: eq. MPdotL (:class:`msm_ros.law.metriplectic.MetriplecticField`) inside the
-  3-stage Gauss–Legendre method (order 6), which keeps H and |L|² (both quadratic) exactly
-  up to the servo: the reference (|L| → √(2H₀·I_target) to ≤ 1e-6, H drift at round-off);
-- **graph**: the real DDS graph in lockstep (``msm_graph`` as a subprocess, sampled data:
-  τ held over each control period), with or without the energy-conserving hold
-  (:mod:`msm_ros.law.sampled_data`).
-
-``--cases design`` (or ``all``) adds cases the paper describes only in words ("the dynamics
-may be designed to make the system relax to any stable equilibrium"): a Casimir whose 2kC'
-changes sign at L_ref² inside [2H·I₃, 2H·I₁] (:data:`DESIGN_CASES`, tanh and polynomial,
-:mod:`msm_ros.law.casimir`), which ends on the polhode |L| = L_ref at the same H; their
-row compares |L| with L_ref and the fitted decay of |L|²/L_ref² − 1 with the linear rate
-−2·2kC''(L_ref²)·⟨|ω × L|²⟩ over the final polhode
-(:func:`msm_ros.law.stability.polhode_decay_rate`).
-
-Per case the table gives final L, |L| against √(2H₀·I_target), the target axis (paper's
-L(1) = major, L(3) = minor), the times to align within 1° and 0.1°, the fitted decay rate
-of the Casimir deficit against the linear prediction r
-(:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate`) and the relative H drift.
-Time-series metrics come from the continuous run; the graph gives its end-of-run summary.
+Materassi & Morrison §3: I = (10, 5, 1), 2kC' = ±0.1, three L(0) each. Each case runs continuous
+(eq. MPdotL in the 3-stage Gauss–Legendre method, the reference) and through the DDS graph in
+lockstep (``msm_graph``, with or without the energy-conserving hold); ``--cases design`` adds
+the designed Casimirs of :data:`DESIGN_CASES` (:mod:`msm_ros.law.casimir`). The table and what
+it shows: docs/physics.md (§1 and §7).
 """
 
 from __future__ import annotations

@@ -1,21 +1,10 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Vectorized decoding of sensor_msgs/Imu, geometry_msgs/WrenchStamped (and Vector3Stamped,
-sensor_msgs/MagneticField) from CDR bytes.
+"""Vectorized decoding of Imu, WrenchStamped, Vector3Stamped and MagneticField from CDR bytes.
 
-Each type is a std_msgs/Header followed by float64 fields only. In XCDR1 (what rmw
-writes, a 4-byte encapsulation header first) the body is: ``stamp.sec`` int32 at body
-offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a uint32 length (NUL included) at
-8 and its bytes at 12, then the float64 fields, aligned to 8 in the body. The frame_id
-makes the length vary between messages, but the doubles always fill the last 8·n bytes of
-a message, so each field sits at a fixed distance from the message's end.
-
-Messages are taken :class:`Packed`: one buffer (a decompressed MCAP chunk, say) and each
-message's start and length. Every field is gathered straight out of the buffer through a
-typed view of it, one view per byte phase (messages do not start 8-aligned in a chunk), so
-no Python object and no byte copy is made per message; only the fields used are read
-(covariances are skipped). Work goes in blocks of :data:`BLOCK` messages, which bounds the
-index arrays however many messages are decoded at once.
+Fields are gathered straight out of one buffer (:class:`Packed`: a decompressed MCAP chunk and
+each message's start and length), with no Python object per message; stamps in ns, vectors in
+the messages' SI units. Layout and method: docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
@@ -134,9 +123,8 @@ def gather(buffer: bytes, at: Index, dtype: DTypeLike, *,
            columns: int | Sequence[int] = 1) -> NDArray[Any]:
     """Values of ``dtype`` at each byte offset ``at`` of ``buffer``, as a 2-D array.
 
-    Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns`` (a count n:
-    0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read through one view of
-    ``buffer`` per phase ``at % itemsize``.
+    The ``columns`` (a count n: 0…n-1, or a list) are values after each offset; the result is
+    (len(at), len(columns)), read through one view of ``buffer`` per phase ``at % itemsize``.
     """
     dtype = np.dtype(dtype)
     size = dtype.itemsize

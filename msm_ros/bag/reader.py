@@ -1,32 +1,12 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Read recordings: files from ``msm_logger``, rosbag2 bag directories (MCAP or SQLite3
-storage), bare ``.mcap`` and ``.db3`` files.
+"""Read recordings: rosbag2 bag directories and bare ``.mcap`` and ``.db3`` files.
 
-A bag directory is read through its ``metadata.yaml`` (``storage_identifier``,
-``relative_file_paths``) or, without one, as its ``*.mcap`` (else ``*.db3``) files in name
-order. Every MCAP file is scanned linearly with mcap's stream reader, which needs no summary
-and checks the chunk CRCs, so a file cut short (SIGKILL, disk full) or corrupted yields
-every message before the break; :attr:`Bag.damage` says where it stopped.
-
-SQLite3 storage (rosbag2's default before Jazzy, and its ``resilient`` preset), and bags
-of either storage with rosbag2's ``compression_mode`` file or message (zstd), are read
-through rosbags' public :class:`rosbags.rosbag2.Reader`; its raw CDR payloads go through
-the same batched decoding as messages outside MCAP chunks, so both storages give identical
-arrays (≈ 1.5 µs a message in rosbags and SQLite). A database SQLite cannot open
-(truncated, overwritten) is a :class:`BagError` naming the file; messages a killed
-recorder left in a write-ahead log (``<file>.db3-wal``, the ``resilient`` preset) are not
-read and are listed in :attr:`Bag.damage`, with the command that merges them.
-
-Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
-messages are decoded chunk by chunk straight out of the decompressed chunk
-(:class:`~msm_ros.bag.cdr.Packed`, vectorized, no object per message) and only the decoded
-arrays and log times are kept; payloads are not. Messages outside chunks (and those
-rosbags reads) are decoded in batches of :data:`BATCH`. Per-message Python work (mcap's
-``Message`` records, or ``make_reader().iter_messages()``) would cost 5–10 µs a message, so
-the records inside a chunk are located by a walk over their 9-byte headers and the Message
-Index records after each chunk are skipped unparsed (through mcap's private reader hook,
-:func:`msm_ros.compat.mcap_stream_reader`, which falls back to the public reader).
+:func:`read_bag` returns a :class:`Bag` of decoded arrays (stamps and log times in ns, SI
+units); a file cut short or corrupted yields every message before the break, and
+:attr:`Bag.damage` says where it stopped. MCAP is scanned chunk by chunk, SQLite3 and compressed
+bags go through rosbags. How, and what it costs: docs/recording-analysis.md (Inside the bag
+package).
 """
 
 from __future__ import annotations
@@ -216,8 +196,7 @@ class Bag:
 def bag_files(path: str | os.PathLike[str]) -> list[Path]:
     """The storage files of a recording at ``path``, in order.
 
-    The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
-    directory), in order.
+    ``path`` is a ``.mcap`` or ``.db3`` file or a bag directory.
     """
     return _layout(path).files
 
@@ -346,9 +325,8 @@ def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
                   progress: Progress | None, offset: int, size: int, total: int) -> None:
     """Read through rosbags' Reader (SQLite3 storage, or rosbag2's compression).
 
-    Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression of either
-    storage): ``source`` a bag directory with metadata.yaml (split files, compression) or one
-    ``.db3`` file, ``files`` its storage files, ``size`` their bytes for ``progress``.
+    ``source`` is a bag directory with metadata.yaml (split files, file or message compression)
+    or one ``.db3`` file, ``files`` its storage files, ``size`` their bytes for ``progress``.
     """
     from rosbags.rosbag2 import Reader, ReaderError
     collect.bag.damage.extend(_unmerged_logs(files))

@@ -2,28 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """The recording logic of ``msm_logger`` without ROS: what to record and what to do on failure.
 
-:class:`Recorder` holds the decisions the node (:mod:`msm_ros.nodes.logger`, the rclpy shell)
-only executes:
-
-* topic selection, as ``ros2 bag record``: the listed topics (resolved names), or with none
-  listed every topic that has a publisher except hidden ones (a name part starting with
-  ``_``); a topic is considered once, until it is recorded or skipped;
-* the channel of each topic, with its publishers' offered QoS in the metadata
-  (:mod:`msm_ros.bag.qos`) and the QoS to request (rosbag2's adapted request); a topic whose
-  message type or schema is not installed is skipped with :class:`TopicSkippedError`;
-* the per-topic drains (:meth:`Recorder.drainer`: take what is queued on a subscription,
-  at most ``limit`` messages per pass, and write it with log_time = the receipt and
-  publish_time = the source timestamp), run in order by :meth:`Recorder.drain`;
-* what was lost on the way (:class:`SequenceGaps`: the gaps in the publishers' sequence
-  numbers, per topic; :attr:`Recorder.dropped`): messages a publisher's or the
-  subscription's keep-last history overwrote before the drain took them, under a load the
-  logger cannot follow; reported in :meth:`Recorder.end_report` and by the node on
-  ``/diagnostics``;
-* the first write error stops everything (:meth:`Recorder.stop`), once; what is on disk stays
-  readable (:class:`~msm_ros.bag.writer.BagWriter`).
-
-The recorder is generic in the shell's subscription ``S`` and message type ``M``; a drain
-takes through any :class:`TakeHandle` (rclpy's subscription handle).
+:class:`Recorder` holds the decisions the node (:mod:`msm_ros.nodes.logger`) only executes:
+topic selection as ``ros2 bag record``, the channels and the QoS to request, the per-topic
+drains, the messages lost on the way (:class:`SequenceGaps`) and the stop on the first write
+error. Details: docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations

@@ -1,19 +1,11 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Rewrite a truncated or damaged MCAP file into a valid, indexed one (``msm_analyze IN
---recover OUT``): the job of the Go CLI's ``mcap recover``, which is not on PyPI.
+"""Rewrite a truncated or damaged MCAP file into a valid, indexed one.
 
-A recording killed by SIGKILL or a power cut has no summary, no indexes and no footer, and
-may end in half a chunk; a corrupted one has a chunk whose CRC fails. :func:`recover` scans
-the input linearly (mcap's stream reader, CRCs checked; the same tolerance as
-:func:`msm_ros.bag.reader.read_bag`) up to the first record that does not read whole, and
-writes every Schema, Channel, Metadata, Attachment and complete message before it into a
-new file through mcap's :class:`~mcap.writer.Writer`: chunked (``compression``), with
-message and chunk indexes, summary and statistics, the input's header profile and library,
-and each message's log time, publish time and sequence unchanged. A message is complete if
-its record is whole: those of a chunk cut short or failing its CRC are lost with it (a
-compressed chunk cannot be read in part). The output is a ``.mcap`` file that mcap's
-indexed reader and rosbags read; the report says what was kept and where the input broke.
+``msm_analyze IN --recover OUT`` does the job of the Go CLI's ``mcap recover``, which is not on
+PyPI: :func:`recover` copies every record before the first that does not read whole into a new
+chunked, indexed file with summary and statistics, times and sequences unchanged. Details:
+docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
@@ -119,8 +111,8 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
             compression: str = 'zstd', chunk_size: int = 1 << 20) -> Recovery:
     """Rewrite the MCAP file ``source`` into the new, indexed ``output``.
 
-    Rewrite the MCAP file ``source`` into ``output`` (a new ``.mcap`` file) with every complete
-    message, indexed, with summary and statistics.
+    ``output`` is a new ``.mcap`` file holding every complete message, indexed, with summary
+    and statistics.
 
     Raises:
         BagError: ``source`` is not a file, is ``output`` itself, or does not start as an

@@ -2,22 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """MCAP files as rosbag2's mcap storage plugin writes them, split like ``ros2 bag record``.
 
-:class:`BagWriter` wraps :class:`mcap.writer.Writer`: header profile ``ros2``, one schema
-per type (``pkg/msg/Type``, ``ros2msg``, :func:`~msm_ros.bag.schema.schema_text`), channels
-with encoding ``cdr`` and metadata ``offered_qos_profiles``/``topic_type_hash``, messages
-written as the serialized bytes received. Chunks are compressed with zstd or lz4.
-
-Output naming: a path ending in ``.mcap`` without splitting is that file; otherwise the
-files are ``<stem>_0.mcap``, ``<stem>_1.mcap``… — in a bag directory (a path without
-``.mcap``, whose name is the stem) that also gets rosbag2's ``metadata.yaml`` on close, or
-next to the ``.mcap`` path. Each file is finalized (summary, indexes, footer) when it is
-closed, so every split file is readable on its own.
-
-Bounded loss: what a SIGKILL or a power cut takes is the open chunk. :meth:`BagWriter.flush`
-closes it (the logger calls it every ``flush_period`` s of wall time, whatever
-``chunk_size`` is) and, with ``fsync=True``, also fsyncs the file, so a power cut loses at
-most what arrived since the last flush; without fsync only a SIGKILL is bounded so (the OS
-keeps written chunks), a power cut loses what the page cache held.
+:class:`BagWriter` writes the serialized bytes received, one schema per type, channels with the
+publishers' QoS; each file is finalized on close, and :meth:`BagWriter.flush` bounds what a
+SIGKILL (with ``fsync``, a power cut) loses to the open chunk. Naming, splitting and loss:
+docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
@@ -233,10 +221,9 @@ class BagWriter:
     def flush(self) -> None:
         """Close the open chunk so that it is on disk whole.
 
-        Close the open chunk (if it holds messages) so that it is on disk whole, and fsync if the
-        writer was made with ``fsync``: a SIGKILL after it loses nothing written before it.
-        Compression works per chunk: flushing more often than chunks fill costs compression ratio. A
-        no-op once closed or failed.
+        Fsyncs too if the writer was made with ``fsync``: a SIGKILL after it loses nothing
+        written before it. Compression works per chunk: flushing more often than chunks fill
+        costs compression ratio. A no-op when the chunk is empty, or once closed or failed.
 
         Raises:
             BagWriteError: the chunk cannot be written (the writer refuses messages after).

@@ -3,46 +3,11 @@
 """The vectorized campaign runner: B closed loops advanced together by the batch core.
 
 :func:`run_batch` runs each :class:`~msm_ros.campaign.schema.Case` as the nodes run it in
-lockstep (realtime with a ``latency``: the simulator's delay line), every control period:
-
-1. the simulator's gyro (:class:`~msm_ros.servo.sensor.GyroModel`): the true body ω = σ⁻¹L
-   rotated into the sensor frame by the mounting (``mounting_error``, unknown to the
-   controller), plus ``gyro_bias`` (unknown too: the controller subtracts none) and
-   Gaussian noise from the case's own generator ``default_rng(seed)``, drawn as the
-   simulator draws it (``normal(0, gyro_noise_std, 3)`` per sample, so a batch of one with
-   noise is the simulator's run); with ``actuation: magnetorquer`` B_true of the orbit
-   model (:class:`~msm_ros.simulator.actuators.FieldModel` defaults: the tilted dipole
-   of :class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`, 500 km, 51.6°) at the
-   current attitude, the magnetometer sample Rᵀ B_true (no magnetometer noise or bias);
-2. ``latency``: the sample reaches the controller round(latency/period) periods later, as
-   through the simulator's :class:`~msm_ros.servo.sensor.DelayLine`; before the first one
-   the body is torque-free;
-3. the controller's pipeline (:class:`~msm_ros.controller.core.ControllerCore`): the law of
-   the model σ (``model_inertia``) and ``gain`` (eq. tau.servo.L), the ``torque_limit``
-   norm limit, the energy-conserving hold (hold period = ``control_period``, prediction
-   step = ``dt``) or, for the magnetorquer, the workless projection on B × ω (on B × W
-   with the hold), the dipole, ``dipole_limit`` by one common factor;
-4. the plant (:class:`~msm_ros.physics.plant.RigidBodyBatch`, the true σ) over the period
-   with the torque held: the command's, or m × B_true for the magnetorquer.
-
-**Batching.** Cases are grouped by (control_period, dt, actuation, energy_conserving_hold,
-latency in periods): one group is one array program; inside it every other field is a
-per-body array, and bodies whose ``duration`` is reached are masked (their state is kept,
-the others go on). A body's arithmetic never depends on the other rows (each iteration of
-the batch integrator and of the hold stops per row), so any partition of a campaign gives
-the same bits (test/test_campaign_batch.py).
-
-**Metrics** (:data:`~msm_ros.campaign.schema.RESULT_FIELDS`): ``final_L1..3`` are the body
-components x, y, z of the final L; the alignment is the angle between L and the principal
-axis the gain selects for the true σ (the major one for gain > 0, the minor for gain < 0,
-none for 0), sampled at every control period from t = 0 to the end;
-``time_to_aligned`` is :func:`~msm_ros.law.convergence.settling_time` of that angle
-against :data:`~msm_ros.campaign.schema.ALIGNED_DEG`; the energy drift is
-(H_end − H_0)/H_0 with H = ½L·σ⁻¹L of the true σ, as the plant's summary gives it;
-``peak_torque`` is the largest |τ| the plant held, ``peak_dipole`` the largest commanded
-|m| (NaN for a wrench run); ``predicted_decay_rate`` is
-:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` of the true σ and the gain
-at the aligned |L| = √(2H_0·I_target).
+lockstep (gyro, delay line, the controller's law of eq. tau.servo.L with its limits and hold or
+the magnetorquer projection, the plant over the period), one array program per group of cases
+sharing period, dt, actuation, hold and delay. A body's arithmetic never depends on the other
+rows, so any partition gives the same bits. The loop and the metrics: docs/campaigns.md (The two
+engines).
 """
 
 from __future__ import annotations

@@ -2,16 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """What a campaign writes: one row per run (CSV, Parquet with pyarrow) and summary.json.
 
-A row is the case's fields (:data:`~.schema.CASE_FIELDS`, vectors as ``NAME_1``,
-``NAME_2``, ``NAME_3``; ``model_inertia`` empty when it is the true inertia) then its
-results (:data:`~.schema.RESULT_FIELDS`). Floats are written with ``repr``, so reading a
-file back gives the very same numbers (the campaign resumes from its partition files
-bit for bit).
-
-summary.json holds, for all runs and per value of each grid axis: the run count, the
-probability of convergence (fraction with ``aligned``), quantiles of ``time_to_aligned``
-over the converged runs, of |``relative_energy_drift``|, of ``peak_torque`` and
-``peak_dipole``, and the mean ``predicted_decay_rate``.
+A row is the case's fields (vectors as ``NAME_1..3``) then its results, floats written with
+``repr`` so that a file reads back bit for bit (the campaign resumes from its partition files);
+summary.json holds the statistics for all runs and per value of each grid axis. The columns and
+figures: docs/campaigns.md (Outputs).
 """
 
 from __future__ import annotations

@@ -2,18 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """The campaign's plots (matplotlib, Agg), only those the SPEC's grid axes allow.
 
-- ``time_to_aligned.png`` (axes ``gain`` and ``control_period``): the median time to 1°
-  (:data:`~.schema.ALIGNED_DEG`) over the converged runs of each cell as a heat map (grey:
-  none converged), with the settling time the linear model predicts as contours (median of
-  the cell, :func:`linear_time_to_aligned`). It is the continuous-time model, blind to the
-  control period: where the map departs from the contours, sampling matters. With a
-  ``gyro_noise_std`` axis only its lowest level is mapped.
-- ``convergence_vs_noise.png`` (axis ``gyro_noise_std``): the fraction of runs aligned at
-  the end against the noise level, one line per gain when ``gain`` is an axis.
-- ``energy_drift.png``: the median |H_end − H₀|/H₀ over (gain, control period), or
-  against whichever of the two is an axis.
-- ``peak_torque.png`` / ``peak_dipole.png``: the largest |τ| (wrench runs) or |m|
-  (magnetorquer runs) over (gain, control period), or against the first grid axis.
+Time to 1° over gain and control period with the linear model's settling time as contours
+(:func:`linear_time_to_aligned`), convergence against gyro noise, energy drift, peak torque and
+dipole. Which plot needs which axes, and the linear model: docs/campaigns.md (Outputs, The
+SPEC).
 """
 
 from __future__ import annotations

@@ -2,21 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Running a campaign: fixed partitions, a local process pool or Dask, resumable.
 
-The cases are cut into partitions of ``partition_size`` P (partition i = cases
-[i·P, (i+1)·P)); each is one call of the engine (:func:`engine`: ``batch``, the vectorized
-closed loop of :mod:`msm_ros.campaign.batch`, or ``scalar``, :func:`~.scalar.run_scalar`)
-on one worker: in this process (``jobs`` = 1), on a local
-:class:`~concurrent.futures.ProcessPoolExecutor` (the default, ``jobs`` workers), or on a
-Dask distributed cluster (``scheduler`` = its address, or ``dask_local`` = N workers of a
-LocalCluster started for the run; ``pip install .[campaign]``). Every run depends on its
-case alone (its own seed), so the results are the same bit for bit whatever P, the
-backend and the worker count.
-
-Each finished partition is written to ``<output>/partitions/<i>.csv`` (atomic rename), and
-``<output>/campaign.json`` records the SPEC digest, the case count, P and the engine: a
-run restarted on the same folder computes only the missing partitions; another SPEC (or
-P, or engine) in that folder is an error unless ``overwrite``. A progress bar with ETA
-goes to stderr (tqdm when it is installed, else one line per update).
+:func:`run_campaign` cuts the cases into partitions of P (partition i = cases [i·P, (i+1)·P)),
+each one call of the engine (:func:`engine`: ``batch`` or ``scalar``) in this process, a local
+process pool or a Dask cluster; every run depends on its case alone, so the results are the same
+bits whatever P, backend and worker count. Finished partitions are written atomically and a
+rerun computes only the missing ones. Details: docs/campaigns.md (Outputs, Scale-out: Dask).
 """
 
 from __future__ import annotations

@@ -2,50 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """The reference runner: each case through the scalar core the nodes run, one body at a time.
 
-:func:`run_scalar` builds, per :class:`~msm_ros.campaign.schema.Case`, the ``simulator``'s
-body (:class:`~msm_ros.simulator.core.SimulatorCore`) and the ``msm_controller``'s
-pipeline (:class:`~msm_ros.controller.core.ControllerCore`) from node parameters parsed by
-:func:`~msm_ros.servo.spec.parse_parameters` (so the nodes' validators apply), and
-closes the loop as lockstep does (:mod:`msm_ros.simulator.lockstep`): at each control period
-the sample of the current state (after the ``imu/mag`` field sample, for the
-magnetorquer) goes to the pipeline, and the command it answers is held over the next
-period (eq. MPdotL with the zero-order hold of eq. tau.servo.L). The last sample, at
-``duration``, is answered but not applied, as in the graph. It is faithful, not fast:
-the baseline of the batch engine's fidelity and of its benchmark.
-
-Case field → node parameter (:data:`PARAMETERS`; the rest keep the nodes' defaults):
-
-- ``gain`` → controller ``gain`` (constant Casimir, 2kC' in s);
-- ``control_period`` → simulator ``control_period`` and controller ``hold_period``;
-  ``dt`` → simulator ``dt`` and controller ``hold_step`` (as ``msm_paper`` sets them);
-- ``duration``, ``initial_angular_momentum``, ``gyro_noise_std``, ``gyro_bias``,
-  ``latency``, ``seed`` → the simulator's parameters of the same name;
-- ``inertia`` → simulator ``inertia``; ``model_inertia`` → controller ``inertia``
-  (None: the true one);
-- ``mounting_error`` (rotation vector, rad) → simulator ``sensor_to_body`` (its
-  quaternion); the controller keeps the identity: it does not know the error;
-- ``torque_limit``, ``dipole_limit``, ``energy_conserving_hold`` → the controller's;
-- ``actuation`` → simulator ``actuation`` (wrench | magnetorquer) and controller
-  ``actuation`` (torque | magnetorquer).
-
-The gyro bias is the sensor's; the controller subtracts none (its ``gyro_bias`` stays 0).
-``latency`` is the simulator's delay line (rounded to whole control periods); the
-simulator allows it in realtime mode only, so a case with latency builds the body as for
-realtime and keeps the lockstep pairing: while the delayed sample is in flight the latest
-command stays held (zero before the first one), as the realtime simulator holds it.
-The pipeline's clock ``now`` is the sim time (s).
-
-Results (:data:`~msm_ros.campaign.schema.RESULT_FIELDS`): the target axis is the one the
-gain selects on the true body; the angle to it is sampled at every control period,
-t = 0 and the end included, and ``time_to_aligned`` is
-:func:`~msm_ros.law.convergence.settling_time` of it at
-:data:`~msm_ros.campaign.schema.ALIGNED_DEG`; ``relative_energy_drift``,
-``final_alignment_deg`` and final L are the simulator's end-of-run summary
-(:func:`~msm_ros.simulator.summary.summarize`); ``peak_torque`` is the largest |τ| applied to
-the body (N·m, Euclidean norm), ``peak_dipole`` the largest |m| commanded (A·m², Euclidean
-norm; NaN for wrench); ``predicted_decay_rate`` is
-:meth:`~msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` of the true body at
-|L| = √(2H₀·I_target).
+:func:`run_scalar` builds per :class:`~msm_ros.campaign.schema.Case` the simulator's body and
+the controller's pipeline from node parameters (:data:`PARAMETERS`: case field → parameters, so
+the nodes' validators apply) and closes the loop as lockstep does, the command held over each
+period (eq. MPdotL with the zero-order hold of eq. tau.servo.L). Faithful, not fast: the
+baseline of the batch engine. Field mapping, latency and results: docs/campaigns.md (The two
+engines).
 """
 
 from __future__ import annotations

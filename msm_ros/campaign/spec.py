@@ -2,40 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """The campaign SPEC (YAML): grids and distributions over the :class:`~.schema.Case` fields.
 
-A SPEC is a mapping with these keys (docs/campaigns.md has the long form)::
-
-    description: free text
-    seed: 2026          # ≥ 0; every derived seed comes from it (numpy SeedSequence)
-    samples: 4          # draws of the ``random`` distributions per grid point (default 1)
-    repeats: 2          # runs per (grid point, sample), each with its own seed (default 1)
-    base: {FIELD: value, ...}           # fixed values (the rest keep the Case defaults)
-    grid:                               # axes; their product, last axis varying fastest
-      FIELD: [v1, v2, ...]              # a list
-      FIELD: {linspace: [start, stop, num]}
-      FIELD: {logspace: [start, stop, num]}   # geometric: endpoints, not exponents
-    random:                             # distributions, one draw per sample
-      FIELD: {uniform: [low, high]}     # or {low: .., high: ..}
-      FIELD: {normal: [mean, std]}      # or {mean: .., std: ..}
-      FIELD: {lognormal: [mean, sigma]} # of log(value), numpy's parameters
-      FIELD: {normal: [mean, std], seed: 7}   # a seed of its own
-
-FIELD is a Case field (:data:`~.schema.CASE_FIELDS`) or one component of a vector field,
-``NAME_1``, ``NAME_2``, ``NAME_3`` (the column names of runs.csv): ``inertia_2:
-{normal: [5, 0.25]}`` varies I₂ alone; a whole vector takes 3-vectors (grid values,
-distribution parameters, or scalars broadcast to the 3 components). A per-component key of
-``model_inertia`` starts from the row's ``inertia`` when the model is not given whole.
-
-Expansion (:func:`expand`) is deterministic: rows are grid points (row-major, SPEC order)
-× samples × repeats; row i gets the seed ``SeedSequence(seed, spawn_key=(0, i))`` (unless
-``seed`` is given in ``base`` or ``grid``), the k-th distribution (SPEC order) draws from
-``SeedSequence(seed, spawn_key=(1, k))`` or its own ``seed``; samples are shared by every
-grid point (common random numbers: the axes are compared on the same bodies).
-
-Validation happens before any run: the SPEC's shape, then every row's values through the
-validators of the node parameters they stand for (:data:`~.scalar.PARAMETERS`,
-:mod:`msm_ros.servo.spec`), plus ``duration`` > 0. A bad SPEC raises ONE
-:class:`~msm_ros.errors.ConfigError` that names the key (``grid.control_period``,
-``random.inertia_2``, ...) and, for an unknown key, suggests the closest name.
+:func:`expand` turns a SPEC (keys ``description``, ``seed``, ``samples``, ``repeats``, ``base``,
+``grid``, ``random``; a vector field whole or as ``NAME_1..3``) into cases, deterministically:
+grid points (row-major, SPEC order) × samples × repeats, every seed derived from the SPEC's
+through numpy's SeedSequence. Every row is checked by the validators of the node parameters it
+stands for before any run; a bad SPEC raises one :class:`~msm_ros.errors.ConfigError` naming the
+key. The long form: docs/campaigns.md (The SPEC).
 """
 
 from __future__ import annotations

@@ -1,24 +1,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Node ``allocator`` (executable ``msm_allocator``): the MSM body torque to N actuators.
 
-Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m in the body frame, as
-``msm_controller`` publishes it) and publishes, with the wrench's stamp:
-
-* ``commands`` (std_msgs/Float64MultiArray): one value per entry of ``joints``, in that
-  order, in the actuators' command units (torque per unit command = ``actuator_axes``):
-  the convention of ros2_control's JointGroupEffortController, so remap it to
-  ``/<controller>/commands``;
-* ``joint_commands`` (sensor_msgs/JointState): header stamp = the wrench's stamp,
-  ``name`` = joints, ``effort`` = commands (for a lockstep simulator and for logs).
-
-The allocation (minimum norm over the ``available`` actuators, saturation by one common
-factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wrench are
-:class:`msm_ros.allocator.core.AllocatorCore`; this shell wires parameters and
-publishes. ``wrench`` is taken raw and both outputs go out as bytes
-(:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped are counted as malformed.
-``available`` can be set at run time: a failed actuator is dropped and the others take over
-on the next wrench. ``/diagnostics`` reports the saturation factor, unallocated torque,
-per-actuator utilisation and unavailable actuators.
+Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m, body frame) and publishes,
+with its stamp, ``commands`` (std_msgs/Float64MultiArray, one value per ``joints`` entry:
+ros2_control's JointGroupEffortController convention) and ``joint_commands``
+(sensor_msgs/JointState). The allocation (minimum norm, one common saturation factor so that τ·ω
+= 0 survives, eq. tau.servo.L) is :class:`~msm_ros.allocator.core.AllocatorCore`'s; this shell
+wires parameters, bytes and ``/diagnostics``. Details: docs/actuation.md (Through ROS).
 """
 
 from __future__ import annotations

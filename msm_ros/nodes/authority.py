@@ -1,19 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The rclpy wiring of :mod:`msm_ros.servo.authority`, shared by the simulator, the allocator
-and the controller: one :class:`~msm_ros.servo.authority.CommandAuthority` per guarded
-subscription, the ``command_source`` parameter, the ERROR log and the ``/diagnostics``
-status: folded into the node's own (:meth:`Authority.merge`) or, for the simulator, its own
-``simulator: command authority``.
+"""The rclpy wiring of :mod:`msm_ros.servo.authority`, shared by the nodes that take commands.
 
-Per sample (the check :meth:`Authority.guard` returns): the subscription's matched-publisher
-count (under a µs), a graph check (``get_publishers_info_by_topic``, ~50 µs) only when it
-changed or the last check was unsettled; also a check every :data:`GRAPH_PERIOD` s on a
-steady timer and at once when ``command_source`` is set. Each change of verdict or reason
-is logged (ERROR when blocking, naming every publishing node), reported on ``/diagnostics``
-at once, and handed to ``on_block`` when the node turns to blocking, so that it commands
-zero now. The end of a block drops what the subscription still holds (and the sample at
-hand): those samples came while it lasted, maybe from the publisher just gone.
+One :class:`~msm_ros.servo.authority.CommandAuthority` per guarded subscription, the
+``command_source`` parameter, the ERROR log and the ``/diagnostics`` status (folded into the
+node's own by :meth:`Authority.merge`). Per sample :meth:`Authority.guard` checks the
+matched-publisher count, and the graph when it changed or every :data:`GRAPH_PERIOD` s; turning
+to blocking calls ``on_block`` so that the node commands zero now. How it is checked:
+docs/faults-and-security.md (How it is checked, and the windows left).
 """
 
 from __future__ import annotations

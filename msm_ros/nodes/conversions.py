@@ -1,8 +1,9 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Conversions between ROS messages or their serialized bytes and vectors (SI units, REP-103
-axes) and stamps (ns). The per-sample path of the nodes is on bytes
-(:mod:`msm_ros.nodes.wire`); the message-object helpers serve tests and tools.
+"""Conversions of ROS messages or their bytes to vectors (SI, REP-103) and stamps (ns).
+
+The per-sample path of the nodes is on bytes (:mod:`msm_ros.nodes.wire`); the message-object
+helpers serve tests and tools.
 """
 
 from __future__ import annotations

@@ -2,23 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """``msm_graph``: the whole closed loop in one process, without ``ros2 launch``.
 
-The simulator and the controller run as two nodes of one executor (the composition of
-ros2/examples ``executors/composed.py``). Lockstep is a strict ping-pong, so a second process
-buys no parallelism; one process saves a wake-up per hop, lets Ctrl-C/SIGTERM stop both
-nodes together, and lets the graph read the final state and the controller's gain for the
-summary. The messages still cross DDS, exactly as between two processes. For separate
-processes run ``msm_simulator`` and ``msm_controller``.
-
-``--allocator`` adds ``msm_allocator`` to the loop (the simulator then takes
-``joint_commands``: ``actuation`` motors); ``--magnetorquer`` sets ``actuation``
-magnetorquer on both controller and simulator. The nodes share one command line, so
-``joints``, ``actuator_axes`` and ``actuator_limits`` under ``/**`` in a params file set
-allocator and simulated motors alike.
-
-The MCAP logger (:mod:`msm_ros.nodes.logger`) runs in the same executor (its drain timer
-takes the queued messages every few ms, so the loop is not woken per logged message) and
-records every topic to ``--bag`` (``--no-record`` turns it off); the loop starts once the
-logger hears ``imu`` and ``wrench``, so the bag holds the whole run.
+The simulator, the controller (with ``--allocator`` the allocator, with ``--magnetorquer``
+magnetorquer actuation) and the MCAP logger run as nodes of one executor; the messages still
+cross DDS. The loop starts once the logger hears ``imu`` and ``wrench`` (``--no-record``: no
+logger), and the final summary is printed. Why one process: docs/performance.md (Inside the
+shells).
 """
 
 from __future__ import annotations

@@ -2,23 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Node ``mcap_logger`` (executable ``msm_logger``): record topics to MCAP as rosbag2 does.
 
-Raw subscriptions: the serialized CDR bytes go straight into the file. They belong to a
-companion node that is never spun (``<name>_reader``); a steady timer of the logger takes
-everything queued every ``drain_period`` s. A recording then costs one take and one write per
-message instead of an executor wake-up each, the take hands over the MessageInfo under any
-executor (the EventsExecutor cannot), and a process that also runs the MSM loop
-(``msm_graph``) is not woken per logged message. Topics are discovered every
-``discovery_period`` s (an empty ``topics``: all that have a publisher, later ones too).
-Topic choice, QoS, the times written and what a write error stops are
-:class:`msm_ros.bag.recorder.Recorder`'s, files and splitting
-:class:`msm_ros.bag.writer.BagWriter`'s. SIGINT/SIGTERM end the spin
-(:mod:`msm_ros.nodes.runtime`) and the file is finalized with every message taken.
-
-Messages lost before the take (a keep-last history overwritten under a load the logger
-cannot follow) are counted per topic from the publishers' sequence numbers
-(:class:`msm_ros.bag.recorder.SequenceGaps`) and reported in the end report and every
-:data:`DIAGNOSTICS_PERIOD` s on ``/diagnostics`` (``mcap_logger: recording``: messages
-written and dropped, WARN while messages are being dropped).
+Raw subscriptions of a companion node that is never spun (``<name>_reader``), drained by a
+steady timer every ``drain_period`` s, so the serialized bytes go straight into the file without
+an executor wake-up per message; topics are discovered every ``discovery_period`` s. The
+decisions are :class:`~msm_ros.bag.recorder.Recorder`'s, the files
+:class:`~msm_ros.bag.writer.BagWriter`'s; drops go to ``/diagnostics`` every
+:data:`DIAGNOSTICS_PERIOD` s. Details: docs/recording-analysis.md (How it keeps up).
 """
 
 from __future__ import annotations
@@ -142,7 +131,7 @@ class LoggerNode(Node):
         self.failed.set_result(err)
 
     def publish_diagnostics(self) -> None:
-        """``/diagnostics``.
+        """Publish the logger's ``/diagnostics`` report.
 
         Messages written and dropped (in all and per topic); WARN when messages were dropped since
         the last report.

@@ -54,7 +54,7 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
 
 
 def _is_real(default: Any) -> bool:
-    """A float or a list of floats.
+    """Whether a spec's default is real: a float or a list of floats.
 
     Such a parameter also takes integers (``-p gain:=0``, ``gyro_bias:=[0, 0, 0]``), which rclpy
     would refuse as another type before the spec's parser could turn them into floats; any other
@@ -135,9 +135,9 @@ class ParameterSet:
 
 
 class ParameterRecords:
-    """``~/parameters`` (std_msgs/String).
+    """The node's ``~/parameters`` topic (std_msgs/String).
 
-    The node's parameters as JSON records (:func:`~msm_ros.servo.spec.parameters_json`), for
+    Its parameters as JSON records (:func:`~msm_ros.servo.spec.parameters_json`), for
     ``msm_logger`` and replay.
     """
 

@@ -2,20 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Start-up and spinning shared by the executables.
 
-rclpy's own signal handler shuts the context down from under a running executor, which can
-surface as an exception in the middle of taking a message; here SIGINT and SIGTERM instead
-resolve a future, the executor loop returns, and the node is torn down in order, so every
-executable stops with exit code 0 and can still report its final state.
-
-Every executable spins rclpy's EventsExecutor (``rclpy.experimental``, a C++ event queue):
-it runs the Imu → wrench ping-pong 2–4× faster than SingleThreadedExecutor, with the better
-tail (benchmarks/pingpong.py, docs/performance.md). In Jazzy it cannot serve a subscription
-whose callback also takes the MessageInfo (SystemError); the logger, which needs it for
-rosbag2's publish_time, takes its messages itself (:mod:`msm_ros.nodes.logger`). The
-EventsExecutor's ``spin()`` serves no callbacks, and while events keep coming it runs past
-the timeout of ``spin_until_future_complete``; hence :func:`spin` spins on a future that the signal
-handlers (or ``until``) complete, in slices of ``_POLL`` seconds. :func:`run` is the rest of
-every executable's ``main``.
+SIGINT and SIGTERM resolve a future instead of shutting the context down under a running
+executor, so every executable tears its node down in order, exits 0 and can still report its
+final state. Every executable spins rclpy's EventsExecutor (:func:`make_executor`); :func:`spin`
+spins on that future in slices, and :func:`run` is the rest of every ``main``. Why:
+docs/performance.md (Inside the shells).
 """
 
 from __future__ import annotations

@@ -141,7 +141,7 @@ class SimulatorNode(Node):
         return self.body.report(summary, self.lockstep)
 
     def _hold_zero(self) -> None:
-        """Blocked (command_source).
+        """Command zero while ``command_source`` blocks the command topic.
 
         Realtime holds zero torque; lockstep takes no command, the timeout steps with zero torque
         (counted as missed; docs/faults-and-security.md).

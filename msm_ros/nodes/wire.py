@@ -1,32 +1,12 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The nodes' wire path.
+"""The nodes' wire path: messages as the serialized CDR bytes rmw carries, no message objects.
 
-sensor_msgs/Imu, geometry_msgs/WrenchStamped and rosgraph_msgs/Clock (and the actuation's
-Float64MultiArray, JointState, MagneticField and Vector3Stamped) as the serialized bytes rmw
-carries, without building message objects.
-
-A subscription created with ``raw=True`` hands its callback the serialized message as
-``bytes``, and ``Publisher.publish`` accepts ``bytes`` as an already serialized message
-(rclpy ``publish_raw``). On that path a lockstep step costs no Header, Vector3 or Imu
-construction on take and no serialization of a message object on publish: the codecs here
-read and write the CDR directly with one precompiled :class:`struct.Struct` call each.
-
-Layout (XCDR1, what rmw writes; a 4-byte encapsulation header ``00 01 00 00`` for little
-endian, ``00 00 00 00`` for big endian, then the body, aligned from the body's start):
-``stamp.sec`` int32 at body offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a
-uint32 length n (its NUL included) at 8 and its bytes at 12, padding to a multiple of 8,
-then the float64 fields. For a given frame_id the layout is fixed, so an encoder compiles
-it once. Imu has 37 doubles: orientation x, y, z, w (0:4), its covariance (4:13), angular
-velocity (13:16, rad/s), its covariance (16:25), linear acceleration (25:28, m/s²), its
-covariance (28:37); WrenchStamped 6: force (0:3, N) and torque (3:6, N·m); MagneticField
-12: the field (0:3, T) and its covariance (3:12); Vector3Stamped 3; Clock is a bare
-builtin_interfaces/Time (sec, nanosec). The encoders write zero padding (rmw leaves
-whatever the buffer held there; no reader looks at it). The vectorized decoder of recorded
-bags, :mod:`msm_ros.bag.cdr`, reads the same layout for whole columns of messages.
-
-Pure: imports no rclpy; ``test/test_wire.py`` holds every codec to rclpy's
-``serialize_message`` / ``deserialize_message``.
+Codecs for sensor_msgs/Imu, geometry_msgs/WrenchStamped, rosgraph_msgs/Clock and the actuation's
+Float64MultiArray, JointState, MagneticField and Vector3Stamped, one precompiled
+:class:`struct.Struct` call each (stamps in ns, SI units, either byte order read); for
+``raw=True`` subscriptions and ``publish`` of bytes. Pure: no rclpy. The layout:
+docs/performance.md (Inside the shells).
 """
 
 from __future__ import annotations
@@ -57,16 +37,14 @@ _ZERO3 = (0.0, 0.0, 0.0)
 class WireError(MsmError, ValueError):
     """Bytes that are not the expected CDR, or a value that cannot be serialized.
 
-    Bytes that are not the CDR of the expected message type, or a value that cannot be serialized (a
-    stamp outside int32 seconds, a frame_id with a NUL).
+    Such a value is a stamp outside int32 seconds or a frame_id with a NUL.
     """
 
 
 def _aligned(frame_length: int) -> int:
     """Offset of the first float64 after a frame_id of ``frame_length`` bytes.
 
-    Offset of the first float64 from the message start for a frame_id of ``frame_length`` bytes with
-    its NUL.
+    The offset counts from the message start; ``frame_length`` includes the NUL.
     """
     return 4 + (12 + frame_length + 7) // 8 * 8
 
@@ -115,8 +93,8 @@ def _doubles(values: Sequence[float] | None, count: int, what: str) -> tuple[flo
 class _Decoder:
     """Stamp, frame_id and three consecutive doubles of a Header-led type.
 
-    Stamp, frame_id and three consecutive doubles (from ``first``) of a Header-led type with
-    ``doubles`` float64 fields after the header; either byte order.
+    The doubles start at index ``first`` of the ``doubles`` float64 fields after the header;
+    either byte order.
     """
 
     type_name = ''
@@ -292,7 +270,7 @@ class _Vector3Encoder:
 
 
 class WrenchEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, τx, τy, τz) -> bytes``.
+    """Encoder of a WrenchStamped: ``encode(stamp_ns, τx, τy, τz) -> bytes``.
 
     A WrenchStamped in ``frame_id`` with torque τ (N·m) and zero force, ready for
     ``publisher.publish``.
@@ -305,7 +283,7 @@ class WrenchEncoder(_Vector3Encoder):
 
 
 class Vector3StampedEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, x, y, z) -> bytes``.
+    """Encoder of a Vector3Stamped: ``encode(stamp_ns, x, y, z) -> bytes``.
 
     A Vector3Stamped in ``frame_id`` (the controller's ``magnetorquer/dipole``, A·m², body frame).
     """
@@ -314,7 +292,7 @@ class Vector3StampedEncoder(_Vector3Encoder):
 
 
 class MagneticFieldEncoder(_Vector3Encoder):
-    """``encode(stamp_ns, Bx, By, Bz) -> bytes``.
+    """Encoder of a MagneticField: ``encode(stamp_ns, Bx, By, Bz) -> bytes``.
 
     A MagneticField in ``frame_id`` (T) with the ``covariance`` fixed here (9 values, row-major, T²;
     zero by default).
@@ -328,7 +306,9 @@ class MagneticFieldEncoder(_Vector3Encoder):
 
 
 class JointCommandsEncoder:
-    """``encode(stamp_ns, commands) -> (Float64MultiArray bytes, JointState bytes)``.
+    """Encoder of the allocator's two outputs, Float64MultiArray and JointState.
+
+    ``encode(stamp_ns, commands) -> (Float64MultiArray bytes, JointState bytes)``.
 
     The allocator's ``commands`` (one value per joint, no layout dimensions) and ``joint_commands``
     (header stamp and ``frame_id``, ``name`` = ``joints``, no position or velocity, ``effort`` = the
@@ -364,7 +344,9 @@ class JointCommandsEncoder:
 
 
 class ImuEncoder:
-    """``encode(stamp_ns, orientation, angular_velocity, linear_acceleration=(0, 0, 0)) -> bytes``.
+    """Encoder of an Imu.
+
+    ``encode(stamp_ns, orientation, angular_velocity, linear_acceleration=(0, 0, 0)) -> bytes``.
 
     An Imu in ``frame_id`` with the attitude quaternion (x, y, z, w) of that frame in the world
     frame, ω in rad/s and a in m/s², and the covariances fixed here (9 values each, row-major; zero
