@@ -12,12 +12,11 @@ docs/faults-and-security.md (How it is checked, and the windows left).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.subscription import Subscription
 
 from msm_ros.nodes.conversions import diagnostic_array
@@ -54,7 +53,7 @@ class Authority:
             node.create_timer(DIAGNOSTICS_PERIOD, self.publish, clock=steady)
         self._report_status = report or self.publish
         node.create_timer(GRAPH_PERIOD, self.check, clock=steady)
-        node.add_post_set_parameters_callback(self._on_set)
+        params.add_on_change(self._on_change)
 
     @property
     def authorities(self) -> list[CommandAuthority]:
@@ -99,8 +98,8 @@ class Authority:
         matched[0] = count if authority.settled else -1
         return changed and self._report(subscription, authority, before)
 
-    def _on_set(self, parameters: Sequence[Parameter]) -> None:
-        if any(p.name == 'command_source' for p in parameters):
+    def _on_change(self, changed: set[str]) -> None:
+        if 'command_source' in changed:
             for subscription, authority, matched in self._guards:
                 before = authority.verdict
                 if authority.configure(self._params['command_source']):

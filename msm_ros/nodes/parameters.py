@@ -71,8 +71,9 @@ class ParameterSet:
     The parsed values are in :attr:`values`, the raw ones, as set, in :attr:`raw`. As
     rclpy's own demo (demo_nodes_py ``set_parameters_callback``) has it, a set is validated
     in the on-set callback and applied in the post-set one, after rclpy has stored it.
-    ``on_change`` is called with the names that changed after a successful update, so the
-    node can rebuild what depends on them; it must not fail. ``check`` (e.g.
+    ``on_change`` (and every callback of :meth:`add_on_change`, in that order) is called with
+    the names that changed after a successful update, so the node can rebuild what depends on
+    them; it must not fail. ``check`` (e.g.
     :func:`~msm_ros.controller.parameters.check_controller`) sees all values of each set
     and refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
     """
@@ -81,7 +82,7 @@ class ParameterSet:
                  on_change: Callable[[set[str]], None] | None = None, *,
                  check: Callable[[Mapping[str, Any]], None] | None = None) -> None:
         self._specs = {spec.name: spec for spec in specs}
-        self._on_change = on_change
+        self._on_change = [] if on_change is None else [on_change]
         self._check = check
         self.values: dict[str, Any] = {}
         self.raw: dict[str, Any] = {}
@@ -98,6 +99,10 @@ class ParameterSet:
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
+
+    def add_on_change(self, callback: Callable[[set[str]], None]) -> None:
+        """Call ``callback`` with the changed names after each update, after those before."""
+        self._on_change.append(callback)
 
     def _parsed(self, parameters: Sequence[Parameter]) -> dict[str, Any]:
         """The parsed values of the parameters that are ours (others are left alone).
@@ -130,8 +135,9 @@ class ParameterSet:
         parsed = self._parsed(parameters)  # validated: the parsers take them again
         self.values.update(parsed)
         self.raw.update((p.name, p.value) for p in parameters if p.name in parsed)
-        if parsed and self._declared and self._on_change is not None:
-            self._on_change(set(parsed))
+        if parsed and self._declared:
+            for callback in self._on_change:
+                callback(set(parsed))
 
 
 class ParameterRecords:
