@@ -171,10 +171,8 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
     """Summarize ``series`` for the controller's ``law``.
 
-    A constant gain's sign picks the target axis; a sign change of 2kC' an attracting polhode,
-    ``selected_momentum_norm``, whose |L| the final state misses by ``selected_momentum_error``,
-    relative. ``free_energy_rise`` is the largest increase of F between two samples, J (0 when
-    F is monotone, as the paper states).
+    A constant gain's sign picks the target axis, a sign change of 2kC' an attracting polhode;
+    ``free_energy_rise`` is the largest increase of F between two samples, J (0: monotone).
     """
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')
