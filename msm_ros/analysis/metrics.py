@@ -2,37 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """What a recording says about the MSM: invariants, alignment, gap decay, energy drift.
 
-Per IMU sample (body frame, SI units): L = σω, H = ½L·σ⁻¹L (eq. H.rigidbody.L), |L|², the
-Casimir G = 2kC(L²(t)) of the controller's form (:mod:`msm_ros.law.casimir`; without one,
-G = L²/2, i.e. the constant form with 2kC' = ½ s), the free energy F = H + ζ_G·G
-(eq. free.energy.F.rigidbody, ζ_G = ζ/(2k) < 0 of
-:func:`~msm_ros.law.casimir.free_energy_multiplier`: F decreases monotonically under
-the MSM), the angle between L and each principal axis, the servo power τ·ω (zero for the
-continuous law eq. tau.servo.L; the held torque of a sampled controller makes it small but
-not zero) and the relative energy drift (H − H₀)/H₀.
-
-Gap decay. At fixed H the target state has |L|² = 2H·I_t (I_t the target principal moment),
-so the relative gap |δ| = |2H·I_t − |L|²|/(2H·I_t) (the Casimir deficit of
-:func:`msm_ros.law.convergence.casimir_deficit`) measures the distance to the target.
-Near the target it decays as exp(−r t) with the linear rate r of
-:meth:`msm_ros.law.metriplectic.MetriplecticLaw.decay_rate` (derivation there), evaluated
-at the |L| of the aligned state at the mean H; :func:`analyze` compares it with the
-least-squares slope of ln|δ| (:func:`msm_ros.law.convergence.fit_decay`).
-
-Command gaps (:func:`command_gaps`). The simulator steps each IMU sample with the torque of
-the command stamped like it; a sample stepped without one (a controller that crashed, hung
-or was restarted: lockstep steps it with zero torque after ``lockstep_timeout``, realtime
-holds the last torque until ``wrench_timeout``) leaves an IMU stamp with no wrench of the
-same stamp in the recording. Consecutive such samples form one gap, the sim-time interval
-from the first of them to the next IMU sample (the time stepped without a command); the
-report gives their count, total and longest. Lockstep counts every such sample (each one is
-a missed reply of the simulator's summary); realtime only runs of ``min_samples`` or more
-(:data:`REALTIME_GAP_SAMPLES` control periods: a lone sample the controller's best-effort
-queue dropped is held over, not a gap).
-
-Axes are named as in the paper (L(1) major, L(2), L(3) minor, with their moments) in every
-field and CSV column users read
-(:meth:`msm_ros.physics.rigid_body.InertiaTensor.principal_axis`).
+:func:`time_series` gives per IMU sample (body frame, SI units) L = σω, H (eq. H.rigidbody.L),
+|L|², the Casimir and the free energy F (eq. free.energy.F.rigidbody), the angles to the
+principal axes, τ·ω and the energy drift; :func:`analyze` summarizes them (the gap decay against
+its linear rate), :func:`command_gaps` finds the intervals stepped without a command.
+Definitions: docs/recording-analysis.md (Inside the analysis).
 """
 
 from __future__ import annotations
@@ -71,8 +45,11 @@ def match_stamps(a: NDArray[np.int64],
 
 @dataclass(frozen=True)
 class TimeSeries:
-    """Per-sample quantities; shapes (N,) or (N, 3); ``time`` in s since the first sample
-    (stamped ``start_stamp`` s); ``torque``/``power`` NaN where no wrench has the stamp."""
+    """Per-sample quantities.
+
+    Shapes (N,) or (N, 3); ``time`` in s since the first sample (stamped ``start_stamp`` s);
+    ``torque``/``power`` NaN where no wrench has the stamp.
+    """
 
     start_stamp: float
     inertia: InertiaTensor
@@ -109,9 +86,12 @@ HALF_SQUARE = ConstantCasimir(0.5)
 
 def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
                 inertia: InertiaTensor, *, casimir: Casimir = HALF_SQUARE) -> TimeSeries:
-    """The time series of a recording; repeated IMU stamps (a lockstep handshake re-sends
-    the first sample) are kept once, in stamp order. ``casimir``: the controller's form
-    (``MetriplecticLaw.form``), for the Casimir and free-energy columns."""
+    """The time series of a recording.
+
+    Repeated IMU stamps (a lockstep handshake re-sends the first sample) are kept once, in stamp
+    order. ``casimir``: the controller's form (``MetriplecticLaw.form``), for the Casimir and
+    free-energy columns.
+    """
     stamps, first = np.unique(imu.stamp_ns, return_index=True)
     omega = imu.angular_velocity[first]
     momentum = inertia.angular_momentum(omega)
@@ -135,16 +115,17 @@ def time_series(imu: ImuSeries, wrench: WrenchSeries | None,
 
 @dataclass(frozen=True)
 class Analysis:
-    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹); times are
-    seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
-    figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis``
-    is the name of the axis the gain selects, ``target_role`` its role (None for a
-    non-constant Casimir, ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and
-    ``*_free_energy`` F = H + ζ_G·G, J, at both ends; ``free_energy_rise`` the largest
-    increase of F between two samples (0 when monotone); ``selected_sets`` the candidate
-    end states at the mean H (:func:`~msm_ros.law.casimir.selected_sets`), and for an
-    attracting polhode its |L| (``selected_momentum_norm``, N·m·s) and the final relative
-    miss (``selected_momentum_error``)."""
+    """The summary of a recording (SI units, angles in degrees, rates in s⁻¹).
+
+    Times are seconds since the first IMU sample, whose header stamp is ``start_stamp`` s. Per-axis
+    figures map the paper's L(1), L(2), L(3) (major first) to their values; ``target_axis`` is the
+    name of the axis the gain selects, ``target_role`` its role (None for a non-constant Casimir,
+    ``casimir_form``). ``*_casimir`` is G = 2kC(L²), s·(N·m·s)², and ``*_free_energy`` F = H +
+    ζ_G·G, J, at both ends; ``free_energy_rise`` the largest increase of F between two samples (0
+    when monotone); ``selected_sets`` the candidate end states at the mean H
+    (:func:`~msm_ros.law.casimir.selected_sets`), and for an attracting polhode its |L|
+    (``selected_momentum_norm``, N·m·s) and the final relative miss (``selected_momentum_error``).
+    """
 
     samples: int
     start_stamp: float
@@ -182,16 +163,17 @@ class Analysis:
     selected_momentum_error: float | None
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
         return asdict(self)
 
 
 def analyze(series: TimeSeries, law: MetriplecticLaw, *,
             tolerance_deg: float = 1.0) -> Analysis:
-    """Summarize ``series`` for the controller's ``law`` (a constant gain's sign picks the
-    target axis; a sign change of 2kC' an attracting polhode, ``selected_momentum_norm``,
-    whose |L| the final state misses by ``selected_momentum_error``, relative).
-    ``free_energy_rise`` is the largest increase of F between two samples, J (0 when F
-    is monotone, as the paper states)."""
+    """Summarize ``series`` for the controller's ``law``.
+
+    A constant gain's sign picks the target axis, a sign change of 2kC' an attracting polhode;
+    ``free_energy_rise`` is the largest increase of F between two samples, J (0: monotone).
+    """
     if series.time.size < 2:
         raise ValueError(f'need at least 2 IMU samples to analyse, got {series.time.size}')
     inertia = law.inertia
@@ -247,8 +229,10 @@ def analyze(series: TimeSeries, law: MetriplecticLaw, *,
 
 
 def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
-    """max_i |u_i|/ℓ_i per sample of the allocator's commands: 1 where its common factor
-    saturated the sample (one limit, or one per joint)."""
+    """max_i |u_i|/ℓ_i per sample of the allocator's commands.
+
+    1 where its common factor saturated the sample (one limit, or one per joint).
+    """
     bounds = np.broadcast_to(np.asarray(limits, dtype=float), (len(commands.names),))
     peak: Array = np.max(np.abs(commands.effort) / bounds, axis=1, initial=0.0)
     return peak
@@ -256,10 +240,12 @@ def utilisation(commands: JointSeries, limits: Sequence[float]) -> Array:
 
 @dataclass(frozen=True)
 class CommandGaps:
-    """The intervals of sim time stepped without a command (module docstring): ``count``
-    gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s`` and
-    ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
-    first IMU sample; ``min_samples`` the shortest run counted as a gap."""
+    """The intervals of sim time stepped without a command (module docstring).
+
+    ``count`` gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s``
+    and ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
+    first IMU sample; ``min_samples`` the shortest run counted as a gap.
+    """
 
     count: int
     samples: int
@@ -269,15 +255,17 @@ class CommandGaps:
     min_samples: int
 
     def as_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict."""
         return asdict(self)
 
 
 def command_gaps(imu_stamp_ns: NDArray[np.int64], command_stamp_ns: NDArray[np.int64], *,
                  min_samples: int = 1) -> CommandGaps:
-    """The command gaps of a recording: IMU stamps (ns; re-sends of a sample counted once)
-    and the stamps of the commands the simulator took (``wrench``, ns). Only stepped samples
-    count (the last one is not stepped); a run of fewer than ``min_samples`` (≥ 1)
-    consecutive samples without a command is no gap.
+    """The command gaps of a recording.
+
+    IMU stamps (ns; re-sends of a sample counted once) and the stamps of the commands the simulator
+    took (``wrench``, ns). Only stepped samples count (the last one is not stepped); a run of fewer
+    than ``min_samples`` (≥ 1) consecutive samples without a command is no gap.
 
     Raises:
         ValueError: ``min_samples`` < 1.

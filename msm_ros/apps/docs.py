@@ -2,20 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """``python -m msm_ros.apps.docs``: the parameter tables in docs/ written from the specs.
 
-Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` in a Markdown file of the docs
-folder is replaced by the table of NODE's parameter specs (``controller``, ``simulator``,
-``logger``, ``allocator``): name, type, default, range/constraints, read-only, description.
-The specs are what the nodes declare, so the tables are what ``ros2 param describe`` shows.
-``--check`` writes nothing and exits 1 with a unified diff when a table disagrees with the
-specs.
-
-The equation table of docs/physics.md (between ``<!-- equations -->`` and
-``<!-- /equations -->``) maps the paper's ``\\label``s to the numbers of the printed paper;
-:func:`numbered_equations` counts them in the LaTeX source and ``--paper TEX`` checks the
-table against it.
-
-Run from the repository root (``--docs`` names another folder). Exit status: 0 in step
-(or rewritten), 1 out of step (``--check``, ``--paper``), 2 a malformed block or a missing file.
+Every block ``<!-- params:NODE -->`` … ``<!-- /params -->`` of a docs page becomes the table of
+NODE's specs (what ``ros2 param describe`` shows); ``--check`` writes nothing and exits 1 with a
+diff when a table is stale. ``--paper TEX`` checks the equation table of docs/physics.md against
+the numbers :func:`numbered_equations` counts in the LaTeX source. Run from the repository root
+(``--docs`` names another folder). Exit status: 0 in step (or rewritten), 1 out of step, 2 a
+malformed block or a missing file.
 """
 
 from __future__ import annotations
@@ -45,8 +37,10 @@ class DocsError(MsmError, ValueError):
 
 
 def spec_lists() -> dict[str, Sequence[Any]]:
-    """The parameter specs of each node, by the name used in the ``params:`` markers
-    (the one place that knows where the specs live)."""
+    """The parameter specs of each node, by the name of its ``params:`` markers.
+
+    (the one place that knows where the specs live).
+    """
     from msm_ros.allocator.parameters import allocator_specs
     from msm_ros.bag.parameters import logger_specs
     from msm_ros.controller.parameters import controller_specs
@@ -151,8 +145,11 @@ def render(text: str, tables: Mapping[str, str], *, source: str = '<text>') -> s
 
 def out_of_step(folder: Path, tables: Mapping[str, str] | None = None
                 ) -> dict[Path, tuple[str, str]]:
-    """``{page: (current text, generated text)}`` for the pages of ``folder`` whose
-    ``params:`` blocks differ from the specs (``tables`` defaults to every node's)."""
+    """The pages of ``folder`` whose ``params:`` blocks differ from the specs.
+
+    ``{page: (current text, generated text)}`` for the pages of ``folder`` whose ``params:`` blocks
+    differ from the specs (``tables`` defaults to every node's).
+    """
     if tables is None:
         tables = {node: parameter_table(specs) for node, specs in spec_lists().items()}
     changed = {}
@@ -185,8 +182,11 @@ _CELL_SPLIT = re.compile(r'(?<!\\)\|')  # a table row's cells; \| is a pipe in a
 
 
 def _rows(body: str) -> list[str]:
-    """The lines of a multi-line display: split at ``\\\\`` outside braces and nested
-    environments (a matrix's rows are not lines of the display)."""
+    r"""The lines of a multi-line display.
+
+    Split at ``\\`` outside braces and nested environments (a matrix's rows are not lines of the
+    display).
+    """
     rows, depth, start = [], 0, 0
     for token in _TOKEN.finditer(body):
         text = token.group()
@@ -202,11 +202,11 @@ def _rows(body: str) -> list[str]:
 
 
 def numbered_equations(tex: str) -> list[Equation]:
-    """The numbered equations of a LaTeX source, in order.
+    r"""The numbered equations of a LaTeX source, in order.
 
     Rule: in document order, an ``equation`` (or ``multline``) is one number, and each line
-    of an ``eqnarray``/``align``/``gather`` is one, unless it carries ``\\nonumber`` or
-    ``\\notag``; starred environments and comments count for nothing; a ``\\label`` on an
+    of an ``eqnarray``/``align``/``gather`` is one, unless it carries ``\nonumber`` or
+    ``\notag``; starred environments and comments count for nothing; a ``\label`` on an
     unnumbered line names the next number (LaTeX's counter has not moved yet).
     """
     tex = re.sub(r'(?<!\\)%.*', '', tex)
@@ -289,6 +289,7 @@ def _parse(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the docs check or update; returns the exit status."""
     options = _parse(sys.argv[1:] if argv is None else argv)
     try:
         if not options.docs.is_dir():

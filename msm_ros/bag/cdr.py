@@ -1,21 +1,10 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Vectorized decoding of sensor_msgs/Imu, geometry_msgs/WrenchStamped (and Vector3Stamped,
-sensor_msgs/MagneticField) from CDR bytes.
+"""Vectorized decoding of Imu, WrenchStamped, Vector3Stamped and MagneticField from CDR bytes.
 
-Each type is a std_msgs/Header followed by float64 fields only. In XCDR1 (what rmw
-writes, a 4-byte encapsulation header first) the body is: ``stamp.sec`` int32 at body
-offset 0, ``stamp.nanosec`` uint32 at 4, ``frame_id`` as a uint32 length (NUL included) at
-8 and its bytes at 12, then the float64 fields, aligned to 8 in the body. The frame_id
-makes the length vary between messages, but the doubles always fill the last 8·n bytes of
-a message, so each field sits at a fixed distance from the message's end.
-
-Messages are taken :class:`Packed`: one buffer (a decompressed MCAP chunk, say) and each
-message's start and length. Every field is gathered straight out of the buffer through a
-typed view of it, one view per byte phase (messages do not start 8-aligned in a chunk), so
-no Python object and no byte copy is made per message; only the fields used are read
-(covariances are skipped). Work goes in blocks of :data:`BLOCK` messages, which bounds the
-index arrays however many messages are decoded at once.
+Fields are gathered straight out of one buffer (:class:`Packed`: a decompressed MCAP chunk and
+each message's start and length), with no Python object per message; stamps in ns, vectors in
+the messages' SI units. Layout and method: docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
@@ -60,8 +49,11 @@ Index = NDArray[np.int64]
 
 @dataclass(frozen=True)
 class ImuSeries:
-    """N Imu messages: stamps (ns), orientation (N, 4) as x, y, z, w, angular velocity
-    (N, 3) rad/s and linear acceleration (N, 3) m/s², plus their distinct frame_ids."""
+    """N decoded Imu messages.
+
+    Stamps (ns), orientation (N, 4) as x, y, z, w, angular velocity (N, 3) rad/s and linear
+    acceleration (N, 3) m/s², plus their distinct frame_ids.
+    """
 
     stamp_ns: NDArray[np.int64]
     orientation: Array
@@ -82,8 +74,11 @@ class WrenchSeries:
 
 @dataclass(frozen=True)
 class VectorSeries:
-    """N stamped 3-vectors: stamps (ns) and ``vector`` (N, 3), in the message's units
-    (Vector3Stamped: as published, e.g. a dipole in A·m²; MagneticField: T)."""
+    """N stamped 3-vectors.
+
+    Stamps (ns) and ``vector`` (N, 3), in the message's units (Vector3Stamped: as published, e.g. a
+    dipole in A·m²; MagneticField: T).
+    """
 
     stamp_ns: NDArray[np.int64]
     vector: Array
@@ -92,8 +87,10 @@ class VectorSeries:
 
 @dataclass(frozen=True)
 class JointSeries:
-    """N JointState messages of the same joints: stamps (ns), the joint ``names`` and
-    ``effort`` (N, joints), in the joints' command units."""
+    """N JointState messages of the same joints.
+
+    Stamps (ns), the joint ``names`` and ``effort`` (N, joints), in the joints' command units.
+    """
 
     stamp_ns: NDArray[np.int64]
     names: tuple[str, ...]
@@ -104,7 +101,9 @@ class JointSeries:
 @dataclass(frozen=True)
 class Packed:
     """Serialized messages in one buffer: message k is ``buffer[start[k]:start[k] + length[k]]``.
-    ``first`` is the index of message 0 in its topic, for error messages."""
+
+    ``first`` is the index of message 0 in its topic, for error messages.
+    """
 
     buffer: bytes
     start: Index
@@ -122,9 +121,11 @@ class Packed:
 
 def gather(buffer: bytes, at: Index, dtype: DTypeLike, *,
            columns: int | Sequence[int] = 1) -> NDArray[Any]:
-    """Values of ``dtype`` at each byte offset ``at`` of ``buffer`` and the ``columns``
-    (a count n: 0…n-1, or a list) of values after it: an (len(at), len(columns)) array, read
-    through one view of ``buffer`` per phase ``at % itemsize``."""
+    """Values of ``dtype`` at each byte offset ``at`` of ``buffer``, as a 2-D array.
+
+    The ``columns`` (a count n: 0…n-1, or a list) are values after each offset; the result is
+    (len(at), len(columns)), read through one view of ``buffer`` per phase ``at % itemsize``.
+    """
     dtype = np.dtype(dtype)
     size = dtype.itemsize
     offsets = np.arange(columns) if isinstance(columns, int) else np.asarray(columns)
@@ -217,8 +218,10 @@ def decode_vector3_stamped(payloads: Sequence[bytes] | Packed) -> VectorSeries:
 
 
 def decode_magnetic_field(payloads: Sequence[bytes] | Packed) -> VectorSeries:
-    """Decode serialized sensor_msgs/MagneticField messages (the field; the covariance,
-    9 doubles after it, is skipped)."""
+    """Decode serialized sensor_msgs/MagneticField messages (the field).
+
+    The covariance, 9 doubles after it, is skipped).
+    """
     stamps, v, frames = _decode(payloads, 12, {'b': (0, 3)}, MAGNETIC_FIELD_TYPE)
     return VectorSeries(stamps, v['b'], frames)
 

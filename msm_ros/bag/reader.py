@@ -1,32 +1,12 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Read recordings: files from ``msm_logger``, rosbag2 bag directories (MCAP or SQLite3
-storage), bare ``.mcap`` and ``.db3`` files.
+"""Read recordings: rosbag2 bag directories and bare ``.mcap`` and ``.db3`` files.
 
-A bag directory is read through its ``metadata.yaml`` (``storage_identifier``,
-``relative_file_paths``) or, without one, as its ``*.mcap`` (else ``*.db3``) files in name
-order. Every MCAP file is scanned linearly with mcap's stream reader, which needs no summary
-and checks the chunk CRCs, so a file cut short (SIGKILL, disk full) or corrupted yields
-every message before the break; :attr:`Bag.damage` says where it stopped.
-
-SQLite3 storage (rosbag2's default before Jazzy, and its ``resilient`` preset), and bags
-of either storage with rosbag2's ``compression_mode`` file or message (zstd), are read
-through rosbags' public :class:`rosbags.rosbag2.Reader`; its raw CDR payloads go through
-the same batched decoding as messages outside MCAP chunks, so both storages give identical
-arrays (≈ 1.5 µs a message in rosbags and SQLite). A database SQLite cannot open
-(truncated, overwritten) is a :class:`BagError` naming the file; messages a killed
-recorder left in a write-ahead log (``<file>.db3-wal``, the ``resilient`` preset) are not
-read and are listed in :attr:`Bag.damage`, with the command that merges them.
-
-Memory is the decoded columns plus one chunk, not the bag's bytes: Imu and WrenchStamped
-messages are decoded chunk by chunk straight out of the decompressed chunk
-(:class:`~msm_ros.bag.cdr.Packed`, vectorized, no object per message) and only the decoded
-arrays and log times are kept; payloads are not. Messages outside chunks (and those
-rosbags reads) are decoded in batches of :data:`BATCH`. Per-message Python work (mcap's
-``Message`` records, or ``make_reader().iter_messages()``) would cost 5–10 µs a message, so
-the records inside a chunk are located by a walk over their 9-byte headers and the Message
-Index records after each chunk are skipped unparsed (through mcap's private reader hook,
-:func:`msm_ros.compat.mcap_stream_reader`, which falls back to the public reader).
+:func:`read_bag` returns a :class:`Bag` of decoded arrays (stamps and log times in ns, SI
+units); a file cut short or corrupted yields every message before the break, and
+:attr:`Bag.damage` says where it stopped. MCAP is scanned chunk by chunk, SQLite3 and compressed
+bags go through rosbags. How, and what it costs: docs/recording-analysis.md (Inside the bag
+package).
 """
 
 from __future__ import annotations
@@ -101,8 +81,11 @@ _IN_CHUNK: dict[int, type[Schema] | type[Channel]] = {Opcode.SCHEMA: Schema,
 
 @dataclass
 class TopicData:
-    """One topic: type, schema text and log times (ns); for Imu and WrenchStamped the
-    decoded messages, ``series``, or ``error``, why they do not decode."""
+    """One topic of a recording, decoded where its type is known.
+
+    One topic: type, schema text and log times (ns); for Imu and WrenchStamped the decoded messages,
+    ``series``, or ``error``, why they do not decode.
+    """
 
     topic: str
     type_name: str
@@ -114,13 +97,17 @@ class TopicData:
 
     @property
     def count(self) -> int:
+        """The number of messages read."""
         return int(self.log_time_ns.size)
 
 
 @dataclass
 class Bag:
-    """What was read from one recording: ``topics`` the topics read (all, or those asked
-    for), ``channels`` every topic in the files with its type, read or not."""
+    """What was read from one recording.
+
+    ``topics`` the topics read (all, or those asked for), ``channels`` every topic in the files with
+    its type, read or not.
+    """
 
     paths: list[Path]
     topics: dict[str, TopicData]
@@ -131,9 +118,10 @@ class Bag:
 
     def topic(self, name: str, type_name: str, *, option: str = '') -> TopicData:
         """The topic ``name`` (with or without the leading ``/``), checked to be ``type_name``.
-        The errors list the bag's topics with their types and point at those of
-        ``type_name``, as ``did you mean <option> <topic>?`` (``option``: the command-line
-        option that names the topic, if any).
+
+        The errors list the bag's topics with their types and point at those of ``type_name``, as
+        ``did you mean <option> <topic>?`` (``option``: the command-line option that names the
+        topic, if any).
 
         Raises:
             MissingTopicError: no such topic in the bag, or it was not read.
@@ -190,8 +178,10 @@ class Bag:
         return self._series(name, WRENCH_TYPE, option, WrenchSeries)
 
     def vectors(self, name: str, type_name: str, *, option: str = '') -> VectorSeries:
-        """The decoded Vector3Stamped or MagneticField messages of ``name`` (raises as
-        :meth:`imu`)."""
+        """The decoded Vector3Stamped or MagneticField messages of ``name``.
+
+        (raises as :meth:`imu`).
+        """
         return self._series(name, type_name, option, VectorSeries)
 
     def joints(self, name: str, *, option: str = '') -> JointSeries:
@@ -199,12 +189,15 @@ class Bag:
         return self._series(name, JOINT_STATE_TYPE, option, JointSeries)
 
     def describe(self) -> str:
+        """The recording's files, for messages."""
         return ', '.join(map(str, self.paths))
 
 
 def bag_files(path: str | os.PathLike[str]) -> list[Path]:
-    """The storage files (``.mcap`` or ``.db3``) of a recording at ``path`` (a file or a bag
-    directory), in order."""
+    """The storage files of a recording at ``path``, in order.
+
+    ``path`` is a ``.mcap`` or ``.db3`` file or a bag directory.
+    """
     return _layout(path).files
 
 
@@ -256,6 +249,7 @@ def _split_index(path: Path) -> tuple[str, int]:
 def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = None,
              progress: Progress | None = None) -> Bag:
     """Read every message (of ``topics``, if given) from the recording at ``path``.
+
     ``progress(bytes_read, bytes_total)`` is called as the files are read.
 
     Raises:
@@ -287,8 +281,10 @@ def read_bag(path: str | os.PathLike[str], *, topics: Iterable[str] | None = Non
 
 
 class _Collector:
-    """The topics of one recording while it is read: every channel's type in ``bag``, and
-    the :class:`_Columns` of those ``wanted`` (all if None)."""
+    """The topics of one recording while it is read.
+
+    Every channel's type in ``bag``, and the :class:`_Columns` of those ``wanted`` (all if None).
+    """
 
     def __init__(self, bag: Bag, wanted: set[str] | None,
                  expected: Mapping[str, int] | None = None) -> None:
@@ -327,10 +323,11 @@ _DEFINITION_ENCODING = {'MSG': 'ros2msg', 'IDL': 'ros2idl', 'NONE': ''}
 
 def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
                   progress: Progress | None, offset: int, size: int, total: int) -> None:
-    """Read through rosbags' Reader (SQLite3 storage; rosbag2's file or message compression
-    of either storage): ``source`` a bag directory with metadata.yaml (split files,
-    compression) or one ``.db3`` file, ``files`` its storage files, ``size`` their bytes for
-    ``progress``."""
+    """Read through rosbags' Reader (SQLite3 storage, or rosbag2's compression).
+
+    ``source`` is a bag directory with metadata.yaml (split files, file or message compression)
+    or one ``.db3`` file, ``files`` its storage files, ``size`` their bytes for ``progress``.
+    """
     from rosbags.rosbag2 import Reader, ReaderError
     collect.bag.damage.extend(_unmerged_logs(files))
     try:
@@ -370,10 +367,12 @@ def _read_rosbag2(source: Path, files: list[Path], collect: _Collector,
 
 
 def _unmerged_logs(files: list[Path]) -> list[str]:
-    """Damage notes for databases with a write-ahead log beside them: rosbag2's
-    ``resilient`` preset records in WAL mode, and a recorder that did not close the database
-    (killed, crashed) leaves its last messages in ``<file>-wal``, which rosbags (opening the
-    database immutable, read-only) does not read."""
+    """Damage notes for databases with a write-ahead log beside them.
+
+    rosbag2's ``resilient`` preset records in WAL mode, and a recorder that did not close the
+    database (killed, crashed) leaves its last messages in ``<file>-wal``, which rosbags (opening
+    the database immutable, read-only) does not read.
+    """
     notes = []
     for file in files:
         log = file.with_name(file.name + '-wal')
@@ -385,8 +384,11 @@ def _unmerged_logs(files: list[Path]) -> list[str]:
 
 
 class _Columns:
-    """One topic while it is read: log times and decoded fields in arrays preallocated to
-    the summary's message count and grown in place (realloc, no copy of what is there)."""
+    """One topic while it is read.
+
+    Log times and decoded fields in arrays preallocated to the summary's message count and grown in
+    place (realloc, no copy of what is there).
+    """
 
     def __init__(self, data: TopicData, expected: int) -> None:
         self.data = data
@@ -474,8 +476,10 @@ class _Columns:
 
 
 def _expected_counts(files: list[Path]) -> Counter[str]:
-    """Messages per topic in the files' summaries: the columns' initial capacity. A file
-    without a readable summary (cut short, say) adds nothing; the columns grow then."""
+    """Messages per topic in the files' summaries: the columns' initial capacity.
+
+    A file without a readable summary (cut short, say) adds nothing; the columns grow then.
+    """
     counts: Counter[str] = Counter()
     for file in files:
         try:
@@ -492,9 +496,12 @@ def _expected_counts(files: list[Path]) -> Counter[str]:
 
 def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                            list[tuple[int, int, int]]] | None:
-    """:func:`_walk_records` of the usual chunk, one topic with messages of one size, without
-    the walk: if each stride-th byte starts a Message record of the first one's length, those
-    are the records. None for any other chunk."""
+    """The records of the usual chunk found without :func:`_walk_records`.
+
+    :func:`_walk_records` of the usual chunk, one topic with messages of one size, without the walk:
+    if each stride-th byte starts a Message record of the first one's length, those are the records.
+    None for any other chunk.
+    """
     if len(data) < _RECORD.size:
         return None
     opcode, length = _RECORD.unpack_from(data)
@@ -511,8 +518,11 @@ def _uniform_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
 
 def _walk_records(data: bytes) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                         list[tuple[int, int, int]]]:
-    """Start and length of each Message record in a chunk's records, and the other records
-    as (opcode, start, length), by a walk over the records' 9-byte headers."""
+    """Walk a chunk's records over their 9-byte headers.
+
+    Start and length of each Message record in a chunk's records, and the other records as (opcode,
+    start, length), by a walk over the records' 9-byte headers.
+    """
     starts, lengths, others = [], [], []
     at = 0
     while at < len(data):

@@ -1,19 +1,11 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Rewrite a truncated or damaged MCAP file into a valid, indexed one (``msm_analyze IN
---recover OUT``): the job of the Go CLI's ``mcap recover``, which is not on PyPI.
+"""Rewrite a truncated or damaged MCAP file into a valid, indexed one.
 
-A recording killed by SIGKILL or a power cut has no summary, no indexes and no footer, and
-may end in half a chunk; a corrupted one has a chunk whose CRC fails. :func:`recover` scans
-the input linearly (mcap's stream reader, CRCs checked; the same tolerance as
-:func:`msm_ros.bag.reader.read_bag`) up to the first record that does not read whole, and
-writes every Schema, Channel, Metadata, Attachment and complete message before it into a
-new file through mcap's :class:`~mcap.writer.Writer`: chunked (``compression``), with
-message and chunk indexes, summary and statistics, the input's header profile and library,
-and each message's log time, publish time and sequence unchanged. A message is complete if
-its record is whole: those of a chunk cut short or failing its CRC are lost with it (a
-compressed chunk cannot be read in part). The output is a ``.mcap`` file that mcap's
-indexed reader and rosbags read; the report says what was kept and where the input broke.
+``msm_analyze IN --recover OUT`` does the job of the Go CLI's ``mcap recover``, which is not on
+PyPI: :func:`recover` copies every record before the first that does not read whole into a new
+chunked, indexed file with summary and statistics, times and sequences unchanged. Details:
+docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
@@ -35,8 +27,11 @@ __all__ = ['Recovery', 'recover']
 
 @dataclass
 class Recovery:
-    """What :func:`recover` kept: ``messages`` per topic, ``chunks`` read whole, and
-    ``damage``, where and why the input broke off (None for an intact input)."""
+    """What :func:`recover` kept.
+
+    ``messages`` per topic, ``chunks`` read whole, and ``damage``, where and why the input broke off
+    (None for an intact input).
+    """
 
     source: Path
     output: Path
@@ -46,11 +41,14 @@ class Recovery:
 
     @property
     def message_count(self) -> int:
+        """The number of messages kept."""
         return sum(self.messages.values())
 
     def report(self) -> str:
-        """``recovered <n> messages (<topic> <count>, …) from <in> into <out>`` and the
-        damage, if any."""
+        """The recovery report.
+
+        ``recovered <n> messages (<topic> <count>, …) from <in> into <out>`` and the damage, if any.
+        """
         topics = ', '.join(f'{t} {n}' for t, n in sorted(self.messages.items())) or 'none'
         text = (f'recovered {self.message_count} messages ({topics}) in {self.chunks} chunks '
                 f'from {self.source} into {self.output}')
@@ -58,8 +56,10 @@ class Recovery:
 
 
 class _Copy:
-    """The output file while records are copied into it, with the input's ids mapped to
-    the output's (schemas and channels are registered on first use)."""
+    """The output file while records are copied into it.
+
+    With the input's ids mapped to the output's (schemas and channels are registered on first use).
+    """
 
     def __init__(self, writer: Writer, recovery: Recovery) -> None:
         self.writer, self.recovery = writer, recovery
@@ -109,8 +109,10 @@ class _Copy:
 
 def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
             compression: str = 'zstd', chunk_size: int = 1 << 20) -> Recovery:
-    """Rewrite the MCAP file ``source`` into ``output`` (a new ``.mcap`` file) with every
-    complete message, indexed, with summary and statistics.
+    """Rewrite the MCAP file ``source`` into the new, indexed ``output``.
+
+    ``output`` is a new ``.mcap`` file holding every complete message, indexed, with summary
+    and statistics.
 
     Raises:
         BagError: ``source`` is not a file, is ``output`` itself, or does not start as an
@@ -157,8 +159,11 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str], *,
 
 
 def _copy(records: object, stream: IO[bytes], copy: _Copy, source: Path) -> None:
-    """Copy the records after the header; the first that does not read whole (or whose
-    chunk fails its CRC) ends the copy and is reported in ``copy.recovery.damage``."""
+    """Copy the records after the header.
+
+    The first that does not read whole (or whose chunk fails its CRC) ends the copy and is reported
+    in ``copy.recovery.damage``.
+    """
     good = stream.tell()
     size = source.stat().st_size
     iterator = iter(cast('list[object]', records))

@@ -1,24 +1,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Node ``allocator`` (executable ``msm_allocator``): the MSM body torque to N actuators.
 
-Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m in the body frame, as
-``msm_controller`` publishes it) and publishes, with the wrench's stamp:
-
-* ``commands`` (std_msgs/Float64MultiArray): one value per entry of ``joints``, in that
-  order, in the actuators' command units (torque per unit command = ``actuator_axes``):
-  the convention of ros2_control's JointGroupEffortController, so remap it to
-  ``/<controller>/commands``;
-* ``joint_commands`` (sensor_msgs/JointState): header stamp = the wrench's stamp,
-  ``name`` = joints, ``effort`` = commands (for a lockstep simulator and for logs).
-
-The allocation (minimum norm over the ``available`` actuators, saturation by one common
-factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wrench are
-:class:`msm_ros.allocator.core.AllocatorCore`; this shell wires parameters and
-publishes. ``wrench`` is taken raw and both outputs go out as bytes
-(:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped are counted as malformed.
-``available`` can be set at run time: a failed actuator is dropped and the others take over
-on the next wrench. ``/diagnostics`` reports the saturation factor, unallocated torque,
-per-actuator utilisation and unavailable actuators.
+Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m, body frame) and publishes,
+with its stamp, ``commands`` (std_msgs/Float64MultiArray, one value per ``joints`` entry:
+ros2_control's JointGroupEffortController convention) and ``joint_commands``
+(sensor_msgs/JointState). The allocation (minimum norm, one common saturation factor so that τ·ω
+= 0 survives, eq. tau.servo.L) is :class:`~msm_ros.allocator.core.AllocatorCore`'s; this shell
+wires parameters, bytes and ``/diagnostics``. Details: docs/actuation.md (Through ROS).
 """
 
 from __future__ import annotations
@@ -56,7 +44,8 @@ class AllocatorNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__('allocator', **kwargs)
         self._specs = {spec.name: spec for spec in allocator_specs()}
-        self.params = p = ParameterSet(self, self._specs.values(), on_change=self._configure)
+        self.params = p = ParameterSet(self, self._specs.values(),
+                                       on_change=lambda _: self._configure())
         self.stage = AllocatorCore(p.values, now=time.monotonic())
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
         self._decode = WrenchDecoder().decode
@@ -73,9 +62,11 @@ class AllocatorNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _check(self, parameters: Sequence[Parameter]) -> SetParametersResult:
-        """Refuse a set whose values disagree with each other (``available`` of another
-        length than ``joints``); a value its own parser refuses is left to the ParameterSet,
-        which names it."""
+        """Refuse a set whose values disagree with each other.
+
+        (``available`` of another length than ``joints``); a value its own parser refuses is left to
+        the ParameterSet, which names it.
+        """
         proposed = dict(self.params.values)
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
@@ -87,7 +78,7 @@ class AllocatorNode(Node):
         reason = self.stage.check(proposed)
         return SetParametersResult(successful=reason is None, reason=reason or '')
 
-    def _configure(self, changed: set[str]) -> None:
+    def _configure(self) -> None:
         self.stage.configure(self.params.values)
 
     def _publish(self, stamp: int | None, commands) -> None:
@@ -115,7 +106,7 @@ class AllocatorNode(Node):
             if reply.commands is not None:
                 self._publish(stamp, reply.commands)
         if reply.log is not None:
-            self.get_logger().warn(reply.log)
+            self.get_logger().warning(reply.log)
 
     def _publish_diagnostics(self) -> None:
         level, message, values = self.authority.merge(*self.stage.diagnostics(time.monotonic()))
@@ -125,6 +116,7 @@ class AllocatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    """Run the ``msm_allocator`` executable."""
     runtime.init(args)
     runtime.run(AllocatorNode())
 

@@ -1,29 +1,22 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The rclpy wiring of :mod:`msm_ros.servo.authority`, shared by the simulator, the allocator
-and the controller: one :class:`~msm_ros.servo.authority.CommandAuthority` per guarded
-subscription, the ``command_source`` parameter, the ERROR log and the ``/diagnostics``
-status: folded into the node's own (:meth:`Authority.merge`) or, for the simulator, its own
-``simulator: command authority``.
+"""The rclpy wiring of :mod:`msm_ros.servo.authority`, shared by the nodes that take commands.
 
-Per sample (the check :meth:`Authority.guard` returns): the subscription's matched-publisher
-count (under a µs), a graph check (``get_publishers_info_by_topic``, ~50 µs) only when it
-changed or the last check was unsettled; also a check every :data:`GRAPH_PERIOD` s on a
-steady timer and at once when ``command_source`` is set. Each change of verdict or reason
-is logged (ERROR when blocking, naming every publishing node), reported on ``/diagnostics``
-at once, and handed to ``on_block`` when the node turns to blocking, so that it commands
-zero now. The end of a block drops what the subscription still holds (and the sample at
-hand): those samples came while it lasted, maybe from the publisher just gone.
+One :class:`~msm_ros.servo.authority.CommandAuthority` per guarded subscription, the
+``command_source`` parameter, the ERROR log and the ``/diagnostics`` status (folded into the
+node's own by :meth:`Authority.merge`). Per sample :meth:`Authority.guard` checks the
+matched-publisher count, and the graph when it changed or every :data:`GRAPH_PERIOD` s; turning
+to blocking calls ``on_block`` so that the node commands zero now. How it is checked:
+docs/faults-and-security.md (How it is checked, and the windows left).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.subscription import Subscription
 
 from msm_ros.nodes.conversions import diagnostic_array
@@ -60,10 +53,11 @@ class Authority:
             node.create_timer(DIAGNOSTICS_PERIOD, self.publish, clock=steady)
         self._report_status = report or self.publish
         node.create_timer(GRAPH_PERIOD, self.check, clock=steady)
-        node.add_post_set_parameters_callback(self._on_set)
+        params.add_on_change(self._on_change)
 
     @property
     def authorities(self) -> list[CommandAuthority]:
+        """The command authority of each guarded subscription."""
         return [authority for _, authority, _ in self._guards]
 
     @property
@@ -72,8 +66,10 @@ class Authority:
         return any(a.verdict in _DROPPING for _, a, _ in self._guards)
 
     def guard(self, subscription: Subscription) -> Callable[[], bool]:
-        """Put ``subscription`` under ``command_source``; returns its per-sample check (True
-        = use the sample)."""
+        """Put ``subscription`` under ``command_source``.
+
+        Returns its per-sample check (True = use the sample).
+        """
         authority = CommandAuthority(subscription.topic_name, self._params['command_source'])
         matched = [-1]  # the count at the last check, -1 = check on the next sample
         self._guards.append((subscription, authority, matched))
@@ -102,8 +98,8 @@ class Authority:
         matched[0] = count if authority.settled else -1
         return changed and self._report(subscription, authority, before)
 
-    def _on_set(self, parameters: Sequence[Parameter]) -> None:
-        if any(p.name == 'command_source' for p in parameters):
+    def _on_change(self, changed: set[str]) -> None:
+        if 'command_source' in changed:
             for subscription, authority, matched in self._guards:
                 before = authority.verdict
                 if authority.configure(self._params['command_source']):
@@ -112,8 +108,11 @@ class Authority:
 
     def _report(self, subscription: Subscription, authority: CommandAuthority,
                 before: Verdict) -> bool:
-        """Log and report a change; True when it ends a block: the samples still queued
-        then came while it lasted (maybe from the publisher just gone) and are dropped."""
+        """Log and report a change.
+
+        True when it ends a block: the samples still queued then came while it lasted (maybe from
+        the publisher just gone) and are dropped.
+        """
         logger = self._node.get_logger()
         if authority.verdict is Verdict.BLOCK:
             logger.error(authority.reason)
@@ -134,9 +133,11 @@ class Authority:
 
     def merge(self, level: int, message: str, values: list[tuple[str, str]]
               ) -> tuple[int, str, list[tuple[str, str]]]:
-        """A node's status with the guarded topics' folded in: the worst level, a blocking
-        reason first, their key/value pairs appended (``publishers``, ``command_source``…;
-        those of a second topic prefixed with its name)."""
+        """A node's status with the guarded topics' folded in.
+
+        The worst level, a blocking reason first, their key/value pairs appended (``publishers``,
+        ``command_source``…; those of a second topic prefixed with its name).
+        """
         for index, authority in enumerate(self.authorities):
             own, reason, more = authority.status(prefix=f'{authority.topic} ' if index else '')
             if own > Level.OK:

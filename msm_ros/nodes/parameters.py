@@ -54,34 +54,41 @@ def descriptor(spec: Spec) -> ParameterDescriptor:
 
 
 def _is_real(default: Any) -> bool:
-    """A float or a list of floats: such a parameter also takes integers (``-p gain:=0``,
-    ``gyro_bias:=[0, 0, 0]``), which rclpy would refuse as another type before the spec's
-    parser could turn them into floats; any other type gets the parser's reason."""
+    """Whether a spec's default is real: a float or a list of floats.
+
+    Such a parameter also takes integers (``-p gain:=0``, ``gyro_bias:=[0, 0, 0]``), which rclpy
+    would refuse as another type before the spec's parser could turn them into floats; any other
+    type gets the parser's reason.
+    """
     if isinstance(default, list):
         return bool(default) and all(isinstance(v, float) for v in default)
     return isinstance(default, float)
 
 
 class ParameterSet:
-    """Declares ``specs`` on ``node`` and keeps their parsed values in :attr:`values` (and
-    the raw ones, as set, in :attr:`raw`).
+    """Declares ``specs`` on ``node`` and keeps their parsed values.
 
-    ``on_change`` is called with the names that changed after a successful update, so the
-    node can rebuild what depends on them; it must not fail. ``check`` (e.g.
-    :func:`~msm_ros.servo.spec.check_controller`) sees all values after each set and
-    refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
+    The parsed values are in :attr:`values`, the raw ones, as set, in :attr:`raw`. As
+    rclpy's own demo (demo_nodes_py ``set_parameters_callback``) has it, a set is validated
+    in the on-set callback and applied in the post-set one, after rclpy has stored it.
+    ``on_change`` (and every callback of :meth:`add_on_change`, in that order) is called with
+    the names that changed after a successful update, so the node can rebuild what depends on
+    them; it must not fail. ``check`` (e.g.
+    :func:`~msm_ros.controller.parameters.check_controller`) sees all values of each set
+    and refuses it with its ConfigError's reason; at start-up its ConfigError is raised.
     """
 
     def __init__(self, node: Node, specs: Iterable[Spec],
                  on_change: Callable[[set[str]], None] | None = None, *,
                  check: Callable[[Mapping[str, Any]], None] | None = None) -> None:
         self._specs = {spec.name: spec for spec in specs}
-        self._on_change = on_change
+        self._on_change = [] if on_change is None else [on_change]
         self._check = check
         self.values: dict[str, Any] = {}
         self.raw: dict[str, Any] = {}
         self._declared = False
         node.add_on_set_parameters_callback(self._validate)
+        node.add_post_set_parameters_callback(self._apply)
         for spec in self._specs.values():
             default = (Parameter.Type[spec.default.name]
                        if isinstance(spec.default, EmptyArray) else spec.default)
@@ -93,31 +100,52 @@ class ParameterSet:
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
 
-    def _validate(self, parameters: Sequence[Parameter]) -> SetParametersResult:
+    def add_on_change(self, callback: Callable[[set[str]], None]) -> None:
+        """Call ``callback`` with the changed names after each update, after those before."""
+        self._on_change.append(callback)
+
+    def _parsed(self, parameters: Sequence[Parameter]) -> dict[str, Any]:
+        """The parsed values of the parameters that are ours (others are left alone).
+
+        Raises:
+            ValueError: a value its spec refuses, the reason prefixed with the name.
+        """
         parsed = {}
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
-            if spec is None:
-                continue
-            try:
-                parsed[parameter.name] = spec.check(parameter.value)
-            except (TypeError, ValueError) as err:
-                return SetParametersResult(successful=False, reason=f'{parameter.name}: {err}')
-        if self._declared and self._check is not None:
-            try:
+            if spec is not None:
+                try:
+                    parsed[parameter.name] = spec.check(parameter.value)
+                except (TypeError, ValueError) as err:
+                    raise ValueError(f'{parameter.name}: {err}') from err
+        return parsed
+
+    def _validate(self, parameters: Sequence[Parameter]) -> SetParametersResult:
+        """The on-set callback: refuse a set a spec or ``check`` refuses, change nothing."""
+        try:
+            parsed = self._parsed(parameters)
+            if self._declared and self._check is not None:
                 self._check({**self.values, **parsed})
-            except ConfigError as err:
-                return SetParametersResult(successful=False, reason=str(err))
+        except (ValueError, ConfigError) as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, parameters: Sequence[Parameter]) -> None:
+        """The post-set callback: keep the values rclpy has set, tell ``on_change``."""
+        parsed = self._parsed(parameters)  # validated: the parsers take them again
         self.values.update(parsed)
         self.raw.update((p.name, p.value) for p in parameters if p.name in parsed)
-        if parsed and self._declared and self._on_change is not None:
-            self._on_change(set(parsed))
-        return SetParametersResult(successful=True)
+        if parsed and self._declared:
+            for callback in self._on_change:
+                callback(set(parsed))
 
 
 class ParameterRecords:
-    """``~/parameters`` (std_msgs/String): the node's parameters as JSON records
-    (:func:`~msm_ros.servo.spec.parameters_json`), for ``msm_logger`` and replay."""
+    """The node's ``~/parameters`` topic (std_msgs/String).
+
+    Its parameters as JSON records (:func:`~msm_ros.servo.spec.parameters_json`), for
+    ``msm_logger`` and replay.
+    """
 
     def __init__(self, node: Node, params: ParameterSet) -> None:
         self._node, self._params = node, params
@@ -132,8 +160,10 @@ class ParameterRecords:
         self.publisher.publish(self._record)
 
     def announce(self) -> None:
-        """A new subscriber (the logger) gets the latest record; the others get it twice,
-        which :func:`~msm_ros.analysis.replay.recorded_parameters` drops."""
+        """A new subscriber (the logger) gets the latest record.
+
+        The others get it twice, which :func:`~msm_ros.analysis.replay.recorded_parameters` drops.
+        """
         subscribers = self.publisher.get_subscription_count()
         if subscribers > self._subscribers:
             self.publisher.publish(self._record)

@@ -45,14 +45,17 @@ COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
 
 
 class SimulatorNode(Node):
-    """Thin shell around :class:`SimulatorCore` (:attr:`body`) and :class:`Lockstep`;
-    :attr:`finished` completes at ``duration``. ``log_summary=False`` leaves the end-of-run
-    summary to the caller (msm_graph prints one)."""
+    """Thin shell around :class:`SimulatorCore` (:attr:`body`) and :class:`Lockstep`.
+
+    :attr:`finished` completes at ``duration``. ``log_summary=False`` leaves the end-of-run summary
+    to the caller (msm_graph prints one).
+    """
 
     def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
         self._log_summary = log_summary
-        self.params = p = ParameterSet(self, simulator_specs(), on_change=self._on_parameters)
+        self.params = p = ParameterSet(self, simulator_specs(),
+                                       on_change=lambda _: self._on_parameters())
         self._lockstep = p['mode'] == 'lockstep'
         self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
@@ -89,7 +92,7 @@ class SimulatorNode(Node):
         return (self.lockstep.poll_period if self._lockstep
                 else self.body.period_ns / NS_PER_S / self.params['real_time_factor'])
 
-    def _on_parameters(self, changed: set[str]) -> None:
+    def _on_parameters(self) -> None:
         self.lockstep.timeout = self.params['lockstep_timeout']
         self.body.command_watchdog.timeout = self.params['wrench_timeout']
         self.pacing_timer.timer_period_ns = int(round(self._pacing_period() * NS_PER_S))
@@ -132,6 +135,7 @@ class SimulatorNode(Node):
             self.finished.set_result(summary)
 
     def summary(self, gain: float | None = None) -> RunSummary:
+        """The run summary so far (:meth:`SimulatorCore.summary`)."""
         return self.body.summary(gain)
 
     def report(self, summary: RunSummary) -> dict:
@@ -139,8 +143,11 @@ class SimulatorNode(Node):
         return self.body.report(summary, self.lockstep)
 
     def _hold_zero(self) -> None:
-        """Blocked (command_source): realtime holds zero torque; lockstep takes no command,
-        the timeout steps with zero torque (counted as missed; docs/faults-and-security.md)."""
+        """Command zero while ``command_source`` blocks the command topic.
+
+        Realtime holds zero torque; lockstep takes no command, the timeout steps with zero torque
+        (counted as missed; docs/faults-and-security.md).
+        """
         self.body.torque = self.body.dipole = (0.0, 0.0, 0.0)
 
     def _on_command(self, raw: bytes) -> None:
@@ -154,7 +161,7 @@ class SimulatorNode(Node):
         else:
             torque, reason = self._take(frame_id, values)
         if torque is None:
-            self.get_logger().warn(f'{self._topic} rejected: {reason}',
+            self.get_logger().warning(f'{self._topic} rejected: {reason}',
                                    throttle_duration_sec=LOG_PERIOD)
         elif not self._lockstep:
             resumed = self.body.hold_command(torque, now=time.monotonic())
@@ -167,7 +174,7 @@ class SimulatorNode(Node):
         """realtime: one step with the held torque (zero once wrench_timeout expired it)."""
         expired = self.body.poll(time.monotonic())
         if expired is not None:
-            self.get_logger().warn(f'{self._topic}: {expired}')
+            self.get_logger().warning(f'{self._topic}: {expired}')
         self._step(self.body.held_torque())
 
     def _check_lockstep(self) -> None:
@@ -181,7 +188,7 @@ class SimulatorNode(Node):
             self.imu_pub.publish(self._sample)
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:
-            self.get_logger().warn(
+            self.get_logger().warning(
                 f'no {self._topic} for t = {self.body.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.lockstep.timeout} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=LOG_PERIOD)
@@ -189,6 +196,7 @@ class SimulatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
+    """Run the ``msm_simulator`` executable."""
     runtime.init(args)
     node = SimulatorNode()
     runtime.run(node, node.finished)
