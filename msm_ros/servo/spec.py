@@ -130,6 +130,7 @@ class Choice:
     choices: tuple[str, ...]
 
     def __call__(self, value: str) -> str:
+        """``value`` if it is one of the choices; else ValueError naming them."""
         if value not in self.choices:
             raise ValueError(f'must be one of {", ".join(self.choices)}, got {value!r}')
         return value
