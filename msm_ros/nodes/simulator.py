@@ -3,7 +3,8 @@
 """Node ``simulator``: the rigid body under the torque it is commanded, ``imu`` and ``/clock``.
 
 The command is ``wrench`` (geometry_msgs/WrenchStamped), or by ``actuation``
-``joint_commands`` (sensor_msgs/JointState) or ``magnetorquer/dipole``
+``joint_commands`` (sensor_msgs/JointState; with ``wheels`` also ``joint_states`` out,
+published just before each ``imu`` with its stamp) or ``magnetorquer/dipole``
 (geometry_msgs/Vector3Stamped, with ``imu/mag``, sensor_msgs/MagneticField, published just
 before each ``imu`` with its stamp). Body, sensors and what a command is worth:
 :class:`msm_ros.simulator.core.SimulatorCore`; ``lockstep`` and ``realtime``:
@@ -25,7 +26,7 @@ from sensor_msgs.msg import Imu, JointState, MagneticField
 
 from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import Authority
-from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder
+from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder, set_stamp
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.core import LOG_PERIOD
 from msm_ros.simulator.core import SimulatorCore
@@ -41,6 +42,7 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 #: The command topic, its type and decoder by ``actuation``.
 COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
             'motors': ('joint_commands', JointState, wire.JointStateDecoder),
+            'wheels': ('joint_commands', JointState, wire.JointStateDecoder),
             'magnetorquer': ('magnetorquer/dipole', Vector3Stamped, wire.Vector3StampedDecoder)}
 
 
@@ -64,7 +66,10 @@ class SimulatorNode(Node):
         self._sample = self._field = b''  # the latest Imu and MagneticField, serialized
         self.imu_pub = self.create_publisher(Imu, 'imu', RELIABLE)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=1))
-        self.mag_pub = None
+        self.mag_pub = self.wheels_pub = None
+        self._wheel_state: JointState | None = None
+        if body.wheels is not None:  # before imu, with its stamp: the allocator pairs them
+            self.wheels_pub = self.create_publisher(JointState, 'joint_states', RELIABLE)
         self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
         self._decode, self._take = decoder().decode, body.take_command
         sub = self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
@@ -99,18 +104,30 @@ class SimulatorNode(Node):
         if field is not None:
             self._field = self._mag(self.body.sim_ns, *field)
             self.mag_pub.publish(self._field)
+        wheels = self.body.measure_wheels()
+        if wheels is not None and self.wheels_pub is not None:
+            self._wheel_state = self._joint_state(*wheels)
+            self.wheels_pub.publish(self._wheel_state)
         sample = self.body.measure()
         if sample is not None:
             self._sample = self._imu.encode(sample.stamp_ns, sample.quaternion, sample.omega)
             self.imu_pub.publish(self._sample)
         self.lockstep.sent(self.body.sim_ns, time.monotonic())
 
+    def _joint_state(self, names, positions, velocities, efforts) -> JointState:
+        """joint_states of the wheels at the current sample time (angle, Ω, applied u)."""
+        message = JointState(name=list(names), position=positions, velocity=velocities,
+                             effort=efforts)
+        set_stamp(message.header.stamp, self.body.sim_ns)
+        message.header.frame_id = self.frame_id
+        return message
+
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)
         if self.clock_pub.get_subscription_count():
             self.clock_pub.publish(wire.encode_clock(self.body.sim_ns))
 
-    def _step(self, torque: tuple[float, float, float]) -> None:
+    def _step(self, torque: tuple[float, ...]) -> None:
         """Advance one sample period with the body torque τ (N·m) held, then publish."""
         self.body.step(torque)
         self._publish_state()
@@ -139,7 +156,7 @@ class SimulatorNode(Node):
     def _hold_zero(self) -> None:
         """Blocked (command_source): realtime holds zero torque; lockstep takes no command,
         the timeout steps with zero torque (counted as missed; docs/faults-and-security.md)."""
-        self.body.torque = self.body.dipole = (0.0, 0.0, 0.0)
+        self.body.torque, self.body.dipole = self.body.zero_command, (0.0, 0.0, 0.0)
 
     def _on_command(self, raw: bytes) -> None:
         """One command sample (serialized) turned into its torque by the body."""
@@ -176,6 +193,8 @@ class SimulatorNode(Node):
             self._publish_clock()  # the very same first sample: the controller knows it
             if self.mag_pub is not None:
                 self.mag_pub.publish(self._field)
+            if self.wheels_pub is not None and self._wheel_state is not None:
+                self.wheels_pub.publish(self._wheel_state)
             self.imu_pub.publish(self._sample)
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:
@@ -183,7 +202,7 @@ class SimulatorNode(Node):
                 f'no {self._topic} for t = {self.body.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.lockstep.timeout} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=LOG_PERIOD)
-            self._step((0.0, 0.0, 0.0))
+            self._step(self.body.zero_command)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -216,6 +216,11 @@ class GyrostatPlant:
         return self.inertia.angular_velocity(self.momentum)
 
     @property
+    def attitude(self) -> Rotation:
+        """Rotation from the body frame to the inertial frame."""
+        return Rotation.from_quat(self.quaternion)
+
+    @property
     def speeds(self) -> Array:
         """Ω, rad/s relative to the body."""
         return self.wheels.speeds(self.angular_velocity, self.wheel_momentum)
@@ -239,7 +244,7 @@ class GyrostatPlant:
     @property
     def inertial_momentum(self) -> Array:
         """h in the inertial frame, N·m·s (conserved with no external torque)."""
-        inertial: Array = Rotation.from_quat(self.quaternion).apply(self.total_momentum)
+        inertial: Array = self.attitude.apply(self.total_momentum)
         return inertial
 
     def advance(self, command: Sequence[float] | Array, period: float) -> None:

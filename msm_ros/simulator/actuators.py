@@ -9,6 +9,8 @@ The simulator parameter ``actuation`` says what drives the body:
   ``joints``, ``actuator_axes`` and ``actuator_limits``, which may differ from the
   allocator's to model a mounting error): τ = A·clip(u, −ℓ, ℓ), each motor saturating on
   its own as hardware does (:meth:`~msm_ros.servo.allocation.ActuatorSet.applied_torque`);
+* ``wheels``: ``joint_commands`` as motor torques of reaction wheels
+  (:mod:`msm_ros.simulator.wheels`, the gyrostat of :mod:`msm_ros.physics.gyrostat`);
 * ``magnetorquer``: ``magnetorquer/dipole`` (geometry_msgs/Vector3Stamped, A·m², body
   frame) in the true field of :class:`FieldModel`: τ = m × B_true, so a magnetometer error
   becomes a torque error (the extension of eq. tau.servo.L in
@@ -45,7 +47,7 @@ __all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_com
            'ActuatorModel', 'friction_power', 'friction_energy_decay_time']
 
 #: The values of the simulator parameter ``actuation``.
-ACTUATIONS = ('wrench', 'motors', 'magnetorquer')
+ACTUATIONS = ('wrench', 'motors', 'magnetorquer', 'wheels')
 
 
 class CommandFault(enum.Enum):
@@ -74,9 +76,9 @@ class MotorModel:
         config = actuator_config({**values, 'available': []})
         return cls(config.joints, config.actuators)
 
-    def torque(self, names: Sequence[str], efforts: Sequence[float]
-               ) -> tuple[Vector3 | None, CommandFault | None, str]:
-        """The body torque (N·m) of one JointState: (τ, None, '') or (None, fault, reason).
+    def efforts(self, names: Sequence[str], efforts: Sequence[float]
+                ) -> tuple[Array | None, CommandFault | None, str]:
+        """One JointState's efforts in ``joints`` order: (u, None, '') or (None, fault, reason).
 
         ``names`` may be empty (then ``efforts`` are in ``joints`` order) or name every
         joint once, in any order.
@@ -96,6 +98,14 @@ class MotorModel:
             u = u[np.argsort(order)]
         if not np.all(np.isfinite(u)):
             return None, CommandFault.NON_FINITE, f'non-finite joint_commands {u.tolist()}'
+        return u, None, ''
+
+    def torque(self, names: Sequence[str], efforts: Sequence[float]
+               ) -> tuple[Vector3 | None, CommandFault | None, str]:
+        """The body torque (N·m) of one JointState (:meth:`efforts`) through the motors."""
+        u, fault, reason = self.efforts(names, efforts)
+        if u is None:
+            return None, fault, reason
         applied, clipped = self.actuators.applied_torque(u)
         self.clipped += int(np.count_nonzero(clipped))
         x, y, z = applied.tolist()

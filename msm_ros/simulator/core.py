@@ -17,10 +17,11 @@ is 1/``imu_rate`` s of sim time with the latest torque held; ``latency`` is roun
 whole IMU periods.
 
 ``actuation`` (:mod:`msm_ros.simulator.actuators`) says what the command is: the body
-torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model)
-or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
-B_true taken at the state the sample was measured in and held with m over the period).
-The field sample is neither delayed nor dropped.
+torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model),
+``wheels`` (joint commands = reaction-wheel motor torques, the gyrostat of
+:mod:`msm_ros.simulator.wheels`) or ``magnetorquer`` (a dipole m in the true field B of
+the orbit model: τ = m × B_true, B_true taken at the state the sample was measured in
+and held with m over the period). The field sample is neither delayed nor dropped.
 
 Command timeout (realtime only; lockstep pairs each sample with its command and steps with
 zero torque after ``lockstep_timeout``): the latest command is held, but not forever. When
@@ -47,6 +48,7 @@ import numpy as np
 
 from msm_ros.errors import ConfigError
 from msm_ros.law.canonical import CanonicalPlant
+from msm_ros.physics.gyrostat import GyrostatPlant
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.servo.core import NodeCore, Watchdog, WatchdogState
 from msm_ros.servo.sensor import DelayLine, GyroModel
@@ -59,10 +61,20 @@ from msm_ros.simulator.actuators import (
 )
 from msm_ros.simulator.lockstep import Lockstep
 from msm_ros.simulator.summary import RunSummary, summarize
+from msm_ros.simulator.wheels import (
+    WheelState,
+    wheel_joints,
+    wheel_plant,
+    wheel_report,
+    wheel_state,
+)
 from msm_ros.typing import Vector3
 from msm_ros.units import NS_PER_S
 
-__all__ = ['ImuSample', 'SimulatorCore', 'REALTIME_ONLY']
+__all__ = ['ImuSample', 'SimulatorCore', 'REALTIME_ONLY', 'Command']
+
+#: A held command: the body torque τ (3 values, N·m) or N wheel motor torques (N·m).
+Command = tuple[float, ...]
 
 
 #: Options that need mode realtime: lockstep pairs every sample with its wrench, so a lost
@@ -95,9 +107,16 @@ class SimulatorCore(NodeCore):
         if lockstep and realtime_only:
             raise ConfigError(f'{", ".join(realtime_only)} need mode realtime (lockstep pairs '
                               'every sample with its wrench)')
+        self.actuation: str = values['actuation']
+        self.wheels = wheel_joints(values) if self.actuation == 'wheels' else None
+        if self.wheels is not None and values['model'] != 'reduced':
+            raise ConfigError('actuation wheels needs model reduced (the gyrostat)')
         plant = CanonicalPlant if values['model'] == 'canonical' else RigidBodyPlant
         self.plant = plant(values['inertia'], np.array(values['initial_angular_momentum']),
-                           values['dt'])
+                           values['dt']) if self.wheels is None else wheel_plant(values)
+        #: the command that drives nothing: zero torque, or zero on every wheel
+        self.zero_command: Command = (0.0,) * (3 if self.wheels is None
+                                               else len(self.wheels.joints))
         period = 1.0 / values['imu_rate'] if values['imu_rate'] else values['control_period']
         self.period_ns = _seconds_to_ns(period)
         self.end_ns = _seconds_to_ns(values['duration'])
@@ -115,8 +134,7 @@ class SimulatorCore(NodeCore):
         self.sim_ns = 0
         self.steps = 0
         self.dropped = 0
-        self.torque = (0.0, 0.0, 0.0)
-        self.actuation: str = values['actuation']
+        self.torque: Command = self.zero_command
         self.body_frame: str = values['body_frame_id']
         self.motors = (MotorModel.from_parameters(values) if self.actuation == 'motors'
                        else None)
@@ -133,9 +151,11 @@ class SimulatorCore(NodeCore):
         #: (frame_id, values) of one decoded command sample of ``actuation`` → (body torque
         #: τ, N·m, or None, reason): :meth:`take_wrench`, :meth:`joint_torque` of (names,
         #: efforts) or :meth:`take_dipole`
-        self.take_command: Callable[[str, Sequence[Any]], tuple[Vector3 | None, str]] = {
+        takers: dict[str, Callable[[str, Sequence[Any]], tuple[Command | None, str]]] = {
             'motors': lambda _, values: self.joint_torque(*values),
-            'magnetorquer': self.take_dipole}.get(self.actuation, self.take_wrench)
+            'wheels': lambda _, values: self.wheel_command(*values),
+            'magnetorquer': self.take_dipole}
+        self.take_command = takers.get(self.actuation, self.take_wrench)
 
     @property
     def done(self) -> bool:
@@ -181,6 +201,25 @@ class SimulatorCore(NodeCore):
             self.command_faults[fault] += 1
         return torque, reason
 
+    def wheel_command(self, names: Sequence[str], efforts: Sequence[float]
+                      ) -> tuple[Command | None, str]:
+        """The motor torques (N·m, ``joints`` order) of one joint_commands sample, or
+        (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        assert self.wheels is not None
+        u, fault, reason = self.wheels.efforts(names, efforts)
+        if u is None:
+            assert fault is not None
+            self.command_faults[fault] += 1
+            return None, reason
+        return tuple(u.tolist()), ''
+
+    def measure_wheels(self) -> WheelState | None:
+        """With ``actuation: wheels``: the joint_states sample of the current state (angle,
+        Ω relative to the body, applied motor torque per wheel); else None."""
+        if self.wheels is None or not isinstance(self.plant, GyrostatPlant):
+            return None
+        return wheel_state(self.plant, self.wheels.joints)
+
     def take_dipole(self, frame_id: str, dipole: Sequence[float]) -> tuple[Vector3 | None, str]:
         """Hold the dipole m (A·m², body frame): its torque m × B_true (N·m) at the current
         state, or (None, reason) for a refused one (counted in :attr:`command_faults`)."""
@@ -219,7 +258,7 @@ class SimulatorCore(NodeCore):
         """realtime: silences in which the held torque dropped to zero (wrench_timeout)."""
         return self.command_watchdog.trips
 
-    def hold_command(self, torque: Vector3, *, now: float) -> str | None:
+    def hold_command(self, torque: Command, *, now: float) -> str | None:
         """realtime: hold the body torque τ (N·m) of a command taken at ``now`` (s, steady
         clock) until the next one or :meth:`poll`; returns a line for the log
         when it ends a silence in which the held torque had dropped to zero, else None."""
@@ -237,21 +276,24 @@ class SimulatorCore(NodeCore):
         watchdog = self.command_watchdog
         if not watchdog.timeout or not watchdog.poll(now):
             return None
-        self.torque = self.dipole = (0.0, 0.0, 0.0)
+        self.torque, self.dipole = self.zero_command, (0.0, 0.0, 0.0)
         return (f'no command for {watchdog.timeout} s at t = {self.sim_ns / NS_PER_S:.3f} s: '
                 f'holding zero torque ({watchdog.trips} command timeouts)')
 
     def report(self, summary: RunSummary, lockstep: Lockstep) -> dict[str, Any]:
         """``summary`` plus the step, lockstep, command-timeout and refused-command
-        counters, as the node logs it and msm_graph writes it."""
-        return {**summary.as_dict(), 'steps': self.steps, 'missed_replies': lockstep.missed,
+        counters (and the wheels' figures), as the node logs it and msm_graph writes it."""
+        wheels = {'wheels': wheel_report(self.plant)} if isinstance(self.plant,
+                                                                    GyrostatPlant) else {}
+        return {**summary.as_dict(), **wheels, 'steps': self.steps,
+                'missed_replies': lockstep.missed,
                 'stale_replies': lockstep.stale, 'command_timeouts': self.command_timeouts,
                 'rejected_frames': self.rejected_frames,
                 'malformed_wrenches': self.malformed,
                 'rejected_commands': {fault.value: n
                                       for fault, n in self.command_faults.items()}}
 
-    def held_torque(self) -> Vector3:
+    def held_torque(self) -> Command:
         """realtime: the torque of the latest command at the current state (the dipole in
         the current true field for ``magnetorquer``, else the latest torque)."""
         if self.field is None:
@@ -260,11 +302,17 @@ class SimulatorCore(NodeCore):
                                      self.true_field)
         return self.torque if torque is None else torque
 
-    def step(self, torque: tuple[float, float, float]) -> None:
-        """Advance one sample period with the commanded body torque τ (N·m) held."""
+    def step(self, torque: Command) -> None:
+        """Advance one sample period with the commanded body torque τ (N·m), or the
+        wheels' motor torques, held."""
         self.torque = torque
         period = self.period_ns / NS_PER_S
         applied: Sequence[float] | np.ndarray = torque
+        if isinstance(self.plant, GyrostatPlant):
+            self.plant.advance(torque, period)
+            self.sim_ns += self.period_ns
+            self.steps += 1
+            return
         if not self._ideal_actuator:
             applied = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
         self.plant.advance(applied, period)

@@ -15,13 +15,15 @@ from msm_ros.servo.spec import (
     integer_range,
     non_negative,
     number_range,
+    numbers,
     one_of,
     positive,
     sensor_to_body_spec,
     vector3,
 )
+from msm_ros.servo.wheels import non_negatives, wheel_specs
 
-__all__ = ['simulator_specs', 'sensor_specs', 'field_specs']
+__all__ = ['simulator_specs', 'sensor_specs', 'field_specs', 'wheel_plant_specs']
 
 
 def simulator_specs() -> list[Spec]:
@@ -59,12 +61,28 @@ def simulator_specs() -> list[Spec]:
              'motors (joint_commands through the motor model joints, actuator_axes, '
              'actuator_limits; lockstep pairs them by stamp) or magnetorquer '
              '(magnetorquer/dipole m, A·m², body frame, in the true field: τ = m × B; the '
-             'field sample goes out on imu/mag)', one_of('wrench', 'motors', 'magnetorquer'),
-             read_only=True, constraints='wrench | motors | magnetorquer'),
+             'field sample goes out on imu/mag) or wheels (joint_commands = motor torques of '
+             'reaction wheels about actuator_axes; joint_states out)',
+             one_of('wrench', 'motors', 'magnetorquer', 'wheels'),
+             read_only=True, constraints='wrench | motors | magnetorquer | wheels'),
         *actuator_set_specs('motors: the simulated motors, which may differ from the '
                              "allocator's (a mounting error). "),
+        *wheel_specs('wheels: the simulated '),
+        *wheel_plant_specs(),
         *field_specs(),
         command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
+    ]
+
+
+def wheel_plant_specs() -> list[Spec]:
+    """The simulated wheels' friction and initial speeds (``actuation: wheels``)."""
+    return [
+        Spec('wheel_friction_coulomb', [0.0], 'wheels: Coulomb friction of each wheel, N·m '
+             '(N values or one for all)', non_negatives, read_only=True),
+        Spec('wheel_friction_viscous', [0.0], 'wheels: viscous friction of each wheel, '
+             'N·m·s', non_negatives, read_only=True),
+        Spec('initial_wheel_speeds', [0.0], 'wheels: Ω(0) of each wheel relative to the '
+             'body, rad/s', numbers, read_only=True),
     ]
 
 

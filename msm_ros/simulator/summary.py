@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from msm_ros.law.metriplectic import MetriplecticLaw
+from msm_ros.physics.gyrostat import GyrostatPlant
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import axis_label
 
@@ -82,7 +83,7 @@ def _sign_fixed(axis: np.ndarray) -> np.ndarray:
     return axis if axis[np.argmax(np.abs(axis))] > 0 else -axis
 
 
-def summarize(plant: RigidBodyPlant, gain: float | None = None, *,
+def summarize(plant: RigidBodyPlant | GyrostatPlant, gain: float | None = None, *,
               time: float | None = None) -> RunSummary:
     """Summarize ``plant``; with the controller's ``gain`` (the law is then
     ``MetriplecticLaw(plant.inertia, gain)``) the target axis is known too.
