@@ -36,9 +36,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from msm_ros.allocator.wheels import WheelFault, WheelStage
 from msm_ros.errors import ConfigError
 from msm_ros.servo.allocation import Allocation, Allocator, actuator_config
 from msm_ros.servo.core import Level, NodeCore
+from msm_ros.servo.wheels import WheelAllocation
 
 __all__ = ['Fault', 'AllocatorReply', 'AllocatorCore',
            'STRUCTURE']
@@ -58,12 +60,14 @@ class Fault(str, enum.Enum):
 
 class AllocatorReply(NamedTuple):
     """The decision on one wrench: the commands to publish (None: publish nothing), the
-    allocation behind them (None when ignored), the fault if any and a log line (or None)."""
+    allocation behind them (None when ignored), the fault if any, a log line (or None) and,
+    for a wrench that waited for its wheel state, its stamp (ns; None: the wrench at hand)."""
 
     commands: tuple[float, ...] | None
-    allocation: Allocation | None = None
-    fault: Fault | None = None
+    allocation: Allocation | WheelAllocation | None = None
+    fault: Fault | WheelFault | None = None
     log: str | None = None
+    stamp: int | None = None
 
 
 class AllocatorCore(NodeCore):
@@ -79,7 +83,10 @@ class AllocatorCore(NodeCore):
         super().__init__()
         self.config = actuator_config(values)
         self.allocator = Allocator(self.config.actuators)
-        self.counts: dict[Fault, int] = dict.fromkeys(Fault, 0)
+        self.wheels = (WheelStage(values, self.config)
+                       if values['actuator_type'] == 'wheels' else None)
+        self.counts: dict[Fault | WheelFault, int] = {
+            **dict.fromkeys(Fault, 0), **dict.fromkeys(WheelFault if self.wheels else (), 0)}
         self.last: Allocation | None = None
         self._reported = 0
         self._window_start = now
@@ -87,6 +94,7 @@ class AllocatorCore(NodeCore):
         self._min_scale = 1.0
         self._peak_unallocated = 0.0
         self._peak_utilisation: NDArray[np.float64] = np.zeros(self.config.actuators.count)
+        self._limiting: str | None = None  # the wheel that last limited the factor
         self._open_window(now)
 
     @property
@@ -115,13 +123,17 @@ class AllocatorCore(NodeCore):
             self._peak_utilisation = np.zeros(config.actuators.count)
 
     # -- per sample -----------------------------------------------------------------------
-    def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float) -> AllocatorReply:
-        """Allocate one wrench (torque in N·m, body frame) received at ``now`` (s)."""
+    def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float,
+                  stamp: int = 0) -> AllocatorReply:
+        """Allocate one wrench (torque in N·m, body frame) stamped ``stamp`` (ns), received
+        at ``now`` (s)."""
         expected = self.config.frame_id
         if expected and frame_id != expected:
             return AllocatorReply(None, None, Fault.WRONG_FRAME, self._log(
                 Fault.WRONG_FRAME, now, f'wrench ignored: frame_id {frame_id!r} is not the '
                 f'body frame {expected!r}'))
+        if self.wheels is not None:
+            return self._wheel_wrench(stamp, tuple(torque), now)
         allocation = self.allocator.allocate(torque, self.config.available)
         fault = None
         if not all(map(math.isfinite, torque)):
@@ -135,12 +147,72 @@ class AllocatorCore(NodeCore):
             fault, now, f'zero commands: {allocation.reason}')
         return AllocatorReply(commands, allocation, fault, log)
 
+    # -- wheels ---------------------------------------------------------------------------
+    def _wheel_wrench(self, stamp: int, torque: tuple[float, ...], now: float
+                      ) -> AllocatorReply:
+        """Wheel commands of one wrench, or none yet if its wheel state is still to come."""
+        assert self.wheels is not None
+        zero = (0.0,) * len(self.joints)
+        if not all(map(math.isfinite, torque)):
+            return AllocatorReply(zero, None, Fault.NON_FINITE, self._log(
+                Fault.NON_FINITE, now, f'zero commands: non-finite torque {list(torque)}'))
+        fault = self.wheels.fault(now)
+        if fault is not None:
+            return AllocatorReply(zero, None, fault, self._log(
+                fault, now, f'zero commands: {fault.value} '
+                f'({self.wheels.refused or "no fresh joint_states and imu"})'))
+        if not self.wheels.ready(stamp):
+            self.wheels.waiting = (stamp, torque)
+            return AllocatorReply(None)
+        return self._wheel_reply(torque, None)
+
+    def _wheel_reply(self, torque: Sequence[float], stamp: int | None) -> AllocatorReply:
+        assert self.wheels is not None
+        allocation = self.wheels.allocate(torque)
+        self._samples += 1
+        self._saturated += allocation.saturated
+        self._min_scale = min(self._min_scale, allocation.scale)
+        if allocation.limiting is not None:
+            self._limiting = self.joints[allocation.limiting]
+        self._peak_utilisation = np.maximum(
+            self._peak_utilisation, np.abs(allocation.commands) / self.config.actuators.limits)
+        return AllocatorReply(tuple(allocation.commands.tolist()), allocation, stamp=stamp)
+
+    def on_wheel_state(self, stamp: int, names: Sequence[str], speeds: Sequence[float], *,
+                       now: float) -> AllocatorReply | None:
+        """Take one joint_states sample (velocity = Ω, rad/s); the commands of a wrench
+        that waited for it, or a refusal to log."""
+        assert self.wheels is not None
+        return self._state_taken(self.wheels.on_joint_states(stamp, names, speeds, now),
+                                 WheelFault.BAD_STATE, now)
+
+    def on_imu(self, stamp: int, omega: Sequence[float], *, now: float
+               ) -> AllocatorReply | None:
+        """Take one imu sample (ω, rad/s, sensor frame), as :meth:`on_wheel_state`."""
+        assert self.wheels is not None
+        return self._state_taken(self.wheels.on_imu(stamp, omega, now), WheelFault.BAD_IMU,
+                                 now)
+
+    def _state_taken(self, refused: str | None, fault: WheelFault, now: float
+                     ) -> AllocatorReply | None:
+        assert self.wheels is not None
+        waiting = self.wheels.waiting
+        if refused is not None:  # a wrench waiting for this state gets zero
+            self.wheels.waiting = None
+            zero = None if waiting is None else (0.0,) * len(self.joints)
+            return AllocatorReply(zero, None, fault, self._log(fault, now, refused),
+                                  None if waiting is None else waiting[0])
+        if waiting is None or not self.wheels.ready(waiting[0]):
+            return None
+        self.wheels.waiting = None
+        return self._wheel_reply(waiting[1], waiting[0])
+
     def malformed(self, reason: str, *, now: float) -> AllocatorReply:
         """Bytes that are no WrenchStamped (``reason``): ignored, counted."""
         return AllocatorReply(None, None, Fault.MALFORMED, self._log(
             Fault.MALFORMED, now, f'wrench ignored (malformed): {reason}'))
 
-    def _log(self, fault: Fault, now: float, text: str) -> str | None:
+    def _log(self, fault: Fault | WheelFault, now: float, text: str) -> str | None:
         self.counts[fault] += 1
         if not self.log.due(fault, now):
             return None
@@ -161,6 +233,17 @@ class AllocatorCore(NodeCore):
         self._min_scale = 1.0
         self._peak_unallocated = 0.0
         self._peak_utilisation = np.zeros(self.config.actuators.count)
+        self._limiting = None
+
+    def _wheel_values(self) -> list[tuple[str, str]]:
+        """The wheel speeds (rad/s) of the latest joint_states, with actuator_type wheels."""
+        if self.wheels is None:
+            return []
+        speeds = self.wheels.speeds
+        shown = ['n/a'] * len(self.joints) if speeds is None else [
+            f'{value:.6g}' for value in speeds.values.tolist()]
+        return [(f'wheel speed {name} [rad/s]', text)
+                for name, text in zip(self.joints, shown, strict=True)]
 
     # -- diagnostics ----------------------------------------------------------------------
     def diagnostics(self, now: float) -> tuple[Level, str, list[tuple[str, str]]]:
@@ -182,9 +265,10 @@ class AllocatorCore(NodeCore):
         if unavailable:
             problems.append((Level.WARN, f'unavailable: {", ".join(unavailable)}'))
         if self._saturated:
+            which = '' if self._limiting is None else f', limited by {self._limiting}'
             problems.append((Level.WARN, (f'saturated in {self._saturated} of '
                                           f'{self._samples} samples (factor down to '
-                                          f'{self._min_scale:.6g})')))
+                                          f'{self._min_scale:.6g}{which})')))
         if faults > self._reported:
             causes = ', '.join(f'{f.value} {n}' for f, n in self.counts.items() if n)
             problems.append((Level.WARN, (f'{faults - self._reported} wrenches faulty '
@@ -202,6 +286,7 @@ class AllocatorCore(NodeCore):
             *((f'utilisation {name}', f'{u:.6g}')
               for name, u in zip(joints, self._peak_utilisation.tolist(), strict=True)),
             *((f'rejected {fault.value}', str(n)) for fault, n in self.counts.items()),
+            *self._wheel_values(),
         ]
         self._reported = faults
         self._open_window(now)

@@ -10,8 +10,14 @@ from msm_ros.servo.spec import (
     actuator_set_specs,
     booleans,
     command_source_spec,
+    inertia_spec,
+    non_negative,
+    numbers,
+    one_of,
     positive,
+    sensor_to_body_spec,
 )
+from msm_ros.servo.wheels import wheel_specs
 
 __all__ = ['allocator_specs']
 
@@ -30,4 +36,22 @@ def allocator_specs() -> list[Spec]:
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
              floating_point_range=(0.01, 60.0)),
         command_source_spec('wrench'),
+        Spec('actuator_type', 'torque', 'torque (the actuators put A u on the body) or wheels '
+             '(reaction wheels about actuator_axes: u = motor torques, with the gyroscopic '
+             'coupling cancelled; needs joint_states and imu)', one_of('torque', 'wheels'),
+             read_only=True, constraints='torque | wheels'),
+        *wheel_specs('wheels: the allocator\'s model of the '),
+        Spec('wheel_speed_bias', [0.0], 'wheels: the speeds Ω, rad/s, the null-space term '
+             'drives the wheels toward (N > 3; N values or one), with no body torque',
+             numbers, read_only=True),
+        Spec('wheel_bias_gain', 0.1, 'wheels: rate of the null-space speed management, 1/s; '
+             '0 = off', non_negative, read_only=True, floating_point_range=(0.0, 100.0)),
+        Spec('wheel_state_timeout', 0.5, 'wheels: steady-clock s after which the latest '
+             'joint_states or imu is stale (zero commands, counted); 0 = never',
+             non_negative, read_only=True, floating_point_range=(0.0, 3600.0)),
+        Spec('control_period', 0.1, 'wheels: the hold period, s (the horizon of the speed '
+             'limit and of the workless hold)', positive, read_only=True,
+             floating_point_range=(1e-6, 10.0)),
+        inertia_spec('body frame (wheels: the workless hold prediction)', read_only=True),
+        sensor_to_body_spec('IMU (wheels: ω of imu into the body frame)'),
     ]

@@ -16,6 +16,8 @@ factor so that τ·ω = 0 survives, eq. tau.servo.L) and the checks of each wren
 :class:`msm_ros.allocator.core.AllocatorCore`; this shell wires parameters and
 publishes. ``wrench`` is taken raw and both outputs go out as bytes
 (:mod:`msm_ros.nodes.wire`); bytes that are no WrenchStamped are counted as malformed.
+With ``actuator_type: wheels`` it also subscribes ``joint_states`` (wheel speeds) and
+``imu`` (ω) and commands reaction-wheel motor torques (:mod:`msm_ros.allocator.wheels`).
 ``available`` can be set at run time: a failed actuator is dropped and the others take over
 on the next wrench. ``/diagnostics`` reports the saturation factor, unallocated torque,
 per-actuator utilisation and unavailable actuators.
@@ -33,14 +35,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 
-from msm_ros.allocator.core import AllocatorCore
+from msm_ros.allocator.core import AllocatorCore, AllocatorReply
 from msm_ros.allocator.parameters import allocator_specs
 from msm_ros.nodes import runtime
 from msm_ros.nodes.authority import Authority
-from msm_ros.nodes.conversions import diagnostic_array
+from msm_ros.nodes.conversions import diagnostic_array, stamp_to_ns
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import JointCommandsEncoder, WireError, WrenchDecoder
 
@@ -68,6 +70,11 @@ class AllocatorNode(Node):
         self.authority = Authority(self, p, on_block=self._publish_zero,
                                    report=self._publish_diagnostics)
         self._admit = self.authority.guard(sub)  # one wrench source (command_source)
+        if self.stage.wheels is not None:  # the state the wheel torques need
+            states = self.create_subscription(JointState, 'joint_states', self._on_joint_states,
+                                              RELIABLE)
+            self._admit_states = self.authority.guard(states)  # one joint_states source
+            self.create_subscription(Imu, 'imu', self._on_imu, RELIABLE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -111,9 +118,31 @@ class AllocatorNode(Node):
             if not self._admit():  # blocked: zero commands, each with its wrench's stamp
                 self._publish_zero(stamp)
                 return
-            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now)
+            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now, stamp=stamp)
             if reply.commands is not None:
                 self._publish(stamp, reply.commands)
+        if reply.log is not None:
+            self.get_logger().warn(reply.log)
+
+    def _on_joint_states(self, message: JointState) -> None:
+        """Wheel speeds (velocity, rad/s); a blocked source counts as no state."""
+        if not self._admit_states():
+            return
+        self._answer(self.stage.on_wheel_state(
+            stamp_to_ns(message.header.stamp), list(message.name), list(message.velocity),
+            now=time.monotonic()))
+
+    def _on_imu(self, message: Imu) -> None:
+        w = message.angular_velocity
+        self._answer(self.stage.on_imu(stamp_to_ns(message.header.stamp), (w.x, w.y, w.z),
+                                       now=time.monotonic()))
+
+    def _answer(self, reply: AllocatorReply | None) -> None:
+        """Publish the commands of a wrench that waited for its wheel state; log a refusal."""
+        if reply is None:
+            return
+        if reply.commands is not None:
+            self._publish(reply.stamp, reply.commands)
         if reply.log is not None:
             self.get_logger().warn(reply.log)
 

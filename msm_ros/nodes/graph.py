@@ -10,7 +10,9 @@ summary. The messages still cross DDS, exactly as between two processes. For sep
 processes run ``msm_simulator`` and ``msm_controller``.
 
 ``--allocator`` adds ``msm_allocator`` to the loop (the simulator then takes
-``joint_commands``: ``actuation`` motors); ``--magnetorquer`` sets ``actuation``
+``joint_commands``: ``actuation`` motors); ``--wheels`` the same with reaction wheels
+(``actuation`` wheels, ``actuator_type`` wheels, ``joint_states`` back to the allocator);
+``--magnetorquer`` sets ``actuation``
 magnetorquer on both controller and simulator. The nodes share one command line, so
 ``joints``, ``actuator_axes`` and ``actuator_limits`` under ``/**`` in a params file set
 allocator and simulated motors alike.
@@ -64,6 +66,10 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     actuation.add_argument('--allocator', action='store_true',
                            help='put msm_allocator in the loop: wrench → allocator → '
                            'joint_commands → simulator (actuation motors)')
+    actuation.add_argument('--wheels', action='store_true',
+                           help='drive the body with reaction wheels: wrench → allocator '
+                           '(actuator_type wheels) → joint_commands → simulator (actuation '
+                           'wheels) → joint_states')
     actuation.add_argument('--magnetorquer', action='store_true',
                            help='drive the body with magnetorquers: controller and simulator '
                            'actuation magnetorquer (imu/mag, magnetorquer/dipole)')
@@ -83,11 +89,13 @@ def main(argv: list[str] | None = None) -> int:
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
             logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
         simulator = SimulatorNode(log_summary=False, parameter_overrides=_actuation(
-            'motors' if options.allocator else 'magnetorquer' if options.magnetorquer else None))
+            'motors' if options.allocator else 'wheels' if options.wheels
+            else 'magnetorquer' if options.magnetorquer else None))
         controller = ControllerNode(parameter_overrides=_actuation(
             'magnetorquer' if options.magnetorquer else None))
-        if options.allocator:
-            allocator = AllocatorNode()
+        if options.allocator or options.wheels:
+            allocator = AllocatorNode(parameter_overrides=[
+                Parameter('actuator_type', value='wheels')] if options.wheels else [])
         if logger is not None:
             executor.add_node(logger)
             runtime.spin_until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)
