@@ -25,6 +25,8 @@ demo: $(STAMP)
 	  "$(DEMO)/timeseries.csv; plots $(DEMO)/*.png"
 
 test: $(STAMP)
+	@$(BIN)/python -c 'import Basilisk' 2>/dev/null || $(BIN)/python -m pip install --quiet \
+	  -e '.[basilisk]' || echo 'bsk does not install here: the Basilisk cross-check skips'
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -28,6 +28,8 @@ setup(
         'paper': ['matplotlib'],
         # msm_sweep on a Dask cluster (--scheduler, --dask-local); the local pool needs none
         'campaign': ['dask[distributed]'],
+        # the cross-check of the reaction-wheel plant (test/test_basilisk_wheels.py)
+        'basilisk': ['bsk'],
         # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros',
                  'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5'],

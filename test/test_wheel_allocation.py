@@ -166,7 +166,7 @@ def test_unsaturated_wheels_align_as_the_wrench_path(case, axes):
     law = case.law(SIGMA)
     times, path, _ = _wrench_path(case, 1000.0)
     reference = _alignment_time(times, path, law)
-    duration = 1.1 * reference + 5.0
+    duration = 1.06 * reference + 2.0
     end = SIGMA.hamiltonian(path[int(round(duration / 0.1))])
     wrench_drift = abs(end / SIGMA.hamiltonian(path[0]) - 1.0)
     allocator = _allocator(axes)

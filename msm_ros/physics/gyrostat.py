@@ -151,14 +151,16 @@ class GyrostatField:
         count = self.wheels.count
         omega = self.inertia.angular_velocity(y[:3])
         total = y[:3] + axes @ y[3:]
-        # ∂u_net/∂(L, h_s) = (b Gᵀσ⁻¹, −b/J_s): viscous friction on Ω = h_s/J_s − Gᵀσ⁻¹L
-        net = np.hstack([self.viscous[:, None] * (axes.T @ inverse),
-                         -np.diag(self.viscous / self.wheels.inertia)])
+        spin = cross_matrix(omega)
         jac = np.zeros((3 + count, 3 + count))
-        jac[:3, :3] = -cross_matrix(omega) + cross_matrix(total) @ inverse
-        jac[:3, 3:] = -cross_matrix(omega) @ axes
-        jac[:3] -= axes @ net
-        jac[3:] = net
+        jac[:3, :3] = cross_matrix(total) @ inverse - spin
+        jac[:3, 3:] = -spin @ axes
+        if self.viscous.any():
+            # ∂u_net/∂(L, h_s) = (b Gᵀσ⁻¹, −b/J_s): viscous friction on Ω = h_s/J_s − Gᵀσ⁻¹L
+            net = np.hstack([self.viscous[:, None] * (axes.T @ inverse),
+                             -np.diag(self.viscous / self.wheels.inertia)])
+            jac[:3] -= axes @ net
+            jac[3:] = net
         return jac
 
 

@@ -37,6 +37,7 @@ __all__ = ['WheelAllocation', 'WheelAllocator', 'Feasibility', 'wheel_feasibilit
 #: past Ω_max is refused) never turns the body torque off the request.
 SPEED_MARGIN = 0.98
 _METHOD = GaussLegendre()
+ITERATIONS = 2
 
 
 def non_negatives(value: list[float]) -> list[float]:
@@ -147,7 +148,8 @@ class WheelAllocator:
         assert self.inertia is not None
         field = GyrostatField(self.inertia, self.wheels, commands, np.zeros(self.wheels.count))
         start = np.concatenate([self.inertia.angular_momentum(omega), wheel_momenta])
-        stages = _METHOD.step(field, start, self.period).stages
+        guess = self.period * _METHOD.nodes[:, None] * field(start)  # Euler: fewer iterations
+        stages = _METHOD.step(field, start, self.period, guess).stages
         rates = self.inertia.angular_velocity(stages[:, :3])
         window: Array = self.period * (_METHOD.weights @ rates)
         coupling: Array = _METHOD.weights @ cross(rates, stages[:, 3:] @ self.wheels.axes.T)
@@ -171,7 +173,7 @@ class WheelAllocator:
         coupling = cross(rate, axes @ wheel_momenta)
         if self.inertia is not None:  # hold the period's mean coupling, all of it ⊥ W
             held, wanted = request, request
-            for _ in range(2):
+            for _ in range(ITERATIONS):
                 window, coupling = self.hold_prediction(rate, wheel_momenta,
                                                         -inverse @ (held + coupling))
                 unit = window / max(float(np.linalg.norm(window)), 1e-300)
