@@ -8,6 +8,7 @@ final momentum sphere (Figs 2, 4, 6, …), which touch at the target axis;
 :func:`plot_invariants` — H and |L|² against time; :func:`plot_power` — τ·ω against time;
 :func:`plot_magnetorquer` — the dipole and the measured field of a magnetorquer run;
 :func:`plot_motors` — the allocator's commands and their utilisation;
+:func:`plot_wheels` — reaction wheel speeds, motor torques and powers (``joint_states``);
 :func:`plot_bdot_comparison` — H of a magnetorquer MSM run against B-dot's.
 Body-frame components are L_x, L_y, L_z; principal axes carry the paper's names L(1) (major),
 L(2), L(3) (minor) with their moments
@@ -36,7 +37,8 @@ if TYPE_CHECKING:
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ['plot_all', 'plot_momentum', 'plot_phase_portrait', 'plot_invariants',
-           'plot_power', 'plot_magnetorquer', 'plot_motors', 'plot_bdot_comparison', 'envelope']
+           'plot_power', 'plot_magnetorquer', 'plot_motors', 'plot_wheels',
+           'plot_bdot_comparison', 'envelope']
 
 #: Time bins of a long line plot: a 7-inch figure at 120 dpi is ≈ 800 px wide.
 BINS = 2000
@@ -195,6 +197,25 @@ def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
     axes[-1, 0].set(xlabel='t [s]')
     for ax in axes[:, 0]:
         ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_wheels(start_stamp: float, states: JointSeries, path: Path) -> Path:
+    """The reaction wheels' ``joint_states`` against time since the first IMU sample:
+    speeds Ω (rad/s), applied motor torques u (N·m) and mechanical powers uΩ (W)."""
+    speeds = states.velocity
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 9))
+    time = states.stamp_ns / 1e9 - start_stamp
+    rows = ((speeds, 'Ω [rad/s]', 'Wheel speeds (joint_states velocity)'),
+            (states.effort, 'u [N m]', 'Applied motor torques (joint_states effort)'),
+            (speeds * states.effort, 'u Ω [W]', 'Motor power per wheel'))
+    for ax, (values, label, title) in zip(axes, rows, strict=True):
+        for k, name in enumerate(states.names):
+            _line(ax, time, values[:, k], label=name)
+        ax.set(ylabel=label, title=title)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize='small')
+    axes[-1].set(xlabel='t [s]')
     return _save(fig, path)
 
 

@@ -147,6 +147,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
                         'run (m = −k dB/dt from the same start, simulator defaults); 0 = none')
     parser.add_argument('--joints-topic', default='/joint_commands',
                         help='allocator runs: the commands per joint (sensor_msgs/JointState)')
+    parser.add_argument('--wheels-topic', default='/joint_states',
+                        help='reaction-wheel runs: speeds and applied torques per wheel '
+                        '(sensor_msgs/JointState; wheels.png)')
     parser.add_argument('--actuator-limits', type=float, nargs='+', default=None,
                         help='bounds on |command| for the utilisation (default: '
                         'actuator_limits of the params file, if any)')
@@ -188,7 +191,7 @@ def run(options: argparse.Namespace) -> dict:
     started = time.monotonic()
     bag = read_bag(options.bag, topics=[options.imu_topic, options.wrench_topic,
                                         options.dipole_topic, options.field_topic,
-                                        options.joints_topic],
+                                        options.joints_topic, options.wheels_topic],
                    progress=_ProgressBar(options.progress))
     for damage in bag.damage:
         print(f'msm_analyze: warning: {damage}; analysing what was read', file=sys.stderr)
@@ -224,6 +227,7 @@ def run(options: argparse.Namespace) -> dict:
             dipole=_optional(lambda: bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE,
                                                  option='--dipole-topic'))).as_dict()
     motors, limits, magnetorquer = _actuators(bag, options, params_file, summary)
+    wheels = wheel_figures(bag, options, summary)
     bdot = None
     if magnetorquer is not None and options.bdot_gain > 0.0 and series.time.size > 1:
         bdot = bdot_run(inertia, series.angular_momentum[0].tolist(),
@@ -247,11 +251,14 @@ def run(options: argparse.Namespace) -> dict:
             plot_bdot_comparison,
             plot_magnetorquer,
             plot_motors,
+            plot_wheels,
         )
         outputs += plot_all(series, folder, law.target)
         if motors is not None:
             outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png',
                                        limits))
+        if wheels is not None:
+            outputs.append(plot_wheels(series.start_stamp, wheels, folder / 'wheels.png'))
         if magnetorquer is not None:
             outputs.append(plot_magnetorquer(series.start_stamp, *magnetorquer,
                                              folder / 'magnetorquer.png'))
@@ -314,6 +321,21 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
             'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
             else None}
     return motors, limits, magnetorquer
+
+
+def wheel_figures(bag, options: argparse.Namespace, summary: dict):
+    """The wheels' ``joint_states`` (None when the bag has none with speeds) and their
+    peaks in ``summary['wheels']``: |Ω| (rad/s), |u| (N·m), |uΩ| (W) per wheel."""
+    states = _optional(lambda: bag.joints(options.wheels_topic, option='--wheels-topic'))
+    if states is None or not np.all(np.isfinite(states.velocity)):
+        return None
+    power = np.abs(states.velocity * states.effort)
+    summary['wheels'] = {
+        'joints': list(states.names), 'samples': int(states.stamp_ns.size),
+        'peak_speed': np.max(np.abs(states.velocity), axis=0, initial=0.0).tolist(),
+        'peak_torque': np.max(np.abs(states.effort), axis=0, initial=0.0).tolist(),
+        'peak_power': np.max(power, axis=0, initial=0.0).tolist()}
+    return states
 
 
 def bdot_run(inertia: InertiaTensor, momentum: Sequence[float], *, period: float,

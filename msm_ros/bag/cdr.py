@@ -20,6 +20,8 @@ index arrays however many messages are decoded at once.
 
 from __future__ import annotations
 
+import math
+
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -93,12 +95,14 @@ class VectorSeries:
 @dataclass(frozen=True)
 class JointSeries:
     """N JointState messages of the same joints: stamps (ns), the joint ``names`` and
-    ``effort`` (N, joints), in the joints' command units."""
+    ``effort`` (N, joints), in the joints' command units, and ``velocity`` (N, joints; NaN
+    in a message without one per joint, as the allocator's ``joint_commands``)."""
 
     stamp_ns: NDArray[np.int64]
     names: tuple[str, ...]
     effort: Array
     frame_ids: tuple[str, ...]
+    velocity: Array
 
 
 @dataclass(frozen=True)
@@ -260,6 +264,7 @@ def decode_joint_state(payloads: Sequence[bytes] | Packed) -> JointSeries:
     packed = payloads if isinstance(payloads, Packed) else Packed.of(payloads)
     stamps: list[int] = []
     efforts: list[tuple[float, ...]] = []
+    velocities: list[tuple[float, ...]] = []
     frames: set[str] = set()
     names: tuple[str, ...] | None = None
     for start, length in zip(packed.start.tolist(), packed.length.tolist(), strict=True):
@@ -268,9 +273,10 @@ def decode_joint_state(payloads: Sequence[bytes] | Packed) -> JointSeries:
         frames.add(cursor.string())
         (count,) = cursor.read('I', 4)
         these = tuple(cursor.string() for _ in range(count))
-        for _ in range(2):  # position, velocity
-            (n,) = cursor.read('I', 4)
-            cursor.read('d', 8, n)
+        (n,) = cursor.read('I', 4)
+        cursor.read('d', 8, n)  # position
+        (n,) = cursor.read('I', 4)
+        velocity = cursor.read('d', 8, n)
         (n,) = cursor.read('I', 4)
         effort = cursor.read('d', 8, n)
         if names is None:
@@ -281,9 +287,11 @@ def decode_joint_state(payloads: Sequence[bytes] | Packed) -> JointSeries:
                                      f'{list(names)} of the first')
         stamps.append(sec * NS_PER_S + nanosec)
         efforts.append(effort)
+        velocities.append(velocity if len(velocity) == n else (math.nan,) * n)
+    shape = (len(stamps), len(names or ()))
     return JointSeries(np.array(stamps, dtype=np.int64), names or (),
-                       np.array(efforts, dtype=float).reshape(len(stamps), len(names or ())),
-                       tuple(sorted(frames)))
+                       np.array(efforts, dtype=float).reshape(shape), tuple(sorted(frames)),
+                       np.array(velocities, dtype=float).reshape(shape))
 
 
 def decode_string(payload: bytes) -> str:
