@@ -21,7 +21,6 @@ index arrays however many messages are decoded at once.
 from __future__ import annotations
 
 import math
-
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
