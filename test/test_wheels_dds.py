@@ -19,6 +19,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
+from msm_ros.analysis.replay_wheels import replay_wheels
+from msm_ros.bag.cdr import IMU_TYPE, JOINT_STATE_TYPE, WRENCH_TYPE
+from msm_ros.bag.reader import read_bag
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.nodes.allocator import AllocatorNode
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
@@ -36,11 +39,11 @@ CASE_1 = {'inertia': [10.0, 5.0, 1.0], 'gain': 0.1, 'initial_angular_momentum': 
           'duration': 300.0, 'wheel_inertia': [0.05]}
 
 
-def test_graph_with_wheels_follows_the_pure_wheel_loop(tmp_path):
+def test_graph_with_wheels_follows_the_pure_loop_and_replays_bit_for_bit(tmp_path):
     path = tmp_path / 'wheels.yaml'
     path.write_text(json.dumps({'/**': {'ros__parameters': CASE_1}}))  # YAML ⊃ JSON
-    out = tmp_path / 'wheels.json'
-    result = subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--no-record',
+    out, bag = tmp_path / 'wheels.json', tmp_path / 'wheels.mcap'
+    result = subprocess.run([sys.executable, '-m', 'msm_ros.nodes.graph', '--bag', str(bag),
                              '--wheels', '--params-file', str(path), '--summary-json', str(out)],
                             capture_output=True, text=True, timeout=900, cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
@@ -58,6 +61,14 @@ def test_graph_with_wheels_follows_the_pure_wheel_loop(tmp_path):
     np.testing.assert_allclose(summary['wheels']['wheel_speeds'], plant.speeds, atol=1e-6)
     assert summary['wheels']['relative_inertial_momentum_drift'] < 1e-9
     assert abs(summary['relative_energy_drift']) < 1e-6
+    recording = read_bag(bag)
+    topics = {name: recording.topic(name, kind).log_time_ns for name, kind in (
+        ('/wrench', WRENCH_TYPE), ('/joint_states', JOINT_STATE_TYPE), ('/imu', IMU_TYPE))}
+    comparison = replay_wheels(recording.wrench('/wrench'), topics['/wrench'],
+                               recording.joints('/joint_states'), topics['/joint_states'],
+                               recording.imu('/imu'), topics['/imu'],
+                               recording.joints('/joint_commands'), CASE_1)
+    assert comparison['matched'] >= 3000 and comparison['mismatches'] == 0, comparison
 
 
 class Peer:
