@@ -253,6 +253,12 @@ ROWS = [
     row('lockstep steps/s, msm_graph --allocator (baseline: msm_graph, same run)', 'actuation',
         'steps/s', _figure('allocator_steps_per_s'), _figure('lockstep_steps_per_s'),
         _figure('allocator_ratio')),
+    row('allocation per wrench, 4 reaction wheels (actuator_type wheels; baseline: the '
+        'torque allocator\'s core)', 'actuation', 'µs', _figure('wheel_allocation_us'),
+        _figure('allocation_us')),
+    row('lockstep steps/s, msm_graph --wheels (baseline: msm_graph, same run)', 'actuation',
+        'steps/s', _figure('wheels_steps_per_s'), _figure('lockstep_steps_per_s'),
+        _figure('wheels_ratio')),
     row('publisher max rate, Imu (one reliable subscriber)', 'publisher_rate', 'msg/s',
         lambda r: r['published_per_s']),
     row('  received by the subscriber', 'publisher_rate', 'msg/s',
