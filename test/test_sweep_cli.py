@@ -48,7 +48,8 @@ def test_the_tiny_campaign_writes_one_row_per_run_the_summary_and_its_plots(tiny
     assert sorted(p.name for p in (output / 'plots').glob('*.png')) == [
         'convergence_vs_noise.png', 'energy_drift.png', 'peak_torque.png',
         'time_to_aligned.png']
-    assert 'msm_sweep: 16/16 runs' in result.stderr  # the progress line (or tqdm's bar)
+    # the progress line, or tqdm's bar where tqdm is installed (bsk, the basilisk extra, brings it)
+    assert 'msm_sweep: 16/16 runs' in result.stderr or '| 16/16 [' in result.stderr
 
 
 def test_a_rerun_on_the_same_folder_computes_nothing_and_writes_the_same_rows(tiny_run,

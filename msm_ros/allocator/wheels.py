@@ -6,7 +6,8 @@ The wheel torques need the state the MSM torque was computed at: ω (``imu``, ra
 frame, turned into the body frame by ``sensor_to_body``) and the wheel speeds Ω
 (``joint_states`` velocity, rad/s relative to the body, one per ``joints`` entry, by name
 or in order). A wrench whose stamp is newer than the latest state waits for it (the
-simulator publishes them together, DDS may deliver them in either order). A state older
+simulator publishes them together, DDS may deliver them in either order; a newer wrench
+replaces one still waiting, which then gets no answer). A state older
 than ``wheel_state_timeout`` s of the steady clock, none at all, or a bad one (wrong
 length or names, non-finite) gives zero commands with the cause counted, as the
 controller does with a stale IMU. The law: :class:`~msm_ros.servo.wheels.WheelAllocator`.
