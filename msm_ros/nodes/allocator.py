@@ -5,8 +5,9 @@ Subscribes ``wrench`` (geometry_msgs/WrenchStamped, torque in N·m, body frame) 
 with its stamp, ``commands`` (std_msgs/Float64MultiArray, one value per ``joints`` entry:
 ros2_control's JointGroupEffortController convention) and ``joint_commands``
 (sensor_msgs/JointState). The allocation (minimum norm, one common saturation factor so that τ·ω
-= 0 survives, eq. tau.servo.L) is :class:`~msm_ros.allocator.core.AllocatorCore`'s; this shell
-wires parameters, bytes and ``/diagnostics``. Details: docs/actuation.md (Through ROS).
+= 0 survives, eq. tau.servo.L) is :class:`~msm_ros.allocator.core.AllocatorCore`'s; with
+``actuator_type: wheels`` it also takes ``joint_states`` and ``imu`` and commands reaction-wheel
+motor torques (:mod:`msm_ros.allocator.wheels`). Details: docs/actuation.md (Through ROS).
 """
 
 from __future__ import annotations
@@ -21,14 +22,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 
-from msm_ros.allocator.core import AllocatorCore
+from msm_ros.allocator.core import AllocatorCore, AllocatorReply
 from msm_ros.allocator.parameters import allocator_specs
 from msm_ros.nodes import runtime
 from msm_ros.nodes.authority import Authority
-from msm_ros.nodes.conversions import diagnostic_array
+from msm_ros.nodes.conversions import diagnostic_array, stamp_to_ns
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.nodes.wire import JointCommandsEncoder, WireError, WrenchDecoder
 
@@ -57,6 +58,11 @@ class AllocatorNode(Node):
         self.authority = Authority(self, p, on_block=self._publish_zero,
                                    report=self._publish_diagnostics)
         self._admit = self.authority.guard(sub)  # one wrench source (command_source)
+        if self.stage.wheels is not None:  # the state the wheel torques need
+            states = self.create_subscription(JointState, 'joint_states', self._on_joint_states,
+                                              RELIABLE)
+            self._admit_states = self.authority.guard(states)  # one joint_states source
+            self.create_subscription(Imu, 'imu', self._on_imu, RELIABLE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -102,11 +108,33 @@ class AllocatorNode(Node):
             if not self._admit():  # blocked: zero commands, each with its wrench's stamp
                 self._publish_zero(stamp)
                 return
-            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now)
+            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now, stamp=stamp)
             if reply.commands is not None:
                 self._publish(stamp, reply.commands)
         if reply.log is not None:
             self.get_logger().warning(reply.log)
+
+    def _on_joint_states(self, message: JointState) -> None:
+        """Wheel speeds (velocity, rad/s); a blocked source counts as no state."""
+        if not self._admit_states():
+            return
+        self._answer(self.stage.on_wheel_state(
+            stamp_to_ns(message.header.stamp), list(message.name), list(message.velocity),
+            now=time.monotonic()))
+
+    def _on_imu(self, message: Imu) -> None:
+        w = message.angular_velocity
+        self._answer(self.stage.on_imu(stamp_to_ns(message.header.stamp), (w.x, w.y, w.z),
+                                       now=time.monotonic()))
+
+    def _answer(self, reply: AllocatorReply | None) -> None:
+        """Publish the commands of a wrench that waited for its wheel state; log a refusal."""
+        if reply is None:
+            return
+        if reply.commands is not None:
+            self._publish(reply.stamp, reply.commands)
+        if reply.log is not None:
+            self.get_logger().warn(reply.log)
 
     def _publish_diagnostics(self) -> None:
         level, message, values = self.authority.merge(*self.stage.diagnostics(time.monotonic()))

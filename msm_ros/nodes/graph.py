@@ -2,11 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """``msm_graph``: the whole closed loop in one process, without ``ros2 launch``.
 
-The simulator, the controller (with ``--allocator`` the allocator, with ``--magnetorquer``
-magnetorquer actuation) and the MCAP logger run as nodes of one executor; the messages still
-cross DDS. The loop starts once the logger hears ``imu`` and ``wrench`` (``--no-record``: no
-logger), and the final summary is printed. Why one process: docs/performance.md (Inside the
-shells).
+The simulator, the controller (with ``--allocator`` the allocator, ``--wheels`` the allocator
+and reaction wheels, ``--magnetorquer`` magnetorquer actuation) and the MCAP logger run as nodes
+of one executor; the messages still cross DDS. The loop starts once the logger hears ``imu``
+and ``wrench`` (``--no-record``: no logger), and the final summary is printed. Why one
+process: docs/performance.md (Inside the shells).
 """
 
 from __future__ import annotations
@@ -52,6 +52,10 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     actuation.add_argument('--allocator', action='store_true',
                            help='put msm_allocator in the loop: wrench → allocator → '
                            'joint_commands → simulator (actuation motors)')
+    actuation.add_argument('--wheels', action='store_true',
+                           help='drive the body with reaction wheels: wrench → allocator '
+                           '(actuator_type wheels) → joint_commands → simulator (actuation '
+                           'wheels) → joint_states')
     actuation.add_argument('--magnetorquer', action='store_true',
                            help='drive the body with magnetorquers: controller and simulator '
                            'actuation magnetorquer (imu/mag, magnetorquer/dipole)')
@@ -72,11 +76,13 @@ def main(argv: list[str] | None = None) -> int:
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
             logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
         simulator = SimulatorNode(log_summary=False, parameter_overrides=_actuation(
-            'motors' if options.allocator else 'magnetorquer' if options.magnetorquer else None))
+            'motors' if options.allocator else 'wheels' if options.wheels
+            else 'magnetorquer' if options.magnetorquer else None))
         controller = ControllerNode(parameter_overrides=_actuation(
             'magnetorquer' if options.magnetorquer else None))
-        if options.allocator:
-            allocator = AllocatorNode()
+        if options.allocator or options.wheels:
+            allocator = AllocatorNode(parameter_overrides=[
+                Parameter('actuator_type', value='wheels')] if options.wheels else [])
         if logger is not None:
             executor.add_node(logger)
             runtime.spin_until(executor, lambda: logger.hears('/imu', '/wrench'), 10.0)

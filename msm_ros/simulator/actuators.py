@@ -3,8 +3,9 @@
 
 The simulator parameter ``actuation`` says what drives the body: ``wrench`` (the body
 torque, N·m), ``motors`` (``joint_commands`` through the simulator's own
-:class:`MotorModel`, each motor clipping on its own) or ``magnetorquer`` (a dipole m,
-A·m², body frame, in the true field of :class:`FieldModel`: τ = m × B_true, eq.
+:class:`MotorModel`, each motor clipping on its own), ``wheels`` (``joint_commands`` as
+reaction-wheel motor torques, :mod:`msm_ros.simulator.wheels`) or ``magnetorquer`` (a dipole
+m, A·m², body frame, in the true field of :class:`FieldModel`: τ = m × B_true, eq.
 tau.servo.L extended in :mod:`msm_ros.servo.magnetorquer`). A bad command raises
 :class:`CommandFault` and applies nothing. :class:`FieldModel` also gives the ``imu/mag``
 sample, tesla, sensor frame. Details: docs/actuation.md#through-ros.
@@ -31,7 +32,7 @@ __all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_com
            'ActuatorModel', 'friction_power', 'friction_energy_decay_time']
 
 #: The values of the simulator parameter ``actuation``.
-ACTUATIONS = ('wrench', 'motors', 'magnetorquer')
+ACTUATIONS = ('wrench', 'motors', 'magnetorquer', 'wheels')
 
 
 class CommandFault(enum.Enum):
@@ -62,9 +63,9 @@ class MotorModel:
         config = actuator_config({**values, 'available': []})
         return cls(config.joints, config.actuators)
 
-    def torque(self, names: Sequence[str], efforts: Sequence[float]
-               ) -> tuple[Vector3 | None, CommandFault | None, str]:
-        """The body torque (N·m) of one JointState: (τ, None, '') or (None, fault, reason).
+    def efforts(self, names: Sequence[str], efforts: Sequence[float]
+                ) -> tuple[Array | None, CommandFault | None, str]:
+        """One JointState's efforts in ``joints`` order: (u, None, '') or (None, fault, reason).
 
         ``names`` may be empty (then ``efforts`` are in ``joints`` order) or name every
         joint once, in any order.
@@ -84,6 +85,14 @@ class MotorModel:
             u = u[np.argsort(order)]
         if not np.all(np.isfinite(u)):
             return None, CommandFault.NON_FINITE, f'non-finite joint_commands {u.tolist()}'
+        return u, None, ''
+
+    def torque(self, names: Sequence[str], efforts: Sequence[float]
+               ) -> tuple[Vector3 | None, CommandFault | None, str]:
+        """The body torque (N·m) of one JointState (:meth:`efforts`) through the motors."""
+        u, fault, reason = self.efforts(names, efforts)
+        if u is None:
+            return None, fault, reason
         applied, clipped = self.actuators.applied_torque(u)
         self.clipped += int(np.count_nonzero(clipped))
         x, y, z = applied.tolist()
