@@ -330,6 +330,18 @@ ROWS = [
         - r['overload']['dropped_reported'], None, None, '0', lambda x: x == 0),
     row('  damaged file parts', 'load', 'parts', lambda r: len(r['overload']['damage']),
         None, None, '0', lambda x: x == 0),
+    row('realtime simulator at 1 kHz, sim/wall factor (baseline: one step per timer tick)',
+        'realtime_clock', 'ratio', lambda r: r['deadline']['factor'],
+        lambda r: r['timer_ticks']['factor'], None, '1 ± 1e-4',
+        lambda x: abs(x - 1.0) <= 1e-4),
+    row('  step interval p99 (baseline: one step per timer tick)', 'realtime_clock', 'ms',
+        lambda r: r['deadline']['interval']['p99_ms'],
+        lambda r: r['timer_ticks']['interval']['p99_ms']),
+    row('  step interval max (baseline: one step per timer tick)', 'realtime_clock', 'ms',
+        lambda r: r['deadline']['interval']['max_ms'],
+        lambda r: r['timer_ticks']['interval']['max_ms']),
+    row('  steps caught up late (overruns) / given up', 'realtime_clock', 'steps',
+        lambda r: r['deadline']['overruns'], lambda r: r['deadline']['slipped_steps']),
     *[row(f'msm_logger, {n} Imu topic(s), 10,000 msgs/s in all: lost', 'scaling', 'msgs',
           _scaled_at('logged_topics', 'topics', n, 'lost'), None, None, '0',
           lambda x: x == 0) for n in _TOPICS],
@@ -354,13 +366,15 @@ SUITE = {
     'campaign': ('campaign.py', (), 1),
     'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
+    'realtime_clock': ('realtime_clock.py', ('--baseline',), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5'),
          'actuation': ('--steps', '1000', '--trials', '2'),
          'campaign': ('--bodies', '2000', '--duration', '5'),
          'campaign_dask': ('--samples', '2', '--duration', '50', '--repeats', '1'),
-         'load': ('--steps', '1000', '--seconds', '2')}
+         'load': ('--steps', '1000', '--seconds', '2'),
+         'realtime_clock': ('--seconds', '20', '--baseline')}
 
 
 def _fmt(x: float | None) -> str:

@@ -78,7 +78,7 @@ class Action(str, enum.Enum):
     PUBLISH = 'publish'  # a new torque for this sample
     RESEND = 'resend'    # the last answer again (an exact re-send of its sample)
     REJECT = 'reject'    # nothing
-    ZERO = 'zero'        # the watchdog tripped: zero torque, stamped with the node clock
+    ZERO = 'zero'        # the watchdog tripped: zero torque, stamped as the last sample
 
 
 class Reply(NamedTuple):
@@ -92,6 +92,7 @@ class Reply(NamedTuple):
     cause: Rejection | None = None
     log: str | None = None
     dipole: Vector3 | None = None
+    stamp_ns: int | None = None  # Action.ZERO: the last answered sample's stamp
 
 
 class ControllerCore(NodeCore):
@@ -332,9 +333,15 @@ class ControllerCore(NodeCore):
         if not self.watchdog.poll(now):
             return None
         self.torque = _ZERO
-        return Reply(Action.ZERO, _ZERO, None, f'no imu for {self.watchdog.timeout} s: zero '
-                     'torque published; waiting for fresh data',
-                     None if self.magnetorquer is None else _ZERO)
+        log = f'no imu for {self.watchdog.timeout} s: zero torque published'
+        # B-dot forgets the stream now, not at the next one's first imu sample: the field
+        # samples that come before it belong to the new stream
+        if self.magnetorquer is not None and self.magnetorquer.restart():
+            log += '; B-dot field derivative reset'
+        # the last sample's stamp, not the node clock: a bag stays in one time base
+        stamp = None if self._answered is None else self._answered[0]
+        return Reply(Action.ZERO, _ZERO, None, f'{log}; waiting for fresh data',
+                     None if self.magnetorquer is None else _ZERO, stamp)
 
     # -- diagnostics ----------------------------------------------------------------------
     def diagnostics(self, now: float, *, qos_incompatible: int = 0

@@ -86,6 +86,14 @@ class FieldStep:
             self.bdot = BDot(bdot_gain, dipole_limit) if bdot_gain > 0.0 else None
             self._bdot_command = None
 
+    def restart(self) -> bool:
+        """Forget the B-dot field memory (a new IMU stream); True if B-dot is on."""
+        self._bdot_command = None
+        if self.bdot is None:
+            return False
+        self.bdot.previous = None
+        return True
+
     def on_field(self, stamp_ns: int, frame_id: str, field: Sequence[float], *,
                  now: float) -> FieldFault | None:
         """Take one imu/mag sample (T, sensor frame) received at ``now`` (s)."""

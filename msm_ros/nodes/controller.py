@@ -146,10 +146,11 @@ class ControllerNode(Node):
     def _check_watchdog(self) -> None:
         self.records.announce()
         reply = self.pipeline.poll(time.monotonic())
-        if reply is not None:
-            now = self.get_clock().now().nanoseconds
-            self._publish_dipole(now, reply.dipole)
-            self.wrench_pub.publish(self._encode(now, *reply.torque))
+        if reply is not None:  # stamped as the last sample (sim time in a simulation)
+            stamp = reply.stamp_ns
+            stamp = self._clock.now().nanoseconds if stamp is None else stamp
+            self._publish_dipole(stamp, reply.dipole)
+            self.wrench_pub.publish(self._encode(stamp, *reply.torque))
             self.get_logger().warn(reply.log)
 
     def _on_incompatible(self, event) -> None:

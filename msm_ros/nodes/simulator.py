@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -24,13 +25,14 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState, MagneticField
 
 from msm_ros.nodes import runtime, wire
-from msm_ros.nodes.authority import Authority
-from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder
+from msm_ros.nodes.authority import DIAGNOSTICS_PERIOD, Authority
+from msm_ros.nodes.conversions import diagnostic_array, imu_encoder, magnetic_field_encoder
 from msm_ros.nodes.parameters import ParameterSet
 from msm_ros.servo.core import LOG_PERIOD
 from msm_ros.simulator.core import SimulatorCore
 from msm_ros.simulator.lockstep import Lockstep, Poll
-from msm_ros.simulator.parameters import simulator_specs
+from msm_ros.simulator.pacing import Pacer
+from msm_ros.simulator.parameters import check_simulator, simulator_specs
 from msm_ros.simulator.summary import RunSummary
 from msm_ros.units import NS_PER_S
 
@@ -52,7 +54,8 @@ class SimulatorNode(Node):
     def __init__(self, *, log_summary: bool = True, **kwargs) -> None:
         super().__init__('simulator', **kwargs)
         self._log_summary = log_summary
-        self.params = p = ParameterSet(self, simulator_specs(), on_change=self._on_parameters)
+        self.params = p = ParameterSet(self, simulator_specs(), on_change=self._on_parameters,
+                                       check=check_simulator)
         self._lockstep = p['mode'] == 'lockstep'
         self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
@@ -68,14 +71,21 @@ class SimulatorNode(Node):
         self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
         self._decode, self._take = decoder().decode, body.take_command
         sub = self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
-        self.authority = Authority(self, p, on_block=self._hold_zero)
+        # realtime: one status, the pacing's with command authority's folded in
+        self.authority = Authority(self, p, on_block=self._hold_zero, report=None
+                                   if self._lockstep else self._publish_diagnostics)
         self._admit = self.authority.guard(sub)  # one command source (command_source)
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
             self.mag_pub = self.create_publisher(MagneticField, 'imu/mag', RELIABLE)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         pace = self._check_lockstep if self._lockstep else self._pace
+        # realtime: steps by deadline from the first tick on
+        self.pacer = Pacer(self._pacing_period())
         self.pacing_timer = self.create_timer(self._pacing_period(), pace, clock=steady)
+        if not self._lockstep:  # pacing overruns and slips
+            self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+            self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
         self._publish_state()
 
     steps = property(lambda self: self.body.steps)
@@ -91,6 +101,8 @@ class SimulatorNode(Node):
         self.lockstep.timeout = self.params['lockstep_timeout']
         self.body.command_watchdog.timeout = self.params['wrench_timeout']
         self.pacing_timer.timer_period_ns = int(round(self._pacing_period() * NS_PER_S))
+        if not self._lockstep and 'real_time_factor' in changed:
+            self.pacer.retime(self._pacing_period(), now=time.monotonic())
 
     def _publish_state(self) -> None:
         """/clock and the gyro sample of the current state; its reply is awaited now."""
@@ -134,7 +146,11 @@ class SimulatorNode(Node):
 
     def report(self, summary: RunSummary) -> dict:
         """:meth:`SimulatorCore.report`, as logged and written by msm_graph."""
-        return self.body.report(summary, self.lockstep)
+        report = self.body.report(summary, self.lockstep)
+        if not self._lockstep:
+            report.update(pacing_overruns=self.pacer.overruns,
+                          pacing_slipped_steps=self.pacer.slipped)
+        return report
 
     def _hold_zero(self) -> None:
         """Blocked (command_source): realtime holds zero torque; lockstep takes no command,
@@ -162,11 +178,23 @@ class SimulatorNode(Node):
             self._step(torque)
 
     def _pace(self) -> None:
-        """realtime: one step with the held torque (zero once wrench_timeout expired it)."""
-        expired = self.body.poll(time.monotonic())
-        if expired is not None:
-            self.get_logger().warn(f'{self._topic}: {expired}')
-        self._step(self.body.held_torque())
+        """realtime: the steps now due (a late tick catches up), each with the held torque
+        (zero once wrench_timeout expired it)."""
+        now = time.monotonic()
+        for _ in range(self.pacer.due(now)):
+            expired = self.body.poll(now)
+            if expired is not None:
+                self.get_logger().warn(f'{self._topic}: {expired}')
+            self._step(self.body.held_torque())
+            if self.body.done:
+                return
+
+    def _publish_diagnostics(self) -> None:
+        level, message, values = self.authority.merge(*self.pacer.diagnostics())
+        self.diagnostics_pub.publish(diagnostic_array(
+            f'{self.get_name()}: realtime pacing', level, message,
+            [('steps', str(self.steps)), *values], hardware_id=self.frame_id,
+            stamp=self.get_clock().now().to_msg()))
 
     def _check_lockstep(self) -> None:
         poll = self.lockstep.poll(time.monotonic())

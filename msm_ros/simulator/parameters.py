@@ -5,7 +5,10 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
+from msm_ros.errors import ConfigError
 from msm_ros.servo.spec import (
     INT_MAX,
     Spec,
@@ -21,7 +24,7 @@ from msm_ros.servo.spec import (
     vector3,
 )
 
-__all__ = ['simulator_specs', 'sensor_specs', 'field_specs']
+__all__ = ['simulator_specs', 'sensor_specs', 'field_specs', 'check_simulator']
 
 
 def simulator_specs() -> list[Spec]:
@@ -66,6 +69,30 @@ def simulator_specs() -> list[Spec]:
         *field_specs(),
         command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
     ]
+
+
+def check_simulator(values: Mapping[str, Any]) -> None:
+    """The checks that span several simulator parameters.
+
+    A realtime ``wrench_timeout`` (wall s) shorter than the wall time between two samples
+    (each answered by one command) would expire the held torque between every two
+    commands: zero torque for part of each period, a loop that looks alive; refused
+    rather than warned, since no run wants it. 0 (hold forever) is always accepted.
+
+    Raises:
+        ConfigError: with the reason.
+    """
+    timeout = values['wrench_timeout']
+    if values['mode'] != 'realtime' or not timeout:
+        return
+    rate = values['imu_rate']
+    sample = (1.0 / rate if rate else values['control_period']) / values['real_time_factor']
+    if timeout < sample:
+        raise ConfigError(
+            f'wrench_timeout {timeout} s is shorter than the sample period {sample:.6g} s '
+            '(wall time: 1/imu_rate or control_period, over real_time_factor): every held '
+            'command would expire before the next one comes; use at least the sample '
+            'period, or 0 to hold the latest command forever')
 
 
 def field_specs() -> list[Spec]:
