@@ -93,6 +93,11 @@ def controller_specs() -> list[Spec]:
              RELIABILITY, read_only=True, constraints='best_effort | reliable'),
         Spec('wrench_qos_depth', 10, 'wrench publisher keep-last depth',
              integer_range(*QOS_DEPTH), read_only=True, integer_range=QOS_DEPTH),
+        Spec('wrench_subscribers', 0, 'Answer no imu sample until the wrench publisher has '
+             'matched this many subscriptions (e.g. 2: the simulator or actuator and '
+             'msm_logger), so no command goes out that a recorder discovering a (restarted) '
+             'controller later than the plant would miss; 0 answers at once',
+             integer_range(0, 1000), integer_range=(0, 1000)),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', positive, read_only=True,
              floating_point_range=(0.01, 60.0)),
         Spec('actuation', 'torque', 'torque (publish the MSM torque on wrench) or '

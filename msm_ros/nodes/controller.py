@@ -119,6 +119,8 @@ class ControllerNode(Node):
             if not self._admit() or self.authority.blocking:  # zero torque for this sample
                 self._publish_zero(stamp)
                 return
+            if self.params['wrench_subscribers'] and self._unheard():
+                return
             clock = self._clock  # ROS time now, ns: the system clock unless sim time is on
             received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
             reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
@@ -134,6 +136,18 @@ class ControllerNode(Node):
         if reply.log is not None:
             logger = self.get_logger()
             (logger.warn if action is Action.REJECT else logger.info)(reply.log)
+
+    def _unheard(self) -> bool:
+        """Whether fewer than ``wrench_subscribers`` subscriptions would hear an answer now
+        (one a recorder discovers late would miss it: the sample is left unanswered)."""
+        wanted = self.params['wrench_subscribers']
+        matched = self.wrench_pub.get_subscription_count()
+        if matched >= wanted:
+            return False
+        self.get_logger().warn(f'imu sample not answered: wrench has {matched} of '
+                               f'{wanted} subscribers (wrench_subscribers)',
+                               throttle_duration_sec=LOG_PERIOD)
+        return True
 
     def _publish_zero(self, stamp_ns: int | None = None) -> None:
         """Zero dipole and torque stamped ``stamp_ns`` (None: now) while imu or imu/mag is
