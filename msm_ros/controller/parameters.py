@@ -107,6 +107,11 @@ def _output_specs() -> list[Spec]:
              RELIABILITY, read_only=True),
         Spec('wrench_qos_depth', 10, 'wrench publisher keep-last depth',
              integer, read_only=True, integer_range=QOS_DEPTH),
+        Spec('wrench_subscribers', 0, 'Answer no imu sample until the wrench publisher has '
+             'matched this many subscriptions (e.g. 2: the simulator or actuator and '
+             'msm_logger), so no command goes out that a recorder discovering a (restarted) '
+             'controller later than the plant would miss; 0 answers at once',
+             integer, integer_range=(0, 1000)),
         Spec('diagnostics_period', 1.0, '/diagnostics period, s', finite, read_only=True,
              floating_point_range=(0.01, 60.0)),
     ]
