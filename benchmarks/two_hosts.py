@@ -6,11 +6,11 @@ multicast discovery, UDP only) against one host, in the same run:
     sudo .venv/bin/python benchmarks/two_hosts.py [--steps 3000] [--repeats 3]
 
 Each repeat runs the same lockstep case (simulator, controller, logger; the pieces of
-test/test_two_hosts.py, from test/netns.py) on one host with the default transports, on one
-host with UDP only, and across the namespaces; steps/s counts the loop only (imu receipt
-times in the bag), and every run's summary (less the stale-reply count, a timing
-counter) must equal the first one's bit for bit. Needs
-root and iproute2. Prints ``RESULT {json}`` with the medians; nothing is asserted on times.
+test/graph/test_two_hosts.py, from test/support/netns.py) on one host with the default
+transports, on one host with UDP only, and across the namespaces; steps/s counts the loop
+only (imu receipt times in the bag), and every run's summary (less the stale-reply count, a
+timing counter) must equal the first one's bit for bit. Needs root and iproute2. Prints
+``RESULT {json}`` with the medians; nothing is asserted on times.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'test'))
 import harness
-import netns
+from support import netns
 
 
 def main() -> None:

@@ -7,7 +7,7 @@ this run shares the domain and no other run (parallel CI jobs, a developer's gra
 cross-talk with it: the domain is one that no other run on this host holds (an exclusive
 lock on a file per domain, released with the process), since the nodes now refuse a
 second publisher on their command topics (docs/faults-and-security.md) and a run sharing
-the domain would be one.
+the domain would be one. Helpers the tests share live in support/.
 """
 
 from __future__ import annotations
@@ -18,13 +18,15 @@ import gc
 import os
 import random
 import subprocess
-import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pytest
+
+from support.fuzz import FUZZ_CASES
+from support.paths import executable
 
 if TYPE_CHECKING:
     from rclpy.context import Context
@@ -50,17 +52,6 @@ def _claim_domain() -> int:
 os.environ['ROS_DOMAIN_ID'] = str(_claim_domain())
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_STATIC_PEERS', None)
-
-REPO = Path(__file__).resolve().parent.parent
-BIN = Path(sys.executable).parent
-
-
-def executable(name: str) -> str:
-    """Path of a console script installed next to the running interpreter."""
-    path = BIN / name
-    assert path.exists(), f'{name} is not installed in {BIN}; run make venv'
-    return str(path)
-
 
 @pytest.fixture
 def context() -> Iterator[Context]:
@@ -110,10 +101,6 @@ def processes() -> Iterator[Callable[..., subprocess.Popen]]:
 
 
 # -- property-based tests (hypothesis): one reproducible profile, the number of cases run ---
-#: Cases (examples) run per fuzz test in this session, by test id; printed at the end.
-FUZZ_CASES: dict[str, int] = {}
-
-
 def _register_hypothesis_profiles() -> None:
     """``ci`` (the default): derandomized, so a CI run is reproducible, no deadline (the
     machine is shared), example counts sized so test_fuzz_*.py take well under a minute;
@@ -131,11 +118,6 @@ def _register_hypothesis_profiles() -> None:
 
 
 _register_hypothesis_profiles()
-
-
-def count_case(test: str) -> None:
-    """One more case run by the fuzz test ``test`` (called from its body per example)."""
-    FUZZ_CASES[test] = FUZZ_CASES.get(test, 0) + 1
 
 
 def pytest_terminal_summary(terminalreporter) -> None:

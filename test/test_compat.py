@@ -18,10 +18,10 @@ from mcap.stream_reader import StreamReader
 from msm_ros import compat
 from msm_ros.bag.cdr import IMU_TYPE, WRENCH_TYPE, decode_imu, decode_wrench_stamped
 from msm_ros.bag.reader import read_bag
-from test_bag_reader import assert_same, payloads, write
+from support.bags import assert_same, payloads, write_bag
 
 
-def test_the_hook_of_the_installed_mcap_is_detected_and_skips_only_message_indexes():
+def test_installed_mcap_hook_skips_only_message_indexes():
     assert compat.mcap_hook_works()
     with open_probe() as stream:
         records = list(compat.mcap_stream_reader(stream).records)
@@ -42,7 +42,7 @@ class _DropsEverything(StreamReader):
         self._stream.read(length)
 
 
-def test_detection_refuses_a_hook_that_does_not_skip_exactly_the_message_indexes():
+def test_detection_refuses_a_hook_skipping_anything_else():
     assert not compat.mcap_hook_works(_Unchanged)
     assert not compat.mcap_hook_works(_DropsEverything)
 
@@ -60,10 +60,9 @@ def test_detection_refuses_an_mcap_without_the_hook(monkeypatch):
     assert not compat.mcap_hook_works()
 
 
-def test_public_reader_fallback_reads_the_same_arrays_and_the_same_damage(tmp_path,
-                                                                          monkeypatch):
+def test_public_reader_fallback_reads_same_arrays_and_damage(tmp_path, monkeypatch):
     imu, wrench = payloads(IMU_TYPE, 800, 21), payloads(WRENCH_TYPE, 600, 22)
-    bag = write(tmp_path / 'mixed.mcap', {'/imu': (IMU_TYPE, imu),
+    bag = write_bag(tmp_path / 'mixed.mcap', {'/imu': (IMU_TYPE, imu),
                                           '/wrench': (WRENCH_TYPE, wrench)}, 2048)
     cut = tmp_path / 'cut.mcap'
     cut.write_bytes(bag.read_bytes()[:bag.stat().st_size * 3 // 5])
@@ -115,7 +114,7 @@ def default_context():
         rclpy.try_shutdown()
 
 
-def test_make_executor_spins_the_events_executor_where_rclpy_has_it(default_context):
+def test_make_executor_uses_the_events_executor_when_present(default_context):
     from rclpy.experimental.events_executor import EventsExecutor
 
     from msm_ros.nodes.runtime import make_executor
@@ -128,8 +127,7 @@ def test_make_executor_spins_the_events_executor_where_rclpy_has_it(default_cont
         executor.shutdown()
 
 
-def test_make_executor_falls_back_to_single_threaded_without_the_experimental_module(
-        default_context, monkeypatch):
+def test_make_executor_falls_back_to_single_threaded(default_context, monkeypatch):
     from rclpy.executors import SingleThreadedExecutor
 
     from msm_ros.nodes.runtime import make_executor

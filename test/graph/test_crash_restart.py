@@ -1,0 +1,684 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""SIGKILL and restart of each node mid-run, through real DDS with real processes, and the
+pure logic behind what the others do about it.
+
+* controller killed in a lockstep run: the simulator counts the missed replies and steps
+  them with zero torque, the restarted controller resumes the loop, the paper's case still
+  aligns, and the bag and ``msm_analyze`` show the gap (:func:`~msm_ros.analysis.metrics.
+  command_gaps`);
+* simulator killed and restarted: the controller's watchdog ends the old stream, and the
+  new one gets the torques of a fresh controller, bias re-estimated, bit for bit;
+* logger killed and restarted on a new file: both files read, together they cover the run
+  but for the restart;
+* realtime, controller killed: the simulator's held torque drops to zero after
+  ``wrench_timeout`` (the body moves freely: |L|² stays put), and the restarted controller
+  takes over again.
+
+Every wait is on an observable event (a log line, a sample, a file); the few sleeps only
+give DDS time to match a subscription that an event showed exists, as in test_two_hosts.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from msm_ros.analysis.metrics import command_gaps
+from msm_ros.apps.analyze import main as analyze_main
+from msm_ros.bag.reader import read_bag
+from msm_ros.controller.core import Action, ControllerCore
+from msm_ros.controller.parameters import controller_specs
+from msm_ros.servo.core import WatchdogState
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
+from support.paths import REPO, executable
+
+#: The deployment profile of config/fastdds.xml: a process killed without a goodbye leaves
+#: the graph within ~3 s instead of Fast DDS's 20 s. Until then command authority sees two
+#: publishers (the dead one and its restart) and commands zero: the tests give it to the
+#: processes they kill and restart only once the node that listens to them has logged the
+#: dead one gone (:func:`gone`).
+SHORT_LEASE = REPO / 'config' / 'fastdds.xml'
+MOMENTS = np.array([10.0, 5.0, 1.0])
+PERIOD_NS = 100_000_000  # control_period 0.1 s
+MS = 1_000_000
+
+
+# -- processes -------------------------------------------------------------------------------
+class Process:
+    """One executable, its output in ``<folder>/<tag>.log``."""
+
+    def __init__(self, folder: Path, tag: str, name: str, *args: str,
+                 short_lease: bool = False) -> None:
+        self.log = folder / f'{tag}.log'
+        env = {**os.environ, 'FASTRTPS_DEFAULT_PROFILES_FILE': str(SHORT_LEASE)} \
+            if short_lease else None
+        with open(self.log, 'w') as out:
+            self.proc = subprocess.Popen([executable(name), *args], stdout=out,
+                                         stderr=subprocess.STDOUT, env=env)
+
+    def text(self) -> str:
+        return self.log.read_text()
+
+    def signal(self, signum: int) -> None:
+        self.proc.send_signal(signum)
+
+    def kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait(timeout=10)
+
+    def stop(self) -> int:
+        """SIGINT and wait: the exit status."""
+        self.proc.send_signal(signal.SIGINT)
+        return self.proc.wait(timeout=30)
+
+    def wait_for(self, text: str, *, count: int = 1, timeout: float = 60.0,
+                 spin: Callable[[], None] | None = None) -> str:
+        """Wait until ``text`` is in the log ``count`` times; returns the log."""
+        def found() -> bool:
+            return self.text().count(text) >= count
+        until(found, timeout, spin, f'{count}× {text!r} in {self.log}', self)
+        return self.text()
+
+    def summary(self) -> dict:
+        """The simulator's end-of-run report (its ``summary:`` log line)."""
+        return json.loads(self.text().split('summary: ', 1)[1].splitlines()[0])
+
+
+def until(predicate: Callable[[], bool], timeout: float, spin: Callable[[], None] | None,
+          what: str, watched: Process | None = None) -> None:
+    """Wait (spinning ``spin`` or sleeping 50 ms) until ``predicate()``; fail naming
+    ``what`` after ``timeout`` s, or at once when ``watched`` exits first."""
+    end = time.monotonic() + timeout
+    while not predicate():
+        if watched is not None and watched.proc.poll() is not None and not predicate():
+            raise AssertionError(f'{watched.log.name} exited before {what}:\n{watched.text()}')
+        if time.monotonic() > end:
+            log = '' if watched is None else watched.text()
+            raise AssertionError(f'no {what} within {timeout} s\n{log}')
+        if spin is None:
+            time.sleep(0.05)
+        else:
+            spin()
+
+
+@pytest.fixture
+def start(tmp_path) -> Iterator[Callable[..., Process]]:
+    """Start executables (``start(tag, name, *args)``); any still running at teardown is
+    killed."""
+    started: list[Process] = []
+
+    def launch(tag: str, name: str, *args: str, short_lease: bool = False) -> Process:
+        started.append(Process(tmp_path, tag, name, *args, short_lease=short_lease))
+        return started[-1]
+
+    yield launch
+    for process in started:
+        if process.proc.poll() is None:
+            process.kill()
+
+
+def gone(listener: Process, topic: str, before: int, spin: Callable[[], None]) -> None:
+    """Until ``listener``'s command authority has logged ``no publisher on <topic>`` more
+    often than ``before`` times: the killed publisher has left its graph (its lease expired)."""
+    listener.wait_for(f'no publisher on {topic}', count=before + 1, spin=spin)
+
+
+def params_file(path: Path, *, simulator: str = '', controller: str = '') -> str:
+    """σ of the paper for both nodes, plus the given YAML lines of each section."""
+    def section(lines: str) -> str:
+        return ''.join(f'    {line.strip()}\n' for line in lines.strip().splitlines())
+    path.write_text('/**:\n  ros__parameters:\n    inertia: [10.0, 5.0, 1.0]\n'
+                    '/simulator:\n  ros__parameters:\n' + section(simulator or 'mode: lockstep')
+                    + '/msm_controller:\n  ros__parameters:\n'
+                    + section(controller or 'gain: 0.1'))
+    return str(path)
+
+
+def logger_args(bag: Path, flush_period: float = 1.0, topics: str = 'imu, wrench'
+                ) -> list[str]:
+    return ['--ros-args', '-p', f'output:={bag}', '-p', f'topics:=[{topics}]',
+            '-p', 'discovery_period:=0.1', '-p', f'flush_period:={flush_period}']
+
+
+def recorded(bag: Path, topic: str):
+    """The topic as flushed so far into the file being written (TopicData), or None."""
+    from msm_ros.bag.errors import BagError
+    try:
+        return read_bag(bag, topics=[topic]).topics.get(topic)
+    except BagError:  # nothing readable yet
+        return None
+
+
+def start_recorded_loop(start, params: str, bag: Path, *, short_lease: str = '', **logger
+                        ) -> tuple[Process, ...]:
+    """Logger, controller and simulator, the logger subscribed to imu and wrench before the
+    first step (as netns.lockstep_run does: the controller is held, SIGSTOP, until the
+    logger records /imu; the simulator re-sends its first sample meanwhile). The process
+    named by ``short_lease`` (the one the test kills) runs with :data:`SHORT_LEASE`."""
+    log = start('logger', 'msm_logger', *logger_args(bag, **logger))
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
+                       short_lease=short_lease == 'controller')
+    log.wait_for('recording /wrench')
+    time.sleep(0.5)  # the logger's subscription matches the controller's publisher
+    controller.signal(signal.SIGSTOP)
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params,
+                      short_lease=short_lease == 'simulator')
+    try:
+        log.wait_for('recording /imu')
+        time.sleep(1.0)  # ... and the simulator's
+    finally:
+        controller.signal(signal.SIGCONT)
+    return log, controller, simulator
+
+
+class Observer:
+    """An in-process node that hears ``imu`` (stamp ns, ω rad/s), to follow a run, and
+    subscribes to ``wrench`` (to see a controller's publisher matched)."""
+
+    def __init__(self, context) -> None:
+        from geometry_msgs.msg import WrenchStamped
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import Imu
+        self.node = Node('crash_observer', context=context)
+        self.samples: list[tuple[int, np.ndarray]] = []
+        self.wrench_subscription = self.node.create_subscription(  # for its matches only
+            WrenchStamped, 'wrench', lambda _msg: None, 10)
+        self.node.create_subscription(Imu, 'imu', self._on_imu, QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+
+    def _on_imu(self, msg) -> None:
+        w = msg.angular_velocity
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.samples.append((stamp, np.array([w.x, w.y, w.z])))
+
+    def spin(self) -> None:
+        self.executor.spin_once(timeout_sec=0.05)
+
+    def latest(self) -> int:
+        return self.samples[-1][0] if self.samples else -1
+
+    def wait_for_stamp(self, stamp_ns: int, timeout: float = 60.0,
+                       watched: Process | None = None) -> None:
+        until(lambda: self.latest() >= stamp_ns, timeout, self.spin,
+              f'imu stamped {stamp_ns} ns', watched)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+@pytest.fixture
+def observer(context) -> Iterator[Observer]:
+    watcher = Observer(context)
+    yield watcher
+    watcher.close()
+
+
+def momentum_sq(omega: np.ndarray) -> np.ndarray:
+    """|L|² of the body ω (rows), (N·m·s)²."""
+    momentum = np.atleast_2d(omega) * MOMENTS
+    return np.einsum('ij,ij->i', momentum, momentum)
+
+
+def relative_steps(stamps: np.ndarray, omega: np.ndarray) -> dict[int, float]:
+    """|Δ|L|²|/|L|² of each sampled step, by the stamp it starts from (only steps whose both
+    ends were sampled)."""
+    order = np.argsort(stamps, kind='stable')
+    stamps, omega = stamps[order], omega[order]
+    unique, first = np.unique(stamps, return_index=True)
+    sq = momentum_sq(omega[first])
+    whole = np.diff(unique) == PERIOD_NS
+    change = np.abs(np.diff(sq)) / sq[:-1]
+    return dict(zip(unique[:-1][whole].tolist(), change[whole].tolist(), strict=True))
+
+
+# -- pure: the gap report, the command timeout, the new stream -------------------------------
+def write_gap_bag(path: Path, imu_stamps: list[int], wrench_stamps: list[int]) -> Path:
+    """A recording of the paper's body at rest-free L = (1, 0.1, 0.1): imu at the given
+    stamps (ns), a wrench (zero torque) at the others'."""
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
+
+    from msm_ros.bag.writer import BagWriter
+    imu, wrench = Imu(), WrenchStamped()
+    imu.header.frame_id = wrench.header.frame_id = 'body'
+    imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = 0.1, 0.02, 0.1
+    with BagWriter(path, compression='none') as writer:
+        channels = {'imu': writer.add_channel('/imu', 'sensor_msgs/msg/Imu'),
+                    'wrench': writer.add_channel('/wrench', 'geometry_msgs/msg/WrenchStamped')}
+        events = sorted([(ns, 'imu') for ns in imu_stamps]
+                        + [(ns, 'wrench') for ns in wrench_stamps])
+        for ns, kind in events:
+            msg = imu if kind == 'imu' else wrench
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            writer.write(channels[kind], serialize_message(msg), ns, ns)
+    return path
+
+
+def test_command_gaps_are_stepped_samples_without_their_wrench():
+    stamps = np.arange(20) * PERIOD_NS
+    answered = np.delete(stamps, [3, 4, 5, 11, 19])  # 19: the last sample, never stepped
+    gaps = command_gaps(np.concatenate(([0, 0], stamps)), answered)  # 0 re-sent twice
+    assert (gaps.count, gaps.samples) == (2, 4)
+    assert gaps.intervals == [[0.3, 0.6], [1.1, 1.2]]
+    assert gaps.total_s == pytest.approx(0.4, rel=1e-15)
+    assert gaps.longest_s == pytest.approx(0.3, rel=1e-15)
+    realtime = command_gaps(stamps, answered, min_samples=3)  # a lone sample is held over
+    assert (realtime.count, realtime.samples, realtime.intervals) == (1, 3, [[0.3, 0.6]])
+    assert command_gaps(stamps, stamps).as_dict() == {
+        'count': 0, 'samples': 0, 'total_s': 0.0, 'longest_s': 0.0, 'intervals': [],
+        'min_samples': 1}
+    with pytest.raises(ValueError, match='min_samples must be >= 1, got 0'):
+        command_gaps(stamps, stamps, min_samples=0)
+
+
+def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
+    stamps = [k * PERIOD_NS for k in range(40)]
+    missing = set(range(10, 17)) | {25}
+    bag = write_gap_bag(tmp_path / 'gaps.mcap', stamps,
+                        [ns for k, ns in enumerate(stamps) if k not in missing])
+    args = [str(bag), '--inertia', '10', '5', '1', '--gain', '0.1', '--no-plots', '--no-csv']
+    assert analyze_main([*args, '--output', str(tmp_path / 'lockstep')]) == 0
+    report = capsys.readouterr().out
+    gaps = json.loads((tmp_path / 'lockstep' / 'summary.json').read_text())['command_gaps']
+    assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (2, 8, 1)
+    assert gaps['intervals'] == [[1.0, 1.7], [2.5, 2.6]]
+    assert gaps['longest_s'] == pytest.approx(0.7, rel=1e-15)
+    assert ('command gaps: 2 (8 samples stepped without a wrench), total 0.8 s, longest '
+            '0.7 s; 1–1.7 s; 2.5–2.6 s') in report
+    assert analyze_main([*args, '--mode', 'realtime', '--output', str(tmp_path / 'rt')]) == 0
+    gaps = json.loads((tmp_path / 'rt' / 'summary.json').read_text())['command_gaps']
+    assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (1, 7, 3)
+
+
+def simulated(**overrides) -> SimulatorCore:
+    return SimulatorCore(parse_parameters(simulator_specs(), {'mode': 'realtime', **overrides}),
+                         lockstep=False)
+
+
+def test_realtime_torque_drops_to_zero_once_per_silence():
+    body = simulated(wrench_timeout=0.5)
+    assert body.poll(100.0) is None  # no command yet: nothing held, no timeout
+    assert body.hold_command((0.01, -0.02, 0.03), now=10.0) is None
+    assert body.poll(10.5) is None and body.held_torque() == (0.01, -0.02, 0.03)
+    body.step(body.held_torque())
+    log = body.poll(10.51)
+    assert log == 'no command for 0.5 s at t = 0.100 s: holding zero torque (1 command timeouts)'
+    assert body.held_torque() == (0.0, 0.0, 0.0) and body.command_timeouts == 1
+    assert body.poll(20.0) is None and body.command_timeouts == 1  # once per silence
+    assert body.hold_command((0.0, 0.0, 0.1), now=21.0) == 'command resumed at t = 0.100 s'
+    assert body.held_torque() == (0.0, 0.0, 0.1)
+    assert body.poll(21.4) is None  # the next command is held again
+    assert body.poll(21.6) is not None and body.command_timeouts == 2
+    summary = body.summary()
+    assert body.report(summary, _Lockstep())['command_timeouts'] == 2
+
+
+class _Lockstep:
+    """The counters of a lockstep that never ran (realtime)."""
+
+    missed = stale = 0
+
+
+def test_wrench_timeout_zero_holds_the_latest_command_forever():
+    body = simulated(wrench_timeout=0.0)
+    body.hold_command((0.01, 0.0, 0.0), now=0.0)
+    assert body.poll(1e9) is None and body.held_torque() == (0.01, 0.0, 0.0)
+    assert body.command_timeouts == 0
+
+
+def test_magnetorquer_dipole_is_released_after_wrench_timeout():
+    body = simulated(wrench_timeout=0.2, actuation='magnetorquer')
+    body.measure_field()
+    torque, reason = body.take_dipole('body', [5.0, -3.0, 2.0])
+    assert reason == '' and body.hold_command(torque, now=0.0) is None
+    assert np.linalg.norm(body.held_torque()) > 0.0
+    assert body.poll(0.3) is not None
+    assert body.dipole == (0.0, 0.0, 0.0) and body.held_torque() == (0.0, 0.0, 0.0)
+
+
+CONTROLLER = {'estimate_bias_at_rest': True, 'rest_bias_samples': 5, 'lowpass_cutoff_hz': 1.0,
+              'slew_rate_limit': 0.05, 'imu_timeout': 0.5}
+
+
+def fresh_torques(stream: list[tuple[int, tuple[float, float, float]]],
+                  servo: ControllerCore | None = None, start: float = 0.0) -> list:
+    """The torques a pipeline (default: a fresh one with :data:`CONTROLLER`) publishes for
+    ``stream`` (stamp ns, ω rad/s), in order; exact re-sends are answered again."""
+    servo = servo or ControllerCore.from_parameters(
+        parse_parameters(controller_specs(), CONTROLLER))
+    out = []
+    for k, (stamp, omega) in enumerate(stream):
+        reply = servo.on_sample(stamp, 'body', omega, now=start + 1e-3 * k)
+        assert reply.action in (Action.PUBLISH, Action.RESEND), reply
+        out.append(reply.torque)
+    return out
+
+
+def test_new_stream_after_silence_gets_fresh_controller_torques():
+    rng = np.random.default_rng(5)
+    old = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
+    new = [(k * PERIOD_NS, tuple(rng.normal(scale=0.3, size=3).tolist())) for k in range(30)]
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    fresh_torques(old, servo)
+    old_bias = servo.bias.copy()
+    assert servo.bias_estimator is None and np.any(old_bias)
+    assert servo.poll(10.0).action is Action.ZERO
+    assert servo.watchdog.state is WatchdogState.TIMED_OUT
+    # a restarted simulator: stamps go back to 0, re-sent once (its handshake)
+    first = servo.on_sample(0, 'body', new[0][1], now=11.0)
+    assert first.log.startswith('new imu stream from stamp 0 ns after ') and \
+        'estimating the gyro bias at rest again' in first.log
+    torques = [first.torque, *fresh_torques([new[0], *new[1:]], servo, start=11.1)]
+    expected = fresh_torques([new[0], new[0], *new[1:]])
+    assert torques == expected  # bit for bit, including the re-sent first sample
+    assert torques[:5] == [(0.0, 0.0, 0.0)] * 5  # the bias is estimated again: zero torque
+    assert not np.array_equal(servo.bias, old_bias) and servo.bias_estimator is None
+    assert dict(servo.diagnostics(12.0)[2])['imu streams'] == '2'
+
+
+def test_re_sends_of_the_first_sample_keep_the_stream_alive():
+    """A lockstep simulator re-sends its first sample until its reply arrives (discovery):
+    the IMU is not silent, so no new stream (and no new bias estimate) starts meanwhile."""
+    servo = ControllerCore.from_parameters(parse_parameters(controller_specs(), CONTROLLER))
+    omega = (0.1, 0.02, 0.1)
+    assert servo.on_sample(0, 'body', omega, now=0.0).action is Action.PUBLISH
+    for k in range(1, 10):  # every 0.1 s for 0.9 s, longer than imu_timeout 0.5 s
+        assert servo.on_sample(0, 'body', omega, now=0.1 * k).action is Action.RESEND
+        assert servo.poll(0.1 * k + 0.05) is None
+    assert servo.watchdog.state is WatchdogState.ACTIVE and servo.streams == 1
+
+
+# -- through DDS -----------------------------------------------------------------------------
+GAP_CASE = {'gain': 0.1, 'momentum': (0.1, 0.1, 1.0), 'duration': 300.0}  # aligns with L(1)
+
+
+@pytest.mark.dds
+def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, observer):
+    duration = GAP_CASE['duration']
+    params = params_file(tmp_path / 'params.yaml', simulator=f"""
+        mode: lockstep
+        initial_angular_momentum: {list(GAP_CASE['momentum'])}
+        duration: {duration}
+        lockstep_timeout: 0.5""", controller=f"gain: {GAP_CASE['gain']}")
+    bag = tmp_path / 'run.mcap'
+    logger, controller, simulator = start_recorded_loop(
+        start, params, bag, short_lease='controller', flush_period=0.2,
+        topics='imu, wrench, /diagnostics')
+    observer.wait_for_stamp(20 * 10 * PERIOD_NS, watched=simulator)  # 20 s: far from aligned
+    killed_ns, before = time.time_ns(), simulator.text().count('no publisher on /wrench')
+    controller.kill()
+    text = simulator.wait_for('stepping with zero torque (1 missed)', spin=observer.spin)
+    first_missed = float(re.search(r'no wrench for t = ([0-9.]+) s', text).group(1))
+    # two more missed replies, then the restart, with the simulator held meanwhile so the
+    # logger (running) matches the new controller before it can answer anything
+    observer.wait_for_stamp(round(first_missed * 1e9) + 2 * PERIOD_NS, watched=simulator)
+    gone(simulator, '/wrench', before, observer.spin)
+    simulator.signal(signal.SIGSTOP)
+    try:
+        restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file',
+                          params)
+        # the new controller is discovered: its /diagnostics are in the recording and its
+        # wrench publisher matched here; the logger's wrench subscription matches with it
+        until(lambda: _recorded_after(bag, '/diagnostics', killed_ns), 120.0, observer.spin,
+              'diagnostics of the restarted controller in the recording', restarted)
+        until(lambda: observer.wrench_subscription.get_publisher_count() > 0, 60.0,
+              observer.spin, 'the restarted controller\'s wrench publisher', restarted)
+        time.sleep(0.5)
+    finally:
+        simulator.signal(signal.SIGCONT)
+    until(lambda: simulator.proc.poll() is not None, 300.0, observer.spin, 'end of the run')
+    assert simulator.proc.returncode == 0, simulator.text()
+    report = simulator.summary()
+    assert restarted.stop() == 0 and logger.stop() == 0
+
+    assert report['steps'] == round(duration / 0.1) and report['missed_replies'] >= 3
+    final = np.array(report['angular_momentum'])
+    alignment = np.degrees(np.arccos(min(1.0, abs(final[0]) / np.linalg.norm(final))))
+    assert alignment < 0.1  # the paper's case still aligns with L(1)
+
+    recording = read_bag(bag)
+    assert recording.damage == []
+    imu, wrench = recording.imu(), recording.wrench()
+    gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
+    # every missed reply is a sample stepped without a wrench in the bag; the bag's gap may
+    # be longer: the logger can match the restarted controller's wrench late (seen in CI)
+    assert gaps.samples >= report['missed_replies'] and gaps.count >= 1
+    kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
+    assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
+    # ... and exactly the missed replies were stepped with zero torque, one run of them from
+    # the kill: the free body keeps |L|² (round-off), the servo changes it by far more
+    changes = relative_steps(imu.stamp_ns, imu.angular_velocity)
+    start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
+    end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
+    inside = {ns: v for ns, v in changes.items() if start_ns <= ns < end_ns}
+    free = sorted(ns for ns, v in inside.items() if v < 1e-13)
+    assert len(free) == report['missed_replies'] and free[0] == start_ns
+    assert free == list(range(free[0], free[0] + len(free) * PERIOD_NS, PERIOD_NS))
+    around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
+    assert around and min(around) > 1e-9
+
+    out = tmp_path / 'analysis'
+    assert subprocess.run([executable('msm_analyze'), str(bag), '--inertia', '10', '5', '1',
+                           '--gain', '0.1', '--no-plots', '--no-csv', '--output', str(out)],
+                          capture_output=True, text=True, check=True).stdout.count(
+        f"command gaps: {gaps.count} ({gaps.samples} samples stepped") == 1
+    assert json.loads((out / 'summary.json').read_text())['command_gaps'] == gaps.as_dict()
+    print(f"\ncontroller killed at t ≈ {first_missed:.1f} s: {report['missed_replies']} missed "
+          f'replies, {gaps.count} gap(s), total {gaps.total_s:.1f} s, longest '
+          f'{gaps.longest_s:.1f} s of sim time; final alignment {alignment:.2e} deg')
+
+
+
+def _recorded_after(bag: Path, topic: str, after_ns: int) -> bool:
+    """Whether the file holds a message of ``topic`` received after ``after_ns`` (wall)."""
+    data = recorded(bag, topic)
+    return data is not None and bool(np.any(data.log_time_ns > after_ns))
+
+
+def _split_runs(stamps: np.ndarray) -> int:
+    """The index (in log order) where the stamps go back: the restarted simulator's first."""
+    back = np.flatnonzero(np.diff(stamps) < 0)
+    assert back.size == 1, f'expected one restart, stamps go back at {back.tolist()}'
+    return int(back[0]) + 1
+
+
+def _recorded_restart(bag: Path) -> bool:
+    """Whether the file being written already holds imu stamps that go back (flushed)."""
+    imu = recorded(bag, '/imu')
+    if imu is None or imu.series is None:
+        return False
+    stamps = imu.series.stamp_ns[np.argsort(imu.log_time_ns, kind='stable')]
+    return bool(np.any(np.diff(stamps) < 0))
+
+
+@pytest.mark.dds
+def test_restarted_simulator_gets_fresh_controller_torques(tmp_path, start, observer):
+    controller = '\n'.join(['gain: 0.1', *(f'{k}: {json.dumps(v)}' for k, v in
+                                           CONTROLLER.items())])
+    params = params_file(tmp_path / 'first.yaml', controller=controller, simulator="""
+        mode: lockstep
+        duration: 300.0
+        lockstep_timeout: 30.0""")
+    second = params_file(tmp_path / 'second.yaml', controller=controller, simulator="""
+        mode: lockstep
+        initial_angular_momentum: [0.1, 1.0, 0.1]
+        duration: 10.0
+        lockstep_timeout: 30.0""")
+    bag = tmp_path / 'run.mcap'
+    logger, ctl, simulator = start_recorded_loop(start, params, bag, short_lease='simulator',
+                                                 flush_period=0.2)
+    ctl.wait_for('gyro bias estimated at rest', spin=observer.spin)
+    observer.wait_for_stamp(5 * 10 * PERIOD_NS, watched=simulator)
+    before = ctl.text().count('no publisher on /imu')
+    simulator.kill()
+    ctl.wait_for('no imu for 0.5 s', spin=observer.spin)  # the watchdog ends the stream
+    gone(ctl, '/imu', before, observer.spin)
+    ctl.signal(signal.SIGSTOP)  # held until the logger has recorded the new simulator's
+    try:  # first sample (re-sent until the controller answers)
+        again = start('simulator2', 'msm_simulator', '--ros-args', '--params-file', second)
+        until(lambda: _recorded_restart(bag), 60.0, observer.spin,
+              'the restarted simulator in the recording', again)
+    finally:
+        ctl.signal(signal.SIGCONT)
+    until(lambda: again.proc.poll() is not None, 120.0, observer.spin, 'end of the new run')
+    assert again.proc.returncode == 0, again.text()
+    assert again.summary()['steps'] == 100
+    text = ctl.wait_for('gyro bias estimated at rest', count=2, spin=observer.spin)
+    assert text.count('new imu stream from stamp ') == 1
+    assert 'estimating the gyro bias at rest again' in text
+    # The stream starts at stamp 0, or a few periods later: samples of a publisher the
+    # controller's graph does not name yet are answered zero, not used (command authority)
+    begin = int(re.search(r'new imu stream from stamp (\d+) ns', text).group(1))
+    assert begin <= 5 * PERIOD_NS
+    assert ctl.stop() == 0 and logger.stop() == 0
+
+    recording = read_bag(bag)
+    imu_log = recording.topics['/imu'].log_time_ns
+    imu, wrench = recording.imu(), recording.wrench()
+    order = np.argsort(imu_log, kind='stable')
+    stamps, omega = imu.stamp_ns[order], imu.angular_velocity[order]
+    restart = _split_runs(stamps)
+    new_stamps, first = np.unique(stamps[restart:], return_index=True)
+    assert new_stamps[0] == 0 and new_stamps[-1] == 10 * 10 * PERIOD_NS
+    new_stamps, first = new_stamps[new_stamps >= begin], first[new_stamps >= begin]
+    stream = [(int(ns), tuple(omega[restart + k].tolist()))
+              for ns, k in zip(new_stamps, first, strict=True)]
+    expected = np.array(fresh_torques(stream))
+    after = recording.topics['/wrench'].log_time_ns >= imu_log[order][restart]
+    answered, at = np.unique(wrench.stamp_ns[after], return_index=True)
+    common, i_new, i_answer = np.intersect1d(new_stamps, answered, return_indices=True)
+    assert common.size == new_stamps.size  # every sample of the new run was answered
+    np.testing.assert_array_equal(wrench.torque[after][at[i_answer]], expected[i_new])
+    assert np.all(expected[:5] == 0.0) and np.all(np.abs(expected[5:]).max(axis=1) > 0.0)
+    print(f'\nnew stream after the simulator restart from {begin} ns: {new_stamps.size} samples, '
+          'torques equal '
+          'to a fresh controller\'s bit for bit, bias estimated again on the first 5')
+
+
+class _NONE:
+    """No topic recorded yet: no message."""
+
+    count = 0
+
+
+def _contiguous(stamps: np.ndarray) -> tuple[int, int]:
+    """First and last of the stamps (ns) of the run, asserted to be every control period
+    between; not the controller's watchdog zero torques, stamped with the wall clock."""
+    unique = np.unique(stamps[stamps < 10**15])  # sim time: less than 11 days
+    assert unique.size and np.all(np.diff(unique) == PERIOD_NS), 'holes in the stamps'
+    return int(unique[0]), int(unique[-1])
+
+
+@pytest.mark.dds
+def test_restarted_logger_leaves_two_files_covering_the_run(tmp_path, start, observer):
+    # realtime at 10 Hz: the run waits for nobody, and no recorder falls 10 samples behind
+    # (the depth of the simulator's reliable history) on a loaded machine
+    flush = 0.5
+    params = params_file(tmp_path / 'params.yaml', simulator="""
+        mode: realtime
+        real_time_factor: 1.0
+        duration: 0.0""")
+    first, second = tmp_path / 'first.mcap', tmp_path / 'second.mcap'
+    logger = start('logger', 'msm_logger', *logger_args(first, flush))
+    logger.wait_for('recording to ')
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    logger.wait_for('recording /imu', spin=observer.spin)
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params)
+    logger.wait_for('recording /wrench', spin=observer.spin)
+    until(lambda: (recorded(first, '/wrench') or _NONE).count > 0, 60.0, observer.spin,
+          'a flush of the first file with wrenches', logger)  # both topics are on disk
+    observer.wait_for_stamp(observer.latest() + 3 * PERIOD_NS, watched=simulator)  # any time
+    killed_ns = time.time_ns()
+    logger.kill()
+    restarted = start('logger2', 'msm_logger', *logger_args(second, flush))
+    restarted.wait_for('recording /imu', spin=observer.spin)
+    restarted.wait_for('recording /wrench', spin=observer.spin)
+    until(lambda: all((recorded(second, topic) or _NONE).count > 0
+                      for topic in ('/imu', '/wrench')), 60.0, observer.spin,
+          'a flush of the second file with both topics', restarted)
+    observer.wait_for_stamp(observer.latest() + 20 * PERIOD_NS, watched=simulator)
+    end_ns = observer.latest()
+    assert simulator.stop() == 0
+    assert controller.stop() == 0 and restarted.stop() == 0
+
+    killed, kept = read_bag(first), read_bag(second)
+    assert kept.damage == []
+    first_imu, first_wrench = killed.imu(), killed.wrench()
+    start1, last1 = _contiguous(first_imu.stamp_ns)
+    wrench1 = _contiguous(first_wrench.stamp_ns)
+    assert wrench1[0] > start1 and last1 - wrench1[1] <= PERIOD_NS  # the controller came later
+    first2, last2 = _contiguous(kept.imu().stamp_ns)
+    wrench2 = _contiguous(kept.wrench().stamp_ns)
+    assert last2 >= end_ns and last2 - wrench2[1] <= PERIOD_NS  # to the end of the run
+    # the two files meet only across the restart gap, which the run went through
+    assert last1 < first2 and wrench1[1] < wrench2[0]
+    assert {ns for ns, _ in observer.samples} >= set(range(last1, first2 + 1, PERIOD_NS))
+    lost_s = (killed_ns - int(killed.topics['/imu'].log_time_ns.max())) / 1e9
+    print(f'\nlogger killed: the first file ({first.stat().st_size} bytes, damage '
+          f'{killed.damage}) ends at t = {last1 / 1e9:.1f} s, {lost_s:.3f} s of wall time '
+          f'before the kill (flush_period {flush} s); the second covers '
+          f'{first2 / 1e9:.1f}–{last2 / 1e9:.1f} s: {(first2 - last1) // PERIOD_NS - 1} '
+          'samples (restart gap) in neither')
+
+
+@pytest.mark.dds
+def test_killed_realtime_controller_frees_the_body_then_resumes(tmp_path, start, observer):
+    params = params_file(tmp_path / 'params.yaml', simulator="""
+        mode: realtime
+        real_time_factor: 1.0
+        duration: 0.0
+        wrench_timeout: 0.5""")
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
+                       short_lease=True)
+    simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params)
+    observer.wait_for_stamp(10 * PERIOD_NS, watched=simulator)
+    until(lambda: any(v > 1e-9 for v in relative_steps(*_samples(observer)).values()), 60.0,
+          observer.spin, 'a step under the servo torque', controller)
+    before = simulator.text().count('no publisher on /wrench')
+    controller.kill()
+    text = simulator.wait_for('wrench: no command for 0.5 s at t = ', spin=observer.spin)
+    timeout = re.search(r'at t = ([0-9.]+) s: holding zero torque \(1 command timeouts\)', text)
+    zeroed_ns = round(float(timeout.group(1)) * 1e9)
+    observer.wait_for_stamp(zeroed_ns + 5 * PERIOD_NS, watched=simulator)
+    gone(simulator, '/wrench', before, observer.spin)
+    restarted = start('controller2', 'msm_controller', '--ros-args', '--params-file', params)
+    text = simulator.wait_for('wrench: command resumed at t = ', spin=observer.spin)
+    resumed_ns = round(float(re.search(r'resumed at t = ([0-9.]+) s', text).group(1)) * 1e9)
+    observer.wait_for_stamp(resumed_ns + 5 * PERIOD_NS, watched=simulator)
+    assert restarted.stop() == 0 and simulator.stop() == 0
+    assert text.count('no command for') == 1 and text.count('command resumed') == 1
+
+    changes = relative_steps(*_samples(observer))
+    free = [v for ns, v in changes.items() if zeroed_ns <= ns < resumed_ns]
+    held = [v for ns, v in changes.items() if ns == zeroed_ns - PERIOD_NS]
+    servo = [v for ns, v in changes.items() if resumed_ns <= ns < resumed_ns + 5 * PERIOD_NS]
+    assert len(free) >= 5 and max(free) < 1e-13  # zero torque: |L|² kept to round-off
+    assert held and held[0] > 1e-9  # the step before: the dead controller's torque, held
+    assert servo and min(servo) > 1e-9  # the restarted controller's torque acts again
+    print(f'\nrealtime: torque zero from t = {zeroed_ns / 1e9:.1f} s (wrench_timeout 0.5 s '
+          f'after the kill) to {resumed_ns / 1e9:.1f} s: {len(free)} free steps, max '
+          f'|Δ|L|²|/|L|² {max(free):.1e} (under torque {min(servo):.1e})')
+
+
+def _samples(observer: Observer) -> tuple[np.ndarray, np.ndarray]:
+    stamps = np.array([ns for ns, _ in observer.samples], dtype=np.int64)
+    omega = np.array([w for _, w in observer.samples]).reshape(-1, 3)
+    return stamps, omega

@@ -1,0 +1,103 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""msm_graph: runs the whole loop in one process, stops cleanly, prints the summary."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import time
+
+import pytest
+
+from support.paths import executable
+
+pytestmark = pytest.mark.dds
+
+
+def test_graph_runs_the_paper_scenario_to_its_duration_and_writes_the_summary(tmp_path):
+    out = tmp_path / 'summary.json'
+    result = subprocess.run(
+        [executable('msm_graph'), '--summary-json', str(out), '--ros-args',
+         '-p', 'simulator:duration:=100.0'], capture_output=True, text=True, timeout=300,
+        cwd=tmp_path)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'msm_graph summary' in result.stdout
+    assert 'target L(1) (major, I = 10 kg·m²)' in result.stdout
+    summary = json.loads(out.read_text())
+    assert summary['time'] == 100.0 and summary['steps'] == 1000
+    assert summary['missed_replies'] == 0
+    assert summary['target_axis'] == 'L(1)'  # gain +0.1 from config/msm.yaml: the major axis
+    assert list(summary['principal_moments'].items()) == [('L(1)', 10.0), ('L(2)', 5.0),
+                                                          ('L(3)', 1.0)]
+    # |L| grows monotonically towards √(2H·I₁) (the Casimir is the Lyapunov function; the
+    # angle itself oscillates with the precession): from L(0) = (1, .1, .1) the gap shrinks
+    gap0 = math.sqrt(2.0 * 0.056 * 10.0) - math.sqrt(1.02)
+    gap = summary['target_momentum_norm'] - summary['momentum_norm']
+    assert 0.0 < gap < 0.8 * gap0
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_graph_stops_on_a_signal_with_exit_0_and_a_summary(signum, tmp_path):
+    proc = subprocess.Popen([executable('msm_graph'), '--ros-args', '-p',
+                             'simulator:duration:=0.0'], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=tmp_path)
+    try:
+        time.sleep(4.0)  # start-up and some lockstep steps
+        assert proc.poll() is None
+        proc.send_signal(signum)
+        output, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, output
+    assert 'msm_graph summary' in output and 'Traceback' not in output
+    steps = int(output.split('msm_graph summary')[1].split(' steps')[0].rsplit(',', 1)[1])
+    assert steps > 0
+
+
+def test_graph_with_a_tanh_casimir_ends_on_the_chosen_polhode_with_h_conserved(tmp_path):
+    # 2kC' = 1 s·tanh((0.36 − L²)/0.12): + below |L| = 0.6, − above: the paper's body from
+    # L(0) = (1, .1, .1) (|L| = 1.01, H = 0.056 J, |L| ∈ [0.335, 1.058]) relaxes onto the
+    # torque-free polhode with |L| = 0.6 N·m·s at the same H; the hold projection keeps the
+    # sampled-data H drift at round-off
+    out, bag = tmp_path / 'summary.json', tmp_path / 'run.mcap'
+    controller = ['casimir:=tanh', 'gain:=1.0', 'casimir_reference_momentum:=0.6',
+                  'casimir_width:=0.1', 'energy_conserving_hold:=true', 'hold_period:=0.1',
+                  'hold_step:=0.1']  # the hold matched to the simulator, from the first sample
+    args = [arg for value in controller for arg in ('-p', f'msm_controller:{value}')]
+    result = subprocess.run(
+        [executable('msm_graph'), '--summary-json', str(out), '--bag', str(bag), '--ros-args',
+         '-p', 'simulator:duration:=150.0', '-p', 'simulator:lockstep_timeout:=30.0', *args],
+        capture_output=True, text=True, timeout=600, cwd=tmp_path)  # no missed reply on a
+    # loaded machine: a reply late by more than lockstep_timeout would step with zero torque
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads(out.read_text())
+    assert summary['steps'] == 1500 and summary['missed_replies'] == 0
+    assert summary['target_axis'] is None  # no axis: a polhode
+    assert abs(summary['momentum_norm'] - 0.6) < 1e-6 * 0.6
+    assert abs(summary['relative_energy_drift']) < 1e-12
+    angles = summary['axis_angles_deg']
+    assert min(angles.values()) > 20.0  # on neither axis: a polhode around the major one
+    # the analysis of the recording finds the same polhode and F monotone, and the replay
+    # rebuilds the Casimir from the recorded parameters: every torque bit for bit
+    def analyse(name, *extra):
+        done = subprocess.run(
+            [executable('msm_analyze'), str(bag), '--no-plots', '--no-csv', '--replay', '-o',
+             str(tmp_path / name), *extra], capture_output=True, text=True, timeout=300,
+            cwd=tmp_path)
+        assert done.returncode == 0, done.stdout + done.stderr
+        return json.loads((tmp_path / name / 'summary.json').read_text())
+    report = analyse('analysis')
+    assert report['replay']['matched'] >= 1500 and report['replay']['mismatches'] == 0
+    other = analyse('other', '--param', 'casimir_width=0.11')
+    assert other['replay']['mismatches'] > 0  # the width is what the replay used
+    assert report['casimir_form'] == 'tanh'
+    assert report['selected_momentum_norm'] == 0.6
+    assert report['selected_momentum_error'] < 1e-6
+    drop = report['initial_free_energy'] - report['final_free_energy']
+    assert drop > 0.0 and report['free_energy_rise'] < 1e-12 * drop  # monotone to round-off
+    assert [s['stability'] for s in report['selected_sets']] == [
+        'repelling', 'attracting', 'repelling']

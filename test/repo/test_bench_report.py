@@ -1,0 +1,132 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""`make bench`'s report (benchmarks/run_all.py): targets judged like for like, honestly, and
+the table written between the page's markers only. No benchmark is run here."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pytest
+
+from support.paths import REPO
+
+sys.path.insert(0, str(REPO / 'benchmarks'))
+import run_all
+
+
+def _pingpong(lockstep_two: float, raw_two: float, graph: float, raw_one: float) -> dict:
+    """A pingpong.py result with the given rates and CPU per exchange = 1e6 / rate."""
+    def steps(rate):
+        return {'steps_per_s': rate, 'cpu_us_per_step': 1e6 / rate}
+
+    def trips(rate):
+        return {'round_trips_per_s': rate, 'cpu_us_per_trip': 1e6 / rate}
+    return {'lockstep_two_process': steps(lockstep_two), 'raw_two_process': trips(raw_two),
+            'lockstep_graph': steps(graph), 'raw_one_process': trips(raw_one),
+            'ratio_two_process': lockstep_two / raw_two, 'ratio_graph': graph / raw_one,
+            'ratio_graph_vs_raw_two_process': graph / raw_two}
+
+
+def _row(text: str, metric: str) -> list[str]:
+    line = next(line for line in text.splitlines() if line.startswith(f'| {metric}'))
+    return [cell.strip() for cell in line.strip('|').split('|')]
+
+
+def test_lockstep_target_is_judged_on_its_own_layout_ping_pong():
+    # msm_graph at 2× the two-process ping-pong but 0.5× the one-process one: not met
+    text = run_all.table({'pingpong': [_pingpong(2950.0, 3000.0, 6000.0, 12000.0)]}, 'cap')
+    two = _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')
+    one = _row(text, 'lockstep steps/s, msm_graph (1 proc)')
+    assert (two[3], two[4], two[-1]) == ('3000', '0.983', 'yes')
+    assert (one[3], one[4], one[-1]) == ('12000', '0.5', 'no')
+    informative = _row(text, '  msm_graph against the raw ping-pong across 2 proc')
+    assert (informative[4], informative[-2], informative[-1]) == ('2', '', '')
+
+
+def test_missed_target_gets_a_note_with_the_same_run_cpu():
+    text = run_all.table({'pingpong': [_pingpong(2000.0, 4000.0, 11000.0, 12000.0)]}, 'cap')
+    notes = [line for line in text.splitlines() if line.startswith('- **')]
+    assert len(notes) == 1
+    assert 'msm_simulator + msm_controller (2 proc): no' in notes[0]
+    assert '500 µs of CPU (both sides) against 250 µs per raw round trip' in notes[0]
+
+
+def test_controller_cpu_is_judged_against_same_run_echo():
+    def latency(controller: float, raw: float) -> dict:
+        rows = [{'rate_hz': 1000.0, 'target': t, 'cpu_core_fraction': c, 'p50_ms': 0.3,
+                 'p99_ms': 1.0} for t, c in (('raw', raw), ('controller', controller))]
+        return {'rows': rows, 'controller_1000hz_cpu_ratio': controller / raw,
+                'controller_1000hz_p99_ratio': 1.0}
+    metric = 'controller CPU at 1000 Hz IMU'
+    # 24 % of a core would have met an absolute 25 %; against an echo at 20 % it is 1.2×
+    assert _row(run_all.table({'latency': [latency(0.24, 0.20)]}, ''), metric)[-1] == 'no'
+    assert _row(run_all.table({'latency': [latency(0.21, 0.20)]}, ''), metric)[-1] == 'yes'
+
+
+def test_a_target_whose_figure_is_missing_reads_not_measured():
+    result = _pingpong(2950.0, 3000.0, 6000.0, 12000.0)
+    del result['ratio_graph']
+    text = run_all.table({'pingpong': [result]}, '')
+    assert _row(text, 'lockstep steps/s, msm_graph (1 proc)')[-1] == 'no (not measured)'
+
+
+def test_the_table_replaces_only_what_stands_between_the_markers(tmp_path):
+    page = tmp_path / 'performance.md'
+    page.write_text(f'# Title\n\nprose above\n\n{run_all.BEGIN}\nold table\n{run_all.END}\n\n'
+                    'prose below\n')
+    run_all.write_section(page, 'new table')
+    run_all.write_section(page, 'newer table')
+    assert page.read_text() == (f'# Title\n\nprose above\n\n{run_all.BEGIN}\nnewer table\n'
+                                f'{run_all.END}\n\nprose below\n')
+
+
+def test_a_page_without_markers_is_left_alone_and_named(tmp_path):
+    page = tmp_path / 'performance.md'
+    page.write_text('only prose\n')
+    with pytest.raises(SystemExit, match=r'performance\.md: no <!-- bench:begin -->'):
+        run_all.write_section(page, 'table')
+    assert page.read_text() == 'only prose\n'
+
+
+def test_the_project_page_has_the_markers():
+    assert run_all.BEGIN in run_all.PAGE.read_text() and run_all.END in run_all.PAGE.read_text()
+
+
+def test_note_splits_the_step_into_ping_pong_and_node_work():
+    result = _pingpong(2000.0, 4000.0, 11000.0, 12000.0)
+    result['wire_two_process'] = {'round_trips_per_s': 10000.0, 'cpu_us_per_trip': 100.0}
+    text = run_all.table({'pingpong': [result]}, 'cap')
+    [note] = [line for line in text.splitlines() if line.startswith('- **')]
+    # 500 µs per step, 250 µs per raw trip, 100 µs per trip on bytes
+    assert "the ping-pong on bytes costs 100 µs: the nodes' own work per step" in note
+    assert '≈ 400 µs, against the ≈ 150 µs that the raw ping-pong spends' in note
+
+
+def test_load_with_only_reruns_those_keeping_other_rows(tmp_path, monkeypatch):
+    saved = tmp_path / 'results.json'
+    old = {'energy_audit': {'free_energy_error_J': 1e-15, 'audit_residual_J': 2e-15,
+                            'us_per_step': 31.0},
+           'gauss_legendre': {}, 'dop853': {'evaluations': 1}, 'evaluation_ratio': {}}
+    saved.write_text(json.dumps({'caption': 'the old run.', 'results': {
+        'integrator': [old], 'pingpong': [_pingpong(1.0, 1.0, 1.0, 1.0)]}}))
+    page = tmp_path / 'performance.md'
+    page.write_text(f'prose\n{run_all.BEGIN}\nold table\n{run_all.END}\n')
+    ran = []
+
+    def fake_run(script, *args):
+        ran.append(script)
+        return _pingpong(2950.0, 3000.0, 6000.0, 12000.0)
+    monkeypatch.setattr(run_all, 'run', fake_run)
+    monkeypatch.setattr(sys, 'argv', ['run_all.py', '--load', str(saved), '--only', 'pingpong',
+                                      '--repeats', '1', '--page', str(page), '--save',
+                                      str(saved)])
+    run_all.main()
+    assert ran == ['pingpong.py']
+    sources = json.loads(saved.read_text())['sources']
+    assert sources['integrator'] == 'the old run.' and '--only pingpong' in sources['pingpong']
+    text = page.read_text()
+    assert _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')[1] == '2950'
+    assert _row(text, '  closed-loop plant step (advance + torque law)')[1] == '31'
+    assert '--only pingpong --repeats 1`' in text and 'The rows of integrator: the old run.' in text
