@@ -75,7 +75,7 @@ def test_minor_axis_gap_decays_at_the_derived_rate(tmp_path):
     assert summary['predicted_gap_decay_rate'] == pytest.approx(fitted, rel=0.03)
 
 
-def test_outputs_csv_json_five_plots_and_json_alone_without(major, tmp_path):
+def test_outputs_are_the_json_the_csv_and_five_plots(major, tmp_path):
     _, momentum, bag = major
     summary = analyse(bag, tmp_path, '--gain', '0.1')
     for name in ('summary.json', 'timeseries.csv', 'momentum.png', 'phase_portrait.png',
@@ -89,9 +89,13 @@ def test_outputs_csv_json_five_plots_and_json_alone_without(major, tmp_path):
     assert [n for n in table.dtype.names if n.startswith('angle')] == [
         'angle_L1_deg', 'angle_L2_deg', 'angle_L3_deg']
     assert summary['samples'] == table.size
+
+
+def test_without_csv_and_plots_only_the_json_is_written(major, tmp_path):
+    _, momentum, bag = major
     lean = analyse(bag, tmp_path / 'lean', '--gain', '0.1', '--no-csv', '--no-plots')
     assert sorted(p.name for p in (tmp_path / 'lean').iterdir()) == ['summary.json']
-    assert lean['samples'] == summary['samples']
+    assert lean['samples'] == len(momentum)  # every sample, as in the full run's CSV
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'corrupted'])
@@ -115,14 +119,21 @@ def test_damaged_file_is_analysed_as_far_as_it_reads(major, tmp_path, capsys, da
     assert 'warning' in capsys.readouterr().err
 
 
-def test_corrupt_file_missing_topic_bad_schema_are_clear_errors(major, tmp_path, capsys):
-    _, _, bag = major
+def test_a_corrupt_file_is_a_clear_error(tmp_path, capsys):
     junk = tmp_path / 'junk.mcap'
     junk.write_bytes(b'not an mcap file at all' * 10)
     assert main([str(junk), '--gain', '0.1', '-o', str(tmp_path)]) == 2
     assert 'invalid magic' in capsys.readouterr().err
+
+
+def test_a_missing_topic_is_a_clear_error(major, tmp_path, capsys):
+    _, _, bag = major
     assert main([str(bag), '--gain', '0.1', '--imu-topic', '/gyro', '-o', str(tmp_path)]) == 2
     assert "topic '/gyro' is not in" in capsys.readouterr().err
+
+
+def test_a_topic_of_another_type_is_a_clear_error(major, tmp_path, capsys):
+    _, _, bag = major
     assert main([str(bag), '--gain', '0.1', '--imu-topic', '/wrench', '-o',
                  str(tmp_path)]) == 2
     assert 'expected sensor_msgs/msg/Imu' in capsys.readouterr().err

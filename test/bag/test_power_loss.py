@@ -194,11 +194,14 @@ def test_recover_of_intact_file_keeps_all_and_says_intact(finished, tmp_path):
     _assert_valid_copy(tmp_path / 'copy.mcap', _log_times(read_bag(finished)))
 
 
-def test_recover_refuses_non_mcap_and_its_own_input(finished, tmp_path):
+def test_recover_refuses_a_file_that_is_not_mcap(tmp_path):
     text = tmp_path / 'notes.mcap'
     text.write_text('not an mcap file at all')
     with pytest.raises(BagError, match='is not an MCAP file'):
         recover(text, tmp_path / 'out.mcap')
+
+
+def test_recover_refuses_to_write_over_its_input(finished):
     with pytest.raises(BagError, match='is the input'):
         recover(finished, finished)
 

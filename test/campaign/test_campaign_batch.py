@@ -125,11 +125,15 @@ def test_bodies_of_a_group_stop_at_their_own_durations():
     assert final_momentum(rows[1]).tolist() == final_momentum(run_case(short)).tolist()
 
 
-def test_zero_gain_or_never_aligned_has_no_settling_time():
-    free, slow = run_batch([Case(gain=0.0, duration=10.0), Case(gain=0.01, duration=10.0)])
+def test_a_zero_gain_has_no_target_and_no_settling_time():
+    free, = run_batch([Case(gain=0.0, duration=10.0)])
     assert math.isnan(free['final_alignment_deg']) and free['aligned'] == 0.0
     assert math.isnan(free['time_to_aligned']) and math.isnan(free['predicted_decay_rate'])
     assert free['peak_torque'] == 0.0 and abs(free['relative_energy_drift']) < 1e-14
+
+
+def test_a_body_that_never_aligns_has_no_settling_time():
+    _, slow = run_batch([Case(gain=0.0, duration=10.0), Case(gain=0.01, duration=10.0)])
     assert slow['final_alignment_deg'] > ALIGNED_DEG and math.isnan(slow['time_to_aligned'])
 
 

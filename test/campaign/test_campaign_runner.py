@@ -144,7 +144,9 @@ def test_progress_without_tqdm_prints_runs_done_and_an_eta(monkeypatch):
     assert lines[-1].startswith('msm_sweep: 10/10 runs')
 
 
-def test_missing_batch_engine_errors_and_default_falls_back(monkeypatch):
+@pytest.fixture
+def no_batch_engine(monkeypatch):
+    """The batch engine's module cannot be imported (as without its extra)."""
     real = runner.importlib.import_module
 
     def no_batch(name, *args):
@@ -153,10 +155,19 @@ def test_missing_batch_engine_errors_and_default_falls_back(monkeypatch):
         return real(name, *args)
 
     monkeypatch.setattr(runner.importlib, 'import_module', no_batch)
+
+
+def test_a_missing_batch_engine_asked_for_is_a_clear_error(no_batch_engine):
     with pytest.raises(ConfigError, match=r'engine batch: .* use --engine scalar'):
         runner.engine('batch')
+
+
+def test_without_the_batch_engine_the_default_warns_to_scalar(no_batch_engine):
     warning = io.StringIO()
     assert resolve_engine(None, warn=warning) == 'scalar'
     assert 'running the scalar engine' in warning.getvalue()
+
+
+def test_an_unknown_engine_is_refused_naming_the_choices():
     with pytest.raises(ConfigError, match="engine: must be one of batch, scalar, got 'fast'"):
         runner.engine('fast')

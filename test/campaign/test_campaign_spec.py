@@ -153,9 +153,12 @@ def test_a_bad_spec_gets_one_error_naming_the_key(spec, message):
     assert message in str(error.value)
 
 
-def test_unreadable_and_invalid_yaml_files_are_config_errors(tmp_path):
+def test_an_unreadable_spec_file_is_a_config_error(tmp_path):
     with pytest.raises(ConfigError, match='cannot read it'):
         load_spec(tmp_path / 'missing.yaml')
+
+
+def test_a_spec_file_of_invalid_yaml_is_a_config_error(tmp_path):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('grid: [unclosed\n')
     with pytest.raises(ConfigError, match='not valid YAML'):

@@ -33,10 +33,13 @@ def _code_lines(markdown: str) -> list[str]:
     return lines
 
 
-def test_readme_is_at_most_12_kb_and_opens_with_make_demo():
-    readme = REPO / 'README.md'
-    assert readme.stat().st_size <= 12 * 1024
-    assert _code_lines(readme.read_text(encoding='utf-8'))[:2] == ['make demo', 'make test']
+def test_readme_is_at_most_12_kb():
+    assert (REPO / 'README.md').stat().st_size <= 12 * 1024
+
+
+def test_readme_opens_with_make_demo_then_make_test():
+    readme = (REPO / 'README.md').read_text(encoding='utf-8')
+    assert _code_lines(readme)[:2] == ['make demo', 'make test']
 
 
 def test_parameter_tables_in_docs_agree_with_the_specs(capsys):
@@ -63,9 +66,12 @@ def test_check_fails_on_a_stale_table_and_a_rewrite_restores(tmp_path, capsys):
     assert docs.main(['--docs', str(tmp_path), '--check']) == 0
 
 
-def test_render_refuses_an_unclosed_block_and_an_unknown_node():
+def test_render_refuses_an_unclosed_block():
     with pytest.raises(docs.DocsError, match='not closed'):
         docs.render('<!-- params:controller -->\n| old |\n', {'controller': '| t |\n'})
+
+
+def test_render_refuses_an_unknown_node():
     with pytest.raises(docs.DocsError, match="unknown node 'plant'"):
         docs.render('<!-- params:plant -->\n<!-- /params -->', {'controller': '| t |\n'})
 

@@ -192,10 +192,13 @@ def test_bad_actuator_configuration_is_refused_naming_the_value(axes, limits, ma
         ActuatorSet.from_values(axes, limits)
 
 
-def test_flat_axes_are_read_row_major_and_a_bad_mask_is_refused():
+def test_flat_axes_are_read_row_major():
     actuators = ActuatorSet.from_values([1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1], 1.0)
     np.testing.assert_array_equal(actuators.axes[:, 3], [1.0, 1.0, 1.0])
-    allocator = Allocator(actuators)
+
+
+def test_an_availability_mask_of_bad_shape_or_type_is_refused():
+    allocator = Allocator(ActuatorSet.from_values([1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1], 1.0))
     with pytest.raises(ConfigError, match='available needs 4 booleans'):
         allocator.allocate([0.0, 0.0, 0.0], [True, False])
     with pytest.raises(ConfigError, match='available must hold booleans'):

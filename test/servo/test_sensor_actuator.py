@@ -112,11 +112,14 @@ def test_gyro_adds_bias_noise_quantization_in_sensor_frame() -> None:
     assert GyroModel(Mounting.from_quaternion([0, 0, 0, 1])).exact
 
 
-def test_gyro_dropouts_and_delay_line() -> None:
+def test_gyro_drops_samples_at_its_dropout_probability() -> None:
     gyro = GyroModel(Mounting.from_quaternion([0, 0, 0, 1]), dropout_probability=0.25,
                      rng=np.random.default_rng(1))
     lost = sum(gyro.measure(np.ones(3)) is None for _ in range(4000)) / 4000
     assert lost == pytest.approx(0.25, abs=0.03)
+
+
+def test_delay_line_delays_by_its_length_and_zero_passes() -> None:
     line = DelayLine[int](2)
     assert [line.push(i) for i in range(5)] == [None, None, 0, 1, 2]
     assert DelayLine[int](0).push(7) == 7
@@ -160,6 +163,9 @@ def test_actuator_model_saturates_lags_and_adds_friction() -> None:
     omega = np.array([0.0, 0.0, 2.0])
     applied = actuator.apply(np.array([4.0, 0.0, 0.0]), omega, 0.5)
     np.testing.assert_allclose(applied, [1.0 - math.exp(-1.0), 0.0, -0.2])
+
+
+def test_default_actuator_model_is_ideal() -> None:
     assert ActuatorModel().ideal
 
 

@@ -55,12 +55,18 @@ def test_parse_parameters_parses_overrides_naming_bad_ones():
     assert parse_parameters(logger_specs())['topics'] == []
 
 
-def test_inertia_spec_is_shared_logger_knows_compressions():
+def test_the_inertia_spec_is_shared_and_read_only_in_simulator():
     controller = {s.name: s for s in controller_specs()}['inertia']
     simulator = {s.name: s for s in simulator_specs()}['inertia']
     assert controller.parse == simulator.parse and simulator.read_only
+
+
+def test_the_logger_knows_the_writer_s_compressions():
     from msm_ros.bag.writer import COMPRESSIONS as WRITER
     assert set(COMPRESSIONS) == set(WRITER)
+
+
+def test_the_logger_topics_default_to_a_string_array():
     assert {s.name: s for s in logger_specs()}['topics'].default == STRING_ARRAY
 
 

@@ -52,11 +52,15 @@ def test_bad_joint_command_applies_nothing_naming_the_reason(names, efforts, fau
     assert torque is None and found is fault and reason
 
 
-def test_dipole_torque_is_m_cross_b_and_bad_dipole_refused():
+def test_dipole_torque_is_m_cross_b():
     m = (1.0, -2.0, 0.5)
     torque, fault, _ = dipole_command_torque('body', 'body', m, FIELD)
     assert fault is None
     np.testing.assert_allclose(torque, np.cross(m, FIELD), rtol=0.0, atol=1e-20)
+
+
+def test_off_frame_or_non_finite_dipole_is_refused_with_cause():
+    m = (1.0, -2.0, 0.5)
     assert dipole_command_torque('sensor', 'body', m, FIELD)[1] is CommandFault.WRONG_FRAME
     fault = dipole_command_torque('body', 'body', (math.nan, 0.0, 0.0), FIELD)[1]
     assert fault is CommandFault.NON_FINITE
