@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""Benchmark (and the runs of test/test_load.py): the graph under load.
+"""Benchmark (and the runs of test/graph/test_load.py): the graph under load.
 
 ``flood``: the lockstep run of the paper's case (msm_simulator + msm_controller, separate
 processes, ``--steps`` steps of 0.1 s), and the same run against a controller gone haywire:
@@ -38,7 +38,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 BIN = Path(sys.executable).parent
-#: Report entries that count timing, not physics (as test/netns.py's TIMING).
+#: Report entries that count timing, not physics (as test/support/netns.py's TIMING).
 TIMING = frozenset({'stale_replies'})
 #: The stamp of every flood wrench: -1 s, which no sample of a run carries.
 FLOOD_STAMP_NS = -1_000_000_000
