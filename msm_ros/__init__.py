@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """msm_ros: the metriplectic servo-motor (Materassi & Morrison) on a ROS 2 graph.
 
-Layers, each importing only those before it (test/test_layers.py): the foundations (errors,
+Layers, each importing only those before it (test/repo/test_layers.py): the foundations (errors,
 units, config, compat, typing); :mod:`msm_ros.physics`; :mod:`msm_ros.law` (the MSM torque, eq.
 tau.servo.L, and its Casimirs); :mod:`msm_ros.servo` (the laws the nodes share, the NodeCore
 contract); the node cores :mod:`msm_ros.controller`, :mod:`msm_ros.simulator`,

@@ -36,7 +36,7 @@ class MetriplecticLaw:
     Every method takes the state first (ω for the torque, L for the rest; body frame, SI) and
     accepts one vector of shape (3,) or a stack (..., 3), except the ``*_floats`` fast paths,
     which take and return Python floats and agree with the numpy path to round-off
-    (test/test_metriplectic.py).
+    (test/law/test_metriplectic.py).
 
     Attributes:
         inertia: σ in the body frame, kg·m².

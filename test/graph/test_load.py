@@ -5,7 +5,7 @@ a lockstep simulator, and msm_logger offered about twice what it sustains.
 
 The flood comes from the authorised source, a controller gone haywire: ``msm_controller``
 itself (load.flood_child) flooding its one ``wrench`` publisher between its answers (a second
-publisher would block every command instead: test/test_command_authority.py). The quiet runs
+publisher would block every command instead: test/nodes/test_command_authority.py). The quiet runs
 are the real ``msm_controller`` executable.
 
 No timing is asserted: memory as a ratio to the same run without the flood, counts exactly.

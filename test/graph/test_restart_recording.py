@@ -21,13 +21,11 @@ import pytest
 
 from msm_ros.analysis.metrics import command_gaps
 from msm_ros.bag.reader import read_bag
-from test_crash_restart import (  # the process helpers of the crash tests
+from support.processes import (
     PERIOD_NS,
     gone,
-    observer,  # noqa: F401  (fixture)
     params_file,
     relative_steps,
-    start,  # noqa: F401  (fixture)
     start_recorded_loop,
 )
 
@@ -54,8 +52,8 @@ def _kill_between_replies(controller, simulator, watcher) -> None:
         simulator.signal(signal.SIGCONT)
 
 
-def test_every_wrench_the_simulator_took_across_restarts_is_in_the_bag(
-        tmp_path, start, observer):  # noqa: F811
+def test_every_wrench_taken_across_restarts_is_in_the_bag(
+        tmp_path, start, observer):
     params = params_file(tmp_path / 'params.yaml', simulator="""
         mode: lockstep
         initial_angular_momentum: [0.1, 0.1, 1.0]

@@ -63,7 +63,7 @@ def test_a_new_period_starts_a_new_grid_from_now():
     assert pacer.due(0.011) == 0 and pacer.due(0.012) == 1 and pacer.due(0.014) == 1
 
 
-def test_without_an_origin_the_first_tick_takes_one_step_however_late():
+def test_the_first_tick_takes_one_step_however_late():
     pacer = Pacer(P)  # the executor may start spinning long after the node was made
     assert pacer.due(50.0) == 1 and pacer.due(50.001) == 1 and pacer.overruns == 0
 

@@ -9,7 +9,6 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import executable
 from msm_ros.campaign.outputs import summarize_runs
 from msm_ros.campaign.scalar import run_scalar
 from msm_ros.campaign.spec import expand
@@ -17,6 +16,7 @@ from msm_ros.errors import ConfigError
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.simulator.summary import summarize
+from support.paths import executable
 
 PAPER = (10.0, 5.0, 1.0)
 
@@ -49,7 +49,7 @@ def test_the_run_summary_says_the_body_is_not_physical():
     assert 'not a physical body' not in summarize(body, 0.1).format()
 
 
-def test_a_sweep_flags_unphysical_rows_and_counts_them_in_the_summary():
+def test_a_sweep_flags_unphysical_rows_and_counts_them():
     campaign = expand({'base': {'duration': 1.0},
                        'grid': {'inertia': [list(PAPER), [3.0, 2.0, 1.5]]}})
     assert campaign.unphysical_rows == (0,)
@@ -57,7 +57,7 @@ def test_a_sweep_flags_unphysical_rows_and_counts_them_in_the_summary():
     assert summary['unphysical_inertia_rows'] == 1
 
 
-def test_a_sweep_refuses_an_unphysical_model_inertia_naming_the_row():
+def test_a_sweep_refuses_unphysical_model_inertia_naming_row():
     spec = {'unphysical_inertia': 'refuse', 'base': {'duration': 1.0, 'inertia': [3, 2, 1.5]},
             'grid': {'model_inertia': [[3.0, 2.0, 1.5], list(PAPER)]}}
     with pytest.raises(ConfigError, match=r'refuse: row 1: model_inertia .*triangle'):

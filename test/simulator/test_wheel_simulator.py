@@ -45,7 +45,7 @@ def test_bad_joint_commands_are_refused_and_counted(names, efforts, fault):
     assert core.report(core.summary(), Lockstep(1.0, now=0.0))['rejected_commands'][fault] == 1
 
 
-def test_summary_gives_wheel_speeds_motor_energy_and_momentum_drift():
+def test_summary_gives_wheel_speeds_energy_and_momentum_drift():
     core = _core(initial_wheel_speeds=[5.0])
     for _ in range(20):
         core.step((0.01, -0.01, 0.0))

@@ -84,7 +84,7 @@ class _Peer:
             stamp_to_ns(msg.header.stamp))
 
 
-def test_bdot_forgets_the_old_streams_field_when_the_imu_stream_ends():
+def test_bdot_forgets_the_old_field_when_the_imu_stream_ends():
     core = _core(actuation='magnetorquer', bdot_gain=1e4, imu_timeout=0.5)
     core.on_field(0, 'body', (1e-5, 0.0, 0.0), now=0.0)
     core.on_sample(0, 'body', (0.1, 0.2, 0.3), now=0.0)
@@ -106,7 +106,7 @@ def _simulator(**options) -> dict:
     return parse_parameters(simulator_specs(), {'mode': 'realtime', **options})
 
 
-def test_a_wrench_timeout_below_the_sample_period_is_refused_with_the_reason():
+def test_wrench_timeout_below_the_sample_period_is_refused():
     with pytest.raises(ConfigError, match=r'wrench_timeout 0\.05 s is shorter than the '
                                           r'sample period 0\.1 s'):
         check_simulator(_simulator(wrench_timeout=0.05))
@@ -119,7 +119,7 @@ def test_a_wrench_timeout_below_the_sample_period_is_refused_with_the_reason():
     check_simulator(_simulator(mode='lockstep', wrench_timeout=0.05))  # unused in lockstep
 
 
-def test_simulator_refuses_a_short_wrench_timeout_at_start_up_and_on_set(context):
+def test_short_wrench_timeout_refused_at_start_up_and_on_set(context):
     with pytest.raises(ConfigError, match='shorter than the sample period'):
         SimulatorNode(context=context, parameter_overrides=[
             Parameter('mode', value='realtime'), Parameter('wrench_timeout', value=0.01)])

@@ -46,7 +46,7 @@ def _body_torque(allocator: WheelAllocator, commands, omega, speeds) -> np.ndarr
 
 
 @pytest.mark.parametrize('axes', [ORTHOGONAL, PYRAMID], ids=['orthogonal', 'pyramid'])
-def test_wheels_give_the_body_the_request_with_coupling_cancelled(axes):
+def test_wheels_give_the_request_with_the_coupling_cancelled(axes):
     allocator = _allocator(axes, hold=False)
     omega, speeds = np.array([0.1, -0.05, 0.2]), np.linspace(-50.0, 80.0, axes.shape[1])
     torque = np.array([0.01, 0.02, -0.015])
@@ -56,7 +56,7 @@ def test_wheels_give_the_body_the_request_with_coupling_cancelled(axes):
                                torque, atol=1e-15)
 
 
-def test_limits_scale_the_request_by_one_factor_keeping_it_parallel():
+def test_limits_scale_the_request_by_one_factor_kept_parallel():
     allocator = _allocator(PYRAMID, torque=0.05, hold=False, null_gain=0.0)
     omega, speeds = np.array([0.1, -0.05, 0.2]), np.array([2.0, -2.0, 1.0, 0.0])
     torque = np.cross(omega, [3.0, 1.0, -2.0])  # ⊥ ω, far beyond 0.05 N·m per wheel
@@ -68,7 +68,7 @@ def test_limits_scale_the_request_by_one_factor_keeping_it_parallel():
     assert abs(body @ omega) < 1e-15 * np.linalg.norm(body)  # still workless
 
 
-def test_a_wheel_near_its_speed_limit_stops_the_request_not_its_direction():
+def test_a_wheel_near_its_speed_limit_scales_not_turns_request():
     allocator = _allocator(ORTHOGONAL, hold=False)
     omega = np.zeros(3)
     # wheel x at Ω_max: the request needs it faster (u_x > 0 ⇒ τ_x < 0), so s = 0
@@ -86,7 +86,7 @@ def test_power_limit_enters_the_common_factor():
     assert np.all(np.abs(result.commands * [100.0, 1.0, 0.0]) <= 1.0 + 1e-12)
 
 
-def test_null_space_drives_speeds_to_the_bias_without_body_torque():
+def test_null_space_drives_speeds_to_bias_without_body_torque():
     allocator = _allocator(PYRAMID, bias=50.0, hold=False)
     speeds = np.array([0.0, 50.0, 150.0, 0.0])
     result = allocator.allocate(np.zeros(3), np.zeros(3), speeds)
@@ -112,7 +112,7 @@ def test_bad_inputs_command_zero_with_a_reason(bad):
     assert result.reason and np.all(result.commands == 0.0)
 
 
-def test_feasibility_predicts_case_3_saturation_with_small_wheels():
+def test_feasibility_predicts_case_3_saturation_small_wheels():
     law = CASES[2].law(SIGMA)  # figures 5–6: L(0) = (.1, .1, 1) onto the major axis
     small = WheelSet.from_values(ORTHOGONAL, 0.01)
     verdict = wheel_feasibility(law, CASES[2].initial, small, np.full(3, 100.0))
@@ -122,7 +122,7 @@ def test_feasibility_predicts_case_3_saturation_with_small_wheels():
     assert large.feasible and np.max(large.peak_speeds) < 600.0
 
 
-def test_case_3_with_small_wheels_saturates_gracefully_and_bias_postpones_it():
+def test_small_wheels_saturate_gracefully_and_bias_postpones():
     case = CASES[2]
     law = case.law(SIGMA)
     first: dict[str, float] = {}

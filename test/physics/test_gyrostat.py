@@ -27,7 +27,7 @@ def _total_energy(plant: GyrostatPlant) -> float:
     return plant.energy + plant.wheel_energy
 
 
-def test_free_gyrostat_keeps_momentum_norm_and_energy_to_round_off():
+def test_free_gyrostat_keeps_momentum_and_energy_to_round_off():
     # 2·10⁴ steps of 0.1 s (~10 s here); the invariants are quadratic, so Gauss–Legendre
     # keeps them at round-off, growing like a random walk
     plant = _plant()

@@ -39,7 +39,7 @@ CASE_1 = {'inertia': [10.0, 5.0, 1.0], 'gain': 0.1, 'initial_angular_momentum': 
           'duration': 300.0, 'wheel_inertia': [0.05]}
 
 
-def test_graph_with_wheels_follows_the_pure_loop_and_replays_bit_for_bit(tmp_path):
+def test_wheel_graph_follows_the_pure_loop_and_replays_exactly(tmp_path):
     path = tmp_path / 'wheels.yaml'
     path.write_text(json.dumps({'/**': {'ros__parameters': CASE_1}}))  # YAML ⊃ JSON
     out, bag = tmp_path / 'wheels.json', tmp_path / 'wheels.mcap'
@@ -117,7 +117,7 @@ def _allocator(context) -> AllocatorNode:
         Parameter('actuator_type', value='wheels'), Parameter('wheel_state_timeout', value=0.5)])
 
 
-def test_bad_joint_states_give_zero_commands_with_the_reason_counted(context):
+def test_bad_joint_states_give_zero_commands_counted_with_reason(context):
     allocator = _allocator(context)
     peer = Peer(context, allocator)
     stamp = peer.connect(1000 * MS)
