@@ -1,5 +1,7 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
+"""Build of the ament_python package msm_ros (colcon, pip); ROS 2 itself is an extra."""
+
 from glob import glob
 
 from setuptools import find_packages, setup

@@ -40,13 +40,13 @@ def measure(seconds: float, rate: float, *, baseline: bool) -> dict:
     if baseline:  # one step per tick, a missed tick lost: timer-tick pacing
         node.pacer = Pacer(period, burst=1, max_lag=1e-9)
     times: list[int] = []
-    step = node.body.step
+    step = node.core.step
 
     def timed(torque) -> None:
         times.append(time.monotonic_ns())
         step(torque)
 
-    node.body.step = timed
+    node.core.step = timed
     executor = runtime.make_executor(events=True)
     executor.add_node(node)
     started = time.process_time()

@@ -119,8 +119,10 @@ class AllocatorCore(NodeCore):
     # -- per sample -----------------------------------------------------------------------
     def on_wrench(self, frame_id: str, torque: Sequence[float], *, now: float,
                   stamp: int = 0) -> AllocatorReply:
-        """Allocate one wrench (torque in N·m, body frame) stamped ``stamp`` (ns), received
-        at ``now`` (s)."""
+        """Allocate one wrench (torque in N·m, body frame).
+
+        ``stamp``: its stamp, ns; ``now``: when it was received, s.
+        """
         expected = self.config.frame_id
         if expected and frame_id != expected:
             return AllocatorReply(None, None, Fault.WRONG_FRAME, self._log(
@@ -174,8 +176,10 @@ class AllocatorCore(NodeCore):
 
     def on_wheel_state(self, stamp: int, names: Sequence[str], speeds: Sequence[float], *,
                        now: float) -> AllocatorReply | None:
-        """Take one joint_states sample (velocity = Ω, rad/s); the commands of a wrench
-        that waited for it, or a refusal to log."""
+        """Take one joint_states sample (velocity = Ω, rad/s).
+
+        Returns the commands of a wrench that waited for it, or a refusal to log.
+        """
         assert self.wheels is not None
         return self._state_taken(self.wheels.on_joint_states(stamp, names, speeds, now),
                                  WheelFault.BAD_STATE, now)

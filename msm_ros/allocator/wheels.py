@@ -1,16 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The allocator's wheel stage (pure, no rclpy): ``actuator_type: wheels``.
+"""The allocator's wheel step (pure, no rclpy): ``actuator_type: wheels``.
 
-The wheel torques need the state the MSM torque was computed at: ω (``imu``, rad/s, sensor
-frame, turned into the body frame by ``sensor_to_body``) and the wheel speeds Ω
-(``joint_states`` velocity, rad/s relative to the body, one per ``joints`` entry, by name
-or in order). A wrench whose stamp is newer than the latest state waits for it (the
-simulator publishes them together, DDS may deliver them in either order; a newer wrench
-replaces one still waiting, which then gets no answer). A state older
-than ``wheel_state_timeout`` s of the steady clock, none at all, or a bad one (wrong
-length or names, non-finite) gives zero commands with the cause counted, as the
-controller does with a stale IMU. The law: :class:`~msm_ros.servo.wheels.WheelAllocator`.
+The wheel torques need the state the MSM torque was computed at: ω (``imu``, sensor frame,
+rad/s) and the wheel speeds Ω (``joint_states`` velocity, rad/s relative to the body). A
+wrench newer than the latest state waits for it (a newer wrench replaces one still waiting).
+A stale, missing or bad state gives zero commands with the cause counted, as the controller
+does with a stale IMU. The law: :class:`~msm_ros.servo.wheels.WheelAllocator`; details:
+docs/actuation.md (Reaction wheels).
 """
 
 from __future__ import annotations
@@ -101,8 +98,11 @@ class WheelStage:
         return None
 
     def on_imu(self, stamp: int, omega: Sequence[float], now: float) -> str | None:
-        """Take one imu sample (ω in the sensor frame); the reason it is refused, or None
-        (a refused one leaves no ω: the next wrench gets zero)."""
+        """Take one imu sample (ω in the sensor frame).
+
+        Returns the reason it is refused, or None (a refused one leaves no ω: the next wrench
+        gets zero).
+        """
         if not all(map(math.isfinite, omega)):
             self.omega = None
             return f'non-finite imu angular velocity {list(omega)}'

@@ -207,8 +207,10 @@ def plot_motors(start_stamp: float, commands: JointSeries, path: Path,
 
 
 def plot_wheels(start_stamp: float, states: JointSeries, path: Path) -> Path:
-    """The reaction wheels' ``joint_states`` against time since the first IMU sample:
-    speeds Ω (rad/s), applied motor torques u (N·m) and mechanical powers uΩ (W)."""
+    """Plot the reaction wheels' ``joint_states`` against time since the first IMU sample.
+
+    Speeds Ω (rad/s), applied motor torques u (N·m) and mechanical powers uΩ (W).
+    """
     speeds = states.velocity
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 9))
     time = states.stamp_ns / 1e9 - start_stamp

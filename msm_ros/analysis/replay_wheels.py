@@ -44,10 +44,12 @@ def _events(wrench: WrenchSeries, wrench_log: NDArray[np.int64], states: JointSe
 def replay_wheels(wrench: WrenchSeries, wrench_log: NDArray[np.int64], states: JointSeries,
                   states_log: NDArray[np.int64], imu: ImuSeries, imu_log: NDArray[np.int64],
                   commands: JointSeries, parameters: Mapping[str, Any]) -> dict[str, Any]:
-    """The allocator's wheel commands recomputed from the recording against ``commands``
-    (the recorded joint_commands): matched stamps, bit-for-bit mismatches and the largest
-    difference (N·m). ``parameters``: raw values of a params file; those that are not the
-    allocator's are ignored (``actuator_type`` is wheels)."""
+    """The allocator's wheel commands recomputed from the recording, against ``commands``.
+
+    ``commands``: the recorded joint_commands; ``parameters``: raw values of a params file
+    (those that are not the allocator's are ignored; ``actuator_type`` is wheels). Returns
+    matched stamps, bit-for-bit mismatches and the largest difference (N·m).
+    """
     specs = allocator_specs()
     names = {spec.name for spec in specs}
     raw = {name: value for name, value in parameters.items() if name in names}

@@ -341,8 +341,10 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
 
 
 def wheel_figures(bag, options: argparse.Namespace, summary: dict):
-    """The wheels' ``joint_states`` (None when the bag has none with speeds) and their
-    peaks in ``summary['wheels']``: |Ω| (rad/s), |u| (N·m), |uΩ| (W) per wheel."""
+    """The wheels' ``joint_states`` (None when the bag has none with speeds).
+
+    Their peaks go into ``summary['wheels']``: |Ω| (rad/s), |u| (N·m), |uΩ| (W) per wheel.
+    """
     states = _optional(lambda: bag.joints(options.wheels_topic, option='--wheels-topic'))
     if states is None or not np.all(np.isfinite(states.velocity)):
         return None

@@ -47,10 +47,10 @@ class AllocatorNode(Node):
         self._specs = {spec.name: spec for spec in allocator_specs()}
         self.params = p = ParameterSet(self, self._specs.values(),
                                        on_change=lambda _: self._configure())
-        self.stage = AllocatorCore(p.values, now=time.monotonic())
+        self.core = AllocatorCore(p.values, now=time.monotonic())
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
         self._decode = WrenchDecoder().decode
-        self._encode = JointCommandsEncoder(p['body_frame_id'], self.stage.joints).encode
+        self._encode = JointCommandsEncoder(p['body_frame_id'], self.core.joints).encode
         self.commands_pub = self.create_publisher(Float64MultiArray, 'commands', RELIABLE)
         self.joint_commands_pub = self.create_publisher(JointState, 'joint_commands', RELIABLE)
         sub = self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE,
@@ -58,7 +58,7 @@ class AllocatorNode(Node):
         self.authority = Authority(self, p, on_block=self._publish_zero,
                                    report=self._publish_diagnostics)
         self._admit = self.authority.guard(sub)  # one wrench source (command_source)
-        if self.stage.wheels is not None:  # the state the wheel torques need
+        if self.core.wheels is not None:  # the state the wheel torques need
             states = self.create_subscription(JointState, 'joint_states', self._on_joint_states,
                                               RELIABLE)
             self._admit_states = self.authority.guard(states)  # one joint_states source
@@ -81,11 +81,11 @@ class AllocatorNode(Node):
                     proposed[parameter.name] = spec.check(parameter.value)
                 except (TypeError, ValueError):
                     return SetParametersResult(successful=True)
-        reason = self.stage.check(proposed)
+        reason = self.core.check(proposed)
         return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _configure(self) -> None:
-        self.stage.configure(self.params.values)
+        self.core.configure(self.params.values)
 
     def _publish(self, stamp: int | None, commands) -> None:
         """``commands`` (joints order) on both outputs, stamped ``stamp`` (ns; None: now)."""
@@ -96,19 +96,19 @@ class AllocatorNode(Node):
 
     def _publish_zero(self, stamp: int | None = None) -> None:
         """Zero commands: blocked (a second wrench source or an unauthorised one)."""
-        self._publish(stamp, [0.0] * len(self.stage.joints))
+        self._publish(stamp, [0.0] * len(self.core.joints))
 
     def _on_wrench(self, raw: bytes) -> None:
         now = time.monotonic()
         try:
             stamp, frame_id, tx, ty, tz = self._decode(raw)
         except WireError as err:  # no WrenchStamped: counted, nothing published
-            reply = self.stage.malformed(str(err), now=now)
+            reply = self.core.malformed(str(err), now=now)
         else:
             if not self._admit():  # blocked: zero commands, each with its wrench's stamp
                 self._publish_zero(stamp)
                 return
-            reply = self.stage.on_wrench(frame_id, (tx, ty, tz), now=now, stamp=stamp)
+            reply = self.core.on_wrench(frame_id, (tx, ty, tz), now=now, stamp=stamp)
             if reply.commands is not None:
                 self._publish(stamp, reply.commands)
         if reply.log is not None:
@@ -118,13 +118,13 @@ class AllocatorNode(Node):
         """Wheel speeds (velocity, rad/s); a blocked source counts as no state."""
         if not self._admit_states():
             return
-        self._answer(self.stage.on_wheel_state(
+        self._answer(self.core.on_wheel_state(
             stamp_to_ns(message.header.stamp), list(message.name), list(message.velocity),
             now=time.monotonic()))
 
     def _on_imu(self, message: Imu) -> None:
         w = message.angular_velocity
-        self._answer(self.stage.on_imu(stamp_to_ns(message.header.stamp), (w.x, w.y, w.z),
+        self._answer(self.core.on_imu(stamp_to_ns(message.header.stamp), (w.x, w.y, w.z),
                                        now=time.monotonic()))
 
     def _answer(self, reply: AllocatorReply | None) -> None:
@@ -137,10 +137,10 @@ class AllocatorNode(Node):
             self.get_logger().warning(reply.log)
 
     def _publish_diagnostics(self) -> None:
-        level, message, values = self.authority.merge(*self.stage.diagnostics(time.monotonic()))
+        level, message, values = self.authority.merge(*self.core.diagnostics(time.monotonic()))
         self.diagnostics_pub.publish(diagnostic_array(
             f'{self.get_name()}: wrench → commands', level, message, values,
-            hardware_id=', '.join(self.stage.joints), stamp=self.get_clock().now().to_msg()))
+            hardware_id=', '.join(self.core.joints), stamp=self.get_clock().now().to_msg()))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -42,8 +42,8 @@ class ControllerNode(Node):
         self.qos_incompatible = 0
         self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure,
                                        check=check_controller)
-        self.pipeline = ControllerCore.from_parameters(p.values, now=time.monotonic())
-        if (problem := self.pipeline.inertia.physical_problem) is not None:
+        self.core = ControllerCore.from_parameters(p.values, now=time.monotonic())
+        if (problem := self.core.inertia.physical_problem) is not None:
             self.get_logger().warning(f'inertia: {problem}')
         self._decode = wire.ImuDecoder().decode
         self._encode = wire.WrenchEncoder(p['body_frame_id']).encode
@@ -60,7 +60,7 @@ class ControllerNode(Node):
             Imu, 'imu', self._on_imu, imu_qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(incompatible_qos=incompatible)))
         self.dipole_pub = self._dipole = None  # the last dipole published, serialized
-        if self.pipeline.magnetorquer is not None:  # magnetorquer/dipole out, imu/mag in
+        if self.core.magnetorquer is not None:  # magnetorquer/dipole out, imu/mag in
             self._encode_dipole = wire.Vector3StampedEncoder(p['body_frame_id']).encode
             self._decode_field = wire.MagneticFieldDecoder().decode
             self.dipole_pub = self.create_publisher(Vector3Stamped, 'magnetorquer/dipole',
@@ -83,7 +83,7 @@ class ControllerNode(Node):
             self.get_logger().warning(f'imu/mag ignored (malformed): {err}',
                                    throttle_duration_sec=LOG_PERIOD)
             return
-        log = self.pipeline.on_field(stamp, frame_id, (x, y, z), now=time.monotonic())
+        log = self.core.on_field(stamp, frame_id, (x, y, z), now=time.monotonic())
         if log is not None:
             self.get_logger().warning(log)
 
@@ -97,13 +97,13 @@ class ControllerNode(Node):
 
     def _configure(self, changed: set[str]) -> None:
         """Apply changed parameters at once (on every accepted set)."""
-        self.pipeline.configure(self.params.values, changed)
+        self.core.configure(self.params.values, changed)
         if 'imu_timeout' in changed:
             self._restart_watchdog()
         self._publish_parameters(changed)
 
     def _publish_parameters(self, changed: set[str]) -> None:
-        self.records.publish(changed, after_stamp_ns=self.pipeline.guard.last_stamp)
+        self.records.publish(changed, after_stamp_ns=self.core.guard.last_stamp)
 
     def _restart_watchdog(self) -> None:
         if self._watchdog_timer is not None:
@@ -116,7 +116,7 @@ class ControllerNode(Node):
         try:
             stamp, frame_id, x, y, z = self._decode(raw)
         except wire.WireError as err:  # no Imu: counted as a rejection, no torque
-            stamp, reply = 0, self.pipeline.on_malformed(str(err), now=time.monotonic())
+            stamp, reply = 0, self.core.on_malformed(str(err), now=time.monotonic())
         else:
             if not self._admit() or self.authority.blocking:  # zero torque for this sample
                 self._publish_zero(stamp)
@@ -125,7 +125,7 @@ class ControllerNode(Node):
                 return
             clock = self._clock  # ROS time now, ns: the system clock unless sim time is on
             received = clock.now().nanoseconds if clock.ros_time_is_active else time.time_ns()
-            reply = self.pipeline.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
+            reply = self.core.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
                                             received_ns=received)
         action = reply.action
         if action is not Action.REJECT:  # the dipole first: a lockstep simulator awaits it
@@ -140,8 +140,11 @@ class ControllerNode(Node):
             (logger.warning if action is Action.REJECT else logger.info)(reply.log)
 
     def _unheard(self) -> bool:
-        """Whether fewer than ``wrench_subscribers`` subscriptions would hear an answer now
-        (one a recorder discovers late would miss it: the sample is left unanswered)."""
+        """Whether fewer than ``wrench_subscribers`` subscriptions would hear an answer now.
+
+        A recorder that discovers the controller late would miss it: the sample is left
+        unanswered.
+        """
         wanted = self.params['wrench_subscribers']
         matched = self.wrench_pub.get_subscription_count()
         if matched >= wanted:
@@ -163,7 +166,7 @@ class ControllerNode(Node):
 
     def _check_watchdog(self) -> None:
         self.records.announce()
-        reply = self.pipeline.poll(time.monotonic())
+        reply = self.core.poll(time.monotonic())
         if reply is not None:  # stamped as the last sample (sim time in a simulation)
             stamp = reply.stamp_ns
             stamp = self._clock.now().nanoseconds if stamp is None else stamp
@@ -178,11 +181,11 @@ class ControllerNode(Node):
             f'{event.total_count} in total): its messages are dropped')
 
     def _publish_diagnostics(self) -> None:
-        level, message, values = self.authority.merge(*self.pipeline.diagnostics(
+        level, message, values = self.authority.merge(*self.core.diagnostics(
             time.monotonic(), qos_incompatible=self.qos_incompatible))
         self.diagnostics_pub.publish(diagnostic_array(
             f'{self.get_name()}: imu → wrench', level, message, values,
-            hardware_id=self.pipeline.guard.frame_id, stamp=self.get_clock().now().to_msg()))
+            hardware_id=self.core.guard.frame_id, stamp=self.get_clock().now().to_msg()))
 
 
 def main(args: list[str] | None = None) -> None:

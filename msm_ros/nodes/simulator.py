@@ -66,7 +66,7 @@ class SimulatorNode(Node):
         self.params = p = ParameterSet(self, simulator_specs(),
                                        on_change=self._on_parameters, check=check_simulator)
         self._lockstep = p['mode'] == 'lockstep'
-        self.body = body = SimulatorCore(p.values, lockstep=self._lockstep)
+        self.core = body = SimulatorCore(p.values, lockstep=self._lockstep)
         self.plant = body.plant
         if (problem := body.plant.inertia.physical_problem) is not None:
             self.get_logger().warning(f'inertia: {problem}')
@@ -102,19 +102,19 @@ class SimulatorNode(Node):
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
         self._publish_state()
 
-    steps = property(lambda self: self.body.steps)
+    steps = property(lambda self: self.core.steps)
     missed_replies = property(lambda self: self.lockstep.missed)
-    rejected_frames = property(lambda self: self.body.rejected_frames)
-    malformed = property(lambda self: self.body.malformed)
+    rejected_frames = property(lambda self: self.core.rejected_frames)
+    malformed = property(lambda self: self.core.malformed)
 
     def _pacing_period(self) -> float:
         return (self.lockstep.poll_period if self._lockstep
-                else self.body.period_ns / NS_PER_S / self.params['real_time_factor'])
+                else self.core.period_ns / NS_PER_S / self.params['real_time_factor'])
 
     def _on_parameters(self, changed: set[str]) -> None:
         """Apply the run-time parameters just set (``changed``: their names)."""
         self.lockstep.timeout = self.params['lockstep_timeout']
-        self.body.command_watchdog.timeout = self.params['wrench_timeout']
+        self.core.command_watchdog.timeout = self.params['wrench_timeout']
         self.pacing_timer.timer_period_ns = int(round(self._pacing_period() * NS_PER_S))
         if not self._lockstep and 'real_time_factor' in changed:
             self.pacer.retime(self._pacing_period(), now=time.monotonic())
@@ -122,38 +122,38 @@ class SimulatorNode(Node):
     def _publish_state(self) -> None:
         """/clock and the gyro sample of the current state; its reply is awaited now."""
         self._publish_clock()
-        field = self.body.measure_field()  # before imu: the controller pairs it with the next
+        field = self.core.measure_field()  # before imu: the controller pairs it with the next
         if field is not None:
-            self._field = self._mag(self.body.sim_ns, *field)
+            self._field = self._mag(self.core.sim_ns, *field)
             self.mag_pub.publish(self._field)
-        wheels = self.body.measure_wheels()
+        wheels = self.core.measure_wheels()
         if wheels is not None and self.wheels_pub is not None:
             self._wheel_state = self._joint_state(*wheels)
             self.wheels_pub.publish(self._wheel_state)
-        sample = self.body.measure()
+        sample = self.core.measure()
         if sample is not None:
             self._sample = self._imu.encode(sample.stamp_ns, sample.quaternion, sample.omega)
             self.imu_pub.publish(self._sample)
-        self.lockstep.sent(self.body.sim_ns, time.monotonic())
+        self.lockstep.sent(self.core.sim_ns, time.monotonic())
 
     def _joint_state(self, names, positions, velocities, efforts) -> JointState:
         """joint_states of the wheels at the current sample time (angle, Ω, applied u)."""
         message = JointState(name=list(names), position=positions, velocity=velocities,
                              effort=efforts)
-        set_stamp(message.header.stamp, self.body.sim_ns)
+        set_stamp(message.header.stamp, self.core.sim_ns)
         message.header.frame_id = self.frame_id
         return message
 
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)
         if self.clock_pub.get_subscription_count():
-            self.clock_pub.publish(wire.encode_clock(self.body.sim_ns))
+            self.clock_pub.publish(wire.encode_clock(self.core.sim_ns))
 
     def _step(self, torque: tuple[float, ...]) -> None:
         """Advance one sample period with the body torque τ (N·m) held, then publish."""
-        self.body.step(torque)
+        self.core.step(torque)
         self._publish_state()
-        if self.body.done:
+        if self.core.done:
             self._finish()
 
     def _finish(self) -> None:
@@ -162,7 +162,7 @@ class SimulatorNode(Node):
             timer.cancel()
         summary = self.summary()
         if self._log_summary:
-            self.get_logger().info(f'reached duration {self.body.sim_ns / NS_PER_S:.3f} s\n'
+            self.get_logger().info(f'reached duration {self.core.sim_ns / NS_PER_S:.3f} s\n'
                                    f'{summary.format()}')
             self.get_logger().info('summary: ' + json.dumps(self.report(summary)))
         if not self.finished.done():
@@ -170,11 +170,11 @@ class SimulatorNode(Node):
 
     def summary(self, gain: float | None = None) -> RunSummary:
         """The run summary so far (:meth:`SimulatorCore.summary`)."""
-        return self.body.summary(gain)
+        return self.core.summary(gain)
 
     def report(self, summary: RunSummary) -> dict:
         """:meth:`SimulatorCore.report`, as logged and written by msm_graph."""
-        report = self.body.report(summary, self.lockstep)
+        report = self.core.report(summary, self.lockstep)
         if not self._lockstep:
             report.update(pacing_overruns=self.pacer.overruns,
                           pacing_slipped_steps=self.pacer.slipped)
@@ -186,7 +186,7 @@ class SimulatorNode(Node):
         Realtime holds zero torque; lockstep takes no command, the timeout steps with zero torque
         (counted as missed; docs/faults-and-security.md).
         """
-        self.body.torque, self.body.dipole = self.body.zero_command, (0.0, 0.0, 0.0)
+        self.core.torque, self.core.dipole = self.core.zero_command, (0.0, 0.0, 0.0)
 
     def _on_command(self, raw: bytes) -> None:
         """One command sample (serialized) turned into its torque by the body."""
@@ -195,14 +195,14 @@ class SimulatorNode(Node):
         try:
             stamp, frame_id, *values = self._decode(raw)
         except wire.WireError as err:
-            stamp, (torque, reason) = 0, self.body.malformed_command(str(err))
+            stamp, (torque, reason) = 0, self.core.malformed_command(str(err))
         else:
             torque, reason = self._take(frame_id, values)
         if torque is None:
             self.get_logger().warning(f'{self._topic} rejected: {reason}',
                                    throttle_duration_sec=LOG_PERIOD)
         elif not self._lockstep:
-            resumed = self.body.hold_command(torque, now=time.monotonic())
+            resumed = self.core.hold_command(torque, now=time.monotonic())
             if resumed is not None:
                 self.get_logger().info(f'{self._topic}: {resumed}')
         elif self.lockstep.reply(stamp):
@@ -215,11 +215,11 @@ class SimulatorNode(Node):
         """
         now = time.monotonic()
         for _ in range(self.pacer.due(now)):
-            expired = self.body.poll(now)
+            expired = self.core.poll(now)
             if expired is not None:
                 self.get_logger().warning(f'{self._topic}: {expired}')
-            self._step(self.body.held_torque())
-            if self.body.done:
+            self._step(self.core.held_torque())
+            if self.core.done:
                 return
 
     def _publish_diagnostics(self) -> None:
@@ -243,10 +243,10 @@ class SimulatorNode(Node):
             self.lockstep.resent(time.monotonic())
         elif poll is Poll.TIMEOUT:
             self.get_logger().warning(
-                f'no {self._topic} for t = {self.body.sim_ns / NS_PER_S:.3f} s within '
+                f'no {self._topic} for t = {self.core.sim_ns / NS_PER_S:.3f} s within '
                 f'{self.lockstep.timeout} s; stepping with zero torque '
                 f'({self.missed_replies} missed)', throttle_duration_sec=LOG_PERIOD)
-            self._step(self.body.zero_command)
+            self._step(self.core.zero_command)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -71,6 +71,7 @@ class WheelSet:
 
     @property
     def count(self) -> int:
+        """The number of wheels N."""
         return int(self.axes.shape[1])
 
     def speeds(self, omega: Array, momenta: Array) -> Array:
@@ -103,6 +104,7 @@ class WheelLimits:
     def from_values(cls, count: int, *, torque: ArrayLike, speed: ArrayLike,
                     power: ArrayLike = 0.0, coulomb: ArrayLike = 0.0,
                     viscous: ArrayLike = 0.0) -> WheelLimits:
+        """The limits of ``count`` wheels, each given once for all or per wheel."""
         return cls(_per_wheel(torque, count, 'actuator_limits', positive=True),
                    _per_wheel(speed, count, 'wheel_speed_limit', positive=True),
                    _per_wheel(power, count, 'wheel_power_limit', positive=False),
@@ -122,8 +124,11 @@ class WheelLimits:
 
 @dataclass(frozen=True)
 class GyrostatField:
-    """dy/dt of y = (L, h_s) with the motor-minus-Coulomb torque ``torque`` (N,) held and
-    viscous friction −b Ω; y of shape (3 + N,) or a stack (s, 3 + N)."""
+    """The gyrostat's dy/dt of y = (L, h_s), the motor torques held.
+
+    ``torque`` (N,) is the motor-minus-Coulomb torque, viscous friction −b Ω is added; y of
+    shape (3 + N,) or a stack (s, 3 + N).
+    """
 
     inertia: InertiaTensor
     wheels: WheelSet
@@ -131,7 +136,7 @@ class GyrostatField:
     viscous: Array
 
     def net_torque(self, y: Array) -> Array:
-        """u − f on each wheel, N·m (the held part minus viscous friction b Ω)."""
+        """U − f on each wheel, N·m (the held part minus viscous friction b Ω)."""
         if not self.viscous.any():
             return self.torque + 0.0 * y[..., 3:]
         omega = self.inertia.angular_velocity(y[..., :3])
@@ -139,6 +144,7 @@ class GyrostatField:
         return net
 
     def __call__(self, y: Array, /) -> Array:
+        """dy/dt at ``y``: body dL/dt and wheel dh_s/dt (docs/actuation.md, Reaction wheels)."""
         momentum, wheel = y[..., :3], y[..., 3:]
         axes = self.wheels.axes
         omega = self.inertia.angular_velocity(momentum)
@@ -147,6 +153,7 @@ class GyrostatField:
         return np.concatenate([body, net], axis=-1)
 
     def jacobian(self, y: Array, /) -> Array:
+        """∂(dy/dt)/∂y at ``y``, shape (3 + N, 3 + N), for the Newton iteration."""
         axes, inverse = self.wheels.axes, self.inertia.inverse
         count = self.wheels.count
         omega = self.inertia.angular_velocity(y[:3])
@@ -211,10 +218,12 @@ class GyrostatPlant:
 
     @property
     def state(self) -> Array:
+        """The state y = (L, h_s), N·m·s."""
         return np.concatenate([self.momentum, self.wheel_momentum])
 
     @property
     def angular_velocity(self) -> Array:
+        """ω = σ⁻¹L, rad/s, body frame."""
         return self.inertia.angular_velocity(self.momentum)
 
     @property
@@ -239,19 +248,21 @@ class GyrostatPlant:
 
     @property
     def total_momentum(self) -> Array:
-        """h = L + G h_s, N·m·s, body frame."""
+        """H = L + G h_s, N·m·s, body frame."""
         total: Array = self.momentum + self.wheels.axes @ self.wheel_momentum
         return total
 
     @property
     def inertial_momentum(self) -> Array:
-        """h in the inertial frame, N·m·s (conserved with no external torque)."""
+        """H in the inertial frame, N·m·s (conserved with no external torque)."""
         inertial: Array = self.attitude.apply(self.total_momentum)
         return inertial
 
     def advance(self, command: Sequence[float] | Array, period: float) -> None:
-        """Integrate ``period`` s with the motor torque command u (N, N·m) held; the
-        plant rules and the Coulomb sign are taken at the start of each step."""
+        """Integrate ``period`` s with the motor torque command u (N, N·m) held.
+
+        The plant rules and the Coulomb sign are taken at the start of each step.
+        """
         count, h = substeps(period, self.max_step)
         method, command = self.method, np.asarray(command, dtype=float)
         weights = method.weights

@@ -62,8 +62,10 @@ def wheel_specs(whose: str) -> list[Spec]:
 
 def _largest_scale(base: Array, direction: Array, low: Array, high: Array
                    ) -> tuple[float, int | None]:
-    """The largest s ∈ [0, 1] with low ≤ base + s·direction ≤ high (base within them),
-    and the wheel that sets it (None when s = 1)."""
+    """The largest s ∈ [0, 1] with low ≤ base + s·direction ≤ high, and the wheel setting it.
+
+    ``base`` lies within the bounds; the wheel is None when s = 1.
+    """
     room = np.where(direction > 0.0, high - base, low - base)
     with np.errstate(divide='ignore', invalid='ignore'):
         ratio = np.where(direction != 0.0, room / direction, math.inf)
@@ -74,9 +76,12 @@ def _largest_scale(base: Array, direction: Array, low: Array, high: Array
 
 
 class WheelAllocation(NamedTuple):
-    """One allocated sample: commands u (N·m), the common factor s of the request, the
-    factor r of the null-space term, the wheel that limited s (or None) and why nothing or
-    only part was commanded (None if all of it was)."""
+    """One allocated sample.
+
+    Commands u (N·m), the common factor s of the request, the factor r of the null-space
+    term, the wheel that limited s (or None) and why nothing or only part was commanded
+    (None if all of it was).
+    """
 
     commands: Array
     scale: float
@@ -86,13 +91,13 @@ class WheelAllocation(NamedTuple):
 
     @property
     def saturated(self) -> bool:
+        """Whether a limit scaled the request (s < 1)."""
         return self.scale < 1.0
 
 
 @dataclass(frozen=True)
 class WheelAllocator:
-    """Minimum-norm wheel torques with gyroscopic cancellation, null-space bias and one
-    common limit factor.
+    """Minimum-norm wheel torques: gyroscopic cancellation, null-space bias, one limit factor.
 
     Args:
         wheels: spin axes G and inertias J_s. torque_limits: u_max (N,), N·m.
@@ -127,8 +132,11 @@ class WheelAllocator:
         return projector
 
     def bounds(self, speeds: Array) -> tuple[Array, Array]:
-        """Per wheel [low, high] on u: the torque and power limits, and the speed reached in
-        one period kept within SPEED_MARGIN·Ω_max (u = 0 always allowed)."""
+        """Per wheel [low, high] on u.
+
+        The torque and power limits, and the speed reached in one period kept within
+        SPEED_MARGIN·Ω_max (u = 0 always allowed).
+        """
         high: Array = np.array(self.torque_limits, dtype=float)
         power = self.power_limits > 0.0
         speed = np.abs(speeds)
@@ -142,9 +150,10 @@ class WheelAllocator:
 
     def hold_prediction(self, omega: Array, wheel_momenta: Array, commands: Array
                         ) -> tuple[Array, Array]:
-        """W = ∫ω dt (rad) and the mean coupling (1/T)∫ω × G h_s dt (N·m) over one period
-        with ``commands`` held: one Gauss–Legendre step of the gyrostat, the plant's
-        quadrature."""
+        """W = ∫ω dt (rad) and the mean coupling (1/T)∫ω × G h_s dt (N·m) over one period.
+
+        ``commands`` held: one Gauss–Legendre step of the gyrostat, the plant's quadrature.
+        """
         assert self.inertia is not None
         field = GyrostatField(self.inertia, self.wheels, commands, np.zeros(self.wheels.count))
         start = np.concatenate([self.inertia.angular_momentum(omega), wheel_momenta])
@@ -157,8 +166,11 @@ class WheelAllocator:
 
     def allocate(self, torque: ArrayLike, omega: ArrayLike, speeds: ArrayLike
                  ) -> WheelAllocation:
-        """u for the body torque τ (N·m, body frame) at body rate ω (rad/s) and wheel speeds
-        Ω (rad/s); non-finite or malformed inputs give zero commands and a reason."""
+        """Wheel torques u for the body torque τ (N·m, body frame).
+
+        At body rate ω (rad/s) and wheel speeds Ω (rad/s); non-finite or malformed inputs give
+        zero commands and a reason.
+        """
         count = self.wheels.count
         try:
             request = as_vector3(torque, 'torque')
@@ -261,9 +273,12 @@ def wheel_feasibility(law: MetriplecticLaw, momentum: ArrayLike, wheels: WheelSe
 
 def simulate_wheel_loop(law: MetriplecticLaw, plant: GyrostatPlant, allocator: WheelAllocator,
                         duration: float) -> tuple[Array, Array, int]:
-    """The sampled closed loop without ROS: every period ω and Ω exact, τ = τ_servo(ω)
-    (eq. tau.servo.L) through ``allocator`` into ``plant``. Returns the sample times (s),
-    L (N·m·s) at each and the number of saturated samples."""
+    """The sampled closed loop with wheels, without ROS.
+
+    Every period ω and Ω exact, τ = τ_servo(ω) (eq. tau.servo.L) through ``allocator`` into
+    ``plant``. Returns the sample times (s), L (N·m·s) at each and the number of saturated
+    samples.
+    """
     count = int(round(duration / allocator.period))
     momenta = np.empty((count + 1, 3))
     momenta[0] = plant.momentum

@@ -183,8 +183,10 @@ class SimulatorCore(NodeCore):
 
     def wheel_command(self, names: Sequence[str], efforts: Sequence[float]
                       ) -> tuple[Command | None, str]:
-        """The motor torques (N·m, ``joints`` order) of one joint_commands sample, or
-        (None, reason) for a refused one (counted in :attr:`command_faults`)."""
+        """The motor torques (N·m, ``joints`` order) of one joint_commands sample.
+
+        (None, reason) for a refused one (counted in :attr:`command_faults`).
+        """
         assert self.wheels is not None
         u, fault, reason = self.wheels.efforts(names, efforts)
         if u is None:
@@ -194,8 +196,10 @@ class SimulatorCore(NodeCore):
         return tuple(u.tolist()), ''
 
     def measure_wheels(self) -> WheelState | None:
-        """With ``actuation: wheels``: the joint_states sample of the current state (angle,
-        Ω relative to the body, applied motor torque per wheel); else None."""
+        """The joint_states sample of the current state with ``actuation: wheels``, else None.
+
+        Per wheel: angle, Ω relative to the body, applied motor torque.
+        """
         if self.wheels is None or not isinstance(self.plant, GyrostatPlant):
             return None
         return wheel_state(self.plant, self.wheels.joints)
@@ -300,8 +304,10 @@ class SimulatorCore(NodeCore):
         return self.torque if torque is None else torque
 
     def step(self, torque: Command) -> None:
-        """Advance one sample period with the commanded body torque τ (N·m), or the
-        wheels' motor torques, held."""
+        """Advance one sample period with the command held.
+
+        The command is the body torque τ (N·m), or the wheels' motor torques.
+        """
         self.torque = torque
         period = self.period_ns / NS_PER_S
         applied: Sequence[float] | np.ndarray = torque

@@ -46,9 +46,11 @@ class Pacer:
         self._reported = (0, 0)
 
     def retime(self, period: float, *, now: float | None) -> None:
-        """A new period from ``now`` on (a changed real_time_factor): step 1 due at now + P;
-        None: from the first :meth:`due`, whose tick takes one step (an executor that starts
-        spinning late does not begin with a burst)."""
+        """Start a new period grid from ``now`` (a changed real_time_factor).
+
+        Step 1 is due at now + P; ``now`` None: from the first :meth:`due`, whose tick takes
+        one step (an executor that starts spinning late does not begin with a burst).
+        """
         self.period, self.origin, self.steps = period, now, 0
 
     def due(self, now: float) -> int:

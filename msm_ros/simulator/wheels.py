@@ -28,15 +28,21 @@ WheelState = tuple[tuple[str, ...], list[float], list[float], list[float]]
 
 
 def wheel_joints(values: Mapping[str, Any]) -> MotorModel:
-    """The joints and their command parsing (the spin axes as ``actuator_axes``);
-    ConfigError when the counts disagree."""
+    """The joints and their command parsing (the spin axes as ``actuator_axes``).
+
+    Raises:
+        ConfigError: the counts disagree.
+    """
     config = actuator_config({**values, 'available': []})
     return MotorModel(config.joints, config.actuators)
 
 
 def wheel_plant(values: Mapping[str, Any]) -> GyrostatPlant:
-    """The gyrostat of parsed simulator parameters (``inertia``, ``joints``,
-    ``actuator_axes``, ``actuator_limits``, ``wheel_*``, ``initial_wheel_speeds``, ``dt``)."""
+    """The gyrostat of parsed simulator parameters.
+
+    Reads ``inertia``, ``joints``, ``actuator_axes``, ``actuator_limits``, ``wheel_*``,
+    ``initial_wheel_speeds`` and ``dt``.
+    """
     joints = wheel_joints(values)
     count = len(joints.joints)
     wheels = WheelSet.from_values(joints.actuators.axes, _per_wheel(values['wheel_inertia']))

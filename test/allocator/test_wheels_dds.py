@@ -132,7 +132,7 @@ def test_bad_joint_states_give_zero_commands_counted_with_reason(context):
             answer = peer.send(stamp, speeds, names)
             stamp += MS if answer is None else 0
         assert answer == [0.0, 0.0, 0.0]
-    counts = {fault.value: n for fault, n in allocator.stage.counts.items()}
+    counts = {fault.value: n for fault, n in allocator.core.counts.items()}
     assert counts['bad_wheel_state'] >= 3
     assert all(all(map(math.isfinite, a)) for a in peer.answers.values())
     stamp = peer.connect(stamp + MS)  # a good state again: commands again

@@ -47,16 +47,16 @@ def engine_reference(request):
     return request.param, runner.engine(request.param)(CASES)
 
 
-class Interrupted(Exception):
+class SimulatedCrashError(Exception):
     pass
 
 
 def test_interrupted_run_resumes_without_redoing_partitions(tmp_path, monkeypatch, reference):
     def interrupt(index: int) -> None:
         if index == 1:
-            raise Interrupted
+            raise SimulatedCrashError
 
-    with pytest.raises(Interrupted):
+    with pytest.raises(SimulatedCrashError):
         run_campaign(CASES, tmp_path, digest='d1', partition_size=3, backend=Backend(jobs=1),
                      progress=False, on_partition=interrupt)
     assert sorted(p.name for p in (tmp_path / 'partitions').glob('*.csv')) == ['0.csv',

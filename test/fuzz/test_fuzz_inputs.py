@@ -415,7 +415,7 @@ def test_controller_node_survives_and_counts_fuzzed_imu_bytes(context) -> None:
     peer = _Publisher(context, node, Imu, 'imu')
     answers: list[bytes] = []
     node.wrench_pub.publish = answers.append  # what the node would put on wrench
-    guard = node.pipeline.guard
+    guard = node.core.guard
 
     @NODE_CASES
     @given(st.lists(messages(), min_size=1, max_size=8))
@@ -445,7 +445,7 @@ def test_simulator_node_survives_and_counts_fuzzed_wrenches(context) -> None:
     node = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
         Parameter('lockstep_timeout', value=60.0)])
     peer = _Publisher(context, node, WrenchStamped, 'wrench')
-    body, lockstep = node.body, node.lockstep
+    body, lockstep = node.core, node.lockstep
     decoder = wire.WrenchDecoder()
 
     def outcome(raw: bytes) -> str:
@@ -480,7 +480,7 @@ def test_allocator_node_survives_and_counts_fuzzed_wrenches(context) -> None:
     from msm_ros.nodes.allocator import AllocatorNode
     node = AllocatorNode(context=context)
     peer = _Publisher(context, node, WrenchStamped, 'wrench')
-    stage = node.stage
+    stage = node.core
     published: list[bytes] = []
     node.commands_pub.publish = published.append
     replies: list = []

@@ -142,7 +142,7 @@ def test_any_controller_parameter_value_keeps_a_valid_servo(context) -> None:
     stamp = [0]
 
     def valid() -> None:
-        pipeline, values = node.pipeline, node.params.values
+        pipeline, values = node.core, node.params.values
         stamp[0] += 100_000_000
         scale = min(1.0, 0.9 * values['max_angular_rate'] / 0.5)  # a plausible sample
         reply = pipeline.on_sample(stamp[0], values['imu_frame_id'],
@@ -174,8 +174,8 @@ def test_any_simulator_parameter_value_keeps_a_valid_simulator(context) -> None:
         values = node.params.values
         assert node.lockstep.timeout == values['lockstep_timeout'] > 0.0
         assert node.pacing_timer.timer_period_ns > 0
-        node.body.step(node.body.take_command('body', (0.01, 0.0, 0.0))[0])
-        assert np.all(np.isfinite(node.body.plant.momentum))
+        node.core.step(node.core.take_command('body', (0.01, 0.0, 0.0))[0])
+        assert np.all(np.isfinite(node.core.plant.momentum))
 
     try:
         _fuzz(node, simulator_specs(), valid, 'simulator parameters')
@@ -188,7 +188,7 @@ def test_any_allocator_parameter_value_keeps_commands_limited(context) -> None:
     node = AllocatorNode(context=context)
 
     def valid() -> None:
-        stage = node.stage
+        stage = node.core
         assert len(stage.config.available) == len(stage.joints)
         reply = stage.on_wrench('body', (0.5, -2.0, 0.25), now=0.0)
         commands = np.array(reply.commands)

@@ -84,14 +84,14 @@ def test_one_of_four_failing_mid_run_still_converges(context):
         executor.add_node(node)
     try:
         assert spin_until(executor, lambda: simulator.steps >= 2000, 120.0)
-        before = allocator.stage.last.commands.copy()
+        before = allocator.core.last.commands.copy()
         result = allocator.set_parameters([Parameter('available',
                                                      value=[True, False, True, True])])[0]
         assert result.successful, result.reason
         assert spin_until(executor, simulator.finished.done, 300.0)
     finally:
         executor.shutdown()
-    after = allocator.stage.last
+    after = allocator.core.last
     assert before[1] != 0.0 and after.commands[1] == 0.0 and after.unavailable == (1,)
     np.testing.assert_allclose(after.delivered, after.requested, rtol=0.0, atol=1e-15)
     summary = simulator.summary(0.1)
@@ -208,7 +208,7 @@ def test_dipole_from_second_source_is_counted_not_stepped(context):
         assert simulator.steps == 0
         publisher.publish(dipole('body', stamps[-1]))
         assert spin_until(executor, lambda: simulator.steps == 1, 10.0)
-        b = np.array(simulator.body.true_field)
-        assert np.linalg.norm(b) > 2e-5 and simulator.body.dipole == (10.0, 0.0, 0.0)
+        b = np.array(simulator.core.true_field)
+        assert np.linalg.norm(b) > 2e-5 and simulator.core.dipole == (10.0, 0.0, 0.0)
     finally:
         executor.shutdown()

@@ -60,7 +60,7 @@ def test_rotated_noisy_imu_aligns_only_with_mounting_parameter(
         'sensor_to_body': quat if told_the_rotation else [0.0, 0.0, 0.0, 1.0],
     })
     summary = sim.summary(ctrl.params['gain'])
-    assert sim.steps == 500 and sim.missed_replies == 0 and not ctrl.pipeline.guard.counts
+    assert sim.steps == 500 and sim.missed_replies == 0 and not ctrl.core.guard.counts
     # The controller aligns the *measured* L̂ = σ R(ω̃ − b); noise n turns ω̂ by about
     # |n_⊥|/|ω| = √2 σ_n/|ω| per sample (1.6° at |ω| ≈ 0.1 rad/s), and the 500-step
     # transient leaves a fraction of a degree: twice the per-sample error is the bound.
@@ -82,10 +82,10 @@ def test_realtime_imu_with_dropouts_latency_and_lagging_actuator(context) -> Non
     }, {'lowpass_cutoff_hz': 20.0, 'torque_limit': 0.04, 'imu_timeout': 0.5, 'gain': 1.0},
         wall_timeout=30.0)
     assert sim.steps == 300  # 1/imu_rate sim seconds per tick
-    assert 0 < sim.body.dropped < sim.steps
-    assert ctrl.pipeline.guard.accepted > 0 and not ctrl.pipeline.guard.counts
-    assert ctrl.pipeline.watchdog.state is WatchdogState.ACTIVE
-    assert np.linalg.norm(ctrl.pipeline.torque) <= 0.04 * (1 + 1e-12)
+    assert 0 < sim.core.dropped < sim.steps
+    assert ctrl.core.guard.accepted > 0 and not ctrl.core.guard.counts
+    assert ctrl.core.watchdog.state is WatchdogState.ACTIVE
+    assert np.linalg.norm(ctrl.core.torque) <= 0.04 * (1 + 1e-12)
 
 
 def test_lockstep_refuses_the_realtime_only_sensor_options(context) -> None:

@@ -94,8 +94,8 @@ def simulator(context, **overrides) -> tuple[SimulatorNode, list]:
     node = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
         Parameter(name, value=value) for name, value in params.items()])
     steps: list[tuple[float, float, float]] = []
-    step = node.body.step
-    node.body.step = lambda torque: (steps.append(tuple(torque)), step(torque))[-1]
+    step = node.core.step
+    node.core.step = lambda torque: (steps.append(tuple(torque)), step(torque))[-1]
     return node, steps
 
 

@@ -55,7 +55,7 @@ def test_controller_refuses_casimir_with_unbounded_torque(context):
         assert node.set_parameters([Parameter('casimir', value='tanh')])[0].successful
         result = node.set_parameters([Parameter('casimir_width', value=0.0)])[0]
         assert not result.successful and '> 0' in result.reason
-        law = node.pipeline.law
+        law = node.core.law
         assert law.casimir == TanhCasimir(0.1, 1.0, 0.1)
     finally:
         node.destroy_node()

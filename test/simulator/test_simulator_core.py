@@ -18,7 +18,7 @@ def body(*, lockstep: bool = True, **overrides) -> SimulatorCore:
     return SimulatorCore(parse_parameters(simulator_specs(), overrides), lockstep=lockstep)
 
 
-def test_exact_gyro_reports_sigma_inverse_L_at_the_sim_time():
+def test_exact_gyro_reports_sigma_inverse_l_at_the_sim_time():
     sim = body(duration=0.3)
     first = sim.measure()
     assert first.stamp_ns == 0 and first.omega == pytest.approx([0.1, 0.02, 0.1], rel=1e-15)
