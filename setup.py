@@ -22,7 +22,10 @@ setup(
     # (rosbags' rosbag2.Reader, which reads SQLite3 bags); tested: mcap 1.6, rosbags 0.11.9.
     install_requires=['setuptools', 'numpy', 'scipy', 'mcap>=1.1,<2',
                       'mcap-ros2-support>=0.5,<1', 'rosbags>=0.11,<0.12', 'zstandard', 'lz4',
-                      'matplotlib', 'PyYAML'],
+                      'matplotlib', 'PyYAML',
+                      # the space environment (docs/physics.md#the-space-environment): Vallado's
+                      # SGP4 (TLE orbits) and the IAGA's IGRF (ppigrf ships IGRF-14, needs pandas)
+                      'sgp4>=2.20,<3', 'ppigrf>=2.1,<3', 'pandas'],
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],
@@ -30,7 +33,9 @@ setup(
         'campaign': ['dask[distributed]'],
         # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros',
-                 'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5'],
+                 'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5',
+                 # WMM2025 (NOAA/BGS), the independent field model the IGRF is checked against
+                 'ahrs>=0.4,<0.5'],
     },
     zip_safe=True,
     maintainer='msm_ros developers',

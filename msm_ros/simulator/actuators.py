@@ -20,7 +20,8 @@ counts them (lockstep then steps with zero torque at ``lockstep_timeout``).
 
 :class:`FieldModel` is the magnetometer side: B_true in the body frame from the tilted
 dipole along a circular orbit (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`,
-body → ECI attitude of the plant), and the ``imu/mag`` sample in the sensor frame,
+body → ECI attitude of the plant) or from the orbit table of ``orbit``/``field_model``
+(:mod:`msm_ros.simulator.space`), and the ``imu/mag`` sample in the sensor frame,
 B_meas = Rᵀ B_body + bias + n, n ~ N(0, mag_noise_std²) per axis, tesla.
 """
 
@@ -34,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from msm_ros.physics.environment import OrbitTable
 from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet, actuator_config
@@ -126,7 +128,8 @@ class FieldModel:
         rng: the noise generator.
     """
 
-    def __init__(self, orbit: DipoleOrbitField, mounting: Mounting, *, noise_std: float = 0.0,
+    def __init__(self, orbit: DipoleOrbitField | OrbitTable, mounting: Mounting, *,
+                 noise_std: float = 0.0,
                  bias: Sequence[float] = (0.0, 0.0, 0.0),
                  rng: np.random.Generator | None = None) -> None:
         self.orbit = orbit
@@ -136,15 +139,16 @@ class FieldModel:
         self.rng = rng if rng is not None else np.random.default_rng()
 
     @classmethod
-    def from_parameters(cls, values: Mapping[str, Any],
-                        rng: np.random.Generator | None = None) -> FieldModel:
+    def from_parameters(cls, values: Mapping[str, Any], rng: np.random.Generator | None = None,
+                        orbit: DipoleOrbitField | OrbitTable | None = None) -> FieldModel:
         """From parsed simulator parameters (``orbit_altitude`` m, ``orbit_inclination``
         and ``dipole_tilt`` in degrees, ``field_strength`` T, ``mag_noise_std``,
-        ``mag_bias``, ``sensor_to_body``)."""
-        orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
-                                 inclination=math.radians(values['orbit_inclination']),
-                                 field_strength=values['field_strength'],
-                                 dipole_tilt=math.radians(values['dipole_tilt']))
+        ``mag_bias``, ``sensor_to_body``), or along ``orbit`` when given."""
+        if orbit is None:
+            orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
+                                     inclination=math.radians(values['orbit_inclination']),
+                                     field_strength=values['field_strength'],
+                                     dipole_tilt=math.radians(values['dipole_tilt']))
         return cls(orbit, values['sensor_to_body'], noise_std=values['mag_noise_std'],
                    bias=values['mag_bias'], rng=rng)
 

@@ -58,6 +58,11 @@ from msm_ros.simulator.actuators import (
     dipole_command_torque,
 )
 from msm_ros.simulator.lockstep import Lockstep
+from msm_ros.simulator.space import (
+    body_disturbance,
+    disturbances_from_parameters,
+    environment_from_parameters,
+)
 from msm_ros.simulator.summary import RunSummary, summarize
 from msm_ros.typing import Vector3
 from msm_ros.units import NS_PER_S
@@ -120,8 +125,13 @@ class SimulatorCore(NodeCore):
         self.body_frame: str = values['body_frame_id']
         self.motors = (MotorModel.from_parameters(values) if self.actuation == 'motors'
                        else None)
+        #: the orbit and its field (inertial frame), for the magnetorquer and the disturbances
+        self.environment = environment_from_parameters(values)
+        self.disturbances = disturbances_from_parameters(values)
+        self._disturbance_rng = np.random.default_rng([values['seed'], 2])
         self.field = (FieldModel.from_parameters(values, np.random.default_rng(
-            [values['seed'], 1])) if self.actuation == 'magnetorquer' else None)
+            [values['seed'], 1]), self.environment) if self.actuation == 'magnetorquer'
+            else None)
         self.true_field: Vector3 = (0.0, 0.0, 0.0)  # B at the current state, T, body frame
         self.dipole: Vector3 = (0.0, 0.0, 0.0)  # the latest dipole, A·m², body frame
         self.command_faults: dict[CommandFault, int] = dict.fromkeys(CommandFault, 0)
@@ -168,7 +178,15 @@ class SimulatorCore(NodeCore):
         if self.field is None:
             return None
         self.true_field = self.field.true_field(self.sim_ns / NS_PER_S, self.plant.quaternion)
+        if self.orbit_stopped is not None:  # no sample, no field torque: never a NaN on imu/mag
+            self.true_field = (0.0, 0.0, 0.0)
+            return None
         return self.field.measure(self.true_field)
+
+    @property
+    def orbit_stopped(self) -> str | None:
+        """Why the orbit stopped (a propagator error mid-run), else None."""
+        return getattr(self.environment, 'stopped', None)
 
     def joint_torque(self, names: Sequence[str], efforts: Sequence[float]
                      ) -> tuple[Vector3 | None, str]:
@@ -267,6 +285,10 @@ class SimulatorCore(NodeCore):
         applied: Sequence[float] | np.ndarray = torque
         if not self._ideal_actuator:
             applied = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
+        if self.disturbances.active:  # the plant's own: the controller does not know them
+            applied = np.asarray(applied, dtype=float) + body_disturbance(
+                self.disturbances, self.environment, self.plant.inertia, self.sim_ns / NS_PER_S,
+                self.plant.quaternion, self._disturbance_rng)
         self.plant.advance(applied, period)
         self.sim_ns += self.period_ns
         self.steps += 1

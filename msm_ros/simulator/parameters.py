@@ -8,6 +8,7 @@ import math
 
 from msm_ros.servo.spec import (
     INT_MAX,
+    STRING_ARRAY,
     Spec,
     actuator_set_specs,
     command_source_spec,
@@ -21,7 +22,7 @@ from msm_ros.servo.spec import (
     vector3,
 )
 
-__all__ = ['simulator_specs', 'sensor_specs', 'field_specs']
+__all__ = ['simulator_specs', 'sensor_specs', 'field_specs', 'space_specs']
 
 
 def simulator_specs() -> list[Spec]:
@@ -64,6 +65,7 @@ def simulator_specs() -> list[Spec]:
         *actuator_set_specs('motors: the simulated motors, which may differ from the '
                              "allocator's (a mounting error). "),
         *field_specs(),
+        *space_specs(),
         command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
     ]
 
@@ -85,6 +87,39 @@ def field_specs() -> list[Spec]:
              non_negative, read_only=True, floating_point_range=(0.0, math.inf)),
         Spec('mag_bias', [0.0, 0.0, 0.0], 'Magnetometer bias, T, sensor frame', vector3,
              read_only=True),
+    ]
+
+
+def _lines(value: list[str]) -> list[str]:
+    return [str(line) for line in value]
+
+
+def space_specs() -> list[Spec]:
+    """The orbit, the field model and the disturbance torques (docs/physics.md#the-space-
+    environment; :mod:`msm_ros.simulator.space`); the defaults are the circular orbit, the
+    dipole and no disturbance."""
+    return [
+        Spec('orbit', 'circular', 'circular (orbit_altitude, orbit_inclination) or tle (SGP4 '
+             'on the two lines of tle; the inertial frame is then TEME)',
+             one_of('circular', 'tle'), read_only=True, constraints='circular | tle'),
+        Spec('tle', STRING_ARRAY, 'orbit tle: the two lines of the two-line element set (69 '
+             'characters each, checksums checked)', _lines, read_only=True),
+        Spec('epoch', '', 'UTC instant of sim time 0, ISO 8601 (2025-03-20T12:00:00Z); empty '
+             '= the TLE epoch (orbit tle) or 2025-01-01T00:00:00Z (circular)', str,
+             read_only=True),
+        Spec('field_model', 'dipole', 'dipole (the tilted dipole of field_strength, '
+             'dipole_tilt) or igrf (IGRF-14 at the orbit position and date, valid 1900-2030)',
+             one_of('dipole', 'igrf'), read_only=True, constraints='dipole | igrf'),
+        Spec('gravity_gradient', False, 'Add the gravity-gradient torque 3μ/r³ r̂ × σ r̂ on '
+             'the body (the controller does not know it)', bool, read_only=True),
+        Spec('residual_dipole', [0.0, 0.0, 0.0], 'Residual magnetic dipole m_res of the '
+             'body, A·m², body frame: the torque m_res × B in the field model', vector3,
+             read_only=True),
+        Spec('disturbance_torque', [0.0, 0.0, 0.0], 'Constant disturbance torque on the '
+             'body, N·m, body frame', vector3, read_only=True),
+        Spec('disturbance_torque_std', 0.0, 'White random disturbance torque per axis, '
+             'N·m, drawn each sample period and held', non_negative, read_only=True,
+             floating_point_range=(0.0, math.inf)),
     ]
 
 
