@@ -51,8 +51,12 @@ class Authority:
 
     def __init__(self, node: Node, params: ParameterSet, *,
                  on_block: Callable[[], None] | None = None,
-                 report: Callable[[], None] | None = None) -> None:
+                 report: Callable[[], None] | None = None,
+                 status: Callable[[], tuple[int, str, list[tuple[str, str]]]] | None = None
+                 ) -> None:
         self._node, self._params, self._on_block = node, params, on_block
+        #: the node's own status under the guarded topics' (without ``report``), else OK
+        self._status = status or (lambda: (Level.OK, 'ok', []))
         self._guards: list[tuple[Subscription, CommandAuthority, list[int]]] = []
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if report is None:
@@ -148,6 +152,6 @@ class Authority:
         """The helper's own ``/diagnostics`` status (nodes without one of their own)."""
         if self._guards:
             self._pub.publish(diagnostic_array(
-                f'{self._node.get_name()}: command authority', *self.merge(Level.OK, 'ok', []),
+                f'{self._node.get_name()}: command authority', *self.merge(*self._status()),
                 hardware_id=', '.join(a.topic for a in self.authorities),
                 stamp=self._node.get_clock().now().to_msg()))

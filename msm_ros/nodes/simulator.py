@@ -27,7 +27,7 @@ from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import imu_encoder, magnetic_field_encoder
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.servo.core import LOG_PERIOD
+from msm_ros.servo.core import LOG_PERIOD, Level
 from msm_ros.simulator.core import SimulatorCore
 from msm_ros.simulator.lockstep import Lockstep, Poll
 from msm_ros.simulator.parameters import simulator_specs
@@ -68,7 +68,8 @@ class SimulatorNode(Node):
         self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
         self._decode, self._take = decoder().decode, body.take_command
         sub = self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
-        self.authority = Authority(self, p, on_block=self._hold_zero)
+        self.authority = Authority(self, p, on_block=self._hold_zero, status=self._orbit_status)
+        self._orbit_reported = False
         self._admit = self.authority.guard(sub)  # one command source (command_source)
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
@@ -99,11 +100,23 @@ class SimulatorNode(Node):
         if field is not None:
             self._field = self._mag(self.body.sim_ns, *field)
             self.mag_pub.publish(self._field)
+        elif self.body.orbit_stopped is not None and not self._orbit_reported:
+            self._orbit_reported = True
+            self.get_logger().error(f'orbit stopped: {self.body.orbit_stopped}; no field '
+                                    'torque and no imu/mag from now on')
+            self.authority.publish()
         sample = self.body.measure()
         if sample is not None:
             self._sample = self._imu.encode(sample.stamp_ns, sample.quaternion, sample.omega)
             self.imu_pub.publish(self._sample)
         self.lockstep.sent(self.body.sim_ns, time.monotonic())
+
+    def _orbit_status(self) -> tuple[int, str, list[tuple[str, str]]]:
+        """ERROR once the orbit has stopped (a propagator error mid-run), else OK."""
+        stopped = self.body.orbit_stopped
+        if stopped is None:
+            return Level.OK, 'ok', []
+        return Level.ERROR, f'orbit stopped: {stopped}', [('orbit', 'stopped')]
 
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)

@@ -1,0 +1,57 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""``simulator`` on a decaying TLE through DDS: the orbit stops cleanly, an ERROR on
+/diagnostics names the reason, and imu/mag carries no sample after it (never a NaN)."""
+
+from __future__ import annotations
+
+import math
+from datetime import timedelta
+
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import MagneticField
+
+from diagnostics_inbox import first_status
+from msm_ros.nodes.simulator import SimulatorNode
+from msm_ros.physics.orbit import TleOrbit
+from test_space_environment import _decaying
+
+pytestmark = pytest.mark.dds
+
+
+def test_a_decay_mid_run_is_an_error_on_diagnostics_and_no_nan_on_mag(context):
+    tle = _decaying()
+    epoch = TleOrbit(tle).start + timedelta(seconds=25300.0)  # SGP4 error 6 at ~25360 s
+    simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
+        Parameter('actuation', value='magnetorquer'), Parameter('mode', value='realtime'),
+        Parameter('orbit', value='tle'), Parameter('tle', value=list(tle)),
+        Parameter('epoch', value=epoch.isoformat()), Parameter('control_period', value=10.0),
+        Parameter('dt', value=10.0), Parameter('real_time_factor', value=100.0)])
+    peer = rclpy.create_node('space_peer', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(simulator)
+    executor.add_node(peer)
+    fields: list[MagneticField] = []
+    diagnostics: list[DiagnosticArray] = []
+    peer.create_subscription(MagneticField, 'imu/mag', fields.append,
+                             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+    peer.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    try:
+        status = first_status(executor, diagnostics,
+                              lambda v: v['level'] == 2 and 'orbit stopped' in v['message'],
+                              timeout=30.0)
+        assert 'decayed' in status['message'] and status['orbit'] == 'stopped'
+        assert simulator.body.orbit_stopped is not None
+        assert fields, 'no imu/mag before the decay'
+        assert all(math.isfinite(v) for f in fields for v in (
+            f.magnetic_field.x, f.magnetic_field.y, f.magnetic_field.z))
+        assert max(f.header.stamp.sec for f in fields) <= 60  # none after the stop
+    finally:
+        executor.shutdown()
+        peer.destroy_node()
+        simulator.destroy_node()
