@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
 from msm_ros.errors import ConfigError, InertiaError
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.law.sampled_data import energy_conserving_torque
@@ -74,6 +74,9 @@ __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 
 #: Control periods of gyro noise drawn at once per body (the same stream as one draw each).
 NOISE_BLOCK = 64
+
+
+_DEFAULT = Case()
 
 
 def _fail(field: str, value: object, reason: str) -> ConfigError:
@@ -103,10 +106,18 @@ def _runnable(case: Case) -> bool:
         return False
 
 
+def _space_defaults(case: Case) -> bool:
+    return all(getattr(case, name) == getattr(_DEFAULT, name) for name in SPACE_FIELDS)
+
+
 def check_case(case: Case) -> None:
     """Raise :class:`ConfigError` naming the field of ``case`` that a campaign cannot run."""
-    if _runnable(case):
+    if _runnable(case) and _space_defaults(case):
         return
+    if not _space_defaults(case):
+        name = next(n for n in SPACE_FIELDS if getattr(case, n) != getattr(_DEFAULT, n))
+        raise _fail(name, getattr(case, name), 'the batch engine runs the circular orbit, '
+                    'the dipole and no disturbance; use --engine scalar')
     for name in ('control_period', 'dt', 'duration'):
         value = getattr(case, name)
         if not (math.isfinite(value) and value > 0.0):

@@ -26,7 +26,10 @@ Case field → node parameter (:data:`PARAMETERS`; the rest keep the nodes' defa
   quaternion); the controller keeps the identity: it does not know the error;
 - ``torque_limit``, ``dipole_limit``, ``energy_conserving_hold`` → the controller's;
 - ``actuation`` → simulator ``actuation`` (wrench | magnetorquer) and controller
-  ``actuation`` (torque | magnetorquer).
+  ``actuation`` (torque | magnetorquer);
+- the space fields (:data:`~msm_ros.campaign.schema.SPACE_FIELDS`: orbit, field model,
+  disturbances) → the simulator's parameters of the same name (the controller does not
+  know the disturbances).
 
 The gyro bias is the sensor's; the controller subtracts none (its ``gyro_bias`` stays 0).
 ``latency`` is the simulator's delay line (rounded to whole control periods); the
@@ -57,7 +60,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
 from msm_ros.controller.core import Action, ControllerCore
 from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.law.convergence import alignment_angles, settling_time
@@ -88,6 +91,7 @@ PARAMETERS: dict[str, tuple[tuple[str, str], ...]] = {
     'actuation': (('simulator', 'actuation'), ('controller', 'actuation')),
     'energy_conserving_hold': (('controller', 'energy_conserving_hold'),),
     'seed': (('simulator', 'seed'),),
+    **{name: (('simulator', name),) for name in SPACE_FIELDS},
 }
 _CONTROLLER_ACTUATION = {'wrench': 'torque', 'magnetorquer': 'magnetorquer'}
 _FRAME = 'body'  # body_frame_id and imu_frame_id of both nodes (their defaults)
@@ -109,7 +113,13 @@ def simulator_overrides(case: Case) -> dict[str, Any]:
             'control_period': case.control_period, 'dt': case.dt, 'duration': case.duration,
             'gyro_noise_std': case.gyro_noise_std, 'gyro_bias': list(case.gyro_bias),
             'sensor_to_body': _mounting_quaternion(case.mounting_error),
-            'latency': case.latency, 'actuation': case.actuation, 'seed': case.seed}
+            'latency': case.latency, 'actuation': case.actuation, 'seed': case.seed,
+            **{name: _raw(getattr(case, name)) for name in SPACE_FIELDS}}
+
+
+def _raw(value: Any) -> Any:
+    """A Case value as a params file holds it (tuples as lists)."""
+    return list(value) if isinstance(value, tuple) else value
 
 
 def controller_overrides(case: Case) -> dict[str, Any]:

@@ -16,7 +16,7 @@ from typing import Literal
 
 from msm_ros.typing import Vector3
 
-__all__ = ['Case', 'CASE_FIELDS', 'RESULT_FIELDS', 'ACTUATIONS', 'ALIGNED_DEG']
+__all__ = ['Case', 'CASE_FIELDS', 'RESULT_FIELDS', 'ACTUATIONS', 'ALIGNED_DEG', 'SPACE_FIELDS']
 
 #: Actuation modes a campaign can sweep (the simulator's ``actuation`` values).
 ACTUATIONS = ('wrench', 'magnetorquer')
@@ -33,6 +33,12 @@ class Case:
     ``mounting_error`` is the rotation vector (rad) of the gyro's true mounting that the
     controller does not know. ``torque_limit`` (N·m) and ``dipole_limit`` (A·m²): 0 = none.
     ``latency`` is the transport delay (s) from sample to applied torque.
+    The space environment (simulator parameters of the same names, docs/physics.md): ``orbit``
+    circular | tle with ``tle`` (the two lines) and ``epoch`` (UTC ISO 8601, '' = the TLE's),
+    ``field_model`` dipole | igrf, and the disturbances on the body alone:
+    ``gravity_gradient``, ``residual_dipole`` (A·m²), ``disturbance_torque`` (N·m, body
+    frame) and ``disturbance_torque_std`` (N·m per axis). The batch engine runs the defaults
+    only (circular, dipole, none); the scalar engine runs them all.
     """
 
     gain: float = 0.1                      # 2kC', constant Casimir (eq. tau.servo.L)
@@ -51,8 +57,19 @@ class Case:
     actuation: Literal['wrench', 'magnetorquer'] = 'wrench'
     energy_conserving_hold: bool = False
     seed: int = 0
+    orbit: Literal['circular', 'tle'] = 'circular'
+    tle: tuple[str, ...] = ()
+    epoch: str = ''
+    field_model: Literal['dipole', 'igrf'] = 'dipole'
+    gravity_gradient: bool = False
+    residual_dipole: Vector3 = (0.0, 0.0, 0.0)      # A·m², body frame
+    disturbance_torque: Vector3 = (0.0, 0.0, 0.0)   # N·m, body frame
+    disturbance_torque_std: float = 0.0              # N·m per axis, white
 
 
+#: The space-environment fields (simulator parameters of the same names).
+SPACE_FIELDS = ('orbit', 'tle', 'epoch', 'field_model', 'gravity_gradient', 'residual_dipole',
+                'disturbance_torque', 'disturbance_torque_std')
 #: The input columns of a result row, in this order.
 CASE_FIELDS = tuple(f.name for f in fields(Case))
 

@@ -69,9 +69,12 @@ DISTRIBUTIONS = {'uniform': ('low', 'high'), 'normal': ('mean', 'std'),
 RANGES = ('linspace', 'logspace')
 _DEFAULTS = Case()
 VECTOR_FIELDS = ('inertia', 'model_inertia', 'initial_angular_momentum', 'gyro_bias',
-                 'mounting_error')
+                 'mounting_error', 'residual_dipole', 'disturbance_torque')
 _FLOATS = ('gain', 'control_period', 'duration', 'dt', 'gyro_noise_std', 'latency',
-           'torque_limit', 'dipole_limit')
+           'torque_limit', 'dipole_limit', 'disturbance_torque_std')
+#: Fields of a few named values: the choices.
+_CHOICES = {'actuation': ACTUATIONS, 'orbit': ('circular', 'tle'),
+            'field_model': ('dipole', 'igrf')}
 _COMPONENTS = {f'{name}_{i + 1}': (name, i) for name in VECTOR_FIELDS for i in range(3)}
 #: Every key base, grid and random accept: the Case fields and the vector components.
 FIELD_KEYS = (*CASE_FIELDS, *_COMPONENTS)
@@ -165,8 +168,10 @@ def _kind(key: str) -> str:
         return 'number'
     if key in VECTOR_FIELDS:
         return 'vector'
-    return {'energy_conserving_hold': 'bool', 'seed': 'integer',
-            'actuation': 'actuation'}[key]
+    if key in _CHOICES:
+        return 'choice'
+    return {'energy_conserving_hold': 'bool', 'gravity_gradient': 'bool', 'seed': 'integer',
+            'tle': 'lines', 'epoch': 'text'}[key]
 
 
 def _typed(key: str, value: Any, where: str) -> Any:
@@ -186,11 +191,17 @@ def _typed(key: str, value: Any, where: str) -> Any:
         return value
     if kind == 'integer' and isinstance(value, int) and not isinstance(value, bool):
         return value
-    if kind == 'actuation':
-        if value in ACTUATIONS:
+    if kind == 'choice':
+        if value in _CHOICES[key]:
             return value
-        raise ConfigError(f'{where}: must be one of {", ".join(ACTUATIONS)}, got {value!r}')
-    wanted = {'number': 'a number', 'bool': 'true or false', 'integer': 'an integer'}[kind]
+        raise ConfigError(f'{where}: must be one of {", ".join(_CHOICES[key])}, got {value!r}')
+    if kind == 'text' and isinstance(value, str):
+        return value
+    if kind == 'lines' and isinstance(value, Sequence) and not isinstance(value, str) \
+            and all(isinstance(line, str) for line in value):
+        return tuple(value)
+    wanted = {'number': 'a number', 'bool': 'true or false', 'integer': 'an integer',
+              'text': 'a string', 'lines': 'a list of strings (the two TLE lines)'}[kind]
     raise ConfigError(f'{where}: must be {wanted}, got {value!r} ({type(value).__name__})')
 
 

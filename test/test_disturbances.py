@@ -1,0 +1,81 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""Disturbance torques on the simulated body: the gravity-gradient formula, the residual
+dipole and constant torques as the plant applies them, the seeded random torque, and the
+campaign fields that sweep them (scalar engine; the batch engine refuses them)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from msm_ros.campaign.batch import check_case
+from msm_ros.campaign.scalar import run_case
+from msm_ros.campaign.schema import Case
+from msm_ros.errors import ConfigError
+from msm_ros.physics.disturbances import gravity_gradient_torque
+from msm_ros.physics.geomagnetic import EARTH_MU, DipoleOrbitField, rotate_inverse
+from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.servo.spec import parse_parameters
+from msm_ros.simulator.core import SimulatorCore
+from msm_ros.simulator.parameters import simulator_specs
+
+PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
+
+
+def _core(**overrides) -> SimulatorCore:
+    return SimulatorCore(parse_parameters(simulator_specs(), overrides), lockstep=True)
+
+
+def test_gravity_gradient_vanishes_along_a_principal_axis():
+    for axis in np.eye(3):
+        assert not np.any(gravity_gradient_torque(PAPER, 6.9e6 * axis))
+
+
+def test_gravity_gradient_at_45_degrees_is_three_halves_n2_delta_i():
+    radius = 6.9e6
+    position = radius * np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0)
+    torque = gravity_gradient_torque(PAPER, position)
+    # r̂ = (1, 1, 0)/√2: r̂ × σr̂ = (I₂ − I₁)/2 ẑ
+    np.testing.assert_allclose(torque, [0.0, 0.0, 1.5 * EARTH_MU / radius ** 3 * (5.0 - 10.0)],
+                               rtol=1e-12)
+
+
+def test_plant_gets_command_plus_constant_and_dipole_torques():
+    dipole, constant = (0.5, -0.2, 0.1), (1e-5, 0.0, -2e-5)
+    core = _core(residual_dipole=list(dipole), disturbance_torque=list(constant))
+    reference = _core().plant
+    orbit = DipoleOrbitField()
+    for k in range(5):
+        field = rotate_inverse(reference.quaternion, orbit.inertial(k * 0.1).tolist())
+        command = (1e-4, 0.0, 0.0)
+        core.step(command)
+        reference.advance(np.array(command) + constant + np.cross(dipole, field), 0.1)
+    np.testing.assert_allclose(core.plant.momentum, reference.momentum, rtol=0, atol=1e-15)
+
+
+def test_random_torque_is_seeded_and_of_its_std():
+    runs = [_core(disturbance_torque_std=1e-3, seed=seed, duration=100.0) for seed in (3, 3, 4)]
+    for core in runs:
+        for _ in range(200):
+            core.step((0.0, 0.0, 0.0))
+    assert runs[0].plant.momentum.tolist() == runs[1].plant.momentum.tolist()
+    assert runs[0].plant.momentum.tolist() != runs[2].plant.momentum.tolist()
+    # τ held 0.1 s per step, 200 steps: |ΔL| per axis has std 1e-3 · 0.1 · √200 ≈ 1.4e-3
+    drift = np.abs(runs[0].plant.momentum - np.array([1.0, 0.1, 0.1]))
+    assert np.max(drift) < 5 * 1.4e-3 + 0.2  # the free motion moves L by < 0.2 too
+
+
+def test_campaign_sweeps_a_disturbance_on_the_scalar_engine():
+    quiet, pushed = (run_case(Case(duration=200.0, disturbance_torque=torque))
+                     for torque in ((0.0, 0.0, 0.0), (1e-3, 0.0, 0.0)))
+    # along the axis the body spins about at first (ω₁ ≈ 0.1 rad/s): 1e-3 N·m does ~20 mJ of
+    # work in 200 s on H₀ = 56 mJ, which the workless law cannot take out
+    assert pushed['relative_energy_drift'] > quiet['relative_energy_drift'] + 0.2
+
+
+def test_batch_engine_refuses_a_space_field_naming_it():
+    with pytest.raises(ConfigError, match='gravity_gradient.*--engine scalar'):
+        check_case(Case(gravity_gradient=True))
