@@ -77,5 +77,5 @@ def test_campaign_sweeps_a_disturbance_on_the_scalar_engine():
 
 
 def test_batch_engine_refuses_a_space_field_naming_it():
-    with pytest.raises(ConfigError, match='gravity_gradient.*--engine scalar'):
+    with pytest.raises(ConfigError, match=r'gravity_gradient.*--engine scalar'):
         check_case(Case(gravity_gradient=True))
