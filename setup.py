@@ -23,7 +23,7 @@ setup(
     install_requires=['setuptools', 'numpy', 'scipy', 'mcap>=1.1,<2',
                       'mcap-ros2-support>=0.5,<1', 'rosbags>=0.11,<0.12', 'zstandard', 'lz4',
                       'matplotlib', 'PyYAML',
-                      # the space environment (docs/physics.md#the-space-environment): Vallado's
+                      # the space environment (docs/physics.md#9-the-space-environment): Vallado's
                       # SGP4 (TLE orbits) and the IAGA's IGRF (ppigrf ships IGRF-14, needs pandas)
                       'sgp4>=2.20,<3', 'ppigrf>=2.1,<3', 'pandas'],
     extras_require={

@@ -6,7 +6,7 @@ does not know them), body frame, N·m.
 Gravity gradient τ_gg = 3μ/|r|³ r̂ × σ r̂ (r̂ the body-frame unit vector to the body from the
 Earth's centre), a residual magnetic dipole τ = m_res × B (A·m², T), a constant torque and a
 white random torque (N(0, std²) per axis, drawn once per sample period and held). Each is off
-by default. Their effect on the aligned spin: docs/physics.md#disturbance-torques.
+by default. Their effect on the aligned spin: docs/physics.md §10.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ a field (the tilted dipole or IGRF-14 turned from ECEF by the GMST angle). Both 
 knots ``spacing`` s apart, evaluated a block at a time (ppigrf costs ~0.1 s a call) and
 joined by a cubic spline, so a sample costs microseconds. A propagator error stops the orbit:
 from the last good knot on :attr:`OrbitTable.stopped` holds the reason and r = B = 0.
-Accuracy and cost: docs/physics.md#the-space-environment.
+Accuracy and cost: docs/physics.md#9-the-space-environment.
 """
 
 from __future__ import annotations

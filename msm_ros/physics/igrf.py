@@ -6,7 +6,7 @@ Contract: :func:`igrf_ecef` gives B (T) at Earth-fixed positions (m, geocentric,
 date; ``ppigrf`` evaluates the spherical-harmonic series (degree 13) in geocentric spherical
 components (B_r, B_θ, B_φ), nT, turned here into ECEF axes. :data:`IGRF_VALIDITY` is the span
 of the coefficient file (1900 to the end of the secular-variation forecast); dates outside it
-raise :class:`~msm_ros.errors.ConfigError`. Validation: docs/physics.md#the-space-environment.
+raise :class:`~msm_ros.errors.ConfigError`. Validation: docs/physics.md#9-the-space-environment.
 """
 
 from __future__ import annotations

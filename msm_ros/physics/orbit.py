@@ -7,7 +7,7 @@ frame SGP4 works in (the simulator's inertial frame with ``orbit: tle``), at sim
 from ``epoch`` (UTC), and the Greenwich mean sidereal angle θ (rad) that turns TEME into the
 Earth-fixed frame: r_ECEF = R_z(θ)ᵀ r_TEME (polar motion neglected, ≲ 15 m). Bad lines,
 epochs and orbits the propagator rejects raise :class:`~msm_ros.errors.ConfigError` with the
-line and the reason. Validation and frames: docs/physics.md#the-space-environment.
+line and the reason. Validation and frames: docs/physics.md#9-the-space-environment.
 """
 
 from __future__ import annotations

@@ -95,9 +95,8 @@ def _lines(value: list[str]) -> list[str]:
 
 
 def space_specs() -> list[Spec]:
-    """The orbit, the field model and the disturbance torques (docs/physics.md#the-space-
-    environment; :mod:`msm_ros.simulator.space`); the defaults are the circular orbit, the
-    dipole and no disturbance."""
+    """The orbit, the field model and the disturbance torques (docs/physics.md §9–10,
+    :mod:`msm_ros.simulator.space`); the defaults: the circular orbit, the dipole, none."""
     return [
         Spec('orbit', 'circular', 'circular (orbit_altitude, orbit_inclination) or tle (SGP4 '
              'on the two lines of tle; the inertial frame is then TEME)',

@@ -6,7 +6,7 @@
 circular orbit, evaluated directly (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`);
 ``orbit: tle`` or ``field_model: igrf`` tabulate the orbit and its field
 (:class:`~msm_ros.physics.environment.OrbitTable`). The disturbance torques act on the plant
-only (:class:`~msm_ros.physics.disturbances.Disturbances`). docs/physics.md#the-space-environment.
+only (:class:`~msm_ros.physics.disturbances.Disturbances`). docs/physics.md#9-the-space-environment.
 """
 
 from __future__ import annotations
