@@ -1,11 +1,14 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""``simulator`` on a decaying TLE through DDS: the orbit stops cleanly, an ERROR on
-/diagnostics names the reason, and imu/mag carries no sample after it (never a NaN)."""
+"""The space environment through DDS: a decaying TLE stops the orbit cleanly (an ERROR on
+/diagnostics names the reason, imu/mag carries no sample after it, never a NaN); a
+magnetorquer run on a TLE orbit in IGRF-14 with gravity gradient is recorded and replayed."""
 
 from __future__ import annotations
 
+import json
 import math
+import subprocess
 from datetime import timedelta
 
 import pytest
@@ -16,9 +19,11 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import MagneticField
 
+from conftest import executable
 from diagnostics_inbox import first_status
+from msm_ros.apps.analyze import main as analyze
 from msm_ros.nodes.simulator import SimulatorNode
-from msm_ros.physics.orbit import TleOrbit
+from msm_ros.physics.orbit import ISS_LIKE_TLE, TleOrbit
 from test_space_environment import _decaying
 
 pytestmark = pytest.mark.dds
@@ -55,3 +60,19 @@ def test_a_decay_mid_run_is_an_error_on_diagnostics_and_no_nan_on_mag(context):
         executor.shutdown()
         peer.destroy_node()
         simulator.destroy_node()
+
+
+def test_a_tle_igrf_magnetorquer_run_is_recorded_and_replayed_bit_for_bit(tmp_path):
+    bag = tmp_path / 'space.mcap'
+    tle = json.dumps(list(ISS_LIKE_TLE))
+    subprocess.run([executable('msm_graph'), '--magnetorquer', '--bag', str(bag),
+                    '--ros-args', '-p', 'simulator:duration:=10.0',
+                    '-p', 'simulator:orbit:=tle', '-p', f'simulator:tle:={tle}',
+                    '-p', 'simulator:field_model:=igrf',
+                    '-p', 'simulator:gravity_gradient:=true'],
+                   check=True, capture_output=True, timeout=180, cwd=tmp_path)
+    assert analyze([str(bag), '--output', str(tmp_path / 'a'), '--replay', '--no-plots',
+                    '--no-csv']) == 0
+    replay = json.loads((tmp_path / 'a' / 'summary.json').read_text())['replay']
+    assert replay['field_samples'] == 101 and replay['mismatches'] == 0
+    assert replay['dipole']['matched'] == 101 and replay['dipole']['mismatches'] == 0
