@@ -10,10 +10,13 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
+from conftest import REPO
 from msm_ros.campaign.batch import check_case
 from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import Case
+from msm_ros.campaign.spec import expand
 from msm_ros.errors import ConfigError
 from msm_ros.physics.disturbances import gravity_gradient_torque
 from msm_ros.physics.geomagnetic import EARTH_MU, DipoleOrbitField, rotate_inverse
@@ -23,6 +26,7 @@ from msm_ros.simulator.core import SimulatorCore
 from msm_ros.simulator.parameters import simulator_specs
 
 PAPER = InertiaTensor.from_values([10.0, 5.0, 1.0])
+CONFIG = REPO / 'config'
 
 
 def _core(**overrides) -> SimulatorCore:
@@ -79,3 +83,16 @@ def test_campaign_sweeps_a_disturbance_on_the_scalar_engine():
 def test_batch_engine_refuses_a_space_field_naming_it():
     with pytest.raises(ConfigError, match=r'gravity_gradient.*--engine scalar'):
         check_case(Case(gravity_gradient=True))
+
+
+@pytest.mark.parametrize('name, count', [('sweep_disturbances', 27),
+                                         ('sweep_disturbances_random', 36),
+                                         ('sweep_disturbances_orbit', 36)])
+def test_disturbance_specs_expand_through_the_node_validators(name, count):
+    spec = yaml.safe_load((CONFIG / f'{name}.yaml').read_text())
+    assert len(expand(spec).cases) == count
+
+
+def test_a_bad_space_field_in_a_spec_is_refused_naming_the_key():
+    with pytest.raises(ConfigError, match=r'grid\.orbit.*circular, tle'):
+        expand({'grid': {'orbit': ['circular', 'kepler']}})

@@ -117,3 +117,9 @@ def test_disturbances_need_no_magnetorquer():
         core.step((0.0, 0.0, 0.0))
         free.advance((0.0, 0.0, 0.0), 0.1)
     assert not np.allclose(core.plant.momentum, free.momentum, rtol=0.0, atol=1e-12)
+
+
+def test_an_epoch_after_the_decay_is_refused_at_start_up():
+    with pytest.raises(ConfigError, match='SGP4 refuses the orbit at the epoch.*decayed'):
+        _core(actuation='magnetorquer', orbit='tle', tle=list(_decaying()),
+              epoch='2006-06-19T14:00:00Z')  # 27260 s: SGP4 error 6 from 25360 s
