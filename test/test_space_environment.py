@@ -120,6 +120,6 @@ def test_disturbances_need_no_magnetorquer():
 
 
 def test_an_epoch_after_the_decay_is_refused_at_start_up():
-    with pytest.raises(ConfigError, match='SGP4 refuses the orbit at the epoch.*decayed'):
+    with pytest.raises(ConfigError, match=r'SGP4 refuses the orbit at the epoch.*decayed'):
         _core(actuation='magnetorquer', orbit='tle', tle=list(_decaying()),
               epoch='2006-06-19T14:00:00Z')  # 27260 s: SGP4 error 6 from 25360 s
