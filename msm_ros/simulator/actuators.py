@@ -41,6 +41,7 @@ from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet, actuator_config
 from msm_ros.servo.limits import limit_norm
 from msm_ros.servo.sensor import Mounting
+from msm_ros.simulator.space import environment_from_parameters
 from msm_ros.typing import Array, Vector3
 
 __all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_command_torque',
@@ -145,10 +146,7 @@ class FieldModel:
         and ``dipole_tilt`` in degrees, ``field_strength`` T, ``mag_noise_std``,
         ``mag_bias``, ``sensor_to_body``), or along ``orbit`` when given."""
         if orbit is None:
-            orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
-                                     inclination=math.radians(values['orbit_inclination']),
-                                     field_strength=values['field_strength'],
-                                     dipole_tilt=math.radians(values['dipole_tilt']))
+            orbit = environment_from_parameters(values)
         return cls(orbit, values['sensor_to_body'], noise_std=values['mag_noise_std'],
                    bias=values['mag_bias'], rng=rng)
 

@@ -20,7 +20,9 @@ whole IMU periods.
 torque of ``wrench``, ``motors`` (joint commands through the simulator's own motor model)
 or ``magnetorquer`` (a dipole m in the true field B of the orbit model: τ = m × B_true,
 B_true taken at the state the sample was measured in and held with m over the period).
-The field sample is neither delayed nor dropped.
+The field sample is neither delayed nor dropped. The orbit, the field model and the
+disturbance torques (:mod:`msm_ros.simulator.space`) are the plant's: the disturbances are
+taken at the start of each period and held with the command.
 
 Command timeout (realtime only; lockstep pairs each sample with its command and steps with
 zero torque after ``lockstep_timeout``): the latest command is held, but not forever. When

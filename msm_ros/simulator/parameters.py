@@ -90,8 +90,8 @@ def field_specs() -> list[Spec]:
     ]
 
 
-def _lines(value: list[str]) -> list[str]:
-    return [str(line) for line in value]
+def _lines(value: list[str] | None) -> list[str]:
+    return [str(line) for line in value or ()]  # None: an empty array declared by type
 
 
 def space_specs() -> list[Spec]:
