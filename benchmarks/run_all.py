@@ -304,7 +304,7 @@ ROWS = [
         lambda r: r['direct_igrf_us']),
     row('  orbit-table block refill, every 6000 s of sim time', 'space_field', 's',
         lambda r: r['block_refill_s']),
-    row('  table accuracy: max |B_table − B_direct| over 5000 s', 'space_field', 'nT',
+    row('  table accuracy: max ‖B_table − B_direct‖ over 5000 s', 'space_field', 'nT',
         lambda r: r['field_error_nt'], None, None, '≤ 1 nT', lambda x: x <= 1.0),
     row("paper's 6 cases through msm_graph --no-record, end to end", 'paper_cases', 's',
         lambda r: r['total_s'], None, None, '< 60 s', lambda x: x < 60.0),
