@@ -38,7 +38,7 @@ def test_gravity_gradient_vanishes_along_a_principal_axis():
         assert not np.any(gravity_gradient_torque(PAPER, 6.9e6 * axis))
 
 
-def test_gravity_gradient_at_45_degrees_is_three_halves_n2_delta_i():
+def test_gravity_gradient_at_45_degrees_is_1_5_n2_delta_i():
     radius = 6.9e6
     position = radius * np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0)
     torque = gravity_gradient_torque(PAPER, position)
@@ -61,15 +61,18 @@ def test_plant_gets_command_plus_constant_and_dipole_torques():
 
 
 def test_random_torque_is_seeded_and_of_its_std():
-    runs = [_core(disturbance_torque_std=1e-3, seed=seed, duration=100.0) for seed in (3, 3, 4)]
-    for core in runs:
+    runs = [_core(disturbance_torque_std=1e-3, seed=seed) for seed in (3, 3, 4)]
+    quiet = _core()
+    for core in (*runs, quiet):
         for _ in range(200):
             core.step((0.0, 0.0, 0.0))
     assert runs[0].plant.momentum.tolist() == runs[1].plant.momentum.tolist()
     assert runs[0].plant.momentum.tolist() != runs[2].plant.momentum.tolist()
-    # τ held 0.1 s per step, 200 steps: |ΔL| per axis has std 1e-3 · 0.1 · √200 ≈ 1.4e-3
-    drift = np.abs(runs[0].plant.momentum - np.array([1.0, 0.1, 0.1]))
-    assert np.max(drift) < 5 * 1.4e-3 + 0.2  # the free motion moves L by < 0.2 too
+    # 200 kicks of τh (σ = 1e-3 N·m, h = 0.1 s) per axis: |ΔL| ≈ σh√(3·200) = 2.4e-3 N·m·s,
+    # which the free motion stretches or shrinks by a few
+    for core in runs:
+        offset = np.linalg.norm(core.plant.momentum - quiet.plant.momentum)
+        assert 0.3 * 2.4e-3 < offset < 4 * 2.4e-3
 
 
 def test_campaign_sweeps_a_disturbance_on_the_scalar_engine():

@@ -49,7 +49,7 @@ def test_gmst_matches_vallado_example_3_5():
     assert np.degrees(sidereal_angle(moment, 0.0))[0] == pytest.approx(152.578787886, abs=1e-6)
 
 
-def test_teme_to_earth_fixed_matches_vallado_example_to_polar_motion():
+def test_teme_to_earth_fixed_matches_vallado_to_polar_motion():
     # AIAA 2006-6753: r_TEME at 2004-04-06 07:51:28.386009 UTC (UT1 − UTC = −0.4399619 s)
     ut1 = datetime(2004, 4, 6, 7, 51, 28, 386009, tzinfo=timezone.utc) + timedelta(
         seconds=-0.4399619)

@@ -29,7 +29,7 @@ from test_space_environment import _decaying
 pytestmark = pytest.mark.dds
 
 
-def test_a_decay_mid_run_is_an_error_on_diagnostics_and_no_nan_on_mag(context):
+def test_decay_mid_run_is_a_diagnostics_error_no_nan_on_mag(context):
     tle = _decaying()
     epoch = TleOrbit(tle).start + timedelta(seconds=25300.0)  # SGP4 error 6 at ~25360 s
     simulator = SimulatorNode(context=context, log_summary=False, parameter_overrides=[
@@ -62,7 +62,7 @@ def test_a_decay_mid_run_is_an_error_on_diagnostics_and_no_nan_on_mag(context):
         simulator.destroy_node()
 
 
-def test_a_tle_igrf_magnetorquer_run_is_recorded_and_replayed_bit_for_bit(tmp_path):
+def test_tle_igrf_magnetorquer_run_replays_bit_for_bit(tmp_path):
     bag = tmp_path / 'space.mcap'
     tle = json.dumps(list(ISS_LIKE_TLE))
     subprocess.run([executable('msm_graph'), '--magnetorquer', '--bag', str(bag),
