@@ -2,10 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """Disturbance torques on the simulated body: the gravity-gradient formula, the residual
 dipole and constant torques as the plant applies them, the seeded random torque, and the
-campaign fields that sweep them (scalar engine; the batch engine refuses them)."""
+campaign fields that sweep them and the space environment (scalar engine; the batch engine
+refuses them)."""
 
 from __future__ import annotations
 
+import csv
+import io
 import math
 
 import numpy as np
@@ -14,12 +17,14 @@ import yaml
 
 from conftest import REPO
 from msm_ros.campaign.batch import check_case
+from msm_ros.campaign.outputs import csv_text
 from msm_ros.campaign.scalar import run_case
-from msm_ros.campaign.schema import Case
+from msm_ros.campaign.schema import RESULT_FIELDS, Case
 from msm_ros.campaign.spec import expand
 from msm_ros.errors import ConfigError
 from msm_ros.physics.disturbances import gravity_gradient_torque
 from msm_ros.physics.geomagnetic import EARTH_MU, DipoleOrbitField, rotate_inverse
+from msm_ros.physics.orbit import ISS_LIKE_TLE
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.spec import parse_parameters
 from msm_ros.simulator.core import SimulatorCore
@@ -99,3 +104,9 @@ def test_disturbance_specs_expand_through_the_node_validators(name, count):
 def test_a_bad_space_field_in_a_spec_is_refused_naming_the_key():
     with pytest.raises(ConfigError, match=r'grid\.orbit.*circular, tle'):
         expand({'grid': {'orbit': ['circular', 'kepler']}})
+
+
+def test_runs_csv_holds_the_tle_lines_in_one_cell():
+    text = csv_text([Case(orbit='tle', tle=ISS_LIKE_TLE)], [dict.fromkeys(RESULT_FIELDS, 0.0)])
+    row = next(csv.DictReader(io.StringIO(text)))
+    assert row['tle'].splitlines() == list(ISS_LIKE_TLE) and row['orbit'] == 'tle'

@@ -51,6 +51,8 @@ def case_row(case: Case) -> dict[str, Any]:
         if f.name in VECTOR_FIELDS:
             for i in range(3):
                 row[f'{f.name}_{i + 1}'] = '' if value is None else value[i]
+        elif isinstance(value, tuple):  # the TLE's lines: one cell (parquet takes no tuples)
+            row[f.name] = '\n'.join(value)
         else:
             row[f.name] = value
     return row
