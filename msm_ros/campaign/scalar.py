@@ -4,10 +4,10 @@
 
 :func:`run_scalar` builds per :class:`~msm_ros.campaign.schema.Case` the simulator's body and
 the controller's pipeline from node parameters (:data:`PARAMETERS`: case field → parameters, so
-the nodes' validators apply) and closes the loop as lockstep does, the command held over each
-period (eq. MPdotL with the zero-order hold of eq. tau.servo.L). Faithful, not fast: the
-baseline of the batch engine. Field mapping, latency and results: docs/campaigns.md (The two
-engines).
+the nodes' validators apply; the space fields go to the simulator only) and closes the loop as
+lockstep does, the command held over each period (eq. MPdotL with the zero-order hold of eq.
+tau.servo.L). Faithful, not fast: the baseline of the batch engine. Field mapping, latency and
+results: docs/campaigns.md (The two engines).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
 from msm_ros.controller.core import Action, ControllerCore
 from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.law.convergence import alignment_angles, settling_time
@@ -50,6 +50,7 @@ PARAMETERS: dict[str, tuple[tuple[str, str], ...]] = {
     'actuation': (('simulator', 'actuation'), ('controller', 'actuation')),
     'energy_conserving_hold': (('controller', 'energy_conserving_hold'),),
     'seed': (('simulator', 'seed'),),
+    **{name: (('simulator', name),) for name in SPACE_FIELDS},
 }
 _CONTROLLER_ACTUATION = {'wrench': 'torque', 'magnetorquer': 'magnetorquer'}
 _FRAME = 'body'  # body_frame_id and imu_frame_id of both nodes (their defaults)
@@ -71,7 +72,13 @@ def simulator_overrides(case: Case) -> dict[str, Any]:
             'control_period': case.control_period, 'dt': case.dt, 'duration': case.duration,
             'gyro_noise_std': case.gyro_noise_std, 'gyro_bias': list(case.gyro_bias),
             'sensor_to_body': _mounting_quaternion(case.mounting_error),
-            'latency': case.latency, 'actuation': case.actuation, 'seed': case.seed}
+            'latency': case.latency, 'actuation': case.actuation, 'seed': case.seed,
+            **{name: _raw(getattr(case, name)) for name in SPACE_FIELDS}}
+
+
+def _raw(value: Any) -> Any:
+    """A Case value as a params file holds it (tuples as lists)."""
+    return list(value) if isinstance(value, tuple) else value
 
 
 def controller_overrides(case: Case) -> dict[str, Any]:

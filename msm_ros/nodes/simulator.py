@@ -34,7 +34,7 @@ from msm_ros.nodes.conversions import (
     set_stamp,
 )
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.servo.core import LOG_PERIOD
+from msm_ros.servo.core import LOG_PERIOD, Level
 from msm_ros.simulator.core import SimulatorCore
 from msm_ros.simulator.lockstep import Lockstep, Poll
 from msm_ros.simulator.pacing import Pacer
@@ -85,9 +85,10 @@ class SimulatorNode(Node):
         self._topic, kind, decoder = COMMANDS[p['actuation']]  # what drives the body
         self._decode, self._take = decoder().decode, body.take_command
         sub = self.create_subscription(kind, self._topic, self._on_command, RELIABLE, raw=True)
-        # realtime: one status, the pacing's with command authority's folded in
-        self.authority = Authority(self, p, on_block=self._hold_zero, report=None
-                                   if self._lockstep else self._publish_diagnostics)
+        # realtime: one status, the pacing's with command authority's (and the orbit's) folded in
+        self.authority = Authority(self, p, on_block=self._hold_zero, status=self._orbit_status,
+                                   report=None if self._lockstep else self._publish_diagnostics)
+        self._orbit_reported = False
         self._admit = self.authority.guard(sub)  # one command source (command_source)
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
@@ -126,6 +127,11 @@ class SimulatorNode(Node):
         if field is not None:
             self._field = self._mag(self.core.sim_ns, *field)
             self.mag_pub.publish(self._field)
+        elif self.core.orbit_stopped is not None and not self._orbit_reported:
+            self._orbit_reported = True
+            self.get_logger().error(f'orbit stopped: {self.core.orbit_stopped}; no field '
+                                    'torque and no imu/mag from now on')
+            self._report_status()
         wheels = self.core.measure_wheels()
         if wheels is not None and self.wheels_pub is not None:
             self._wheel_state = self._joint_state(*wheels)
@@ -143,6 +149,13 @@ class SimulatorNode(Node):
         set_stamp(message.header.stamp, self.core.sim_ns)
         message.header.frame_id = self.frame_id
         return message
+
+    def _orbit_status(self) -> tuple[int, str, list[tuple[str, str]]]:
+        """ERROR once the orbit has stopped (a propagator error mid-run), else OK."""
+        stopped = self.core.orbit_stopped
+        if stopped is None:
+            return Level.OK, 'ok', []
+        return Level.ERROR, f'orbit stopped: {stopped}', [('orbit', 'stopped')]
 
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)
@@ -222,8 +235,17 @@ class SimulatorNode(Node):
             if self.core.done:
                 return
 
+    def _report_status(self) -> None:
+        """Publish the node's /diagnostics status now (on a change)."""
+        (self.authority.publish if self._lockstep else self._publish_diagnostics)()
+
     def _publish_diagnostics(self) -> None:
-        level, message, values = self.authority.merge(*self.pacer.diagnostics())
+        """Realtime: the pacing's status with the orbit's and command authority's folded in."""
+        level, message, values = self.pacer.diagnostics()
+        orbit_level, orbit_message, orbit_values = self._orbit_status()
+        if orbit_level > level:
+            level, message = orbit_level, orbit_message
+        level, message, values = self.authority.merge(level, message, [*values, *orbit_values])
         self.diagnostics_pub.publish(diagnostic_array(
             f'{self.get_name()}: realtime pacing', level, message,
             [('steps', str(self.steps)), *values], hardware_id=self.frame_id,

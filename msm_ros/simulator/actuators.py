@@ -8,7 +8,8 @@ reaction-wheel motor torques, :mod:`msm_ros.simulator.wheels`) or ``magnetorquer
 m, A·m², body frame, in the true field of :class:`FieldModel`: τ = m × B_true, eq.
 tau.servo.L extended in :mod:`msm_ros.servo.magnetorquer`). A bad command raises
 :class:`CommandFault` and applies nothing. :class:`FieldModel` also gives the ``imu/mag``
-sample, tesla, sensor frame. Details: docs/actuation.md#through-ros.
+sample, tesla, sensor frame, from the dipole or the orbit table of ``orbit``/``field_model``
+(:mod:`msm_ros.simulator.space`). Details: docs/actuation.md#through-ros.
 """
 
 from __future__ import annotations
@@ -21,11 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from msm_ros.physics.geomagnetic import DipoleOrbitField, rotate_inverse
+from msm_ros.environment.geomagnetic import DipoleOrbitField, rotate_inverse
+from msm_ros.environment.orbit_table import OrbitTable
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet, actuator_config
 from msm_ros.servo.limits import limit_norm
 from msm_ros.servo.sensor import Mounting
+from msm_ros.simulator.space import environment_from_parameters
 from msm_ros.typing import Array, Vector3
 
 __all__ = ['ACTUATIONS', 'CommandFault', 'MotorModel', 'FieldModel', 'dipole_command_torque',
@@ -125,7 +128,8 @@ class FieldModel:
         rng: the noise generator.
     """
 
-    def __init__(self, orbit: DipoleOrbitField, mounting: Mounting, *, noise_std: float = 0.0,
+    def __init__(self, orbit: DipoleOrbitField | OrbitTable, mounting: Mounting, *,
+                 noise_std: float = 0.0,
                  bias: Sequence[float] = (0.0, 0.0, 0.0),
                  rng: np.random.Generator | None = None) -> None:
         self.orbit = orbit
@@ -135,17 +139,15 @@ class FieldModel:
         self.rng = rng if rng is not None else np.random.default_rng()
 
     @classmethod
-    def from_parameters(cls, values: Mapping[str, Any],
-                        rng: np.random.Generator | None = None) -> FieldModel:
-        """Build the field model of parsed simulator parameters.
+    def from_parameters(cls, values: Mapping[str, Any], rng: np.random.Generator | None = None,
+                        orbit: DipoleOrbitField | OrbitTable | None = None) -> FieldModel:
+        """Build the field model of parsed simulator parameters, or along ``orbit`` if given.
 
         ``orbit_altitude`` m, ``orbit_inclination`` and ``dipole_tilt`` in degrees,
         ``field_strength`` T, ``mag_noise_std``, ``mag_bias``, ``sensor_to_body``.
         """
-        orbit = DipoleOrbitField(altitude=values['orbit_altitude'],
-                                 inclination=math.radians(values['orbit_inclination']),
-                                 field_strength=values['field_strength'],
-                                 dipole_tilt=math.radians(values['dipole_tilt']))
+        if orbit is None:
+            orbit = environment_from_parameters(values)
         return cls(orbit, values['sensor_to_body'], noise_std=values['mag_noise_std'],
                    bias=values['mag_bias'], rng=rng)
 

@@ -11,6 +11,7 @@ from typing import Any
 from msm_ros.errors import ConfigError
 from msm_ros.servo.spec import (
     INT_MAX,
+    STRING_ARRAY,
     Spec,
     actuator_set_specs,
     command_source_spec,
@@ -25,7 +26,7 @@ from msm_ros.servo.spec import (
 from msm_ros.servo.wheels import non_negatives, wheel_specs
 
 __all__ = ['simulator_specs', 'sensor_specs', 'field_specs', 'wheel_plant_specs',
-           'check_simulator']
+           'space_specs', 'check_simulator']
 
 
 def simulator_specs() -> list[Spec]:
@@ -71,6 +72,7 @@ def simulator_specs() -> list[Spec]:
         *wheel_specs('wheels: the simulated '),
         *wheel_plant_specs(),
         *field_specs(),
+        *space_specs(),
         command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
     ]
 
@@ -114,7 +116,8 @@ def wheel_plant_specs() -> list[Spec]:
 def field_specs() -> list[Spec]:
     """The simulator's geomagnetic field and its magnetometer.
 
-    A tilted dipole along a circular orbit (:class:`~msm_ros.physics.geomagnetic.DipoleOrbitField`).
+    A tilted dipole along a circular orbit
+    (:class:`~msm_ros.environment.geomagnetic.DipoleOrbitField`).
     """
     return [
         Spec('orbit_altitude', 500e3, 'magnetorquer: circular orbit altitude, m', finite,
@@ -130,6 +133,41 @@ def field_specs() -> list[Spec]:
              finite, read_only=True, floating_point_range=(0.0, math.inf)),
         Spec('mag_bias', [0.0, 0.0, 0.0], 'Magnetometer bias, T, sensor frame', vector3,
              read_only=True),
+    ]
+
+
+def _lines(value: list[str] | None) -> list[str]:
+    return [str(line) for line in value or ()]  # None: an empty array declared by type
+
+
+def space_specs() -> list[Spec]:
+    """The orbit, the field model and the disturbance torques (docs/physics.md §9–10).
+
+    The defaults: the circular orbit, the dipole, no disturbance
+    (:mod:`msm_ros.simulator.space`).
+    """
+    return [
+        Spec('orbit', 'circular', 'circular (orbit_altitude, orbit_inclination) or tle (SGP4 '
+             'on the two lines of tle; the inertial frame is then TEME)',
+             one_of('circular', 'tle'), read_only=True),
+        Spec('tle', STRING_ARRAY, 'orbit tle: the two lines of the two-line element set (69 '
+             'characters each, checksums checked)', _lines, read_only=True),
+        Spec('epoch', '', 'UTC instant of sim time 0, ISO 8601 (2025-03-20T12:00:00Z); empty '
+             '= the TLE epoch (orbit tle) or 2025-01-01T00:00:00Z (circular)', str,
+             read_only=True),
+        Spec('field_model', 'dipole', 'dipole (the tilted dipole of field_strength, '
+             'dipole_tilt) or igrf (IGRF-14 at the orbit position and date, valid 1900-2030)',
+             one_of('dipole', 'igrf'), read_only=True),
+        Spec('gravity_gradient', False, 'Add the gravity-gradient torque 3μ/r³ r̂ × σ r̂ on '
+             'the body (the controller does not know it)', bool, read_only=True),
+        Spec('residual_dipole', [0.0, 0.0, 0.0], 'Residual magnetic dipole m_res of the '
+             'body, A·m², body frame: the torque m_res × B in the field model', vector3,
+             read_only=True),
+        Spec('disturbance_torque', [0.0, 0.0, 0.0], 'Constant disturbance torque on the '
+             'body, N·m, body frame', vector3, read_only=True),
+        Spec('disturbance_torque_std', 0.0, 'White random disturbance torque per axis, '
+             'N·m, drawn each sample period and held', finite, read_only=True,
+             floating_point_range=(0.0, math.inf)),
     ]
 
 

@@ -11,8 +11,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from msm_ros.controller.field import FieldFault, FieldStep
+from msm_ros.environment.geomagnetic import DipoleOrbitField
 from msm_ros.law.metriplectic import MetriplecticLaw
-from msm_ros.physics.geomagnetic import DipoleOrbitField
 from msm_ros.physics.rigid_body import InertiaTensor
 from msm_ros.servo.allocation import ActuatorSet
 from msm_ros.servo.sensor import Mounting

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from msm_ros.errors import ConfigError
-from msm_ros.physics.geomagnetic import (
+from msm_ros.environment.geomagnetic import (
     EARTH_MU,
     EARTH_RADIUS,
     EARTH_ROTATION_RATE,
     DipoleOrbitField,
     rotate_inverse,
 )
+from msm_ros.errors import ConfigError
 
 LEO = DipoleOrbitField()
 
