@@ -216,6 +216,12 @@ class TanhCasimir:
         if self.reference <= 0.0 or self.width <= 0.0:
             raise ConfigError('the tanh Casimir needs casimir_reference_momentum > 0 and '
                               f'casimir_width > 0 N·m·s, got {self.reference} and {self.width}')
+        # L_ref² and 2·L_ref·w are what the torque divides and subtracts: finite and > 0
+        square, scale = self.reference * self.reference, 2.0 * self.reference * self.width
+        if not (math.isfinite(square) and math.isfinite(scale) and scale > 0.0):
+            raise ConfigError('the tanh Casimir needs L_ref² and 2·L_ref·w finite and > 0, got '
+                              f'casimir_reference_momentum {self.reference} and casimir_width '
+                              f'{self.width} N·m·s')
 
     @property
     def _scale_sq(self) -> float:

@@ -204,6 +204,8 @@ def test_free_energy_decreases_monotonically_with_paper_sign():
     ({'form': 'tanh', 'reference_momentum': 0.0}, '> 0'),
     ({'form': 'tanh', 'width': -0.1}, '> 0'),
     ({'form': 'tanh', 'width': math.inf}, 'finite'),
+    ({'form': 'tanh', 'reference_momentum': 1e300}, 'L_ref² and 2·L_ref·w finite'),
+    ({'form': 'tanh', 'reference_momentum': 1e-200, 'width': 1e-200}, 'finite and > 0'),
     ({'form': 'spline'}, 'one of constant, polynomial, tanh'),
 ])
 def test_unusable_forms_are_refused_with_the_reason(kwargs, reason):
