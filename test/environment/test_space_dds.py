@@ -14,7 +14,6 @@ from datetime import timedelta
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from diagnostics_inbox import first_status
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -23,6 +22,7 @@ from sensor_msgs.msg import MagneticField
 from msm_ros.apps.analyze import main as analyze
 from msm_ros.environment.orbit import ISS_LIKE_TLE, TleOrbit
 from msm_ros.nodes.simulator import SimulatorNode
+from support.diagnostics import first_status
 from support.paths import executable
 from support.space import decaying_tle
 
