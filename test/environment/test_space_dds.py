@@ -51,7 +51,7 @@ def test_decay_mid_run_is_a_diagnostics_error_no_nan_on_mag(context):
                               lambda v: v['level'] == 2 and 'orbit stopped' in v['message'],
                               timeout=30.0)
         assert 'decayed' in status['message'] and status['orbit'] == 'stopped'
-        assert simulator.body.orbit_stopped is not None
+        assert simulator.core.orbit_stopped is not None
         assert fields, 'no imu/mag before the decay'
         assert all(math.isfinite(v) for f in fields for v in (
             f.magnetic_field.x, f.magnetic_field.y, f.magnetic_field.z))

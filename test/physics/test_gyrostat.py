@@ -28,12 +28,12 @@ def _total_energy(plant: GyrostatPlant) -> float:
 
 
 def test_free_gyrostat_keeps_momentum_and_energy_to_round_off():
-    # 2·10⁴ steps of 0.1 s (~10 s here); the invariants are quadratic, so Gauss–Legendre
+    # 10⁵ steps of 0.1 s (~30 s here); the invariants are quadratic, so Gauss–Legendre
     # keeps them at round-off, growing like a random walk
     plant = _plant()
     energy, norm = _total_energy(plant), np.linalg.norm(plant.total_momentum)
     zero = np.zeros(4)
-    for _ in range(20000):
+    for _ in range(100_000):
         plant.advance(zero, 0.1)
     assert abs(_total_energy(plant) - energy) / energy < 1e-12
     assert abs(np.linalg.norm(plant.total_momentum) - norm) / norm < 1e-12
