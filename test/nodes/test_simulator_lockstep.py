@@ -65,16 +65,21 @@ def _run(context, nodes, simulator, timeout=60.0):
             node.destroy_node()
 
 
+
+def _stepped(steps: int, *, free: set[int]) -> np.ndarray:
+    """L after ``steps`` periods of the paper's case under TORQUE, zero torque at ``free``."""
+    plant = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
+                           np.array([1.0, 0.1, 0.1]), 0.05)
+    for step in range(steps):
+        plant.advance(np.zeros(3) if step in free else TORQUE, 0.1)
+    return plant.momentum
+
 def test_missing_replies_are_counted_and_step_with_zero_torque(context):
     simulator = _simulator(context, duration=2.0)
     controller = ScriptedController(context, drop={3, 7})
     _run(context, [simulator, controller], simulator)
     assert simulator.missed_replies == 2
-    expected = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
-                              np.array([1.0, 0.1, 0.1]), 0.05)
-    for step in range(20):
-        expected.advance(np.zeros(3) if step in (3, 7) else TORQUE, 0.1)
-    np.testing.assert_array_equal(simulator.plant.momentum, expected.momentum)
+    np.testing.assert_array_equal(simulator.plant.momentum, _stepped(20, free={3, 7}))
 
 
 def test_wrench_in_another_frame_is_rejected_and_never_applied(context):
@@ -83,12 +88,7 @@ def test_wrench_in_another_frame_is_rejected_and_never_applied(context):
     _run(context, [simulator, controller], simulator)
     assert simulator.rejected_frames == 4  # steps 1..4 answered in frame 'imu'
     assert simulator.missed_replies == 4  # so each of them stepped with zero torque
-    free = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
-                          np.array([1.0, 0.1, 0.1]), 0.05)
-    free.advance(TORQUE, 0.1)
-    for _ in range(4):
-        free.advance(np.zeros(3), 0.1)
-    np.testing.assert_array_equal(simulator.plant.momentum, free.momentum)
+    np.testing.assert_array_equal(simulator.plant.momentum, _stepped(5, free={1, 2, 3, 4}))
 
 
 def test_bytes_that_are_no_wrench_are_counted_and_never_applied(context):
@@ -98,11 +98,7 @@ def test_bytes_that_are_no_wrench_are_counted_and_never_applied(context):
     assert simulator.malformed == 2 and simulator.rejected_frames == 0
     assert simulator.missed_replies == 2  # each of them stepped with zero torque
     assert simulator.report(simulator.summary())['malformed_wrenches'] == 2
-    expected = RigidBodyPlant(InertiaTensor.from_values([10.0, 5.0, 1.0]),
-                              np.array([1.0, 0.1, 0.1]), 0.05)
-    for step in range(5):
-        expected.advance(np.zeros(3) if step in (1, 2) else TORQUE, 0.1)
-    np.testing.assert_array_equal(simulator.plant.momentum, expected.momentum)
+    np.testing.assert_array_equal(simulator.plant.momentum, _stepped(5, free={1, 2}))
 
 
 def test_lockstep_closed_loop_is_deterministic(context):
