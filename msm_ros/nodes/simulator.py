@@ -34,7 +34,7 @@ from msm_ros.nodes.conversions import (
     set_stamp,
 )
 from msm_ros.nodes.parameters import ParameterSet
-from msm_ros.servo.core import LOG_PERIOD, Level
+from msm_ros.servo.core import LOG_PERIOD
 from msm_ros.simulator.core import SimulatorCore
 from msm_ros.simulator.lockstep import Lockstep, Poll
 from msm_ros.simulator.pacing import Pacer
@@ -151,11 +151,8 @@ class SimulatorNode(Node):
         return message
 
     def _orbit_status(self) -> tuple[int, str, list[tuple[str, str]]]:
-        """ERROR once the orbit has stopped (a propagator error mid-run), else OK."""
-        stopped = self.core.orbit_stopped
-        if stopped is None:
-            return Level.OK, 'ok', []
-        return Level.ERROR, f'orbit stopped: {stopped}', [('orbit', 'stopped')]
+        """The core's own status (the orbit's), at the steady clock's now."""
+        return self.core.diagnostics(time.monotonic())
 
     def _publish_clock(self) -> None:
         # volatile: with no reader matched now publishing is pure cost (10–20 µs per step)

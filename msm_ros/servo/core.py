@@ -10,6 +10,7 @@ clock, passed in: a core reads no clock, so tests and the replay drive it exactl
 
 from __future__ import annotations
 
+import abc
 import enum
 import math
 from collections.abc import Hashable
@@ -43,7 +44,7 @@ class ThrottledLog:
         return True
 
 
-class NodeCore:
+class NodeCore(abc.ABC):
     """The pure core of one node: everything it decides, without ROS.
 
     A subclass offers, for its node:
@@ -65,9 +66,9 @@ class NodeCore:
         del now
         return None
 
+    @abc.abstractmethod
     def diagnostics(self, now: float) -> tuple[Level, str, list[tuple[str, str]]]:
         """Level, message and key/value pairs of the report of the window ending at ``now``."""
-        raise NotImplementedError
 
 
 class WatchdogState(str, enum.Enum):

@@ -25,7 +25,7 @@ from msm_ros.errors import ConfigError
 from msm_ros.law.canonical import CanonicalPlant
 from msm_ros.physics.gyrostat import GyrostatPlant
 from msm_ros.physics.plant import RigidBodyPlant
-from msm_ros.servo.core import NodeCore, Watchdog, WatchdogState
+from msm_ros.servo.core import Level, NodeCore, Watchdog, WatchdogState
 from msm_ros.servo.sensor import DelayLine, GyroModel
 from msm_ros.simulator.actuators import (
     ActuatorModel,
@@ -186,6 +186,18 @@ class SimulatorCore(NodeCore):
     def orbit_stopped(self) -> str | None:
         """Why the orbit stopped (a propagator error mid-run), else None."""
         return getattr(self.environment, 'stopped', None)
+
+    def diagnostics(self, now: float) -> tuple[Level, str, list[tuple[str, str]]]:
+        """ERROR once the orbit has stopped (a propagator error mid-run), else OK.
+
+        The node folds in the pacing's and command authority's status; ``now`` is unused (the
+        plant's status has no window).
+        """
+        del now
+        stopped = self.orbit_stopped
+        if stopped is None:
+            return Level.OK, 'ok', []
+        return Level.ERROR, f'orbit stopped: {stopped}', [('orbit', 'stopped')]
 
     def joint_torque(self, names: Sequence[str], efforts: Sequence[float]
                      ) -> tuple[Vector3 | None, str]:
