@@ -19,6 +19,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
@@ -51,6 +52,9 @@ COMMANDS = {'wrench': ('wrench', WrenchStamped, wire.WrenchDecoder),
             'motors': ('joint_commands', JointState, wire.JointStateDecoder),
             'wheels': ('joint_commands', JointState, wire.JointStateDecoder),
             'magnetorquer': ('magnetorquer/dipole', Vector3Stamped, wire.Vector3StampedDecoder)}
+
+#: s the finished simulator waits for reliable readers to acknowledge its last samples.
+FINAL_ACK_TIMEOUT = 2.0
 
 
 class SimulatorNode(Node):
@@ -170,6 +174,11 @@ class SimulatorNode(Node):
         self.lockstep.stop()
         for timer in list(self.timers):
             timer.cancel()
+        # the last samples reach every reliable reader (a recorder, an observer) before the
+        # process, which may end now, destroys its writers; bounded, reader-side acks only
+        for publisher in (self.imu_pub, self.mag_pub, self.wheels_pub):
+            if publisher is not None:
+                publisher.wait_for_all_acked(Duration(seconds=FINAL_ACK_TIMEOUT))
         summary = self.summary()
         if self._log_summary:
             self.get_logger().info(f'reached duration {self.core.sim_ns / NS_PER_S:.3f} s\n'
