@@ -150,8 +150,8 @@ class ControllerNode(Node):
         if matched >= wanted:
             return False
         self.get_logger().warning(f'imu sample not answered: wrench has {matched} of '
-                               f'{wanted} subscribers (wrench_subscribers)',
-                               throttle_duration_sec=LOG_PERIOD)
+                                  f'{wanted} subscribers (wrench_subscribers)',
+                                  throttle_duration_sec=LOG_PERIOD)
         return True
 
     def _publish_zero(self, stamp_ns: int | None = None) -> None:
