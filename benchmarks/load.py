@@ -44,6 +44,12 @@ TIMING = frozenset({'stale_replies'})
 FLOOD_STAMP_NS = -1_000_000_000
 #: Paced messages each overload publisher sends after its burst.
 TAIL_MARKERS = 20
+#: How long an overload publisher waits for the logger to match, and then to acknowledge all.
+MATCH_TIMEOUT, ACK_TIMEOUT = 60.0, 60.0
+#: The seconds an overload publisher gets to exit once its result is written.
+EXIT_GRACE = 10.0
+#: The file whose creation starts every overload publisher's burst at once.
+GO = 'go'
 
 
 def _stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
@@ -206,12 +212,19 @@ def flood_figures(steps: int, flood_rate: float) -> dict:
 def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') -> None:
     """Child process: once the logger is matched, publish pre-serialized Imu on ``topic``:
     one marker, a tight loop for ``seconds`` s, then :data:`TAIL_MARKERS` paced ones; stamp =
-    (``index`` s, n ns) for message n; write ``{"sent", "burst", "seconds"}`` to ``out``."""
+    (``index`` s, n ns) for message n; write ``{"sent", "burst", "seconds"}`` to ``out``.
+    Each phase is logged to stderr with its time, so a parent that gives up can say where."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import Imu
+
+    began = time.monotonic()
+
+    def phase(name: str) -> None:
+        print(f'publisher {index} at {time.monotonic() - began:7.2f} s: {name}',
+              file=sys.stderr, flush=True)
 
     rclpy.init()
     node = rclpy.create_node(f'overload_{index}')
@@ -229,30 +242,48 @@ def overload_child(index: int, seconds: float, out: Path, topic: str = 'imu') ->
         pub.publish(bytes(data))
         sent += 1
 
+    phase('waiting for the logger')
+    matched_by = time.monotonic() + MATCH_TIMEOUT
     while pub.get_subscription_count() == 0:
+        if time.monotonic() > matched_by:
+            sys.exit(f'publisher {index}: no logger matched in {MATCH_TIMEOUT:.0f} s')
         time.sleep(0.05)
+    # all publishers burst together: one that bursts while another is still discovering
+    # starves that one's discovery on a loaded machine (and offers half the load)
+    out.with_suffix('.ready').touch()
+    phase('matched; waiting for the start')
+    while not (out.parent / GO).exists():
+        if time.monotonic() > matched_by:
+            sys.exit(f'publisher {index}: no start in {MATCH_TIMEOUT:.0f} s')
+        time.sleep(0.01)
     time.sleep(0.5)
     # Paced markers before and after the burst: the logger sees the first and the last
     # sequence numbers, so a loss at either end of the burst is a gap it can count.
     send()
     time.sleep(0.5)
+    phase('burst')
     start = time.perf_counter()
     end = start + seconds
     while time.perf_counter() < end:
-        for _ in range(256):
+        for _ in range(32):
             send()
     elapsed = time.perf_counter() - start
     burst = sent - 1
+    phase(f'burst done: {sent} sent')
     time.sleep(1.0)
     for _ in range(TAIL_MARKERS):
         send()
         time.sleep(0.01)
     # reliable: every message in the writer's history, the tail markers last, has reached
     # the logger's reader (a loaded logger can take seconds to catch up with a burst)
-    pub.wait_for_all_acked(Duration(seconds=60))
-    out.write_text(json.dumps({'sent': sent, 'burst': burst, 'seconds': elapsed}))
+    phase('waiting for acknowledgements')
+    acked = pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
+    out.write_text(json.dumps({'sent': sent, 'burst': burst, 'seconds': elapsed,
+                               'acked': acked}))
+    phase(f'result written (all acknowledged: {acked})')
     node.destroy_node()
     rclpy.try_shutdown()
+    phase('shut down')
 
 
 def overload(publishers: int, seconds: float, folder: Path) -> dict:
@@ -273,8 +304,16 @@ def overload(publishers: int, seconds: float, folder: Path) -> dict:
             children.append(subprocess.Popen(
                 [sys.executable, __file__, '--overload-child', str(index),
                  str(folder / f'publisher{index}.json'), '--seconds', str(seconds)]))
-        for child in children:
-            child.wait(timeout=120 + seconds)
+        ready = [folder / f'publisher{index}.ready' for index in range(publishers)]
+        ready_by = time.monotonic() + MATCH_TIMEOUT
+        while not all(path.exists() for path in ready) and time.monotonic() < ready_by:
+            if any(child.poll() is not None for child in children):
+                break  # one gave up: _await_result says why
+            time.sleep(0.05)
+        (folder / GO).touch()
+        budget = MATCH_TIMEOUT + ACK_TIMEOUT + seconds + 30.0
+        for index, child in enumerate(children):
+            _await_result(child, folder / f'publisher{index}.json', logger, log_path, budget)
         time.sleep(0.5)  # the logger's last drain
         _stop(logger)
     finally:
@@ -291,6 +330,29 @@ def overload(publishers: int, seconds: float, folder: Path) -> dict:
             'offered_rate': sum(p['burst'] / p['seconds'] for p in published),
             'recorded': recorded, 'dropped_reported': int(found.group(1)) if found else 0,
             'damage': [str(d) for d in recording.damage], 'end_report': _end_report(log)}
+
+
+def _await_result(child: subprocess.Popen, result: Path, logger: subprocess.Popen,
+                  log_path: Path, budget: float) -> None:
+    """Wait for an overload publisher's result; its teardown gets :data:`EXIT_GRACE` s after
+    (the figures are written by then). Give up with the logger's state after ``budget`` s."""
+    deadline = time.monotonic() + budget
+    while child.poll() is None and not result.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    try:
+        child.wait(timeout=EXIT_GRACE if result.exists() else 0.1)
+    except subprocess.TimeoutExpired:
+        if not result.exists():
+            alive = 'running' if logger.poll() is None else f'exited {logger.returncode}'
+            tail = log_path.read_text()[-2000:]
+            raise RuntimeError(f'an overload publisher gave no result in {budget:.0f} s '
+                               f'(see its phases on stderr); the logger is {alive}; its log '
+                               f'ends:\n{tail}') from None
+        child.kill()  # its figures are in: a teardown that hangs does not change them
+        child.wait()
+    if not result.exists():
+        raise RuntimeError(f'an overload publisher exited {child.returncode} with no result '
+                           '(see its phases on stderr)')
 
 
 def _end_report(log: str) -> str:

@@ -44,9 +44,10 @@ def spec_lists() -> dict[str, Sequence[Any]]:
     from msm_ros.allocator.parameters import allocator_specs
     from msm_ros.bag.parameters import logger_specs
     from msm_ros.controller.parameters import controller_specs
+    from msm_ros.servo.spec import MANAGED
     from msm_ros.simulator.parameters import simulator_specs
-    return {'controller': controller_specs(), 'simulator': simulator_specs(),
-            'logger': logger_specs(), 'allocator': allocator_specs()}
+    return {'controller': [*controller_specs(), MANAGED], 'simulator': simulator_specs(),
+            'logger': logger_specs(), 'allocator': [*allocator_specs(), MANAGED]}
 
 
 # -- parameter tables -------------------------------------------------------------------

@@ -39,20 +39,32 @@ __all__ = ['AllocatorNode', 'main', 'RELIABLE']
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class AllocatorNode(Node):
-    """Thin shell: WrenchStamped → :class:`AllocatorCore` → Float64MultiArray + JointState."""
+class AllocatorNode(runtime.Managed, Node):
+    """Thin shell: WrenchStamped → :class:`AllocatorCore` → Float64MultiArray + JointState.
+
+    A managed node with ``managed: true`` (:class:`~msm_ros.nodes.runtime.Managed`).
+    """
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('allocator', **kwargs)
+        Node.__init__(self, 'allocator', **kwargs)
+        managed = self.init_lifecycle()
         self._specs = {spec.name: spec for spec in allocator_specs()}
-        self.params = p = ParameterSet(self, self._specs.values(),
-                                       on_change=lambda _: self._configure())
-        self.core = AllocatorCore(p.values, now=time.monotonic())
+        self.params = ParameterSet(self, self._specs.values(),
+                                   on_change=lambda _: self._configure(),
+                                   reconfigurable=self.unconfigured if managed else None)
         self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
+        self.start()
+
+    def build(self) -> None:
+        """The core, topics and timer from the parameters (configure)."""
+        p = self.params
+        self.core = AllocatorCore(p.values, now=time.monotonic())
         self._decode = WrenchDecoder().decode
         self._encode = JointCommandsEncoder(p['body_frame_id'], self.core.joints).encode
-        self.commands_pub = self.create_publisher(Float64MultiArray, 'commands', RELIABLE)
-        self.joint_commands_pub = self.create_publisher(JointState, 'joint_commands', RELIABLE)
+        self._stamp: int | None = None  # of the last wrench answered
+        self.commands_pub = self.command_publisher(Float64MultiArray, 'commands', RELIABLE)
+        self.joint_commands_pub = self.command_publisher(JointState, 'joint_commands',
+                                                         RELIABLE)
         sub = self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, RELIABLE,
                                        raw=True)
         self.authority = Authority(self, p, on_block=self._publish_zero,
@@ -67,12 +79,18 @@ class AllocatorNode(Node):
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+    def publish_zero(self, stamp_ns: int | None = None) -> None:
+        """Zero commands, stamped as the last wrench answered (the lifecycle's zero)."""
+        self._publish_zero(self._stamp if stamp_ns is None else stamp_ns)
+
     def _check(self, parameters: Sequence[Parameter]) -> SetParametersResult:
         """Refuse a set whose values disagree with each other.
 
         (``available`` of another length than ``joints``); a value its own parser refuses is left to
         the ParameterSet, which names it.
         """
+        if self.unconfigured():  # checked on configure
+            return SetParametersResult(successful=True)
         proposed = dict(self.params.values)
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
@@ -85,11 +103,13 @@ class AllocatorNode(Node):
         return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _configure(self) -> None:
-        self.core.configure(self.params.values)
+        if not self.unconfigured():  # unconfigured: applied on configure
+            self.core.configure(self.params.values)
 
     def _publish(self, stamp: int | None, commands) -> None:
         """``commands`` (joints order) on both outputs, stamped ``stamp`` (ns; None: now)."""
         stamp = self.get_clock().now().nanoseconds if stamp is None else stamp
+        self._stamp = stamp
         commands, joint_commands = self._encode(stamp, commands)
         self.commands_pub.publish(commands)
         self.joint_commands_pub.publish(joint_commands)
@@ -99,6 +119,8 @@ class AllocatorNode(Node):
         self._publish(stamp, [0.0] * len(self.core.joints))
 
     def _on_wrench(self, raw: bytes) -> None:
+        if not self.active:  # managed and inactive: no commands
+            return
         now = time.monotonic()
         try:
             stamp, frame_id, tx, ty, tz = self._decode(raw)
@@ -116,13 +138,15 @@ class AllocatorNode(Node):
 
     def _on_joint_states(self, message: JointState) -> None:
         """Wheel speeds (velocity, rad/s); a blocked source counts as no state."""
-        if not self._admit_states():
+        if not self.active or not self._admit_states():
             return
         self._answer(self.core.on_wheel_state(
             stamp_to_ns(message.header.stamp), list(message.name), list(message.velocity),
             now=time.monotonic()))
 
     def _on_imu(self, message: Imu) -> None:
+        if not self.active:
+            return
         w = message.angular_velocity
         self._answer(self.core.on_imu(stamp_to_ns(message.header.stamp), (w.x, w.y, w.z),
                                        now=time.monotonic()))

@@ -31,17 +31,27 @@ from msm_ros.servo.core import LOG_PERIOD
 
 __all__ = ['ControllerNode', 'main']
 
-class ControllerNode(Node):
-    """Thin shell: Imu bytes → :class:`ControllerCore` → WrenchStamped bytes."""
+class ControllerNode(runtime.Managed, Node):
+    """Thin shell: Imu bytes → :class:`ControllerCore` → WrenchStamped bytes.
+
+    A managed node with ``managed: true`` (:class:`~msm_ros.nodes.runtime.Managed`).
+    """
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('msm_controller', **kwargs)
+        Node.__init__(self, 'msm_controller', **kwargs)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._clock = self.get_clock()  # ROS time (sim time under use_sim_time), for latency
-        self._watchdog_timer = None
         self.qos_incompatible = 0
-        self.params = p = ParameterSet(self, controller_specs(), on_change=self._configure,
-                                       check=check_controller)
+        managed = self.init_lifecycle()
+        self.params = ParameterSet(self, controller_specs(), on_change=self._configure,
+                                   check=check_controller,
+                                   reconfigurable=self.unconfigured if managed else None)
+        self.start()
+
+    def build(self) -> None:
+        """The core, topics and timers from the parameters (configure)."""
+        p = self.params
+        p.check_all()
         self.core = ControllerCore.from_parameters(p.values, now=time.monotonic())
         if (problem := self.core.inertia.physical_problem) is not None:
             self.get_logger().warning(f'inertia: {problem}')
@@ -51,7 +61,7 @@ class ControllerNode(Node):
         incompatible = self._on_incompatible
         imu_qos = qos_profile(p['imu_qos_reliability'], p['imu_qos_depth'])
         wrench_qos = qos_profile(p['wrench_qos_reliability'], p['wrench_qos_depth'])
-        self.wrench_pub = self.create_publisher(
+        self.wrench_pub = self.command_publisher(
             WrenchStamped, 'wrench', wrench_qos,
             event_callbacks=PublisherEventCallbacks(incompatible_qos=incompatible))
         self.authority = Authority(self, p, on_block=self._publish_zero,
@@ -63,19 +73,26 @@ class ControllerNode(Node):
         if self.core.magnetorquer is not None:  # magnetorquer/dipole out, imu/mag in
             self._encode_dipole = wire.Vector3StampedEncoder(p['body_frame_id']).encode
             self._decode_field = wire.MagneticFieldDecoder().decode
-            self.dipole_pub = self.create_publisher(Vector3Stamped, 'magnetorquer/dipole',
-                                                    wrench_qos)
+            self.dipole_pub = self.command_publisher(Vector3Stamped, 'magnetorquer/dipole',
+                                                     wrench_qos)
             self._admit_field = self.authority.guard(self.create_subscription(
                 MagneticField, 'imu/mag', self._on_field, imu_qos, raw=True))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.records = ParameterRecords(self, p)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics,
                           clock=self._steady)
+        self._watchdog_timer = None
         self._restart_watchdog()
         self._publish_parameters(set(p.values))
 
+    def publish_zero(self, stamp_ns: int | None = None) -> None:
+        """Zero dipole and torque, stamped as the last sample (the lifecycle's zero)."""
+        last = self.core.guard.last_stamp
+        self._publish_zero(last if stamp_ns is None else stamp_ns)
+
     def _on_field(self, raw: bytes) -> None:
-        if not self._admit_field():  # blocked: a second imu/mag source or another one
+        # inactive, or blocked (a second imu/mag source or another one)
+        if not self.active or not self._admit_field():
             return
         try:
             stamp, frame_id, x, y, z = self._decode_field(raw)
@@ -96,7 +113,9 @@ class ControllerNode(Node):
         self.dipole_pub.publish(self._dipole)
 
     def _configure(self, changed: set[str]) -> None:
-        """Apply changed parameters at once (on every accepted set)."""
+        """Apply changed parameters at once (on every accepted set; unconfigured: on configure)."""
+        if self.unconfigured():
+            return
         self.core.configure(self.params.values, changed)
         if 'imu_timeout' in changed:
             self._restart_watchdog()
@@ -113,6 +132,8 @@ class ControllerNode(Node):
             self.params['imu_timeout'] / 4.0, self._check_watchdog, clock=self._steady)
 
     def _on_imu(self, raw: bytes) -> None:
+        if not self.active:  # managed and inactive: no answer
+            return
         try:
             stamp, frame_id, x, y, z = self._decode(raw)
         except wire.WireError as err:  # no Imu: counted as a rejection, no torque
@@ -166,6 +187,8 @@ class ControllerNode(Node):
 
     def _check_watchdog(self) -> None:
         self.records.announce()
+        if not self.active:  # its zero went out on deactivate
+            return
         reply = self.core.poll(time.monotonic())
         if reply is not None:  # stamped as the last sample (sim time in a simulation)
             stamp = reply.stamp_ns

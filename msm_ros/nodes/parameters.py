@@ -12,6 +12,7 @@ and keeps the parsed values. The same parser guards the initial value (params fi
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 from rcl_interfaces.msg import (
@@ -80,10 +81,13 @@ class ParameterSet:
 
     def __init__(self, node: Node, specs: Iterable[Spec],
                  on_change: Callable[[set[str]], None] | None = None, *,
-                 check: Callable[[Mapping[str, Any]], None] | None = None) -> None:
+                 check: Callable[[Mapping[str, Any]], None] | None = None,
+                 reconfigurable: Callable[[], bool] | None = None) -> None:
         self._specs = {spec.name: spec for spec in specs}
         self._on_change = [] if on_change is None else [on_change]
         self._check = check
+        #: a managed node's read-only specs are settable while this says so (unconfigured)
+        self._reconfigurable = reconfigurable
         self.values: dict[str, Any] = {}
         self.raw: dict[str, Any] = {}
         self._declared = False
@@ -92,10 +96,22 @@ class ParameterSet:
         for spec in self._specs.values():
             default = (Parameter.Type[spec.default.name]
                        if isinstance(spec.default, EmptyArray) else spec.default)
+            if reconfigurable is not None and spec.read_only:
+                spec = replace(spec, read_only=False,
+                               description=spec.description + ' (applied on configure)')
             node.declare_parameter(spec.name, default, descriptor(spec))
         self._declared = True
-        if check is not None:
+        if check is not None and reconfigurable is None:  # managed: checked on configure
             check(self.values)
+
+    def check_all(self) -> None:
+        """Run ``check`` on the values now (a managed node's configure).
+
+        Raises:
+            ConfigError: the values disagree, with the reason.
+        """
+        if self._check is not None:
+            self._check(self.values)
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
@@ -124,7 +140,13 @@ class ParameterSet:
         """The on-set callback: refuse a set a spec or ``check`` refuses, change nothing."""
         try:
             parsed = self._parsed(parameters)
-            if self._declared and self._check is not None:
+            frozen = [name for name in parsed if self._specs[name].read_only]
+            if frozen and self._declared and self._reconfigurable is not None \
+                    and not self._reconfigurable():
+                raise ValueError(f'{", ".join(frozen)}: applied on configure; set while '
+                                 'the node is unconfigured (cleanup first)')
+            unconfigured = self._reconfigurable is not None and self._reconfigurable()
+            if self._declared and self._check is not None and not unconfigured:
                 self._check({**self.values, **parsed})
         except (ValueError, ConfigError) as err:
             return SetParametersResult(successful=False, reason=str(err))

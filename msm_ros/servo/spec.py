@@ -185,6 +185,14 @@ def sensor_to_body_spec(what: str) -> Spec:
                 Mounting.from_quaternion, read_only=True)
 
 
+#: ``managed`` of the nodes that command actuators (msm_controller, msm_allocator).
+MANAGED = Spec('managed', False, 'Start as a managed (lifecycle) node: unconfigured, driven by '
+               '~/change_state (configure, activate, deactivate, cleanup, shutdown); the '
+               'read-only parameters become settable while unconfigured and apply on '
+               'configure. false: configured and active at start-up, as an unmanaged node',
+               bool, read_only=True)
+
+
 def command_source_spec(topics: str) -> Spec:
     """``command_source`` of a node that acts on ``topics`` (:mod:`msm_ros.servo.authority`)."""
     return Spec('command_source', '', f'The one node whose {topics} is used: /namespace/name, '
