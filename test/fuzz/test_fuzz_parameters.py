@@ -231,11 +231,12 @@ def test_a_boolean_is_not_taken_for_a_number() -> None:
 
 def test_the_specs_enumerate_every_declared_parameter(context) -> None:
     """The fuzzing covers what the nodes declare: each node's declared parameters (beyond
-    rclpy's own use_sim_time) are exactly its Specs."""
+    rclpy's own use_sim_time) are exactly its Specs and ``managed``, the shell's own."""
     from msm_ros.nodes.allocator import AllocatorNode
     from msm_ros.nodes.controller import ControllerNode
-    for make, specs in ((ControllerNode, controller_specs()),
-                        (AllocatorNode, allocator_specs())):
+    from msm_ros.servo.spec import MANAGED
+    for make, specs in ((ControllerNode, [*controller_specs(), MANAGED]),
+                        (AllocatorNode, [*allocator_specs(), MANAGED])):
         node = make(context=context)
         try:
             declared = set(node._parameters) - {'use_sim_time', 'start_type_description_service'}
