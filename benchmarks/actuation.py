@@ -78,7 +78,8 @@ def wheel_allocation_us(samples: int, trials: int) -> float:
     return statistics.median(timings)
 
 
-def lockstep_rate(steps: int, allocator: bool, wheels: bool = False) -> float:
+def lockstep_rate(steps: int, allocator: bool, wheels: bool = False,
+                  simulator_parameters: tuple[Parameter, ...] = ()) -> float:
     """Steps/s of one in-process lockstep run (msm_graph's composition)."""
     from msm_ros.nodes import runtime
     from msm_ros.nodes.allocator import AllocatorNode
@@ -89,7 +90,7 @@ def lockstep_rate(steps: int, allocator: bool, wheels: bool = False) -> float:
     simulator = SimulatorNode(log_summary=False, parameter_overrides=[
         *shared, Parameter('duration', value=steps * 0.1 + 1.0),
         Parameter('actuation', value='wheels' if wheels else 'motors' if allocator
-                  else 'wrench')])
+                  else 'wrench'), *simulator_parameters])
     nodes = [simulator, ControllerNode()]
     if allocator or wheels:
         nodes.append(AllocatorNode(parameter_overrides=shared + (

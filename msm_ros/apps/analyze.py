@@ -90,17 +90,22 @@ def _assignment(text: str) -> tuple[str, object]:
 
 
 class _ProgressBar:
-    """A one-line bar on stderr, shown only for bags that take a while to read."""
+    """A one-line bar on stderr, shown only for work that takes a while (a big bag, a movie).
 
-    def __init__(self, enabled: bool | None, threshold: int = 32 << 20) -> None:
-        self._enabled, self._threshold = enabled, threshold
+    ``unit`` is (what, divisor, name): reading bag bytes in MiB by default.
+    """
+
+    def __init__(self, enabled: bool | None, threshold: int = 32 << 20,
+                 unit: tuple[str, int, str] = ('reading bag', 2 ** 20, ' MiB')) -> None:
+        self._enabled, self._threshold, self._unit = enabled, threshold, unit
 
     def __call__(self, done: int, total: int) -> None:
         if self._enabled is False or (self._enabled is None and total < self._threshold):
             return
         filled = int(30 * done / max(total, 1))
-        sys.stderr.write(f'\rreading bag [{"#" * filled}{"." * (30 - filled)}] '
-                         f'{done / 2**20:.1f}/{total / 2**20:.1f} MiB')
+        what, divisor, name = self._unit
+        sys.stderr.write(f'\r{what} [{"#" * filled}{"." * (30 - filled)}] '
+                         f'{done / divisor:.1f}/{total / divisor:.1f}{name}')
         if done >= total:
             sys.stderr.write('\n')
         sys.stderr.flush()
@@ -148,6 +153,12 @@ def _parse(argv: list[str]) -> argparse.Namespace:
                         metavar='NAME=VALUE', help='a controller parameter for --replay '
                         '(YAML value), over the params file and the bag')
     parser.add_argument('--no-plots', action='store_true')
+    parser.add_argument('--no-animation', action='store_true',
+                        help='skip the animation of the body (animation.gif, or .mp4 with '
+                        'ffmpeg) and its still scene.png; the plots stay')
+    parser.add_argument('--animation-frames', type=int, default=None,
+                        help='frames of the animation, evenly over the run (default: '
+                        'msm_ros.analysis.animation.FRAMES, 60 frames of 320 px at 15/s)')
     parser.add_argument('--no-csv', action='store_true',
                         help='skip timeseries.csv (about 250 bytes and 10 µs per sample)')
     parser.add_argument('--recover', type=Path, default=None, metavar='OUT',
@@ -191,6 +202,8 @@ def run(options: argparse.Namespace) -> dict:
     outputs = _write(folder, summary, series, options)
     if not options.no_plots:
         outputs += _plot(folder, series, law, motors, limits, magnetorquer, bdot, wheels)
+        if not options.no_animation:
+            outputs += _animate(folder, series, imu, law, options)
     summary['outputs'] = [str(p) for p in outputs]
     summary['seconds'] = time.monotonic() - started
     return summary
@@ -267,7 +280,9 @@ def _plot(folder: Path, series: TimeSeries, law: MetriplecticLaw, motors, limits
         plot_motors,
         plot_wheels,
     )
-    outputs = plot_all(series, folder, law.target)
+    from msm_ros.analysis.polhode import plot_polhodes
+    outputs = [*plot_all(series, folder, law.target),
+               plot_polhodes(series, folder / 'polhodes.png')]
     if motors is not None:
         outputs.append(plot_motors(series.start_stamp, motors, folder / 'motors.png', limits))
     if wheels is not None:
@@ -278,6 +293,25 @@ def _plot(folder: Path, series: TimeSeries, law: MetriplecticLaw, motors, limits
     if bdot is not None:
         outputs.append(plot_bdot_comparison(series, *bdot, folder / 'bdot.png'))
     return outputs
+
+
+def _animate(folder: Path, series: TimeSeries, imu, law: MetriplecticLaw,
+             options: argparse.Namespace) -> list[Path]:
+    """The body with its arrows over the run (GIF or MP4) and its last scene (PNG)."""
+    from msm_ros.analysis.animation import (
+        FRAMES,
+        Recording,
+        animate,
+        animation_suffix,
+        render_still,
+    )
+    _, first = np.unique(imu.stamp_ns, return_index=True)  # the samples of the series
+    recording = Recording(series.time, imu.orientation[first], series.angular_momentum,
+                          series.torque, series.inertia, law.target)
+    movie = animate(recording, folder / f'animation{animation_suffix()}',
+                    frames=options.animation_frames or FRAMES, progress=_ProgressBar(
+                        options.progress, threshold=30, unit=('rendering animation', 1, '')))
+    return [movie, render_still(recording, folder / 'scene.png')]
 
 
 def _law(inertia: InertiaTensor, gain: float, params_file: Path, paths: Sequence[Path],

@@ -50,6 +50,12 @@ def logger_specs() -> list[Spec]:
              'whatever chunk_size is: the most a SIGKILL loses (with fsync, a power cut '
              'too); 0 never (only full chunks are written)', finite, read_only=True,
              floating_point_range=(0.0, 3600.0)),
+        Spec('tf_from_pose', 'pose', 'Also write /tf (tf2_msgs/msg/TFMessage, frame_id of '
+             'the pose → tf_child_frame_id) from each geometry_msgs/PoseStamped recorded on '
+             'this topic, for a 3-D replay (docs/visualization.md); empty: none', str,
+             read_only=True),
+        Spec('tf_child_frame_id', 'body', 'The child frame of the /tf written from '
+             'tf_from_pose (the simulator\'s body_frame_id)', str, read_only=True),
         Spec('fsync', False, 'fsync the file at every flush and on close (power-loss '
              'safety; one disk sync per flush_period)', bool, read_only=True),
     ]

@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Generic, Protocol, TypeVar
 
 from msm_ros.bag.errors import BagWriteError, SchemaNotFoundError, TopicSkippedError
@@ -21,7 +21,7 @@ from msm_ros.bag.qos import QosOffer, adapted_request, offered_qos_yaml
 from msm_ros.bag.writer import BagWriter
 from msm_ros.units import NS_PER_S
 
-__all__ = ['Recorder', 'TopicChannel', 'TakeHandle', 'SequenceGaps', 'open_writer',
+__all__ = ['Recorder', 'TopicChannel', 'Derived', 'TakeHandle', 'SequenceGaps', 'open_writer',
            'is_hidden', 'message_type']
 
 S = TypeVar('S')
@@ -135,6 +135,35 @@ class TopicChannel(Generic[M]):
                 f'{self.durability})')
 
 
+@dataclass(frozen=True)
+class Derived:
+    """A topic written from each message of a recorded one (``/tf`` from ``pose``).
+
+    ``convert`` turns the source's CDR bytes (of ``source_type``) into this topic's; ``schema``
+    is the ros2msg text of ``type_name`` (which need not be installed), offered as ``offer``.
+    """
+
+    source_type: str
+    topic: str
+    type_name: str
+    schema: str
+    type_hash: str
+    convert: Callable[[bytes], bytes]
+    offer: QosOffer = field(default_factory=lambda: QosOffer(depth=100))  # tf2's broadcaster
+
+
+def _write_derived(write: Callable[[int, bytes, int, int], None],
+                   derived: tuple[int, Callable[[bytes], bytes]], data: bytes, log_time: int,
+                   publish_time: int) -> None:
+    """Write the derived message of ``data``; a source message it cannot convert gives none."""
+    channel_id, convert = derived
+    try:
+        converted = convert(data)
+    except ValueError:  # malformed bytes from the network: the source is recorded as it came
+        return
+    write(channel_id, converted, log_time, publish_time)
+
+
 class Recorder(Generic[S]):
     """The logger's state.
 
@@ -144,10 +173,15 @@ class Recorder(Generic[S]):
     Args:
         writer: the bag being written (its errors are :class:`BagWriteError`).
         topics: the resolved names to record; empty records every visible topic.
+        derived: by resolved source topic, a topic to write from its messages.
     """
 
-    def __init__(self, writer: BagWriter, topics: Iterable[str]) -> None:
+    def __init__(self, writer: BagWriter, topics: Iterable[str],
+                 derived: Mapping[str, Derived] | None = None) -> None:
         self.writer = writer
+        self.derived = dict(derived or {})
+        #: by source topic: the derived channel's id and conversion, once its source is open
+        self._derived_channels: dict[str, tuple[int, Callable[[bytes], bytes]]] = {}
         self.wanted = frozenset(topics)
         self.recording: dict[str, S] = {}
         self.skipped: set[str] = set()
@@ -184,6 +218,12 @@ class Recorder(Generic[S]):
         except _UNLOADABLE as err:
             self.skipped.add(topic)
             raise TopicSkippedError(f'not recording {topic} ({type_name}): {err}') from err
+        derived = self.derived.get(topic)
+        if derived is not None and derived.source_type == type_name:
+            self._derived_channels[topic] = (self.writer.add_channel(
+                derived.topic, derived.type_name, schema=derived.schema,
+                offered_qos_yaml=offered_qos_yaml([derived.offer]),
+                type_hash=derived.type_hash), derived.convert)
         reliability, durability = adapted_request(offers)
         return TopicChannel(topic, type_name, loaded, channel_id, reliability, durability)
 
@@ -208,6 +248,7 @@ class Recorder(Generic[S]):
         write = self.writer.write
         gaps = None if topic is None else self.gaps.setdefault(topic, SequenceGaps())
         seen = (lambda _: None) if gaps is None else gaps.add
+        also = None if topic is None else self._derived_channels.get(topic)
 
         def drain() -> None:
             with handle:
@@ -220,6 +261,8 @@ class Recorder(Generic[S]):
                     received = (sim_now() if sim_now is not None
                                 else info['received_timestamp'] or time.time_ns())
                     write(channel_id, data, received, info['source_timestamp'])
+                    if also is not None:
+                        _write_derived(write, also, data, received, info['source_timestamp'])
         return drain
 
     def drain(self) -> None:

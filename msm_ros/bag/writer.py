@@ -180,15 +180,17 @@ class BagWriter:
 
     # -- public -----------------------------------------------------------------------
     def add_channel(self, topic: str, type_name: str, *, offered_qos_yaml: str = '',
-                    type_hash: str = '') -> int:
+                    type_hash: str = '', schema: str | None = None) -> int:
         """Register ``topic`` of ``type_name`` (``pkg/msg/Type``); returns the channel id.
 
         ``offered_qos_yaml`` (:func:`msm_ros.bag.qos.offered_qos_yaml`) and ``type_hash``
-        (``RIHS01_…``) go into the channel metadata as rosbag2 stores them.
+        (``RIHS01_…``) go into the channel metadata as rosbag2 stores them; ``schema`` is the
+        ros2msg text of a type not installed (default: :func:`schema_text`).
         """
         self._check()
         if type_name not in self._schemas:
-            self._schemas[type_name] = schema_text(type_name).encode()
+            self._schemas[type_name] = (schema_text(type_name) if schema is None
+                                        else schema).encode()
         channel = _Channel(topic, type_name, {'offered_qos_profiles': offered_qos_yaml,
                                               'topic_type_hash': type_hash})
         self._channels.append(channel)

@@ -24,6 +24,7 @@ from msm_ros.servo.spec import (
     positive,
     sensor_to_body_spec,
     vector3,
+    visualization_specs,
 )
 
 __all__ = ['controller_specs', 'controller_casimir', 'check_controller']
@@ -31,7 +32,9 @@ __all__ = ['controller_specs', 'controller_casimir', 'check_controller']
 
 def controller_specs() -> list[Spec]:
     """The parameters of ``msm_controller`` (:mod:`msm_ros.controller.core`)."""
-    return [*_law_specs(), *_input_specs(), *_output_specs(), *_actuation_specs()]
+    return [*_law_specs(), *_input_specs(), *_output_specs(), *_actuation_specs(),
+            *visualization_specs('the body as its imu reports it (a real body: orientation '
+                                 'and ω of each sample, L = σω, the torque answered)')]
 
 
 def _law_specs() -> list[Spec]:

@@ -5,7 +5,8 @@
 ``imu`` (sensor_msgs/Imu) in, ``wrench`` (geometry_msgs/WrenchStamped, body frame) out with
 the sample's stamp; with ``actuation: magnetorquer`` also ``imu/mag`` (MagneticField) in and
 ``magnetorquer/dipole`` (Vector3Stamped) out first. The per-sample logic (eq. tau.servo.L and
-its stages): :class:`msm_ros.controller.core.ControllerCore`; all topics as bytes:
+its stages): :class:`msm_ros.controller.core.ControllerCore`; with ``visualization``, ``pose`` and
+``markers`` of the body as the imu reports it (docs/visualization.md); all topics as bytes:
 :mod:`msm_ros.nodes.wire`. Also ``/diagnostics`` and ``~/parameters`` (JSON of
 :func:`~msm_ros.servo.spec.parameters_json`, for ``msm_logger`` and replay).
 """
@@ -19,13 +20,15 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, MagneticField
 
 from msm_ros.controller.core import Action, ControllerCore
 from msm_ros.controller.parameters import check_controller, controller_specs
 from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import Authority
-from msm_ros.nodes.conversions import diagnostic_array, qos_profile
+from msm_ros.nodes.conversions import ScenePublisher, diagnostic_array, qos_profile
 from msm_ros.nodes.parameters import ParameterRecords, ParameterSet
 from msm_ros.servo.core import LOG_PERIOD
 
@@ -73,6 +76,8 @@ class ControllerNode(Node):
                           clock=self._steady)
         self._restart_watchdog()
         self._publish_parameters(set(p.values))
+        self._view = (ScenePublisher(self, p, self.core.inertia, self.core.law.target)
+                      if p['visualization'] else None)
 
     def _on_field(self, raw: bytes) -> None:
         if not self._admit_field():  # blocked: a second imu/mag source or another one
@@ -133,11 +138,24 @@ class ControllerNode(Node):
         if action is Action.PUBLISH:
             self._answer = self._encode(stamp, *reply.torque)
             self.wrench_pub.publish(self._answer)
+            if self._view is not None and self._view.due(stamp):
+                self._show(raw, stamp, reply.torque)
         elif action is Action.RESEND:
             self.wrench_pub.publish(self._answer)  # the same answer again, not a new torque
         if reply.log is not None:
             logger = self.get_logger()
             (logger.warning if action is Action.REJECT else logger.info)(reply.log)
+
+    def _show(self, raw: bytes, stamp: int, torque) -> None:
+        """The scene of a real body: the sample's orientation, L = σω, the torque answered.
+
+        The orientation is turned to the body's by ``sensor_to_body``; ω is the core's body ω.
+        """
+        orientation = deserialize_message(raw, Imu).orientation
+        attitude = Rotation.from_quat([orientation.x, orientation.y, orientation.z,
+                                       orientation.w]) * self.core.mounting.rotation.inv()
+        momentum = self.core.inertia.angular_momentum(self.core.omega)
+        self._view.publish(stamp, attitude.as_quat(), momentum, torque)
 
     def _unheard(self) -> bool:
         """Whether fewer than ``wrench_subscribers`` subscriptions would hear an answer now.

@@ -59,6 +59,9 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     actuation.add_argument('--magnetorquer', action='store_true',
                            help='drive the body with magnetorquers: controller and simulator '
                            'actuation magnetorquer (imu/mag, magnetorquer/dipole)')
+    parser.add_argument('--visualization', action='store_true',
+                        help='the simulator publishes pose and markers for Foxglove or RViz '
+                        '(recorded, with /tf; docs/visualization.md)')
     return parser.parse_args(argv), ros_args
 
 
@@ -77,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
             logger = LoggerNode(parameter_overrides=[Parameter('output', value=str(bag))])
         simulator = SimulatorNode(log_summary=False, parameter_overrides=_actuation(
             'motors' if options.allocator else 'wheels' if options.wheels
-            else 'magnetorquer' if options.magnetorquer else None))
+            else 'magnetorquer' if options.magnetorquer else None) + (
+            [Parameter('visualization', value=True)] if options.visualization else []))
         controller = ControllerNode(parameter_overrides=_actuation(
             'magnetorquer' if options.magnetorquer else None))
         if options.allocator or options.wheels:

@@ -26,10 +26,11 @@ from rclpy.task import Future
 from msm_ros.bag.errors import BagWriteError, TopicSkippedError
 from msm_ros.bag.parameters import logger_specs
 from msm_ros.bag.qos import qos_offer
-from msm_ros.bag.recorder import Recorder, open_writer
+from msm_ros.bag.recorder import Derived, Recorder, open_writer
 from msm_ros.nodes import runtime
 from msm_ros.nodes.conversions import diagnostic_array
 from msm_ros.nodes.parameters import ParameterSet
+from msm_ros.view.tf import POSE_TYPE, TF_TOPIC, TF_TYPE, TF_TYPE_HASH, PoseToTf, tf_schema
 
 __all__ = ['LoggerNode', 'main', 'qos_offer', 'DIAGNOSTICS_PERIOD']
 
@@ -52,8 +53,11 @@ class LoggerNode(Node):
         super().__init__('mcap_logger', **kwargs)
         self.params = p = ParameterSet(self, logger_specs())
         self.writer = open_writer(p)
+        derived = {} if not p['tf_from_pose'] else {self.resolve_topic_name(p['tf_from_pose']):
+                   Derived(POSE_TYPE, TF_TOPIC, TF_TYPE, tf_schema(), TF_TYPE_HASH,
+                           PoseToTf(p['tf_child_frame_id']))}
         self.recorder: Recorder[Subscription] = Recorder(
-            self.writer, (self.resolve_topic_name(name) for name in p['topics']))
+            self.writer, (self.resolve_topic_name(name) for name in p['topics']), derived)
         self.failed = Future()
         clock = self.get_clock()
         self._sim_now = ((lambda: clock.now().nanoseconds)

@@ -6,7 +6,9 @@ The command is ``wrench`` (geometry_msgs/WrenchStamped), or by ``actuation``
 ``joint_commands`` (sensor_msgs/JointState; with ``wheels`` also ``joint_states`` out,
 published just before each ``imu`` with its stamp) or ``magnetorquer/dipole``
 (geometry_msgs/Vector3Stamped, with ``imu/mag``, sensor_msgs/MagneticField, published just
-before each ``imu`` with its stamp). Body, sensors and what a command is worth:
+before each ``imu`` with its stamp). With ``visualization``, ``pose`` and ``markers`` (frame
+world) every ``visualization_period`` s of sim time (docs/visualization.md). Body, sensors and
+what a command is worth:
 :class:`msm_ros.simulator.core.SimulatorCore`; ``lockstep`` and ``realtime``:
 :mod:`msm_ros.simulator.lockstep`; all topics as bytes: :mod:`msm_ros.nodes.wire`.
 """
@@ -29,6 +31,7 @@ from sensor_msgs.msg import Imu, JointState, MagneticField
 from msm_ros.nodes import runtime, wire
 from msm_ros.nodes.authority import DIAGNOSTICS_PERIOD, Authority
 from msm_ros.nodes.conversions import (
+    ScenePublisher,
     diagnostic_array,
     imu_encoder,
     magnetic_field_encoder,
@@ -97,6 +100,11 @@ class SimulatorNode(Node):
         if body.field is not None:
             self._mag = magnetic_field_encoder(sensor_frame, p['mag_noise_std'] ** 2).encode
             self.mag_pub = self.create_publisher(MagneticField, 'imu/mag', RELIABLE)
+        self._view = None
+        if p['visualization']:
+            axes = body.plant.inertia.paper_axes
+            self._view = ScenePublisher(self, p, body.plant.inertia, {
+                'major': axes[0], 'minor': axes[2]}.get(p['visualization_target']))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         pace = self._check_lockstep if self._lockstep else self._pace
         # realtime: steps by deadline from the first tick on
@@ -145,6 +153,14 @@ class SimulatorNode(Node):
             self._sample = self._imu.encode(sample.stamp_ns, sample.quaternion, sample.omega)
             self.imu_pub.publish(self._sample)
         self.lockstep.sent(self.core.sim_ns, time.monotonic())
+        if self._view is not None and self._view.due(self.core.sim_ns):
+            self._publish_view()  # after imu: the controller works meanwhile
+
+    def _publish_view(self) -> None:
+        """``pose`` and ``markers`` of the current state, stamped with its sim time."""
+        plant, torque = self.plant, self.core.torque
+        self._view.publish(self.core.sim_ns, plant.quaternion, plant.momentum,
+                           torque if len(torque) == 3 else (0.0, 0.0, 0.0))  # wheels: motors
 
     def _joint_state(self, names, positions, velocities, efforts) -> JointState:
         """joint_states of the wheels at the current sample time (angle, Ω, applied u)."""
@@ -176,7 +192,8 @@ class SimulatorNode(Node):
             timer.cancel()
         # the last samples reach every reliable reader (a recorder, an observer) before the
         # process, which may end now, destroys its writers; bounded, reader-side acks only
-        for publisher in (self.imu_pub, self.mag_pub, self.wheels_pub):
+        for publisher in (self.imu_pub, self.mag_pub, self.wheels_pub,
+                          *(self._view.publishers if self._view else ())):
             if publisher is not None:
                 publisher.wait_for_all_acked(Duration(seconds=FINAL_ACK_TIMEOUT))
         summary = self.summary()

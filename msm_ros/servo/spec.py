@@ -29,7 +29,8 @@ __all__ = ['Spec', 'EmptyArray', 'STRING_ARRAY', 'INT_MAX', 'parse_parameters',
            'finite', 'positive', 'limit', 'integer', 'one_of', 'Choice', 'vector3', 'numbers',
            'names', 'bounds', 'booleans', 'topics', 'RELIABILITY', 'QOS_DEPTH',
            # specs shared by several nodes
-           'inertia_spec', 'sensor_to_body_spec', 'command_source_spec', 'actuator_set_specs']
+           'inertia_spec', 'sensor_to_body_spec', 'command_source_spec', 'actuator_set_specs',
+           'visualization_specs']
 
 
 @dataclass(frozen=True)
@@ -191,6 +192,25 @@ def command_source_spec(topics: str) -> Spec:
                 'or name (any namespace); empty = the first publisher seen. A second '
                 'publisher, or only another one, blocks (zero torque, /diagnostics ERROR '
                 'naming every publishing node) until it is gone', parse_source)
+
+
+def visualization_specs(state: str) -> list[Spec]:
+    """``visualization`` and its period: ``pose`` and ``markers`` of ``state`` for the eye.
+
+    Off by default: it costs the loop (docs/visualization.md, measured).
+    """
+    return [
+        Spec('visualization', False, f'Publish pose (geometry_msgs/PoseStamped) and markers '
+             f'(visualization_msgs/MarkerArray: body, L, ω, τ, target axis) of {state}, '
+             'frame world (docs/visualization.md)', bool, read_only=True),
+        Spec('visualization_period', 0.5, 'visualization: sim seconds between two scenes '
+             '(stamp time; never more often than the samples)', finite, read_only=True,
+             floating_point_range=(0.0, 3600.0)),
+        Spec('visualization_max_rate', 30.0, 'visualization: at most this many scenes per '
+             'wall second (steady clock), for the eye: a fast lockstep run is not slowed; 0 = '
+             'no cap (every visualization_period of sim time)', finite, read_only=True,
+             floating_point_range=(0.0, 1e4)),
+    ]
 
 
 def parse_parameters(specs: Iterable[Spec], overrides: Mapping[str, Any] | None = None, *,

@@ -22,6 +22,7 @@ from msm_ros.servo.spec import (
     one_of,
     sensor_to_body_spec,
     vector3,
+    visualization_specs,
 )
 from msm_ros.servo.wheels import non_negatives, wheel_specs
 
@@ -74,6 +75,10 @@ def simulator_specs() -> list[Spec]:
         *field_specs(),
         *space_specs(),
         command_source_spec('command (wrench, joint_commands or magnetorquer/dipole)'),
+        *visualization_specs('the simulated body'),
+        Spec('visualization_target', 'major', "visualization: the axis drawn as the servo's "
+             'target: major (L(1), a positive gain), minor (L(3), a negative one) or none',
+             one_of('major', 'minor', 'none'), read_only=True),
     ]
 
 

@@ -16,7 +16,7 @@ from support.paths import REPO
 
 LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'typing': 0, 'physics': 1,
           'environment': 2, 'law': 2, 'servo': 3, 'controller': 4, 'simulator': 4,
-          'allocator': 4, 'bag': 4, 'analysis': 5, 'campaign': 5, 'nodes': 6, 'apps': 7}
+          'allocator': 4, 'bag': 4, 'view': 4, 'analysis': 5, 'campaign': 5, 'nodes': 6, 'apps': 7}
 
 
 def _layer(module: str) -> int:
