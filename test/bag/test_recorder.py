@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import enum
 import time
-from collections import deque
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -19,29 +18,9 @@ from msm_ros.bag.qos import INFINITE_NS, QosOffer, qos_offer
 from msm_ros.bag.recorder import Recorder, is_hidden, message_type, open_writer
 from msm_ros.bag.recover import recover
 from msm_ros.bag.writer import BagWriter
+from support.bags import FakeHandle
 
 IMU = 'sensor_msgs/msg/Imu'
-
-
-class FakeHandle:
-    """A subscription handle with queued (data, info) pairs; counts how often it is held."""
-
-    def __init__(self, *messages: tuple[bytes, dict[str, int]]) -> None:
-        self.queue = deque(messages)
-        self.held = 0
-        self.taken_types: list[object] = []
-
-    def __enter__(self) -> FakeHandle:
-        self.held += 1
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        return None
-
-    def take_message(self, message_type, raw):
-        assert raw is True  # the recorder writes the serialized bytes
-        self.taken_types.append(message_type)
-        return self.queue.popleft() if self.queue else None
 
 
 def _messages(path: Path) -> list[tuple[str, bytes, int, int]]:

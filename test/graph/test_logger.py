@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import math
 import resource
 import signal
 import subprocess
@@ -19,6 +20,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
 
 from msm_ros.bag.reader import read_bag
@@ -282,3 +284,42 @@ def test_msm_graph_records_by_default_and_not_with_no_record(tmp_path):
         if expect_bag:  # the whole run: every sample from t = 0 to 1 s and its reply
             stamps = read_bag(bags[0]).wrench().stamp_ns
             assert np.unique(stamps).tolist() == [k * 100_000_000 for k in range(11)]
+
+
+@pytest.mark.parametrize('node', ['simulator', 'msm_controller'])
+def test_visualization_is_recorded_with_tf_matching_the_imu(tmp_path, node):
+    """The simulator's scene (msm_graph --visualization) or the controller's (of the imu), the
+    /tf the logger derives of its pose: attitude and L arrow are those of the imu samples."""
+    bag = tmp_path / 'view.mcap'
+    flag = ['--visualization'] if node == 'simulator' else []
+    subprocess.run([executable('msm_graph'), '--bag', str(bag), *flag, '--ros-args', '-p',
+                    'simulator:duration:=20.0', '-p', f'{node}:visualization:=true', '-p',
+                    f'{node}:visualization_max_rate:=0.0'], check=True, capture_output=True,
+                   timeout=120)
+    imu = read_bag(bag).imu()
+    by_stamp = {int(s): k for k, s in enumerate(imu.stamp_ns)}
+    decoded: dict[str, list] = {'/pose': [], '/markers': [], '/tf': []}
+    with open(bag, 'rb') as f:
+        for _, channel, _, message in make_reader(
+                f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=list(decoded)):
+            decoded[channel.topic].append(message)
+    stamps = [p.header.stamp.sec * 10 ** 9 + p.header.stamp.nanosec for p in decoded['/pose']]
+    # every 0.5 s of sim time (the simulator's scene at t = 0 goes out before discovery)
+    first = stamps[0] // 500_000_000
+    assert stamps == [(first + k) * 500_000_000 for k in range(len(stamps))]
+    assert first <= 1 and len(stamps) >= 39
+    assert len(decoded['/tf']) == len(decoded['/markers']) == len(stamps)
+    for stamp, pose, tf, markers in zip(stamps, decoded['/pose'], decoded['/tf'],
+                                        decoded['/markers'], strict=True):
+        k = by_stamp[stamp]
+        o, r = pose.pose.orientation, tf.transforms[0].transform.rotation
+        np.testing.assert_allclose([o.x, o.y, o.z, o.w], imu.orientation[k], atol=1e-12)
+        assert [r.x, r.y, r.z, r.w] == [o.x, o.y, o.z, o.w]
+        assert (tf.transforms[0].header.frame_id, tf.transforms[0].child_frame_id) == (
+            'world', 'body')
+        end = markers.markers[1].points[1]  # the L arrow, in the inertial frame
+        momentum = np.array([10.0, 5.0, 1.0]) * imu.angular_velocity[k]
+        expected = Rotation.from_quat(imu.orientation[k]).apply(momentum)
+        np.testing.assert_allclose(np.array([end.x, end.y, end.z]) / math.hypot(
+            end.x, end.y, end.z), expected / np.linalg.norm(expected), atol=1e-12)

@@ -3,12 +3,14 @@
 """Recordings the tests write and can answer for themselves.
 
 Random CDR payloads (rosbags' serializer) and bags of them, to check the reader against;
-and the paper's free rotation under the MSM torque integrated by scipy (eq. MPdotL) and
+a subscription handle with queued messages (:class:`FakeHandle`) for the recorder; and the
+paper's free rotation under the MSM torque integrated by scipy (eq. MPdotL) and
 recorded as msm_logger would, to check msm_analyze against.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import fields
 from pathlib import Path
 
@@ -98,3 +100,24 @@ def write_recording(path: Path, t: np.ndarray, momentum: np.ndarray, gain: float
             writer.write(imu_channel, serialize_message(imu), ns, ns)
             writer.write(wrench_channel, serialize_message(wrench), ns, ns)
     return path
+
+
+class FakeHandle:
+    """A subscription handle with queued (data, info) pairs; counts how often it is held."""
+
+    def __init__(self, *messages: tuple[bytes, dict[str, int]]) -> None:
+        self.queue = deque(messages)
+        self.held = 0
+        self.taken_types: list[object] = []
+
+    def __enter__(self) -> FakeHandle:
+        self.held += 1
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def take_message(self, message_type, raw):
+        assert raw is True  # the recorder writes the serialized bytes
+        self.taken_types.append(message_type)
+        return self.queue.popleft() if self.queue else None
