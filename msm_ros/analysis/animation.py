@@ -87,7 +87,7 @@ class _Artist:
         ticks = [-BODY_SIZE, 0.0, BODY_SIZE]  # few: the 3-D axes' text is most of a frame
         ax.set(xticks=ticks, yticks=ticks, zticks=ticks, xticklabels=[], yticklabels=[],
                zticklabels=[])
-        self.figure.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.95)
+        self.figure.subplots_adjust(left=0.0, right=0.95, bottom=0.06, top=0.94)
         self._outline = _body_outline(recording.scene)
         self._body = ax.plot([], [], [], color='dimgray', linewidth=0.8)[0]
         self._arrows = [ax.plot([], [], [], color=rgba, linewidth=2.5, label=name)[0]
@@ -136,9 +136,11 @@ def animate(recording: Recording, path: Path, *, frames: int = FRAMES, pixels: i
     return path
 
 
-def render_still(recording: Recording, path: Path, index: int = -1, *,
+def render_still(recording: Recording, path: Path, index: int | None = None, *,
                  pixels: int = PIXELS) -> Path:
-    """One scene (sample ``index``, default the last) as a PNG."""
+    """One scene as a PNG: sample ``index``, by default the one of the largest |τ|."""
+    if index is None:  # the servo at its work (the first sample with no torque recorded)
+        index = int(np.argmax(np.linalg.norm(recording.torque, axis=1)))
     artist = _Artist(recording, pixels)
     artist.draw(index % len(recording.time))
     artist.figure.savefig(path, dpi=_DPI)

@@ -4,9 +4,10 @@
 
 The simulator, the controller (with ``--allocator`` the allocator, ``--wheels`` the allocator
 and reaction wheels, ``--magnetorquer`` magnetorquer actuation) and the MCAP logger run as nodes
-of one executor; the messages still cross DDS. The loop starts once the logger hears ``imu``
-and ``wrench`` (``--no-record``: no logger), and the final summary is printed. Why one
-process: docs/performance.md (Inside the shells).
+of one executor (``--foxglove``: and a bridge to a Foxglove WebSocket server); the messages
+still cross DDS. The loop starts once the logger hears ``imu`` and ``wrench`` (``--no-record``:
+no logger), and the final summary is printed. Why one process: docs/performance.md (Inside the
+shells).
 """
 
 from __future__ import annotations
@@ -19,15 +20,20 @@ from pathlib import Path
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 
 from msm_ros.bag.errors import BagWriteError
+from msm_ros.bag.recorder import message_type
 from msm_ros.config import default_params_file
+from msm_ros.errors import ConfigError
 from msm_ros.nodes import runtime
 from msm_ros.nodes.allocator import AllocatorNode
 from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.logger import LoggerNode
 from msm_ros.nodes.simulator import SimulatorNode
+from msm_ros.view.live import DEFAULT_PORT, LIVE_TOPICS, LiveScene
 
 __all__ = ['main']
 
@@ -62,6 +68,10 @@ def _parse(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument('--visualization', action='store_true',
                         help='the simulator publishes pose and markers for Foxglove or RViz '
                         '(recorded, with /tf; docs/visualization.md)')
+    parser.add_argument('--foxglove', nargs='?', type=int, const=DEFAULT_PORT, default=None,
+                        metavar='PORT', help='serve the scene (implies --visualization) to the '
+                        f'Foxglove app on ws://127.0.0.1:PORT (default {DEFAULT_PORT}); needs '
+                        'the foxglove extra')
     return parser.parse_args(argv), ros_args
 
 
@@ -70,10 +80,15 @@ def main(argv: list[str] | None = None) -> int:
     options, ros_args = _parse(sys.argv[1:] if argv is None else argv)
     params_file = options.params_file or default_params_file()
     runtime.init(['msm_graph', '--ros-args', '--params-file', str(params_file), *ros_args[1:]])
-    simulator = controller = logger = allocator = None
+    simulator = controller = logger = allocator = bridge = live = None
     status = 0
     executor = runtime.make_executor(events=True)  # see runtime
     try:
+        if options.foxglove is not None:
+            live = LiveScene(options.foxglove)
+            bridge = _bridge(live)
+            executor.add_node(bridge)
+            print(f'msm_graph: Foxglove: ws://127.0.0.1:{live.port}', flush=True)
         if not options.no_record:
             bag = options.bag or Path('output') / time.strftime(
                 'msm_graph_%Y%m%d-%H%M%S.mcap', time.gmtime())
@@ -81,7 +96,8 @@ def main(argv: list[str] | None = None) -> int:
         simulator = SimulatorNode(log_summary=False, parameter_overrides=_actuation(
             'motors' if options.allocator else 'wheels' if options.wheels
             else 'magnetorquer' if options.magnetorquer else None) + (
-            [Parameter('visualization', value=True)] if options.visualization else []))
+            [Parameter('visualization', value=True)]
+            if options.visualization or live is not None else []))
         controller = ControllerNode(parameter_overrides=_actuation(
             'magnetorquer' if options.magnetorquer else None))
         if options.allocator or options.wheels:
@@ -98,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
             _drain(executor, logger)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except BagWriteError as err:  # an unwritable --bag: say so once, run nothing
+    except (BagWriteError, ConfigError) as err:  # an unwritable --bag, no foxglove-sdk
         print(f'msm_graph: {err}', file=sys.stderr)
         status = 1
     finally:
@@ -109,10 +125,12 @@ def main(argv: list[str] | None = None) -> int:
                   f'{simulator.missed_replies} missed replies):\n{summary.format()}', flush=True)
             if options.summary_json is not None:
                 options.summary_json.write_text(json.dumps(simulator.report(summary), indent=2))
-        for node in (logger, allocator, controller, simulator):
+        for node in (logger, allocator, controller, simulator, bridge):
             if node is not None:
                 executor.remove_node(node)
                 node.destroy_node()
+        if live is not None:
+            live.close()
         executor.shutdown()
         rclpy.try_shutdown()
     return status
@@ -121,6 +139,16 @@ def main(argv: list[str] | None = None) -> int:
 def _actuation(value: str | None) -> list[Parameter]:
     """The ``actuation`` override of a node (none: the params file and --ros-args decide)."""
     return [] if value is None else [Parameter('actuation', value=value)]
+
+
+def _bridge(live: LiveScene) -> Node:
+    """A node whose raw subscriptions hand the scene's topics to ``live`` as they come."""
+    node = Node('foxglove_bridge')
+    for topic, type_name in LIVE_TOPICS.items():
+        node.create_subscription(message_type(type_name), topic,
+                                 lambda raw, topic=topic: live.log(topic, raw, time.time_ns()),
+                                 QoSProfile(depth=100), raw=True)
+    return node
 
 
 def _drain(executor: Executor, logger: LoggerNode, quiet: float = 0.3) -> None:
