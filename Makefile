@@ -27,6 +27,8 @@ demo: $(STAMP)
 test: $(STAMP)
 	@$(BIN)/python -c 'import Basilisk' 2>/dev/null || $(BIN)/python -m pip install --quiet \
 	  -e '.[basilisk]' || echo 'bsk does not install here: the Basilisk cross-check skips'
+	@$(BIN)/python -c 'import foxglove, websockets' 2>/dev/null || $(BIN)/python -m pip install \
+	  --quiet -e '.[foxglove]' || echo 'foxglove-sdk does not install here: the live test skips'
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

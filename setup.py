@@ -15,7 +15,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')
+         + glob('config/*.json')),
     ],
     # ROS 2 itself comes from the system (apt/colcon) or from the "ros" extra (PyPI wheels);
     # keeping it out of install_requires lets the same package build under colcon.
@@ -33,6 +34,8 @@ setup(
         'paper': ['matplotlib'],
         # msm_sweep on a Dask cluster (--scheduler, --dask-local); the local pool needs none
         'campaign': ['dask[distributed]'],
+        # msm_graph --foxglove: the scene live to the Foxglove app (websockets: its test client)
+        'foxglove': ['foxglove-sdk>=0.30,<0.31', 'websockets>=12'],
         # the cross-check of the reaction-wheel plant (test/test_basilisk_wheels.py)
         'basilisk': ['bsk'],
         # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)

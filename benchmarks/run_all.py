@@ -362,6 +362,14 @@ ROWS = [
           lambda x: x == 0) for n in _TOPICS],
     *[row(f'  logger CPU, {n} topic(s)', 'scaling', '% core',
           _scaled_at('logged_topics', 'topics', n, 'logger_cpu_percent')) for n in _TOPICS],
+    row('lockstep steps/s, msm_graph --visualization (baseline: off, same run)',
+        'visualization', 'steps/s', _figure('on_steps_per_s'), _figure('off_steps_per_s'),
+        _figure('on_ratio'), '≥ 0.9 × off', lambda x: x >= 0.9),
+    row('  with a scene every step, no wall cap (baseline: off, same run)', 'visualization',
+        'steps/s', _figure('every_step_steps_per_s'), _figure('off_steps_per_s'),
+        _figure('every_step_ratio')),
+    row('  one scene: geometry and the pose and markers bytes', 'visualization', 'µs',
+        _figure('scene_us')),
 ]
 
 #: key → (script, arguments, repeats in the default run)
@@ -383,6 +391,7 @@ SUITE = {
     'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
     'realtime_clock': ('realtime_clock.py', ('--baseline',), 1),
+    'visualization': ('visualization.py', (), 1),
 }
 QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'scaling': ('--max', '100000', '--duration', '5'),
@@ -391,7 +400,8 @@ QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'space_field': ('--samples', '2000'),
          'campaign_dask': ('--samples', '2', '--duration', '50', '--repeats', '1'),
          'load': ('--steps', '1000', '--seconds', '2'),
-         'realtime_clock': ('--seconds', '20', '--baseline')}
+         'realtime_clock': ('--seconds', '20', '--baseline'),
+         'visualization': ('--steps', '1000', '--trials', '2')}
 
 
 def _fmt(x: float | None) -> str:
