@@ -3,7 +3,7 @@
 """The layout shows the architecture: each layer imports only the layers below it.
 
 foundations (errors, units, config, compat, typing) → physics → environment, law → servo (the shared
-laws) → the node cores (controller, simulator, allocator) and bag, side by side → analysis,
+laws) → the node cores (controller, simulator, allocator), bag and view, side by side → analysis,
 campaign → nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py).
 """
 
