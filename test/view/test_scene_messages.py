@@ -42,3 +42,13 @@ def test_patched_bytes_deserialize_to_each_scene_exactly():
         assert [_xyz(a.points[1]) for a in arrows] == frame.arrows.tolist()
         assert [_xyz(p) for p in axis.points] == [(-frame.axis).tolist(), frame.axis.tolist()]
         assert 'triangle inequality' in label.text
+
+
+def test_without_a_target_no_axis_marker_is_sent():
+    inertia = InertiaTensor.from_values([3.0, 2.0, 1.5])
+    messages = SceneMessages(Scene(inertia, np.array([1.0, 0.1, 0.1])))
+    frame = messages.scene.frame(np.array([0.0, 0.0, 0.0, 1.0]), np.ones(3), np.zeros(3))
+    markers = deserialize_message(messages.update(5, frame)[1], MarkerArray).markers
+    assert [m.type for m in markers] == [Marker.CUBE, *[Marker.ARROW] * 3,
+                                         Marker.TEXT_VIEW_FACING]
+    assert [_xyz(a.points[1]) for a in markers[1:4]] == frame.arrows.tolist()
