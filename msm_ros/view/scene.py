@@ -142,7 +142,7 @@ class Throttle:
     """Scenes for the eye: one per ``period`` s of stamp time, at most ``max_rate`` per wall s.
 
     The wall cap (0: none) keeps a lockstep run, many times faster than real time, from paying
-    for scenes no one can see (docs/visualization.md, cost).
+    for scenes no one can see (docs/visualization.md, the wall cap).
     """
 
     def __init__(self, period: float, max_rate: float) -> None:
