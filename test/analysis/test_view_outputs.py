@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from msm_ros.analysis.animation import Recording, animate, render_still
+from msm_ros.analysis.animation import Recording, animate, animation_suffix, render_still
 from msm_ros.analysis.polhode import polhodes
 from msm_ros.apps.analyze import main
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -56,10 +56,12 @@ def test_msm_analyze_draws_polhodes_and_animates_unless_told_not(tmp_path):
     bag = write_recording(tmp_path / 'run.mcap', t, momentum, 0.1)
     args = [str(bag), '--inertia', *map(str, MOMENTS), '--gain', '0.1', '--no-csv']
     assert main([*args, '-o', str(tmp_path / 'full'), '--animation-frames', '8']) == 0
-    with Image.open(tmp_path / 'full' / 'animation.gif') as movie:
-        assert movie.n_frames == 8
-    for name in ('polhodes.png', 'scene.png'):
-        assert (tmp_path / 'full' / name).stat().st_size > 0
+    movie = tmp_path / 'full' / f'animation{animation_suffix()}'  # .mp4 where ffmpeg is
+    if movie.suffix == '.gif':
+        with Image.open(movie) as gif:
+            assert gif.n_frames == 8
+    for path in (movie, tmp_path / 'full' / 'polhodes.png', tmp_path / 'full' / 'scene.png'):
+        assert path.stat().st_size > 0
     assert main([*args, '-o', str(tmp_path / 'lean'), '--no-animation']) == 0
     names = {p.name for p in (tmp_path / 'lean').iterdir()}
-    assert 'polhodes.png' in names and not names & {'animation.gif', 'scene.png'}
+    assert 'polhodes.png' in names and not names & {movie.name, 'scene.png'}
