@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean
+.PHONY: demo test bench bench-quick venv clean
 
 $(STAMP): setup.py setup.cfg package.xml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -29,8 +29,16 @@ test: $(STAMP)
 	  -e '.[basilisk]' || echo 'bsk does not install here: the Basilisk cross-check skips'
 	$(BIN)/python -m pytest
 
+# Every benchmark (about BENCH_MIN minutes; the peers of benchmarks/peers.py installed when they can
+# be), its results saved for the next run's ETA; QUICK=1 (or bench-quick): each benchmark that
+# has a target, once and shorter, the page left as it is (about 3 minutes).
 bench: $(STAMP)
-	$(BIN)/python benchmarks/run_all.py
+	@$(BIN)/python -c 'import mujoco, Basilisk' 2>/dev/null || $(BIN)/python -m pip install \
+	  --quiet -e '.[peers]' || echo 'mujoco / bsk do not install here: peers.py reports them absent'
+	$(BIN)/python benchmarks/run_all.py $(if $(QUICK),--quick --no-page,--save benchmarks/results.json)
+
+bench-quick:
+	@$(MAKE) --no-print-directory bench QUICK=1
 
 clean:
 	rm -rf build install log .pytest_cache *.egg-info

@@ -35,6 +35,8 @@ setup(
         'campaign': ['dask[distributed]'],
         # the cross-check of the reaction-wheel plant (test/test_basilisk_wheels.py)
         'basilisk': ['bsk'],
+        # benchmarks/peers.py: the same closed loop on MuJoCo and Basilisk (make bench)
+        'peers': ['mujoco', 'bsk'],
         # ruff and mypy: the static checks of test/test_checks.py (rules in ruff.toml, setup.cfg)
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'colcon-ros',
                  'ruff>=0.17,<0.18', 'mypy>=2.4,<2.5',

@@ -27,13 +27,15 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 #: The page that holds the current table, between the two markers (the rest is prose).
 PAGE = HERE.parent / 'docs' / 'performance.md'
 BEGIN, END = '<!-- bench:begin -->', '<!-- bench:end -->'
+#: The results ``make bench`` saves; their ``durations`` give the next run's ETA.
+SAVED = HERE / 'results.json'
 
 Extract = Callable[[dict], float | None]
 
@@ -57,10 +59,12 @@ def run(script: str, *args: str) -> dict | None:
 def row(metric: str, key: str, unit: str, value: Extract, baseline: Extract | None = None,
         ratio: Extract | None = None, target: str = '',
         meets: Callable[[float], bool] | None = None, *,
-        why: Callable[[list[dict]], str] | None = None) -> dict:
-    """One line of the table; ``why`` explains, from the same runs, a target not met."""
+        why: Callable[[list[dict]], str] | None = None,
+        absent: Callable[[dict], str | None] | None = None) -> dict:
+    """One line of the table; ``why`` explains, from the same runs, a target not met;
+    ``absent`` says why a result has no figure for the row (a peer not installed)."""
     return {'metric': metric, 'key': key, 'unit': unit, 'value': value, 'baseline': baseline,
-            'ratio': ratio, 'target': target, 'meets': meets, 'why': why}
+            'ratio': ratio, 'target': target, 'meets': meets, 'why': why, 'absent': absent}
 
 
 def _median(runs: list[dict], extract: Extract) -> float | None:
@@ -176,6 +180,33 @@ def _why_campaign(runs: list[dict]) -> str:
     return (load + '; below 10⁶ per CPU second too: the fixed-point iterations of the '
             'plant step are the cost (docs/physics.md, batch core)')
 
+
+def _peer(engine: str, figure: str) -> Extract:
+    """``figure`` of ``engine`` in a peers.py result."""
+    return lambda r: r['engines'][engine][figure]
+
+
+def _peer_ratio(engine: str, baseline: str, figure: str) -> Extract:
+    return lambda r: _peer(engine, figure)(r) / _peer(baseline, figure)(r)
+
+
+def _peer_rows(engine: str, label: str) -> list[dict]:
+    """The MSM loop on a peer (peers.py): its rate and accuracy against msm_ros run_case's."""
+    def absent(result: dict) -> str | None:
+        reason: str | None = result['engines'][engine].get('absent')
+        return reason
+    return [row(f'the MSM loop on {label}: body-steps/s (baseline: msm_ros run_case)', 'peers',
+                'steps/s', _peer(engine, 'body_steps_per_s'), _peer('scalar', 'body_steps_per_s'),
+                _peer_ratio(engine, 'scalar', 'body_steps_per_s'), absent=absent),
+            *[row(f'  {label}: {what} (baseline: run_case\'s)', 'peers', unit,
+                  _peer(engine, figure), _peer('scalar', figure), absent=absent)
+              for what, unit, figure in (
+                  ('final ‖L‖ error against DOP853, same held torque', 'N·m·s', 'L_error'),
+                  ('free-body H drift over the run', 'J', 'free_H_drift'))]]
+
+
+_PEERS = (('mujoco_0.1', 'MuJoCo RK4, dt 0.1 s'), ('mujoco_0.01', 'MuJoCo RK4, dt 0.01 s'),
+          ('basilisk', 'Basilisk RK4, dt 0.1 s'))
 
 ROWS = [
     # like for like: each loop against the raw ping-pong of its own process layout, same run
@@ -298,6 +329,15 @@ ROWS = [
         '≥ 30 × the scalar plant path', lambda x: x >= 30.0),
     row('  peak RSS growth per body of the batch', 'campaign', 'B',
         lambda r: r['memory_bytes_per_body']),
+    # the same loop on the simulators users would pick instead (peers.py, extra "peers")
+    row('the MSM loop, msm_ros run_batch of 10⁴ bodies: body-steps/s (baseline: run_case, '
+        'one body)', 'peers', 'steps/s', _peer('batch', 'body_steps_per_s'),
+        _peer('scalar', 'body_steps_per_s'), _peer_ratio('batch', 'scalar', 'body_steps_per_s')),
+    *[spec for engine, label in _PEERS for spec in _peer_rows(engine, label)],
+    row('  MuJoCo dt 0.01 s, torque rotated once per period: final ‖L‖ error (baseline: '
+        'rotated every step)', 'peers', 'N·m·s', _peer('mujoco_0.01_world', 'L_error'),
+        _peer('mujoco_0.01', 'L_error'), _peer_ratio('mujoco_0.01_world', 'mujoco_0.01', 'L_error'),
+        absent=lambda r: r['engines']['mujoco_0.01_world'].get('absent')),
     row('campaign on a Dask LocalCluster of 2 (baseline: the local pool of 2)', 'campaign_dask',
         's', lambda r: r['dask_local_s'], lambda r: r['pool_s'], lambda r: r['dask_over_pool']),
     row('  results of inline, pool and Dask identical', 'campaign_dask', '',
@@ -383,15 +423,31 @@ SUITE = {
     'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
     'realtime_clock': ('realtime_clock.py', ('--baseline',), 1),
+    'peers': ('peers.py', (), 1),
 }
-QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
-         'scaling': ('--max', '100000', '--duration', '5'),
+#: key → the arguments of its --quick run (one run each; the rest run their defaults)
+QUICK = {'pingpong': ('--executor', 'events', '--rounds', '1000', '--trials', '1'),
+         'integrator': ('--steps', '100000'), 'latency': ('--seconds', '1'),
+         'logger_throughput': ('--duration', '5', '--probe', '1'),
+         'decode_speed': ('--count', '200000'),
+         'scaling': ('--max', '100000', '--duration', '3'),
          'actuation': ('--steps', '1000', '--trials', '2'),
          'campaign': ('--bodies', '2000', '--duration', '5'),
          'space_field': ('--samples', '2000'),
          'campaign_dask': ('--samples', '2', '--duration', '50', '--repeats', '1'),
-         'load': ('--steps', '1000', '--seconds', '2'),
-         'realtime_clock': ('--seconds', '20', '--baseline')}
+         'load': ('--steps', '300', '--seconds', '2'),
+         'realtime_clock': ('--seconds', '10', '--baseline')}
+#: key → seconds of one run (default arguments, --quick), measured on the 2-CPU machine of
+#: docs/performance.md: the ETA of a run with no saved ``durations``; others count DEFAULT_S
+EXPECTED_S = {'pingpong': (60.0, 15.0), 'pingpong_single': (40.0, 40.0),
+              'wire_codec': (5.0, 5.0), 'latency': (40.0, 12.0), 'publisher_rate': (8.0, 8.0),
+              'integrator': (40.0, 6.0), 'paper_cases': (10.0, 10.0),
+              'paper_cases_recorded': (12.0, 12.0), 'logger_throughput': (40.0, 10.0),
+              'decode_speed': (30.0, 6.0), 'scaling': (60.0, 15.0), 'actuation': (40.0, 15.0),
+              'campaign': (30.0, 8.0), 'space_field': (10.0, 5.0),
+              'campaign_dask': (40.0, 15.0), 'load': (270.0, 40.0),
+              'realtime_clock': (250.0, 25.0), 'peers': (30.0, 30.0)}
+DEFAULT_S = 30.0
 
 
 def _fmt(x: float | None) -> str:
@@ -416,13 +472,15 @@ def table(results: dict[str, list[dict]], caption: str) -> str:
     lines = [caption, '',
              '| figure | value | spread | baseline | ratio | target | met |',
              '|---|---|---|---|---|---|---|']
-    notes = []
+    notes, skipped = [], {}
     for spec in ROWS:
         runs = results.get(spec['key'], [])
         if spec['key'] not in results:
             continue
         value, spread = _stat([_safe(spec['value'], r) for r in runs])
         if value is None and spec['meets'] is None:  # e.g. the 10⁶ bag of a --quick run
+            for reason in {_safe(spec['absent'], r) for r in runs} - {None}:
+                skipped.setdefault(reason, []).append(spec['metric'].strip())
             continue
         baseline, _ = _stat([_safe(spec['baseline'], r) for r in runs])
         ratio, _ = _stat([_safe(spec['ratio'], r) for r in runs])
@@ -437,22 +495,26 @@ def table(results: dict[str, list[dict]], caption: str) -> str:
     if notes:
         lines += ['', 'Targets not met, and where the time goes (figures of the same runs):',
                   '', *notes]
+    if skipped:
+        lines += ['', 'Rows skipped:', '', *[f'- {len(metrics)} rows from "{metrics[0]}": '
+                                            f'{reason}.' for reason, metrics in skipped.items()]]
     return '\n'.join(lines)
 
 
-def write_section(path: Path, text: str) -> None:
-    """Replace what stands between the markers of ``path`` with ``text``."""
-    page = path.read_text(encoding='utf-8')
-    begin, end = page.find(BEGIN), page.find(END)
+def write_section(path: Path, text: str, markers: tuple[str, str] = (BEGIN, END)) -> None:
+    """Replace what stands between the ``markers`` of ``path`` with ``text``."""
+    page, (first, last) = path.read_text(encoding='utf-8'), markers
+    begin, end = page.find(first), page.find(last)
     if begin < 0 or end < begin:
-        raise SystemExit(f'{path}: no {BEGIN} … {END} markers; the table was not written')
-    path.write_text(f'{page[:begin + len(BEGIN)]}\n{text}\n{page[end:]}', encoding='utf-8')
+        raise SystemExit(f'{path}: no {first} … {last} markers; the table was not written')
+    path.write_text(f'{page[:begin + len(first)]}\n{text}\n{page[end:]}', encoding='utf-8')
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--repeats', type=int, default=None, help='override every repeat count')
-    parser.add_argument('--quick', action='store_true', help='shorter runs (10⁵ plant steps)')
+    parser.add_argument('--quick', action='store_true', help='every benchmark with a target '
+                        'row, once, with its QUICK arguments (about 3 minutes)')
     parser.add_argument('--only', nargs='+', choices=tuple(SUITE), default=None,
                         help='run these benchmarks only (without --load the page is then '
                         'not written)')
@@ -465,20 +527,10 @@ def main() -> None:
     args = parser.parse_args()
     saved = {} if args.load is None else json.loads(args.load.read_text())
     results: dict[str, list[dict]] = saved.get('results', {})
-    ran: list[str] = []
-    for key, (script, script_args, repeats) in SUITE.items():
-        if (args.load is not None and not args.only) or (args.only and key not in args.only):
-            continue
-        if not (HERE / script).exists():
-            print(f'{script}: not present in this tree (comes with its issue); skipped',
-                  flush=True)
-            continue
-        if args.quick and key in QUICK:
-            script_args = QUICK[key]
-        count = args.repeats or repeats
-        print(f'{script} {" ".join(script_args)} × {count} …', flush=True)
-        results[key] = [r for r in (run(script, *script_args) for _ in range(count)) if r]
-        ran.append(key)
+    durations = saved.get('durations') or _saved_durations(SAVED)
+    steps = [] if args.load is not None and not args.only else plan(
+        args.quick, args.only, args.repeats)
+    ran = run_plan(steps, results, durations, quick=args.quick)
     options = (['--quick'] if args.quick else []) + (
         [f'--repeats {args.repeats}'] if args.repeats else [])
     command = f'`benchmarks/run_all.py {" ".join(options)}`' if options else '`make bench`'
@@ -489,8 +541,8 @@ def main() -> None:
         f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
         f'Python {platform.python_version()}, EventsExecutor unless marked; '
         'median (min–max) of the repeats.' + (
-            ' --quick: the 10⁶-step rows ran 10⁵ plant steps, the bags went to 10⁵ messages.'
-            if args.quick else ''))
+            ' --quick: one run of each benchmark that has a target, shorter (the 10⁶-step rows '
+            'ran 10⁵ plant steps, the bags went to 10⁵ messages).' if args.quick else ''))
     # which run measured each benchmark's rows (a file saved before sources: its caption)
     sources = saved.get('sources') or dict.fromkeys(saved.get('results', {}),
                                                    saved.get('caption', ''))
@@ -500,11 +552,95 @@ def main() -> None:
     print(text, flush=True)
     if args.save is not None:
         args.save.write_text(json.dumps({'caption': caption, 'sources': sources,
-                                         'results': results}))
+                                         'results': results, 'durations': durations}))
     if (args.only and args.load is None) or args.no_page:
         return
     write_section(args.page, text)
     print(f'written to {args.page}', flush=True)
+
+
+def plan(quick: bool, only: Sequence[str] | None = None,
+         repeats: int | None = None) -> list[tuple[str, str, tuple[str, ...], int]]:
+    """(key, script, arguments, runs) of each benchmark to run, in :data:`SUITE`'s order.
+
+    ``quick``: of the benchmarks ``only`` names (default: those with a target row), one run
+    each with its :data:`QUICK` arguments; ``repeats`` overrides every count.
+    """
+    targeted = {spec['key'] for spec in ROWS if spec['meets'] is not None}
+    steps = []
+    for key, (script, script_args, count) in SUITE.items():
+        if (only and key not in only) or (quick and not only and key not in targeted):
+            continue
+        if quick:
+            script_args, count = QUICK.get(key, script_args), 1
+        steps.append((key, script, tuple(script_args), repeats or count))
+    return steps
+
+
+def run_plan(steps: list[tuple[str, str, tuple[str, ...], int]], results: dict[str, list[dict]],
+             durations: dict[str, dict[str, float]], *, quick: bool) -> list[str]:
+    """Run ``steps`` (:func:`plan`) into ``results``, printing each with the time left.
+
+    The seconds of one run of each benchmark go into ``durations[mode]`` (mode ``quick`` or
+    ``full``), from which the next run estimates its own. Returns the keys that ran.
+    """
+    mode = 'quick' if quick else 'full'
+    measured = durations.setdefault(mode, {})
+    expected = [expected_s(key, quick, durations) * count for key, _, _, count in steps]
+    start, done, ran = time.monotonic(), 0.0, []
+    for index, (key, script, script_args, count) in enumerate(steps):
+        if not (HERE / script).exists():
+            print(f'{script}: not present in this tree (comes with its issue); skipped',
+                  flush=True)
+            continue
+        left = eta_s(sum(expected[index:]), done, time.monotonic() - start)
+        print(progress(index + 1, len(steps), f'{key}: {script} {" ".join(script_args)} '
+                       f'× {count}', left), flush=True)
+        runs, seconds = [], []
+        for _ in range(count):
+            begun = time.monotonic()
+            runs.append(run(script, *script_args))
+            seconds.append(time.monotonic() - begun)
+        results[key] = [r for r in runs if r]
+        measured[key] = statistics.median(seconds)
+        done += expected[index]
+        ran.append(key)
+    print(f'{len(ran)} benchmarks in {_duration(time.monotonic() - start)}', flush=True)
+    return ran
+
+
+def expected_s(key: str, quick: bool, durations: dict[str, dict[str, float]]) -> float:
+    """Seconds one run of ``key`` is expected to take: as last measured (``durations``,
+    saved with the results), else :data:`EXPECTED_S`, else :data:`DEFAULT_S`."""
+    last = durations.get('quick' if quick else 'full', {}).get(key)
+    if last is not None:
+        return last
+    full, short = EXPECTED_S.get(key, (DEFAULT_S, DEFAULT_S))
+    return short if quick else full
+
+
+def eta_s(expected_left: float, expected_done: float, elapsed: float) -> float:
+    """Seconds left: the expected durations left, scaled by how long what ran so far took
+    against its own expectation (a loaded machine slows every benchmark alike)."""
+    if expected_done <= 0.0 or elapsed <= 0.0:
+        return expected_left
+    return expected_left * elapsed / expected_done
+
+
+def progress(number: int, total: int, label: str, left_s: float) -> str:
+    """The line printed before a benchmark: ``[3/17] pingpong: … ETA 6 min``."""
+    return f'[{number}/{total}] {label} … ETA {_duration(left_s)}'
+
+
+def _duration(seconds: float) -> str:
+    return f'{seconds:.0f} s' if seconds < 90.0 else f'{seconds / 60.0:.0f} min'
+
+
+def _saved_durations(path: Path) -> dict[str, dict[str, float]]:
+    try:
+        return dict(json.loads(path.read_text()).get('durations') or {})
+    except (OSError, ValueError):
+        return {}
 
 
 def _caption(sources: dict[str, str], *, first: str | None) -> str:

@@ -130,3 +130,81 @@ def test_load_with_only_reruns_those_keeping_other_rows(tmp_path, monkeypatch):
     assert _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')[1] == '2950'
     assert _row(text, '  closed-loop plant step (advance + torque law)')[1] == '31'
     assert '--only pingpong --repeats 1`' in text and 'The rows of integrator: the old run.' in text
+
+
+def test_quick_plan_runs_each_benchmark_with_a_target_once():
+    targeted = {spec['key'] for spec in run_all.ROWS if spec['meets'] is not None}
+    steps = run_all.plan(quick=True)
+    assert {key for key, *_ in steps} == targeted
+    assert all(count == 1 for *_, count in steps)
+    assert all(args == run_all.QUICK.get(key, run_all.SUITE[key][1])
+               for key, _, args, _ in steps)
+
+
+def test_quick_plan_with_only_keeps_an_untargeted_benchmark():
+    assert run_all.plan(quick=True, only=['wire_codec', 'load']) == [
+        ('wire_codec', 'wire_codec.py', (), 1), ('load', 'load.py', run_all.QUICK['load'], 1)]
+
+
+def test_full_plan_is_the_suite_with_its_repeats():
+    assert [(key, count) for key, _, _, count in run_all.plan(quick=False)] == [
+        (key, repeats) for key, (_, _, repeats) in run_all.SUITE.items()]
+    assert {count for *_, count in run_all.plan(quick=False, repeats=5)} == {5}
+
+
+def test_progress_line_gives_position_and_minutes_left():
+    assert run_all.progress(3, 21, 'pingpong', 360.0) == '[3/21] pingpong … ETA 6 min'
+    assert run_all.progress(1, 2, 'load', 42.4) == '[1/2] load … ETA 42 s'
+
+
+def test_eta_scales_what_is_left_by_the_pace_so_far():
+    assert run_all.eta_s(100.0, 0.0, 0.0) == 100.0
+    assert run_all.eta_s(100.0, 50.0, 100.0) == 200.0  # twice as slow as expected so far
+
+
+def test_expected_duration_prefers_the_saved_measurement():
+    saved = {'full': {'load': 12.0}}
+    assert run_all.expected_s('load', False, saved) == 12.0
+    assert run_all.expected_s('load', True, saved) == run_all.EXPECTED_S['load'][1]
+    assert run_all.expected_s('not_a_benchmark', False, {}) == run_all.DEFAULT_S
+
+
+def test_run_plan_prints_progress_and_records_durations(monkeypatch, capsys):
+    monkeypatch.setattr(run_all, 'run', lambda script, *args: {'script': script})
+    results, durations = {}, {'full': {'pingpong': 600.0, 'latency': 600.0}}
+    steps = run_all.plan(quick=False, only=['pingpong', 'latency'], repeats=2)
+    assert run_all.run_plan(steps, results, durations, quick=False) == ['pingpong', 'latency']
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith('[1/2] pingpong: pingpong.py --executor events × 2 … ETA 40 min')
+    assert lines[1].startswith('[2/2] latency: latency.py --seconds 3 × 2 … ETA ')
+    assert results == {'pingpong': [{'script': 'pingpong.py'}] * 2,
+                       'latency': [{'script': 'latency.py'}] * 2}
+    assert durations['full']['pingpong'] < 60.0  # this run's seconds replace the saved ones
+
+
+def _peers(absent: str | None = None) -> dict:
+    figures = {'L_error': 1e-9, 'H_error': 1e-10, 'free_H_drift': 1e-15,
+               'body_steps_per_s': 1e4}
+    engines = {key: dict(figures) for key in ('scalar', 'batch', 'mujoco_0.1', 'mujoco_0.01',
+                                                'mujoco_0.01_world', 'basilisk')}
+    if absent:
+        engines.update({key: {'absent': f'{absent} is not installed'} for key in engines
+                        if key.startswith(absent)})
+    return {'engines': engines}
+
+
+def test_peer_rows_are_judged_against_run_case_of_the_same_run():
+    result = _peers()
+    result['engines']['mujoco_0.1']['body_steps_per_s'] = 5e4
+    row = _row(run_all.table({'peers': [result]}, ''),
+               'the MSM loop on MuJoCo RK4, dt 0.1 s: body-steps/s')
+    assert row[1:5] == ['50000', '', '10000', '5']
+
+
+def test_rows_of_an_absent_peer_are_skipped_with_the_reason():
+    text = run_all.table({'peers': [_peers(absent='mujoco')]}, '')
+    assert 'MuJoCo RK4' not in text.split('Rows skipped:')[0]
+    assert _row(text, 'the MSM loop on Basilisk RK4, dt 0.1 s: body-steps/s')[1] == '10000'
+    [skipped] = [line for line in text.splitlines() if 'is not installed' in line]
+    assert skipped.startswith('- 7 rows from "the MSM loop on MuJoCo RK4, dt 0.1 s')
+    assert skipped.endswith(': mujoco is not installed.')
