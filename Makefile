@@ -29,8 +29,8 @@ test: $(STAMP)
 	  -e '.[basilisk]' || echo 'bsk does not install here: the Basilisk cross-check skips'
 	$(BIN)/python -m pytest
 
-# Every benchmark (about BENCH_MIN minutes; the peers of benchmarks/peers.py installed when they can
-# be), its results saved for the next run's ETA; QUICK=1 (or bench-quick): each benchmark that
+# Every benchmark (about 16 minutes; the peers of benchmarks/peers.py installed when they can
+# be), the results saved for the next run's ETA; QUICK=1 (or bench-quick): each benchmark that
 # has a target, once and shorter, the page left as it is (about 3 minutes).
 bench: $(STAMP)
 	@$(BIN)/python -c 'import mujoco, Basilisk' 2>/dev/null || $(BIN)/python -m pip install \

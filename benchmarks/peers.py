@@ -17,8 +17,11 @@ extra ``peers``) is reported absent. docs/performance.md (Against the simulators
 from __future__ import annotations
 
 import argparse
+import os
+import platform
 import time
 from collections.abc import Callable
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -191,6 +194,20 @@ def run_engines(periods: int, bodies: int, repeats: int,
     return figures
 
 
+def caption(periods: int, bodies: int, repeats: int) -> str:
+    """What measured the table: the command, the run's size, the machine and the versions."""
+    installed = []
+    for name in ('mujoco', 'bsk'):
+        try:
+            installed.append(f'{name} {metadata.version(name)}')
+        except metadata.PackageNotFoundError:
+            installed.append(f'{name} absent')
+    return (f'Measured on {time.strftime("%Y-%m-%d", time.gmtime())} with `python '
+            f'benchmarks/peers.py --page` ({periods} control periods, run_batch on {bodies} '
+            f'bodies, best of {repeats} timed runs): {os.cpu_count()} CPUs, Python '
+            f'{platform.python_version()}, {", ".join(installed)}.')
+
+
 def markdown(figures: dict[str, dict]) -> str:
     """The comparison table of docs/performance.md."""
     lines = [('| engine | final ‖L‖ error (N·m·s) | H error, torque (J) | free-body H drift '
@@ -214,7 +231,7 @@ def main() -> None:
     args = parser.parse_args()
     periods = round(args.duration / PERIOD)
     figures = run_engines(periods, args.bodies, args.repeats)
-    text = markdown(figures)
+    text = f'{caption(periods, args.bodies, args.repeats)}\n\n{markdown(figures)}'
     print(text, flush=True)
     if args.page:
         from run_all import write_section

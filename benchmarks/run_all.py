@@ -13,6 +13,9 @@ are reported ("met": yes / no), not asserted.
     python benchmarks/run_all.py [--repeats 3] [--quick] [--only pingpong latency] [--no-page]
                                  [--save results.json] [--load results.json]
 
+Before each benchmark a line gives its place and the time left (``[4/18] latency: … ETA 12
+min``), from the seconds per run saved with the results (``durations``) or :data:`EXPECTED_S`.
+``--quick`` runs each benchmark that has a target row once, with its :data:`QUICK` arguments.
 ``--only`` alone prints a partial table and leaves the page as it is; with ``--load`` the
 benchmarks named by ``--only`` run again and replace their rows in the saved results, the
 rest of the table stays as saved, and the caption says which rows come from which run.
@@ -423,14 +426,14 @@ SUITE = {
     'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
     'realtime_clock': ('realtime_clock.py', ('--baseline',), 1),
-    'peers': ('peers.py', (), 1),
+    'peers': ('peers.py', ('--page',), 1),  # and its own section of the page
 }
 #: key → the arguments of its --quick run (one run each; the rest run their defaults)
 QUICK = {'pingpong': ('--executor', 'events', '--rounds', '1000', '--trials', '1'),
-         'integrator': ('--steps', '100000'), 'latency': ('--seconds', '1'),
+         'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2', '--rates', '1000'),
          'logger_throughput': ('--duration', '5', '--probe', '1'),
          'decode_speed': ('--count', '200000'),
-         'scaling': ('--max', '100000', '--duration', '3'),
+         'scaling': ('--max', '10000', '--duration', '3'),
          'actuation': ('--steps', '1000', '--trials', '2'),
          'campaign': ('--bodies', '2000', '--duration', '5'),
          'space_field': ('--samples', '2000'),
@@ -439,14 +442,13 @@ QUICK = {'pingpong': ('--executor', 'events', '--rounds', '1000', '--trials', '1
          'realtime_clock': ('--seconds', '10', '--baseline')}
 #: key → seconds of one run (default arguments, --quick), measured on the 2-CPU machine of
 #: docs/performance.md: the ETA of a run with no saved ``durations``; others count DEFAULT_S
-EXPECTED_S = {'pingpong': (60.0, 15.0), 'pingpong_single': (40.0, 40.0),
-              'wire_codec': (5.0, 5.0), 'latency': (40.0, 12.0), 'publisher_rate': (8.0, 8.0),
-              'integrator': (40.0, 6.0), 'paper_cases': (10.0, 10.0),
-              'paper_cases_recorded': (12.0, 12.0), 'logger_throughput': (40.0, 10.0),
-              'decode_speed': (30.0, 6.0), 'scaling': (60.0, 15.0), 'actuation': (40.0, 15.0),
-              'campaign': (30.0, 8.0), 'space_field': (10.0, 5.0),
-              'campaign_dask': (40.0, 15.0), 'load': (270.0, 40.0),
-              'realtime_clock': (250.0, 25.0), 'peers': (30.0, 30.0)}
+EXPECTED_S = {'pingpong': (26.0, 15.0), 'pingpong_single': (33.0, 33.0),
+              'wire_codec': (6.0, 6.0), 'latency': (53.0, 19.0), 'publisher_rate': (5.0, 5.0),
+              'integrator': (91.0, 12.0), 'paper_cases': (18.0, 10.0),
+              'paper_cases_recorded': (16.0, 15.0), 'logger_throughput': (49.0, 16.0),
+              'decode_speed': (22.0, 6.0), 'scaling': (64.0, 31.0), 'actuation': (45.0, 45.0),
+              'campaign': (5.0, 1.0), 'space_field': (2.0, 1.0), 'campaign_dask': (88.0, 9.0),
+              'load': (28.0, 30.0), 'realtime_clock': (267.0, 26.0), 'peers': (17.0, 17.0)}
 DEFAULT_S = 30.0
 
 
@@ -620,11 +622,12 @@ def expected_s(key: str, quick: bool, durations: dict[str, dict[str, float]]) ->
 
 
 def eta_s(expected_left: float, expected_done: float, elapsed: float) -> float:
-    """Seconds left: the expected durations left, scaled by how long what ran so far took
-    against its own expectation (a loaded machine slows every benchmark alike)."""
+    """Seconds left: the expected durations left, stretched as much as what ran so far
+    overran its own (a loaded machine); never shortened, as most benchmarks run for a fixed
+    wall time."""
     if expected_done <= 0.0 or elapsed <= 0.0:
         return expected_left
-    return expected_left * elapsed / expected_done
+    return expected_left * max(1.0, elapsed / expected_done)
 
 
 def progress(number: int, total: int, label: str, left_s: float) -> str:

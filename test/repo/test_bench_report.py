@@ -157,9 +157,10 @@ def test_progress_line_gives_position_and_minutes_left():
     assert run_all.progress(1, 2, 'load', 42.4) == '[1/2] load … ETA 42 s'
 
 
-def test_eta_scales_what_is_left_by_the_pace_so_far():
+def test_eta_stretches_what_is_left_by_the_overrun_so_far_only():
     assert run_all.eta_s(100.0, 0.0, 0.0) == 100.0
     assert run_all.eta_s(100.0, 50.0, 100.0) == 200.0  # twice as slow as expected so far
+    assert run_all.eta_s(100.0, 50.0, 10.0) == 100.0  # faster: fixed-time runs stay fixed
 
 
 def test_expected_duration_prefers_the_saved_measurement():
