@@ -12,6 +12,8 @@ H drift of the free body, body-steps (control periods) per second. A peer not in
 extra ``peers``) is reported absent. docs/performance.md (Against the simulators ...).
 
     python benchmarks/peers.py [--duration 200] [--bodies 10000] [--repeats 3] [--page]
+
+``make bench`` (run_all.py) writes the same section from its own run of this script.
 """
 
 from __future__ import annotations
@@ -208,6 +210,12 @@ def caption(periods: int, bodies: int, repeats: int) -> str:
             f'{platform.python_version()}, {", ".join(installed)}.')
 
 
+def section(result: dict) -> str:
+    """The page's section of a result (this script's ``RESULT`` line): caption and table."""
+    return (f'{caption(result["periods"], result["bodies"], result["repeats"])}\n\n'
+            f'{markdown(result["engines"])}')
+
+
 def markdown(figures: dict[str, dict]) -> str:
     """The comparison table of docs/performance.md."""
     lines = [('| engine | final ‖L‖ error (N·m·s) | H error, torque (J) | free-body H drift '
@@ -230,13 +238,13 @@ def main() -> None:
                         help=f'write the table between {MARKERS[0]} and {MARKERS[1]} of {PAGE}')
     args = parser.parse_args()
     periods = round(args.duration / PERIOD)
-    figures = run_engines(periods, args.bodies, args.repeats)
-    text = f'{caption(periods, args.bodies, args.repeats)}\n\n{markdown(figures)}'
-    print(text, flush=True)
+    result = {'periods': periods, 'bodies': args.bodies, 'repeats': args.repeats,
+              'inertia': INERTIA, 'engines': run_engines(periods, args.bodies, args.repeats)}
+    print(section(result), flush=True)
     if args.page:
         from run_all import write_section
-        write_section(PAGE, text, MARKERS)
-    emit('peers', periods=periods, bodies=args.bodies, inertia=INERTIA, engines=figures)
+        write_section(PAGE, section(result), MARKERS)
+    emit('peers', **result)
 
 
 if __name__ == '__main__':

@@ -426,7 +426,7 @@ SUITE = {
     'campaign_dask': ('campaign_dask.py', (), 1),
     'load': ('load.py', (), 1),
     'realtime_clock': ('realtime_clock.py', ('--baseline',), 1),
-    'peers': ('peers.py', ('--page',), 1),  # and its own section of the page
+    'peers': ('peers.py', (), 1),  # its table also goes into its own section of the page
 }
 #: key → the arguments of its --quick run (one run each; the rest run their defaults)
 QUICK = {'pingpong': ('--executor', 'events', '--rounds', '1000', '--trials', '1'),
@@ -558,7 +558,16 @@ def main() -> None:
     if (args.only and args.load is None) or args.no_page:
         return
     write_section(args.page, text)
+    if 'peers' in ran and results['peers']:
+        write_peers(args.page, results['peers'][-1])
     print(f'written to {args.page}', flush=True)
+
+
+def write_peers(page: Path, result: dict) -> None:
+    """peers.py's comparison table of ``result`` into its own section of ``page``, if any."""
+    from peers import MARKERS, section  # msm_ros and the peers: only when there is a result
+    if MARKERS[0] in page.read_text(encoding='utf-8'):
+        write_section(page, section(result), MARKERS)
 
 
 def plan(quick: bool, only: Sequence[str] | None = None,

@@ -209,3 +209,20 @@ def test_rows_of_an_absent_peer_are_skipped_with_the_reason():
     [skipped] = [line for line in text.splitlines() if 'is not installed' in line]
     assert skipped.startswith('- 7 rows from "the MSM loop on MuJoCo RK4, dt 0.1 s')
     assert skipped.endswith(': mujoco is not installed.')
+
+
+def test_peers_table_goes_into_its_own_section_only(tmp_path):
+    import peers
+    page = tmp_path / 'performance.md'
+    page.write_text(f'{run_all.BEGIN}\nmain\n{run_all.END}\n{peers.MARKERS[0]}\nold\n'
+                    f'{peers.MARKERS[1]}\n')
+    result = {'periods': 20, 'bodies': 2, 'repeats': 1, **_peers(absent='basilisk')}
+    run_all.write_peers(page, result)
+    text = page.read_text()
+    assert '\nmain\n' in text and '\nold\n' not in text
+    assert '| MuJoCo RK4, dt 0.1 s | 1.0e-09 | 1.0e-10 | 1.0e-15 | 1e+04 |' in text
+    assert '| absent: basilisk is not installed |' in text
+    bare = tmp_path / 'bare.md'
+    bare.write_text('no peers section\n')
+    run_all.write_peers(bare, result)
+    assert bare.read_text() == 'no peers section\n'
