@@ -543,8 +543,9 @@ def main() -> None:
         f'{_cpus()} CPUs ({platform.processor() or platform.machine()}), '
         f'Python {platform.python_version()}, EventsExecutor unless marked; '
         'median (min–max) of the repeats.' + (
-            ' --quick: one run of each benchmark that has a target, shorter (the 10⁶-step rows '
-            'ran 10⁵ plant steps, the bags went to 10⁵ messages).' if args.quick else ''))
+            ' --quick: one shorter run of each benchmark that has a target (their arguments: '
+            'QUICK in run_all.py; e.g. 10⁵ plant steps, bags of 10⁴, latency at 1 kHz only).'
+            if args.quick else ''))
     # which run measured each benchmark's rows (a file saved before sources: its caption)
     sources = saved.get('sources') or dict.fromkeys(saved.get('results', {}),
                                                    saved.get('caption', ''))
