@@ -27,7 +27,10 @@ setup(
                       'matplotlib', 'PyYAML',
                       # the space environment (docs/physics.md#9-the-space-environment): Vallado's
                       # SGP4 (TLE orbits) and the IAGA's IGRF (ppigrf ships IGRF-14, needs pandas)
-                      'sgp4>=2.20,<3', 'ppigrf>=2.1,<3', 'pandas'],
+                      'sgp4>=2.20,<3', 'ppigrf>=2.1,<3', 'pandas',
+                      # the compiled plant and law kernels (docs/performance.md); 0.68 is the
+                      # first with numpy 2.4; MSM_NO_JIT=1 runs the same source as Python
+                      'numba>=0.68'],
     extras_require={
         'ros': ['ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-common-interfaces'],
         'paper': ['matplotlib'],

@@ -393,6 +393,64 @@ QUICK = {'integrator': ('--steps', '100000'), 'latency': ('--seconds', '2'),
          'load': ('--steps', '1000', '--seconds', '2'),
          'realtime_clock': ('--seconds', '20', '--baseline')}
 
+# the compiled kernels (benchmarks/kernels.py) against the pure-Python code they replaced, run
+# in the same process layout in the same run; and the lockstep targets they were built for
+SUITE['kernels'] = ('kernels.py', (), 1)
+QUICK['kernels'] = ('--bodies', '2000', '--no-sweep')
+
+
+def _kernel(figure: str, side: str, field: str) -> Extract:
+    return lambda r: r[figure][side][field]
+
+
+ROWS += [
+    row('compiled kernels: run_batch of 10⁴ bodies (wall; baseline: the pure-Python code, '
+        'same run)', 'kernels', 'steps/s', _kernel('batch', 'kernels', 'batch_body_steps_per_s'),
+        _kernel('batch', 'baseline', 'batch_body_steps_per_s'), None, '≥ 10⁷ on 2 cores',
+        lambda x: x >= 1e7),
+    row('  the same per CPU second', 'kernels', 'steps/s',
+        _kernel('batch', 'kernels', 'batch_body_steps_per_cpu_s'),
+        _kernel('batch', 'baseline', 'batch_body_steps_per_cpu_s')),
+    row('compiled kernels: scalar plant step, RigidBodyPlant.advance (CPU; baseline: '
+        'pure Python)', 'kernels', 'µs', _kernel('plant', 'kernels', 'plant_step_us'),
+        _kernel('plant', 'baseline', 'plant_step_us'), None, '≤ 2 µs', lambda x: x <= 2.0),
+    row('  with the float torque law (advance + torque_floats)', 'kernels', 'µs',
+        _kernel('plant', 'kernels', 'closed_loop_step_us'),
+        _kernel('plant', 'baseline', 'closed_loop_step_us')),
+    row('compiled kernels: run_case, the nodes\' scalar core (per CPU second; baseline: pure '
+        'Python)', 'kernels', 'periods/s', _kernel('run_case', 'kernels',
+                                                   'run_case_periods_per_cpu_s'),
+        _kernel('run_case', 'baseline', 'run_case_periods_per_cpu_s'), None, '≥ 2·10⁵',
+        lambda x: x >= 2e5),
+    row('compiled kernels: msm_sweep config/sweep_paper.yaml, 2 workers (baseline: pure '
+        'Python, same run)', 'kernels', 's', lambda r: r['sweep_s']['kernels'],
+        lambda r: r['sweep_s']['baseline'],
+        lambda r: r['sweep_s']['kernels'] / r['sweep_s']['baseline']),
+    row('  its runs.csv: largest relative difference to the baseline\'s', 'kernels', '',
+        lambda r: r['sweep_csv']['largest_relative_difference'], None, None,
+        'identical, or ≤ 1e-12', lambda x: x <= 1e-12),
+    row('compiled kernels: import to the first plant and batch steps, cold compile '
+        '(baseline: pure Python)', 'kernels', 's',
+        lambda r: r['startup']['cold']['first_batch_s'],
+        lambda r: r['startup']['baseline']['first_batch_s']),
+    row('  the same with the compile cache warm', 'kernels', 's',
+        lambda r: r['startup']['warm']['first_batch_s'],
+        lambda r: r['startup']['baseline']['first_batch_s'],
+        lambda r: r['startup']['warm']['first_batch_s']
+        / r['startup']['baseline']['first_batch_s']),
+    row('  msm_graph for 0.1 s of sim time, start to exit, warm cache (baseline: pure Python)',
+        'kernels', 's', lambda r: r['graph_wall_s']['kernels'],
+        lambda r: r['graph_wall_s']['baseline'],
+        lambda r: r['graph_wall_s']['kernels'] / r['graph_wall_s']['baseline'],
+        '≤ 1 × the baseline', lambda x: x <= 1.0),
+    row('lockstep, msm_graph, against the ping-pong on bytes: the kernels\' target',
+        'pingpong', 'steps/s', _rate('lockstep_graph'), _rate('wire_one_process'),
+        _figure('ratio_graph_vs_wire'), '≥ 0.6', lambda x: x >= 0.6),
+    row('lockstep, 2 proc, against the ping-pong on bytes: the kernels\' target', 'pingpong',
+        'steps/s', _rate('lockstep_two_process'), _rate('wire_two_process'),
+        _figure('ratio_two_process_vs_wire'), '≥ 0.85', lambda x: x >= 0.85),
+]
+
 
 def _fmt(x: float | None) -> str:
     if x is None:

@@ -9,6 +9,7 @@ The whole control law is :class:`MetriplecticLaw` (eq. tau.servo.L)::
 ``gain`` is 2kC' (s, so that τ is in N·m for ω in rad/s), held constant as in the paper's
 examples, or a :mod:`msm_ros.law.casimir` form. τ·ω = 0 keeps H; |L|² moves with the sign of
 the gain: > 0 drives L onto the major principal axis, < 0 onto the minor (docs/physics.md).
+:func:`servo_torque` is the compiled kernel every path runs (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -20,13 +21,43 @@ from typing import cast, overload
 import numpy as np
 from numpy.typing import ArrayLike
 
+from msm_ros.compat import jit
 from msm_ros.law.casimir import Casimir, ConstantCasimir
 from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross, row_dot
 from msm_ros.typing import Array
 
-__all__ = ['MetriplecticField', 'MetriplecticLaw']
+__all__ = ['MetriplecticField', 'MetriplecticLaw', 'servo_torque', 'servo_torques']
 
+
+
+@jit
+def servo_torque(matrix: Array, gain: float, u: float, v: float,
+                 w: float) -> tuple[float, float, float]:
+    """τ_servo = g[ω²L − (ω·L)ω], L = σω (eq. tau.servo.L), N·m, of one ω = (u, v, w), rad/s.
+
+    σ (3, 3), kg·m², body frame; g = 2kC' (s).
+    """
+    a = matrix[0, 0] * u + matrix[0, 1] * v + matrix[0, 2] * w
+    b = matrix[1, 0] * u + matrix[1, 1] * v + matrix[1, 2] * w
+    c = matrix[2, 0] * u + matrix[2, 1] * v + matrix[2, 2] * w
+    square = u * u + v * v + w * w
+    along = u * a + v * b + w * c
+    return (gain * (square * a - along * u), gain * (square * b - along * v),
+            gain * (square * c - along * w))
+
+
+@jit
+def servo_torques(matrix: Array, gain: Array, omega: Array, out: Array) -> None:
+    """:func:`servo_torque` of B rows: ω (B, 3) → ``out`` (B, 3).
+
+    σ (B, 3, 3) and g (B,) one per row, or (1, 3, 3) and (1,) for all of them.
+    """
+    one_matrix, one_gain = matrix.shape[0] == 1, gain.shape[0] == 1
+    for row in range(omega.shape[0]):
+        out[row, 0], out[row, 1], out[row, 2] = servo_torque(
+            matrix[0 if one_matrix else row], gain[0 if one_gain else row], omega[row, 0],
+            omega[row, 1], omega[row, 2])
 
 
 @dataclass(frozen=True)
@@ -79,41 +110,37 @@ class MetriplecticLaw:
         """τ_servo = 2kC'[ω²L − (ω·L)ω] with L = σω (eq. tau.servo.L), N·m.
 
         ω of shape (3,) or (..., 3); a batch law (σ of :meth:`InertiaTensor.principal`,
-        ``gain`` of shape (B,)) takes ω of shape (B, 3), one row per body.
+        ``gain`` of shape (B,)) takes ω of shape (B, 3), one row per body. Each row through
+        :func:`servo_torque`.
         """
         omega = np.asarray(omega, dtype=float)
-        momentum = self.inertia.angular_momentum(omega)
-        gain = self.gain if self.casimir is None else self.gain_at(momentum)
-        if np.ndim(gain):
-            gain = np.asarray(gain)[..., None]
-        torque: Array = gain * (row_dot(omega, omega) * momentum
-                                 - row_dot(omega, momentum) * omega)
-        return torque
+        rows = np.ascontiguousarray(omega.reshape(-1, 3))
+        count = rows.shape[0]
+        if self.casimir is None:
+            gain = np.asarray(self.gain, dtype=float)
+        else:
+            gain = self.gain_at(self.inertia.angular_momentum(omega))
+        torque = np.empty((count, 3))
+        servo_torques(self.inertia.matrix.reshape(-1, 3, 3), gain.reshape(-1), rows, torque)
+        return torque.reshape(omega.shape)
 
     def torque_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
-        """:meth:`torque` of one ω on 3 Python floats (the controller's per-sample path), N·m.
+        """:meth:`torque` of one ω on 3 floats (the controller's per-sample path), N·m.
 
-        On a 3-vector this is ~10× cheaper than the numpy calls. This body is the constant
-        gain's; a law with a non-constant Casimir replaces it, per instance, by
-        :meth:`_torque_floats_casimir` (so the constant path pays no check per sample).
+        This body is the constant gain's; a law with a non-constant Casimir replaces it, per
+        instance, by :meth:`_torque_floats_casimir` (so the constant path pays no check per
+        sample).
         """
         u, v, w = omega
-        a, b, c = self.inertia.angular_momentum_floats(omega)
-        square = u * u + v * v + w * w
-        along = u * a + v * b + w * c
-        g: float = self.gain  # type: ignore[assignment]  # one body's law: a float
-        return g * (square * a - along * u), g * (square * b - along * v), \
-            g * (square * c - along * w)
+        gain: float = self.gain  # type: ignore[assignment]  # one body's law: a float
+        return servo_torque(self.inertia.matrix, gain, u, v, w)
 
     def _torque_floats_casimir(self, omega: Sequence[float]) -> tuple[float, float, float]:
         """:meth:`torque_floats` with g = 2kC'(|L|²) of the Casimir form."""
         u, v, w = omega
         a, b, c = self.inertia.angular_momentum_floats(omega)
-        square = u * u + v * v + w * w
-        along = u * a + v * b + w * c
-        g = cast('Casimir', self.casimir).derivative_float(a * a + b * b + c * c)
-        return g * (square * a - along * u), g * (square * b - along * v), \
-            g * (square * c - along * w)
+        gain = cast('Casimir', self.casimir).derivative_float(a * a + b * b + c * c)
+        return servo_torque(self.inertia.matrix, gain, u, v, w)
 
     def torque_of_momentum(self, momentum: ArrayLike) -> Array:
         """τ_servo as a function of L (ω = σ⁻¹L, eq. omegaL), N·m."""

@@ -40,8 +40,8 @@ def propagate(momentum: Array, torque: Array, inertia: InertiaTensor, duration: 
         weights = method.weights.tolist()
         for _ in range(count):
             batch = method.step_batch(field, momentum, h)
-            for weight, stage in zip(weights, batch.stages):  # noqa: B905 - both s long
-                integral = integral + (h * weight) * inertia.angular_velocity(stage)
+            for i, weight in enumerate(weights):
+                integral = integral + (h * weight) * inertia.angular_velocity(batch.stages[:, i])
             momentum = batch.y
         return momentum, integral
     for _ in range(count):

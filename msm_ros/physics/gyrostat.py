@@ -281,7 +281,7 @@ class GyrostatPlant:
             self._audit(f, step.stages, applied, h * weights)
             omegas = self.inertia.angular_velocity(step.stages[:, :3])
             if method.stages == 2:
-                q = compose(q, magnus_quaternion(omegas[0].tolist(), omegas[1].tolist(), h))
+                q = compose(q, magnus_quaternion(omegas[0], omegas[1], h))
             y = step.y
             speeds = self.wheels.speeds(self.inertia.angular_velocity(y[:3]), y[3:])
             np.maximum(self.peak_speeds, np.abs(speeds), out=self.peak_speeds)

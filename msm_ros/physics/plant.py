@@ -5,32 +5,27 @@
 :class:`RigidBodyPlant` advances L (eq. MPdotL with the servo term replaced by the applied,
 held torque) with Gauss–Legendre steps and the attitude with the Magnus increment, and keeps
 an exact energy audit (H(t+h) − H(t) = h Σ b_i τ·ω(Y_i), so ``servo_work`` accounts for
-every joule). Its step loop runs on Python floats where the field allows;
-:class:`RigidBodyBatch` is the same plant for B bodies at once, with the same bits for a
-batch of one. See docs/physics.md#the-model.
+every joule). Its steps run in the compiled kernels of :mod:`msm_ros.physics.kernels`;
+:class:`RigidBodyBatch` is the same plant for B bodies at once, through the same kernel per
+body, so a batch of one has the same bits. See docs/physics.md#the-model.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from msm_ros.physics.attitude import (
-    Quaternion,
-    compose,
-    compose_batch,
-    gauss2_from_collocation,
-    magnus_quaternion,
-    magnus_quaternions,
-)
-from msm_ros.physics.integrators import FloatField, FloatStep, GaussLegendre, VectorField
+from msm_ros.compat import PARALLEL_LOCK
+from msm_ros.physics import kernels
+from msm_ros.physics.attitude import Quaternion, gauss2_weights
+from msm_ros.physics.integrators import GaussLegendre, VectorField
 from msm_ros.physics.rigid_body import InertiaTensor, as_vector3, row_dot
 from msm_ros.typing import Array
 
@@ -49,9 +44,10 @@ class HeldTorqueField:
         """dL/dt = L × ω + τ with the held τ, N·m."""
         return self.inertia.euler_rhs(momentum, self.torque)
 
-    def evaluate(self, momentum: Sequence[float]) -> tuple[float, float, float]:
-        """The same field on Python floats (``GaussLegendre.step_floats``)."""
-        return self.inertia.euler_rhs_floats(momentum, self.torque_floats)
+    @cached_property
+    def kernel_arrays(self) -> tuple[Array, Array]:
+        """(σ⁻¹, τ) as the kernels take them: (3, 3) and (3,), or (B, 3, 3) and (B, 3)."""
+        return self.inertia.inverse, np.ascontiguousarray(self.torque, dtype=float)
 
     def work_estimate(self, momentum: ArrayLike, period: float) -> Array:
         """Leading-order energy change, J, when τ is held for ``period`` s from state L.
@@ -65,26 +61,9 @@ class HeldTorqueField:
         omega_dot = self.inertia.angular_velocity(self(momentum))
         return 0.5 * period ** 2 * row_dot(torque, omega_dot)[..., 0]
 
-    def work_estimate_floats(self, momentum: Sequence[float], period: float) -> float:
-        """:meth:`work_estimate` of one state on Python floats (the plant's per-step path)."""
-        t = self.torque_floats
-        a, b, c = self.inertia.angular_velocity_floats(self.evaluate(momentum))
-        return 0.5 * period ** 2 * (t[0] * a + t[1] * b + t[2] * c)
-
-    @cached_property
-    def torque_floats(self) -> tuple[float, float, float]:
-        """τ as 3 Python floats (τ of shape (3,) here; numpy types ArrayLike as not iterable)."""
-        x, y, z = cast('Iterable[float]', self.torque)
-        return float(x), float(y), float(z)
-
     def jacobian(self, momentum: Array) -> Array:
         """∂(L × ω)/∂L, 1/s (the held τ does not depend on L)."""
         return self.inertia.euler_jacobian(momentum)
-
-    def rows(self, indices: NDArray[np.intp]) -> HeldTorqueField:
-        """The field of the bodies ``indices`` of a batch (τ of shape (B, 3))."""
-        return HeldTorqueField(self.inertia.rows(indices),
-                               np.asarray(self.torque, dtype=float)[indices])
 
     def body(self, index: int) -> HeldTorqueField:
         """Body ``index``'s field of a batch.
@@ -103,6 +82,30 @@ def substeps(period: float, max_step: float) -> tuple[int, float]:
     return count, period / count
 
 
+#: Torque types :meth:`RigidBodyPlant.advance` hands to the kernel unconverted.
+_AS_GIVEN = (tuple, np.ndarray)
+
+
+class _InState:
+    """A plant attribute kept in the kernels' state vector (slots ``start:stop``), read as floats.
+
+    A dataclass field with this default: ``__init__`` and assignments write the vector.
+    """
+
+    def __init__(self, start: int, stop: int, default: float | Quaternion) -> None:
+        self.start, self.stop, self.default = start, stop, default
+
+    def __get__(self, plant: RigidBodyPlant | None, owner: type) -> Any:
+        if plant is None:
+            return self.default
+        values = plant._state[self.start:self.stop].tolist()
+        return values[0] if self.stop - self.start == 1 else tuple(values)
+
+    def __set__(self, plant: RigidBodyPlant, value: float | Quaternion) -> None:
+        plant.__dict__.setdefault('_state', np.zeros(kernels.STATE_SIZE))[
+            self.start:self.stop] = value
+
+
 @dataclass
 class RigidBodyPlant:
     """State and integrator of the simulated body; time in s, L in N·m·s.
@@ -114,6 +117,9 @@ class RigidBodyPlant:
         method: the Gauss–Legendre method (2 stages, order 4, by default).
         quaternion: initial attitude (body → inertial) as a unit quaternion (x, y, z, w);
             :attr:`attitude` is the same as a scipy Rotation.
+
+    ``quaternion``, ``servo_work`` and ``work_estimate`` live in the kernels' state vector
+    (:func:`msm_ros.physics.kernels.advance`), with L.
     """
 
     inertia: InertiaTensor
@@ -121,16 +127,29 @@ class RigidBodyPlant:
     max_step: float
     method: GaussLegendre = field(default_factory=GaussLegendre)
     time: float = 0.0
-    quaternion: Quaternion = (0.0, 0.0, 0.0, 1.0)
-    servo_work: float = 0.0
-    work_estimate: float = 0.0
+    quaternion: Quaternion = _InState(3, 7, (0.0, 0.0, 0.0, 1.0))  # type: ignore[assignment]
+    servo_work: float = _InState(7, 8, 0.0)  # type: ignore[assignment]
+    work_estimate: float = _InState(8, 9, 0.0)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         self.momentum = as_vector3(self.momentum, 'initial_angular_momentum')
         if not self.max_step > 0.0:
             raise ValueError(f'dt must be > 0 s, got {self.max_step}')
         self.initial_energy = float(self.inertia.hamiltonian(self.momentum))
-        self._previous: tuple[float, FloatStep] | None = None  # (h, last step): Newton start
+        method = self.method
+        # the state vector ends with the last step's stage derivatives (the next first guess)
+        fields = self.__dict__['_state']  # q, servo work, estimate as __init__ set them
+        self._state: Array = kernels.state_vector(method.stages)
+        self._state[:kernels.STATE_SIZE] = fields
+        first = kernels.STATE_SIZE
+        self._derivatives = self._state[first:first + 3 * method.stages].reshape(-1, 3)
+        self._model = kernels.pack(self.inertia.inverse, method.tables, method.extrapolation,
+                                   gauss2_weights(method.nodes))
+        self._gauss = self._model[9 + (2 * method.stages + 1) * method.stages:].reshape(
+            -1, method.stages + 1)
+        self._loaded: Array | None = None  # the L last written to the state vector
+        self._previous_h: float | None = None  # the last step's h
+        self._schedule: dict[float, tuple[int, float, float]] = {}
 
     @property
     def attitude(self) -> Rotation:
@@ -153,40 +172,53 @@ class RigidBodyPlant:
 
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
-        held = HeldTorqueField(self.inertia, torque)
-        self.work_estimate += held.work_estimate_floats(self.momentum.tolist(), period)
-        self.integrate(held, period, held.torque_floats)
+        # a tuple or an array as it comes (numba compiles each type once); else 3 floats
+        tau = cast('kernels.Torque', torque if type(torque) in _AS_GIVEN
+                   else tuple(map(float, cast('Iterable[float]', torque))))
+        schedule = self._schedule.get(period)
+        if schedule is None:  # the substeps and ½ period² of the work estimate, once
+            schedule = self._schedule[period] = (*substeps(period, self.max_step),
+                                                 0.5 * period ** 2)
+        count, h, half_square = schedule
+        method, state = self.method, self._state
+        if self.momentum is not self._loaded:  # L assigned since the last step
+            state[:3] = self.momentum
+        done = kernels.advance(self._model, tau, state, h, count, self._previous_h == h,
+                               half_square, method.tolerance, method.max_iterations)
+        self._previous_h = h
+        while done < count:  # the fixed point stopped contracting: a step by Newton
+            step = method.step(HeldTorqueField(self.inertia, tau), state[:3].copy(), h)
+            self._derivatives[:] = step.stage_derivatives
+            kernels.book(method.tables, self._gauss, self.inertia.inverse, tau, state, step.y,
+                         step.stages, h)
+            done += 1 + kernels.advance(self._model, tau, state, h, count - done - 1, True, 0.0,
+                                        method.tolerance, method.max_iterations)
+        self.momentum = self._loaded = state[:3].copy()
+        self.time += period
 
     def integrate(self, f: VectorField, period: float, torque: ArrayLike | None = None) -> None:
-        """Integrate L' = f(L) over ``period`` s, updating attitude and, given τ, the audit."""
+        """Integrate L' = f(L), any field, over ``period`` s by Newton steps.
+
+        Updates the attitude and, given the held τ (N·m), the audit.
+        """
         count, h = substeps(period, self.max_step)
-        method, omega_of = self.method, self.inertia.angular_velocity_floats
-        weights = method.weights.tolist()
-        # the float path for a FloatField (one with evaluate); the Protocol is not runtime-checked
-        fast = cast('FloatField', f) if hasattr(f, 'evaluate') else None
-        tau = None if torque is None else tuple(map(float, cast('Iterable[float]', torque)))
-        y, q = tuple(self.momentum.tolist()), self.quaternion
+        tau = np.zeros(3) if torque is None else np.ascontiguousarray(torque, dtype=float)
+        state, method = self._load(), self.method
         for _ in range(count):
-            if fast is not None:
-                previous = self._previous
-                start = method.predict(previous[1].stage_derivatives, h) \
-                    if previous is not None and previous[0] == h else None
-                step = method.step_floats(fast, y, h, start)
-                self._previous = h, step
-            else:
-                step = FloatStep.from_step(method.step(f, np.array(y), h))
-            omegas = [omega_of(stage) for stage in step.stages]
-            if tau is not None:  # the exact audit: h Σ b_i τ·ω(Y_i)
-                t1, t2, t3 = tau
-                self.servo_work += h * sum([b * (t1 * w1 + t2 * w2 + t3 * w3)
-                                            for b, (w1, w2, w3) in zip(weights, omegas)])  # noqa: B905 - hot
-            if method.stages != 2:  # Gauss points off the stages: interpolate (rare path)
-                omegas = self.inertia.angular_velocity(gauss2_from_collocation(
-                    np.array(y), method.nodes, np.array(step.stages))).tolist()
-            q = compose(q, magnus_quaternion(omegas[0], omegas[1], h))
-            y = step.y
-        self.momentum = np.array(y)
-        self.quaternion = q
+            step = method.step(f, state[:3].copy(), h)
+            kernels.book(method.tables, self._gauss, self.inertia.inverse, tau, state, step.y,
+                         step.stages, h)
+        self._store(period)
+
+    def _load(self) -> Array:
+        """The kernels' state vector, with L if :attr:`momentum` was assigned since."""
+        if self.momentum is not self._loaded:
+            self._state[:3] = self.momentum
+        return self._state
+
+    def _store(self, period: float) -> None:
+        """L from the kernels' state vector, ``period`` s later."""
+        self.momentum = self._loaded = self._state[:3].copy()
         self.time += period
 
 
@@ -220,7 +252,7 @@ class RigidBodyBatch:
                              f'{self.method.stages} stages')
         self.initial_energy = self.energy
         self.quaternion: Array = np.tile([0.0, 0.0, 0.0, 1.0], (len(self.momentum), 1))
-        self._previous: tuple[float, tuple[Array, ...]] | None = None
+        self._previous: tuple[float, Array] | None = None
 
     @property
     def angular_velocity(self) -> Array:
@@ -240,12 +272,12 @@ class RigidBodyBatch:
         y, q = self.momentum, self.quaternion
         for _ in range(count):
             previous = self._previous
-            start = method.predict_batch(previous[1], h) \
-                if previous is not None and previous[0] == h else None
-            step = method.step_batch(held, y, h, start)
+            step = method.step_batch(held, y, h, previous[1] if previous is not None
+                                     and previous[0] == h else None)
             self._previous = h, step.stage_derivatives
             if self.attitude:
-                omegas = [self.inertia.angular_velocity(stage) for stage in step.stages]
-                q = compose_batch(q, magnus_quaternions(omegas[0], omegas[1], h))
+                q = q.copy()  # a new array each step, as callers keep the old one
+                with PARALLEL_LOCK:
+                    kernels.attitude_batch(self.inertia.inverse, q, step.stages, h)
             y = step.y
         self.momentum, self.quaternion = y, q

@@ -249,13 +249,6 @@ class InertiaTensor:
         """:meth:`angular_momentum` of one vector as 3 Python floats (the controller's path)."""
         return _matvec_floats(self._matrix_floats, omega)
 
-    def euler_rhs_floats(self, momentum: Sequence[float],
-                         torque: Sequence[float]) -> tuple[float, float, float]:
-        """:meth:`euler_rhs` of one vector as 3 Python floats: L × ω + τ."""
-        x, y, z = momentum
-        u, v, w = self.angular_velocity_floats(momentum)
-        return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
-
     def angular_momentum(self, omega: ArrayLike) -> Array:
         """L = σω, N·m·s."""
         if self.diagonal_inverse is not None:

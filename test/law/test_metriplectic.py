@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from msm_ros.errors import InertiaError
 from msm_ros.law.metriplectic import MetriplecticField, MetriplecticLaw
+from msm_ros.physics import kernels
 from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor
 
@@ -137,15 +138,14 @@ def test_full_tensor_loop_aligns_with_its_principal_axis():
     assert min(abs(plant.momentum)) > 0.05  # not a coordinate axis of the body frame
 
 
-def test_float_work_estimate_equals_the_numpy_estimate():
+def test_kernel_work_estimate_equals_the_numpy_estimate():
     tilted = InertiaTensor.from_values([[4.0, 0.3, -0.2], [0.3, 2.0, 0.1], [-0.2, 0.1, 1.0]])
     rng = np.random.default_rng(5)
     for _ in range(10):
         momentum, torque = rng.normal(size=3), 0.01 * rng.normal(size=3)
         held = HeldTorqueField(tilted, torque)
         expected = float(held.work_estimate(momentum, 0.1))
-        got = held.work_estimate_floats(tuple(momentum.tolist()), 0.1)
-        assert type(got) is float
+        got = kernels.work_estimate(*held.kernel_arrays, momentum, 0.5 * 0.1 ** 2)
         assert got == pytest.approx(expected, rel=1e-14, abs=1e-18)
 
 
@@ -210,7 +210,7 @@ def test_batch_of_principal_tensors_maps_each_row_as_its_body():
         assert batch.angular_velocity(momentum)[b].tolist() == list(
             one.angular_velocity_floats(momentum[b]))
         assert batch.euler_rhs(momentum, BATCH_OMEGA)[b].tolist() == list(
-            one.euler_rhs_floats(momentum[b], BATCH_OMEGA[b]))
+            kernels.euler_field(one.inverse, BATCH_OMEGA[b], *momentum[b]))
         assert batch.hamiltonian(momentum)[b] == pytest.approx(one.hamiltonian(momentum[b]),
                                                                rel=1e-15)
         assert batch.principal_moments[b].tolist() == one.principal_moments.tolist()

@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from msm_ros.physics.attitude import gauss2_from_collocation
+from msm_ros.physics.attitude import gauss2_weights
 from msm_ros.physics.integrators import GaussLegendre
 from msm_ros.physics.plant import RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
@@ -60,6 +60,6 @@ def test_three_stage_method_interpolates_the_gauss_points():
         # stage values on a cubic; the interpolant must reproduce it at the 2-point Gauss nodes
         return y0 + np.outer(t ** 3 - t, [1.0, -2.0, 0.5])
 
-    values = gauss2_from_collocation(y0, method.nodes, cubic(method.nodes))
+    values = gauss2_weights(method.nodes) @ np.vstack((y0, cubic(method.nodes)))
     gauss = np.array([0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6])
     np.testing.assert_allclose(values, cubic(gauss), atol=1e-14)

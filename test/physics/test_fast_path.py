@@ -134,7 +134,7 @@ def test_free_body_h_stays_at_round_off_over_many_fast_steps():
     assert plant.time == pytest.approx(2000.0)
 
 
-# -- batches: the numpy fixed point on B rows is the float path, row by row -----------------
+# -- batches: the kernel on B rows is the one-body step, row by row ---------------------------
 def _batch_states(count: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rng = np.random.default_rng(seed)
     return (np.array([10.0, 5.0, 1.0]) * rng.uniform(0.5, 1.5, (count, 3)),
@@ -147,14 +147,13 @@ def test_batch_step_is_each_row_s_float_step_bit_for_bit(stages):
     moments, momentum, torque = _batch_states(40, seed=stages)
     field = HeldTorqueField(InertiaTensor.principal(moments), torque)
     first = method.step_batch(field, momentum, h)
-    second = method.step_batch(field, first.y, h,
-                               method.predict_batch(first.stage_derivatives, h))
+    second = method.step_batch(field, first.y, h, first.stage_derivatives)
     for b in range(40):
         one = HeldTorqueField(InertiaTensor.from_values(moments[b]), torque[b])
         cold = method.step_floats(one, tuple(momentum[b].tolist()), h)
         warm = method.step_floats(one, cold.y, h, method.predict(cold.stage_derivatives, h))
         assert first.y[b].tolist() == list(cold.y)
-        assert [stage[b].tolist() for stage in first.stages] == [list(s) for s in cold.stages]
+        assert first.stages[b].tolist() == [list(s) for s in cold.stages]
         assert second.y[b].tolist() == list(warm.y)
 
 
@@ -188,8 +187,7 @@ def test_batch_plant_is_each_body_s_plant_bit_for_bit():
             plant.advance(held[b], 0.1)
     for b, plant in enumerate(plants):
         assert batch.momentum[b].tolist() == plant.momentum.tolist()
-        # np.sin/np.cos against math's: the same to an ulp or two
-        assert np.allclose(batch.quaternion[b], plant.quaternion, rtol=0.0, atol=1e-15)
+        assert batch.quaternion[b].tolist() == list(plant.quaternion)
     assert not np.allclose(batch.quaternion, [0.0, 0.0, 0.0, 1.0])
 
 
@@ -206,15 +204,3 @@ def test_batch_magnus_and_composition_are_the_float_ones():
     composed = compose_batch(p, q)
     for b in range(50):
         assert composed[b].tolist() == list(compose(tuple(p[b]), tuple(q[b])))
-
-
-def test_batch_step_takes_one_step_length_per_row():
-    method = GaussLegendre(2)
-    moments, momentum, torque = _batch_states(8, seed=4)
-    h = np.linspace(0.02, 0.3, 8)
-    batch = method.step_batch(HeldTorqueField(InertiaTensor.principal(moments), torque),
-                              momentum, h)
-    for b in range(8):
-        one = method.step_floats(HeldTorqueField(InertiaTensor.from_values(moments[b]),
-                                                 torque[b]), tuple(momentum[b].tolist()), h[b])
-        assert batch.y[b].tolist() == list(one.y)

@@ -1,0 +1,262 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The plant's compiled kernels: Euler's equations under a held torque, Gauss–Legendre stepped.
+
+dL/dt = L × σ⁻¹L + τ (eq. MPdotL, the servo term replaced by the held τ; body frame, SI) by the
+s-stage fixed point (Banach stop, Newton's turn when it stops contracting), the exact audit
+h Σ b_i τ·ω(Y_i) and the Magnus-4 attitude. One source for one body (:func:`advance`, the
+nodes' float path and ``run_case``) and B bodies (:func:`solve_batch`, ``run_batch``): both call
+:func:`solve` per body. Compiled by numba (:func:`msm_ros.compat.jit`), or run as Python with
+the same bits. Why numba, the cache, the figures: docs/performance.md (Compiled kernels).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msm_ros.compat import jit, parallel_range
+from msm_ros.physics.attitude import compose, magnus_quaternion
+from msm_ros.typing import Array, Vector3
+
+__all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
+           'work_estimate', 'solve_batch', 'attitude_batch', 'STATE_SIZE', 'Torque']
+
+#: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
+_STALL = 16.0
+#: :func:`advance`'s state vector: L (3), q (x, y, z, w), servo work and work estimate, J.
+STATE_SIZE = 9
+
+prange = parallel_range()
+#: A held torque, N·m: 3 floats or an array (3,); numba compiles each type once.
+Torque = Array | Vector3
+
+
+@jit
+def euler_field(inverse: Array, torque: Torque, x: float, y: float,
+                z: float) -> tuple[float, float, float]:
+    """L × ω + τ with ω = σ⁻¹L, N·m, of one L = (x, y, z); σ⁻¹ (3, 3), τ (3,)."""
+    u = inverse[0, 0] * x + inverse[0, 1] * y + inverse[0, 2] * z
+    v = inverse[1, 0] * x + inverse[1, 1] * y + inverse[1, 2] * z
+    w = inverse[2, 0] * x + inverse[2, 1] * y + inverse[2, 2] * z
+    return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
+
+
+@jit
+def _combine(table: Array, row: int, vectors: Array, h: float) -> tuple[float, float, float]:
+    """H Σ_j table[row, j] v_j of the 3-vectors ``vectors`` (s, 3), summed in j order."""
+    a = b = c = 0.0
+    for j in range(vectors.shape[0]):
+        weight = table[row, j]
+        a += weight * vectors[j, 0]
+        b += weight * vectors[j, 1]
+        c += weight * vectors[j, 2]
+    return h * a, h * b, h * c
+
+
+@jit
+def predict(extrapolation: Array, derivatives: Array, h: float, z: Array) -> None:
+    """Z_i = h Σ_j E_ij F_j into ``z`` (s, 3): the next step's guess from this one's F_j."""
+    for i in range(extrapolation.shape[0]):
+        z[i, 0], z[i, 1], z[i, 2] = _combine(extrapolation, i, derivatives, h)
+
+
+@jit
+def _largest(a: float, b: float, c: float) -> float:
+    """max(a, b, c) as Python's max picks it (the first of equals)."""
+    top = a
+    if b > top:
+        top = b
+    if c > top:
+        top = c
+    return top
+
+
+@jit
+def solve(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: Array,
+          tolerance: float, max_iterations: int, out: Array, stages: Array,
+          derivatives: Array) -> bool:
+    """One step of L' = L × σ⁻¹L + τ from L = ``y`` by the fixed point Z_i = h Σ_j a_ij f(y + Z_j).
+
+    ``tables`` (s + 1, s): the Butcher matrix A, then the weights b; ``z`` (s, 3): the first
+    guess of Z (overwritten). Converged (the Banach bound θ/(1−θ)·Δ or Δ within ``tolerance``
+    × max|y|, or Δ stalled within a few ulps of it): L(t + h) into ``out`` (3,), Y_i and
+    f(Y_i) into ``stages``, ``derivatives`` (s, 3), True. False when the iteration stops
+    contracting or runs out (Newton's turn: the caller's).
+    """
+    s = z.shape[0]
+    y1, y2, y3 = y[0], y[1], y[2]
+    scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
+    previous, rate = math.inf, 0.0
+    for _ in range(max_iterations):
+        for j in range(s):
+            derivatives[j, 0], derivatives[j, 1], derivatives[j, 2] = euler_field(
+                inverse, torque, y1 + z[j, 0], y2 + z[j, 1], y3 + z[j, 2])
+        change = 0.0
+        for i in range(s):  # the new Z into stages (scratch until converged)
+            a, b, c = _combine(tables, i, derivatives, h)
+            stages[i, 0], stages[i, 1], stages[i, 2] = a, b, c
+            d = _largest(abs(a - z[i, 0]), abs(b - z[i, 1]), abs(c - z[i, 2]))
+            if i == 0 or d > change:
+                change = d
+        if change < previous:
+            ratio = change / previous  # 0 after the first iteration: unknown
+            if ratio > rate:
+                rate = ratio
+            done = change <= scale or (rate > 0.0 and rate * change <= (1.0 - rate) * scale)
+        elif change > _STALL * scale:
+            return False
+        else:
+            done = True  # stalled within a few ulps of the tolerance: round-off
+        if done:
+            # y advances with f at the final stages (a leftover in the stage equations
+            # would drift H by ~h·|∇H|·change per step)
+            for i in range(s):
+                stages[i, 0] += y1
+                stages[i, 1] += y2
+                stages[i, 2] += y3
+                derivatives[i, 0], derivatives[i, 1], derivatives[i, 2] = euler_field(
+                    inverse, torque, stages[i, 0], stages[i, 1], stages[i, 2])
+            a, b, c = _combine(tables, s, derivatives, h)
+            out[0], out[1], out[2] = y1 + a, y2 + b, y3 + c
+            return True
+        z[:, :] = stages
+        previous = change
+    return False
+
+
+@jit
+def _omega(inverse: Array, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """ω = σ⁻¹L, rad/s, of one L = (x, y, z)."""
+    return (inverse[0, 0] * x + inverse[0, 1] * y + inverse[0, 2] * z,
+            inverse[1, 0] * x + inverse[1, 1] * y + inverse[1, 2] * z,
+            inverse[2, 0] * x + inverse[2, 1] * y + inverse[2, 2] * z)
+
+
+@jit
+def _gauss_omega(inverse: Array, gauss: Array, point: int, y: Array,
+                 stages: Array) -> tuple[float, float, float]:
+    """ω at Gauss point ``point`` (0 or 1) of the step from ``y`` with stage values ``stages``.
+
+    ``gauss`` (2, s + 1) weighs (y, Y_1, …, Y_s) into the collocation polynomial's value there;
+    empty for the 2-stage method, whose stages sit at the Gauss points.
+    """
+    if gauss.shape[0] == 0:
+        return _omega(inverse, stages[point, 0], stages[point, 1], stages[point, 2])
+    a, b, c = gauss[point, 0] * y[0], gauss[point, 0] * y[1], gauss[point, 0] * y[2]
+    for k in range(stages.shape[0]):
+        weight = gauss[point, k + 1]
+        a += weight * stages[k, 0]
+        b += weight * stages[k, 1]
+        c += weight * stages[k, 2]
+    return _omega(inverse, a, b, c)
+
+
+@jit
+def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Array, y: Array,
+         stages: Array, h: float) -> None:
+    """Book one accepted step from L = ``y``: L(t + h) = y, servo work, attitude into ``state``.
+
+    ``state`` (:data:`STATE_SIZE`): L, q (x, y, z, w), servo work h Σ b_i τ·ω(Y_i) (J), ….
+    """
+    s = stages.shape[0]
+    total = 0.0
+    for i in range(s):
+        w1, w2, w3 = _omega(inverse, stages[i, 0], stages[i, 1], stages[i, 2])
+        total += tables[s, i] * (torque[0] * w1 + torque[1] * w2 + torque[2] * w3)
+    state[7] += h * total
+    start = np.empty(3)
+    start[0], start[1], start[2] = state[0], state[1], state[2]
+    rotation = magnus_quaternion(_gauss_omega(inverse, gauss, 0, start, stages),
+                                 _gauss_omega(inverse, gauss, 1, start, stages), h)
+    q = compose((state[3], state[4], state[5], state[6]), rotation)
+    state[0], state[1], state[2] = y[0], y[1], y[2]
+    state[3], state[4], state[5], state[6] = q[0], q[1], q[2], q[3]
+
+
+@jit
+def work_estimate(inverse: Array, torque: Torque, momentum: Array, half_square: float) -> float:
+    """½h² τ·σ⁻¹(L × ω + τ), J: the hold's leading energy change (``half_square`` = ½h²)."""
+    a, b, c = euler_field(inverse, torque, momentum[0], momentum[1], momentum[2])
+    u, v, w = _omega(inverse, a, b, c)
+    return half_square * (torque[0] * u + torque[1] * v + torque[2] * w)
+
+
+def state_vector(stages: int) -> Array:
+    """Zeros for :func:`advance`'s state: :data:`STATE_SIZE`, s stage derivatives, scratch."""
+    return np.zeros(STATE_SIZE + 9 * stages + 6)
+
+
+def pack(inverse: Array, tables: Array, extrapolation: Array, gauss: Array) -> Array:
+    """One body's constants as :func:`advance` takes them: σ⁻¹, A and b, E, the Gauss weights."""
+    return np.concatenate([inverse.ravel(), tables.ravel(), extrapolation.ravel(), gauss.ravel()])
+
+
+@jit
+def advance(model: Array, torque: Torque, state: Array, h: float, count: int, warm: bool,
+            half_square: float, tolerance: float, max_iterations: int) -> int:
+    """Up to ``count`` steps of h with τ held, booked into ``state`` (:func:`book`).
+
+    ``model``: :func:`pack`; ``state``: :func:`state_vector`. First adds :func:`work_estimate`
+    over the period (``half_square`` = ½ period², J) to ``state[8]``; the last step's stage
+    derivatives after the state (``warm``: they predict the first guess) are overwritten by
+    each step's. Returns the steps done: fewer than ``count`` when the fixed point failed
+    (Newton's turn for the next one). Two arrays and scalars, no allocation: each argument
+    and array costs the call ~0.1 µs.
+    """
+    s = (state.shape[0] - STATE_SIZE - 6) // 9
+    inverse = model[:9].reshape(3, 3)
+    tables = model[9:9 + (s + 1) * s].reshape(s + 1, s)
+    extrapolation = model[9 + (s + 1) * s:9 + (2 * s + 1) * s].reshape(s, s)
+    gauss = model[9 + (2 * s + 1) * s:].reshape(-1, s + 1)
+    first = STATE_SIZE
+    previous = state[first:first + 3 * s].reshape(s, 3)
+    z = state[first + 3 * s:first + 6 * s].reshape(s, 3)
+    stages = state[first + 6 * s:first + 9 * s].reshape(s, 3)
+    out, y = state[first + 9 * s:first + 9 * s + 3], state[first + 9 * s + 3:]
+    state[8] += work_estimate(inverse, torque, state, half_square)
+    for k in range(count):
+        y[0], y[1], y[2] = state[0], state[1], state[2]
+        if warm:
+            predict(extrapolation, previous, h, z)
+        else:
+            z[:, :] = 0.0
+        if not solve(tables, inverse, torque, y, h, z, tolerance, max_iterations, out, stages,
+                     previous):
+            return k
+        book(tables, gauss, inverse, torque, state, out, stages, h)
+        warm = True
+    return count
+
+
+@jit(parallel=True)
+def solve_batch(tables: Array, extrapolation: Array, inverse: Array, torque: Array, y: Array,
+                h: float, previous: Array, warm: bool, tolerance: float, max_iterations: int,
+                out: Array, stages: Array, derivatives: Array,
+                solved: NDArray[np.bool_]) -> None:
+    """:func:`solve` of each of B bodies: σ⁻¹ (B, 3, 3), τ and y (B, 3), threads over rows.
+
+    ``previous`` (B, s, 3): stage derivatives of the last step (``warm``: the first guess);
+    L(t + h) into ``out`` (B, 3), Y_i and f(Y_i) into ``stages``, ``derivatives`` (B, s, 3),
+    and ``solved`` (B,) False for the rows that need Newton.
+    """
+    s = tables.shape[1]
+    for b in prange(y.shape[0]):
+        z = np.zeros((s, 3))
+        if warm:
+            predict(extrapolation, previous[b], h, z)
+        solved[b] = solve(tables, inverse[b], torque[b], y[b], h, z, tolerance, max_iterations,
+                          out[b], stages[b], derivatives[b])
+
+
+@jit(parallel=True)
+def attitude_batch(inverse: Array, quaternion: Array, stages: Array, h: float) -> None:
+    """Each body's attitude ``quaternion`` (B, 4) advanced over h from its 2 stages (B, 2, 3)."""
+    for b in prange(quaternion.shape[0]):
+        q = quaternion[b]
+        one = _omega(inverse[b], stages[b, 0, 0], stages[b, 0, 1], stages[b, 0, 2])
+        two = _omega(inverse[b], stages[b, 1, 0], stages[b, 1, 1], stages[b, 1, 2])
+        q[0], q[1], q[2], q[3] = compose((q[0], q[1], q[2], q[3]),
+                                         magnus_quaternion(one, two, h))

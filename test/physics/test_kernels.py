@@ -1,0 +1,109 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The compiled kernels: the pure-Python bits they replaced, their fallback, a read-only install."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from msm_ros.compat import compiled
+from msm_ros.physics.plant import RigidBodyBatch, RigidBodyPlant
+from msm_ros.physics.rigid_body import InertiaTensor
+from support.kernel_reference import RUNS, digest
+
+REFERENCE = json.loads((Path(__file__).with_name('kernel_reference.json')).read_text())
+PACKAGE = Path(__file__).resolve().parents[2] / 'msm_ros'
+#: 1- and 3-stage runs: their attitude interpolates the Gauss points, summed in the kernel's
+#: order where numpy's matmul summed in its own (the quaternion differs by an ulp or two)
+INTERPOLATED = REFERENCE['values']
+#: runs cheap enough for the interpreted fallback
+FALLBACK_RUNS = ['closed_loop_paper_substeps', 'newton_fallback', 'batch_attitude', 'torques']
+needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
+
+
+@pytest.mark.parametrize('name', sorted(set(RUNS) - set(INTERPOLATED)))
+def test_kernels_give_the_pure_python_bits(name):
+    assert digest(RUNS[name]()) == REFERENCE['digests'][name]
+
+
+@pytest.mark.parametrize('name', sorted(INTERPOLATED))
+def test_interpolated_attitude_within_an_ulp_of_pure_python(name):
+    old = np.array([float.fromhex(v) for v in INTERPOLATED[name]]).reshape(-1, 9)
+    new = np.array(RUNS[name]()).reshape(-1, 9)
+    assert np.array_equal(new[:, :3], old[:, :3])  # L and the audit: the same bits
+    assert np.array_equal(new[:, 7:], old[:, 7:])
+    assert np.max(np.abs(new[:, 3:7] - old[:, 3:7])) <= 1e-15
+
+
+#: In the child, as root (whom permissions do not bind): refuse writes inside the package
+#: as the OS refuses them to anyone else (numba probes a cache folder with a temporary file).
+_READ_ONLY = """
+import os, tempfile
+_package, _temporary = os.environ['READ_ONLY_PACKAGE'], tempfile.TemporaryFile
+def _refuse(*args, dir=None, **kwargs):
+    if dir is not None and os.path.abspath(dir).startswith(_package):
+        raise PermissionError(13, 'read-only install', dir)
+    return _temporary(*args, dir=dir, **kwargs)
+tempfile.TemporaryFile = _refuse
+"""
+
+
+def _digests_in_child(names: list[str], env: dict[str, str], cwd: Path,
+                      prelude: str = '') -> dict[str, str]:
+    code = prelude + ('import json, sys; from support.kernel_reference import RUNS, digest; '
+                      'print(json.dumps({n: digest(RUNS[n]()) for n in sys.argv[1:]}))')
+    test_dir = str(Path(__file__).resolve().parents[1])
+    done = subprocess.run([sys.executable, '-c', code, *names], capture_output=True, text=True,
+                          env={**env, 'PYTHONPATH': os.pathsep.join([str(cwd), test_dir])},
+                          cwd=cwd, timeout=600, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+@needs_numba
+def test_pure_python_fallback_equals_the_compiled_kernels():
+    env = {**os.environ, 'MSM_NO_JIT': '1'}
+    got = _digests_in_child(FALLBACK_RUNS, env, PACKAGE.parent)
+    assert got == {name: digest(RUNS[name]()) for name in FALLBACK_RUNS}
+
+
+@needs_numba
+def test_read_only_install_compiles_into_the_user_cache(tmp_path):
+    install = tmp_path / 'site'
+    shutil.copytree(PACKAGE, install / 'msm_ros', ignore=shutil.ignore_patterns('__pycache__'))
+    paths = [install, *install.rglob('*')]
+    for path in paths:
+        path.chmod(path.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    home = tmp_path / 'home'
+    env = {k: v for k, v in os.environ.items() if not k.startswith(('NUMBA_', 'XDG_'))}
+    env.update(HOME=str(home), PYTHONDONTWRITEBYTECODE='1', READ_ONLY_PACKAGE=str(install))
+    try:  # the law's kernels: the cold compile of the whole plant would cost ~10 s here
+        got = _digests_in_child(['torques'], env, install,
+                                _READ_ONLY if os.geteuid() == 0 else '')
+    finally:
+        for path in paths:
+            path.chmod(path.stat().st_mode | stat.S_IWUSR)
+    assert got == {'torques': REFERENCE['digests']['torques']}
+    assert not list(install.rglob('*.nbi'))  # nothing written into the package
+    assert list((home / '.cache' / 'numba').rglob('*.nbi'))
+
+
+def test_batch_of_one_is_the_plant_bit_for_bit_with_three_substeps():
+    inertia = InertiaTensor.from_values([[4.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]])
+    plant = RigidBodyPlant(inertia, np.array([0.3, 1.0, 0.2]), 0.04)
+    batch = RigidBodyBatch(InertiaTensor.principal([[4.0, 2.0, 1.0]]), np.array([[0.3, 1.0, 0.2]]),
+                           0.04, attitude=True)
+    for k in range(50):
+        torque = np.array([1e-3 * np.cos(k), -2e-3, 5e-4 * np.sin(k)])
+        plant.advance(torque, 0.1)
+        batch.advance(torque[None, :], 0.1)
+    assert batch.momentum[0].tolist() == plant.momentum.tolist()
+    assert batch.quaternion[0].tolist() == list(plant.quaternion)
