@@ -27,7 +27,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from harness import BIN, REPO, emit
+from harness import BIN, REPO, emit, isolate_dds
 
 HERE = Path(__file__).resolve().parent
 
@@ -157,9 +157,9 @@ def graph_wall_s(tree: Path, repeats: int = 3) -> float:
 
 
 def export(commit: str, into: Path) -> Path:
-    """The msm_ros package of ``commit`` under ``into`` (git archive)."""
-    archive = subprocess.run(['git', 'archive', commit, 'msm_ros'], cwd=REPO, check=True,
-                             capture_output=True).stdout
+    """The msm_ros package and its config/ of ``commit`` under ``into`` (git archive)."""
+    archive = subprocess.run(['git', 'archive', commit, 'msm_ros', 'config'], cwd=REPO,
+                             check=True, capture_output=True).stdout
     subprocess.run(['tar', '-x', '-C', str(into)], input=archive, check=True)
     return into
 
@@ -177,6 +177,7 @@ def main() -> None:
                    else CHILDREN[args.child]())
         print(json.dumps(figures))
         return
+    isolate_dds()
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
         (root / 'baseline').mkdir()
@@ -185,12 +186,15 @@ def main() -> None:
         for name, what in (('plant', ('plant',)), ('run_case', ('run_case',)),
                            ('batch', ('batch', str(args.bodies)))):
             result[name] = {'kernels': child(new, *what), 'baseline': child(old, *what)}
+            print(name, result[name], file=sys.stderr, flush=True)
         cache = root / 'numba_cache'
         result['startup'] = {
             'cold': child(new, 'startup', env={'NUMBA_CACHE_DIR': str(cache)}),
             'warm': child(new, 'startup', env={'NUMBA_CACHE_DIR': str(cache)}),
             'baseline': child(old, 'startup')}
+        print('startup', result['startup'], file=sys.stderr, flush=True)
         result['graph_wall_s'] = {'kernels': graph_wall_s(new), 'baseline': graph_wall_s(old)}
+        print('graph', result['graph_wall_s'], file=sys.stderr, flush=True)
         if not args.no_sweep:
             result['sweep_s'] = {'kernels': sweep(new, root / 'sweep_new'),
                                  'baseline': sweep(old, root / 'sweep_old')}

@@ -240,15 +240,16 @@ def solve_batch(tables: Array, extrapolation: Array, inverse: Array, torque: Arr
 
     ``previous`` (B, s, 3): stage derivatives of the last step (``warm``: the first guess);
     L(t + h) into ``out`` (B, 3), Y_i and f(Y_i) into ``stages``, ``derivatives`` (B, s, 3),
-    and ``solved`` (B,) False for the rows that need Newton.
+    and ``solved`` (B,) False for the rows that need Newton. ``previous`` may be
+    ``derivatives`` itself: each row reads its guess before it writes.
     """
-    s = tables.shape[1]
-    for b in prange(y.shape[0]):
-        z = np.zeros((s, 3))
+    count, s = y.shape[0], tables.shape[1]
+    z = np.zeros((count, s, 3))  # one allocation, not one per row
+    for b in prange(count):
         if warm:
-            predict(extrapolation, previous[b], h, z)
-        solved[b] = solve(tables, inverse[b], torque[b], y[b], h, z, tolerance, max_iterations,
-                          out[b], stages[b], derivatives[b])
+            predict(extrapolation, previous[b], h, z[b])
+        solved[b] = solve(tables, inverse[b], torque[b], y[b], h, z[b], tolerance,
+                          max_iterations, out[b], stages[b], derivatives[b])
 
 
 @jit(parallel=True)
