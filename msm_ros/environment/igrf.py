@@ -15,8 +15,6 @@ from datetime import datetime, timezone
 from functools import cache
 
 import numpy as np
-import ppigrf
-from ppigrf.ppigrf import read_shc
 
 from msm_ros.errors import ConfigError
 from msm_ros.typing import Array
@@ -27,6 +25,7 @@ __all__ = ['igrf_ecef', 'igrf_validity', 'check_date']
 @cache
 def igrf_validity() -> tuple[datetime, datetime]:
     """(first, last) date of the IGRF coefficients ``ppigrf`` ships, UTC."""
+    from ppigrf.ppigrf import read_shc  # here: ppigrf imports pandas (~0.3 s at start-up)
     g, _ = read_shc()
     first, last = g.index[0].to_pydatetime(), g.index[-1].to_pydatetime()
     return first.replace(tzinfo=timezone.utc), last.replace(tzinfo=timezone.utc)
@@ -42,6 +41,7 @@ def check_date(moment: datetime, what: str = 'epoch') -> None:
 
 def igrf_ecef(positions: Array, moment: datetime) -> Array:
     """B (T) in ECEF axes at ECEF positions (m, shape (3,) or (N, 3)) on ``moment`` (UTC)."""
+    import ppigrf
     check_date(moment, 'date')
     positions = np.asarray(positions, dtype=float)
     x, y, z = np.atleast_2d(positions).T

@@ -22,12 +22,16 @@ from msm_ros.physics.attitude import compose, magnus_quaternion
 from msm_ros.typing import Array, Vector3
 
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
-           'work_estimate', 'solve_batch', 'attitude_batch', 'STATE_SIZE', 'Torque']
+           'work_estimate', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
+           'Torque']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
-#: :func:`advance`'s state vector: L (3), q (x, y, z, w), servo work and work estimate, J.
-STATE_SIZE = 9
+#: :func:`advance`'s state vector: L (3), q (x, y, z, w), servo work and work estimate (J),
+#: the last step's h (s; NaN before the first); then the stage derivatives and scratch.
+STATE_SIZE = 10
+#: :func:`pack`'s model: the tolerance and iteration limit, then σ⁻¹ and the tables.
+_HEAD = 11
 
 prange = parallel_range()
 #: A held torque, N·m: 3 floats or an array (3,); numba compiles each type once.
@@ -185,32 +189,43 @@ def work_estimate(inverse: Array, torque: Torque, momentum: Array, half_square: 
 
 
 def state_vector(stages: int) -> Array:
-    """Zeros for :func:`advance`'s state: :data:`STATE_SIZE`, s stage derivatives, scratch."""
-    return np.zeros(STATE_SIZE + 9 * stages + 6)
+    """:func:`advance`'s state: :data:`STATE_SIZE`, s stage derivatives, scratch; no last h."""
+    state = np.zeros(STATE_SIZE + 9 * stages + 6)
+    state[9] = math.nan
+    return state
 
 
-def pack(inverse: Array, tables: Array, extrapolation: Array, gauss: Array) -> Array:
-    """One body's constants as :func:`advance` takes them: σ⁻¹, A and b, E, the Gauss weights."""
-    return np.concatenate([inverse.ravel(), tables.ravel(), extrapolation.ravel(), gauss.ravel()])
+def pack(inverse: Array, tables: Array, extrapolation: Array, gauss: Array, tolerance: float,
+         max_iterations: int) -> Array:
+    """One body's constants for :func:`advance`: the solver's limits, σ⁻¹, A and b, E, Gauss."""
+    return np.concatenate([[tolerance, max_iterations], inverse.ravel(), tables.ravel(),
+                           extrapolation.ravel(), gauss.ravel()])
+
+
+def gauss_weights(model: Array, stages: int) -> Array:
+    """The Gauss-point weights (2, s + 1) inside a :func:`pack` model (a view)."""
+    return model[_HEAD + (2 * stages + 1) * stages:].reshape(-1, stages + 1)
 
 
 @jit
-def advance(model: Array, torque: Torque, state: Array, h: float, count: int, warm: bool,
-            half_square: float, tolerance: float, max_iterations: int) -> int:
+def advance(model: Array, torque: Torque, state: Array, h: float, count: int,
+            half_square: float) -> int:
     """Up to ``count`` steps of h with τ held, booked into ``state`` (:func:`book`).
 
     ``model``: :func:`pack`; ``state``: :func:`state_vector`. First adds :func:`work_estimate`
     over the period (``half_square`` = ½ period², J) to ``state[8]``; the last step's stage
-    derivatives after the state (``warm``: they predict the first guess) are overwritten by
-    each step's. Returns the steps done: fewer than ``count`` when the fixed point failed
-    (Newton's turn for the next one). Two arrays and scalars, no allocation: each argument
-    and array costs the call ~0.1 µs.
+    derivatives after the state (when its h was this h: they predict the first guess) are
+    overwritten by each step's. Returns the steps done: fewer than ``count`` when the fixed
+    point failed (Newton's turn for the next one). Two arrays and scalars, no allocation:
+    each argument costs the call ~0.05–0.1 µs.
     """
     s = (state.shape[0] - STATE_SIZE - 6) // 9
-    inverse = model[:9].reshape(3, 3)
-    tables = model[9:9 + (s + 1) * s].reshape(s + 1, s)
-    extrapolation = model[9 + (s + 1) * s:9 + (2 * s + 1) * s].reshape(s, s)
-    gauss = model[9 + (2 * s + 1) * s:].reshape(-1, s + 1)
+    tolerance, max_iterations = model[0], int(model[1])
+    inverse = model[2:_HEAD].reshape(3, 3)
+    tables = model[_HEAD:_HEAD + (s + 1) * s].reshape(s + 1, s)
+    extrapolation = model[_HEAD + (s + 1) * s:_HEAD + (2 * s + 1) * s].reshape(s, s)
+    gauss = model[_HEAD + (2 * s + 1) * s:].reshape(-1, s + 1)
+    warm = state[9] == h
     first = STATE_SIZE
     previous = state[first:first + 3 * s].reshape(s, 3)
     z = state[first + 3 * s:first + 6 * s].reshape(s, 3)
@@ -227,6 +242,7 @@ def advance(model: Array, torque: Torque, state: Array, h: float, count: int, wa
                      previous):
             return k
         book(tables, gauss, inverse, torque, state, out, stages, h)
+        state[9] = h
         warm = True
     return count
 

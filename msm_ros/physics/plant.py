@@ -140,15 +140,14 @@ class RigidBodyPlant:
         # the state vector ends with the last step's stage derivatives (the next first guess)
         fields = self.__dict__['_state']  # q, servo work, estimate as __init__ set them
         self._state: Array = kernels.state_vector(method.stages)
-        self._state[:kernels.STATE_SIZE] = fields
+        self._state[:9] = fields[:9]  # the last h stays NaN: no step yet
         first = kernels.STATE_SIZE
         self._derivatives = self._state[first:first + 3 * method.stages].reshape(-1, 3)
         self._model = kernels.pack(self.inertia.inverse, method.tables, method.extrapolation,
-                                   gauss2_weights(method.nodes))
-        self._gauss = self._model[9 + (2 * method.stages + 1) * method.stages:].reshape(
-            -1, method.stages + 1)
+                                   gauss2_weights(method.nodes), method.tolerance,
+                                   method.max_iterations)
+        self._gauss = kernels.gauss_weights(self._model, method.stages)
         self._loaded: Array | None = None  # the L last written to the state vector
-        self._previous_h: float | None = None  # the last step's h
         self._schedule: dict[float, tuple[int, float, float]] = {}
 
     @property
@@ -183,16 +182,14 @@ class RigidBodyPlant:
         method, state = self.method, self._state
         if self.momentum is not self._loaded:  # L assigned since the last step
             state[:3] = self.momentum
-        done = kernels.advance(self._model, tau, state, h, count, self._previous_h == h,
-                               half_square, method.tolerance, method.max_iterations)
-        self._previous_h = h
+        done = kernels.advance(self._model, tau, state, h, count, half_square)
         while done < count:  # the fixed point stopped contracting: a step by Newton
             step = method.step(HeldTorqueField(self.inertia, tau), state[:3].copy(), h)
             self._derivatives[:] = step.stage_derivatives
             kernels.book(method.tables, self._gauss, self.inertia.inverse, tau, state, step.y,
                          step.stages, h)
-            done += 1 + kernels.advance(self._model, tau, state, h, count - done - 1, True, 0.0,
-                                        method.tolerance, method.max_iterations)
+            state[9] = h  # the next step starts from this one's derivatives
+            done += 1 + kernels.advance(self._model, tau, state, h, count - done - 1, 0.0)
         self.momentum = self._loaded = state[:3].copy()
         self.time += period
 

@@ -178,14 +178,6 @@ class InertiaTensor:
         """B for a batch of tensors (:meth:`principal`), None for one body."""
         return None if self.diagonal_inverse is None else self.diagonal_inverse.shape[0]
 
-    def rows(self, indices: NDArray[np.intp]) -> InertiaTensor:
-        """The tensors of the bodies ``indices`` of a batch (no new validation)."""
-        if self.diagonal_inverse is None:
-            raise ValueError('rows() needs a batch of tensors (InertiaTensor.principal)')
-        return InertiaTensor(self.matrix[indices], self.inverse[indices],
-                             self.principal_moments[indices], self.principal_axes[indices],
-                             self.diagonal_inverse[indices])
-
     def body(self, index: int) -> InertiaTensor:
         """One body's tensor of a batch (itself for one body)."""
         if self.diagonal_inverse is None:
