@@ -43,8 +43,9 @@ def servo_torque(matrix: Array, gain: float, u: float, v: float,
     c = matrix[2, 0] * u + matrix[2, 1] * v + matrix[2, 2] * w
     square = u * u + v * v + w * w
     along = u * a + v * b + w * c
-    return (gain * (square * a - along * u), gain * (square * b - along * v),
-            gain * (square * c - along * w))
+    # float(): Python floats from the interpreted fallback too (σ's entries are numpy's)
+    return (float(gain * (square * a - along * u)), float(gain * (square * b - along * v)),
+            float(gain * (square * c - along * w)))
 
 
 @jit
