@@ -178,14 +178,6 @@ class InertiaTensor:
         """B for a batch of tensors (:meth:`principal`), None for one body."""
         return None if self.diagonal_inverse is None else self.diagonal_inverse.shape[0]
 
-    def rows(self, indices: NDArray[np.intp]) -> InertiaTensor:
-        """The tensors of the bodies ``indices`` of a batch (no new validation)."""
-        if self.diagonal_inverse is None:
-            raise ValueError('rows() needs a batch of tensors (InertiaTensor.principal)')
-        return InertiaTensor(self.matrix[indices], self.inverse[indices],
-                             self.principal_moments[indices], self.principal_axes[indices],
-                             self.diagonal_inverse[indices])
-
     def body(self, index: int) -> InertiaTensor:
         """One body's tensor of a batch (itself for one body)."""
         if self.diagonal_inverse is None:
@@ -248,13 +240,6 @@ class InertiaTensor:
     def angular_momentum_floats(self, omega: Sequence[float]) -> tuple[float, float, float]:
         """:meth:`angular_momentum` of one vector as 3 Python floats (the controller's path)."""
         return _matvec_floats(self._matrix_floats, omega)
-
-    def euler_rhs_floats(self, momentum: Sequence[float],
-                         torque: Sequence[float]) -> tuple[float, float, float]:
-        """:meth:`euler_rhs` of one vector as 3 Python floats: L × ω + τ."""
-        x, y, z = momentum
-        u, v, w = self.angular_velocity_floats(momentum)
-        return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
 
     def angular_momentum(self, omega: ArrayLike) -> Array:
         """L = σω, N·m·s."""
