@@ -107,6 +107,17 @@ class ControllerCore(NodeCore):
         """
         return cls(values, now=now)
 
+    def warm(self) -> None:
+        """Load the compiled kernels of the sample path now, not at the first sample.
+
+        One sample through a scratch core of the same parameters, its answer dropped: a cold
+        first call costs about 0.2 s (docs/performance.md, Compiled kernels), which a
+        lockstep simulator would take for a late reply and a realtime loop as a lost period.
+        """
+        scratch = type(self)(self._values)
+        scratch.on_sample(1, self._values['imu_frame_id'], (1e-3, 2e-3, 3e-3), now=0.0,
+                          received_ns=0)
+
     # -- configuration ------------------------------------------------------------------
     def configure(self, values: Mapping[str, Any], changed: set[str]) -> None:
         """Apply the parsed ``values``, of which ``changed`` were just set (at start-up: all).

@@ -56,6 +56,7 @@ class ControllerNode(runtime.Managed, Node):
         p = self.params
         p.check_all()
         self.core = ControllerCore.from_parameters(p.values, now=time.monotonic())
+        self.core.warm()
         if (problem := self.core.inertia.physical_problem) is not None:
             self.get_logger().warning(f'inertia: {problem}')
         self._decode = wire.ImuDecoder().decode

@@ -74,6 +74,7 @@ class SimulatorNode(Node):
                                        on_change=self._on_parameters, check=check_simulator)
         self._lockstep = p['mode'] == 'lockstep'
         self.core = body = SimulatorCore(p.values, lockstep=self._lockstep)
+        body.warm()
         self.plant = body.plant
         if (problem := body.plant.inertia.physical_problem) is not None:
             self.get_logger().warning(f'inertia: {problem}')

@@ -15,6 +15,7 @@ steady-clock silence (docs/faults-and-security.md).
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
@@ -333,6 +334,14 @@ class SimulatorCore(NodeCore):
         torque, _, _ = dipole_command_torque(self.body_frame, self.body_frame, self.dipole,
                                      self.true_field)
         return self.torque if torque is None else torque
+
+    def warm(self) -> None:
+        """Load the plant's compiled kernels now, not at the first step: a scratch copy steps.
+
+        A cold first call costs about 0.2 s (docs/performance.md, Compiled kernels): a lost
+        period in realtime, a late sample in lockstep.
+        """
+        copy.deepcopy(self.plant).advance(self.zero_command, self.period_ns / NS_PER_S)
 
     def step(self, torque: Command) -> None:
         """Advance one sample period with the command held.

@@ -64,10 +64,12 @@ def _flooded(quiet: dict, folder: Path, rate: float, **options) -> dict:
 @pytest.mark.dds
 def test_flooding_controller_without_flood_is_msm_controller(quiet, tmp_path) -> None:
     """Rate 0: the flood child answers every sample as the msm_controller executable does (the
-    same final state, bit for bit), so what the flooded runs below change is the flood's."""
+    same final state, bit for bit), so what the flooded runs below change is the flood's.
+    (Stale replies are not compared: the start-up handshake's re-sent first sample may be
+    answered twice, as the quiet run's may, a count of timing.)"""
     run = load.lockstep_run(tmp_path, steps=STEPS, flood_rate=0.0, lockstep_timeout=PATIENT)
     assert run['flood']['sent'] == 0
-    assert run['report']['missed_replies'] == run['report']['stale_replies'] == 0
+    assert run['report']['missed_replies'] == 0
     assert load.state(run['report']) == load.state(quiet['report'])
 
 
