@@ -140,7 +140,7 @@ class Managed(LifecycleNodeMixin, ABC):
         self.managed: bool = self.declare_parameter(
             MANAGED.name, MANAGED.default, descriptor(MANAGED)).value
         LifecycleNodeMixin.__init__(self, enable_communication_interface=self.managed)
-        self.active, self.failure = False, None
+        self.active, self.failure = False, None  # failure: why the last configure failed
         self._built: list[Any] = []
         return self.managed
 
@@ -148,7 +148,8 @@ class Managed(LifecycleNodeMixin, ABC):
         """Unmanaged: configure and activate now; managed: wait, unconfigured.
 
         Raises:
-            ConfigError: unmanaged, and the parameters do not configure (the reason).
+            ConfigError: unmanaged, and the parameters do not configure (the reason); any
+                other exception of the configure, as it was raised.
         """
         if not self.managed:
             if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
@@ -187,6 +188,11 @@ class Managed(LifecycleNodeMixin, ABC):
             self.failure = err if isinstance(err, ConfigError) else ConfigError(str(err))
             self.get_logger().error(f'configure failed: {err}')
             return TransitionCallbackReturn.FAILURE
+        # a fault, not a value: the error transition, and kept for start() to re-raise
+        except Exception as err:  # noqa: BLE001
+            self.failure = err
+            self.get_logger().error(f'configure failed: {type(err).__name__}: {err}')
+            return TransitionCallbackReturn.ERROR
         finally:
             self._built = [e for e in self._entities() if id(e) not in before]
             if self.failure is not None:

@@ -148,6 +148,15 @@ def test_values_that_disagree_fail_configure_with_the_reason(context) -> None:
         node.destroy_node()
 
 
+def test_a_fault_in_an_unmanaged_configure_is_raised_as_it_was(context) -> None:
+    class Broken(ControllerNode):
+        def build(self) -> None:
+            raise RuntimeError('no actuator bus')
+
+    with pytest.raises(RuntimeError, match='no actuator bus'):
+        Broken(context=context)
+
+
 def test_an_activation_that_fails_sends_zero_and_ends_unconfigured(context) -> None:
     node = _managed(FailingActivation, context)
     peer = Peer(context)
