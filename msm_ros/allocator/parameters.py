@@ -4,6 +4,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
+from msm_ros.servo.allocation import actuator_config
 from msm_ros.servo.spec import (
     EmptyArray,
     Spec,
@@ -19,7 +23,7 @@ from msm_ros.servo.spec import (
 )
 from msm_ros.servo.wheels import wheel_specs
 
-__all__ = ['allocator_specs']
+__all__ = ['allocator_specs', 'check_allocator']
 
 
 def allocator_specs() -> list[Spec]:
@@ -57,3 +61,14 @@ def allocator_specs() -> list[Spec]:
         inertia_spec('body frame (wheels: the workless hold prediction)', read_only=True),
         sensor_to_body_spec('IMU (wheels: ω of imu into the body frame)'),
     ]
+
+
+def check_allocator(values: Mapping[str, Any]) -> None:
+    """The checks that span several allocator parameters (``joints`` and what counts them).
+
+    ``actuator_axes``, ``actuator_limits`` and ``available`` against ``joints``.
+
+    Raises:
+        ConfigError: with the reason.
+    """
+    actuator_config(values)

@@ -13,20 +13,17 @@ motor torques (:mod:`msm_ros.allocator.wheels`). Details: docs/actuation.md (Thr
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 
 from msm_ros.allocator.core import AllocatorCore, AllocatorReply
-from msm_ros.allocator.parameters import allocator_specs
+from msm_ros.allocator.parameters import allocator_specs, check_allocator
 from msm_ros.nodes import runtime
 from msm_ros.nodes.authority import Authority
 from msm_ros.nodes.conversions import diagnostic_array, stamp_to_ns
@@ -48,11 +45,9 @@ class AllocatorNode(runtime.Managed, Node):
     def __init__(self, **kwargs) -> None:
         Node.__init__(self, 'allocator', **kwargs)
         managed = self.init_lifecycle()
-        self._specs = {spec.name: spec for spec in allocator_specs()}
-        self.params = ParameterSet(self, self._specs.values(),
-                                   on_change=lambda _: self._configure(),
+        self.params = ParameterSet(self, allocator_specs(), on_change=lambda _: self._configure(),
+                                   check=check_allocator,
                                    reconfigurable=self.unconfigured if managed else None)
-        self.add_on_set_parameters_callback(self._check)  # runs before the ParameterSet's
         self.start()
 
     def build(self) -> None:
@@ -82,25 +77,6 @@ class AllocatorNode(runtime.Managed, Node):
     def publish_zero(self, stamp_ns: int | None = None) -> None:
         """Zero commands, stamped as the last wrench answered (the lifecycle's zero)."""
         self._publish_zero(self._stamp if stamp_ns is None else stamp_ns)
-
-    def _check(self, parameters: Sequence[Parameter]) -> SetParametersResult:
-        """Refuse a set whose values disagree with each other.
-
-        (``available`` of another length than ``joints``); a value its own parser refuses is left to
-        the ParameterSet, which names it.
-        """
-        if self.unconfigured():  # checked on configure
-            return SetParametersResult(successful=True)
-        proposed = dict(self.params.values)
-        for parameter in parameters:
-            spec = self._specs.get(parameter.name)
-            if spec is not None:
-                try:
-                    proposed[parameter.name] = spec.check(parameter.value)
-                except (TypeError, ValueError):
-                    return SetParametersResult(successful=True)
-        reason = self.core.check(proposed)
-        return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _configure(self) -> None:
         if not self.unconfigured():  # unconfigured: applied on configure
