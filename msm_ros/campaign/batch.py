@@ -20,12 +20,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from msm_ros.campaign.loop import Loops, control_period, plant_steps
 from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
+from msm_ros.compat import PARALLEL_LOCK, compiled
 from msm_ros.environment.geomagnetic import DipoleOrbitField, rotate_inverse_batch
 from msm_ros.errors import ConfigError, InertiaError
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.law.sampled_data import energy_conserving_torque
-from msm_ros.physics.plant import RigidBodyBatch
+from msm_ros.physics.plant import HeldTorqueField, RigidBodyBatch, substeps
 from msm_ros.physics.rigid_body import InertiaTensor, cross
 from msm_ros.servo.limits import limit_norms
 from msm_ros.servo.magnetorquer import MagnetorquerLaw
@@ -144,31 +146,35 @@ def _column(cases: Sequence[Case], name: str) -> Array:
 
 
 class _Noise:
-    """Each body's gyro noise from its own generator, drawn :data:`NOISE_BLOCK` samples at a time.
+    """Each body's gyro noise from its own generator, drawn a block of samples at a time.
 
-    ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``.
+    ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``: a block is
+    :data:`NOISE_BLOCK` samples or more, up to the run's length within ~48 MB.
     """
 
-    def __init__(self, cases: Sequence[Case]) -> None:
+    def __init__(self, cases: Sequence[Case], periods: int) -> None:
         self.noisy = np.flatnonzero(_column(cases, 'gyro_noise_std') > 0.0)
         self.rngs = [np.random.default_rng(cases[int(i)].seed) for i in self.noisy]
         self.std = [cases[int(i)].gyro_noise_std for i in self.noisy]
-        self.size = len(cases)
-        self.block = np.zeros((0, len(self.noisy), 3))
-        self.next = 0
+        self.length = min(periods, max(NOISE_BLOCK, 2 ** 21 // max(len(self.noisy), 1)))
+        self.block = np.zeros((len(self.noisy), self.length, 3))
+        self.noise = np.zeros((len(cases), 3))
+        self.next = self.length
 
     def draw(self) -> Array | None:
-        """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None."""
+        """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None.
+
+        The array is reused: the next draw overwrites it.
+        """
         if not self.rngs:
             return None
-        if self.next == len(self.block):
-            self.block = np.stack([rng.normal(0.0, std, (NOISE_BLOCK, 3))
-                                   for rng, std in zip(self.rngs, self.std)], axis=1)  # noqa: B905
+        if self.next == self.length:
+            for row, rng, std in zip(self.block, self.rngs, self.std):  # noqa: B905
+                row[:] = rng.normal(0.0, std, (self.length, 3))
             self.next = 0
-        noise = np.zeros((self.size, 3))
-        noise[self.noisy] = self.block[self.next]
+        self.noise[self.noisy] = self.block[:, self.next]
         self.next += 1
-        return noise
+        return self.noise
 
 
 def _target_index(gain: float) -> int | None:
@@ -223,7 +229,6 @@ class _Group:
                                                   dtype=float)).as_quat()
         self.gyro = GyroModel(Mounting.from_quaternions(mountings),
                               bias=np.array([c.gyro_bias for c in cases], dtype=float))
-        self.noise = _Noise(cases)
         self.torque_limit = _column(cases, 'torque_limit')
         self.dipole_limit = _column(cases, 'dipole_limit')
         simulator = parse_parameters(simulator_specs())  # the orbit model's defaults
@@ -234,6 +239,7 @@ class _Group:
         self.magnetorquer = MagnetorquerLaw(self.law) if self.magnetic else None
         self.steps = np.array([math.ceil(int(round(c.duration * NS_PER_S)) / self.period_ns)
                                for c in cases])
+        self.noise = _Noise(cases, int(self.steps.max()))
         targets = [_target_index(g) for g in self.gains]
         self.target_rows = np.array([t if t is not None else 0 for t in targets])
         self.has_target = np.array([t is not None for t in targets])
@@ -244,9 +250,29 @@ class _Group:
         self.torque_square, self.dipole_square = np.zeros(count), np.zeros(count)
         self.command, self.dipole = np.zeros((count, 3)), np.zeros((count, 3))
         self.pending: deque[Array] = deque()
+        self.newton_steps = 0  # the compiled loop's steps by Newton (its fixed point failed)
 
-    def run(self) -> list[dict[str, float]]:
-        """Every control period of the longest case, then the metrics of each."""
+    def run(self, arrays: bool = False) -> list[dict[str, float]]:
+        """Every control period of the longest case, then the metrics of each.
+
+        A wrench group without the hold runs :func:`control_period` when compiled, else (or
+        with ``arrays``) the array program: the same bits (test/campaign/test_campaign_loop.py).
+        """
+        if self.compiled_loop and not arrays:
+            self._run_compiled()
+        else:
+            self._run_arrays()
+        last = int(self.steps.max())
+        self._sample_alignment(last, self.steps == last)
+        return self._results()
+
+    @property
+    def compiled_loop(self) -> bool:
+        """True when :meth:`run` takes :func:`control_period`."""
+        return compiled() and not self.magnetic and not self.first.energy_conserving_hold
+
+    def _run_arrays(self) -> None:
+        """The periods as one array program: the sensors, the law and the plant of all bodies."""
         steps = self.steps
         for k in range(int(steps.max())):
             active = k < steps
@@ -262,12 +288,65 @@ class _Group:
             if self.magnetic:
                 _keep_larger(self.peak_dipole, self.dipole_square, self.dipole, active)
             self._advance(applied, active)
-        self._sample_alignment(int(steps.max()), steps == steps.max())
-        return self._results()
+
+    def _run_compiled(self) -> None:
+        """The periods of a wrench group without the hold, :func:`control_period` each."""
+        plant, method, steps = self.plant, self.plant.method, self.steps
+        count, h = substeps(self.period, plant.max_step)
+        loops = Loops(plant.momentum, method.stages, self.delay)
+        mounting = self.gyro.mounting.matrix
+        inverse, diagonal, model, gains, rotation, bias = (
+            np.ascontiguousarray(a, dtype=float) for a in (
+                plant.inertia.inverse, plant.inertia.diagonal_inverse, self.model.matrix,
+                np.broadcast_to(self.gains, steps.shape), np.broadcast_to(
+                    mounting if mounting.ndim == 3 else np.eye(3), (len(steps), 3, 3)),
+                self.gyro.bias))
+        target = self.true.principal_axes[np.arange(len(steps)), :, self.target_rows]
+        quiet = np.zeros((len(steps), 3))
+        for k in range(int(steps.max())):
+            active = k < steps
+            noise = self.noise.draw()
+            with PARALLEL_LOCK:
+                control_period(k, self.delay, active, inverse, diagonal, model, gains,
+                               rotation, bias, quiet if noise is None else noise,
+                               self.torque_limit, target, method.tables,
+                               method.extrapolation, count, h, k > 0,
+                               method.tolerance, method.max_iterations, loops.momentum,
+                               loops.derivatives, loops.stages, loops.guess, loops.out,
+                               loops.line, loops.command, loops.peak, loops.peak_square,
+                               loops.cosine, loops.failed)
+            self._settle(k, active | (steps == k), loops.cosine)
+            for row in np.flatnonzero(loops.failed >= 0):
+                self._newton(int(row), loops, count, h)
+        plant.momentum, self.peak_torque = loops.momentum, loops.peak
+
+    def _newton(self, row: int, loops: Loops, count: int, h: float) -> None:
+        """Finish the period of body ``row`` from its failed substep: Newton, then the kernel."""
+        method, inverse = self.plant.method, self.plant.inertia.inverse
+        field = HeldTorqueField(self.plant.inertia, loops.command).body(row)
+        left = count - int(loops.failed[row])
+        while left:
+            self.newton_steps += 1
+            step = method.step(field, loops.momentum[row].copy(), h)
+            loops.momentum[row], loops.derivatives[row] = step.y, step.stage_derivatives
+            loops.failed[row] = -1
+            plant_steps(row, left - 1, h, True, inverse[row], loops.command[row],
+                        method.tables, method.extrapolation, method.tolerance,
+                        method.max_iterations, loops.momentum, loops.derivatives, loops.stages,
+                        loops.guess, loops.out, loops.failed)
+            left = 0 if loops.failed[row] < 0 else left - 1 - int(loops.failed[row])
 
     def _sample_alignment(self, k: int, mask: NDArray[np.bool_]) -> None:
         """The alignment angle at sample ``k``: settling time and, at the end, final angle."""
         angles = np.degrees(self.true.axis_angles(self.plant.momentum, self.target_rows))
+        self._record(k, mask, angles)
+
+    def _settle(self, k: int, mask: NDArray[np.bool_], cosines: Array) -> None:
+        """:meth:`_sample_alignment` from the kernel's |L·e_t|/|L| (the same arccos)."""
+        self._record(k, mask, np.degrees(np.arccos(np.clip(cosines, 0.0, 1.0))))
+
+    def _record(self, k: int, mask: NDArray[np.bool_], angles: Array) -> None:
+        """Settling time and final angle from the alignment ``angles`` (deg) at sample ``k``."""
         above = mask & (angles >= ALIGNED_DEG)
         self.settled[above] = (k + 1) * self.period  # the sample times of settling_time's caller
         ending = mask & (self.steps == k)
@@ -312,19 +391,20 @@ class _Group:
         plant, nan = self.plant, math.nan
         drift = (plant.energy - plant.initial_energy) / plant.initial_energy
         rates = MetriplecticLaw(self.true, self.gains).decay_rates(plant.initial_energy)
-        columns = zip(plant.momentum.tolist(), self.final_angle.tolist(),
-                      self.has_target.tolist(), self.settled.tolist(), drift.tolist(),
-                      self.peak_torque.tolist(), self.peak_dipole.tolist(), rates.tolist(),
-                      self.steps.tolist(), strict=True)
-        results = []
-        for momentum, angle, target, settle, change, torque, moment, rate, periods in columns:
-            row = {
-                'final_L1': momentum[0], 'final_L2': momentum[1], 'final_L3': momentum[2],
-                'final_alignment_deg': angle if target else nan,
-                'aligned': float(target and angle <= ALIGNED_DEG),
-                'time_to_aligned': settle if target and angle < ALIGNED_DEG else nan,
-                'relative_energy_drift': change, 'peak_torque': math.hypot(*torque),
-                'peak_dipole': math.hypot(*moment) if self.magnetic else nan,
-                'predicted_decay_rate': rate, 'steps': float(periods)}
-            results.append({name: row[name] for name in RESULT_FIELDS})
+        aligned = self.has_target & (self.final_angle <= ALIGNED_DEG)
+        settled = self.has_target & (self.final_angle < ALIGNED_DEG)
+        torque = [math.hypot(*v) for v in self.peak_torque.tolist()]
+        dipole = ([math.hypot(*v) for v in self.peak_dipole.tolist()] if self.magnetic
+                  else [nan] * len(torque))
+        columns = {
+            'final_L1': plant.momentum[:, 0], 'final_L2': plant.momentum[:, 1],
+            'final_L3': plant.momentum[:, 2],
+            'final_alignment_deg': np.where(self.has_target, self.final_angle, nan),
+            'aligned': aligned.astype(float),
+            'time_to_aligned': np.where(settled, self.settled, nan),
+            'relative_energy_drift': drift, 'peak_torque': torque, 'peak_dipole': dipole,
+            'predicted_decay_rate': rates, 'steps': self.steps.astype(float)}
+        values = [np.asarray(columns[name], dtype=float).tolist() for name in RESULT_FIELDS]
+        results = [dict(zip(RESULT_FIELDS, row, strict=True))
+                   for row in zip(*values, strict=True)]
         return results

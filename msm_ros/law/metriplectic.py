@@ -31,7 +31,7 @@ __all__ = ['MetriplecticField', 'MetriplecticLaw', 'servo_torque', 'servo_torque
 
 
 
-@jit
+@jit(inline=True)
 def servo_torque(matrix: Array, gain: float, u: float, v: float,
                  w: float) -> tuple[float, float, float]:
     """τ_servo = g[ω²L − (ω·L)ω], L = σω (eq. tau.servo.L), N·m, of one ω = (u, v, w), rad/s.

@@ -38,7 +38,7 @@ prange = parallel_range()
 Torque = Array | Vector3
 
 
-@jit
+@jit(inline=True)
 def euler_field(inverse: Array, torque: Torque, x: float, y: float,
                 z: float) -> tuple[float, float, float]:
     """L × ω + τ with ω = σ⁻¹L, N·m, of one L = (x, y, z); σ⁻¹ (3, 3), τ (3,)."""
@@ -48,7 +48,7 @@ def euler_field(inverse: Array, torque: Torque, x: float, y: float,
     return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
 
 
-@jit
+@jit(inline=True)
 def _combine(table: Array, row: int, vectors: Array, h: float) -> tuple[float, float, float]:
     """H Σ_j table[row, j] v_j of the 3-vectors ``vectors`` (s, 3), summed in j order."""
     a = b = c = 0.0
@@ -60,14 +60,14 @@ def _combine(table: Array, row: int, vectors: Array, h: float) -> tuple[float, f
     return h * a, h * b, h * c
 
 
-@jit
+@jit(inline=True)
 def predict(extrapolation: Array, derivatives: Array, h: float, z: Array) -> None:
     """Z_i = h Σ_j E_ij F_j into ``z`` (s, 3): the next step's guess from this one's F_j."""
     for i in range(extrapolation.shape[0]):
         z[i, 0], z[i, 1], z[i, 2] = _combine(extrapolation, i, derivatives, h)
 
 
-@jit
+@jit(inline=True)
 def _largest(a: float, b: float, c: float) -> float:
     """max(a, b, c) as Python's max picks it (the first of equals)."""
     top = a
@@ -78,19 +78,42 @@ def _largest(a: float, b: float, c: float) -> float:
     return top
 
 
-@jit
+@jit(inline=True)
+def _stop(change: float, previous: float, rate: float, scale: float) -> tuple[int, float]:
+    """The fixed point's verdict on a correction ``change``: 1 done, 0 go on, -1 Newton's turn.
+
+    Done when the Banach bound θ/(1−θ)·Δ (θ the largest contraction seen, ``rate``) or Δ is
+    within ``scale``, or Δ stopped shrinking within a few ulps of it (round-off); Newton's
+    when it stopped shrinking above that. Returns the verdict and the updated θ.
+    """
+    if change < previous:
+        ratio = change / previous  # 0 after the first iteration: unknown
+        if ratio > rate:
+            rate = ratio
+        done = change <= scale or (rate > 0.0 and rate * change <= (1.0 - rate) * scale)
+        return (1 if done else 0), rate
+    if change > _STALL * scale:
+        return -1, rate
+    return 1, rate  # stalled within a few ulps of the tolerance: round-off
+
+
+@jit(inline=True)
 def solve(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: Array,
           tolerance: float, max_iterations: int, out: Array, stages: Array,
           derivatives: Array) -> bool:
     """One step of L' = L × σ⁻¹L + τ from L = ``y`` by the fixed point Z_i = h Σ_j a_ij f(y + Z_j).
 
     ``tables`` (s + 1, s): the Butcher matrix A, then the weights b; ``z`` (s, 3): the first
-    guess of Z (overwritten). Converged (the Banach bound θ/(1−θ)·Δ or Δ within ``tolerance``
-    × max|y|, or Δ stalled within a few ulps of it): L(t + h) into ``out`` (3,), Y_i and
-    f(Y_i) into ``stages``, ``derivatives`` (s, 3), True. False when the iteration stops
-    contracting or runs out (Newton's turn: the caller's).
+    guess of Z (overwritten). Converged (:func:`_stop`, ``tolerance`` × max|y|): L(t + h) into
+    ``out`` (3,), Y_i and f(Y_i) into ``stages``, ``derivatives`` (s, 3), True. False when the
+    iteration stops contracting or runs out (Newton's turn: the caller's). The two-stage
+    method, the plant's default, runs :func:`_solve_two`: the same iteration with its 12
+    numbers in registers, 2.8 times faster, to the bit (test/physics/test_kernels.py).
     """
     s = z.shape[0]
+    if s == 2:
+        return _solve_two(tables, inverse, torque, y, h, z, tolerance, max_iterations, out,
+                          stages, derivatives)
     y1, y2, y3 = y[0], y[1], y[2]
     scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
     previous, rate = math.inf, 0.0
@@ -105,16 +128,10 @@ def solve(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: 
             d = _largest(abs(a - z[i, 0]), abs(b - z[i, 1]), abs(c - z[i, 2]))
             if i == 0 or d > change:
                 change = d
-        if change < previous:
-            ratio = change / previous  # 0 after the first iteration: unknown
-            if ratio > rate:
-                rate = ratio
-            done = change <= scale or (rate > 0.0 and rate * change <= (1.0 - rate) * scale)
-        elif change > _STALL * scale:
+        verdict, rate = _stop(change, previous, rate, scale)
+        if verdict < 0:
             return False
-        else:
-            done = True  # stalled within a few ulps of the tolerance: round-off
-        if done:
+        if verdict:
             # y advances with f at the final stages (a leftover in the stage equations
             # would drift H by ~h·|∇H|·change per step)
             for i in range(s):
@@ -131,7 +148,50 @@ def solve(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: 
     return False
 
 
-@jit
+@jit(inline=True)
+def _solve_two(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: Array,
+               tolerance: float, max_iterations: int, out: Array, stages: Array,
+               derivatives: Array) -> bool:
+    """:func:`solve` of a two-stage method, Z and f(y + Z) in locals: the same operations."""
+    y1, y2, y3 = y[0], y[1], y[2]
+    a11, a12, a21, a22 = tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1]
+    scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
+    previous, rate = math.inf, 0.0
+    p1, p2, p3, q1, q2, q3 = z[0, 0], z[0, 1], z[0, 2], z[1, 0], z[1, 1], z[1, 2]
+    for _ in range(max_iterations):
+        f1, f2, f3 = euler_field(inverse, torque, y1 + p1, y2 + p2, y3 + p3)
+        g1, g2, g3 = euler_field(inverse, torque, y1 + q1, y2 + q2, y3 + q3)
+        # _combine's order: h · ((0 + a_i1 f) + a_i2 g)
+        n1, n2, n3 = (h * (0.0 + a11 * f1 + a12 * g1), h * (0.0 + a11 * f2 + a12 * g2),
+                      h * (0.0 + a11 * f3 + a12 * g3))
+        m1, m2, m3 = (h * (0.0 + a21 * f1 + a22 * g1), h * (0.0 + a21 * f2 + a22 * g2),
+                      h * (0.0 + a21 * f3 + a22 * g3))
+        change = _largest(abs(n1 - p1), abs(n2 - p2), abs(n3 - p3))
+        other = _largest(abs(m1 - q1), abs(m2 - q2), abs(m3 - q3))
+        if other > change:
+            change = other
+        verdict, rate = _stop(change, previous, rate, scale)
+        if verdict < 0:
+            return False
+        p1, p2, p3, q1, q2, q3 = n1, n2, n3, m1, m2, m3
+        if verdict:
+            u1, u2, u3, v1, v2, v3 = p1 + y1, p2 + y2, p3 + y3, q1 + y1, q2 + y2, q3 + y3
+            f1, f2, f3 = euler_field(inverse, torque, u1, u2, u3)
+            g1, g2, g3 = euler_field(inverse, torque, v1, v2, v3)
+            b1, b2 = tables[2, 0], tables[2, 1]
+            out[0] = y1 + h * (0.0 + b1 * f1 + b2 * g1)
+            out[1] = y2 + h * (0.0 + b1 * f2 + b2 * g2)
+            out[2] = y3 + h * (0.0 + b1 * f3 + b2 * g3)
+            stages[0, 0], stages[0, 1], stages[0, 2] = u1, u2, u3
+            stages[1, 0], stages[1, 1], stages[1, 2] = v1, v2, v3
+            derivatives[0, 0], derivatives[0, 1], derivatives[0, 2] = f1, f2, f3
+            derivatives[1, 0], derivatives[1, 1], derivatives[1, 2] = g1, g2, g3
+            return True
+        previous = change
+    return False
+
+
+@jit(inline=True)
 def _omega(inverse: Array, x: float, y: float, z: float) -> tuple[float, float, float]:
     """ω = σ⁻¹L, rad/s, of one L = (x, y, z)."""
     return (inverse[0, 0] * x + inverse[0, 1] * y + inverse[0, 2] * z,

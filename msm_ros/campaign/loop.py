@@ -1,0 +1,132 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""One control period of B wrench-actuated closed loops, compiled: the batch engine's hot loop.
+
+Per body, as :class:`msm_ros.campaign.batch._Group` does it with arrays: the gyro (Rᵀω + bias
++ noise), the delay line, the MSM torque (eq. tau.servo.L, :func:`servo_torque`), the |τ|
+limit, the peak and the plant over the period (:func:`msm_ros.physics.kernels.solve`, the
+fixed point predicted from the last step). Threads over bodies; a body whose fixed point fails
+stops there for Python's Newton step. The same bits as the array program (docs/campaigns.md,
+The two engines).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msm_ros.compat import fused_multiply_add, jit, parallel_range
+from msm_ros.law.metriplectic import servo_torque
+from msm_ros.physics.kernels import predict, solve
+from msm_ros.typing import Array
+
+__all__ = ['Loops', 'control_period', 'plant_steps']
+
+prange = parallel_range()
+
+
+fma = fused_multiply_add()
+
+
+@jit(inline=True)
+def _matmul_dot(a: float, b: float, c: float, x: float, y: float, z: float) -> float:
+    """a·x + b·y + c·z as numpy's matmul sums it: fma(c, z, fma(b, y, a·x))."""
+    return fma(c, z, fma(b, y, a * x))
+
+
+@jit(inline=True)
+def _einsum_dot(a: float, b: float, c: float, x: float, y: float, z: float) -> float:
+    """a·x + b·y + c·z as numpy's einsum sums 3 terms: (a·x + c·z) + b·y."""
+    return (a * x + c * z) + b * y
+
+
+class Loops:
+    """The per-body arrays :func:`control_period` reads and updates (B bodies, s stages).
+
+    Attributes are the kernel's arguments; see :func:`control_period`.
+    """
+
+    def __init__(self, momentum: Array, stages: int, delay: int) -> None:
+        count = momentum.shape[0]
+        self.momentum = np.array(momentum, dtype=float)
+        self.derivatives = np.zeros((count, stages, 3))  # the last step's f(Y_i)
+        self.stages = np.zeros((count, stages, 3))
+        self.guess = np.zeros((count, stages, 3))
+        self.out = np.zeros((count, 3))
+        self.line = np.zeros((delay + 1, count, 3))  # gyro samples, ring of delay + 1
+        self.command = np.zeros((count, 3))
+        self.peak = np.zeros((count, 3))
+        self.peak_square = np.zeros(count)
+        self.cosine = np.zeros(count)  # |L·e_t|/|L| at the period's start
+        self.failed = np.full(count, -1, dtype=np.int64)  # the substep Newton must take
+
+
+@jit(parallel=True)
+def control_period(k: int, delay: int, active: NDArray[np.bool_], inverse: Array,
+                   diagonal: Array, model: Array, gain: Array, mounting: Array, bias: Array,
+                   noise: Array, limit: Array, target: Array, tables: Array,
+                   extrapolation: Array, count: int, h: float, warm: bool, tolerance: float,
+                   max_iterations: int, momentum: Array, derivatives: Array, stages: Array,
+                   guess: Array, out: Array, line: Array, command: Array, peak: Array,
+                   peak_square: Array, cosine: Array, failed: NDArray[np.int64]) -> None:
+    """Period ``k`` of every body: sample, control, hold, ``count`` plant steps of ``h``.
+
+    σ⁻¹ (B, 3, 3) and its ``diagonal`` (B, 3) of the true body, σ ``model`` (B, 3, 3) and
+    ``gain`` (B,) of the law, the gyro's ``mounting`` R (B, 3, 3), ``bias`` and ``noise``
+    (B, 3), rad/s, |τ| ``limit`` (B,) (0: none), the target axis ``target`` (B, 3); a body
+    not ``active`` keeps still; ``line``, the gyro samples, is a ring of ``delay`` + 1.
+    ``cosine`` gets |L·e_t|/|L| before the period, ``failed`` the substep whose fixed point
+    failed (-1: none; L and ``derivatives`` are then those before it).
+    """
+    slots = line.shape[0]
+    for b in prange(momentum.shape[0]):
+        failed[b] = -1
+        x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
+        norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
+        along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
+        cosine[b] = along / norm if norm > 0.0 else 0.0
+        if not active[b]:
+            continue
+        u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
+        r = mounting[b]
+        sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
+        for j in range(3):
+            sample[j] = _matmul_dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + noise[b, j]
+        if k >= delay:
+            seen = line[(k - delay) % slots, b]
+            tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
+            top = limit[b]
+            if 0.0 < top < math.inf:
+                size = math.sqrt(_matmul_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
+                if size > top:
+                    factor = top / size
+                    tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
+            command[b, 0], command[b, 1], command[b, 2] = tau
+        held = command[b]
+        square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
+        if square > peak_square[b]:
+            peak[b, :] = held
+            peak_square[b] = square
+        plant_steps(b, count, h, warm, inverse[b], held, tables, extrapolation, tolerance,
+              max_iterations, momentum, derivatives, stages, guess, out, failed)
+
+
+@jit(inline=True)
+def plant_steps(b: int, count: int, h: float, warm: bool, inverse: Array, held: Array,
+                tables: Array, extrapolation: Array, tolerance: float, max_iterations: int,
+                momentum: Array, derivatives: Array, stages: Array, guess: Array, out: Array,
+                failed: NDArray[np.int64]) -> None:
+    """``count`` fixed-point steps of body ``b`` (σ⁻¹ ``inverse``) from ``momentum[b]``, τ held."""
+    state = momentum[b]
+    for step in range(count):
+        if warm or step:
+            predict(extrapolation, derivatives[b], h, guess[b])
+        else:
+            guess[b] = 0.0
+        if not solve(tables, inverse, held, state, h, guess[b], tolerance, max_iterations,
+                     out[b], stages[b], derivatives[b]):
+            failed[b] = step
+            return
+        state[0], state[1], state[2] = out[b, 0], out[b, 1], out[b, 2]

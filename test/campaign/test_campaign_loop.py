@@ -1,0 +1,73 @@
+# SPDX-FileCopyrightText: 2026 msm_ros developers
+# SPDX-License-Identifier: Apache-2.0
+"""The batch engine's compiled control period against its array program, bit for bit."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from msm_ros.campaign.batch import _Group
+from msm_ros.campaign.loop import _matmul_dot
+from msm_ros.campaign.schema import RESULT_FIELDS, Case
+from msm_ros.compat import _fma as exact_fma
+from msm_ros.compat import compiled
+
+needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
+
+#: Every option of a wrench group without the hold, in one group (period 0.1 s, dt 0.1 s).
+WRENCH = [Case(gain=0.3, duration=20.0),
+          Case(gain=-0.2, duration=12.3, gyro_noise_std=1e-3, seed=1),
+          Case(gain=0.3, duration=20.0, gyro_noise_std=1e-3, seed=2,
+               mounting_error=(0.0, 0.02, 0.01)),
+          Case(gain=0.5, duration=20.0, torque_limit=2e-3, gyro_bias=(1e-3, -2e-3, 5e-4)),
+          Case(gain=-0.5, duration=15.0, model_inertia=(11.0, 5.0, 0.9),
+               initial_angular_momentum=(0.1, 0.1, 1.0), inertia=(10.5, 4.0, 1.2)),
+          Case(gain=0.0, duration=10.0)]
+
+
+def _same(a: dict[str, float], b: dict[str, float]) -> bool:
+    return all(np.array_equal(a[name], b[name], equal_nan=True) for name in RESULT_FIELDS)
+
+
+def _both(cases: list[Case]) -> tuple[list[dict[str, float]], list[dict[str, float]], int]:
+    """(compiled rows, array-program rows, Newton steps of the compiled loop)."""
+    loop = _Group(cases)
+    assert loop.compiled_loop
+    rows = loop.run()
+    return rows, _Group(cases).run(arrays=True), loop.newton_steps
+
+
+@needs_numba
+def test_compiled_period_gives_the_array_programs_bits():
+    rows, reference, _ = _both(WRENCH)
+    assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
+
+
+@needs_numba
+@pytest.mark.parametrize('options', [{'latency': 0.3}, {'control_period': 0.2, 'dt': 0.05}],
+                         ids=['delay_line', 'substeps'])
+def test_compiled_period_keeps_the_bits_with(options):
+    cases = [replace(case, **options) for case in WRENCH[:4]]
+    rows, reference, _ = _both(cases)
+    assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
+
+
+@needs_numba
+def test_a_failed_fixed_point_takes_newton_steps_with_the_same_bits():
+    fast = [Case(gain=0.05, duration=2.0, initial_angular_momentum=(18.0, 10.0, 6.0)),
+            Case(gain=0.05, duration=2.0)]
+    rows, reference, newton = _both(fast)
+    assert newton > 0
+    assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
+
+
+def test_matmul_order_with_one_rounding_is_numpys_matmul():
+    """The kernel's dot (compiled: LLVM's fma; else exact rationals) as numpy's matmul sums."""
+    assert exact_fma(0.1, 10.0, -1.0) == 2.0 ** -54 != 0.1 * 10.0 - 1.0  # rounded once
+    rows = np.random.default_rng(3).normal(size=(300, 3))
+    by_matmul = (rows[:, None, :] @ rows[:, :, None])[:, 0, 0].tolist()
+    assert [exact_fma(z, z, exact_fma(y, y, x * x)) for x, y, z in rows.tolist()] == by_matmul
+    assert [_matmul_dot(x, y, z, x, y, z) for x, y, z in rows.tolist()] == by_matmul
