@@ -108,14 +108,16 @@ def run_case(case: Case) -> dict[str, float]:
     body = SimulatorCore(simulator, lockstep=not simulator['latency'])
     servo = ControllerCore.from_parameters(controller, now=0.0)
     magnetorquer = body.actuation == 'magnetorquer'
-    momenta = [body.plant.momentum]
+    plant = body.plant
+    momenta = [plant.momentum]
     peak_torque = 0.0
     peak_dipole = 0.0 if magnetorquer else math.nan
     while True:
         now = body.sim_ns / NS_PER_S
-        field = body.measure_field()  # before imu, as the simulator publishes them
-        if field is not None:
-            servo.on_field(body.sim_ns, _FRAME, field, now=now)
+        if magnetorquer:  # the field before imu, as the simulator publishes them
+            field = body.measure_field()
+            if field is not None:
+                servo.on_field(body.sim_ns, _FRAME, field, now=now)
         sample = body.measure()
         if sample is None:  # in the delay line: the latest command stays held
             torque = body.held_torque()
@@ -135,8 +137,10 @@ def run_case(case: Case) -> dict[str, float]:
         if body.done:  # the last sample is answered, the body no longer steps
             break
         body.step(torque)
-        momenta.append(body.plant.momentum)
-        peak_torque = max(peak_torque, math.hypot(*torque))
+        momenta.append(plant.momentum)
+        norm = math.hypot(*torque)
+        if norm > peak_torque:  # max(): a NaN norm leaves the peak as it was
+            peak_torque = norm
         if magnetorquer:
             peak_dipole = max(peak_dipole, math.hypot(*body.dipole))
     return _results(case, body, np.array(momenta), peak_torque, peak_dipole)

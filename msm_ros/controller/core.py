@@ -197,7 +197,7 @@ class ControllerCore(NodeCore):
             torque = _ZERO
             dipole = None if self.magnetorquer is None else _ZERO
         elif self.magnetorquer is not None:  # the workless part for τ = m × B
-            omega = self._body_rate(x, y, z, dt)
+            omega = self._body_rate(x, y, z, dt) if self.corrects_omega else (x, y, z)
             period = self._hold_period or dt  # 0: from the stamps
             hold = (period, self._hold_step or period) if self._hold and period > 0 else None
             try:
@@ -208,7 +208,7 @@ class ControllerCore(NodeCore):
             saturated = self.magnetorquer.limited
             self.omega = omega
         else:
-            omega = self._body_rate(x, y, z, dt)
+            omega = self._body_rate(x, y, z, dt) if self.corrects_omega else (x, y, z)
             torque = self.law.torque_floats(omega)
             if self.shapes_torque:  # slew, |τ| limit and hold projection work on numpy
                 last = None if self.torque is None else np.array(self.torque)
@@ -293,9 +293,7 @@ class ControllerCore(NodeCore):
         return Reply(Action.REJECT, None, cause, log)
 
     def _body_rate(self, x: float, y: float, z: float, dt: float) -> Sequence[float]:
-        """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (or as it came)."""
-        if not self.corrects_omega:
-            return x, y, z
+        """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (``corrects_omega``)."""
         corrected: list[float] = self.lowpass(
             self.mounting.to_body(np.array((x, y, z)) - self.bias), dt).tolist()
         return corrected

@@ -50,7 +50,22 @@ class SampleGuard:
 
     def check(self, stamp: int, frame_id: str, x: float, y: float, z: float) -> Rejection | None:
         """Classify one sample; an accepted one becomes the newest stamp."""
-        cause = self._cause(stamp, frame_id, x, y, z)
+        # one function, no helper call: this runs for every sample
+        cause, last, limit = None, self.last_stamp, self.max_angular_rate
+        if self.frame_id and frame_id != self.frame_id:
+            cause = Rejection.WRONG_FRAME
+        elif not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            cause = Rejection.NON_FINITE
+        elif abs(x) > limit or abs(y) > limit or abs(z) > limit:
+            cause = Rejection.ABSURD_RATE
+        elif last is None:  # a stream's first sample: any stamp
+            pass
+        elif stamp == last:
+            cause = Rejection.DUPLICATE_STAMP
+        elif stamp == 0:
+            cause = Rejection.ZERO_STAMP
+        elif stamp < last:
+            cause = Rejection.OUT_OF_ORDER
         if cause is None:
             self.last_stamp = stamp
             self.accepted += 1
@@ -61,21 +76,3 @@ class SampleGuard:
     def restart(self) -> None:
         """Forget the stream's stamps (after a silence: a restarted driver or simulator)."""
         self.last_stamp = None
-
-    def _cause(self, stamp: int, frame_id: str, x: float, y: float,
-               z: float) -> Rejection | None:
-        if self.frame_id and frame_id != self.frame_id:
-            return Rejection.WRONG_FRAME
-        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-            return Rejection.NON_FINITE
-        limit = self.max_angular_rate
-        if abs(x) > limit or abs(y) > limit or abs(z) > limit:
-            return Rejection.ABSURD_RATE
-        last = self.last_stamp
-        if last is None:
-            return None
-        if stamp == last:
-            return Rejection.DUPLICATE_STAMP
-        if stamp == 0:
-            return Rejection.ZERO_STAMP
-        return Rejection.OUT_OF_ORDER if stamp < last else None

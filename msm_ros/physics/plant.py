@@ -86,6 +86,11 @@ def substeps(period: float, max_step: float) -> tuple[int, float]:
 _AS_GIVEN = (tuple, np.ndarray)
 
 
+def _floats(torque: ArrayLike) -> tuple[float, ...]:
+    """τ of any other type as the tuple of Python floats the kernel takes."""
+    return tuple(map(float, cast('Iterable[float]', torque)))
+
+
 class _InState:
     """A plant attribute kept in the kernels' state vector (slots ``start:stop``), read as floats.
 
@@ -172,26 +177,35 @@ class RigidBodyPlant:
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         # a tuple or an array as it comes (numba compiles each type once); else 3 floats
-        tau = cast('kernels.Torque', torque if type(torque) in _AS_GIVEN
-                   else tuple(map(float, cast('Iterable[float]', torque))))
+        tau: kernels.Torque = (torque if type(torque) in _AS_GIVEN  # type: ignore[assignment]
+                               else _floats(torque))
         schedule = self._schedule.get(period)
         if schedule is None:  # the substeps and ½ period² of the work estimate, once
             schedule = self._schedule[period] = (*substeps(period, self.max_step),
                                                  0.5 * period ** 2)
         count, h, half_square = schedule
-        method, state = self.method, self._state
+        state = self._state
         if self.momentum is not self._loaded:  # L assigned since the last step
             state[:3] = self.momentum
         done = kernels.advance(self._model, tau, state, h, count, half_square)
-        while done < count:  # the fixed point stopped contracting: a step by Newton
+        if done < count:
+            self._newton(tau, h, count, done)
+        self.momentum = self._loaded = state[:3].copy()
+        self.time += period
+
+    def _newton(self, tau: kernels.Torque, h: float, count: int, done: int) -> None:
+        """:meth:`advance` on from step ``done`` of ``count``: that one by Newton, then the kernel.
+
+        The kernel stopped there because the fixed point stopped contracting.
+        """
+        method, state = self.method, self._state
+        while done < count:
             step = method.step(HeldTorqueField(self.inertia, tau), state[:3].copy(), h)
             self._derivatives[:] = step.stage_derivatives
             kernels.book(method.tables, self._gauss, self.inertia.inverse, tau, state, step.y,
                          step.stages, h)
             state[9] = h  # the next step starts from this one's derivatives
             done += 1 + kernels.advance(self._model, tau, state, h, count - done - 1, 0.0)
-        self.momentum = self._loaded = state[:3].copy()
-        self.time += period
 
     def integrate(self, f: VectorField, period: float, torque: ArrayLike | None = None) -> None:
         """Integrate L' = f(L), any field, over ``period`` s by Newton steps.

@@ -111,6 +111,7 @@ class SimulatorCore(NodeCore):
                                       friction=values['viscous_friction'])
         self._ideal_actuator = self.actuator.ideal  # the options are read-only: decided once
         self._exact_gyro = self.gyro.exact
+        self._period = self.period_ns / NS_PER_S  # s: the period each step holds a command
         self._delay: DelayLine[ImuSample] = DelayLine(round(values['latency'] / period))
         self.sim_ns = 0
         self.steps = 0
@@ -122,6 +123,10 @@ class SimulatorCore(NodeCore):
         #: the orbit and its field (inertial frame), for the magnetorquer and the disturbances
         self.environment = environment_from_parameters(values)
         self.disturbances = disturbances_from_parameters(values)
+        #: the command goes to the plant as given: wheel torques, or an ideal actuator and
+        #: no disturbance torque (the default)
+        self._as_given = isinstance(self.plant, GyrostatPlant) or (
+            self._ideal_actuator and not self.disturbances.active)
         self._disturbance_rng = np.random.default_rng([values['seed'], 2])
         self.field = (FieldModel.from_parameters(values, np.random.default_rng(
             [values['seed'], 1]), self.environment) if self.actuation == 'magnetorquer'
@@ -153,21 +158,22 @@ class SimulatorCore(NodeCore):
 
         None when it is lost (dropout) or still in the delay line.
         """
-        gyro, plant = self.gyro, self.plant
-        omega: Sequence[float]
-        if self._exact_gyro:  # ω = σ⁻¹L on floats: no numpy per sample
-            omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
-        else:
-            measured = gyro.measure(plant.angular_velocity)
-            if measured is None:
-                self.dropped += 1
-                return None
-            omega = measured.tolist()
+        plant = self.plant
+        if self._exact_gyro:  # ω = σ⁻¹L on floats, the plant's own quaternion: no numpy
+            return self._delay.push(ImuSample(
+                self.sim_ns, plant.inertia.angular_velocity_floats(plant.momentum.tolist()),
+                plant.quaternion))
+        gyro = self.gyro
+        measured = gyro.measure(plant.angular_velocity)
+        if measured is None:
+            self.dropped += 1
+            return None
+        quaternion: Sequence[float]
         if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
             quaternion = plant.quaternion
         else:
             quaternion = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
-        return self._delay.push(ImuSample(self.sim_ns, omega, quaternion))
+        return self._delay.push(ImuSample(self.sim_ns, measured.tolist(), quaternion))
 
     def measure_field(self) -> Vector3 | None:
         """The magnetometer sample to publish now (T, sensor frame), or None.
@@ -349,22 +355,21 @@ class SimulatorCore(NodeCore):
         The command is the body torque τ (N·m), or the wheels' motor torques.
         """
         self.torque = torque
-        period = self.period_ns / NS_PER_S
+        self.plant.advance(torque if self._as_given else self._applied(torque), self._period)
+        self.sim_ns += self.period_ns
+        self.steps += 1
+
+    def _applied(self, torque: Command) -> Sequence[float] | np.ndarray:
+        """The body torque the plant feels: τ through the actuator, plus the disturbances."""
         applied: Sequence[float] | np.ndarray = torque
-        if isinstance(self.plant, GyrostatPlant):
-            self.plant.advance(torque, period)
-            self.sim_ns += self.period_ns
-            self.steps += 1
-            return
         if not self._ideal_actuator:
-            applied = self.actuator.apply(np.array(torque), self.plant.angular_velocity, period)
+            applied = self.actuator.apply(np.array(torque), self.plant.angular_velocity,
+                                          self._period)
         if self.disturbances.active:  # the plant's own: the controller does not know them
             applied = np.asarray(applied, dtype=float) + body_disturbance(
                 self.disturbances, self.environment, self.plant.inertia, self.sim_ns / NS_PER_S,
                 self.plant.quaternion, self._disturbance_rng)
-        self.plant.advance(applied, period)
-        self.sim_ns += self.period_ns
-        self.steps += 1
+        return applied
 
     def summary(self, gain: float | None = None) -> RunSummary:
         """The run's summary at the current sim time (``summarize``)."""
