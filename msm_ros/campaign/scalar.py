@@ -54,6 +54,7 @@ PARAMETERS: dict[str, tuple[tuple[str, str], ...]] = {
 }
 _CONTROLLER_ACTUATION = {'wrench': 'torque', 'magnetorquer': 'magnetorquer'}
 _FRAME = 'body'  # body_frame_id and imu_frame_id of both nodes (their defaults)
+_PUBLISH = Action.PUBLISH  # looked up once: ~0.2 µs per read from the enum (Python 3.11)
 
 
 def _mounting_quaternion(rotation_vector: Sequence[float]) -> list[float]:
@@ -123,7 +124,7 @@ def run_case(case: Case) -> dict[str, float]:
             torque = body.held_torque()
         else:
             reply = servo.on_sample(sample.stamp_ns, _FRAME, sample.omega, now=now)
-            if reply.action is not Action.PUBLISH:
+            if reply.action is not _PUBLISH:
                 raise RuntimeError(f'the controller answered {reply.action.value} to the '
                                    f'sample at t = {now} s ({reply.cause}): {case}')
             command = reply.dipole if magnetorquer else reply.torque

@@ -49,6 +49,10 @@ class Action(str, enum.Enum):
     ZERO = 'zero'        # the watchdog tripped: zero torque, stamped as the last sample
 
 
+#: looked up once (an enum member read from its class costs ~0.2 µs on Python 3.11)
+_PUBLISH, _ACTIVE = Action.PUBLISH, WatchdogState.ACTIVE
+
+
 class Reply(NamedTuple):
     """The decision on one sample.
 
@@ -180,7 +184,7 @@ class ControllerCore(NodeCore):
         """Decide on one IMU sample (ω in rad/s, sensor frame) received at ``now`` (s)."""
         x, y, z = omega
         restarted = None
-        if self.watchdog.state is not WatchdogState.ACTIVE:  # a new stream after silence
+        if self.watchdog.state is not _ACTIVE:  # a new stream after silence
             restarted = self._new_stream(stamp_ns, now)
         cause = self.guard.check(stamp_ns, frame_id, x, y, z)
         if cause is not None:
@@ -231,7 +235,7 @@ class ControllerCore(NodeCore):
         self.window.add(latency, saturated)
         if restarted and self.streams > 1:
             log = restarted if log is None else f'{restarted}; {log}'
-        return Reply(Action.PUBLISH, torque, None, log, dipole)
+        return Reply(_PUBLISH, torque, None, log, dipole)
 
     def _new_stream(self, stamp_ns: int, now: float) -> str:
         """Forget the stream that fell silent (the watchdog is not active).

@@ -179,11 +179,11 @@ class RigidBodyPlant:
         # a tuple or an array as it comes (numba compiles each type once); else 3 floats
         tau: kernels.Torque = (torque if type(torque) in _AS_GIVEN  # type: ignore[assignment]
                                else _floats(torque))
-        schedule = self._schedule.get(period)
-        if schedule is None:  # the substeps and ½ period² of the work estimate, once
-            schedule = self._schedule[period] = (*substeps(period, self.max_step),
-                                                 0.5 * period ** 2)
-        count, h, half_square = schedule
+        try:
+            count, h, half_square = self._schedule[period]
+        except KeyError:  # the substeps and ½ period² of the work estimate, once per period
+            count, h, half_square = self._schedule[period] = (
+                *substeps(period, self.max_step), 0.5 * period ** 2)
         state = self._state
         if self.momentum is not self._loaded:  # L assigned since the last step
             state[:3] = self.momentum

@@ -112,7 +112,8 @@ class SimulatorCore(NodeCore):
         self._ideal_actuator = self.actuator.ideal  # the options are read-only: decided once
         self._exact_gyro = self.gyro.exact
         self._period = self.period_ns / NS_PER_S  # s: the period each step holds a command
-        self._delay: DelayLine[ImuSample] = DelayLine(round(values['latency'] / period))
+        delay = round(values['latency'] / period)  # in whole sample periods
+        self._delay: DelayLine[ImuSample] | None = DelayLine(delay) if delay else None  # 0: none
         self.sim_ns = 0
         self.steps = 0
         self.dropped = 0
@@ -159,21 +160,24 @@ class SimulatorCore(NodeCore):
         None when it is lost (dropout) or still in the delay line.
         """
         plant = self.plant
-        if self._exact_gyro:  # ω = σ⁻¹L on floats, the plant's own quaternion: no numpy
-            return self._delay.push(ImuSample(
-                self.sim_ns, plant.inertia.angular_velocity_floats(plant.momentum.tolist()),
-                plant.quaternion))
-        gyro = self.gyro
-        measured = gyro.measure(plant.angular_velocity)
-        if measured is None:
-            self.dropped += 1
-            return None
+        omega: Sequence[float]
         quaternion: Sequence[float]
-        if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
+        if self._exact_gyro:  # ω = σ⁻¹L on floats, the plant's own quaternion: no numpy
+            omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
             quaternion = plant.quaternion
         else:
-            quaternion = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
-        return self._delay.push(ImuSample(self.sim_ns, measured.tolist(), quaternion))
+            gyro = self.gyro
+            measured = gyro.measure(plant.angular_velocity)
+            if measured is None:
+                self.dropped += 1
+                return None
+            omega = measured.tolist()
+            if gyro.mounting.identity:  # the plant's own quaternion: no Rotation per sample
+                quaternion = plant.quaternion
+            else:
+                quaternion = (plant.attitude * gyro.mounting.rotation).as_quat().tolist()
+        sample = ImuSample(self.sim_ns, omega, quaternion)
+        return sample if self._delay is None else self._delay.push(sample)
 
     def measure_field(self) -> Vector3 | None:
         """The magnetometer sample to publish now (T, sensor frame), or None.
