@@ -49,6 +49,10 @@ class Action(str, enum.Enum):
     ZERO = 'zero'        # the watchdog tripped: zero torque, stamped as the last sample
 
 
+#: looked up once (an enum member read from its class costs ~0.2 µs on Python 3.11)
+_PUBLISH, _ACTIVE = Action.PUBLISH, WatchdogState.ACTIVE
+
+
 class Reply(NamedTuple):
     """The decision on one sample.
 
@@ -180,7 +184,7 @@ class ControllerCore(NodeCore):
         """Decide on one IMU sample (ω in rad/s, sensor frame) received at ``now`` (s)."""
         x, y, z = omega
         restarted = None
-        if self.watchdog.state is not WatchdogState.ACTIVE:  # a new stream after silence
+        if self.watchdog.state is not _ACTIVE:  # a new stream after silence
             restarted = self._new_stream(stamp_ns, now)
         cause = self.guard.check(stamp_ns, frame_id, x, y, z)
         if cause is not None:
@@ -197,7 +201,7 @@ class ControllerCore(NodeCore):
             torque = _ZERO
             dipole = None if self.magnetorquer is None else _ZERO
         elif self.magnetorquer is not None:  # the workless part for τ = m × B
-            omega = self._body_rate(x, y, z, dt)
+            omega = self._body_rate(x, y, z, dt) if self.corrects_omega else (x, y, z)
             period = self._hold_period or dt  # 0: from the stamps
             hold = (period, self._hold_step or period) if self._hold and period > 0 else None
             try:
@@ -208,7 +212,7 @@ class ControllerCore(NodeCore):
             saturated = self.magnetorquer.limited
             self.omega = omega
         else:
-            omega = self._body_rate(x, y, z, dt)
+            omega = self._body_rate(x, y, z, dt) if self.corrects_omega else (x, y, z)
             torque = self.law.torque_floats(omega)
             if self.shapes_torque:  # slew, |τ| limit and hold projection work on numpy
                 last = None if self.torque is None else np.array(self.torque)
@@ -231,7 +235,7 @@ class ControllerCore(NodeCore):
         self.window.add(latency, saturated)
         if restarted and self.streams > 1:
             log = restarted if log is None else f'{restarted}; {log}'
-        return Reply(Action.PUBLISH, torque, None, log, dipole)
+        return Reply(_PUBLISH, torque, None, log, dipole)
 
     def _new_stream(self, stamp_ns: int, now: float) -> str:
         """Forget the stream that fell silent (the watchdog is not active).
@@ -293,9 +297,7 @@ class ControllerCore(NodeCore):
         return Reply(Action.REJECT, None, cause, log)
 
     def _body_rate(self, x: float, y: float, z: float, dt: float) -> Sequence[float]:
-        """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (or as it came)."""
-        if not self.corrects_omega:
-            return x, y, z
+        """ω in the body frame, rad/s: R(ω_sensor − bias), low-passed (``corrects_omega``)."""
         corrected: list[float] = self.lowpass(
             self.mounting.to_body(np.array((x, y, z)) - self.bias), dt).tolist()
         return corrected
