@@ -29,7 +29,7 @@ _COMMUTATOR = math.sqrt(3.0) / 12.0
 _SERIES_BELOW = 1e-4  # rad: sin(θ/2)/θ by its series, exact to round-off below this
 
 
-@jit
+@jit(inline=True)
 def _magnus_vector(omega_1: Sequence[float], omega_2: Sequence[float],
                    h: float) -> tuple[float, float, float]:
     """The Magnus-4 rotation vector θ over h from ω at the two Gauss points."""
@@ -42,7 +42,7 @@ def _magnus_vector(omega_1: Sequence[float], omega_2: Sequence[float],
     return x, y, z
 
 
-@jit
+@jit(inline=True)
 def magnus_quaternion(omega_1: Sequence[float], omega_2: Sequence[float],
                       h: float) -> Quaternion:
     """exp([θ]×) of the Magnus-4 θ over h s from ω (rad/s, body frame) at the Gauss points."""
@@ -64,7 +64,7 @@ def magnus_quaternions(omega_1: Array, omega_2: Array, h: float) -> Array:
     return out
 
 
-@jit
+@jit(inline=True)
 def compose(p: Quaternion, q: Quaternion) -> Quaternion:
     """The quaternion of Rotation(p) * Rotation(q) (q applied first), renormalized."""
     px, py, pz, pw = p

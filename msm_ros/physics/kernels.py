@@ -199,13 +199,14 @@ def _omega(inverse: Array, x: float, y: float, z: float) -> tuple[float, float, 
             inverse[2, 0] * x + inverse[2, 1] * y + inverse[2, 2] * z)
 
 
-@jit
+@jit(inline=True)
 def _gauss_omega(inverse: Array, gauss: Array, point: int, y: Array,
                  stages: Array) -> tuple[float, float, float]:
     """ω at Gauss point ``point`` (0 or 1) of the step from ``y`` with stage values ``stages``.
 
-    ``gauss`` (2, s + 1) weighs (y, Y_1, …, Y_s) into the collocation polynomial's value there;
-    empty for the 2-stage method, whose stages sit at the Gauss points.
+    ``gauss`` (2, s + 1) weighs (y, Y_1, …, Y_s) into the collocation polynomial's value there
+    (y: the first 3 entries of ``y``); empty for the 2-stage method, whose stages sit at the
+    Gauss points.
     """
     if gauss.shape[0] == 0:
         return _omega(inverse, stages[point, 0], stages[point, 1], stages[point, 2])
@@ -218,7 +219,7 @@ def _gauss_omega(inverse: Array, gauss: Array, point: int, y: Array,
     return _omega(inverse, a, b, c)
 
 
-@jit
+@jit(inline=True)
 def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Array, y: Array,
          stages: Array, h: float) -> None:
     """Book one accepted step from L = ``y``: L(t + h) = y, servo work, attitude into ``state``.
@@ -231,16 +232,14 @@ def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Arr
         w1, w2, w3 = _omega(inverse, stages[i, 0], stages[i, 1], stages[i, 2])
         total += tables[s, i] * (torque[0] * w1 + torque[1] * w2 + torque[2] * w3)
     state[7] += h * total
-    start = np.empty(3)
-    start[0], start[1], start[2] = state[0], state[1], state[2]
-    rotation = magnus_quaternion(_gauss_omega(inverse, gauss, 0, start, stages),
-                                 _gauss_omega(inverse, gauss, 1, start, stages), h)
+    rotation = magnus_quaternion(_gauss_omega(inverse, gauss, 0, state, stages),
+                                 _gauss_omega(inverse, gauss, 1, state, stages), h)
     q = compose((state[3], state[4], state[5], state[6]), rotation)
     state[0], state[1], state[2] = y[0], y[1], y[2]
     state[3], state[4], state[5], state[6] = q[0], q[1], q[2], q[3]
 
 
-@jit
+@jit(inline=True)
 def work_estimate(inverse: Array, torque: Torque, momentum: Array, half_square: float) -> float:
     """½h² τ·σ⁻¹(L × ω + τ), J: the hold's leading energy change (``half_square`` = ½h²)."""
     a, b, c = euler_field(inverse, torque, momentum[0], momentum[1], momentum[2])
