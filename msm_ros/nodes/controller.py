@@ -34,6 +34,10 @@ from msm_ros.servo.core import LOG_PERIOD
 
 __all__ = ['ControllerNode', 'main']
 
+#: The replies the sample path tells apart (a member read from its class costs ~0.2 µs).
+_PUBLISH, _REJECT, _RESEND = Action.PUBLISH, Action.REJECT, Action.RESEND
+
+
 class ControllerNode(runtime.Managed, Node):
     """Thin shell: Imu bytes → :class:`ControllerCore` → WrenchStamped bytes.
 
@@ -155,18 +159,18 @@ class ControllerNode(runtime.Managed, Node):
             reply = self.core.on_sample(stamp, frame_id, (x, y, z), now=time.monotonic(),
                                             received_ns=received)
         action = reply.action
-        if action is not Action.REJECT:  # the dipole first: a lockstep simulator awaits it
-            self._publish_dipole(stamp if action is Action.PUBLISH else None, reply.dipole)
-        if action is Action.PUBLISH:
+        if action is not _REJECT:  # the dipole first: a lockstep simulator awaits it
+            self._publish_dipole(stamp if action is _PUBLISH else None, reply.dipole)
+        if action is _PUBLISH:
             self._answer = self._encode(stamp, *reply.torque)
             self.wrench_pub.publish(self._answer)
             if self._view is not None and self._view.due(stamp):
                 self._show(raw, stamp, reply.torque)
-        elif action is Action.RESEND:
+        elif action is _RESEND:
             self.wrench_pub.publish(self._answer)  # the same answer again, not a new torque
         if reply.log is not None:
             logger = self.get_logger()
-            (logger.warning if action is Action.REJECT else logger.info)(reply.log)
+            (logger.warning if action is _REJECT else logger.info)(reply.log)
 
     def _show(self, raw: bytes, stamp: int, torque) -> None:
         """The scene of a real body: the sample's orientation, L = σω, the torque answered.
