@@ -25,9 +25,7 @@ from msm_ros.typing import Array
 __all__ = ['Loops', 'control_period', 'plant_steps']
 
 prange = parallel_range()
-
-
-fma = fused_multiply_add()
+fma = fused_multiply_add()  # where numpy's matmul rounds a·b + c once, so does the kernel
 
 
 @jit(inline=True)
