@@ -25,6 +25,7 @@ from std_msgs.msg import Float64MultiArray
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from support.diagnostics import first_status
+from support.peer import reply
 
 pytestmark = pytest.mark.dds
 
@@ -120,9 +121,9 @@ class Controller:
         assert self.parameters.wait_for_service(timeout_sec=20.0)
         request = SetParameters.Request(parameters=[
             Parameter(name, value=value).to_parameter_msg() for name, value in values.items()])
-        future = self.parameters.call_async(request)
-        assert spin_until(self.executor, future.done, 10.0)
-        return future.result().results
+        answer = reply(self.executor, self.parameters, request, tries=4)  # idempotent
+        assert answer is not None
+        return answer.results
 
 
 def test_wrench_becomes_commands_in_joint_order_with_its_stamp(context, allocator) -> None:

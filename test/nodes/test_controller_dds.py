@@ -20,7 +20,7 @@ from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from msm_ros.physics.rigid_body import InertiaTensor
-from support.peer import MS, OMEGA, Peer, start_controller, torque
+from support.peer import MS, OMEGA, Peer, reply, start_controller, torque
 
 pytestmark = pytest.mark.dds
 
@@ -32,9 +32,9 @@ def _set(peer: Peer, client, **values) -> list:
     request = SetParameters.Request(
         parameters=[Parameter(name, value=value).to_parameter_msg()
                     for name, value in values.items()])
-    future = client.call_async(request)
-    assert spin_until(peer.executor, future.done, 10.0)
-    return future.result().results
+    answer = reply(peer.executor, client, request, tries=4)  # idempotent: sent again
+    assert answer is not None
+    return answer.results
 
 
 BAD = {  # cause → (stamp offset from the last good sample in ms, ω, frame_id)

@@ -30,7 +30,7 @@ from msm_ros.nodes.controller import ControllerNode
 from msm_ros.nodes.conversions import stamp_from_ns, stamp_to_ns
 from msm_ros.nodes.runtime import spin_until
 from support.failing_activation import FailingActivation
-from support.peer import MS, Peer, start_controller, torque
+from support.peer import MS, Peer, reply, start_controller, torque
 
 pytestmark = pytest.mark.dds
 
@@ -212,25 +212,42 @@ def _wrench(stamp_ns: int, torque_nm) -> WrenchStamped:
 
 
 # -- another process: the subscriber sees the zero ---------------------------------------
+#: The state each transition the tests take ends in.
+_GOALS = {Transition.TRANSITION_CONFIGURE: 'inactive', Transition.TRANSITION_ACTIVATE: 'active',
+          Transition.TRANSITION_DEACTIVATE: 'inactive',
+          Transition.TRANSITION_ACTIVE_SHUTDOWN: 'finalized'}
+
+
 class Driver:
-    """``ros2 lifecycle set`` in code: the standard services of a node in another process."""
+    """``ros2 lifecycle set`` in code: the standard services of a node in another process.
+
+    A reply can be lost while the service's reply writer is still matching this client
+    (:func:`support.peer.reply`): get_state is asked again, and a transition whose reply was
+    lost is judged by the state it left.
+    """
 
     def __init__(self, peer: Peer, node: str = '/msm_controller') -> None:
         self.peer = peer
         self.change = peer.node.create_client(ChangeState, f'{node}/change_state')
         self.get = peer.node.create_client(GetState, f'{node}/get_state')
         assert self.change.wait_for_service(timeout_sec=30.0)
+        assert self.get.wait_for_service(timeout_sec=30.0)
 
     def set(self, transition: int) -> bool:
-        future = self.change.call_async(ChangeState.Request(
-            transition=Transition(id=transition)))
-        assert spin_until(self.peer.executor, future.done, 30.0)
-        return future.result().success
+        request = ChangeState.Request(transition=Transition(id=transition))
+        for _ in range(10):
+            before = self.state()
+            answer = reply(self.peer.executor, self.change, request)
+            if answer is not None:
+                return answer.success
+            if self.state() != before:  # it took place; its reply was lost
+                return self.state() == _GOALS[transition]
+        raise AssertionError(f'no reply to transition {transition} in 10 tries')
 
     def state(self) -> str:
-        future = self.get.call_async(GetState.Request())
-        assert spin_until(self.peer.executor, future.done, 30.0)
-        return future.result().current_state.label
+        answer = reply(self.peer.executor, self.get, GetState.Request(), tries=10)
+        assert answer is not None, 'no reply to get_state in 10 tries'
+        return answer.current_state.label
 
 
 def _zero_after(peer: Peer, before: int) -> WrenchStamped | None:

@@ -76,3 +76,22 @@ def torque(wrench: WrenchStamped) -> np.ndarray:
 def start_controller(processes, *params: str):
     return processes('msm_controller', '--ros-args', '-p', 'diagnostics_period:=0.2',
                      *[arg for p in params for arg in ('-p', p)])
+
+
+#: s to wait for a service's reply before asking again.
+REPLY_S = 3.0
+
+
+def reply(executor, client, request, *, tries: int = 1):
+    """The reply of ``client`` to ``request``; None after ``tries`` waits of :data:`REPLY_S`.
+
+    A reply can be lost while the server's reply writer is still matching the client (a DDS
+    race of the first calls after ``wait_for_service``): pass ``tries`` > 1 only for an
+    idempotent request, which is then sent again.
+    """
+    for _ in range(tries):
+        future = client.call_async(request)
+        if spin_until(executor, future.done, REPLY_S):
+            return future.result()
+        client.remove_pending_request(future)
+    return None
