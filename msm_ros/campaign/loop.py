@@ -71,10 +71,12 @@ def control_period(k: int, delay: int, active: NDArray[np.bool_], inverse: Array
                    peak_square: Array, cosine: Array, failed: NDArray[np.int64]) -> None:
     """Period ``k`` of every body: sample, control, hold, ``count`` plant steps of ``h``.
 
-    σ⁻¹ (B, 3, 3) and its ``diagonal`` (B, 3) of the true body, σ ``model`` (B, 3, 3) and
-    ``gain`` (B,) of the law, the gyro's ``mounting`` R (B, 3, 3), ``bias`` and ``noise``
-    (B, 3), rad/s, |τ| ``limit`` (B,) (0: none), the target axis ``target`` (B, 3); a body
-    not ``active`` keeps still; ``line``, the gyro samples, is a ring of ``delay`` + 1.
+    Body frame, SI: L ``momentum`` (B, 3), N·m·s; σ⁻¹ (B, 3, 3), 1/(kg·m²), and its
+    ``diagonal`` (B, 3) of the true body; σ ``model`` (B, 3, 3), kg·m², and ``gain`` 2kC'
+    (B,), s, of the law; the gyro's ``mounting`` R (B, 3, 3), ``bias`` and ``noise`` (B, 3),
+    rad/s (sensor frame); the |τ| ``limit`` (B,), N·m (0: none); the unit target axis
+    ``target`` (B, 3); ``command`` (B, 3), N·m. A body not ``active`` keeps still; ``line``,
+    the gyro samples, is a ring of ``delay`` + 1.
     ``cosine`` gets |L·e_t|/|L| before the period, ``failed`` the substep whose fixed point
     failed (-1: none; L and ``derivatives`` are then those before it).
     """
@@ -108,7 +110,7 @@ def control_period(k: int, delay: int, active: NDArray[np.bool_], inverse: Array
             peak[b, :] = held
             peak_square[b] = square
         plant_steps(b, count, h, warm, inverse[b], held, tables, extrapolation, tolerance,
-              max_iterations, momentum, derivatives, stages, guess, out, failed)
+                    max_iterations, momentum, derivatives, stages, guess, out, failed)
 
 
 @jit(inline=True)

@@ -108,12 +108,22 @@ def solve(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: 
     ``out`` (3,), Y_i and f(Y_i) into ``stages``, ``derivatives`` (s, 3), True. False when the
     iteration stops contracting or runs out (Newton's turn: the caller's). The two-stage
     method, the plant's default, runs :func:`_solve_two`: the same iteration with its 12
-    numbers in registers, 2.8 times faster, to the bit (test/physics/test_kernels.py).
+    numbers in registers, 2.8 times faster, with :func:`_solve_any`'s bits
+    (test/physics/test_kernels.py).
     """
-    s = z.shape[0]
-    if s == 2:
+    if z.shape[0] == 2:
         return _solve_two(tables, inverse, torque, y, h, z, tolerance, max_iterations, out,
                           stages, derivatives)
+    return _solve_any(tables, inverse, torque, y, h, z, tolerance, max_iterations, out, stages,
+                      derivatives)
+
+
+@jit(inline=True)
+def _solve_any(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: Array,
+               tolerance: float, max_iterations: int, out: Array, stages: Array,
+               derivatives: Array) -> bool:
+    """:func:`solve` of any stage count s, on (s, 3) arrays."""
+    s = z.shape[0]
     y1, y2, y3 = y[0], y[1], y[2]
     scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
     previous, rate = math.inf, 0.0

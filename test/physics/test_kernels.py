@@ -107,3 +107,28 @@ def test_batch_of_one_is_the_plant_bit_for_bit_with_three_substeps():
         batch.advance(torque[None, :], 0.1)
     assert batch.momentum[0].tolist() == plant.momentum.tolist()
     assert batch.quaternion[0].tolist() == list(plant.quaternion)
+
+
+@pytest.mark.parametrize('warm', [False, True], ids=['cold_guess', 'predicted_guess'])
+def test_two_stage_fixed_point_is_the_generic_loop_bit_for_bit(warm):
+    """``_solve_two`` (registers) and ``_solve_any`` (arrays) on GL4: the same steps."""
+    from msm_ros.physics import kernels
+    from msm_ros.physics.integrators import GaussLegendre
+    method = GaussLegendre(2)
+    inverse = np.linalg.inv(np.array([[10.0, 0.3, 0.0], [0.3, 5.0, 0.2], [0.0, 0.2, 1.0]]))
+    torque = np.array([1e-3, -2e-3, 5e-4])
+    ends = []
+    for solver in (kernels._solve_two, kernels._solve_any):
+        y, derivatives = np.array([1.0, 0.4, -0.7]), np.zeros((2, 3))
+        trace = []
+        for step in range(300):
+            z = np.zeros((2, 3))
+            if warm and step:
+                kernels.predict(method.extrapolation, derivatives, 0.1, z)
+            out, stages = np.empty(3), np.empty((2, 3))
+            assert solver(method.tables, inverse, torque, y, 0.1, z, method.tolerance,
+                          method.max_iterations, out, stages, derivatives)
+            trace.append(np.concatenate([out, stages.ravel(), derivatives.ravel()]))
+            y = out
+        ends.append(np.array(trace))
+    assert np.array_equal(ends[0], ends[1])
