@@ -143,7 +143,7 @@ def csv_difference(new: Path, old: Path) -> tuple[bool, float]:
     return all(x == y for x, y in rows), worst
 
 
-def graph_wall_s(tree: Path, repeats: int = 3) -> float:
+def graph_wall_s(tree: Path, repeats: int = 3, env: dict | None = None) -> float:
     """Median wall s of msm_graph --no-record for 0.1 s of sim time (start-up dominated)."""
     times = []
     for _ in range(repeats):
@@ -151,7 +151,7 @@ def graph_wall_s(tree: Path, repeats: int = 3) -> float:
         subprocess.run([sys.executable, str(BIN / 'msm_graph'), '--no-record', '--ros-args',
                         '-p', 'simulator:duration:=0.1'], check=True, capture_output=True,
                        timeout=300, cwd=tempfile.gettempdir(),
-                       env={**os.environ, 'PYTHONPATH': str(tree)})
+                       env={**os.environ, **(env or {}), 'PYTHONPATH': str(tree)})
         times.append(time.perf_counter() - start)
     return statistics.median(times)
 
@@ -193,7 +193,12 @@ def main() -> None:
             'warm': child(new, 'startup', env={'NUMBA_CACHE_DIR': str(cache)}),
             'baseline': child(old, 'startup')}
         print('startup', result['startup'], file=sys.stderr, flush=True)
-        result['graph_wall_s'] = {'kernels': graph_wall_s(new), 'baseline': graph_wall_s(old)}
+        start = time.perf_counter()  # the ahead-of-time kernels, as make kernels builds them
+        subprocess.run([sys.executable, '-m', 'msm_ros.jit', '--force'], check=True, cwd=REPO,
+                       capture_output=True, timeout=1800)
+        result['aot_build_s'] = time.perf_counter() - start
+        result['graph_wall_s'] = {'kernels': graph_wall_s(new), 'baseline': graph_wall_s(old),
+                                  'jit_only': graph_wall_s(new, env={'MSM_AOT': '0'})}
         print('graph', result['graph_wall_s'], file=sys.stderr, flush=True)
         if not args.no_sweep:
             result['sweep_s'] = {'kernels': sweep(new, root / 'sweep_new'),

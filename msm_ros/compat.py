@@ -4,93 +4,20 @@
 
 mcap's private ``StreamReader._read_record`` hook (:func:`mcap_stream_reader`, checked once by
 :func:`mcap_hook_works`) and rclpy's experimental EventsExecutor
-(:func:`events_executor_factory`); numba's ``njit`` for the compiled kernels (:func:`jit`, the
-function itself without numba or with ``MSM_NO_JIT=1``). None of mcap, rclpy or numba is imported
-with this module. Details: docs/recording-analysis.md (Inside the bag package), docs/performance.md.
+(:func:`events_executor_factory`); numba's is :mod:`msm_ros.jit`. Neither mcap nor rclpy is
+imported with this module. Details: docs/recording-analysis.md (Inside the bag package).
 """
 
 from __future__ import annotations
 
 import inspect
-import os
-import threading
 from collections.abc import Callable
-from fractions import Fraction
 from functools import cache
 from io import BytesIO
-from typing import IO, Any, TypeVar, cast, overload
+from typing import IO, Any
 
 __all__ = ['mcap_stream_reader', 'mcap_hook_works', 'index_skipping_reader_type',
-           'events_executor_factory', 'jit', 'parallel_range', 'compiled', 'PARALLEL_LOCK',
-           'fused_multiply_add']
-
-_F = TypeVar('_F', bound=Callable[..., Any])
-
-
-@cache
-def _numba() -> Any:
-    """The numba module, or None when it is missing or ``MSM_NO_JIT=1`` (pure Python)."""
-    if os.environ.get('MSM_NO_JIT', '') not in ('', '0'):
-        return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    if 'NUMBA_THREADING_LAYER' not in os.environ:
-        # numba's own work queue: fork-safe (a sweep's process pool forks after a batch ran
-        # inline; the wheels' GNU OpenMP aborts then); not thread-safe: callers lock
-        config: Any = numba.config
-        config.THREADING_LAYER = 'workqueue'
-    return numba
-
-
-#: Held around every call of a ``parallel=True`` kernel: the work queue takes one at a time.
-PARALLEL_LOCK = threading.Lock()
-
-
-def compiled() -> bool:
-    """True when :func:`jit` compiles (numba present, ``MSM_NO_JIT`` unset)."""
-    return _numba() is not None
-
-
-@overload
-def jit(function: _F, /) -> _F: ...
-
-
-@overload
-def jit(*, parallel: bool = ..., inline: bool = ...) -> Callable[[_F], _F]: ...
-
-
-def jit(function: _F | None = None, /, *, parallel: bool = False, inline: bool = False) -> Any:
-    """``numba.njit(cache=True)`` of ``function``, or ``function`` itself (the same source).
-
-    The on-disk cache sits in ``__pycache__`` beside the source, or numba's user cache
-    directory when that is read-only. ``parallel`` compiles ``prange`` loops to threads;
-    ``inline`` puts the body into each compiled caller (numba's IR inlining: LLVM does not
-    inline across cached functions, and a small helper's call cost its caller ~40 %).
-    """
-    if function is None:
-        return lambda f: _compile(f, parallel, inline)
-    return _compile(function, parallel, inline)
-
-
-def _compile(function: _F, parallel: bool, inline: bool) -> _F:
-    numba = _numba()
-    if numba is None:
-        return function
-    compiled: _F = numba.njit(cache=True, nogil=True, parallel=parallel, error_model='numpy',
-                              inline='always' if inline else 'never')(function)
-    return compiled
-
-
-def parallel_range() -> Any:
-    """``numba.prange`` (the loop a ``parallel=True`` kernel splits across threads) or ``range``.
-
-    A kernel module binds it to a global name, where numba looks it up when compiling.
-    """
-    numba = _numba()
-    return range if numba is None else numba.prange
-
+           'events_executor_factory']
 
 @cache
 def index_skipping_reader_type() -> type:
@@ -183,36 +110,3 @@ def events_executor_factory() -> Callable[..., Any] | None:
     except ImportError:
         return None
     return EventsExecutor
-
-
-def _fma(a: float, b: float, c: float) -> float:
-    """a·b + c rounded once (exact rationals: the interpreted fallback)."""
-    return float(Fraction(a) * Fraction(b) + Fraction(c))
-
-
-@cache
-def fused_multiply_add() -> Callable[[float, float, float], float]:
-    """fma(a, b, c) = a·b + c rounded once, for compiled kernels (LLVM's ``llvm.fma.f64``).
-
-    What numpy's matmul (OpenBLAS) computes for its sums; Python 3.11 has no ``math.fma``,
-    so without numba the exact-rational :func:`_fma` (the same bits, slowly).
-    """
-    numba = _numba()
-    if numba is None:
-        return _fma
-    from llvmlite import ir  # type: ignore[import-untyped]
-    from numba.core import cgutils
-    from numba.core.extending import intrinsic
-
-    double = ir.DoubleType()
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:  # noqa: ARG001
-        function = cgutils.get_or_insert_function(  # type: ignore[no-untyped-call]
-            builder.module, ir.FunctionType(double, [double] * 3), 'llvm.fma.f64')
-        return builder.call(function, args)
-
-    def fma(typingctx: Any, a: Any, b: Any, c: Any) -> Any:  # noqa: ARG001
-        return numba.types.float64(numba.types.float64, numba.types.float64,
-                                   numba.types.float64), codegen
-
-    return cast('Callable[[float, float, float], float]', intrinsic(fma))

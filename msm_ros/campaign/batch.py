@@ -22,9 +22,9 @@ from scipy.spatial.transform import Rotation
 
 from msm_ros.campaign.loop import Loops, control_period, plant_steps
 from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
-from msm_ros.compat import PARALLEL_LOCK, compiled
 from msm_ros.environment.geomagnetic import DipoleOrbitField, rotate_inverse_batch
 from msm_ros.errors import ConfigError, InertiaError
+from msm_ros.jit import PARALLEL_LOCK, compiled
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.law.sampled_data import energy_conserving_torque
 from msm_ros.physics.plant import HeldTorqueField, RigidBodyBatch, substeps

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.compat import fused_multiply_add, jit, parallel_range
+from msm_ros.jit import fused_multiply_add, jit, parallel_range
 from msm_ros.law.metriplectic import servo_torque
 from msm_ros.physics.kernels import predict, solve
 from msm_ros.typing import Array

@@ -21,7 +21,7 @@ from typing import cast, overload
 import numpy as np
 from numpy.typing import ArrayLike
 
-from msm_ros.compat import jit
+from msm_ros.jit import jit
 from msm_ros.law.casimir import Casimir, ConstantCasimir
 from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross, row_dot
@@ -31,7 +31,7 @@ __all__ = ['MetriplecticField', 'MetriplecticLaw', 'servo_torque', 'servo_torque
 
 
 
-@jit(inline=True)
+@jit(inline=True, signature='UniTuple(f8, 3)(f8[:, :], f8, f8, f8, f8)')
 def servo_torque(matrix: Array, gain: float, u: float, v: float,
                  w: float) -> tuple[float, float, float]:
     """τ_servo = g[ω²L − (ω·L)ω], L = σω (eq. tau.servo.L), N·m, of one ω = (u, v, w), rad/s.

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from msm_ros.compat import jit
+from msm_ros.jit import jit
 from msm_ros.typing import Array
 
 __all__ = ['magnus_quaternion', 'magnus_quaternions', 'compose', 'compose_batch',

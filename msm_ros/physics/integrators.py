@@ -21,8 +21,8 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from msm_ros.compat import PARALLEL_LOCK
 from msm_ros.errors import IntegrationError
+from msm_ros.jit import PARALLEL_LOCK
 from msm_ros.physics import kernels
 from msm_ros.typing import Array, Vector3
 

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.compat import jit, parallel_range
+from msm_ros.jit import jit, parallel_range
 from msm_ros.physics.attitude import compose, magnus_quaternion
 from msm_ros.typing import Array, Vector3
 
@@ -34,7 +34,8 @@ STATE_SIZE = 10
 _HEAD = 11
 
 prange = parallel_range()
-#: A held torque, N·m: 3 floats or an array (3,); numba compiles each type once.
+#: A held torque, N·m: 3 floats (the ahead-of-time :func:`advance` and :func:`book`) or an
+#: array (3,).
 Torque = Array | Vector3
 
 
@@ -229,7 +230,8 @@ def _gauss_omega(inverse: Array, gauss: Array, point: int, y: Array,
     return _omega(inverse, a, b, c)
 
 
-@jit(inline=True)
+@jit(inline=True, signature='void(f8[:, :], f8[:, :], f8[:, :], UniTuple(f8, 3), f8[:], f8[:], '
+                            'f8[:, :], f8)')
 def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Array, y: Array,
          stages: Array, h: float) -> None:
     """Book one accepted step from L = ``y``: L(t + h) = y, servo work, attitude into ``state``.
@@ -276,7 +278,7 @@ def gauss_weights(model: Array, stages: int) -> Array:
     return model[_HEAD + (2 * stages + 1) * stages:].reshape(-1, stages + 1)
 
 
-@jit
+@jit(signature='i8(f8[::1], UniTuple(f8, 3), f8[::1], f8, i8, f8)')
 def advance(model: Array, torque: Torque, state: Array, h: float, count: int,
             half_square: float) -> int:
     """Up to ``count`` steps of h with τ held, booked into ``state`` (:func:`book`).

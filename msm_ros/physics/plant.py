@@ -13,16 +13,15 @@ body, so a batch of one has the same bits. See docs/physics.md#the-model.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from msm_ros.compat import PARALLEL_LOCK
+from msm_ros.jit import PARALLEL_LOCK
 from msm_ros.physics import kernels
 from msm_ros.physics.attitude import Quaternion, gauss2_weights
 from msm_ros.physics.integrators import GaussLegendre, VectorField
@@ -82,13 +81,10 @@ def substeps(period: float, max_step: float) -> tuple[int, float]:
     return count, period / count
 
 
-#: Torque types :meth:`RigidBodyPlant.advance` hands to the kernel unconverted.
-_AS_GIVEN = (tuple, np.ndarray)
-
-
-def _floats(torque: ArrayLike) -> tuple[float, ...]:
-    """τ of any other type as the tuple of Python floats the kernel takes."""
-    return tuple(map(float, cast('Iterable[float]', torque)))
+def _floats(torque: ArrayLike) -> tuple[float, float, float]:
+    """τ (3,) of any type as the tuple of Python floats the kernels take."""
+    x, y, z = np.asarray(torque, dtype=float).reshape(3).tolist()
+    return x, y, z
 
 
 class _InState:
@@ -176,9 +172,7 @@ class RigidBodyPlant:
 
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
-        # a tuple or an array as it comes (numba compiles each type once); else 3 floats
-        tau: kernels.Torque = (torque if type(torque) in _AS_GIVEN  # type: ignore[assignment]
-                               else _floats(torque))
+        tau = torque if isinstance(torque, tuple) else _floats(torque)
         try:
             count, h, half_square = self._schedule[period]
         except KeyError:  # the substeps and ½ period² of the work estimate, once per period
@@ -213,7 +207,7 @@ class RigidBodyPlant:
         Updates the attitude and, given the held τ (N·m), the audit.
         """
         count, h = substeps(period, self.max_step)
-        tau = np.zeros(3) if torque is None else np.ascontiguousarray(torque, dtype=float)
+        tau = (0.0, 0.0, 0.0) if torque is None else _floats(torque)
         state, method = self._load(), self.method
         for _ in range(count):
             step = method.step(f, state[:3].copy(), h)

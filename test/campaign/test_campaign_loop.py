@@ -12,8 +12,8 @@ import pytest
 from msm_ros.campaign.batch import _Group
 from msm_ros.campaign.loop import _matmul_dot
 from msm_ros.campaign.schema import RESULT_FIELDS, Case
-from msm_ros.compat import _fma as exact_fma
-from msm_ros.compat import compiled
+from msm_ros.jit import _fma as exact_fma
+from msm_ros.jit import compiled
 
 needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
 

@@ -8,10 +8,12 @@ import json
 import math
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
 
+from msm_ros.jit import ahead_of_time
 from support.paths import executable
 
 pytestmark = pytest.mark.dds
@@ -158,3 +160,17 @@ def test_tanh_replay_rebuilds_every_torque_bit_for_bit(tanh_report):
 def test_tanh_replay_with_another_width_mismatches(tanh_run):
     other = _analyse(tanh_run, 'other', '--param', 'casimir_width=0.11')
     assert other['replay']['mismatches'] > 0  # the width is what the replay used
+
+
+@pytest.mark.skipif(ahead_of_time() is None, reason='no ahead-of-time kernels (make kernels)')
+def test_graph_steps_on_the_ahead_of_time_kernels_without_importing_numba(tmp_path):
+    result = subprocess.run(
+        [sys.executable, '-X', 'importtime', executable('msm_graph'), '--no-record',
+         '--ros-args', '-p', 'simulator:duration:=2.0'], capture_output=True, text=True,
+        timeout=300, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
+    imported = {line.rsplit('|', 1)[1].strip() for line in result.stderr.splitlines()
+                if line.startswith('import time:')}
+    assert 'msm_ros.physics.kernels' in imported and 'msm_ros.jit' in imported
+    assert not {name for name in imported if name.split('.')[0] in ('numba', 'llvmlite')}
+    assert 'msm_graph summary' in result.stdout

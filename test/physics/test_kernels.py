@@ -1,6 +1,10 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The compiled kernels: the pure-Python bits they replaced, their fallback, a read-only install."""
+"""The compiled kernels: the pure-Python bits they replaced, their fallback, a read-only install.
+
+And the ahead-of-time build (``make kernels``): the same bits without numba, not run when stale,
+replaced by numba's kernels when one without a signature runs.
+"""
 
 from __future__ import annotations
 
@@ -15,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from msm_ros.compat import compiled
+from msm_ros.jit import ahead_of_time, compiled
 from msm_ros.physics.plant import RigidBodyBatch, RigidBodyPlant
 from msm_ros.physics.rigid_body import InertiaTensor
 from support.kernel_reference import RUNS, digest
@@ -28,6 +32,11 @@ INTERPOLATED = REFERENCE['values']
 #: runs cheap enough for the interpreted fallback
 FALLBACK_RUNS = ['closed_loop_paper_substeps', 'newton_fallback', 'batch_attitude', 'torques']
 needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
+needs_aot = pytest.mark.skipif(ahead_of_time() is None,
+                               reason='no ahead-of-time kernels (make kernels; a C compiler)')
+#: The scalar runs: the plant and the law on floats, the nodes' path.
+SCALAR_RUNS = ['closed_loop_paper', 'closed_loop_tilted', 'newton_fallback',
+               'random_tilted_gl2']
 
 
 @pytest.mark.parametrize('name', sorted(set(RUNS) - set(INTERPOLATED)))
@@ -132,3 +141,56 @@ def test_two_stage_fixed_point_is_the_generic_loop_bit_for_bit(warm):
             y = out
         ends.append(np.array(trace))
     assert np.array_equal(ends[0], ends[1])
+
+
+def _child(code: str, env: dict[str, str] | None = None, cwd: Path = PACKAGE.parent) -> dict:
+    test_dir = str(Path(__file__).resolve().parents[1])
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          env={**os.environ, **(env or {}),
+                               'PYTHONPATH': os.pathsep.join([str(cwd), test_dir])},
+                          cwd=cwd, timeout=600, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+@needs_aot
+def test_ahead_of_time_kernels_give_the_pure_python_bits_without_importing_numba():
+    got = _child('import json, sys; from support.kernel_reference import RUNS, digest; '
+                 f'd = {{n: digest(RUNS[n]()) for n in {SCALAR_RUNS!r}}}; '
+                 'from msm_ros.physics import kernels; '
+                 'print(json.dumps([d, "numba" in sys.modules, type(kernels.advance).__name__]))')
+    assert got == [{name: REFERENCE['digests'][name] for name in SCALAR_RUNS}, False,
+                   'builtin_function_or_method']
+
+
+@needs_aot
+def test_numba_takes_over_every_module_when_a_kernel_without_a_signature_runs():
+    got = _child(
+        'import json; from support.kernel_reference import RUNS, digest; '
+        'from msm_ros.physics import kernels; from msm_ros.campaign import loop; '
+        'from msm_ros.campaign.batch import run_batch; from msm_ros.campaign.schema import Case; '
+        'before = type(kernels.advance).__name__; '
+        'run_batch([Case(duration=0.3)]); '
+        'print(json.dumps([before, type(kernels.advance).__name__, '
+        'type(loop.servo_torque).__name__, loop.prange is range, '
+        'digest(RUNS["closed_loop_paper"]())]))')
+    assert got == ['builtin_function_or_method', 'CPUDispatcher', 'CPUDispatcher',
+                   False, REFERENCE['digests']['closed_loop_paper']]
+
+
+@needs_aot
+def test_stale_ahead_of_time_kernels_are_left_alone_with_a_warning(tmp_path):
+    install = tmp_path / 'site' / 'msm_ros'
+    shutil.copytree(PACKAGE, install, ignore=shutil.ignore_patterns('__pycache__'))
+    with (install / 'physics' / 'kernels.py').open('a') as source:
+        source.write('# edited after the build\n')
+    code = """
+import json, warnings
+from msm_ros import jit
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    module = jit.ahead_of_time()
+print(json.dumps([module is None, [str(w.message) for w in caught], jit.compiled()]))
+"""
+    got = _child(code, cwd=install.parent)
+    assert got[0] is True and got[2] is True  # numba compiles them at first use instead
+    assert len(got[1]) == 1 and 'older than their source' in got[1][0]

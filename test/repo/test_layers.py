@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The layout shows the architecture: each layer imports only the layers below it.
 
-foundations (errors, units, config, compat, typing) → physics → environment, law → servo (the shared
-laws) → the node cores (controller, simulator, allocator), bag and view, side by side → analysis,
-campaign → nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py).
+foundations (errors, units, config, compat, jit, typing) → physics → environment, law → servo
+(the shared laws) → the node cores (controller, simulator, allocator), bag and view, side by side
+→ analysis, campaign → nodes → apps; only nodes (the ROS shells) import rclpy (test_core_purity.py).
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from pathlib import Path
 
 from support.paths import REPO
 
-LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'typing': 0, 'physics': 1,
-          'environment': 2, 'law': 2, 'servo': 3, 'controller': 4, 'simulator': 4,
+LAYERS = {'errors': 0, 'units': 0, 'config': 0, 'compat': 0, 'jit': 0, 'typing': 0,
+          'physics': 1, 'environment': 2, 'law': 2, 'servo': 3, 'controller': 4, 'simulator': 4,
           'allocator': 4, 'bag': 4, 'view': 4, 'analysis': 5, 'campaign': 5, 'nodes': 6, 'apps': 7}
 
 
