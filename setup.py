@@ -2,11 +2,34 @@
 # SPDX-License-Identifier: Apache-2.0
 """Build of the ament_python package msm_ros (colcon, pip); ROS 2 itself is an extra."""
 
+import os
+import subprocess
+import sys
 from glob import glob
 
 from setuptools import find_packages, setup
+from setuptools.command.build_py import build_py
 
 package_name = 'msm_ros'
+
+
+class BuildWithKernels(build_py):
+    """build_py, then the nodes' kernels compiled ahead of time into the build (msm_ros.jit).
+
+    colcon and pip install what the build holds; an editable install builds them in the
+    source tree instead (make kernels). Without numba or a C compiler: a warning, and the
+    kernels compile at first use (docs/performance.md, Compiled kernels).
+    """
+
+    def run(self):
+        """Copy the sources, then build the kernels beside them."""
+        super().run()
+        if getattr(self, 'editable_mode', False) or os.environ.get('MSM_AOT') == '0':
+            return
+        done = subprocess.run([sys.executable, '-m', 'msm_ros.jit'], cwd=self.build_lib,
+                              env={**os.environ, 'PYTHONPATH': self.build_lib}, check=False)
+        if done.returncode:
+            self.warn('no ahead-of-time kernels: they compile at first use')
 
 setup(
     name=package_name,
@@ -49,7 +72,8 @@ setup(
                  # WMM2025 (NOAA/BGS), the independent field model the IGRF is checked against
                  'ahrs>=0.4,<0.5'],
     },
-    zip_safe=True,
+    cmdclass={'build_py': BuildWithKernels},
+    zip_safe=False,  # the ahead-of-time kernels are an extension module
     maintainer='msm_ros developers',
     maintainer_email='msm_ros@example.org',
     description='Metriplectic servo-motor (Materassi & Morrison) for rigid-body spin control '

@@ -105,7 +105,10 @@ def test_parameter_set_mid_run_replays_from_the_right_sample(context, tmp_path):
             '/imu', '/wrench', '/msm_controller/parameters'), 20.0)
         executor.add_node(simulator)
         executor.add_node(controller)
-        assert spin_until(executor, lambda: simulator.steps >= 15, 30.0)
+        # the controller's writer matched too (the logger's reader matching is not enough: a
+        # record published before the writer sees the reader is lost, volatile)
+        assert spin_until(executor, lambda: simulator.steps >= 15
+                          and controller.records.publisher.get_subscription_count() > 0, 30.0)
         assert controller.set_parameters([Parameter('gain', value=0.3),
                                           Parameter('torque_limit', value=1e-3)])[0].successful
         assert spin_until(executor, simulator.finished.done, 60.0)

@@ -48,6 +48,15 @@ def test_colcon_installs_executables_where_ros2_run_looks(colcon_install):
     assert (prefix / 'share' / 'msm_ros' / 'config' / 'msm.yaml').exists()
 
 
+def test_colcon_build_compiles_the_kernels_ahead_of_time_into_the_install(colcon_install):
+    code = ('import msm_ros.jit as jit; '
+            "print(jit.ahead_of_time().__file__, jit.__file__)")
+    result = subprocess.run([sys.executable, '-c', code], env=_ros_env(colcon_install),
+                            capture_output=True, text=True, cwd=colcon_install, check=True)
+    module, source = (Path(name) for name in result.stdout.split())
+    assert module.parent == source.parent and colcon_install in source.parents
+
+
 @pytest.mark.dds
 def test_ros2_run_resolution_starts_the_installed_graph(colcon_install, tmp_path):
     env = _ros_env(colcon_install)
