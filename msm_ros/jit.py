@@ -167,9 +167,9 @@ class _Loader:
 
     __name__: str
 
-    def __call__(self, *args: Any) -> Any:
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
         load()
-        return _running(self)(*args)
+        return _running(self)(*args, **kwargs)
 
 
 def _running(standing: Any) -> Any:

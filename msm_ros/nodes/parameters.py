@@ -175,7 +175,12 @@ class ParameterRecords:
         self.publisher = node.create_publisher(String, '~/parameters', PARAMETERS_QOS)
 
     def publish(self, changed: set[str], *, after_stamp_ns: int | None) -> None:
-        """A record of the values now, naming ``changed``, in force after ``after_stamp_ns``."""
+        """A record of the values now, naming ``changed``, in force after ``after_stamp_ns``.
+
+        A reader matched since the last :meth:`announce` gets the record in force until now
+        first: a bag then never starts with a change whose prior values it lacks.
+        """
+        self.announce()
         self._record = String(data=parameters_json(
             self._params.raw, changed, node=self._node.get_fully_qualified_name(),
             after_stamp_ns=after_stamp_ns))

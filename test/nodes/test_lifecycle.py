@@ -13,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,21 @@ def _topics(node) -> set[str]:
     return {pub.topic_name for pub in node.publishers}
 
 
+def _services(node) -> set[str]:
+    return {name for name, _ in node.get_service_names_and_types_by_node(
+        node.get_name(), node.get_namespace())}
+
+
+def _until(condition, timeout: float) -> bool:
+    """Poll ``condition``: the graph cache fills in by discovery, no spinning needed."""
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.01)
+    return True
+
+
 def _zeros(wrenches: list[WrenchStamped]) -> list[WrenchStamped]:
     return [w for w in wrenches if not np.any(torque(w))]
 
@@ -62,10 +78,10 @@ def test_managed_controller_starts_unconfigured_with_the_lifecycle_services(cont
     try:
         assert node.state == 'unconfigured' and not node.active
         assert '/wrench' not in _topics(node)
-        services = {name for name, _ in node.get_service_names_and_types_by_node(
-            node.get_name(), node.get_namespace())}
-        assert {'/msm_controller/change_state', '/msm_controller/get_state',
-                '/msm_controller/get_available_transitions'} <= services
+        lifecycle = {'/msm_controller/change_state', '/msm_controller/get_state',
+                     '/msm_controller/get_available_transitions'}
+        # the graph cache learns of the node's own services by discovery, a moment later
+        assert _until(lambda: lifecycle <= _services(node), 10.0), _services(node)
     finally:
         node.destroy_node()
 
@@ -74,9 +90,9 @@ def test_unmanaged_controller_is_active_without_lifecycle_services(context) -> N
     node = ControllerNode(context=context)
     try:
         assert node.state == 'active' and node.active and '/wrench' in _topics(node)
-        services = {name for name, _ in node.get_service_names_and_types_by_node(
-            node.get_name(), node.get_namespace())}
-        assert not any(name.endswith('/change_state') for name in services)
+        # its parameter services discovered: the lifecycle ones would have been too
+        assert _until(lambda: '/msm_controller/set_parameters' in _services(node), 10.0)
+        assert not any(name.endswith('/change_state') for name in _services(node))
     finally:
         node.destroy_node()
 

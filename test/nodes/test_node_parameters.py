@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import pytest
+import rclpy
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -144,3 +145,32 @@ def test_integers_given_for_real_parameters_are_taken_as_floats(context):
         assert node.params['gain'] == 1.0
     finally:
         node.destroy_node()
+
+
+@pytest.mark.dds
+def test_a_reader_matched_late_gets_the_values_in_force_before_the_first_change(context):
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import String
+
+    from msm_ros.nodes.parameters import PARAMETERS_QOS
+    from msm_ros.nodes.runtime import spin_until
+    from msm_ros.servo.spec import parameters_from_json
+    controller = ControllerNode(context=context)  # its first record went out to no one
+    reader = rclpy.create_node('late_reader', context=context)
+    records: list[tuple[dict, set[str]]] = []
+    reader.create_subscription(String, '/msm_controller/parameters',
+                               lambda m: records.append(parameters_from_json(m.data)[:2]),
+                               PARAMETERS_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(reader)  # not the controller: no timer of its own announces meanwhile
+    try:
+        assert spin_until(executor, lambda: controller.records.publisher
+                          .get_subscription_count() > 0, 10.0)
+        assert controller.set_parameters([Parameter('gain', value=-0.2)])[0].successful
+        assert spin_until(executor, lambda: len(records) >= 2, 10.0)
+        assert [values['gain'] for values, _ in records] == [0.1, -0.2]
+        assert records[1][1] == {'gain'} and records[0][1] >= {'gain', 'inertia'}  # all: the first
+    finally:
+        executor.shutdown()
+        reader.destroy_node()
+        controller.destroy_node()
