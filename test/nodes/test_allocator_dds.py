@@ -104,12 +104,21 @@ class Controller:
         self.joints.clear()
         deadline = time.monotonic() + timeout
         stamp = first_stamp
-        while time.monotonic() < deadline:
+        while True:
             self.send(stamp)
-            if (found := self.answer(stamp, 0.3)) is not None:
-                return found
             stamp += MS
-        raise AssertionError('allocator never answered')
+            if spin_until(self.executor, lambda: bool(self.commands and self.joints), 0.3):
+                break
+            assert time.monotonic() < deadline, 'allocator never answered'
+        # both writers have delivered, so both have matched the readers now; an answer sent
+        # before one had was lost on that topic only and unpaired the lists: pair afresh
+        spin_until(self.executor, lambda: False, 0.2)
+        self.commands.clear()
+        self.joints.clear()
+        self.send(stamp)
+        found = self.answer(stamp)
+        assert found is not None, 'allocator stopped answering'
+        return found
 
     def status(self, predicate, timeout: float = 10.0) -> dict[str, str]:
         """Values (and level, message) of the first allocator status after now that
