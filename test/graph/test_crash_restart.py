@@ -243,9 +243,12 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
     assert recording.damage == []
     imu, wrench = recording.imu(), recording.wrench()
     gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
-    # every missed reply is a sample stepped without a wrench in the bag; the bag's gap may
-    # be longer: the logger can match the restarted controller's wrench late (seen in CI)
-    assert gaps.samples >= report['missed_replies'] and gaps.count >= 1
+    # every missed reply is a sample stepped without a wrench in the bag, but one answered
+    # after the timeout (a stale reply, counted: the restarted controller matched its third
+    # wrench subscriber late; seen in CI); the bag's gap may be longer: the logger can match
+    # the restarted controller's wrench late (seen in CI)
+    assert gaps.samples >= report['missed_replies'] - report['stale_replies'] >= 1
+    assert gaps.count >= 1
     kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
     assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
     # ... and exactly the missed replies were stepped with zero torque, one run of them from

@@ -15,6 +15,8 @@ Every wait is on an observable event (a log line, a sample).
 from __future__ import annotations
 
 import signal
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +27,7 @@ from support.processes import (
     PERIOD_NS,
     gone,
     params_file,
+    recorded,
     relative_steps,
     start_recorded_loop,
 )
@@ -38,15 +41,26 @@ RESTARTS = 4
 SPACING_S = 10.0  # sim s between two kills
 
 
-def _kill_between_replies(controller, simulator, watcher) -> None:
+def _recorded_wrench(bag: Path, stamp_ns: int) -> bool:
+    """Whether the file being written holds a wrench stamped ``stamp_ns`` (flushed)."""
+    data = recorded(bag, '/wrench')
+    return data is not None and data.series is not None and stamp_ns in data.series.stamp_ns
+
+
+def _kill_between_replies(controller, simulator, watcher, bag: Path) -> None:
     """SIGKILL with no reply half delivered (one the simulator took and the logger did not
     get yet would be lost with the process, whatever the recorder does): the simulator is
     held until the controller's watchdog has seen the silence, so every sample it got is
-    answered."""
+    answered, and until the last answer is in the file (a packet the logger dropped is
+    repaired only after the writer's next heartbeat; seen in CI), or 5 s (that sample may not
+    have reached the controller)."""
     before = controller.text().count('no imu for')
     simulator.signal(signal.SIGSTOP)
     try:
         controller.wait_for('no imu for', count=before + 1, spin=watcher.spin)
+        last, end = watcher.latest(), time.monotonic() + 5.0
+        while not _recorded_wrench(bag, last) and time.monotonic() < end:
+            watcher.spin()
         controller.kill()
     finally:
         simulator.signal(signal.SIGCONT)
@@ -67,7 +81,7 @@ def test_every_wrench_taken_across_restarts_is_in_the_bag(
     for k in range(1, RESTARTS + 1):
         observer.wait_for_stamp(observer.latest() + round(SPACING_S * 1e9), watched=simulator)
         before = simulator.text().count('no publisher on /wrench')
-        _kill_between_replies(controller, simulator, observer)
+        _kill_between_replies(controller, simulator, observer, bag)
         gone(simulator, '/wrench', before, observer.spin)  # no command authority zeros
         logger.signal(signal.SIGSTOP)  # the logger discovers the new controller last
         try:
