@@ -69,17 +69,26 @@ def run_case_figures() -> dict:
     return {'run_case_periods_per_cpu_s': steps / (time.process_time() - start)}
 
 
-def batch_figures(bodies: int) -> dict:
-    """Body-steps per wall and CPU second of ``run_batch`` (benchmarks/campaign.py's cases)."""
+def batch_figures(bodies: int, runs: int = 3) -> dict:
+    """Body-steps per wall and CPU second of ``run_batch`` (benchmarks/campaign.py's cases).
+
+    The median of ``runs`` runs, and the first alone (it pays a full garbage collection of
+    the process's objects, ≈ 35 ms here, that the next ones do not).
+    """
     from campaign import campaign
     from msm_ros.campaign.batch import run_batch
     run_batch(campaign(8, 1.0))
     cases = campaign(bodies, 20.0)
     work = bodies * round(20.0 / cases[0].control_period)
-    start, cpu = time.perf_counter(), time.process_time()
-    run_batch(cases)
-    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-    return {'batch_body_steps_per_s': work / wall, 'batch_body_steps_per_cpu_s': work / cpu}
+    walls, cpus = [], []
+    for _ in range(runs):
+        start, cpu = time.perf_counter(), time.process_time()
+        run_batch(cases)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return {'batch_body_steps_per_s': work / statistics.median(walls),
+            'batch_body_steps_per_cpu_s': work / statistics.median(cpus),
+            'batch_first_run_body_steps_per_s': work / walls[0]}
 
 
 def startup_figures() -> dict:

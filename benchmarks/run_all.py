@@ -473,13 +473,17 @@ def _kernel(figure: str, side: str, field: str) -> Extract:
 
 
 ROWS += [
-    row('compiled kernels: run_batch of 10⁴ bodies (wall; baseline: the pure-Python code, '
-        'same run)', 'kernels', 'steps/s', _kernel('batch', 'kernels', 'batch_body_steps_per_s'),
+    row('compiled kernels: run_batch of 10⁴ bodies (wall, median of 3; baseline: the '
+        'pure-Python code, same run)', 'kernels', 'steps/s',
+        _kernel('batch', 'kernels', 'batch_body_steps_per_s'),
         _kernel('batch', 'baseline', 'batch_body_steps_per_s'), None, '≥ 10⁷ on 2 cores',
         lambda x: x >= 1e7),
     row('  the same per CPU second', 'kernels', 'steps/s',
         _kernel('batch', 'kernels', 'batch_body_steps_per_cpu_s'),
         _kernel('batch', 'baseline', 'batch_body_steps_per_cpu_s')),
+    row('  the first of the 3 runs alone (wall; it pays a full garbage collection)', 'kernels',
+        'steps/s', _kernel('batch', 'kernels', 'batch_first_run_body_steps_per_s'),
+        _kernel('batch', 'baseline', 'batch_first_run_body_steps_per_s')),
     row('compiled kernels: scalar plant step, RigidBodyPlant.advance (CPU; baseline: '
         'pure Python)', 'kernels', 'µs', _kernel('plant', 'kernels', 'plant_step_us'),
         _kernel('plant', 'baseline', 'plant_step_us'), None, '≤ 2 µs', lambda x: x <= 2.0),

@@ -23,12 +23,11 @@ import threading
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from fractions import Fraction
 from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar, cast, overload
 
-__all__ = ['jit', 'parallel_range', 'compiled', 'fused_multiply_add', 'load', 'ahead_of_time',
+__all__ = ['jit', 'parallel_range', 'compiled', 'load', 'ahead_of_time',
            'build', 'PARALLEL_LOCK']
 
 _F = TypeVar('_F', bound=Callable[..., Any])
@@ -196,7 +195,6 @@ def load() -> None:
         swap: dict[int, Any] = {id(k.standing): _compile_once(k) for k in _KERNELS}
         if numba is not None:
             swap[id(range)] = numba.prange
-            swap[id(_fma)] = _fma_intrinsic()
         for name, module in list(sys.modules.items()):
             if name == 'msm_ros' or name.startswith('msm_ros.'):
                 names = vars(module)
@@ -213,41 +211,6 @@ def parallel_range() -> Any:
     """
     numba = None if _deferred() else _numba()
     return range if numba is None else numba.prange
-
-
-def _fma(a: float, b: float, c: float) -> float:
-    """a·b + c rounded once (exact rationals: the interpreted fallback)."""
-    return float(Fraction(a) * Fraction(b) + Fraction(c))
-
-
-def fused_multiply_add() -> Callable[[float, float, float], float]:
-    """fma(a, b, c) = a·b + c rounded once, for compiled kernels (LLVM's ``llvm.fma.f64``).
-
-    What numpy's matmul (OpenBLAS) computes for its sums; Python 3.11 has no ``math.fma``,
-    so without numba the exact-rational :func:`_fma` (the same bits, slowly).
-    """
-    return _fma if _deferred() or _numba() is None else _fma_intrinsic()
-
-
-@cache
-def _fma_intrinsic() -> Callable[[float, float, float], float]:
-    numba = _numba()
-    from llvmlite import ir  # type: ignore[import-untyped]
-    from numba.core import cgutils
-    from numba.core.extending import intrinsic
-
-    double = ir.DoubleType()
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:  # noqa: ARG001
-        function = cgutils.get_or_insert_function(  # type: ignore[no-untyped-call]
-            builder.module, ir.FunctionType(double, [double] * 3), 'llvm.fma.f64')
-        return builder.call(function, args)
-
-    def fma(typingctx: Any, a: Any, b: Any, c: Any) -> Any:  # noqa: ARG001
-        return numba.types.float64(numba.types.float64, numba.types.float64,
-                                   numba.types.float64), codegen
-
-    return cast('Callable[[float, float, float], float]', intrinsic(fma))
 
 
 def build(directory: Path = _PACKAGE) -> Path:

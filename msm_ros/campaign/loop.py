@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from msm_ros.jit import fused_multiply_add, jit, parallel_range
+from msm_ros.jit import jit, parallel_range
 from msm_ros.law.metriplectic import servo_torque
 from msm_ros.physics.kernels import predict, solve
 from msm_ros.typing import Array
@@ -25,13 +25,12 @@ from msm_ros.typing import Array
 __all__ = ['Loops', 'control_period', 'plant_steps']
 
 prange = parallel_range()
-fma = fused_multiply_add()  # where numpy's matmul rounds a·b + c once, so does the kernel
 
 
 @jit(inline=True)
-def _matmul_dot(a: float, b: float, c: float, x: float, y: float, z: float) -> float:
-    """a·x + b·y + c·z as numpy's matmul sums it: fma(c, z, fma(b, y, a·x))."""
-    return fma(c, z, fma(b, y, a * x))
+def _dot(a: float, b: float, c: float, x: float, y: float, z: float) -> float:
+    """a·x + b·y + c·z summed left to right, as ``rigid_body.matvec`` and the limits sum it."""
+    return a * x + b * y + c * z
 
 
 @jit(inline=True)
@@ -93,13 +92,13 @@ def control_period(k: int, delay: int, active: NDArray[np.bool_], inverse: Array
         r = mounting[b]
         sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
         for j in range(3):
-            sample[j] = _matmul_dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + noise[b, j]
+            sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + noise[b, j]
         if k >= delay:
             seen = line[(k - delay) % slots, b]
             tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
             top = limit[b]
             if 0.0 < top < math.inf:
-                size = math.sqrt(_matmul_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
+                size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
                 if size > top:
                     factor = top / size
                     tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import enum
 import math
+import sys
 from collections import Counter
 
 __all__ = ['Rejection', 'SampleGuard']
@@ -48,10 +49,28 @@ class SampleGuard:
         self.counts: Counter[Rejection] = Counter()
         self.accepted = 0
 
+    @property
+    def max_angular_rate(self) -> float:
+        """Largest plausible |ω| component, rad/s."""
+        return self._limit
+
+    @max_angular_rate.setter
+    def max_angular_rate(self, limit: float) -> None:
+        self._limit = limit
+        self._bound = min(limit, sys.float_info.max)  # finite: ±inf fails the quick test
+
     def check(self, stamp: int, frame_id: str, x: float, y: float, z: float) -> Rejection | None:
         """Classify one sample; an accepted one becomes the newest stamp."""
-        # one function, no helper call: this runs for every sample
-        cause, last, limit = None, self.last_stamp, self.max_angular_rate
+        # one function, no helper call: this runs for every sample. A plausible sample passes
+        # the first test (NaN fails every comparison); any other is classified below.
+        last, bound = self.last_stamp, self._bound
+        if (-bound <= x <= bound and -bound <= y <= bound and -bound <= z <= bound
+                and (frame_id == self.frame_id or not self.frame_id)
+                and (last is None or (stamp > last and stamp != 0))):
+            self.last_stamp = stamp
+            self.accepted += 1
+            return None
+        cause, limit = None, self._limit
         if self.frame_id and frame_id != self.frame_id:
             cause = Rejection.WRONG_FRAME
         elif not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):

@@ -226,6 +226,10 @@ class GyrostatPlant:
         """ω = σ⁻¹L, rad/s, body frame."""
         return self.inertia.angular_velocity(self.momentum)
 
+    def gyro_floats(self) -> tuple[tuple[float, float, float], Quaternion]:
+        """ω = σ⁻¹L (rad/s, body frame) and the quaternion as Python floats: an exact gyro."""
+        return self.inertia.angular_velocity_floats(self.momentum.tolist()), self.quaternion
+
     @property
     def attitude(self) -> Rotation:
         """Rotation from the body frame to the inertial frame."""

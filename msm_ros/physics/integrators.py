@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cache, cached_property
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 from msm_ros.errors import IntegrationError
 from msm_ros.jit import PARALLEL_LOCK
 from msm_ros.physics import kernels
+from msm_ros.physics.rigid_body import invert, matmul, rational_solve
 from msm_ros.typing import Array, Vector3
 
 __all__ = ['VectorField', 'HeldField', 'BatchField', 'GaussLegendre', 'Step', 'FloatStep',
@@ -89,6 +90,16 @@ class FloatStep(NamedTuple):
                    tuple(map(tuple, step.stage_derivatives.tolist())))
 
 
+@cache
+def _quadrature(stages: int) -> tuple[Array, Array]:
+    """Gauss–Legendre nodes and weights on (0, 1), read-only: shared by every method of s stages."""
+    points, weights = np.polynomial.legendre.leggauss(stages)
+    nodes, weights = (points + 1.0) / 2.0, weights / 2.0
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
+
+
 @dataclass(frozen=True)
 class GaussLegendre:
     """The s-stage Gauss–Legendre method (order 2s), stage equations solved by Newton.
@@ -113,15 +124,15 @@ class GaussLegendre:
         """The method's order, 2s."""
         return 2 * self.stages
 
-    @cached_property
+    @property
     def nodes(self) -> Array:
         """Collocation nodes c_i in (0, 1)."""
-        return (np.polynomial.legendre.leggauss(self.stages)[0] + 1.0) / 2.0
+        return _quadrature(self.stages)[0]
 
-    @cached_property
+    @property
     def weights(self) -> Array:
         """Quadrature weights b_i (sum 1)."""
-        return np.polynomial.legendre.leggauss(self.stages)[1] / 2.0
+        return _quadrature(self.stages)[1]
 
     @cached_property
     def matrix(self) -> Array:
@@ -129,7 +140,7 @@ class GaussLegendre:
         powers = np.arange(1, self.stages + 1)
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = self.nodes[:, None] ** powers / powers
-        matrix: Array = np.linalg.solve(vandermonde.T, rhs.T).T
+        matrix: Array = rational_solve(vandermonde.T, rhs.T).T  # not LAPACK: any CPU's bits
         return matrix
 
     @cached_property
@@ -142,7 +153,7 @@ class GaussLegendre:
         powers = np.arange(1, self.stages + 1)
         vandermonde = self.nodes[:, None] ** (powers - 1)
         rhs = ((1.0 + self.nodes[:, None]) ** powers - 1.0) / powers
-        extrapolation: Array = np.linalg.solve(vandermonde.T, rhs.T).T
+        extrapolation: Array = rational_solve(vandermonde.T, rhs.T).T
         return extrapolation
 
     @cached_property
@@ -217,15 +228,15 @@ class GaussLegendre:
         a = self.matrix
         # Simplified Newton: one inverse of I − h A⊗J(y) per step, reused in every iteration
         # (for these 6×6 or 9×9 systems an explicit inverse is cheaper than LU calls).
-        newton = np.linalg.inv(np.eye(s * n) - h * (
+        newton = invert(np.eye(s * n) - h * (
             a[:, None, :, None] * f.jacobian(y)[None, :, None, :]).reshape(s * n, s * n))
         z = np.zeros((s, n)) if start is None else np.array(start, dtype=float)
         scale = self.tolerance * (np.max(np.abs(y)) + 1e-300)
         previous = math.inf
         for _ in range(self.max_iterations):
             derivatives = f(y + z)
-            residual = z - h * (a @ derivatives)
-            delta = newton @ -residual.ravel()
+            residual = z - h * matmul(a, derivatives)  # fixed sums: the same bits on any CPU
+            delta = matmul(newton, -residual.reshape(-1, 1))[:, 0]
             z += delta.reshape(s, n)
             change = float(np.max(np.abs(delta)))
             # linear convergence at rate θ leaves θ/(1−θ)·change in z (Hairer & Wanner IV.8);
@@ -242,4 +253,4 @@ class GaussLegendre:
                 'reduce the step')
         stages = y + z
         derivatives = f(stages)
-        return Step(y + h * (self.weights @ derivatives), stages, derivatives)
+        return Step(y + h * matmul(self.weights[None], derivatives)[0], stages, derivatives)

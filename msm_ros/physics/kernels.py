@@ -22,7 +22,7 @@ from msm_ros.physics.attitude import compose, magnus_quaternion
 from msm_ros.typing import Array, Vector3
 
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
-           'work_estimate', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
+           'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
            'Torque']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
@@ -249,6 +249,16 @@ def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Arr
     q = compose((state[3], state[4], state[5], state[6]), rotation)
     state[0], state[1], state[2] = y[0], y[1], y[2]
     state[3], state[4], state[5], state[6] = q[0], q[1], q[2], q[3]
+
+
+@jit(signature='UniTuple(f8, 7)(f8[::1], f8[::1])')
+def gyro(model: Array, state: Array) -> tuple[float, float, float, float, float, float, float]:
+    """ω = σ⁻¹L (rad/s, body frame) and q (x, y, z, w) of ``state``: an exact gyro's sample.
+
+    ``model``: :func:`pack`; ``state``: :func:`state_vector`. One call for what a sample reads.
+    """
+    u, v, w = _omega(model[2:_HEAD].reshape(3, 3), state[0], state[1], state[2])
+    return u, v, w, state[3], state[4], state[5], state[6]
 
 
 @jit(inline=True)

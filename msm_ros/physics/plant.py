@@ -148,6 +148,7 @@ class RigidBodyPlant:
                                    gauss2_weights(method.nodes), method.tolerance,
                                    method.max_iterations)
         self._gauss = kernels.gauss_weights(self._model, method.stages)
+        self._momentum = self._state[:3]  # a view: copied at each step (cheaper than a slice)
         self._loaded: Array | None = None  # the L last written to the state vector
         self._schedule: dict[float, tuple[int, float, float]] = {}
 
@@ -170,6 +171,11 @@ class RigidBodyPlant:
         """H = ½ L·σ⁻¹L, J."""
         return float(self.inertia.hamiltonian(self.momentum))
 
+    def gyro_floats(self) -> tuple[tuple[float, float, float], Quaternion]:
+        """ω = σ⁻¹L (rad/s, body frame) and the quaternion as Python floats: an exact gyro."""
+        sample = kernels.gyro(self._model, self._load())
+        return sample[:3], sample[3:]
+
     def advance(self, torque: ArrayLike, period: float) -> None:
         """Integrate ``period`` s with the body torque τ (N·m) held constant."""
         tau = torque if isinstance(torque, tuple) else _floats(torque)
@@ -184,7 +190,7 @@ class RigidBodyPlant:
         done = kernels.advance(self._model, tau, state, h, count, half_square)
         if done < count:
             self._newton(tau, h, count, done)
-        self.momentum = self._loaded = state[:3].copy()
+        self.momentum = self._loaded = self._momentum.copy()
         self.time += period
 
     def _newton(self, tau: kernels.Torque, h: float, count: int, done: int) -> None:
@@ -223,7 +229,7 @@ class RigidBodyPlant:
 
     def _store(self, period: float) -> None:
         """L from the kernels' state vector, ``period`` s later."""
-        self.momentum = self._loaded = self._state[:3].copy()
+        self.momentum = self._loaded = self._momentum.copy()
         self.time += period
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import cached_property
 
 import numpy as np
@@ -24,7 +25,7 @@ from msm_ros.errors import InertiaError
 from msm_ros.typing import Array
 
 __all__ = ['InertiaTensor', 'PrincipalAxis', 'axis_label', 'as_vector3', 'cross', 'cross_matrix',
-           'row_dot']
+           'invert', 'matmul', 'matvec', 'rational_solve', 'row_dot']
 
 
 #: Relative asymmetry of σ accepted as round-off.
@@ -77,6 +78,75 @@ def cross(a: Array, b: Array) -> Array:
         return out
     product: Array = a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
     return product
+
+
+def matvec(matrix: ArrayLike, vectors: ArrayLike) -> Array:
+    """M v of one or B vectors (..., 3), M (3, 3) or (B, 3, 3): rows summed left to right.
+
+    (M₀₀v₀ + M₀₁v₁) + M₀₂v₂, as :func:`_matvec_floats` and the kernels sum it. numpy's
+    matmul would hand it to BLAS, whose kernel (picked per CPU) sets the rounding: this
+    order gives the same bits on every machine.
+    """
+    m, v = np.asarray(matrix, dtype=float), np.asarray(vectors, dtype=float)
+    product: Array = (m[..., :, 0] * v[..., 0, None] + m[..., :, 1] * v[..., 1, None]
+                      + m[..., :, 2] * v[..., 2, None])
+    return product
+
+
+def matmul(a: ArrayLike, b: ArrayLike) -> Array:
+    """The product of 2-D arrays (n, k) @ (k, m), each sum over k taken left to right.
+
+    The Newton steps' products: numpy's matmul would hand them to BLAS (docs/physics.md,
+    The same bits on every CPU).
+    """
+    left, right = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    product: Array = left[:, :1] * right[:1]
+    for k in range(1, left.shape[1]):
+        product = product + left[:, k:k + 1] * right[k:k + 1]
+    return product
+
+
+def rational_solve(a: ArrayLike, b: ArrayLike) -> Array:
+    """Solve a x = b, (n, n) · (n, m), exactly in rationals, then round once: any CPU's bits.
+
+    For the constants that fix a run's bits (σ⁻¹, the Butcher tables), where LAPACK's
+    rounding would follow the CPU's BLAS kernel; n is small (3, s).
+    """
+    rows = [[Fraction(x) for x in row] for row in np.hstack([a, b]).tolist()]
+    n = len(rows)
+    for column in range(n):
+        pivot = next((r for r in range(column, n) if rows[r][column]), None)
+        if pivot is None:
+            raise np.linalg.LinAlgError('singular matrix')
+        rows[column], rows[pivot] = rows[pivot], rows[column]
+        head = rows[column]
+        for r in range(n):
+            if r != column and rows[r][column]:
+                factor = rows[r][column] / head[column]
+                rows[r] = [x - factor * y for x, y in zip(rows[r], head, strict=True)]
+    return np.array([[float(x / row[i]) for x in row[n:]] for i, row in enumerate(rows)])
+
+
+def invert(matrix: ArrayLike) -> Array:
+    """M⁻¹ of a small square M by Gauss–Jordan with partial pivoting, in a fixed order.
+
+    The Newton matrices (6×6, 9×9, …, each step): float, fast, and the same bits on every
+    CPU, where ``np.linalg.inv`` follows the BLAS kernel.
+    """
+    m = np.array(matrix, dtype=float)
+    n = m.shape[0]
+    work = np.hstack([m, np.eye(n)])
+    for column in range(n):
+        pivot = column + int(np.argmax(np.abs(work[column:, column])))
+        if work[pivot, column] == 0.0:
+            raise np.linalg.LinAlgError('singular matrix')
+        work[[column, pivot]] = work[[pivot, column]]
+        work[column] = work[column] / work[column, column]
+        factors = work[:, column].copy()
+        factors[column] = 0.0
+        work -= factors[:, None] * work[column]
+    result: Array = work[:, n:]
+    return result
 
 
 def _matvec_floats(m: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
@@ -212,18 +282,17 @@ class InertiaTensor:
                 'inertia tensor must be positive definite (all principal moments > 0 kg·m²), '
                 f'got principal moments {moments.tolist()}')
         matrix.setflags(write=False)
-        inverse = np.linalg.inv(matrix)
-        inverse = 0.5 * (inverse + inverse.T)
-        for array in (inverse, moments, axes):
+        exact = rational_solve(matrix, np.eye(3))  # symmetric, as the exact inverse is
+        for array in (exact, moments, axes):
             array.setflags(write=False)
-        return cls(matrix, inverse, moments, axes)
+        return cls(matrix, exact, moments, axes)
 
     def angular_velocity(self, momentum: ArrayLike) -> Array:
         """ω = σ⁻¹L (eq. omegaL), rad/s."""
         if self.diagonal_inverse is not None:
             velocity: Array = np.asarray(momentum, dtype=float) * self.diagonal_inverse
             return velocity
-        return np.asarray(momentum, dtype=float) @ self.inverse
+        return matvec(self.inverse, momentum)  # σ⁻¹ symmetric: L σ⁻¹ = σ⁻¹ L
 
     @cached_property
     def _inverse_floats(self) -> tuple[float, ...]:
@@ -246,7 +315,7 @@ class InertiaTensor:
         if self.diagonal_inverse is not None:
             momentum: Array = np.asarray(omega, dtype=float) * self.principal_moments_by_axis
             return momentum
-        return np.asarray(omega, dtype=float) @ self.matrix
+        return matvec(self.matrix, omega)
 
     @cached_property
     def principal_moments_by_axis(self) -> Array:
@@ -270,7 +339,8 @@ class InertiaTensor:
 
     def euler_jacobian(self, momentum: Array) -> Array:
         """∂(L × σ⁻¹L)/∂L = −[ω]× + [L]× σ⁻¹, shape (3, 3)."""
-        return -cross_matrix(momentum @ self.inverse) + cross_matrix(momentum) @ self.inverse
+        return -cross_matrix(matvec(self.inverse, momentum)) + matmul(cross_matrix(momentum),
+                                                                      self.inverse)
 
     @property
     def physical_problem(self) -> str | None:

@@ -29,7 +29,8 @@ def limit_norm(torque: Array, limit: float) -> tuple[Array, bool]:
     """
     if not 0.0 < limit < math.inf:
         return torque, False
-    norm = math.sqrt(float(torque @ torque))
+    x, y, z = torque.tolist()
+    norm = math.sqrt(x * x + y * y + z * z)  # not BLAS's dot: the same bits on every CPU
     if norm <= limit:
         return torque, False
     return torque * (limit / norm), True
@@ -41,7 +42,8 @@ def limit_norms(torque: Array, limit: float | Array) -> tuple[Array, NDArray[np.
     Returns (τ, saturated (B,)). A row within its limit is returned unchanged.
     """
     limit = np.broadcast_to(np.asarray(limit, dtype=float), torque.shape[:1])
-    norm = np.sqrt((torque[:, None, :] @ torque[:, :, None])[:, 0, 0])  # τ @ τ's bits
+    x, y, z = torque[:, 0], torque[:, 1], torque[:, 2]
+    norm = np.sqrt(x * x + y * y + z * z)  # limit_norm's order
     saturated = (limit > 0.0) & (limit < math.inf) & (norm > limit)
     with np.errstate(divide='ignore', invalid='ignore'):
         factor = np.where(saturated, limit / norm, 1.0)
@@ -62,6 +64,7 @@ def limit_slew(torque: Array, previous: Array | None, max_rate: float,
     if dt <= 0.0:
         return previous
     change = torque - previous
-    step = math.sqrt(float(change @ change))
+    x, y, z = change.tolist()
+    step = math.sqrt(x * x + y * y + z * z)
     allowed = max_rate * dt
     return torque if step <= allowed else previous + change * (allowed / step)

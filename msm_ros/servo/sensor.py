@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from msm_ros.errors import ConfigError
-from msm_ros.physics.rigid_body import InertiaTensor
+from msm_ros.physics.rigid_body import InertiaTensor, matvec
 from msm_ros.typing import Array
 
 __all__ = ['quaternion', 'Mounting', 'RestBiasEstimator', 'LowPass', 'lowpass_phase_lag',
@@ -86,20 +86,13 @@ class Mounting:
         """Rotate a sensor-frame vector into the body frame."""
         if self.identity:
             return omega_sensor
-        if self.matrix.ndim == 3:
-            body: Array = (self.matrix @ omega_sensor[:, :, None])[:, :, 0]  # one's bits
-            return body
-        return self.matrix @ omega_sensor
+        return matvec(self.matrix, omega_sensor)  # not matmul: the same bits on every CPU
 
     def to_sensor(self, omega_body: Array) -> Array:
         """Rotate a body-frame vector into the sensor frame (the gyro model's view)."""
         if self.identity:
             return omega_body
-        if self.matrix.ndim == 3:
-            sensor: Array = (omega_body[:, None, :] @ self.matrix)[:, 0, :]  # Rᵀω, one's bits
-            return sensor
-        rotated: Array = self.matrix.T @ omega_body
-        return rotated
+        return matvec(np.swapaxes(self.matrix, -1, -2), omega_body)  # Rᵀω
 
     def inertia_in_body(self, sigma: InertiaTensor, frame: str) -> InertiaTensor:
         """σ in the body frame from σ given in ``frame`` ('body' or 'sensor').

@@ -163,8 +163,7 @@ class SimulatorCore(NodeCore):
         omega: Sequence[float]
         quaternion: Sequence[float]
         if self._exact_gyro:  # ω = σ⁻¹L on floats, the plant's own quaternion: no numpy
-            omega = plant.inertia.angular_velocity_floats(plant.momentum.tolist())
-            quaternion = plant.quaternion
+            omega, quaternion = plant.gyro_floats()
         else:
             gyro = self.gyro
             measured = gyro.measure(plant.angular_velocity)

@@ -4,16 +4,18 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from msm_ros.campaign.batch import _Group
-from msm_ros.campaign.loop import _matmul_dot
+from msm_ros.campaign.loop import _dot
 from msm_ros.campaign.schema import RESULT_FIELDS, Case
-from msm_ros.jit import _fma as exact_fma
 from msm_ros.jit import compiled
+from msm_ros.physics.rigid_body import _matvec_floats, matvec
+from msm_ros.servo.limits import limit_norms
 
 needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
 
@@ -64,10 +66,18 @@ def test_a_failed_fixed_point_takes_newton_steps_with_the_same_bits():
     assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
 
 
-def test_matmul_order_with_one_rounding_is_numpys_matmul():
-    """The kernel's dot (compiled: LLVM's fma; else exact rationals) as numpy's matmul sums."""
-    assert exact_fma(0.1, 10.0, -1.0) == 2.0 ** -54 != 0.1 * 10.0 - 1.0  # rounded once
-    rows = np.random.default_rng(3).normal(size=(300, 3))
-    by_matmul = (rows[:, None, :] @ rows[:, :, None])[:, 0, 0].tolist()
-    assert [exact_fma(z, z, exact_fma(y, y, x * x)) for x, y, z in rows.tolist()] == by_matmul
-    assert [_matmul_dot(x, y, z, x, y, z) for x, y, z in rows.tolist()] == by_matmul
+def test_the_kernels_dot_is_the_array_programs_left_to_right_sum():
+    """The gyro's Rᵀω and |τ|: the kernel's order is matvec's and limit_norms', not BLAS's."""
+    rng = np.random.default_rng(3)
+    rows, matrices = rng.normal(size=(300, 3)), rng.normal(size=(300, 3, 3))
+    by_rows = matvec(matrices, rows).tolist()
+    assert by_rows == [[_dot(*m[j], *v) for j in range(3)]
+                       for m, v in zip(matrices.tolist(), rows.tolist(), strict=True)]
+    assert by_rows == [list(_matvec_floats(m.ravel().tolist(), v.tolist()))
+                       for m, v in zip(matrices, rows, strict=True)]
+    assert [matvec(m, v).tolist() for m, v in zip(matrices, rows, strict=True)] == by_rows
+    limited, saturated = limit_norms(rows, 0.5)
+    norms = [math.sqrt(_dot(x, y, z, x, y, z)) for x, y, z in rows.tolist()]
+    assert saturated.tolist() == [n > 0.5 for n in norms]
+    assert limited[saturated].tolist() == [
+        (v * (0.5 / n)).tolist() for v, n in zip(rows, norms, strict=True) if n > 0.5]

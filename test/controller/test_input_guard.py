@@ -34,6 +34,21 @@ def test_guard_rejects_each_bad_sample_with_its_counted_cause() -> None:
     assert guard.check(50, 'imu', 0.0, 0.0, 0.0) is None  # a new stream may restart time
 
 
+def test_guard_without_a_finite_limit_still_rejects_infinite_rates() -> None:
+    guard = SampleGuard('imu', max_angular_rate=math.inf)
+    assert guard.check(1, 'imu', 1e300, -1e300, 0.0) is None
+    assert guard.check(2, 'imu', 0.0, -math.inf, 0.0) is Rejection.NON_FINITE
+
+
+def test_guard_takes_a_new_rate_limit_and_refuses_stamp_zero_after_a_negative_one() -> None:
+    guard = SampleGuard('imu', max_angular_rate=10.0)
+    assert guard.check(-5, 'imu', 5.0, 0.0, 0.0) is None  # a stream's first: any stamp
+    guard.max_angular_rate = 1.0  # as the controller sets it when the parameter changes
+    assert guard.check(-4, 'imu', 5.0, 0.0, 0.0) is Rejection.ABSURD_RATE
+    assert guard.check(0, 'imu', 0.5, 0.0, 0.0) is Rejection.ZERO_STAMP
+    assert guard.check(3, 'imu', 0.5, -1.0, 1.0) is None and guard.max_angular_rate == 1.0
+
+
 def test_guard_with_empty_frame_accepts_any_frame() -> None:
     assert SampleGuard('', 1.0).check(1, 'whatever', 0.0, 0.0, 0.0) is None
 

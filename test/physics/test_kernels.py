@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""The compiled kernels: the pure-Python bits they replaced, their fallback, a read-only install.
+"""The compiled kernels: their pinned bits, their fallback, a read-only install, any BLAS kernel.
 
 And the ahead-of-time build (``make kernels``): the same bits without numba, not run when stale,
 replaced by numba's kernels when one without a signature runs.
@@ -26,31 +26,20 @@ from support.kernel_reference import RUNS, digest
 
 REFERENCE = json.loads((Path(__file__).with_name('kernel_reference.json')).read_text())
 PACKAGE = Path(__file__).resolve().parents[2] / 'msm_ros'
-#: 1- and 3-stage runs: their attitude interpolates the Gauss points, summed in the kernel's
-#: order where numpy's matmul summed in its own (the quaternion differs by an ulp or two)
-INTERPOLATED = REFERENCE['values']
 #: runs cheap enough for the interpreted fallback
-FALLBACK_RUNS = ['closed_loop_paper_substeps', 'newton_fallback', 'batch_attitude', 'torques']
+FALLBACK_RUNS = ['closed_loop_paper_substeps', 'newton_fallback', 'batch_attitude', 'torques',
+                 'gyro_samples']
 needs_numba = pytest.mark.skipif(not compiled(), reason='numba missing or MSM_NO_JIT set')
 needs_aot = pytest.mark.skipif(ahead_of_time() is None,
                                reason='no ahead-of-time kernels (make kernels; a C compiler)')
 #: The scalar runs: the plant and the law on floats, the nodes' path.
 SCALAR_RUNS = ['closed_loop_paper', 'closed_loop_tilted', 'newton_fallback',
-               'random_tilted_gl2']
+               'random_tilted_gl2', 'gyro_samples']
 
 
-@pytest.mark.parametrize('name', sorted(set(RUNS) - set(INTERPOLATED)))
-def test_kernels_give_the_pure_python_bits(name):
+@pytest.mark.parametrize('name', sorted(RUNS))
+def test_kernels_give_the_pinned_bits(name):
     assert digest(RUNS[name]()) == REFERENCE['digests'][name]
-
-
-@pytest.mark.parametrize('name', sorted(INTERPOLATED))
-def test_interpolated_attitude_within_an_ulp_of_pure_python(name):
-    old = np.array([float.fromhex(v) for v in INTERPOLATED[name]]).reshape(-1, 9)
-    new = np.array(RUNS[name]()).reshape(-1, 9)
-    assert np.array_equal(new[:, :3], old[:, :3])  # L and the audit: the same bits
-    assert np.array_equal(new[:, 7:], old[:, 7:])
-    assert np.max(np.abs(new[:, 3:7] - old[:, 3:7])) <= 1e-15
 
 
 #: In the child, as root (whom permissions do not bind): refuse writes inside the package
@@ -194,3 +183,45 @@ print(json.dumps([module is None, [str(w.message) for w in caught], jit.compiled
     got = _child(code, cwd=install.parent)
     assert got[0] is True and got[2] is True  # numba compiles them at first use instead
     assert len(got[1]) == 1 and 'older than their source' in got[1][0]
+
+
+#: OpenBLAS kernels numpy's wheels can be told to use (OPENBLAS_CORETYPE) and the CPU flag each
+#: needs: Prescott runs on any x86-64
+_BLAS_KERNELS = {'Prescott': 'sse3', 'Haswell': 'avx2', 'SkylakeX': 'avx512f'}
+_BLAS_RUN = """
+import ctypes, glob, json, os
+import numpy as np
+from support.kernel_reference import RUNS, digest
+from msm_ros.campaign.batch import run_batch
+from msm_ros.campaign.scalar import run_case
+from msm_ros.campaign.schema import Case
+library = glob.glob(os.path.join(os.path.dirname(np.__file__), '..', 'numpy.libs',
+                                 '*openblas*'))[0]
+core = getattr(ctypes.CDLL(library), 'scipy_openblas_get_corename64_')
+core.restype = ctypes.c_char_p
+cases = [Case(gain=0.3, duration=5.0, inertia=(4.0, 2.0, 1.5), mounting_error=(0.0, 0.02, 0.01),
+              gyro_noise_std=1e-3, seed=2, torque_limit=2e-3),
+         Case(gain=-0.2, duration=5.0, model_inertia=(11.0, 5.0, 0.9))]
+rows = run_batch(cases) + [run_case(case) for case in cases]
+print(json.dumps([core().decode(), {n: digest(RUNS[n]()) for n in ('closed_loop_tilted',
+                  'newton_fallback', 'random_tilted_gl3')},
+                  digest([v for row in rows for v in row.values()])]))
+"""
+
+
+def _blas_kernels() -> list[str]:
+    """The kernels of :data:`_BLAS_KERNELS` this CPU runs (numpy's OpenBLAS on x86-64 only)."""
+    import glob
+    if not glob.glob(str(Path(np.__file__).parent.parent / 'numpy.libs' / '*openblas*')):
+        return []
+    flags = Path('/proc/cpuinfo').read_text().split() if Path('/proc/cpuinfo').exists() else []
+    return [name for name, flag in _BLAS_KERNELS.items() if flag in flags]
+
+
+@pytest.mark.skipif(len(_blas_kernels()) < 2, reason='no two OpenBLAS kernels to choose from')
+def test_runs_keep_their_bits_whichever_blas_kernel_numpy_picks():
+    """σ⁻¹, the Butcher tables, Newton's algebra and the gyro take no rounding from BLAS."""
+    got = [_child(_BLAS_RUN, env={'OPENBLAS_CORETYPE': name}) for name in _blas_kernels()]
+    assert [core for core, _, _ in got] == _blas_kernels()  # each child ran the kernel asked for
+    assert all(runs == {n: REFERENCE['digests'][n] for n in runs} for _, runs, _ in got)
+    assert len({rows for _, _, rows in got}) == 1

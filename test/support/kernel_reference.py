@@ -97,6 +97,21 @@ def torques() -> list[float]:
     return out
 
 
+def gyro_samples() -> list[float]:
+    """The exact gyro's ω = σ⁻¹L and quaternion after random held torques (full and diagonal σ)."""
+    rng = np.random.default_rng(11)
+    out: list[float] = []
+    for inertia in (PAPER, TILTED):
+        plant = RigidBodyPlant(inertia, rng.normal(size=3), 0.05)
+        for _ in range(40):
+            plant.advance(0.05 * rng.normal(size=3), 0.1)
+            omega, quaternion = plant.gyro_floats()
+            out += [*omega, *quaternion]
+        plant.momentum = rng.normal(size=3)  # assigned between steps: the sample reads it
+        out += plant.gyro_floats()[0]
+    return out
+
+
 RUNS: dict[str, Callable[[], list[float]]] = {
     'closed_loop_paper': lambda: closed_loop(PAPER, 0.1, 400),
     'closed_loop_paper_substeps': lambda: closed_loop(PAPER, 0.03, 200),
@@ -108,6 +123,7 @@ RUNS: dict[str, Callable[[], list[float]]] = {
     'batch_attitude': lambda: batch(40, 60, True),
     'batch_large': lambda: batch(150, 20, False),
     'torques': torques,
+    'gyro_samples': gyro_samples,
 }
 
 
