@@ -377,6 +377,13 @@ def _contiguous(stamps: np.ndarray) -> tuple[int, int]:
     return int(unique[0]), int(unique[-1])
 
 
+def _last_imu_stamp(bag: Path) -> int:
+    """The newest imu stamp (ns) flushed into the file being written, or -1."""
+    data = recorded(bag, '/imu')
+    return -1 if data is None or not data.count else int(
+        read_bag(bag, topics=['/imu']).imu().stamp_ns.max())
+
+
 @pytest.mark.dds
 def test_restarted_logger_leaves_two_files_covering_the_run(tmp_path, start, observer):
     # realtime at 10 Hz: the run waits for nobody, and no recorder falls 10 samples behind
@@ -396,6 +403,11 @@ def test_restarted_logger_leaves_two_files_covering_the_run(tmp_path, start, obs
     until(lambda: (recorded(first, '/wrench') or _NONE).count > 0, 60.0, observer.spin,
           'a flush of the first file with wrenches', logger)  # both topics are on disk
     observer.wait_for_stamp(observer.latest() + 3 * PERIOD_NS, watched=simulator)  # any time
+    # the observer may match the simulator later than the logger did: the first file must
+    # reach into what it saw, or the gap's samples before its first are in neither
+    seen_from = observer.samples[0][0]
+    until(lambda: _last_imu_stamp(first) >= seen_from, 60.0, observer.spin,
+          'a flush of the first file up to the observer\'s first sample', logger)
     killed_ns = time.time_ns()
     logger.kill()
     restarted = start('logger2', 'msm_logger', *logger_args(second, flush))
