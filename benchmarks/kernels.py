@@ -125,14 +125,14 @@ def child(tree: Path, what: str, *args: str, env: dict | None = None) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def sweep(tree: Path, output: Path) -> float:
+def sweep(tree: Path, output: Path, env: dict | None = None) -> float:
     """Wall s of msm_sweep config/sweep_paper.yaml on ``tree`` (2 local workers)."""
     code = ('import sys; from msm_ros.apps.sweep import main; sys.exit(main(sys.argv[1:]))')
     start = time.perf_counter()
     subprocess.run([sys.executable, '-c', code, str(REPO / 'config' / 'sweep_paper.yaml'),
                     '--output', str(output), '--no-progress', '--no-plots', '--jobs', '2'],
                    check=True, capture_output=True, timeout=1800, cwd=tempfile.gettempdir(),
-                   env={**os.environ, 'PYTHONPATH': str(tree)})
+                   env={**os.environ, **(env or {}), 'PYTHONPATH': str(tree)})
     return time.perf_counter() - start
 
 
@@ -215,6 +215,14 @@ def main() -> None:
             identical, worst = csv_difference(root / 'sweep_new' / 'runs.csv',
                                               root / 'sweep_old' / 'runs.csv')
             result['sweep_csv'] = {'identical': identical, 'largest_relative_difference': worst}
+            # the pure-Python code's bits follow the BLAS kernel (docs/physics.md, The same bits
+            # on every CPU): the kernel of the machine its references were pinned on
+            if 'avx512f' in Path('/proc/cpuinfo').read_text().split():
+                sweep(old, root / 'sweep_skylakex', env={'OPENBLAS_CORETYPE': 'SkylakeX'})
+                identical, worst = csv_difference(root / 'sweep_new' / 'runs.csv',
+                                                  root / 'sweep_skylakex' / 'runs.csv')
+                result['sweep_csv_skylakex'] = {'identical': identical,
+                                                'largest_relative_difference': worst}
     print(json.dumps(result, indent=1))
     emit('kernels', **result)
 

@@ -468,6 +468,18 @@ SUITE['kernels'] = ('kernels.py', (), 1)
 QUICK['kernels'] = ('--bodies', '2000', '--no-sweep')
 
 
+def _why_sweep_csv(runs: list[dict]) -> str:
+    """The baseline's bits follow the CPU's BLAS kernel; the kernels' do not."""
+    skylakex = _median(runs, lambda r: r['sweep_csv_skylakex']['largest_relative_difference'])
+    text = ('the pure-Python baseline takes its rounding from the BLAS kernel numpy\'s '
+            'OpenBLAS picks for this CPU, the compiled code does not (docs/physics.md, The '
+            'same bits on every CPU)')
+    if skylakex is not None:
+        text += (f'; against the baseline on the SkylakeX kernel, where the references were '
+                 f'pinned: {_fmt(skylakex)}')
+    return text
+
+
 def _kernel(figure: str, side: str, field: str) -> Extract:
     return lambda r: r[figure][side][field]
 
@@ -501,7 +513,9 @@ ROWS += [
         lambda r: r['sweep_s']['kernels'] / r['sweep_s']['baseline']),
     row('  its runs.csv: largest relative difference to the baseline\'s', 'kernels', '',
         lambda r: r['sweep_csv']['largest_relative_difference'], None, None,
-        'identical, or ≤ 1e-12', lambda x: x <= 1e-12),
+        'identical, or ≤ 1e-12', lambda x: x <= 1e-12, why=_why_sweep_csv),
+    row('  the same, the baseline on OpenBLAS\'s SkylakeX kernel (its reference machine\'s)',
+        'kernels', '', lambda r: r['sweep_csv_skylakex']['largest_relative_difference']),
     row('compiled kernels: import to the first plant and batch steps, cold compile '
         '(baseline: pure Python)', 'kernels', 's',
         lambda r: r['startup']['cold']['first_batch_s'],

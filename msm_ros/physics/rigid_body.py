@@ -292,7 +292,10 @@ class InertiaTensor:
         if self.diagonal_inverse is not None:
             velocity: Array = np.asarray(momentum, dtype=float) * self.diagonal_inverse
             return velocity
-        return matvec(self.inverse, momentum)  # σ⁻¹ symmetric: L σ⁻¹ = σ⁻¹ L
+        momentum = np.asarray(momentum, dtype=float)
+        if momentum.shape == (3,):  # one vector: on floats, in the same order (≈ 4× faster)
+            return np.array(_matvec_floats(self._inverse_floats, momentum.tolist()))
+        return matvec(self.inverse, momentum)
 
     @cached_property
     def _inverse_floats(self) -> tuple[float, ...]:
@@ -315,6 +318,9 @@ class InertiaTensor:
         if self.diagonal_inverse is not None:
             momentum: Array = np.asarray(omega, dtype=float) * self.principal_moments_by_axis
             return momentum
+        omega = np.asarray(omega, dtype=float)
+        if omega.shape == (3,):
+            return np.array(_matvec_floats(self._matrix_floats, omega.tolist()))
         return matvec(self.matrix, omega)
 
     @cached_property
