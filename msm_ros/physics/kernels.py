@@ -253,7 +253,7 @@ def book(tables: Array, gauss: Array, inverse: Array, torque: Torque, state: Arr
 
 @jit(signature='UniTuple(f8, 7)(f8[::1], f8[::1])')
 def gyro(model: Array, state: Array) -> tuple[float, float, float, float, float, float, float]:
-    """ω = σ⁻¹L (rad/s, body frame) and q (x, y, z, w) of ``state``: an exact gyro's sample.
+    """ω = σ⁻¹L (eq. omegaL; rad/s, body frame) and q (x, y, z, w) of ``state``: a gyro sample.
 
     ``model``: :func:`pack`; ``state``: :func:`state_vector`. One call for what a sample reads.
     """

@@ -22,6 +22,12 @@ __all__ = ['limit_norm', 'limit_norms', 'limit_slew']
 
 
 
+def _norm(vector: Array) -> float:
+    """|v| of one 3-vector, summed left to right (not BLAS's dot: the same bits on every CPU)."""
+    x, y, z = vector.tolist()
+    return math.sqrt(x * x + y * y + z * z)
+
+
 def limit_norm(torque: Array, limit: float) -> tuple[Array, bool]:
     """Scale τ so that |τ| ≤ ``limit`` (N·m; 0 or inf = no limit); returns (τ, saturated).
 
@@ -29,8 +35,7 @@ def limit_norm(torque: Array, limit: float) -> tuple[Array, bool]:
     """
     if not 0.0 < limit < math.inf:
         return torque, False
-    x, y, z = torque.tolist()
-    norm = math.sqrt(x * x + y * y + z * z)  # not BLAS's dot: the same bits on every CPU
+    norm = _norm(torque)
     if norm <= limit:
         return torque, False
     return torque * (limit / norm), True
@@ -64,7 +69,6 @@ def limit_slew(torque: Array, previous: Array | None, max_rate: float,
     if dt <= 0.0:
         return previous
     change = torque - previous
-    x, y, z = change.tolist()
-    step = math.sqrt(x * x + y * y + z * z)
+    step = _norm(change)
     allowed = max_rate * dt
     return torque if step <= allowed else previous + change * (allowed / step)

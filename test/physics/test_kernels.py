@@ -8,6 +8,7 @@ replaced by numba's kernels when one without a signature runs.
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import shutil
@@ -188,16 +189,14 @@ print(json.dumps([module is None, [str(w.message) for w in caught], jit.compiled
 #: OpenBLAS kernels numpy's wheels can be told to use (OPENBLAS_CORETYPE) and the CPU flag each
 #: needs: Prescott runs on any x86-64
 _BLAS_KERNELS = {'Prescott': 'sse3', 'Haswell': 'avx2', 'SkylakeX': 'avx512f'}
+_CORENAME = 'scipy_openblas_get_corename64_'  # numpy's wheels: which kernel runs
 _BLAS_RUN = """
-import ctypes, glob, json, os
-import numpy as np
+import ctypes, json, sys
 from support.kernel_reference import RUNS, digest
 from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import Case
-library = glob.glob(os.path.join(os.path.dirname(np.__file__), '..', 'numpy.libs',
-                                 '*openblas*'))[0]
-core = getattr(ctypes.CDLL(library), 'scipy_openblas_get_corename64_')
+core = getattr(ctypes.CDLL(sys.argv[1]), sys.argv[2])
 core.restype = ctypes.c_char_p
 cases = [Case(gain=0.3, duration=5.0, inertia=(4.0, 2.0, 1.5), mounting_error=(0.0, 0.02, 0.01),
               gyro_noise_std=1e-3, seed=2, torque_limit=2e-3),
@@ -209,19 +208,27 @@ print(json.dumps([core().decode(), {n: digest(RUNS[n]()) for n in ('closed_loop_
 """
 
 
+def _openblas() -> str | None:
+    """numpy's OpenBLAS library when it names its kernel (the x86-64 wheels), else None."""
+    for path in sorted((Path(np.__file__).parent.parent / 'numpy.libs').glob('*openblas*')):
+        if hasattr(ctypes.CDLL(str(path)), _CORENAME):
+            return str(path)
+    return None
+
+
 def _blas_kernels() -> list[str]:
-    """The kernels of :data:`_BLAS_KERNELS` this CPU runs (numpy's OpenBLAS on x86-64 only)."""
-    import glob
-    if not glob.glob(str(Path(np.__file__).parent.parent / 'numpy.libs' / '*openblas*')):
+    """The kernels of :data:`_BLAS_KERNELS` this CPU runs, if numpy's OpenBLAS can be told."""
+    if _openblas() is None or not Path('/proc/cpuinfo').exists():
         return []
-    flags = Path('/proc/cpuinfo').read_text().split() if Path('/proc/cpuinfo').exists() else []
+    flags = Path('/proc/cpuinfo').read_text().split()
     return [name for name, flag in _BLAS_KERNELS.items() if flag in flags]
 
 
 @pytest.mark.skipif(len(_blas_kernels()) < 2, reason='no two OpenBLAS kernels to choose from')
 def test_runs_keep_their_bits_whichever_blas_kernel_numpy_picks():
     """σ⁻¹, the Butcher tables, Newton's algebra and the gyro take no rounding from BLAS."""
-    got = [_child(_BLAS_RUN, env={'OPENBLAS_CORETYPE': name}) for name in _blas_kernels()]
+    code = f'import sys; sys.argv[1:] = [{_openblas()!r}, {_CORENAME!r}]\n' + _BLAS_RUN
+    got = [_child(code, env={'OPENBLAS_CORETYPE': name}) for name in _blas_kernels()]
     assert [core for core, _, _ in got] == _blas_kernels()  # each child ran the kernel asked for
     assert all(runs == {n: REFERENCE['digests'][n] for n in runs} for _, runs, _ in got)
     assert len({rows for _, _, rows in got}) == 1
