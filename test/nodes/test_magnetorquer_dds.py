@@ -71,13 +71,19 @@ class Sensors:
         return find()
 
     def connect(self, stamp: int, timeout: float = 30.0):
+        """Send until an answer holds a dipole: the field sample reached the controller.
+
+        imu/mag and imu are two topics, so the first IMU sample may arrive before any field
+        (a zero dipole, by design).
+        """
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             self.send(stamp)
-            if (found := self.answer(stamp, 0.3)) is not None:
+            found = self.answer(stamp, 0.3)
+            if found is not None and np.any(vector(found[0].vector)):
                 return stamp, found
             stamp += MS
-        raise AssertionError('controller never answered')
+        raise AssertionError('controller never answered with a dipole')
 
     def status(self, predicate, timeout: float = 10.0) -> dict[str, str]:
         return first_status(self.executor, self.diagnostics, predicate, timeout)
