@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from msm_ros.campaign.loop import Loops, control_period, plant_steps
+from msm_ros.campaign.loop import Loops, control_periods, plant_steps
 from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
 from msm_ros.environment.geomagnetic import DipoleOrbitField, rotate_inverse_batch
 from msm_ros.errors import ConfigError, InertiaError
@@ -42,6 +42,8 @@ __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 
 #: Control periods of gyro noise drawn at once per body (the same stream as one draw each).
 NOISE_BLOCK = 64
+#: Body-periods of a noise block and of a compiled chunk, above NOISE_BLOCK (16 MB a float).
+CHUNK_VALUES = 2 ** 21
 
 
 _DEFAULT = Case()
@@ -151,22 +153,35 @@ def _column(cases: Sequence[Case], name: str) -> Array:
 
 
 class _Noise:
-    """Each body's gyro noise from its own generator, drawn a block of samples at a time.
+    """Each body's gyro noise from its own generator, drawn a block of periods at a time.
 
-    ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``: a block is
-    :data:`NOISE_BLOCK` samples or more, up to the run's length within ~48 MB.
+    ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``. A block, and
+    the compiled loop's chunk, is :data:`NOISE_BLOCK` periods or more, up to the run's length
+    within :data:`CHUNK_VALUES` body-periods.
     """
 
     def __init__(self, cases: Sequence[Case], periods: int) -> None:
-        self.noisy = np.flatnonzero(_column(cases, 'gyro_noise_std') > 0.0)
+        std = _column(cases, 'gyro_noise_std')
+        self.noisy = np.flatnonzero(std > 0.0)
+        self.rows = np.full(len(cases), -1, dtype=np.int64)  # each body's row of the block
+        self.rows[self.noisy] = np.arange(len(self.noisy))
         # default_rng(seed) is Generator(PCG64(seed)), built without its checks
         self.rngs = [np.random.Generator(np.random.PCG64(cases[int(i)].seed))
                      for i in self.noisy]
-        self.std = [cases[int(i)].gyro_noise_std for i in self.noisy]
-        self.length = min(periods, max(NOISE_BLOCK, 2 ** 21 // max(len(self.noisy), 1)))
+        self.std = std[self.noisy, None, None]
+        self.length = min(periods, max(NOISE_BLOCK, CHUNK_VALUES // max(len(cases), 1)))
         self.block = np.zeros((len(self.noisy), self.length, 3))
         self.noise = np.zeros((len(cases), 3))
         self.next = self.length
+
+    def fill(self) -> Array:
+        """The noise of the next :attr:`length` periods, (noisy bodies, length, 3)."""
+        for row, rng in zip(self.block, self.rngs):  # noqa: B905
+            rng.standard_normal(out=row)
+        self.block *= self.std
+        self.block += 0.0  # normal(0, s) is 0 + s·z: the same bits, -0.0 included
+        self.next = 0
+        return self.block
 
     def draw(self) -> Array | None:
         """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None.
@@ -176,9 +191,7 @@ class _Noise:
         if not self.rngs:
             return None
         if self.next == self.length:
-            for row, rng, std in zip(self.block, self.rngs, self.std):  # noqa: B905
-                row[:] = rng.normal(0.0, std, (self.length, 3))
-            self.next = 0
+            self.fill()
         self.noise[self.noisy] = self.block[:, self.next]
         self.next += 1
         return self.noise
@@ -226,7 +239,9 @@ class _Group:
         self.delay = round(first.latency / first.control_period)
         self.magnetic = first.actuation == 'magnetorquer'
         count = len(cases)
-        self.true, self.model = _inertia(cases, 'inertia'), _inertia(cases, 'model_inertia')
+        self.true = _inertia(cases, 'inertia')
+        exact = all(case.model_inertia is None for case in cases)
+        self.model = self.true if exact else _inertia(cases, 'model_inertia')
         self.gains = _column(cases, 'gain')
         self.law = MetriplecticLaw(self.model, self.gains)
         self.plant = RigidBodyBatch(self.true,
@@ -262,7 +277,7 @@ class _Group:
     def run(self, arrays: bool = False) -> list[dict[str, float]]:
         """Every control period of the longest case, then the metrics of each.
 
-        A wrench group without the hold runs :func:`control_period` when compiled, else (or
+        A wrench group without the hold runs :func:`control_periods` when compiled, else (or
         with ``arrays``) the array program: the same bits (test/campaign/test_campaign_loop.py).
         """
         if self.compiled_loop and not arrays:
@@ -275,7 +290,7 @@ class _Group:
 
     @property
     def compiled_loop(self) -> bool:
-        """True when :meth:`run` takes :func:`control_period`."""
+        """True when :meth:`run` takes :func:`control_periods`."""
         return compiled() and not self.magnetic and not self.first.energy_conserving_hold
 
     def _run_arrays(self) -> None:
@@ -297,10 +312,13 @@ class _Group:
             self._advance(applied, active)
 
     def _run_compiled(self) -> None:
-        """The periods of a wrench group without the hold, :func:`control_period` each."""
-        plant, method, steps = self.plant, self.plant.method, self.steps
+        """The periods of a wrench group without the hold, a chunk per :func:`control_periods`.
+
+        A body whose fixed point failed is finished by Newton and goes on in the next call.
+        """
+        plant, method, steps, noise = self.plant, self.plant.method, self.steps, self.noise
         count, h = substeps(self.period, plant.max_step)
-        loops = Loops(plant.momentum, method.stages, self.delay)
+        loops = Loops(plant.momentum, method.stages, self.delay, noise.length)
         mounting = self.gyro.mounting.matrix
         inverse, diagonal, model, gains, rotation, bias = (
             np.ascontiguousarray(a, dtype=float) for a in (
@@ -309,22 +327,30 @@ class _Group:
                     mounting if mounting.ndim == 3 else np.eye(3), (len(steps), 3, 3)),
                 self.gyro.bias))
         target = self.true.principal_axes[np.arange(len(steps)), :, self.target_rows]
-        quiet = np.zeros((len(steps), 3))
-        for k in range(int(steps.max())):
-            active = k < steps
-            noise = self.noise.draw()
-            with PARALLEL_LOCK:
-                control_period(k, self.delay, active, inverse, diagonal, model, gains,
-                               rotation, bias, quiet if noise is None else noise,
-                               self.torque_limit, target, method.tables,
-                               method.extrapolation, count, h, k > 0,
-                               method.tolerance, method.max_iterations, loops.momentum,
-                               loops.derivatives, loops.stages, loops.guess, loops.out,
-                               loops.line, loops.command, loops.peak, loops.peak_square,
-                               loops.cosine, loops.failed)
-            self._settle(k, active | (steps == k), loops.cosine)
-            for row in np.flatnonzero(loops.failed >= 0):
-                self._newton(int(row), loops, count, h)
+        lengths = steps.astype(np.int64)
+        periods = int(steps.max())
+        for first in range(0, periods, noise.length):
+            last = min(first + noise.length, periods)
+            block = noise.fill()
+            start = np.full(len(steps), first, dtype=np.int64)
+            while True:
+                with PARALLEL_LOCK:
+                    control_periods(first, last, start, lengths, self.delay, inverse,
+                                    diagonal, model, gains, rotation, bias, block, noise.rows,
+                                    self.torque_limit, target, method.tables,
+                                    method.extrapolation, count, h, method.tolerance,
+                                    method.max_iterations, loops.momentum, loops.derivatives,
+                                    loops.stages, loops.guess, loops.out, loops.line,
+                                    loops.command, loops.peak, loops.peak_square,
+                                    loops.cosine, loops.failed, loops.failed_period)
+                failed = np.flatnonzero(loops.failed >= 0)
+                if not failed.size:
+                    break
+                start[:] = last
+                for row in failed.tolist():
+                    self._newton(row, loops, count, h)
+                    start[row] = loops.failed_period[row] + 1
+            self._settle(first, last, loops.cosine)
         plant.momentum, self.peak_torque = loops.momentum, loops.peak
 
     def _newton(self, row: int, loops: Loops, count: int, h: float) -> None:
@@ -348,9 +374,20 @@ class _Group:
         angles = np.degrees(self.true.axis_angles(self.plant.momentum, self.target_rows))
         self._record(k, mask, angles)
 
-    def _settle(self, k: int, mask: NDArray[np.bool_], cosines: Array) -> None:
-        """:meth:`_sample_alignment` from the kernel's |L·e_t|/|L| (the same arccos)."""
-        self._record(k, mask, np.degrees(np.arccos(np.clip(cosines, 0.0, 1.0))))
+    def _settle(self, first: int, last: int, cosines: Array) -> None:
+        """:meth:`_record` of samples ``first`` to ``last`` − 1 from the kernel's |L·e_t|/|L|.
+
+        The same arccos as :meth:`_sample_alignment`, over the chunk at once.
+        """
+        samples = np.arange(first, last)
+        angles = np.degrees(np.arccos(np.clip(cosines[:, :last - first], 0.0, 1.0)))
+        mask = samples <= self.steps[:, None]
+        above = mask & (angles >= ALIGNED_DEG)
+        rows = np.flatnonzero(above.any(axis=1))
+        latest = last - 1 - np.argmax(above[rows, ::-1], axis=1)  # the last sample above
+        self.settled[rows] = (latest + 1) * self.period
+        ending = np.flatnonzero((first <= self.steps) & (self.steps < last))
+        self.final_angle[ending] = angles[ending, self.steps[ending] - first]
 
     def _record(self, k: int, mask: NDArray[np.bool_], angles: Array) -> None:
         """Settling time and final angle from the alignment ``angles`` (deg) at sample ``k``."""
@@ -400,8 +437,9 @@ class _Group:
         rates = MetriplecticLaw(self.true, self.gains).decay_rates(plant.initial_energy)
         aligned = self.has_target & (self.final_angle <= ALIGNED_DEG)
         settled = self.has_target & (self.final_angle < ALIGNED_DEG)
-        torque = [math.hypot(*v) for v in self.peak_torque.tolist()]
-        dipole = ([math.hypot(*v) for v in self.peak_dipole.tolist()] if self.magnetic
+        # three lists of floats, not B lists: few objects for the garbage collector to count
+        torque = list(map(math.hypot, *self.peak_torque.T.tolist()))
+        dipole = (list(map(math.hypot, *self.peak_dipole.T.tolist())) if self.magnetic
                   else [nan] * len(torque))
         columns = {
             'final_L1': plant.momentum[:, 0], 'final_L2': plant.momentum[:, 1],

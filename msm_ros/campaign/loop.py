@@ -1,13 +1,13 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
-"""One control period of B wrench-actuated closed loops, compiled: the batch engine's hot loop.
+"""The control periods of B wrench-actuated closed loops, compiled: the batch engine's hot loop.
 
 Per body, as :class:`msm_ros.campaign.batch._Group` does it with arrays: the gyro (Rᵀω + bias
 + noise), the delay line, the MSM torque (eq. tau.servo.L, :func:`servo_torque`), the |τ|
 limit, the peak and the plant over the period (:func:`msm_ros.physics.kernels.solve`, the
-fixed point predicted from the last step). Threads over bodies; a body whose fixed point fails
-stops there for Python's Newton step. The same bits as the array program (docs/campaigns.md,
-The two engines).
+fixed point predicted from the last step). Threads over bodies, each through a chunk of
+periods; a body whose fixed point fails stops there for Python's Newton step. The same bits
+as the array program (docs/campaigns.md, The two engines).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from msm_ros.law.metriplectic import servo_torque
 from msm_ros.physics.kernels import predict, solve
 from msm_ros.typing import Array
 
-__all__ = ['Loops', 'control_period', 'plant_steps']
+__all__ = ['Loops', 'control_periods', 'plant_steps']
 
 prange = parallel_range()
 
@@ -40,12 +40,13 @@ def _einsum_dot(a: float, b: float, c: float, x: float, y: float, z: float) -> f
 
 
 class Loops:
-    """The per-body arrays :func:`control_period` reads and updates (B bodies, s stages).
+    """The per-body arrays :func:`control_periods` reads and updates (B bodies, s stages).
 
-    Attributes are the kernel's arguments; see :func:`control_period`.
+    Attributes are the kernel's arguments; see :func:`control_periods`. ``chunk`` is the
+    number of periods one call runs (the columns of ``cosine``).
     """
 
-    def __init__(self, momentum: Array, stages: int, delay: int) -> None:
+    def __init__(self, momentum: Array, stages: int, delay: int, chunk: int) -> None:
         count = momentum.shape[0]
         self.momentum = np.array(momentum, dtype=float)
         self.derivatives = np.zeros((count, stages, 3))  # the last step's f(Y_i)
@@ -56,60 +57,72 @@ class Loops:
         self.command = np.zeros((count, 3))
         self.peak = np.zeros((count, 3))
         self.peak_square = np.zeros(count)
-        self.cosine = np.zeros(count)  # |L·e_t|/|L| at the period's start
+        self.cosine = np.zeros((count, chunk))  # |L·e_t|/|L| at each period's start
         self.failed = np.full(count, -1, dtype=np.int64)  # the substep Newton must take
+        self.failed_period = np.zeros(count, dtype=np.int64)  # ... in this period
 
 
 @jit(parallel=True)
-def control_period(k: int, delay: int, active: NDArray[np.bool_], inverse: Array,
-                   diagonal: Array, model: Array, gain: Array, mounting: Array, bias: Array,
-                   noise: Array, limit: Array, target: Array, tables: Array,
-                   extrapolation: Array, count: int, h: float, warm: bool, tolerance: float,
-                   max_iterations: int, momentum: Array, derivatives: Array, stages: Array,
-                   guess: Array, out: Array, line: Array, command: Array, peak: Array,
-                   peak_square: Array, cosine: Array, failed: NDArray[np.int64]) -> None:
-    """Period ``k`` of every body: sample, control, hold, ``count`` plant steps of ``h``.
+def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDArray[np.int64],
+                    delay: int, inverse: Array, diagonal: Array, model: Array, gain: Array,
+                    mounting: Array, bias: Array, noise: Array, noise_row: NDArray[np.int64],
+                    limit: Array, target: Array, tables: Array, extrapolation: Array,
+                    count: int, h: float, tolerance: float, max_iterations: int,
+                    momentum: Array, derivatives: Array, stages: Array, guess: Array,
+                    out: Array, line: Array, command: Array, peak: Array, peak_square: Array,
+                    cosine: Array, failed: NDArray[np.int64],
+                    failed_period: NDArray[np.int64]) -> None:
+    """Periods ``start[b]`` to ``last`` − 1 of every body b: sample, control, hold, plant.
 
     Body frame, SI: L ``momentum`` (B, 3), N·m·s; σ⁻¹ (B, 3, 3), 1/(kg·m²), and its
     ``diagonal`` (B, 3) of the true body; σ ``model`` (B, 3, 3), kg·m², and ``gain`` 2kC'
-    (B,), s, of the law; the gyro's ``mounting`` R (B, 3, 3), ``bias`` and ``noise`` (B, 3),
-    rad/s (sensor frame); the |τ| ``limit`` (B,), N·m (0: none); the unit target axis
-    ``target`` (B, 3); ``command`` (B, 3), N·m. A body not ``active`` keeps still; ``line``,
-    the gyro samples, is a ring of ``delay`` + 1.
-    ``cosine`` gets |L·e_t|/|L| before the period, ``failed`` the substep whose fixed point
-    failed (-1: none; L and ``derivatives`` are then those before it).
+    (B,), s, of the law; the gyro's ``mounting`` R (B, 3, 3), ``bias`` (B, 3), rad/s (sensor
+    frame), and ``noise`` (N, last − first, 3) with the row of each body (-1: none); the |τ|
+    ``limit`` (B,), N·m (0: none); the unit target axis ``target`` (B, 3); ``command``
+    (B, 3), N·m; ``count`` plant steps of ``h`` per period. A body runs ``steps[b]`` periods;
+    ``line``, the gyro samples, is a ring of ``delay`` + 1.
+    ``cosine[b, k - first]`` gets |L·e_t|/|L| before period k (up to k = ``steps[b]``);
+    ``failed`` the substep whose fixed point failed (-1: none) and ``failed_period`` its
+    period, where the body stops (L and ``derivatives`` are then those before it).
     """
     slots = line.shape[0]
     for b in prange(momentum.shape[0]):
         failed[b] = -1
-        x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
-        norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
-        along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
-        cosine[b] = along / norm if norm > 0.0 else 0.0
-        if not active[b]:
-            continue
-        u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
-        r = mounting[b]
-        sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
-        for j in range(3):
-            sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + noise[b, j]
-        if k >= delay:
-            seen = line[(k - delay) % slots, b]
-            tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
-            top = limit[b]
-            if 0.0 < top < math.inf:
-                size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
-                if size > top:
-                    factor = top / size
-                    tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
-            command[b, 0], command[b, 1], command[b, 2] = tau
-        held = command[b]
-        square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
-        if square > peak_square[b]:
-            peak[b, :] = held
-            peak_square[b] = square
-        plant_steps(b, count, h, warm, inverse[b], held, tables, extrapolation, tolerance,
-                    max_iterations, momentum, derivatives, stages, guess, out, failed)
+        row = noise_row[b]
+        for k in range(start[b], last):
+            x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
+            norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
+            along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
+            cosine[b, k - first] = along / norm if norm > 0.0 else 0.0
+            if k >= steps[b]:
+                break
+            u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
+            r = mounting[b]
+            sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
+            for j in range(3):
+                n = noise[row, k - first, j] if row >= 0 else 0.0
+                sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + n
+            if k >= delay:
+                seen = line[(k - delay) % slots, b]
+                tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
+                top = limit[b]
+                if 0.0 < top < math.inf:
+                    size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
+                    if size > top:
+                        factor = top / size
+                        tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
+                command[b, 0], command[b, 1], command[b, 2] = tau
+            held = command[b]
+            square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
+            if square > peak_square[b]:
+                peak[b, :] = held
+                peak_square[b] = square
+            plant_steps(b, count, h, k > 0, inverse[b], held, tables, extrapolation,
+                        tolerance, max_iterations, momentum, derivatives, stages, guess, out,
+                        failed)
+            if failed[b] >= 0:
+                failed_period[b] = k
+                break
 
 
 @jit(inline=True)

@@ -10,6 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from msm_ros.campaign import batch
 from msm_ros.campaign.batch import _Group
 from msm_ros.campaign.loop import _dot
 from msm_ros.campaign.schema import RESULT_FIELDS, Case
@@ -64,6 +65,24 @@ def test_a_failed_fixed_point_takes_newton_steps_with_the_same_bits():
     rows, reference, newton = _both(fast)
     assert newton > 0
     assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
+
+
+@needs_numba
+def test_chunks_of_a_few_periods_keep_the_bits_across_newton_and_the_delay_line(monkeypatch):
+    """A body failing at a chunk's last period goes on in the next call, with its noise."""
+    fast = [Case(gain=0.05, initial_angular_momentum=L) for L in ((15.0, 9.0, 5.0),
+                                                                   (12.0, 8.0, 5.0))]
+    cases = [replace(case, latency=0.3, duration=1.3 if case.seed == 1 else 2.0)
+             for case in [*WRENCH, *fast]]
+    whole, reference, newton = _both(cases)
+    monkeypatch.setattr(batch, 'NOISE_BLOCK', 3)
+    monkeypatch.setattr(batch, 'CHUNK_VALUES', 1)
+    chunked = _Group(cases)
+    assert chunked.noise.length == 3
+    rows = chunked.run()
+    assert newton > 0 and chunked.newton_steps == newton
+    assert all(_same(a, b) and _same(a, c)
+               for a, b, c in zip(rows, whole, reference, strict=True))
 
 
 def test_the_kernels_dot_is_the_array_programs_left_to_right_sum():
