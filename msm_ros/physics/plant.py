@@ -107,6 +107,26 @@ class _InState:
             self.start:self.stop] = value
 
 
+class _Momentum:
+    """:attr:`RigidBodyPlant.momentum`: L of the state vector, copied when first read after a step.
+
+    A step books L into the state vector alone, so a loop that reads its gyro from the vector
+    (the nodes') makes no array per step; an assigned L goes into the vector at the next step.
+    """
+
+    def __get__(self, plant: RigidBodyPlant | None, owner: type) -> Array:
+        if plant is None:
+            raise AttributeError('momentum')  # the class has no L
+        fields = plant.__dict__
+        value: Array | None = fields.get('_current')
+        if value is None and '_momentum' in fields:  # a step since the last read
+            value = fields['_current'] = plant._loaded = plant._momentum.copy()
+        return value  # type: ignore[return-value]
+
+    def __set__(self, plant: RigidBodyPlant, value: Array) -> None:
+        plant.__dict__['_current'] = value
+
+
 @dataclass
 class RigidBodyPlant:
     """State and integrator of the simulated body; time in s, L in N·m·s.
@@ -124,7 +144,7 @@ class RigidBodyPlant:
     """
 
     inertia: InertiaTensor
-    momentum: Array
+    momentum: Array  # read and written through _Momentum (installed below the class)
     max_step: float
     method: GaussLegendre = field(default_factory=GaussLegendre)
     time: float = 0.0
@@ -148,8 +168,8 @@ class RigidBodyPlant:
                                    gauss2_weights(method.nodes), method.tolerance,
                                    method.max_iterations)
         self._gauss = kernels.gauss_weights(self._model, method.stages)
-        self._momentum = self._state[:3]  # a view: copied at each step (cheaper than a slice)
-        self._loaded: Array | None = None  # the L last written to the state vector
+        self._momentum = self._state[:3]  # a view: copied when read (cheaper than a slice)
+        self._loaded: Array | None = None  # the L last written to or read from the vector
         self._schedule: dict[float, tuple[int, float, float]] = {}
 
     @property
@@ -184,13 +204,11 @@ class RigidBodyPlant:
         except KeyError:  # the substeps and ½ period² of the work estimate, once per period
             count, h, half_square = self._schedule[period] = (
                 *substeps(period, self.max_step), 0.5 * period ** 2)
-        state = self._state
-        if self.momentum is not self._loaded:  # L assigned since the last step
-            state[:3] = self.momentum
+        state = self._load()
         done = kernels.advance(self._model, tau, state, h, count, half_square)
         if done < count:
             self._newton(tau, h, count, done)
-        self.momentum = self._loaded = self._momentum.copy()
+        self._current = None  # L is the state vector's now
         self.time += period
 
     def _newton(self, tau: kernels.Torque, h: float, count: int, done: int) -> None:
@@ -223,14 +241,20 @@ class RigidBodyPlant:
 
     def _load(self) -> Array:
         """The kernels' state vector, with L if :attr:`momentum` was assigned since."""
-        if self.momentum is not self._loaded:
-            self._state[:3] = self.momentum
+        current = self._current
+        if current is not None and current is not self._loaded:
+            self._state[:3] = current
+            self._loaded = current
         return self._state
 
     def _store(self, period: float) -> None:
         """L from the kernels' state vector, ``period`` s later."""
-        self.momentum = self._loaded = self._momentum.copy()
+        self._current = None
         self.time += period
+
+
+# after @dataclass, which takes a class attribute for the field's default
+RigidBodyPlant.momentum = _Momentum()  # type: ignore[assignment]
 
 
 @dataclass
