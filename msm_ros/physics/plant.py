@@ -184,7 +184,7 @@ class RigidBodyPlant:
     @property
     def angular_velocity(self) -> Array:
         """ω = σ⁻¹L, rad/s, body frame."""
-        return self.inertia.angular_velocity(self.momentum)
+        return self.inertia.angular_velocity(self._load()[:3])  # no copy of L made
 
     @property
     def energy(self) -> float:
