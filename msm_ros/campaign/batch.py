@@ -423,12 +423,7 @@ class _Group:
 
     def _advance(self, applied: Array, active: NDArray[np.bool_]) -> None:
         """The plant over one period with ``applied`` held; bodies past their end keep still."""
-        plant = self.plant
-        before = (plant.momentum, plant.quaternion)
-        plant.advance(applied, self.period)
-        if not active.all():
-            plant.momentum = np.where(active[:, None], plant.momentum, before[0])
-            plant.quaternion = np.where(active[:, None], plant.quaternion, before[1])
+        self.plant.advance(applied, self.period, active)
 
     def _results(self) -> list[dict[str, float]]:
         """One dict of :data:`RESULT_FIELDS` per case."""

@@ -18,7 +18,7 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.jit import PARALLEL_LOCK
@@ -299,20 +299,45 @@ class RigidBodyBatch:
         """H of each body, J, shape (B,)."""
         return np.asarray(self.inertia.hamiltonian(self.momentum))
 
-    def advance(self, torque: Array, period: float) -> None:
-        """Integrate ``period`` s with the body torques τ (B, 3), N·m, held constant."""
-        held = HeldTorqueField(self.inertia, torque)
+    def advance(self, torque: Array, period: float,
+                moving: NDArray[np.bool_] | None = None) -> None:
+        """Integrate ``period`` s with the body torques τ (B, 3), N·m, held constant.
+
+        ``moving`` (B,): only those bodies are integrated; the others keep L, q and their
+        last step (a body's step never depends on the other rows: the same bits).
+        """
+        if moving is None or moving.all():
+            self.momentum, self.quaternion, self._previous = self._integrate(
+                self.inertia, torque, self.momentum, self.quaternion, self._previous, period)
+            return
+        rows = np.flatnonzero(moving)
+        previous = None if self._previous is None else (self._previous[0],
+                                                        self._previous[1][rows])
+        y, q, (h, derivatives) = self._integrate(
+            self.inertia.rows(rows), np.asarray(torque)[rows], self.momentum[rows],
+            self.quaternion[rows], previous, period)
+        momentum, quaternion = self.momentum.copy(), self.quaternion.copy()
+        momentum[rows], quaternion[rows] = y, q
+        memory = (np.zeros((len(momentum), *derivatives.shape[1:])) if self._previous is None
+                  else self._previous[1].copy())
+        memory[rows] = derivatives
+        self.momentum, self.quaternion, self._previous = momentum, quaternion, (h, memory)
+
+    def _integrate(self, inertia: InertiaTensor, torque: Array, y: Array, q: Array,
+                   previous: tuple[float, Array] | None,
+                   period: float) -> tuple[Array, Array, tuple[float, Array]]:
+        """L, q and (h, stage derivatives) of bodies σ ``inertia`` after ``period`` s."""
+        held = HeldTorqueField(inertia, torque)
         count, h = substeps(period, self.max_step)
         method = self.method
-        y, q = self.momentum, self.quaternion
         for _ in range(count):
-            previous = self._previous
             step = method.step_batch(held, y, h, previous[1] if previous is not None
                                      and previous[0] == h else None)
-            self._previous = h, step.stage_derivatives
+            previous = h, step.stage_derivatives
             if self.attitude:
                 q = q.copy()  # a new array each step, as callers keep the old one
                 with PARALLEL_LOCK:
-                    kernels.attitude_batch(self.inertia.inverse, q, step.stages, h)
+                    kernels.attitude_batch(inertia.inverse, q, step.stages, h)
             y = step.y
-        self.momentum, self.quaternion = y, q
+        assert previous is not None  # count ≥ 1
+        return y, q, previous

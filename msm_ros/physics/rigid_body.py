@@ -248,6 +248,14 @@ class InertiaTensor:
         """B for a batch of tensors (:meth:`principal`), None for one body."""
         return None if self.diagonal_inverse is None else self.diagonal_inverse.shape[0]
 
+    def rows(self, index: NDArray[np.intp]) -> InertiaTensor:
+        """The tensors of the bodies ``index`` of a batch (:meth:`principal`)."""
+        if self.diagonal_inverse is None:
+            raise ValueError('rows of one body\'s tensor: only a batch has rows')
+        return InertiaTensor(self.matrix[index], self.inverse[index],
+                             self.principal_moments[index], self.principal_axes[index],
+                             self.diagonal_inverse[index])
+
     def body(self, index: int) -> InertiaTensor:
         """One body's tensor of a batch (itself for one body)."""
         if self.diagonal_inverse is None:

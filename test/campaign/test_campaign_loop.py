@@ -85,6 +85,16 @@ def test_chunks_of_a_few_periods_keep_the_bits_across_newton_and_the_delay_line(
                for a, b, c in zip(rows, whole, reference, strict=True))
 
 
+@needs_numba
+def test_the_array_program_does_not_step_a_body_past_its_end():
+    """A stiff body that ended does not fail the run of the others (its step is not taken)."""
+    cases = [Case(gain=0.05, duration=2.0, initial_angular_momentum=(15.0, 9.0, 5.0),
+                  latency=0.3), Case(gain=0.3, duration=20.0, latency=0.3)]
+    rows, reference, newton = _both(cases)
+    assert newton > 0 and reference[0]['steps'] == 20.0
+    assert all(_same(a, b) for a, b in zip(rows, reference, strict=True))
+
+
 def test_the_kernels_dot_is_the_array_programs_left_to_right_sum():
     """The gyro's Rᵀω and |τ|: the kernel's order is matvec's and limit_norms', not BLAS's."""
     rng = np.random.default_rng(3)
