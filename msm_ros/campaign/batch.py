@@ -285,7 +285,7 @@ class _Group:
         else:
             self._run_arrays()
         last = int(self.steps.max())
-        self._sample_alignment(last, self.steps == last)
+        self._sample_alignment(last)
         return self._results()
 
     @property
@@ -298,7 +298,7 @@ class _Group:
         steps = self.steps
         for k in range(int(steps.max())):
             active = k < steps
-            self._sample_alignment(k, active | (steps == k))
+            self._sample_alignment(k)
             field_true, field_measured = self._fields(k)
             self.pending.append(self.gyro.corrupt(self.plant.angular_velocity,
                                                   self.noise.draw()))
@@ -369,32 +369,31 @@ class _Group:
                         loops.guess, loops.out, loops.failed)
             left = 0 if loops.failed[row] < 0 else left - 1 - int(loops.failed[row])
 
-    def _sample_alignment(self, k: int, mask: NDArray[np.bool_]) -> None:
+    def _sample_alignment(self, k: int) -> None:
         """The alignment angle at sample ``k``: settling time and, at the end, final angle."""
         angles = np.degrees(self.true.axis_angles(self.plant.momentum, self.target_rows))
-        self._record(k, mask, angles)
+        self._record(k, angles[:, None])
 
     def _settle(self, first: int, last: int, cosines: Array) -> None:
-        """:meth:`_record` of samples ``first`` to ``last`` − 1 from the kernel's |L·e_t|/|L|.
+        """:meth:`_sample_alignment` of samples ``first`` to ``last`` − 1, chunk at once.
 
-        The same arccos as :meth:`_sample_alignment`, over the chunk at once.
+        From the kernel's |L·e_t|/|L|, by the same arccos.
         """
-        samples = np.arange(first, last)
-        angles = np.degrees(np.arccos(np.clip(cosines[:, :last - first], 0.0, 1.0)))
-        mask = samples <= self.steps[:, None]
-        above = mask & (angles >= ALIGNED_DEG)
-        rows = np.flatnonzero(above.any(axis=1))
-        latest = last - 1 - np.argmax(above[rows, ::-1], axis=1)  # the last sample above
-        self.settled[rows] = (latest + 1) * self.period
-        ending = np.flatnonzero((first <= self.steps) & (self.steps < last))
-        self.final_angle[ending] = angles[ending, self.steps[ending] - first]
+        self._record(first, np.degrees(np.arccos(np.clip(cosines[:, :last - first], 0.0, 1.0))))
 
-    def _record(self, k: int, mask: NDArray[np.bool_], angles: Array) -> None:
-        """Settling time and final angle from the alignment ``angles`` (deg) at sample ``k``."""
-        above = mask & (angles >= ALIGNED_DEG)
-        self.settled[above] = (k + 1) * self.period  # the sample times of settling_time's caller
-        ending = mask & (self.steps == k)
-        self.final_angle[ending] = angles[ending]
+    def _record(self, first: int, angles: Array) -> None:
+        """Settling time and final angle from the alignment ``angles`` (deg) of n samples.
+
+        ``angles`` (B, n): samples ``first`` to ``first`` + n − 1; a body counts up to its
+        last sample, k = its steps.
+        """
+        samples = np.arange(first, first + angles.shape[1])
+        above = (samples <= self.steps[:, None]) & (angles >= ALIGNED_DEG)
+        rows = np.flatnonzero(above.any(axis=1))
+        latest = samples[-1] - np.argmax(above[rows, ::-1], axis=1)  # the last sample above
+        self.settled[rows] = (latest + 1) * self.period  # settling_time's sample times
+        ending = np.flatnonzero((first <= self.steps) & (self.steps <= samples[-1]))
+        self.final_angle[ending] = angles[ending, self.steps[ending] - first]
 
     def _fields(self, k: int) -> tuple[Array | None, Array | None]:
         """B_true (body frame) and the magnetometer's sample at period ``k``; None for wrench."""

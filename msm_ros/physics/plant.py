@@ -189,7 +189,7 @@ class RigidBodyPlant:
     @property
     def energy(self) -> float:
         """H = ½ L·σ⁻¹L, J."""
-        return float(self.inertia.hamiltonian(self.momentum))
+        return float(self.inertia.hamiltonian(self._load()[:3]))
 
     def gyro_floats(self) -> tuple[tuple[float, float, float], Quaternion]:
         """ω = σ⁻¹L (rad/s, body frame) and the quaternion as Python floats: an exact gyro."""
