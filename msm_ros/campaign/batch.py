@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from msm_ros.campaign.loop import Loops, control_periods, plant_steps
+from msm_ros.campaign.noise import pcg64_states
 from msm_ros.campaign.schema import ACTUATIONS, ALIGNED_DEG, RESULT_FIELDS, SPACE_FIELDS, Case
 from msm_ros.environment.geomagnetic import DipoleOrbitField, rotate_inverse_batch
 from msm_ros.errors import ConfigError, InertiaError
@@ -35,7 +36,7 @@ from msm_ros.servo.magnetorquer import MagnetorquerLaw
 from msm_ros.servo.sensor import GyroModel, Mounting
 from msm_ros.servo.spec import parse_parameters
 from msm_ros.simulator.parameters import simulator_specs
-from msm_ros.typing import Array
+from msm_ros.typing import Array, Vector3
 from msm_ros.units import NS_PER_S
 
 __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
@@ -53,45 +54,23 @@ def _fail(field: str, value: object, reason: str) -> ConfigError:
     return ConfigError(f'campaign case field {field} = {value!r}: {reason}')
 
 
-def _runnable(case: Case) -> bool:
-    """The whole of :func:`check_case` in one expression (False: look for the field)."""
-    inf = math.inf
-
-    def vector(v: Sequence[float], low: float) -> bool:
-        x, y, z = v  # anything else raises: check_case names it
-        return bool(low < x < inf and low < y < inf and low < z < inf)
-
-    try:
-        return (0.0 < case.control_period < inf and 0.0 < case.dt < inf
-                and 0.0 < case.duration < inf and -inf < case.gain < inf
-                and 0.0 <= case.gyro_noise_std < inf and 0.0 <= case.latency < inf
-                and 0.0 <= case.torque_limit < inf and 0.0 <= case.dipole_limit < inf
-                and ((case.actuation == 'wrench' and not case.dipole_limit)
-                     or (case.actuation == 'magnetorquer' and not case.torque_limit))
-                and type(case.seed) is int and case.seed >= 0
-                and vector(case.inertia, 0.0) and vector(case.initial_angular_momentum, -inf)
-                and vector(case.gyro_bias, -inf) and vector(case.mounting_error, -inf)
-                and (case.model_inertia is None or vector(case.model_inertia, 0.0)))
-    except (TypeError, ValueError):
-        return False
-
-
 _SPACE = operator.attrgetter(*SPACE_FIELDS)
 _SPACE_DEFAULTS = _SPACE(_DEFAULT)
 
 
 def _space_defaults(case: Case) -> bool:
-    return bool(_SPACE(case) == _SPACE_DEFAULTS)  # one tuple: ~10 ms less per 10⁴ cases
+    return bool(_SPACE(case) == _SPACE_DEFAULTS)
 
 
 def check_case(case: Case) -> None:
     """Raise :class:`ConfigError` naming the field of ``case`` that a campaign cannot run."""
-    if _runnable(case) and _space_defaults(case):
-        return
     if not _space_defaults(case):
         name = next(n for n in SPACE_FIELDS if getattr(case, n) != getattr(_DEFAULT, n))
         raise _fail(name, getattr(case, name), 'the batch engine runs the circular orbit, '
                     'the dipole and no disturbance; use --engine scalar')
+    for name in _NUMBERS:
+        if not isinstance(getattr(case, name), int | float):
+            raise _fail(name, getattr(case, name), 'must be a number')
     for name in ('control_period', 'dt', 'duration'):
         value = getattr(case, name)
         if not (math.isfinite(value) and value > 0.0):
@@ -124,9 +103,80 @@ def check_case(case: Case) -> None:
             raise _fail(name, value, 'principal moments must be > 0 kg·m²')
 
 
-def _group_key(case: Case) -> tuple[float, float, str, bool, int]:
-    return (case.control_period, case.dt, case.actuation, case.energy_conserving_hold,
-            round(case.latency / case.control_period))
+#: The columns :class:`_Columns` keeps: numbers, then 3-vectors.
+_NUMBERS = ('control_period', 'dt', 'duration', 'gain', 'gyro_noise_std', 'latency',
+            'torque_limit', 'dipole_limit')
+_VECTORS = ('inertia', 'initial_angular_momentum', 'gyro_bias', 'mounting_error')
+_OTHERS = ('model_inertia', 'actuation', 'energy_conserving_hold', 'seed')
+
+
+class _Columns:
+    """The cases' fields as arrays, a row per case, and whether a campaign can run them all.
+
+    One pass over the cases, then numpy: :func:`check_case` per case only to name a field
+    that fails (~25 ms less per 10⁴ cases).
+    """
+
+    def __init__(self, cases: Sequence[Case]) -> None:
+        fields = list(map(vars, cases))  # a frozen dataclass: its fields are its __dict__
+        self.columns = {name: np.array([f[name] for f in fields])
+                        for name in _NUMBERS + _VECTORS}
+        model, actuation, hold, seeds = ([f[name] for f in fields] for name in _OTHERS)
+        self.actuation, self.hold, self.seeds = actuation, hold, seeds
+        self.model: list[Vector3 | None] = model
+        self.runnable = self._runnable([[f[name] for f in fields] for name in SPACE_FIELDS])
+
+    def _runnable(self, space: list[list[object]]) -> bool:
+        """:func:`check_case` of every case, as arrays (False: look for the field)."""
+        c, count = self.columns, len(self.seeds)
+        if any(c[n].dtype.kind not in 'biuf' for n in c) or any(
+                c[n].shape != (count, 3) for n in _VECTORS):
+            return False
+        inf = math.inf
+        positive = [c[n] for n in ('control_period', 'dt', 'duration')] + [c['inertia']]
+        nonnegative = [c[n] for n in _NUMBERS[4:]]
+        finite = [c['gain'], c['initial_angular_momentum'], c['gyro_bias'], c['mounting_error']]
+        wrench = np.array([a == 'wrench' for a in self.actuation], dtype=bool)
+        magnetic = np.array([a == 'magnetorquer' for a in self.actuation], dtype=bool)
+        models = [m for m in self.model if m is not None]
+        return bool(all(((v > 0.0) & (v < inf)).all() for v in positive)
+                    and all(((v >= 0.0) & (v < inf)).all() for v in nonnegative)
+                    and all(np.isfinite(v).all() for v in finite)
+                    and ((wrench & (c['dipole_limit'] == 0.0))
+                         | (magnetic & (c['torque_limit'] == 0.0))).all()
+                    and all(type(seed) is int and seed >= 0 for seed in self.seeds)
+                    and self._positive_vectors(models)
+                    and all(row == _SPACE_DEFAULTS for row in zip(*space, strict=True)))
+
+    @staticmethod
+    def _positive_vectors(vectors: list[Vector3]) -> bool:
+        if not vectors:
+            return True
+        array = np.array(vectors)
+        return bool(array.dtype.kind in 'biuf' and array.shape == (len(vectors), 3)
+                    and ((array > 0.0) & (array < math.inf)).all())
+
+    def take(self, rows: list[int]) -> _Columns:
+        """The columns of the cases ``rows``, as floats."""
+        taken = object.__new__(_Columns)
+        taken.columns = {n: np.asarray(v[rows], dtype=float) for n, v in self.columns.items()}
+        taken.actuation = [self.actuation[i] for i in rows]
+        taken.hold = [self.hold[i] for i in rows]
+        taken.seeds = [self.seeds[i] for i in rows]
+        taken.model = [self.model[i] for i in rows]
+        taken.runnable = self.runnable
+        return taken
+
+    def groups(self) -> dict[tuple[object, ...], list[int]]:
+        """The rows of each group: cases sharing period, dt, actuation, hold and delay."""
+        period = self.columns['control_period'].astype(float)
+        delay = np.round(self.columns['latency'] / period)  # half to even, as round()
+        groups: dict[tuple[object, ...], list[int]] = {}
+        keys = zip(period.tolist(), self.columns['dt'].tolist(), self.actuation, self.hold,
+                   delay.tolist(), strict=True)
+        for index, key in enumerate(keys):
+            groups.setdefault(key, []).append(index)
+        return groups
 
 
 def run_batch(cases: Sequence[Case]) -> list[dict[str, float]]:
@@ -136,48 +186,53 @@ def run_batch(cases: Sequence[Case]) -> list[dict[str, float]]:
         ConfigError: a case a campaign cannot run (:func:`check_case`), naming the field,
             before any run starts.
     """
-    for case in cases:
-        check_case(case)
-    groups: dict[tuple[float, float, str, bool, int], list[int]] = {}
-    for index, case in enumerate(cases):
-        groups.setdefault(_group_key(case), []).append(index)
+    if not cases:
+        return []
+    table = _Columns(cases)
+    if not table.runnable:
+        for case in cases:
+            check_case(case)
     results: list[dict[str, float]] = [{} for _ in cases]
-    for indices in groups.values():
-        for index, row in zip(indices, _run_group([cases[i] for i in indices])):  # noqa: B905
+    for indices in table.groups().values():
+        group = _Group([cases[i] for i in indices], table.take(indices))
+        for index, row in zip(indices, group.run(), strict=True):
             results[index] = row
     return results
 
 
-def _column(cases: Sequence[Case], name: str) -> Array:
-    return np.array([getattr(case, name) for case in cases], dtype=float)
-
-
 class _Noise:
-    """Each body's gyro noise from its own generator, drawn a block of periods at a time.
+    """Each body's gyro noise from its own stream, ``default_rng(seed)``, a block at a time.
 
     ``normal(0, std, (K, 3))`` is the stream of K draws ``normal(0, std, 3)``. A block, and
     the compiled loop's chunk, is :data:`NOISE_BLOCK` periods or more, up to the run's length
-    within :data:`CHUNK_VALUES` body-periods.
+    within :data:`CHUNK_VALUES` body-periods. One Generator takes each body's state in turn
+    (:func:`~msm_ros.campaign.noise.pcg64_states`): a Generator per body would cost ~12 µs.
     """
 
-    def __init__(self, cases: Sequence[Case], periods: int) -> None:
-        std = _column(cases, 'gyro_noise_std')
+    def __init__(self, std: Array, seeds: Sequence[int], periods: int) -> None:
+        count = len(std)
         self.noisy = np.flatnonzero(std > 0.0)
-        self.rows = np.full(len(cases), -1, dtype=np.int64)  # each body's row of the block
+        self.rows = np.full(count, -1, dtype=np.int64)  # each body's row of the block
         self.rows[self.noisy] = np.arange(len(self.noisy))
-        # default_rng(seed) is Generator(PCG64(seed)), built without its checks
-        self.rngs = [np.random.Generator(np.random.PCG64(cases[int(i)].seed))
-                     for i in self.noisy]
+        self.states = pcg64_states([seeds[i] for i in self.noisy.tolist()])
+        self.generator = np.random.Generator(np.random.PCG64(0))
         self.std = std[self.noisy, None, None]
-        self.length = min(periods, max(NOISE_BLOCK, CHUNK_VALUES // max(len(cases), 1)))
+        self.length = min(periods, max(NOISE_BLOCK, CHUNK_VALUES // max(count, 1)))
+        self.left = periods  # periods not yet drawn
         self.block = np.zeros((len(self.noisy), self.length, 3))
-        self.noise = np.zeros((len(cases), 3))
+        self.noise = np.zeros((count, 3))
         self.next = self.length
 
     def fill(self) -> Array:
         """The noise of the next :attr:`length` periods, (noisy bodies, length, 3)."""
-        for row, rng in zip(self.block, self.rngs):  # noqa: B905
-            rng.standard_normal(out=row)
+        generator, states = self.generator, self.states
+        bits = generator.bit_generator
+        self.left -= self.length
+        for index, row in enumerate(self.block):
+            bits.state = states[index]
+            generator.standard_normal(out=row)
+            if self.left > 0:  # a later block goes on from here
+                states[index] = bits.state
         self.block *= self.std
         self.block += 0.0  # normal(0, s) is 0 + s·z: the same bits, -0.0 included
         self.next = 0
@@ -188,7 +243,7 @@ class _Noise:
 
         The array is reused: the next draw overwrites it.
         """
-        if not self.rngs:
+        if not self.states:
             return None
         if self.next == self.length:
             self.fill()
@@ -197,15 +252,8 @@ class _Noise:
         return self.noise
 
 
-def _target_index(gain: float) -> int | None:
-    """Index into the ascending moments of the axis the gain selects (as the law's target)."""
-    return 2 if gain > 0.0 else 0 if gain < 0.0 else None
-
-
-def _inertia(cases: Sequence[Case], name: str) -> InertiaTensor:
-    """The batch σ of the field ``name`` of ``cases`` (a ``model_inertia`` None: the true σ)."""
-    moments = np.array([case.inertia if getattr(case, name) is None else getattr(case, name)
-                        for case in cases], dtype=float)
+def _inertia(moments: Array, name: str) -> InertiaTensor:
+    """The batch σ of principal ``moments`` (B, 3), kg·m², of the case field ``name``."""
     try:
         return InertiaTensor.principal(moments)
     except InertiaError as err:
@@ -224,47 +272,45 @@ def _keep_larger(peak: Array, square: Array, vectors: Array, mask: NDArray[np.bo
         peak[larger], square[larger] = vectors[larger], length[larger]
 
 
-def _run_group(cases: Sequence[Case]) -> list[dict[str, float]]:
-    """One array program: cases sharing period, dt, actuation, hold and delay."""
-    return _Group(cases).run()
-
-
 class _Group:
     """The closed loops of one group: the plant, the sensors, the law and the metrics."""
 
-    def __init__(self, cases: Sequence[Case]) -> None:
+    def __init__(self, cases: Sequence[Case], table: _Columns | None = None) -> None:
+        """``table``: the columns of ``cases`` (:class:`_Columns`), when the caller has them."""
+        if table is None:
+            table = _Columns(cases).take(list(range(len(cases))))
         first = self.first = cases[0]
+        columns = table.columns
         self.period_ns = int(round(first.control_period * NS_PER_S))
         self.period = self.period_ns / NS_PER_S
         self.delay = round(first.latency / first.control_period)
         self.magnetic = first.actuation == 'magnetorquer'
-        count = len(cases)
-        self.true = _inertia(cases, 'inertia')
-        exact = all(case.model_inertia is None for case in cases)
-        self.model = self.true if exact else _inertia(cases, 'model_inertia')
-        self.gains = _column(cases, 'gain')
+        count = len(table.seeds)
+        self.true = _inertia(columns['inertia'], 'inertia')
+        exact = all(m is None for m in table.model)
+        self.model = self.true if exact else _inertia(np.array(
+            [t if m is None else m for t, m in zip(columns['inertia'].tolist(), table.model,
+                                                   strict=True)], dtype=float),
+            'model_inertia')
+        self.gains = columns['gain']
         self.law = MetriplecticLaw(self.model, self.gains)
-        self.plant = RigidBodyBatch(self.true,
-                                    np.array([c.initial_angular_momentum for c in cases]),
-                                    first.dt, attitude=self.magnetic)
-        mountings = Rotation.from_rotvec(np.array([c.mounting_error for c in cases],
-                                                  dtype=float)).as_quat()
-        self.gyro = GyroModel(Mounting.from_quaternions(mountings),
-                              bias=np.array([c.gyro_bias for c in cases], dtype=float))
-        self.torque_limit = _column(cases, 'torque_limit')
-        self.dipole_limit = _column(cases, 'dipole_limit')
+        self.plant = RigidBodyBatch(self.true, columns['initial_angular_momentum'], first.dt,
+                                    attitude=self.magnetic)
+        mountings = Rotation.from_rotvec(columns['mounting_error']).as_quat()
+        self.gyro = GyroModel(Mounting.from_quaternions(mountings), bias=columns['gyro_bias'])
+        self.torque_limit, self.dipole_limit = columns['torque_limit'], columns['dipole_limit']
         simulator = parse_parameters(simulator_specs())  # the orbit model's defaults
         self.orbit = DipoleOrbitField(altitude=simulator['orbit_altitude'],
                                       inclination=math.radians(simulator['orbit_inclination']),
                                       field_strength=simulator['field_strength'],
                                       dipole_tilt=math.radians(simulator['dipole_tilt']))
         self.magnetorquer = MagnetorquerLaw(self.law) if self.magnetic else None
-        self.steps = np.array([math.ceil(int(round(c.duration * NS_PER_S)) / self.period_ns)
-                               for c in cases])
-        self.noise = _Noise(cases, int(self.steps.max()))
-        targets = [_target_index(g) for g in self.gains]
-        self.target_rows = np.array([t if t is not None else 0 for t in targets])
-        self.has_target = np.array([t is not None for t in targets])
+        # math.ceil(round(duration·10⁹) / period_ns), exactly (below 2⁵³ ns)
+        nanoseconds = np.round(columns['duration'] * NS_PER_S).astype(np.int64)
+        self.steps = np.ceil(nanoseconds.astype(float) / self.period_ns).astype(np.int64)
+        self.noise = _Noise(columns['gyro_noise_std'], table.seeds, int(self.steps.max()))
+        self.target_rows = np.where(self.gains > 0.0, 2, 0)  # as the law's target
+        self.has_target = self.gains != 0.0
         self.settled = np.zeros(count)  # settling_time: the sample after the last not aligned
         self.final_angle = np.full(count, math.nan)
         # the applied τ and commanded m of largest norm so far; |·| as math.hypot at the end
@@ -291,7 +337,8 @@ class _Group:
     @property
     def compiled_loop(self) -> bool:
         """True when :meth:`run` takes :func:`control_periods`."""
-        return compiled() and not self.magnetic and not self.first.energy_conserving_hold
+        return (compiled() and not self.magnetic and not self.first.energy_conserving_hold
+                and self.plant.method.stages == 2)
 
     def _run_arrays(self) -> None:
         """The periods as one array program: the sensors, the law and the plant of all bodies."""
@@ -340,8 +387,7 @@ class _Group:
                                     self.torque_limit, target, method.tables,
                                     method.extrapolation, count, h, method.tolerance,
                                     method.max_iterations, loops.momentum, loops.derivatives,
-                                    loops.stages, loops.guess, loops.out, loops.line,
-                                    loops.command, loops.peak, loops.peak_square,
+                                    loops.line, loops.command, loops.peak, loops.peak_square,
                                     loops.cosine, loops.failed, loops.failed_period)
                 failed = np.flatnonzero(loops.failed >= 0)
                 if not failed.size:

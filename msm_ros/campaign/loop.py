@@ -4,10 +4,11 @@
 
 Per body, as :class:`msm_ros.campaign.batch._Group` does it with arrays: the gyro (Rᵀω + bias
 + noise), the delay line, the MSM torque (eq. tau.servo.L, :func:`servo_torque`), the |τ|
-limit, the peak and the plant over the period (:func:`msm_ros.physics.kernels.solve`, the
-fixed point predicted from the last step). Threads over bodies, each through a chunk of
-periods; a body whose fixed point fails stops there for Python's Newton step. The same bits
-as the array program (docs/campaigns.md, The two engines).
+limit, the peak, then the plant over the period of 16 bodies at once
+(:func:`msm_ros.physics.kernels.solve_lanes`, the fixed point predicted from the last step).
+Threads over groups of bodies, each through a chunk of periods; a body whose fixed point
+fails stops there for Python's Newton step. The same bits as the array program
+(docs/campaigns.md, The compiled periods).
 """
 
 from __future__ import annotations
@@ -19,7 +20,20 @@ from numpy.typing import NDArray
 
 from msm_ros.jit import jit, parallel_range
 from msm_ros.law.metriplectic import servo_torque
-from msm_ros.physics.kernels import predict, solve
+from msm_ros.physics.kernels import (
+    BLOCK_ROWS,
+    DONE,
+    FAILED,
+    IDLE,
+    LANES,
+    LIVE,
+    STATUS,
+    load_lane,
+    predict,
+    solve,
+    solve_lanes,
+    store_lane,
+)
 from msm_ros.typing import Array
 
 __all__ = ['Loops', 'control_periods', 'plant_steps']
@@ -68,9 +82,8 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
                     mounting: Array, bias: Array, noise: Array, noise_row: NDArray[np.int64],
                     limit: Array, target: Array, tables: Array, extrapolation: Array,
                     count: int, h: float, tolerance: float, max_iterations: int,
-                    momentum: Array, derivatives: Array, stages: Array, guess: Array,
-                    out: Array, line: Array, command: Array, peak: Array, peak_square: Array,
-                    cosine: Array, failed: NDArray[np.int64],
+                    momentum: Array, derivatives: Array, line: Array, command: Array,
+                    peak: Array, peak_square: Array, cosine: Array, failed: NDArray[np.int64],
                     failed_period: NDArray[np.int64]) -> None:
     """Periods ``start[b]`` to ``last`` − 1 of every body b: sample, control, hold, plant.
 
@@ -79,50 +92,89 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
     (B,), s, of the law; the gyro's ``mounting`` R (B, 3, 3), ``bias`` (B, 3), rad/s (sensor
     frame), and ``noise`` (N, last − first, 3) with the row of each body (-1: none); the |τ|
     ``limit`` (B,), N·m (0: none); the unit target axis ``target`` (B, 3); ``command``
-    (B, 3), N·m; ``count`` plant steps of ``h`` per period. A body runs ``steps[b]`` periods;
-    ``line``, the gyro samples, is a ring of ``delay`` + 1.
-    ``cosine[b, k - first]`` gets |L·e_t|/|L| before period k (up to k = ``steps[b]``);
-    ``failed`` the substep whose fixed point failed (-1: none) and ``failed_period`` its
-    period, where the body stops (L and ``derivatives`` are then those before it).
+    (B, 3), N·m; ``count`` steps of ``h`` per period of the two-stage method (``tables``,
+    ``extrapolation``). A body runs ``steps[b]`` periods; ``line``, the gyro samples, is a
+    ring of ``delay`` + 1. ``cosine[b, k - first]`` gets |L·e_t|/|L| before period k (up to
+    k = ``steps[b]``); ``failed`` the substep whose fixed point failed (-1: none) and
+    ``failed_period`` its period, where the body stops (L and ``derivatives`` are then those
+    before it). Threads over groups of :data:`LANES` bodies, whose plants step together
+    (:func:`solve_lanes`).
     """
-    slots = line.shape[0]
-    for b in prange(momentum.shape[0]):
-        failed[b] = -1
-        row = noise_row[b]
-        for k in range(start[b], last):
-            x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
-            norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
-            along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
-            cosine[b, k - first] = along / norm if norm > 0.0 else 0.0
-            if k >= steps[b]:
-                break
-            u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
-            r = mounting[b]
-            sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
-            for j in range(3):
-                n = noise[row, k - first, j] if row >= 0 else 0.0
-                sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + n
-            if k >= delay:
-                seen = line[(k - delay) % slots, b]
-                tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
-                top = limit[b]
-                if 0.0 < top < math.inf:
-                    size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
-                    if size > top:
-                        factor = top / size
-                        tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
-                command[b, 0], command[b, 1], command[b, 2] = tau
-            held = command[b]
-            square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
-            if square > peak_square[b]:
-                peak[b, :] = held
-                peak_square[b] = square
-            plant_steps(b, count, h, k > 0, inverse[b], held, tables, extrapolation,
-                        tolerance, max_iterations, momentum, derivatives, stages, guess, out,
-                        failed)
-            if failed[b] >= 0:
-                failed_period[b] = k
-                break
+    bodies, width = momentum.shape[0], LANES
+    for group in prange((bodies + width - 1) // width):
+        low = group * width
+        lanes = min(width, bodies - low)
+        block = np.empty(BLOCK_ROWS * width)
+        begin = last
+        for lane in range(lanes):
+            b = low + lane
+            failed[b] = -1
+            begin = min(begin, start[b])
+            for j in range(9):
+                block[j * width + lane] = inverse[b, j // 3, j % 3]
+        for k in range(begin, last):
+            for lane in range(lanes):
+                b = low + lane
+                moving = start[b] <= k <= steps[b] and failed[b] < 0
+                if moving:
+                    _sample(b, k, first, steps, delay, diagonal, model, gain, mounting, bias, noise,
+                            noise_row, limit, target, momentum, line, command, peak,
+                            peak_square, cosine)
+                    moving = k < steps[b]
+                    for j in range(3):
+                        block[(9 + j) * width + lane] = command[b, j]
+                block[STATUS * width + lane] = LIVE if moving else IDLE
+            for step in range(count):
+                for lane in range(lanes):
+                    if block[STATUS * width + lane] == LIVE:
+                        load_lane(block, lane, momentum[low + lane], derivatives[low + lane],
+                                  k > 0 or step > 0, extrapolation, h)
+                solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
+                for lane in range(lanes):
+                    b, status = low + lane, block[STATUS * width + lane]
+                    if status == DONE:
+                        store_lane(block, lane, momentum[b], derivatives[b])
+                        block[STATUS * width + lane] = LIVE
+                    elif status == FAILED:
+                        failed[b], failed_period[b] = step, k
+                        block[STATUS * width + lane] = IDLE
+
+
+@jit(inline=True)
+def _sample(b: int, k: int, first: int, steps: NDArray[np.int64], delay: int, diagonal: Array,
+            model: Array,
+            gain: Array, mounting: Array, bias: Array, noise: Array,
+            noise_row: NDArray[np.int64], limit: Array, target: Array, momentum: Array,
+            line: Array, command: Array, peak: Array, peak_square: Array,
+            cosine: Array) -> None:
+    """Body ``b`` before period k: its alignment cosine and, up to its end, gyro and law."""
+    x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
+    norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
+    along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
+    cosine[b, k - first] = along / norm if norm > 0.0 else 0.0
+    if k >= steps[b]:
+        return
+    u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
+    r, row, slots = mounting[b], noise_row[b], line.shape[0]
+    sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
+    for j in range(3):
+        n = noise[row, k - first, j] if row >= 0 else 0.0
+        sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + n
+    if k >= delay:
+        seen = line[(k - delay) % slots, b]
+        tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
+        top = limit[b]
+        if 0.0 < top < math.inf:
+            size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
+            if size > top:
+                factor = top / size
+                tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
+        command[b, 0], command[b, 1], command[b, 2] = tau
+    held = command[b]
+    square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
+    if square > peak_square[b]:
+        peak[b, :] = held
+        peak_square[b] = square
 
 
 @jit(inline=True)

@@ -5,9 +5,11 @@
 dL/dt = L × σ⁻¹L + τ (eq. MPdotL, the servo term replaced by the held τ; body frame, SI) by the
 s-stage fixed point (Banach stop, Newton's turn when it stops contracting), the exact audit
 h Σ b_i τ·ω(Y_i) and the Magnus-4 attitude. One source for one body (:func:`advance`, the
-nodes' float path and ``run_case``) and B bodies (:func:`solve_batch`, ``run_batch``): both call
-:func:`solve` per body. Compiled by numba (:func:`msm_ros.compat.jit`), or run as Python with
-the same bits. Why numba, the cache, the figures: docs/performance.md (Compiled kernels).
+nodes' float path and ``run_case``) and B bodies (:func:`solve_batch`; :func:`solve_lanes`, 16
+bodies in vector lanes, for ``run_batch``'s compiled periods): one two-stage iteration,
+:func:`_iterate_two`, and one verdict, :func:`_stop`, for all. Compiled by numba
+(:func:`msm_ros.jit.jit`), or run as Python with the same bits. Why numba, the cache, the
+figures: docs/performance.md (Compiled kernels).
 """
 
 from __future__ import annotations
@@ -23,7 +25,8 @@ from msm_ros.typing import Array, Vector3
 
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
            'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
-           'Torque']
+           'Torque', 'solve_lanes', 'load_lane', 'store_lane', 'LANES', 'BLOCK_ROWS', 'STATUS',
+           'RESULT', 'LIVE', 'DONE', 'FAILED', 'IDLE']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
@@ -43,10 +46,18 @@ Torque = Array | Vector3
 def euler_field(inverse: Array, torque: Torque, x: float, y: float,
                 z: float) -> tuple[float, float, float]:
     """L × ω + τ with ω = σ⁻¹L, N·m, of one L = (x, y, z); σ⁻¹ (3, 3), τ (3,)."""
-    u = inverse[0, 0] * x + inverse[0, 1] * y + inverse[0, 2] * z
-    v = inverse[1, 0] * x + inverse[1, 1] * y + inverse[1, 2] * z
-    w = inverse[2, 0] * x + inverse[2, 1] * y + inverse[2, 2] * z
-    return y * w - z * v + torque[0], z * u - x * w + torque[1], x * v - y * u + torque[2]
+    return _field((inverse[0, 0], inverse[0, 1], inverse[0, 2], inverse[1, 0], inverse[1, 1],
+                   inverse[1, 2], inverse[2, 0], inverse[2, 1], inverse[2, 2], torque[0],
+                   torque[1], torque[2]), x, y, z)
+
+
+@jit(inline=True)
+def _field(c: tuple[float, ...], x: float, y: float, z: float) -> tuple[float, float, float]:
+    """:func:`euler_field` of the 12 numbers ``c``: σ⁻¹ row by row, then τ."""
+    u = c[0] * x + c[1] * y + c[2] * z
+    v = c[3] * x + c[4] * y + c[5] * z
+    w = c[6] * x + c[7] * y + c[8] * z
+    return y * w - z * v + c[9], z * u - x * w + c[10], x * v - y * u + c[11]
 
 
 @jit(inline=True)
@@ -85,17 +96,15 @@ def _stop(change: float, previous: float, rate: float, scale: float) -> tuple[in
 
     Done when the Banach bound θ/(1−θ)·Δ (θ the largest contraction seen, ``rate``) or Δ is
     within ``scale``, or Δ stopped shrinking within a few ulps of it (round-off); Newton's
-    when it stopped shrinking above that. Returns the verdict and the updated θ.
+    when it stopped shrinking above that. Returns the verdict and the updated θ. Selects, no
+    branches: :func:`solve_lanes` runs it on a vector of lanes.
     """
-    if change < previous:
-        ratio = change / previous  # 0 after the first iteration: unknown
-        if ratio > rate:
-            rate = ratio
-        done = change <= scale or (rate > 0.0 and rate * change <= (1.0 - rate) * scale)
-        return (1 if done else 0), rate
-    if change > _STALL * scale:
-        return -1, rate
-    return 1, rate  # stalled within a few ulps of the tolerance: round-off
+    shrinking = change < previous
+    ratio = change / previous if previous > 0.0 else 0.0  # 0 after the first iteration
+    rate = ratio if shrinking & (ratio > rate) else rate
+    done = (change <= scale) | ((rate > 0.0) & (rate * change <= (1.0 - rate) * scale))
+    stalled = -1 if change > _STALL * scale else 1  # within a few ulps: round-off
+    return ((1 if done else 0) if shrinking else stalled), rate
 
 
 @jit(inline=True)
@@ -160,46 +169,187 @@ def _solve_any(tables: Array, inverse: Array, torque: Torque, y: Array, h: float
 
 
 @jit(inline=True)
+def _iterate_two(a: tuple[float, float, float, float], h: float, c: tuple[float, ...],
+                 y1: float, y2: float, y3: float, p1: float, p2: float, p3: float, q1: float,
+                 q2: float, q3: float) -> tuple[float, float, float, float, float, float, float]:
+    """One fixed-point iteration of a two-stage method: the new Z_1, Z_2 and the change.
+
+    ``a`` = (a11, a12, a21, a22); ``c``: :func:`_field`'s numbers; Z = (p, q) from y.
+    """
+    f1, f2, f3 = _field(c, y1 + p1, y2 + p2, y3 + p3)
+    g1, g2, g3 = _field(c, y1 + q1, y2 + q2, y3 + q3)
+    # _combine's order: h · ((0 + a_i1 f) + a_i2 g)
+    n1, n2, n3 = (h * (0.0 + a[0] * f1 + a[1] * g1), h * (0.0 + a[0] * f2 + a[1] * g2),
+                  h * (0.0 + a[0] * f3 + a[1] * g3))
+    m1, m2, m3 = (h * (0.0 + a[2] * f1 + a[3] * g1), h * (0.0 + a[2] * f2 + a[3] * g2),
+                  h * (0.0 + a[2] * f3 + a[3] * g3))
+    change = _largest(abs(n1 - p1), abs(n2 - p2), abs(n3 - p3))
+    other = _largest(abs(m1 - q1), abs(m2 - q2), abs(m3 - q3))
+    return n1, n2, n3, m1, m2, m3, (other if other > change else change)
+
+
+@jit(inline=True)
+def _end_two(weights: tuple[float, float], h: float, c: tuple[float, ...], y1: float,
+             y2: float, y3: float, p1: float, p2: float, p3: float, q1: float, q2: float,
+             q3: float) -> tuple[float, ...]:
+    """L(t + h), Y_1, Y_2, f(Y_1), f(Y_2) (15 numbers) of a converged two-stage Z = (p, q).
+
+    y advances with f at the final stages (a leftover in the stage equations would drift H
+    by ~h·|∇H|·change per step).
+    """
+    u1, u2, u3, v1, v2, v3 = p1 + y1, p2 + y2, p3 + y3, q1 + y1, q2 + y2, q3 + y3
+    f1, f2, f3 = _field(c, u1, u2, u3)
+    g1, g2, g3 = _field(c, v1, v2, v3)
+    b1, b2 = weights
+    return (y1 + h * (0.0 + b1 * f1 + b2 * g1), y2 + h * (0.0 + b1 * f2 + b2 * g2),
+            y3 + h * (0.0 + b1 * f3 + b2 * g3), u1, u2, u3, v1, v2, v3, f1, f2, f3, g1, g2, g3)
+
+
+@jit(inline=True)
 def _solve_two(tables: Array, inverse: Array, torque: Torque, y: Array, h: float, z: Array,
                tolerance: float, max_iterations: int, out: Array, stages: Array,
                derivatives: Array) -> bool:
     """:func:`solve` of a two-stage method, Z and f(y + Z) in locals: the same operations."""
+    c = (inverse[0, 0], inverse[0, 1], inverse[0, 2], inverse[1, 0], inverse[1, 1],
+         inverse[1, 2], inverse[2, 0], inverse[2, 1], inverse[2, 2], torque[0], torque[1],
+         torque[2])
+    a = (tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1])
     y1, y2, y3 = y[0], y[1], y[2]
-    a11, a12, a21, a22 = tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1]
     scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
     previous, rate = math.inf, 0.0
     p1, p2, p3, q1, q2, q3 = z[0, 0], z[0, 1], z[0, 2], z[1, 0], z[1, 1], z[1, 2]
     for _ in range(max_iterations):
-        f1, f2, f3 = euler_field(inverse, torque, y1 + p1, y2 + p2, y3 + p3)
-        g1, g2, g3 = euler_field(inverse, torque, y1 + q1, y2 + q2, y3 + q3)
-        # _combine's order: h · ((0 + a_i1 f) + a_i2 g)
-        n1, n2, n3 = (h * (0.0 + a11 * f1 + a12 * g1), h * (0.0 + a11 * f2 + a12 * g2),
-                      h * (0.0 + a11 * f3 + a12 * g3))
-        m1, m2, m3 = (h * (0.0 + a21 * f1 + a22 * g1), h * (0.0 + a21 * f2 + a22 * g2),
-                      h * (0.0 + a21 * f3 + a22 * g3))
-        change = _largest(abs(n1 - p1), abs(n2 - p2), abs(n3 - p3))
-        other = _largest(abs(m1 - q1), abs(m2 - q2), abs(m3 - q3))
-        if other > change:
-            change = other
+        n1, n2, n3, m1, m2, m3, change = _iterate_two(a, h, c, y1, y2, y3, p1, p2, p3, q1,
+                                                      q2, q3)
         verdict, rate = _stop(change, previous, rate, scale)
         if verdict < 0:
             return False
         p1, p2, p3, q1, q2, q3 = n1, n2, n3, m1, m2, m3
         if verdict:
-            u1, u2, u3, v1, v2, v3 = p1 + y1, p2 + y2, p3 + y3, q1 + y1, q2 + y2, q3 + y3
-            f1, f2, f3 = euler_field(inverse, torque, u1, u2, u3)
-            g1, g2, g3 = euler_field(inverse, torque, v1, v2, v3)
-            b1, b2 = tables[2, 0], tables[2, 1]
-            out[0] = y1 + h * (0.0 + b1 * f1 + b2 * g1)
-            out[1] = y2 + h * (0.0 + b1 * f2 + b2 * g2)
-            out[2] = y3 + h * (0.0 + b1 * f3 + b2 * g3)
-            stages[0, 0], stages[0, 1], stages[0, 2] = u1, u2, u3
-            stages[1, 0], stages[1, 1], stages[1, 2] = v1, v2, v3
-            derivatives[0, 0], derivatives[0, 1], derivatives[0, 2] = f1, f2, f3
-            derivatives[1, 0], derivatives[1, 1], derivatives[1, 2] = g1, g2, g3
+            e = _end_two((tables[2, 0], tables[2, 1]), h, c, y1, y2, y3, p1, p2, p3, q1, q2,
+                         q3)
+            out[0], out[1], out[2] = e[0], e[1], e[2]
+            stages[0, 0], stages[0, 1], stages[0, 2] = e[3], e[4], e[5]
+            stages[1, 0], stages[1, 1], stages[1, 2] = e[6], e[7], e[8]
+            derivatives[0, 0], derivatives[0, 1], derivatives[0, 2] = e[9], e[10], e[11]
+            derivatives[1, 0], derivatives[1, 1], derivatives[1, 2] = e[12], e[13], e[14]
             return True
         previous = change
     return False
+
+
+#: Bodies one :func:`solve_lanes` call steps together: the lane loop's stride is a constant,
+#: so LLVM vectorizes it (16 doubles: two AVX-512 or four AVX2 registers a row).
+LANES = 16
+#: The rows of a lane block (each :data:`LANES` wide): σ⁻¹ (9, row by row) and τ (3); y; Z
+#: (6); the fixed point's last change, θ and scale; the lane's status; then L(t + h), Y_1, Y_2,
+#: f(Y_1), f(Y_2) (15).
+BLOCK_ROWS = 40
+_Y, _Z, _PREVIOUS, _RATE, _SCALE, STATUS, RESULT = 12, 15, 21, 22, 23, 24, 25
+#: A lane's status: stepping, stepped, Newton's turn (its L untouched), no step.
+LIVE, DONE, FAILED, IDLE = 0.0, 1.0, -1.0, 2.0
+
+
+@jit(inline=True)
+def load_lane(block: Array, lane: int, y: Array, derivatives: Array, warm: bool,
+              extrapolation: Array, h: float) -> None:
+    """Lane ``lane`` of a lane block gets L = ``y`` and the first guess Z, LIVE.
+
+    Z predicted from the last step's f(Y_i) ``derivatives`` (2, 3) (:func:`predict`) when
+    ``warm``, else 0. σ⁻¹ and τ are the caller's (rows 0–11).
+    """
+    w = LANES
+    for j in range(3):
+        block[(_Y + j) * w + lane] = y[j]
+    for i in range(2):
+        guess = _combine(extrapolation, i, derivatives, h) if warm else (0.0, 0.0, 0.0)
+        for j in range(3):
+            block[(_Z + 3 * i + j) * w + lane] = guess[j]
+    block[STATUS * w + lane] = LIVE
+
+
+@jit(inline=True)
+def store_lane(block: Array, lane: int, y: Array, derivatives: Array) -> None:
+    """A DONE lane's step into its body: L(t + h) into ``y``, f(Y_i) into ``derivatives``."""
+    w = LANES
+    for j in range(3):
+        y[j] = block[(RESULT + j) * w + lane]
+    for i in range(2):
+        for j in range(3):
+            derivatives[i, j] = block[(RESULT + 9 + 3 * i + j) * w + lane]
+
+
+@jit(inline=True)
+def _lane_field(block: Array, lane: int) -> tuple[float, ...]:
+    """:func:`_field`'s 12 numbers of lane ``lane`` of a lane block."""
+    w = LANES
+    return (block[lane], block[w + lane], block[2 * w + lane], block[3 * w + lane],
+            block[4 * w + lane], block[5 * w + lane], block[6 * w + lane], block[7 * w + lane],
+            block[8 * w + lane], block[9 * w + lane], block[10 * w + lane],
+            block[11 * w + lane])
+
+
+@jit(inline=True)
+def solve_lanes(tables: Array, h: float, tolerance: float, max_iterations: int, lanes: int,
+                block: Array) -> None:
+    """:func:`_solve_two` of each LIVE lane of ``block`` (:data:`BLOCK_ROWS` × :data:`LANES`).
+
+    The first ``lanes`` lanes hold one body each: σ⁻¹, τ, y and the first guess Z in their
+    rows. All iterate together, each stopping at its own verdict (its numbers are then kept),
+    so a lane gets :func:`_solve_two`'s bits. A LIVE lane ends DONE, with its 15 results from
+    row ``RESULT``, or FAILED.
+    """
+    width = LANES
+    a = (tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1])
+    for lane in range(lanes):
+        block[_SCALE * width + lane] = tolerance * (_largest(
+            abs(block[_Y * width + lane]), abs(block[(_Y + 1) * width + lane]),
+            abs(block[(_Y + 2) * width + lane])) + 1e-300)
+        block[_PREVIOUS * width + lane] = math.inf
+        block[_RATE * width + lane] = 0.0
+    for _ in range(max_iterations):
+        alive = 0
+        for lane in range(lanes):
+            c = _lane_field(block, lane)
+            y1, y2, y3 = (block[_Y * width + lane], block[(_Y + 1) * width + lane],
+                          block[(_Y + 2) * width + lane])
+            z = _Z * width + lane
+            p1, p2, p3, q1, q2, q3 = (block[z], block[z + width], block[z + 2 * width],
+                                      block[z + 3 * width], block[z + 4 * width],
+                                      block[z + 5 * width])
+            n1, n2, n3, m1, m2, m3, change = _iterate_two(a, h, c, y1, y2, y3, p1, p2, p3,
+                                                          q1, q2, q3)
+            previous = block[_PREVIOUS * width + lane]
+            rate = block[_RATE * width + lane]
+            verdict, next_rate = _stop(change, previous, rate, block[_SCALE * width + lane])
+            status = block[STATUS * width + lane]
+            live = status == LIVE
+            block[z] = n1 if live else p1
+            block[z + width] = n2 if live else p2
+            block[z + 2 * width] = n3 if live else p3
+            block[z + 3 * width] = m1 if live else q1
+            block[z + 4 * width] = m2 if live else q2
+            block[z + 5 * width] = m3 if live else q3
+            block[_PREVIOUS * width + lane] = change if live else previous
+            block[_RATE * width + lane] = next_rate if live else rate
+            verdict_status = DONE if verdict > 0 else (FAILED if verdict < 0 else LIVE)
+            status = verdict_status if live else status
+            block[STATUS * width + lane] = status
+            alive += 1 if status == LIVE else 0
+        if alive == 0:
+            break
+    weights = (tables[2, 0], tables[2, 1])
+    for lane in range(lanes):
+        status = block[STATUS * width + lane]
+        block[STATUS * width + lane] = FAILED if status == LIVE else status  # ran out
+        c = _lane_field(block, lane)
+        z = _Z * width + lane
+        e = _end_two(weights, h, c, block[_Y * width + lane], block[(_Y + 1) * width + lane],
+                     block[(_Y + 2) * width + lane], block[z], block[z + width],
+                     block[z + 2 * width], block[z + 3 * width], block[z + 4 * width],
+                     block[z + 5 * width])
+        for i in range(15):
+            block[(RESULT + i) * width + lane] = e[i]
 
 
 @jit(inline=True)

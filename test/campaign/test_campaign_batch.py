@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
+from msm_ros.campaign import batch
 from msm_ros.errors import ConfigError
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.law.sampled_data import energy_conserving_torque
@@ -149,6 +150,26 @@ def test_a_body_that_never_aligns_has_no_settling_time():
 def test_case_a_campaign_cannot_run_is_refused_naming_field(field, value, words):
     with pytest.raises(ConfigError, match=f'field {words} '):
         run_batch([Case(), Case(**{field: value})])
+
+
+@pytest.mark.parametrize('field, value, words', [
+    ('control_period', -0.1, 'control_period'),
+    ('latency', math.nan, 'latency'),
+    ('initial_angular_momentum', (1.0, math.inf, 0.0), 'initial_angular_momentum'),
+    ('model_inertia', (10.0, 0.0, 1.0), 'model_inertia'),
+    ('gain', '0.1', 'gain'),
+    ('seed', 1.0, 'seed'),
+])
+def test_the_array_check_passes_what_check_case_passes_and_nothing_else(field, value, words):
+    """The cases' columns run the whole campaign's check at once; ``check_case`` names."""
+    good = [Case(), Case(actuation='magnetorquer', dipole_limit=0.5, seed=2**70),
+            Case(model_inertia=(9.0, 5.0, 1.5), latency=0.2, energy_conserving_hold=True,
+                 gyro_noise_std=1e-4, torque_limit=1e-3, mounting_error=(0.0, 1e-2, 0.0))]
+    assert batch._Columns(good).runnable
+    cases = [*good, Case(**{field: value})]
+    assert not batch._Columns(cases).runnable
+    with pytest.raises(ConfigError, match=f'field {words} '):
+        run_batch(cases)
 
 
 def test_a_limit_of_the_other_actuation_is_refused_not_ignored():

@@ -232,3 +232,44 @@ def test_runs_keep_their_bits_whichever_blas_kernel_numpy_picks():
     assert [core for core, _, _ in got] == _blas_kernels()  # each child ran the kernel asked for
     assert all(runs == {n: REFERENCE['digests'][n] for n in runs} for _, runs, _ in got)
     assert len({rows for _, _, rows in got}) == 1
+
+
+@pytest.mark.parametrize('max_iterations', [50, 6], ids=['all_converge', 'some_run_out'])
+def test_lanes_step_each_body_with_the_one_body_solvers_bits(max_iterations):
+    """:func:`solve_lanes`: each LIVE lane as ``_solve_two`` steps it; an IDLE lane kept."""
+    from msm_ros.physics import kernels
+    from msm_ros.physics.integrators import GaussLegendre
+    method, width, rng = GaussLegendre(2), kernels.LANES, np.random.default_rng(3)
+    bodies = width - 3  # a partial block; the last lane is IDLE
+    block = np.full(kernels.BLOCK_ROWS * width, np.nan)
+    expected = []
+    for lane in range(bodies):
+        sigma = np.diag(rng.uniform(1.0, 10.0, 3)) + 0.2 * (lane % 2) * np.eye(3)[[1, 0, 2]]
+        inverse, torque = np.linalg.inv(sigma), 1e-2 * rng.normal(size=3)
+        y = rng.normal(size=3) * (1.0 + 0.5 * lane)  # faster bodies need more iterations
+        derivatives = rng.normal(size=(2, 3)) * 0.1
+        block[np.arange(12) * width + lane] = np.concatenate([inverse.ravel(), torque])
+        if lane == bodies - 1:
+            kernels.load_lane(block, lane, y, derivatives, True, method.extrapolation, 0.1)
+            block[kernels.STATUS * width + lane] = kernels.IDLE
+            continue
+        warm = lane % 3 != 0
+        kernels.load_lane(block, lane, y, derivatives, warm, method.extrapolation, 0.1)
+        z = np.zeros((2, 3))
+        if warm:
+            kernels.predict(method.extrapolation, derivatives, 0.1, z)
+        out, stages, f = np.empty(3), np.empty((2, 3)), np.empty((2, 3))
+        done = kernels._solve_two(method.tables, inverse, torque, y, 0.1, z, method.tolerance,
+                                  max_iterations, out, stages, f)
+        expected.append((done, np.concatenate([out, stages.ravel(), f.ravel()])))
+    idle = block.reshape(-1, width)[:, bodies - 1][:kernels.STATUS + 1].copy()
+    kernels.solve_lanes(method.tables, 0.1, method.tolerance, max_iterations, bodies, block)
+    rows = block.reshape(-1, width)
+    for lane, (done, numbers) in enumerate(expected):
+        assert rows[kernels.STATUS, lane] == (kernels.DONE if done else kernels.FAILED)
+        if done:
+            assert rows[kernels.RESULT:kernels.RESULT + 15, lane].tolist() == numbers.tolist()
+    assert {bool(d) for d, _ in expected} == ({True} if max_iterations == 50 else {True, False})
+    kept = rows[:kernels.STATUS + 1, bodies - 1]
+    assert kept[kernels.STATUS] == kernels.IDLE
+    assert np.array_equal(kept[:15], idle[:15], equal_nan=True)
