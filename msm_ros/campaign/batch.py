@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import operator
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -146,7 +146,8 @@ class _Columns:
                          | (magnetic & (c['torque_limit'] == 0.0))).all()
                     and all(type(seed) is int and seed >= 0 for seed in self.seeds)
                     and self._positive_vectors(models)
-                    and all(row == _SPACE_DEFAULTS for row in zip(*space, strict=True)))
+                    and all(column.count(default) == count  # C's loop, not Python's
+                            for column, default in zip(space, _SPACE_DEFAULTS, strict=True)))
 
     @staticmethod
     def _positive_vectors(vectors: list[Vector3]) -> bool:
@@ -250,6 +251,17 @@ class _Noise:
         self.noise[self.noisy] = self.block[:, self.next]
         self.next += 1
         return self.noise
+
+
+#: cos(ALIGNED_DEG), and a margin in which the angle itself decides: d(angle)/d(cos) is
+#: -3283 °/1 there, so 1e-9 of cosine is 3e-6° against arccos's round-off of ~1e-15°.
+_ALIGNED_COSINE, _COSINE_MARGIN = math.cos(math.radians(ALIGNED_DEG)), 1e-9
+
+
+def _angle(cosines: Array) -> Array:
+    """The alignment angle, degrees, of the kernel's |L·e_t|/|L|: numpy's arccos."""
+    angles: Array = np.degrees(np.arccos(np.clip(cosines, 0.0, 1.0)))
+    return angles
 
 
 def _inertia(moments: Array, name: str) -> InertiaTensor:
@@ -418,28 +430,36 @@ class _Group:
     def _sample_alignment(self, k: int) -> None:
         """The alignment angle at sample ``k``: settling time and, at the end, final angle."""
         angles = np.degrees(self.true.axis_angles(self.plant.momentum, self.target_rows))
-        self._record(k, angles[:, None])
+        self._record(k, (angles >= ALIGNED_DEG)[:, None], lambda rows, _: angles[rows])
 
     def _settle(self, first: int, last: int, cosines: Array) -> None:
         """:meth:`_sample_alignment` of samples ``first`` to ``last`` − 1, chunk at once.
 
-        From the kernel's |L·e_t|/|L|, by the same arccos.
+        From the kernel's |L·e_t|/|L|: the angle is ≥ ALIGNED_DEG where the cosine is below
+        cos(ALIGNED_DEG) by far more than arccos's round-off; the few cosines near it, and the
+        final samples, take the arccos itself.
         """
-        self._record(first, np.degrees(np.arccos(np.clip(cosines[:, :last - first], 0.0, 1.0))))
+        chunk = cosines[:, :last - first]
+        above = chunk < _ALIGNED_COSINE - _COSINE_MARGIN
+        near = np.flatnonzero(np.abs(chunk - _ALIGNED_COSINE) <= _COSINE_MARGIN)
+        above.flat[near] = _angle(chunk.flat[near]) >= ALIGNED_DEG
+        self._record(first, above, lambda rows, columns: _angle(chunk[rows, columns]))
 
-    def _record(self, first: int, angles: Array) -> None:
-        """Settling time and final angle from the alignment ``angles`` (deg) of n samples.
+    def _record(self, first: int, above: NDArray[np.bool_],
+                angle: Callable[[NDArray[np.intp], NDArray[np.int64]], Array]) -> None:
+        """Settling time and final angle from n samples of whether L is not aligned.
 
-        ``angles`` (B, n): samples ``first`` to ``first`` + n − 1; a body counts up to its
-        last sample, k = its steps.
+        ``above`` (B, n): the angle ≥ ALIGNED_DEG at samples ``first`` to ``first`` + n − 1;
+        a body counts up to its last sample, k = its steps, whose angle (deg) ``angle(rows,
+        columns)`` gives.
         """
-        samples = np.arange(first, first + angles.shape[1])
-        above = (samples <= self.steps[:, None]) & (angles >= ALIGNED_DEG)
+        samples = np.arange(first, first + above.shape[1])
+        above &= samples <= self.steps[:, None]
         rows = np.flatnonzero(above.any(axis=1))
         latest = samples[-1] - np.argmax(above[rows, ::-1], axis=1)  # the last sample above
         self.settled[rows] = (latest + 1) * self.period  # settling_time's sample times
         ending = np.flatnonzero((first <= self.steps) & (self.steps <= samples[-1]))
-        self.final_angle[ending] = angles[ending, self.steps[ending] - first]
+        self.final_angle[ending] = angle(ending, self.steps[ending] - first)
 
     def _fields(self, k: int) -> tuple[Array | None, Array | None]:
         """B_true (body frame) and the magnetometer's sample at period ``k``; None for wrench."""

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from msm_ros.campaign import batch
 from msm_ros.campaign.batch import run_batch
 from msm_ros.campaign.scalar import run_case
 from msm_ros.campaign.schema import ALIGNED_DEG, RESULT_FIELDS, Case
-from msm_ros.campaign import batch
 from msm_ros.errors import ConfigError
 from msm_ros.law.metriplectic import MetriplecticLaw
 from msm_ros.law.sampled_data import energy_conserving_torque

@@ -110,3 +110,24 @@ def test_the_kernels_dot_is_the_array_programs_left_to_right_sum():
     assert saturated.tolist() == [n > 0.5 for n in norms]
     assert limited[saturated].tolist() == [
         (v * (0.5 / n)).tolist() for v, n in zip(rows, norms, strict=True) if n > 0.5]
+
+
+def test_settling_from_cosines_near_the_aligned_bound_takes_the_angle_itself():
+    """Cosines within ulps of cos(ALIGNED_DEG) are judged by their arccos, as one sample is."""
+    from msm_ros.campaign.schema import ALIGNED_DEG
+    bound = math.cos(math.radians(ALIGNED_DEG))
+    near = [float(v) for v in bound + np.arange(-40, 41) * np.spacing(bound)]
+    far = [0.5, 0.9, 1.0, bound - 2e-9, bound + 2e-9]
+    rng = np.random.default_rng(8)
+    cosines = rng.choice(near + far, size=(len(near), 30))
+    cosines[:, -1] = near  # each body's last sample: one of the near cosines
+    cases = [Case(gain=0.3, duration=2.9) for _ in near]
+    chunked, sampled = _Group(cases), _Group(cases)
+    chunked._settle(0, 30, cosines)
+    angles = np.degrees(np.arccos(np.clip(cosines, 0.0, 1.0)))
+    for k in range(30):  # one sample at a time, from the angles
+        sampled._record(k, (angles[:, k] >= ALIGNED_DEG)[:, None],
+                        lambda rows, _, k=k: angles[rows, k])
+    assert {bool(a >= ALIGNED_DEG) for a in angles[:, -1]} == {True, False}
+    assert chunked.settled.tolist() == sampled.settled.tolist()
+    assert chunked.final_angle.tolist() == sampled.final_angle.tolist() == angles[:, -1].tolist()
