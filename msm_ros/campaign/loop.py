@@ -28,6 +28,7 @@ from msm_ros.physics.kernels import (
     LANES,
     LIVE,
     STATUS,
+    load_field,
     load_lane,
     predict,
     solve,
@@ -107,11 +108,8 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
         block = np.empty(BLOCK_ROWS * width)
         begin = last
         for lane in range(lanes):
-            b = low + lane
-            failed[b] = -1
-            begin = min(begin, start[b])
-            for j in range(9):
-                block[j * width + lane] = inverse[b, j // 3, j % 3]
+            failed[low + lane] = -1
+            begin = min(begin, start[low + lane])
         for k in range(begin, last):
             for lane in range(lanes):
                 b = low + lane
@@ -121,8 +119,7 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
                             noise_row, limit, target, momentum, line, command, peak,
                             peak_square, cosine)
                     moving = k < steps[b]
-                    for j in range(3):
-                        block[(9 + j) * width + lane] = command[b, j]
+                    load_field(block, lane, inverse[b], command[b])
                 block[STATUS * width + lane] = LIVE if moving else IDLE
             for step in range(count):
                 for lane in range(lanes):

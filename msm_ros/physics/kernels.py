@@ -5,8 +5,8 @@
 dL/dt = L × σ⁻¹L + τ (eq. MPdotL, the servo term replaced by the held τ; body frame, SI) by the
 s-stage fixed point (Banach stop, Newton's turn when it stops contracting), the exact audit
 h Σ b_i τ·ω(Y_i) and the Magnus-4 attitude. One source for one body (:func:`advance`, the
-nodes' float path and ``run_case``) and B bodies (:func:`solve_batch`; :func:`solve_lanes`, 16
-bodies in vector lanes, for ``run_batch``'s compiled periods): one two-stage iteration,
+nodes' float path and ``run_case``) and B bodies (:func:`solve_batch` and ``run_batch``'s
+compiled periods, 16 bodies in vector lanes by :func:`solve_lanes`): one two-stage iteration,
 :func:`_iterate_two`, and one verdict, :func:`_stop`, for all. Compiled by numba
 (:func:`msm_ros.jit.jit`), or run as Python with the same bits. Why numba, the cache, the
 figures: docs/performance.md (Compiled kernels).
@@ -25,8 +25,8 @@ from msm_ros.typing import Array, Vector3
 
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
            'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
-           'Torque', 'solve_lanes', 'load_lane', 'store_lane', 'LANES', 'BLOCK_ROWS', 'STATUS',
-           'RESULT', 'LIVE', 'DONE', 'FAILED', 'IDLE']
+           'Torque', 'solve_lanes', 'load_field', 'load_lane', 'store_lane', 'LANES',
+           'BLOCK_ROWS', 'STATUS', 'RESULT', 'LIVE', 'DONE', 'FAILED', 'IDLE']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
@@ -251,12 +251,22 @@ LIVE, DONE, FAILED, IDLE = 0.0, 1.0, -1.0, 2.0
 
 
 @jit(inline=True)
+def load_field(block: Array, lane: int, inverse: Array, torque: Torque) -> None:
+    """Lane ``lane`` of a lane block gets σ⁻¹ (3, 3) and the held τ (rows 0–11)."""
+    w = LANES
+    for j in range(9):
+        block[j * w + lane] = inverse[j // 3, j % 3]
+    for j in range(3):
+        block[(9 + j) * w + lane] = torque[j]
+
+
+@jit(inline=True)
 def load_lane(block: Array, lane: int, y: Array, derivatives: Array, warm: bool,
               extrapolation: Array, h: float) -> None:
     """Lane ``lane`` of a lane block gets L = ``y`` and the first guess Z, LIVE.
 
     Z predicted from the last step's f(Y_i) ``derivatives`` (2, 3) (:func:`predict`) when
-    ``warm``, else 0. σ⁻¹ and τ are the caller's (rows 0–11).
+    ``warm``, else 0. σ⁻¹ and τ: :func:`load_field`.
     """
     w = LANES
     for j in range(3):
@@ -485,18 +495,49 @@ def solve_batch(tables: Array, extrapolation: Array, inverse: Array, torque: Arr
                 solved: NDArray[np.bool_]) -> None:
     """:func:`solve` of each of B bodies: σ⁻¹ (B, 3, 3), τ and y (B, 3), threads over rows.
 
+    Two stages: 16 rows at a time by :func:`solve_lanes`, with the same bits.
+
     ``previous`` (B, s, 3): stage derivatives of the last step (``warm``: the first guess);
     L(t + h) into ``out`` (B, 3), Y_i and f(Y_i) into ``stages``, ``derivatives`` (B, s, 3),
     and ``solved`` (B,) False for the rows that need Newton. ``previous`` may be
     ``derivatives`` itself: each row reads its guess before it writes.
     """
     count, s = y.shape[0], tables.shape[1]
+    if s == 2:  # 16 rows at a time in vector lanes, each with solve's bits
+        for group in prange((count + LANES - 1) // LANES):
+            _solve_group(group * LANES, tables, extrapolation, inverse, torque, y, h, previous,
+                         warm, tolerance, max_iterations, out, stages, derivatives, solved)
+        return
     z = np.zeros((count, s, 3))  # one allocation, not one per row
     for b in prange(count):
         if warm:
             predict(extrapolation, previous[b], h, z[b])
         solved[b] = solve(tables, inverse[b], torque[b], y[b], h, z[b], tolerance,
                           max_iterations, out[b], stages[b], derivatives[b])
+
+
+@jit(inline=True)
+def _solve_group(low: int, tables: Array, extrapolation: Array, inverse: Array,
+                 torque: Array, y: Array, h: float, previous: Array, warm: bool,
+                 tolerance: float, max_iterations: int, out: Array, stages: Array,
+                 derivatives: Array, solved: NDArray[np.bool_]) -> None:
+    """:func:`solve_batch` of rows ``low`` to ``low`` + 15 (two stages): :func:`solve_lanes`."""
+    width = LANES
+    lanes = min(width, y.shape[0] - low)
+    block = np.empty(BLOCK_ROWS * width)
+    for lane in range(lanes):
+        b = low + lane
+        load_field(block, lane, inverse[b], torque[b])
+        load_lane(block, lane, y[b], previous[b], warm, extrapolation, h)
+    solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
+    for lane in range(lanes):
+        b = low + lane
+        solved[b] = block[STATUS * width + lane] == DONE
+        if solved[b]:
+            store_lane(block, lane, out[b], derivatives[b])
+            for i in range(2):
+                for j in range(3):
+                    stages[b, i, j] = block[(RESULT + 3 + 3 * i + j) * width + lane]
 
 
 @jit(parallel=True)
