@@ -16,6 +16,7 @@ import math
 import operator
 from collections import deque
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -111,23 +112,29 @@ _OTHERS = ('model_inertia', 'actuation', 'energy_conserving_hold', 'seed')
 
 
 class _Columns:
-    """The cases' fields as arrays, a row per case, and whether a campaign can run them all.
+    """The cases' fields as arrays, a row per case (:meth:`read`).
 
-    One pass over the cases, then numpy: :func:`check_case` per case only to name a field
-    that fails (~25 ms less per 10⁴ cases).
+    One pass over the cases, then numpy: ``runnable`` is :func:`check_case` of them all
+    (False: let check_case name the field), true of any subset (:meth:`take`) too.
     """
 
-    def __init__(self, cases: Sequence[Case]) -> None:
-        fields = list(map(vars, cases))  # a frozen dataclass: its fields are its __dict__
-        self.columns = {name: np.array([f[name] for f in fields])
-                        for name in _NUMBERS + _VECTORS}
-        model, actuation, hold, seeds = ([f[name] for f in fields] for name in _OTHERS)
-        self.actuation, self.hold, self.seeds = actuation, hold, seeds
-        self.model: list[Vector3 | None] = model
-        self.runnable = self._runnable([[f[name] for f in fields] for name in SPACE_FIELDS])
+    def __init__(self, columns: dict[str, Array], model: list[Vector3 | None],
+                 actuation: list[str], hold: list[bool], seeds: list[int]) -> None:
+        self.columns, self.model, self.actuation, self.hold = columns, model, actuation, hold
+        self.seeds, self.runnable = seeds, False
 
-    def _runnable(self, space: list[list[object]]) -> bool:
-        """:func:`check_case` of every case, as arrays (False: look for the field)."""
+    @classmethod
+    def read(cls, cases: Sequence[Case]) -> _Columns:
+        """The fields of ``cases`` (numbers and vectors as numpy infers them), checked."""
+        fields = list(map(vars, cases))  # a frozen dataclass: its fields are its __dict__
+        model, actuation, hold, seeds = ([f[name] for f in fields] for name in _OTHERS)
+        table = cls({name: np.array([f[name] for f in fields])
+                     for name in _NUMBERS + _VECTORS}, model, actuation, hold, seeds)
+        table.runnable = table._check([[f[name] for f in fields] for name in SPACE_FIELDS])
+        return table
+
+    def _check(self, space: list[list[object]]) -> bool:
+        """:func:`check_case` of every case, as arrays; ``space``: each SPACE_FIELDS column."""
         c, count = self.columns, len(self.seeds)
         if any(c[n].dtype.kind not in 'biuf' for n in c) or any(
                 c[n].shape != (count, 3) for n in _VECTORS):
@@ -158,13 +165,12 @@ class _Columns:
                     and ((array > 0.0) & (array < math.inf)).all())
 
     def take(self, rows: list[int]) -> _Columns:
-        """The columns of the cases ``rows``, as floats."""
-        taken = object.__new__(_Columns)
-        taken.columns = {n: np.asarray(v[rows], dtype=float) for n, v in self.columns.items()}
-        taken.actuation = [self.actuation[i] for i in rows]
-        taken.hold = [self.hold[i] for i in rows]
-        taken.seeds = [self.seeds[i] for i in rows]
-        taken.model = [self.model[i] for i in rows]
+        """The columns of the cases ``rows``, numbers and vectors as floats."""
+        def pick(values: list[Any]) -> list[Any]:
+            return [values[i] for i in rows]
+        taken = _Columns({n: np.asarray(v[rows], dtype=float) for n, v in self.columns.items()},
+                         pick(self.model), pick(self.actuation), pick(self.hold),
+                         pick(self.seeds))
         taken.runnable = self.runnable
         return taken
 
@@ -189,7 +195,7 @@ def run_batch(cases: Sequence[Case]) -> list[dict[str, float]]:
     """
     if not cases:
         return []
-    table = _Columns(cases)
+    table = _Columns.read(cases)
     if not table.runnable:
         for case in cases:
             check_case(case)
@@ -290,7 +296,7 @@ class _Group:
     def __init__(self, cases: Sequence[Case], table: _Columns | None = None) -> None:
         """``table``: the columns of ``cases`` (:class:`_Columns`), when the caller has them."""
         if table is None:
-            table = _Columns(cases).take(list(range(len(cases))))
+            table = _Columns.read(cases).take(list(range(len(cases))))
         first = self.first = cases[0]
         columns = table.columns
         self.period_ns = int(round(first.control_period * NS_PER_S))

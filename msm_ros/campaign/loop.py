@@ -113,12 +113,11 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
         for k in range(begin, last):
             for lane in range(lanes):
                 b = low + lane
-                moving = start[b] <= k <= steps[b] and failed[b] < 0
+                moving = start[b] <= k <= steps[b] and failed[b] < 0 and _sample(
+                    b, k, first, steps, delay, diagonal, model, gain, mounting, bias, noise,
+                    noise_row, limit, target, momentum, line, command, peak, peak_square,
+                    cosine)
                 if moving:
-                    _sample(b, k, first, steps, delay, diagonal, model, gain, mounting, bias, noise,
-                            noise_row, limit, target, momentum, line, command, peak,
-                            peak_square, cosine)
-                    moving = k < steps[b]
                     load_field(block, lane, inverse[b], command[b])
                 block[STATUS * width + lane] = LIVE if moving else IDLE
             for step in range(count):
@@ -138,19 +137,21 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
 
 
 @jit(inline=True)
-def _sample(b: int, k: int, first: int, steps: NDArray[np.int64], delay: int, diagonal: Array,
-            model: Array,
-            gain: Array, mounting: Array, bias: Array, noise: Array,
-            noise_row: NDArray[np.int64], limit: Array, target: Array, momentum: Array,
-            line: Array, command: Array, peak: Array, peak_square: Array,
-            cosine: Array) -> None:
-    """Body ``b`` before period k: its alignment cosine and, up to its end, gyro and law."""
+def _sample(b: int, k: int, first: int, steps: NDArray[np.int64], delay: int,
+            diagonal: Array, model: Array, gain: Array, mounting: Array, bias: Array,
+            noise: Array, noise_row: NDArray[np.int64], limit: Array, target: Array,
+            momentum: Array, line: Array, command: Array, peak: Array, peak_square: Array,
+            cosine: Array) -> bool:
+    """Body ``b`` before period k: its alignment cosine and, up to its end, gyro and law.
+
+    True when the body's plant steps over period k (k before its end).
+    """
     x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
     norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
     along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
     cosine[b, k - first] = along / norm if norm > 0.0 else 0.0
     if k >= steps[b]:
-        return
+        return False
     u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
     r, row, slots = mounting[b], noise_row[b], line.shape[0]
     sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
@@ -172,6 +173,7 @@ def _sample(b: int, k: int, first: int, steps: NDArray[np.int64], delay: int, di
     if square > peak_square[b]:
         peak[b, :] = held
         peak_square[b] = square
+    return True
 
 
 @jit(inline=True)

@@ -46,9 +46,15 @@ Torque = Array | Vector3
 def euler_field(inverse: Array, torque: Torque, x: float, y: float,
                 z: float) -> tuple[float, float, float]:
     """L × ω + τ with ω = σ⁻¹L, N·m, of one L = (x, y, z); σ⁻¹ (3, 3), τ (3,)."""
-    return _field((inverse[0, 0], inverse[0, 1], inverse[0, 2], inverse[1, 0], inverse[1, 1],
-                   inverse[1, 2], inverse[2, 0], inverse[2, 1], inverse[2, 2], torque[0],
-                   torque[1], torque[2]), x, y, z)
+    return _field(_numbers(inverse, torque), x, y, z)
+
+
+@jit(inline=True)
+def _numbers(inverse: Array, torque: Torque) -> tuple[float, ...]:
+    """:func:`_field`'s 12 numbers: σ⁻¹ (3, 3) row by row, then τ."""
+    return (inverse[0, 0], inverse[0, 1], inverse[0, 2], inverse[1, 0], inverse[1, 1],
+            inverse[1, 2], inverse[2, 0], inverse[2, 1], inverse[2, 2], torque[0], torque[1],
+            torque[2])
 
 
 @jit(inline=True)
@@ -210,9 +216,7 @@ def _solve_two(tables: Array, inverse: Array, torque: Torque, y: Array, h: float
                tolerance: float, max_iterations: int, out: Array, stages: Array,
                derivatives: Array) -> bool:
     """:func:`solve` of a two-stage method, Z and f(y + Z) in locals: the same operations."""
-    c = (inverse[0, 0], inverse[0, 1], inverse[0, 2], inverse[1, 0], inverse[1, 1],
-         inverse[1, 2], inverse[2, 0], inverse[2, 1], inverse[2, 2], torque[0], torque[1],
-         torque[2])
+    c = _numbers(inverse, torque)
     a = (tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1])
     y1, y2, y3 = y[0], y[1], y[2]
     scale = tolerance * (_largest(abs(y1), abs(y2), abs(y3)) + 1e-300)
@@ -300,6 +304,14 @@ def _lane_field(block: Array, lane: int) -> tuple[float, ...]:
 
 
 @jit(inline=True)
+def _lane_state(block: Array, lane: int) -> tuple[float, ...]:
+    """The L (3) and the guess Z = (p, q) (6) of lane ``lane`` of a lane block."""
+    w, y, z = LANES, _Y * LANES + lane, _Z * LANES + lane
+    return (block[y], block[y + w], block[y + 2 * w], block[z], block[z + w],
+            block[z + 2 * w], block[z + 3 * w], block[z + 4 * w], block[z + 5 * w])
+
+
+@jit(inline=True)
 def solve_lanes(tables: Array, h: float, tolerance: float, max_iterations: int, lanes: int,
                 block: Array) -> None:
     """:func:`_solve_two` of each LIVE lane of ``block`` (:data:`BLOCK_ROWS` × :data:`LANES`).
@@ -312,23 +324,18 @@ def solve_lanes(tables: Array, h: float, tolerance: float, max_iterations: int, 
     width = LANES
     a = (tables[0, 0], tables[0, 1], tables[1, 0], tables[1, 1])
     for lane in range(lanes):
-        block[_SCALE * width + lane] = tolerance * (_largest(
-            abs(block[_Y * width + lane]), abs(block[(_Y + 1) * width + lane]),
-            abs(block[(_Y + 2) * width + lane])) + 1e-300)
+        y1, y2, y3 = _lane_state(block, lane)[:3]
+        block[_SCALE * width + lane] = tolerance * (_largest(abs(y1), abs(y2), abs(y3))
+                                                    + 1e-300)
         block[_PREVIOUS * width + lane] = math.inf
         block[_RATE * width + lane] = 0.0
     for _ in range(max_iterations):
         alive = 0
         for lane in range(lanes):
-            c = _lane_field(block, lane)
-            y1, y2, y3 = (block[_Y * width + lane], block[(_Y + 1) * width + lane],
-                          block[(_Y + 2) * width + lane])
+            y1, y2, y3, p1, p2, p3, q1, q2, q3 = _lane_state(block, lane)
+            n1, n2, n3, m1, m2, m3, change = _iterate_two(a, h, _lane_field(block, lane), y1,
+                                                          y2, y3, p1, p2, p3, q1, q2, q3)
             z = _Z * width + lane
-            p1, p2, p3, q1, q2, q3 = (block[z], block[z + width], block[z + 2 * width],
-                                      block[z + 3 * width], block[z + 4 * width],
-                                      block[z + 5 * width])
-            n1, n2, n3, m1, m2, m3, change = _iterate_two(a, h, c, y1, y2, y3, p1, p2, p3,
-                                                          q1, q2, q3)
             previous = block[_PREVIOUS * width + lane]
             rate = block[_RATE * width + lane]
             verdict, next_rate = _stop(change, previous, rate, block[_SCALE * width + lane])
@@ -352,12 +359,8 @@ def solve_lanes(tables: Array, h: float, tolerance: float, max_iterations: int, 
     for lane in range(lanes):
         status = block[STATUS * width + lane]
         block[STATUS * width + lane] = FAILED if status == LIVE else status  # ran out
-        c = _lane_field(block, lane)
-        z = _Z * width + lane
-        e = _end_two(weights, h, c, block[_Y * width + lane], block[(_Y + 1) * width + lane],
-                     block[(_Y + 2) * width + lane], block[z], block[z + width],
-                     block[z + 2 * width], block[z + 3 * width], block[z + 4 * width],
-                     block[z + 5 * width])
+        y1, y2, y3, p1, p2, p3, q1, q2, q3 = _lane_state(block, lane)
+        e = _end_two(weights, h, _lane_field(block, lane), y1, y2, y3, p1, p2, p3, q1, q2, q3)
         for i in range(15):
             block[(RESULT + i) * width + lane] = e[i]
 

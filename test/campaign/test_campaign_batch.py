@@ -165,9 +165,9 @@ def test_the_array_check_passes_what_check_case_passes_and_nothing_else(field, v
     good = [Case(), Case(actuation='magnetorquer', dipole_limit=0.5, seed=2**70),
             Case(model_inertia=(9.0, 5.0, 1.5), latency=0.2, energy_conserving_hold=True,
                  gyro_noise_std=1e-4, torque_limit=1e-3, mounting_error=(0.0, 1e-2, 0.0))]
-    assert batch._Columns(good).runnable
+    assert batch._Columns.read(good).runnable
     cases = [*good, Case(**{field: value})]
-    assert not batch._Columns(cases).runnable
+    assert not batch._Columns.read(cases).runnable
     with pytest.raises(ConfigError, match=f'field {words} '):
         run_batch(cases)
 
