@@ -39,7 +39,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 BIN = Path(sys.executable).parent
 #: Report entries that count timing, not physics (as test/support/netns.py's TIMING).
-TIMING = frozenset({'stale_replies'})
+TIMING = frozenset({'stale_replies', 'blocked_commands'})
 #: The stamp of every flood wrench: -1 s, which no sample of a run carries.
 FLOOD_STAMP_NS = -1_000_000_000
 #: Paced messages each overload publisher sends after its burst.

@@ -212,6 +212,8 @@ class SimulatorNode(Node):
     def report(self, summary: RunSummary) -> dict:
         """:meth:`SimulatorCore.report`, as logged and written by msm_graph."""
         report = self.core.report(summary, self.lockstep)
+        # commands command authority dropped (a second source, or one not named yet)
+        report['blocked_commands'] = sum(a.blocked for a in self.authority.authorities)
         if not self._lockstep:
             report.update(pacing_overruns=self.pacer.overruns,
                           pacing_slipped_steps=self.pacer.slipped)

@@ -21,6 +21,7 @@ give DDS time to match a subscription that an event showed exists, as in test_tw
 
 from __future__ import annotations
 
+import itertools
 import json
 import re
 import signal
@@ -200,7 +201,9 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
         mode: lockstep
         initial_angular_momentum: {list(GAP_CASE['momentum'])}
         duration: {duration}
-        lockstep_timeout: 0.5""", controller=f"gain: {GAP_CASE['gain']}")
+        lockstep_timeout: 0.5""", controller=f"""
+        gain: {GAP_CASE['gain']}
+        imu_timeout: 5.0""")  # its zero (stamped as the last sample) comes after any timeout
     bag = tmp_path / 'run.mcap'
     logger, controller, simulator = start_recorded_loop(
         start, params, bag, short_lease='controller', flush_period=0.2,
@@ -244,23 +247,24 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
     imu, wrench = recording.imu(), recording.wrench()
     gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
     # every missed reply is a sample stepped without a wrench in the bag, but one answered
-    # after the timeout (a stale reply, counted: the restarted controller matched its third
-    # wrench subscriber late; seen in CI); the bag's gap may be longer: the logger can match
-    # the restarted controller's wrench late (seen in CI)
-    assert gaps.samples >= report['missed_replies'] - report['stale_replies'] >= 1
-    assert gaps.count >= 1
+    # after the timeout (stale) or dropped while the simulator's graph did not name the
+    # restarted controller yet (blocked): the logger heard those (both seen in CI). The bag's
+    # gap may be longer (the logger can match the restarted controller's wrench late, seen in
+    # CI), and it holds the three replies waited for above, which no controller sent.
+    unheard = report['missed_replies'] - report['stale_replies'] - report['blocked_commands']
+    assert gaps.samples >= max(unheard, 3) and gaps.count >= 1
     kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
     assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
     # ... and exactly the missed replies were stepped with zero torque, one run of them from
-    # the kill: the free body keeps |L|² (round-off), the servo changes it by far more
+    # the first: the free body keeps |L|² (round-off), the servo changes it by far more. The
+    # watchdog's zero of a controller whose answer was dropped would be one more: imu_timeout
+    # 5 s makes it stale
     changes = relative_steps(imu.stamp_ns, imu.angular_velocity)
-    start_ns = round(kill_gap[0] * 1e9) + int(imu.stamp_ns.min())
-    end_ns = round(kill_gap[1] * 1e9) + int(imu.stamp_ns.min())
-    inside = {ns: v for ns, v in changes.items() if start_ns <= ns < end_ns}
-    free = sorted(ns for ns, v in inside.items() if v < 1e-13)
-    assert len(free) == report['missed_replies'] and free[0] == start_ns
-    assert free == list(range(free[0], free[0] + len(free) * PERIOD_NS, PERIOD_NS))
-    around = [changes[ns] for ns in (start_ns - PERIOD_NS, end_ns) if ns in changes]
+    first_ns = round(first_missed * 1e9) + int(imu.stamp_ns.min())
+    run = list(itertools.takewhile(lambda ns: changes.get(ns, 1.0) < 1e-13,
+                                   itertools.count(first_ns, PERIOD_NS)))
+    assert len(run) == report['missed_replies']
+    around = [changes[ns] for ns in (first_ns - PERIOD_NS, run[-1] + PERIOD_NS) if ns in changes]
     assert around and min(around) > 1e-9
 
     out = tmp_path / 'analysis'

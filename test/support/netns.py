@@ -84,8 +84,9 @@ def veth_packets(netns: str) -> int:
 
 
 #: Report entries that count timing, not physics: answers to re-sends of the first sample
-#: (the simulator re-sends it until the controller is up) that arrive late and are dropped.
-TIMING = frozenset({'stale_replies'})
+#: (the simulator re-sends it until the controller is up) that arrive late and are dropped,
+#: and commands dropped while the graph did not name their publisher yet.
+TIMING = frozenset({'stale_replies', 'blocked_commands'})
 
 
 @dataclass

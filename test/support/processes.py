@@ -119,23 +119,23 @@ def recorded(bag: Path, topic: str):
 
 def start_recorded_loop(start, params: str, bag: Path, *, short_lease: str = '', **logger
                         ) -> tuple[Process, ...]:
-    """Logger, controller and simulator, the logger subscribed to imu and wrench before the
-    first step (as netns.lockstep_run does: the controller is held, SIGSTOP, until the
-    logger records /imu; the simulator re-sends its first sample meanwhile). The process
-    named by ``short_lease`` (the one the test kills) runs with :data:`SHORT_LEASE`."""
+    """Logger, simulator and controller, the logger subscribed to imu and wrench before the
+    first step.
+
+    The simulator re-sends its first sample until it is answered, so the controller starts
+    once the logger records /imu, and with ``wrench_subscribers`` 3 (simulator, logger, the
+    test's :class:`Observer`) it answers nothing before the logger's wrench subscription
+    matched. No process is held (SIGSTOP): one held past its lease (:data:`SHORT_LEASE`, 3 s,
+    a slow start on a loaded machine) is dropped from the others' graphs while it still counts
+    their readers matched, and the logger would never hear it (seen in CI). The process named
+    by ``short_lease`` (the one the test kills) runs with :data:`SHORT_LEASE`."""
     log = start('logger', 'msm_logger', *logger_args(bag, **logger))
-    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
-                       short_lease=short_lease == 'controller')
-    log.wait_for('recording /wrench')
-    time.sleep(0.5)  # the logger's subscription matches the controller's publisher
-    controller.signal(signal.SIGSTOP)
     simulator = start('simulator', 'msm_simulator', '--ros-args', '--params-file', params,
                       short_lease=short_lease == 'simulator')
-    try:
-        log.wait_for('recording /imu')
-        time.sleep(1.0)  # ... and the simulator's
-    finally:
-        controller.signal(signal.SIGCONT)
+    log.wait_for('recording /imu')
+    time.sleep(1.0)  # the logger's subscription matches the simulator's publisher
+    controller = start('controller', 'msm_controller', '--ros-args', '--params-file', params,
+                       '-p', 'wrench_subscribers:=3', short_lease=short_lease == 'controller')
     return log, controller, simulator
 
 
