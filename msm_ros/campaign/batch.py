@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import math
 import operator
+import os
 from collections import deque
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -46,6 +48,9 @@ __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 NOISE_BLOCK = 64
 #: Body-periods of a noise block and of a compiled chunk, above NOISE_BLOCK (16 MB a float).
 CHUNK_VALUES = 2 ** 21
+#: Threads that draw a block's noise (numpy's draws release the GIL), from this many noisy
+#: bodies on.
+DRAW_THREADS, THREADED_DRAWS = min(4, os.cpu_count() or 1), 256
 
 
 _DEFAULT = Case()
@@ -214,6 +219,7 @@ class _Noise:
     the compiled loop's chunk, is :data:`NOISE_BLOCK` periods or more, up to the run's length
     within :data:`CHUNK_VALUES` body-periods. One Generator takes each body's state in turn
     (:func:`~msm_ros.campaign.noise.pcg64_states`): a Generator per body would cost ~12 µs.
+    Many bodies are drawn by :data:`DRAW_THREADS` threads, one Generator each.
     """
 
     def __init__(self, std: Array, seeds: Sequence[int], periods: int) -> None:
@@ -222,7 +228,8 @@ class _Noise:
         self.rows = np.full(count, -1, dtype=np.int64)  # each body's row of the block
         self.rows[self.noisy] = np.arange(len(self.noisy))
         self.states = pcg64_states([seeds[i] for i in self.noisy.tolist()])
-        self.generator = np.random.Generator(np.random.PCG64(0))
+        threads = DRAW_THREADS if len(self.noisy) >= THREADED_DRAWS else 1
+        self.generators = [np.random.Generator(np.random.PCG64(0)) for _ in range(threads)]
         self.std = std[self.noisy, None, None]
         self.length = min(periods, max(NOISE_BLOCK, CHUNK_VALUES // max(count, 1)))
         self.left = periods  # periods not yet drawn
@@ -232,18 +239,28 @@ class _Noise:
 
     def fill(self) -> Array:
         """The noise of the next :attr:`length` periods, (noisy bodies, length, 3)."""
-        generator, states = self.generator, self.states
-        bits = generator.bit_generator
         self.left -= self.length
-        for index, row in enumerate(self.block):
-            bits.state = states[index]
-            generator.standard_normal(out=row)
-            if self.left > 0:  # a later block goes on from here
-                states[index] = bits.state
+        generators = self.generators
+        if len(generators) == 1:
+            self._draw(generators[0], range(len(self.block)))
+        else:
+            rows = np.array_split(np.arange(len(self.block)), len(generators))
+            with ThreadPoolExecutor(len(generators)) as pool:
+                list(pool.map(self._draw, generators, [range(r[0], r[-1] + 1) for r in rows]))
         self.block *= self.std
         self.block += 0.0  # normal(0, s) is 0 + s·z: the same bits, -0.0 included
         self.next = 0
         return self.block
+
+    def _draw(self, generator: np.random.Generator, rows: range) -> None:
+        """The block's ``rows``, each from its body's stream (set into ``generator``)."""
+        bits, states, block, later = generator.bit_generator, self.states, self.block, \
+            self.left > 0
+        for index in rows:
+            bits.state = states[index]
+            generator.standard_normal(out=block[index])
+            if later:  # a later block goes on from here
+                states[index] = bits.state
 
     def draw(self) -> Array | None:
         """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None.

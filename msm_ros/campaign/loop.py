@@ -2,13 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The control periods of B wrench-actuated closed loops, compiled: the batch engine's hot loop.
 
-Per body, as :class:`msm_ros.campaign.batch._Group` does it with arrays: the gyro (Rᵀω + bias
-+ noise), the delay line, the MSM torque (eq. tau.servo.L, :func:`servo_torque`), the |τ|
-limit, the peak, then the plant over the period of 16 bodies at once
-(:func:`msm_ros.physics.kernels.solve_lanes`, the fixed point predicted from the last step).
-Threads over groups of bodies, each through a chunk of periods; a body whose fixed point
-fails stops there for Python's Newton step. The same bits as the array program
-(docs/campaigns.md, The compiled periods).
+What :class:`msm_ros.campaign.batch._Group` does with arrays, for 16 bodies at a time in
+vector lanes: the gyro (Rᵀω + bias + noise), the delay line, the MSM torque (eq.
+tau.servo.L, :func:`~msm_ros.law.metriplectic.servo_numbers`), the |τ| limit, the peak, then
+the plant over the period (:func:`msm_ros.physics.kernels.solve_lanes`, the fixed point
+predicted from the last step). Threads over groups of bodies, each through a chunk of
+periods; a body whose fixed point fails stops there for Python's Newton step. The same bits
+as the array program (docs/campaigns.md, The compiled periods).
 """
 
 from __future__ import annotations
@@ -19,21 +19,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from msm_ros.jit import jit, parallel_range
-from msm_ros.law.metriplectic import servo_torque
+from msm_ros.law.metriplectic import servo_numbers
 from msm_ros.physics.kernels import (
     BLOCK_ROWS,
     DONE,
     FAILED,
+    GUESS,
     IDLE,
     LANES,
     LIVE,
+    MOMENTUM,
+    RESULT,
     STATUS,
-    load_field,
-    load_lane,
     predict,
     solve,
     solve_lanes,
-    store_lane,
 )
 from msm_ros.typing import Array
 
@@ -77,6 +77,19 @@ class Loops:
         self.failed_period = np.zeros(count, dtype=np.int64)  # ... in this period
 
 
+#: The rows of a group's block after the lane block's (:data:`BLOCK_ROWS`), each
+#: :data:`LANES` wide: f(Y_i) of the last step (6); the true σ⁻¹'s diagonal (3); the law's σ
+#: (9) and gain; the gyro's R (9, row by row) and bias (3); the |τ| limit; the target axis
+#: (3); the held τ (3), its peak (3) and |peak|²; this period's noise (3), gyro sample (3),
+#: the delayed sample the law takes (3), cosine; whether the body is sampled (cosine) and
+#: moves (plant) this period, its first and last period in this call, 1 once its fixed point
+#: failed; then the delay line, 3 rows a slot.
+(_F, _DIAGONAL, _MODEL, _GAIN, _MOUNTING, _BIAS, _LIMIT, _TARGET, _COMMAND, _PEAK,
+ _PEAK_SQUARE, _NOISE, _SAMPLE, _SEEN, _COSINE, _ACTIVE, _MOVING, _START, _END, _HALTED,
+ _LINE) = (BLOCK_ROWS + offset for offset in (0, 6, 9, 18, 19, 28, 31, 32, 35, 38, 41, 42,
+                                              45, 48, 51, 52, 53, 54, 55, 56, 57))
+
+
 @jit(parallel=True)
 def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDArray[np.int64],
                     delay: int, inverse: Array, diagonal: Array, model: Array, gain: Array,
@@ -98,82 +111,194 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
     ring of ``delay`` + 1. ``cosine[b, k - first]`` gets |L·e_t|/|L| before period k (up to
     k = ``steps[b]``); ``failed`` the substep whose fixed point failed (-1: none) and
     ``failed_period`` its period, where the body stops (L and ``derivatives`` are then those
-    before it). Threads over groups of :data:`LANES` bodies, whose plants step together
-    (:func:`solve_lanes`).
+    before it). Threads over groups of :data:`LANES` bodies, whose state sits in one block
+    for the call: control and plant run lane by lane (:func:`solve_lanes`).
     """
-    bodies, width = momentum.shape[0], LANES
+    bodies, width, slots, span = momentum.shape[0], LANES, line.shape[0], last - first
     for group in prange((bodies + width - 1) // width):
         low = group * width
         lanes = min(width, bodies - low)
-        block = np.empty(BLOCK_ROWS * width)
+        block = np.empty((_LINE + 3 * slots) * width)
+        # the group's noise, period by period, and its cosines, lane by lane: the arrays of
+        # all bodies are read and written along their rows, not across them each period
+        noises = np.zeros(span * 3 * width)
+        cosines = np.empty(width * span)
         begin = last
         for lane in range(lanes):
-            failed[low + lane] = -1
-            begin = min(begin, start[low + lane])
+            b = low + lane
+            failed[b] = -1
+            begin = min(begin, start[b])
+            _load(block, lane, b, start, steps, inverse, diagonal, model, gain, mounting, bias,
+                  limit, target, momentum, derivatives, line, command, peak, peak_square)
+            if noise_row[b] >= 0:
+                for t in range(span):
+                    for j in range(3):
+                        noises[(3 * t + j) * width + lane] = noise[noise_row[b], t, j]
         for k in range(begin, last):
+            t = k - first
+            block[_NOISE * width:(_NOISE + 3) * width] = noises[3 * t * width:3 * (t + 1) * width]
+            _control(block, lanes, float(k), _LINE + 3 * (k % slots),
+                     _LINE + 3 * ((k - delay) % slots) if k >= delay else -1)
             for lane in range(lanes):
-                b = low + lane
-                moving = start[b] <= k <= steps[b] and failed[b] < 0 and _sample(
-                    b, k, first, steps, delay, diagonal, model, gain, mounting, bias, noise,
-                    noise_row, limit, target, momentum, line, command, peak, peak_square,
-                    cosine)
-                if moving:
-                    load_field(block, lane, inverse[b], command[b])
-                block[STATUS * width + lane] = LIVE if moving else IDLE
+                cosines[lane * span + t] = block[_COSINE * width + lane]
             for step in range(count):
-                for lane in range(lanes):
-                    if block[STATUS * width + lane] == LIVE:
-                        load_lane(block, lane, momentum[low + lane], derivatives[low + lane],
-                                  k > 0 or step > 0, extrapolation, h)
+                _predict(block, lanes, extrapolation, h, k > 0 or step > 0)
                 solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
+                _take(block, lanes)
                 for lane in range(lanes):
-                    b, status = low + lane, block[STATUS * width + lane]
-                    if status == DONE:
-                        store_lane(block, lane, momentum[b], derivatives[b])
-                        block[STATUS * width + lane] = LIVE
-                    elif status == FAILED:
-                        failed[b], failed_period[b] = step, k
+                    if block[STATUS * width + lane] == FAILED:
+                        failed[low + lane], failed_period[low + lane] = step, k
                         block[STATUS * width + lane] = IDLE
+                        block[_HALTED * width + lane] = 1.0
+        for lane in range(lanes):
+            b = low + lane
+            _store(block, lane, b, momentum, derivatives, line, command, peak, peak_square)
+            sampled = min(steps[b], last - 1, failed_period[b] if failed[b] >= 0 else last)
+            for k in range(start[b], sampled + 1):  # the periods it was sampled in
+                cosine[b, k - first] = cosines[lane * span + k - first]
 
 
 @jit(inline=True)
-def _sample(b: int, k: int, first: int, steps: NDArray[np.int64], delay: int,
-            diagonal: Array, model: Array, gain: Array, mounting: Array, bias: Array,
-            noise: Array, noise_row: NDArray[np.int64], limit: Array, target: Array,
-            momentum: Array, line: Array, command: Array, peak: Array, peak_square: Array,
-            cosine: Array) -> bool:
-    """Body ``b`` before period k: its alignment cosine and, up to its end, gyro and law.
+def _load(block: Array, lane: int, b: int, start: NDArray[np.int64],
+          steps: NDArray[np.int64], inverse: Array, diagonal: Array, model: Array,
+          gain: Array, mounting: Array, bias: Array, limit: Array, target: Array,
+          momentum: Array, derivatives: Array, line: Array, command: Array, peak: Array,
+          peak_square: Array) -> None:
+    """Body ``b``'s numbers into lane ``lane`` of its group's block."""
+    w = LANES
+    for i in range(3):
+        for j in range(3):
+            block[(3 * i + j) * w + lane] = inverse[b, i, j]
+            block[(_MODEL + 3 * i + j) * w + lane] = model[b, i, j]
+            block[(_MOUNTING + 3 * i + j) * w + lane] = mounting[b, i, j]
+        block[(MOMENTUM + i) * w + lane] = momentum[b, i]
+        block[(_F + i) * w + lane] = derivatives[b, 0, i]
+        block[(_F + 3 + i) * w + lane] = derivatives[b, 1, i]
+        block[(_DIAGONAL + i) * w + lane] = diagonal[b, i]
+        block[(_BIAS + i) * w + lane] = bias[b, i]
+        block[(_TARGET + i) * w + lane] = target[b, i]
+        block[(_COMMAND + i) * w + lane] = command[b, i]
+        block[(_PEAK + i) * w + lane] = peak[b, i]
+        for slot in range(line.shape[0]):
+            block[(_LINE + 3 * slot + i) * w + lane] = line[slot, b, i]
+    block[_GAIN * w + lane] = gain[b]
+    block[_LIMIT * w + lane] = limit[b]
+    block[_PEAK_SQUARE * w + lane] = peak_square[b]
+    block[_START * w + lane], block[_END * w + lane] = start[b], steps[b]
+    block[_HALTED * w + lane] = 0.0
 
-    True when the body's plant steps over period k (k before its end).
+
+@jit(inline=True)
+def _store(block: Array, lane: int, b: int, momentum: Array, derivatives: Array, line: Array,
+           command: Array, peak: Array, peak_square: Array) -> None:
+    """Lane ``lane``'s state back into body ``b``'s rows: L, f(Y_i), line, τ and its peak."""
+    w = LANES
+    for i in range(3):
+        momentum[b, i] = block[(MOMENTUM + i) * w + lane]
+        derivatives[b, 0, i] = block[(_F + i) * w + lane]
+        derivatives[b, 1, i] = block[(_F + 3 + i) * w + lane]
+        command[b, i] = block[(_COMMAND + i) * w + lane]
+        peak[b, i] = block[(_PEAK + i) * w + lane]
+        for slot in range(line.shape[0]):
+            line[slot, b, i] = block[(_LINE + 3 * slot + i) * w + lane]
+    peak_square[b] = block[_PEAK_SQUARE * w + lane]
+
+
+@jit(inline=True)
+def _control(block: Array, lanes: int, k: float, slot: int, seen: int) -> None:
+    """Period ``k``'s sampling of each lane: cosine, gyro, delay line, law, limit and peak.
+
+    A lane is sampled from its first period to its last (cosine) and moves before its last,
+    unless its fixed point failed. The gyro's Rᵀω + bias + noise goes into the line at row
+    ``slot``, and the law takes the sample at row ``seen`` (-1: none yet, the held τ stays).
+    A moving lane becomes LIVE with τ held (rows 9–11), another IDLE, its numbers kept. The
+    lane loops read and write rows at fixed offsets, with selects and no branches: LLVM runs
+    them as vectors.
     """
-    x, y, z = momentum[b, 0], momentum[b, 1], momentum[b, 2]
-    norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
-    along = abs(_einsum_dot(x, y, z, target[b, 0], target[b, 1], target[b, 2]))
-    cosine[b, k - first] = along / norm if norm > 0.0 else 0.0
-    if k >= steps[b]:
-        return False
-    u, v, w = x * diagonal[b, 0], y * diagonal[b, 1], z * diagonal[b, 2]
-    r, row, slots = mounting[b], noise_row[b], line.shape[0]
-    sample = line[k % slots, b]  # Rᵀω + bias + noise, sensor frame
-    for j in range(3):
-        n = noise[row, k - first, j] if row >= 0 else 0.0
-        sample[j] = _dot(u, v, w, r[0, j], r[1, j], r[2, j]) + bias[b, j] + n
-    if k >= delay:
-        seen = line[(k - delay) % slots, b]
-        tau = servo_torque(model[b], gain[b], seen[0], seen[1], seen[2])
-        top = limit[b]
-        if 0.0 < top < math.inf:
-            size = math.sqrt(_dot(tau[0], tau[1], tau[2], tau[0], tau[1], tau[2]))
-            if size > top:
-                factor = top / size
-                tau = (tau[0] * factor, tau[1] * factor, tau[2] * factor)
-        command[b, 0], command[b, 1], command[b, 2] = tau
-    held = command[b]
-    square = _einsum_dot(held[0], held[1], held[2], held[0], held[1], held[2])
-    if square > peak_square[b]:
-        peak[b, :] = held
-        peak_square[b] = square
-    return True
+    w = LANES
+    for lane in range(lanes):
+        end = block[_END * w + lane]
+        active = (block[_START * w + lane] <= k) & (k <= end) & (block[_HALTED * w + lane] == 0.0)
+        block[_ACTIVE * w + lane] = 1.0 if active else 0.0
+        block[_MOVING * w + lane] = 1.0 if active & (k < end) else 0.0
+        x, y, z = (block[MOMENTUM * w + lane], block[(MOMENTUM + 1) * w + lane],
+                   block[(MOMENTUM + 2) * w + lane])
+        norm = math.sqrt(x * x + y * y + z * z)  # np.linalg.norm's order
+        along = abs(_einsum_dot(x, y, z, block[_TARGET * w + lane],
+                                block[(_TARGET + 1) * w + lane], block[(_TARGET + 2) * w + lane]))
+        block[_COSINE * w + lane] = along / norm if norm > 0.0 else 0.0
+        u, v, r = (x * block[_DIAGONAL * w + lane], y * block[(_DIAGONAL + 1) * w + lane],
+                   z * block[(_DIAGONAL + 2) * w + lane])
+        for j in range(3):
+            m = _MOUNTING + j
+            block[(_SAMPLE + j) * w + lane] = _dot(
+                u, v, r, block[m * w + lane], block[(m + 3) * w + lane],
+                block[(m + 6) * w + lane]) + block[(_BIAS + j) * w + lane] + block[
+                    (_NOISE + j) * w + lane]
+    for j in range(3 * w):  # into the line's slot (a moving lane), then the law's sample
+        kept = block[slot * w + j]
+        block[slot * w + j] = block[_SAMPLE * w + j] if block[_MOVING * w + j % w] > 0.0 else kept
+    if seen >= 0:
+        block[_SEEN * w:(_SEEN + 3) * w] = block[seen * w:(seen + 3) * w]
+    for lane in range(lanes):
+        moving = block[_MOVING * w + lane] > 0.0
+        sigma = (block[_MODEL * w + lane], block[(_MODEL + 1) * w + lane],
+                 block[(_MODEL + 2) * w + lane], block[(_MODEL + 3) * w + lane],
+                 block[(_MODEL + 4) * w + lane], block[(_MODEL + 5) * w + lane],
+                 block[(_MODEL + 6) * w + lane], block[(_MODEL + 7) * w + lane],
+                 block[(_MODEL + 8) * w + lane])
+        t0, t1, t2 = servo_numbers(sigma, block[_GAIN * w + lane], block[_SEEN * w + lane],
+                                   block[(_SEEN + 1) * w + lane], block[(_SEEN + 2) * w + lane])
+        top = block[_LIMIT * w + lane]
+        size = math.sqrt(_dot(t0, t1, t2, t0, t1, t2))
+        cut = (top > 0.0) & (top < math.inf) & (size > top)
+        factor = top / size if cut else 1.0
+        new = moving & (seen >= 0)
+        c0 = (t0 * factor if cut else t0) if new else block[_COMMAND * w + lane]
+        c1 = (t1 * factor if cut else t1) if new else block[(_COMMAND + 1) * w + lane]
+        c2 = (t2 * factor if cut else t2) if new else block[(_COMMAND + 2) * w + lane]
+        square = _einsum_dot(c0, c1, c2, c0, c1, c2)
+        larger = moving & (square > block[_PEAK_SQUARE * w + lane])
+        block[_COMMAND * w + lane] = block[9 * w + lane] = c0
+        block[(_COMMAND + 1) * w + lane] = block[10 * w + lane] = c1
+        block[(_COMMAND + 2) * w + lane] = block[11 * w + lane] = c2
+        block[_PEAK * w + lane] = c0 if larger else block[_PEAK * w + lane]
+        block[(_PEAK + 1) * w + lane] = c1 if larger else block[(_PEAK + 1) * w + lane]
+        block[(_PEAK + 2) * w + lane] = c2 if larger else block[(_PEAK + 2) * w + lane]
+        kept = block[_PEAK_SQUARE * w + lane]
+        block[_PEAK_SQUARE * w + lane] = square if larger else kept
+        block[STATUS * w + lane] = LIVE if moving else IDLE
+
+
+@jit(inline=True)
+def _predict(block: Array, lanes: int, extrapolation: Array, h: float, warm: bool) -> None:
+    """Each lane's first guess Z_i = h Σ_j E_ij f(Y_j) of its last step, 0 unless ``warm``.
+
+    Summed as :func:`~msm_ros.physics.kernels.predict` sums it.
+    """
+    w = LANES
+    for lane in range(lanes):
+        for i in range(2):
+            for j in range(3):
+                total = 0.0
+                total += extrapolation[i, 0] * block[(_F + j) * w + lane]
+                total += extrapolation[i, 1] * block[(_F + 3 + j) * w + lane]
+                block[(GUESS + 3 * i + j) * w + lane] = h * total if warm else 0.0
+
+
+@jit(inline=True)
+def _take(block: Array, lanes: int) -> None:
+    """Each DONE lane's step into its state: L(t + h), f(Y_i); LIVE again for the next."""
+    w = LANES
+    for lane in range(lanes):
+        done = block[STATUS * w + lane] == DONE
+        for j in range(3):
+            kept = block[(MOMENTUM + j) * w + lane]
+            block[(MOMENTUM + j) * w + lane] = block[(RESULT + j) * w + lane] if done else kept
+        for j in range(6):
+            kept = block[(_F + j) * w + lane]
+            block[(_F + j) * w + lane] = block[(RESULT + 9 + j) * w + lane] if done else kept
+        block[STATUS * w + lane] = LIVE if done else block[STATUS * w + lane]
 
 
 @jit(inline=True)

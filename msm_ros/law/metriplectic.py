@@ -27,7 +27,8 @@ from msm_ros.physics.plant import HeldTorqueField
 from msm_ros.physics.rigid_body import InertiaTensor, PrincipalAxis, cross, row_dot
 from msm_ros.typing import Array
 
-__all__ = ['MetriplecticField', 'MetriplecticLaw', 'servo_torque', 'servo_torques']
+__all__ = ['MetriplecticField', 'MetriplecticLaw', 'servo_torque', 'servo_numbers',
+           'servo_torques']
 
 
 
@@ -38,14 +39,24 @@ def servo_torque(matrix: Array, gain: float, u: float, v: float,
 
     σ (3, 3), kg·m², body frame; g = 2kC' (s).
     """
-    a = matrix[0, 0] * u + matrix[0, 1] * v + matrix[0, 2] * w
-    b = matrix[1, 0] * u + matrix[1, 1] * v + matrix[1, 2] * w
-    c = matrix[2, 0] * u + matrix[2, 1] * v + matrix[2, 2] * w
+    a, b, c = servo_numbers((matrix[0, 0], matrix[0, 1], matrix[0, 2], matrix[1, 0],
+                             matrix[1, 1], matrix[1, 2], matrix[2, 0], matrix[2, 1],
+                             matrix[2, 2]), gain, u, v, w)
+    # float(): Python floats from the interpreted fallback too (σ's entries are numpy's)
+    return float(a), float(b), float(c)
+
+
+@jit(inline=True)
+def servo_numbers(sigma: tuple[float, ...], gain: float, u: float, v: float,
+                  w: float) -> tuple[float, float, float]:
+    """:func:`servo_torque` of σ given as its 9 entries row by row (the compiled lanes)."""
+    a = sigma[0] * u + sigma[1] * v + sigma[2] * w
+    b = sigma[3] * u + sigma[4] * v + sigma[5] * w
+    c = sigma[6] * u + sigma[7] * v + sigma[8] * w
     square = u * u + v * v + w * w
     along = u * a + v * b + w * c
-    # float(): Python floats from the interpreted fallback too (σ's entries are numpy's)
-    return (float(gain * (square * a - along * u)), float(gain * (square * b - along * v)),
-            float(gain * (square * c - along * w)))
+    return (gain * (square * a - along * u), gain * (square * b - along * v),
+            gain * (square * c - along * w))
 
 
 @jit

@@ -26,7 +26,8 @@ from msm_ros.typing import Array, Vector3
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
            'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
            'Torque', 'solve_lanes', 'load_field', 'load_lane', 'store_lane', 'LANES',
-           'BLOCK_ROWS', 'STATUS', 'RESULT', 'LIVE', 'DONE', 'FAILED', 'IDLE']
+           'BLOCK_ROWS', 'MOMENTUM', 'GUESS', 'STATUS', 'RESULT', 'LIVE', 'DONE', 'FAILED',
+           'IDLE']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
@@ -249,7 +250,7 @@ LANES = 16
 #: (6); the fixed point's last change, θ and scale; the lane's status; then L(t + h), Y_1, Y_2,
 #: f(Y_1), f(Y_2) (15).
 BLOCK_ROWS = 40
-_Y, _Z, _PREVIOUS, _RATE, _SCALE, STATUS, RESULT = 12, 15, 21, 22, 23, 24, 25
+MOMENTUM, GUESS, _PREVIOUS, _RATE, _SCALE, STATUS, RESULT = 12, 15, 21, 22, 23, 24, 25
 #: A lane's status: stepping, stepped, Newton's turn (its L untouched), no step.
 LIVE, DONE, FAILED, IDLE = 0.0, 1.0, -1.0, 2.0
 
@@ -274,11 +275,11 @@ def load_lane(block: Array, lane: int, y: Array, derivatives: Array, warm: bool,
     """
     w = LANES
     for j in range(3):
-        block[(_Y + j) * w + lane] = y[j]
+        block[(MOMENTUM + j) * w + lane] = y[j]
     for i in range(2):
         guess = _combine(extrapolation, i, derivatives, h) if warm else (0.0, 0.0, 0.0)
         for j in range(3):
-            block[(_Z + 3 * i + j) * w + lane] = guess[j]
+            block[(GUESS + 3 * i + j) * w + lane] = guess[j]
     block[STATUS * w + lane] = LIVE
 
 
@@ -306,7 +307,7 @@ def _lane_field(block: Array, lane: int) -> tuple[float, ...]:
 @jit(inline=True)
 def _lane_state(block: Array, lane: int) -> tuple[float, ...]:
     """The L (3) and the guess Z = (p, q) (6) of lane ``lane`` of a lane block."""
-    w, y, z = LANES, _Y * LANES + lane, _Z * LANES + lane
+    w, y, z = LANES, MOMENTUM * LANES + lane, GUESS * LANES + lane
     return (block[y], block[y + w], block[y + 2 * w], block[z], block[z + w],
             block[z + 2 * w], block[z + 3 * w], block[z + 4 * w], block[z + 5 * w])
 
@@ -335,7 +336,7 @@ def solve_lanes(tables: Array, h: float, tolerance: float, max_iterations: int, 
             y1, y2, y3, p1, p2, p3, q1, q2, q3 = _lane_state(block, lane)
             n1, n2, n3, m1, m2, m3, change = _iterate_two(a, h, _lane_field(block, lane), y1,
                                                           y2, y3, p1, p2, p3, q1, q2, q3)
-            z = _Z * width + lane
+            z = GUESS * width + lane
             previous = block[_PREVIOUS * width + lane]
             rate = block[_RATE * width + lane]
             verdict, next_rate = _stop(change, previous, rate, block[_SCALE * width + lane])

@@ -161,7 +161,7 @@ def test_numba_takes_over_every_module_when_a_kernel_without_a_signature_runs():
         'before = type(kernels.advance).__name__; '
         'run_batch([Case(duration=0.3)]); '
         'print(json.dumps([before, type(kernels.advance).__name__, '
-        'type(loop.servo_torque).__name__, loop.prange is range, '
+        'type(loop.servo_numbers).__name__, loop.prange is range, '
         'digest(RUNS["closed_loop_paper"]())]))')
     assert got == ['builtin_function_or_method', 'CPUDispatcher', 'CPUDispatcher',
                    False, REFERENCE['digests']['closed_loop_paper']]
