@@ -14,10 +14,9 @@ from __future__ import annotations
 
 import math
 import operator
-import os
 from collections import deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -48,9 +47,6 @@ __all__ = ['run_batch', 'check_case', 'NOISE_BLOCK']
 NOISE_BLOCK = 64
 #: Body-periods of a noise block and of a compiled chunk, above NOISE_BLOCK (16 MB a float).
 CHUNK_VALUES = 2 ** 21
-#: Threads that draw a block's noise (numpy's draws release the GIL), from this many noisy
-#: bodies on.
-DRAW_THREADS, THREADED_DRAWS = min(4, os.cpu_count() or 1), 256
 
 
 _DEFAULT = Case()
@@ -219,7 +215,6 @@ class _Noise:
     the compiled loop's chunk, is :data:`NOISE_BLOCK` periods or more, up to the run's length
     within :data:`CHUNK_VALUES` body-periods. One Generator takes each body's state in turn
     (:func:`~msm_ros.campaign.noise.pcg64_states`): a Generator per body would cost ~12 µs.
-    Many bodies are drawn by :data:`DRAW_THREADS` threads, one Generator each.
     """
 
     def __init__(self, std: Array, seeds: Sequence[int], periods: int) -> None:
@@ -228,8 +223,7 @@ class _Noise:
         self.rows = np.full(count, -1, dtype=np.int64)  # each body's row of the block
         self.rows[self.noisy] = np.arange(len(self.noisy))
         self.states = pcg64_states([seeds[i] for i in self.noisy.tolist()])
-        threads = DRAW_THREADS if len(self.noisy) >= THREADED_DRAWS else 1
-        self.generators = [np.random.Generator(np.random.PCG64(0)) for _ in range(threads)]
+        self.generator = np.random.Generator(np.random.PCG64(0))
         self.std = std[self.noisy, None, None]
         self.length = min(periods, max(NOISE_BLOCK, CHUNK_VALUES // max(count, 1)))
         self.left = periods  # periods not yet drawn
@@ -239,28 +233,18 @@ class _Noise:
 
     def fill(self) -> Array:
         """The noise of the next :attr:`length` periods, (noisy bodies, length, 3)."""
+        generator, states = self.generator, self.states
+        bits = generator.bit_generator
         self.left -= self.length
-        generators = self.generators
-        if len(generators) == 1:
-            self._draw(generators[0], range(len(self.block)))
-        else:
-            rows = np.array_split(np.arange(len(self.block)), len(generators))
-            with ThreadPoolExecutor(len(generators)) as pool:
-                list(pool.map(self._draw, generators, [range(r[0], r[-1] + 1) for r in rows]))
+        for index, row in enumerate(self.block):
+            bits.state = states[index]
+            generator.standard_normal(out=row)
+            if self.left > 0:  # a later block goes on from here
+                states[index] = bits.state
         self.block *= self.std
         self.block += 0.0  # normal(0, s) is 0 + s·z: the same bits, -0.0 included
         self.next = 0
         return self.block
-
-    def _draw(self, generator: np.random.Generator, rows: range) -> None:
-        """The block's ``rows``, each from its body's stream (set into ``generator``)."""
-        bits, states, block, later = generator.bit_generator, self.states, self.block, \
-            self.left > 0
-        for index in rows:
-            bits.state = states[index]
-            generator.standard_normal(out=block[index])
-            if later:  # a later block goes on from here
-                states[index] = bits.state
 
     def draw(self) -> Array | None:
         """The noise of the next sample, (B, 3) (zero rows for noiseless bodies), or None.
@@ -464,7 +448,8 @@ class _Group:
         """
         chunk = cosines[:, :last - first]
         above = chunk < _ALIGNED_COSINE - _COSINE_MARGIN
-        near = np.flatnonzero(np.abs(chunk - _ALIGNED_COSINE) <= _COSINE_MARGIN)
+        # within the margin (no temporaries of floats): at or below the top, not above
+        near = np.flatnonzero((chunk <= _ALIGNED_COSINE + _COSINE_MARGIN) ^ above)
         above.flat[near] = _angle(chunk.flat[near]) >= ALIGNED_DEG
         self._record(first, above, lambda rows, columns: _angle(chunk[rows, columns]))
 
@@ -479,7 +464,7 @@ class _Group:
         samples = np.arange(first, first + above.shape[1])
         above &= samples <= self.steps[:, None]
         rows = np.flatnonzero(above.any(axis=1))
-        latest = samples[-1] - np.argmax(above[rows, ::-1], axis=1)  # the last sample above
+        latest = samples[-1] - np.argmax(above[:, ::-1], axis=1)[rows]  # the last one above
         self.settled[rows] = (latest + 1) * self.period  # settling_time's sample times
         ending = np.flatnonzero((first <= self.steps) & (self.steps <= samples[-1]))
         self.final_angle[ending] = angle(ending, self.steps[ending] - first)
@@ -533,6 +518,5 @@ class _Group:
             'relative_energy_drift': drift, 'peak_torque': torque, 'peak_dipole': dipole,
             'predicted_decay_rate': rates, 'steps': self.steps.astype(float)}
         values = [np.asarray(columns[name], dtype=float).tolist() for name in RESULT_FIELDS]
-        results = [dict(zip(RESULT_FIELDS, row, strict=True))
-                   for row in zip(*values, strict=True)]
-        return results
+        # columns of one length: map and zip in C, no frame per row (~30 % less)
+        return list(map(dict, map(zip, repeat(RESULT_FIELDS), zip(*values, strict=True))))

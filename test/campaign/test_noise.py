@@ -28,20 +28,3 @@ def test_one_generator_taking_each_state_draws_each_seeds_stream():
 
 def test_no_seeds_give_no_states():
     assert pcg64_states([]) == []
-
-
-def test_threaded_noise_blocks_are_each_bodys_own_stream_block_after_block(monkeypatch):
-    from msm_ros.campaign import batch
-    from msm_ros.campaign.batch import NOISE_BLOCK, THREADED_DRAWS, _Noise
-    monkeypatch.setattr(batch, 'CHUNK_VALUES', NOISE_BLOCK)  # blocks of NOISE_BLOCK periods
-    count = 2 * THREADED_DRAWS + 37  # drawn by threads, in uneven parts
-    std = np.full(count, 1e-3)
-    std[::5] = 0.0  # noiseless bodies take no stream
-    seeds = list(range(1000, 1000 + count))
-    noise = _Noise(std, seeds, 3 * NOISE_BLOCK)
-    assert len(noise.generators) > 1 or batch.DRAW_THREADS == 1
-    blocks = [noise.fill().copy() for _ in range(3)]  # the later ones go on from the first
-    drawn = np.concatenate(blocks, axis=1)
-    for row, body in enumerate(np.flatnonzero(std > 0.0).tolist()):
-        expected = np.random.default_rng(seeds[body]).normal(0.0, 1e-3, (3 * NOISE_BLOCK, 3))
-        assert drawn[row].tolist() == expected.tolist()
