@@ -24,7 +24,6 @@ from msm_ros.physics.kernels import (
     BLOCK_ROWS,
     DONE,
     FAILED,
-    GUESS,
     IDLE,
     LANES,
     LIVE,
@@ -32,6 +31,7 @@ from msm_ros.physics.kernels import (
     RESULT,
     STATUS,
     predict,
+    predict_lanes,
     solve,
     solve_lanes,
 )
@@ -81,13 +81,13 @@ class Loops:
 #: :data:`LANES` wide: f(Y_i) of the last step (6); the true σ⁻¹'s diagonal (3); the law's σ
 #: (9) and gain; the gyro's R (9, row by row) and bias (3); the |τ| limit; the target axis
 #: (3); the held τ (3), its peak (3) and |peak|²; this period's noise (3), gyro sample (3),
-#: the delayed sample the law takes (3), cosine; whether the body is sampled (cosine) and
-#: moves (plant) this period, its first and last period in this call, 1 once its fixed point
-#: failed; then the delay line, 3 rows a slot.
+#: the delayed sample the law takes (3), cosine; whether the body moves (plant) this period,
+#: its first and last period in this call, 1 once its fixed point failed; then the delay
+#: line, 3 rows a slot.
 (_F, _DIAGONAL, _MODEL, _GAIN, _MOUNTING, _BIAS, _LIMIT, _TARGET, _COMMAND, _PEAK,
- _PEAK_SQUARE, _NOISE, _SAMPLE, _SEEN, _COSINE, _ACTIVE, _MOVING, _START, _END, _HALTED,
- _LINE) = (BLOCK_ROWS + offset for offset in (0, 6, 9, 18, 19, 28, 31, 32, 35, 38, 41, 42,
-                                              45, 48, 51, 52, 53, 54, 55, 56, 57))
+ _PEAK_SQUARE, _NOISE, _SAMPLE, _SEEN, _COSINE, _MOVING, _START, _END, _HALTED, _LINE) = (
+    BLOCK_ROWS + offset for offset in (0, 6, 9, 18, 19, 28, 31, 32, 35, 38, 41, 42, 45, 48,
+                                       51, 52, 53, 54, 55, 56))
 
 
 @jit(parallel=True)
@@ -142,7 +142,7 @@ def control_periods(first: int, last: int, start: NDArray[np.int64], steps: NDAr
             for lane in range(lanes):
                 cosines[lane * span + t] = block[_COSINE * width + lane]
             for step in range(count):
-                _predict(block, lanes, extrapolation, h, k > 0 or step > 0)
+                predict_lanes(block, lanes, extrapolation, h, k > 0 or step > 0, _F)
                 solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
                 _take(block, lanes)
                 for lane in range(lanes):
@@ -208,18 +208,17 @@ def _store(block: Array, lane: int, b: int, momentum: Array, derivatives: Array,
 def _control(block: Array, lanes: int, k: float, slot: int, seen: int) -> None:
     """Period ``k``'s sampling of each lane: cosine, gyro, delay line, law, limit and peak.
 
-    A lane is sampled from its first period to its last (cosine) and moves before its last,
-    unless its fixed point failed. The gyro's Rᵀω + bias + noise goes into the line at row
-    ``slot``, and the law takes the sample at row ``seen`` (-1: none yet, the held τ stays).
-    A moving lane becomes LIVE with τ held (rows 9–11), another IDLE, its numbers kept. The
-    lane loops read and write rows at fixed offsets, with selects and no branches: LLVM runs
-    them as vectors.
+    A lane moves from its first period to before its last, unless its fixed point failed
+    (the caller keeps the cosines of the periods it was sampled in). The gyro's Rᵀω + bias +
+    noise goes into the line at row ``slot``, and the law takes the sample at row ``seen``
+    (-1: none yet, the held τ stays). A moving lane becomes LIVE with τ held (rows 9–11),
+    another IDLE, its numbers kept. The lane loops read and write rows at fixed offsets, with
+    selects and no branches: LLVM runs them as vectors.
     """
     w = LANES
     for lane in range(lanes):
         end = block[_END * w + lane]
         active = (block[_START * w + lane] <= k) & (k <= end) & (block[_HALTED * w + lane] == 0.0)
-        block[_ACTIVE * w + lane] = 1.0 if active else 0.0
         block[_MOVING * w + lane] = 1.0 if active & (k < end) else 0.0
         x, y, z = (block[MOMENTUM * w + lane], block[(MOMENTUM + 1) * w + lane],
                    block[(MOMENTUM + 2) * w + lane])
@@ -268,22 +267,6 @@ def _control(block: Array, lanes: int, k: float, slot: int, seen: int) -> None:
         kept = block[_PEAK_SQUARE * w + lane]
         block[_PEAK_SQUARE * w + lane] = square if larger else kept
         block[STATUS * w + lane] = LIVE if moving else IDLE
-
-
-@jit(inline=True)
-def _predict(block: Array, lanes: int, extrapolation: Array, h: float, warm: bool) -> None:
-    """Each lane's first guess Z_i = h Σ_j E_ij f(Y_j) of its last step, 0 unless ``warm``.
-
-    Summed as :func:`~msm_ros.physics.kernels.predict` sums it.
-    """
-    w = LANES
-    for lane in range(lanes):
-        for i in range(2):
-            for j in range(3):
-                total = 0.0
-                total += extrapolation[i, 0] * block[(_F + j) * w + lane]
-                total += extrapolation[i, 1] * block[(_F + 3 + j) * w + lane]
-                block[(GUESS + 3 * i + j) * w + lane] = h * total if warm else 0.0
 
 
 @jit(inline=True)

@@ -49,7 +49,10 @@ def servo_torque(matrix: Array, gain: float, u: float, v: float,
 @jit(inline=True)
 def servo_numbers(sigma: tuple[float, ...], gain: float, u: float, v: float,
                   w: float) -> tuple[float, float, float]:
-    """:func:`servo_torque` of σ given as its 9 entries row by row (the compiled lanes)."""
+    """τ_servo = g[ω²L − (ω·L)ω], L = σω (eq. tau.servo.L), N·m, σ as its 9 entries row by row.
+
+    :func:`servo_torque`'s arithmetic, for the compiled lanes; body frame, SI as there.
+    """
     a = sigma[0] * u + sigma[1] * v + sigma[2] * w
     b = sigma[3] * u + sigma[4] * v + sigma[5] * w
     c = sigma[6] * u + sigma[7] * v + sigma[8] * w

@@ -25,7 +25,8 @@ from msm_ros.typing import Array, Vector3
 
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
            'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
-           'Torque', 'solve_lanes', 'load_field', 'load_lane', 'store_lane', 'LANES',
+           'Torque', 'solve_lanes', 'load_field', 'load_lane', 'predict_lanes', 'store_lane',
+           'LANES',
            'BLOCK_ROWS', 'MOMENTUM', 'GUESS', 'STATUS', 'RESULT', 'LIVE', 'DONE', 'FAILED',
            'IDLE']
 
@@ -266,21 +267,35 @@ def load_field(block: Array, lane: int, inverse: Array, torque: Torque) -> None:
 
 
 @jit(inline=True)
-def load_lane(block: Array, lane: int, y: Array, derivatives: Array, warm: bool,
-              extrapolation: Array, h: float) -> None:
-    """Lane ``lane`` of a lane block gets L = ``y`` and the first guess Z, LIVE.
+def load_lane(block: Array, lane: int, y: Array, derivatives: Array) -> None:
+    """Lane ``lane`` of a lane block gets L = ``y`` and the last step's f(Y_i), LIVE.
 
-    Z predicted from the last step's f(Y_i) ``derivatives`` (2, 3) (:func:`predict`) when
-    ``warm``, else 0. σ⁻¹ and τ: :func:`load_field`.
+    ``derivatives`` (2, 3) go into rows ``RESULT`` + 9 on, until the step writes them. σ⁻¹
+    and τ: :func:`load_field`; the first guess: :func:`predict_lanes`.
     """
     w = LANES
     for j in range(3):
         block[(MOMENTUM + j) * w + lane] = y[j]
-    for i in range(2):
-        guess = _combine(extrapolation, i, derivatives, h) if warm else (0.0, 0.0, 0.0)
-        for j in range(3):
-            block[(GUESS + 3 * i + j) * w + lane] = guess[j]
+        block[(RESULT + 9 + j) * w + lane] = derivatives[0, j]
+        block[(RESULT + 12 + j) * w + lane] = derivatives[1, j]
     block[STATUS * w + lane] = LIVE
+
+
+@jit(inline=True)
+def predict_lanes(block: Array, lanes: int, extrapolation: Array, h: float, warm: bool,
+                  source: int) -> None:
+    """Each lane's first guess Z_i = h Σ_j E_ij f(Y_j), summed as :func:`predict` sums it.
+
+    The two f(Y_j) are the 6 rows from row ``source``; Z is 0 unless ``warm``.
+    """
+    w = LANES
+    for lane in range(lanes):
+        for i in range(2):
+            for j in range(3):
+                total = 0.0
+                total += extrapolation[i, 0] * block[(source + j) * w + lane]
+                total += extrapolation[i, 1] * block[(source + 3 + j) * w + lane]
+                block[(GUESS + 3 * i + j) * w + lane] = h * total if warm else 0.0
 
 
 @jit(inline=True)
@@ -532,7 +547,8 @@ def _solve_group(low: int, tables: Array, extrapolation: Array, inverse: Array,
     for lane in range(lanes):
         b = low + lane
         load_field(block, lane, inverse[b], torque[b])
-        load_lane(block, lane, y[b], previous[b], warm, extrapolation, h)
+        load_lane(block, lane, y[b], previous[b])
+    predict_lanes(block, lanes, extrapolation, h, warm, RESULT + 9)
     solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
     for lane in range(lanes):
         b = low + lane

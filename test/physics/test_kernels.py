@@ -249,12 +249,11 @@ def test_lanes_step_each_body_with_the_one_body_solvers_bits(max_iterations):
         y = rng.normal(size=3) * (1.0 + 0.5 * lane)  # faster bodies need more iterations
         derivatives = rng.normal(size=(2, 3)) * 0.1
         block[np.arange(12) * width + lane] = np.concatenate([inverse.ravel(), torque])
+        kernels.load_lane(block, lane, y, derivatives)
         if lane == bodies - 1:
-            kernels.load_lane(block, lane, y, derivatives, True, method.extrapolation, 0.1)
             block[kernels.STATUS * width + lane] = kernels.IDLE
             continue
         warm = lane % 3 != 0
-        kernels.load_lane(block, lane, y, derivatives, warm, method.extrapolation, 0.1)
         z = np.zeros((2, 3))
         if warm:
             kernels.predict(method.extrapolation, derivatives, 0.1, z)
@@ -262,6 +261,10 @@ def test_lanes_step_each_body_with_the_one_body_solvers_bits(max_iterations):
         done = kernels._solve_two(method.tables, inverse, torque, y, 0.1, z, method.tolerance,
                                   max_iterations, out, stages, f)
         expected.append((done, np.concatenate([out, stages.ravel(), f.ravel()])))
+    kernels.predict_lanes(block, bodies, method.extrapolation, 0.1, True, kernels.RESULT + 9)
+    cold = [(kernels.GUESS + i) * width + lane for lane in range(0, bodies - 1, 3)
+            for i in range(6)]
+    block[cold] = 0.0  # every third lane starts from Z = 0
     idle = block.reshape(-1, width)[:, bodies - 1][:kernels.STATUS + 1].copy()
     kernels.solve_lanes(method.tables, 0.1, method.tolerance, max_iterations, bodies, block)
     rows = block.reshape(-1, width)
