@@ -16,7 +16,7 @@ import math
 import operator
 from collections import deque
 from collections.abc import Callable, Sequence
-from itertools import repeat
+from itertools import chain, repeat
 from typing import Any
 
 import numpy as np
@@ -112,6 +112,21 @@ _VECTORS = ('inertia', 'initial_angular_momentum', 'gyro_bias', 'mounting_error'
 _OTHERS = ('model_inertia', 'actuation', 'energy_conserving_hold', 'seed')
 
 
+def _vector_column(values: list[Any]) -> Array | None:
+    """``values`` as (n, 3) floats, or None when one of them is not 3 numbers.
+
+    ``np.fromiter`` of the flattened values (3 × quicker than ``np.array`` of the tuples)
+    converts each as ``float()`` does, as :func:`check_case` does, but None to NaN (which
+    the finite check refuses): None here means check_case refuses one of them.
+    """
+    try:
+        if set(map(len, values)) == {3}:
+            return np.fromiter(chain.from_iterable(values), float, 3 * len(values)).reshape(-1, 3)
+    except (TypeError, ValueError):
+        pass
+    return None
+
+
 class _Columns:
     """The cases' fields as arrays, a row per case (:meth:`read`).
 
@@ -126,19 +141,23 @@ class _Columns:
 
     @classmethod
     def read(cls, cases: Sequence[Case]) -> _Columns:
-        """The fields of ``cases`` (numbers and vectors as numpy infers them), checked."""
+        """The fields of ``cases`` (numbers as numpy infers them, vectors as floats), checked."""
         fields = list(map(vars, cases))  # a frozen dataclass: its fields are its __dict__
         model, actuation, hold, seeds = ([f[name] for f in fields] for name in _OTHERS)
-        table = cls({name: np.array([f[name] for f in fields])
-                     for name in _NUMBERS + _VECTORS}, model, actuation, hold, seeds)
+        columns = {name: np.array([f[name] for f in fields]) for name in _NUMBERS}
+        table = cls(columns, model, actuation, hold, seeds)
+        for name in _VECTORS:
+            column = _vector_column([f[name] for f in fields])
+            if column is None:
+                return table  # not runnable: check_case names the field
+            columns[name] = column
         table.runnable = table._check([[f[name] for f in fields] for name in SPACE_FIELDS])
         return table
 
     def _check(self, space: list[list[object]]) -> bool:
         """:func:`check_case` of every case, as arrays; ``space``: each SPACE_FIELDS column."""
         c, count = self.columns, len(self.seeds)
-        if any(c[n].dtype.kind not in 'biuf' for n in c) or any(
-                c[n].shape != (count, 3) for n in _VECTORS):
+        if any(c[n].dtype.kind not in 'biuf' for n in _NUMBERS):
             return False
         inf = math.inf
         positive = [c[n] for n in ('control_period', 'dt', 'duration')] + [c['inertia']]
