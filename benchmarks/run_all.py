@@ -755,17 +755,16 @@ def _saved_durations(path: Path) -> dict[str, dict[str, float]]:
 
 
 def _caption(sources: dict[str, str], *, first: str | None) -> str:
-    """The table's caption: ``first`` (this run's), then for each other run the benchmarks
-    whose rows it measured."""
-    groups: dict[str, list[str]] = {}
+    """The table's caption: for each run, ``first`` (this run's) first, the benchmarks whose
+    rows it measured (unnamed when one run measured them all)."""
+    groups: dict[str, list[str]] = {} if first is None else {first: []}
     for key, caption in sources.items():
         groups.setdefault(caption, []).append(key)
-    if first is None and len(groups) == 1:
+    groups = {caption: keys for caption, keys in groups.items() if keys}
+    if len(groups) == 1:
         return next(iter(groups))
-    parts = [] if first is None else [first]
-    parts += [f'The rows of {", ".join(keys)}: {caption}' for caption, keys in groups.items()
-              if caption != first]
-    return ' '.join(parts)
+    return ' '.join(f'The rows of {", ".join(keys)}: {caption}'
+                    for caption, keys in groups.items())
 
 
 def _safe(extract: Extract | None, result: dict) -> float | None:

@@ -130,6 +130,7 @@ def test_load_with_only_reruns_those_keeping_other_rows(tmp_path, monkeypatch):
     assert _row(text, 'lockstep steps/s, msm_simulator + msm_controller (2 proc)')[1] == '2950'
     assert _row(text, '  closed-loop plant step (advance + torque law)')[1] == '31'
     assert '--only pingpong --repeats 1`' in text and 'The rows of integrator: the old run.' in text
+    assert 'The rows of pingpong: Measured on' in text  # this run's rows are named too
 
 
 def test_quick_plan_runs_each_benchmark_with_a_target_once():
