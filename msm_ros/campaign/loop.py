@@ -22,6 +22,7 @@ from msm_ros.jit import jit, parallel_range
 from msm_ros.law.metriplectic import servo_numbers
 from msm_ros.physics.kernels import (
     BLOCK_ROWS,
+    DERIVATIVES,
     DONE,
     FAILED,
     IDLE,
@@ -30,6 +31,8 @@ from msm_ros.physics.kernels import (
     MOMENTUM,
     RESULT,
     STATUS,
+    TORQUE,
+    load_field,
     predict,
     predict_lanes,
     solve,
@@ -80,14 +83,14 @@ class Loops:
 #: The rows of a group's block after the lane block's (:data:`BLOCK_ROWS`), each
 #: :data:`LANES` wide: f(Y_i) of the last step (6); the true σ⁻¹'s diagonal (3); the law's σ
 #: (9) and gain; the gyro's R (9, row by row) and bias (3); the |τ| limit; the target axis
-#: (3); the held τ (3), its peak (3) and |peak|²; this period's noise (3), gyro sample (3),
-#: the delayed sample the law takes (3), cosine; whether the body moves (plant) this period,
-#: its first and last period in this call, 1 once its fixed point failed; then the delay
-#: line, 3 rows a slot.
-(_F, _DIAGONAL, _MODEL, _GAIN, _MOUNTING, _BIAS, _LIMIT, _TARGET, _COMMAND, _PEAK,
- _PEAK_SQUARE, _NOISE, _SAMPLE, _SEEN, _COSINE, _MOVING, _START, _END, _HALTED, _LINE) = (
-    BLOCK_ROWS + offset for offset in (0, 6, 9, 18, 19, 28, 31, 32, 35, 38, 41, 42, 45, 48,
-                                       51, 52, 53, 54, 55, 56))
+#: (3); the held τ's peak (3) and |peak|² (τ itself is in the lane block's TORQUE rows);
+#: this period's noise (3), gyro sample (3), the delayed sample the law takes (3), cosine;
+#: whether the body moves (plant) this period, its first and last period in this call, 1
+#: once its fixed point failed; then the delay line, 3 rows a slot.
+(_F, _DIAGONAL, _MODEL, _GAIN, _MOUNTING, _BIAS, _LIMIT, _TARGET, _PEAK, _PEAK_SQUARE,
+ _NOISE, _SAMPLE, _SEEN, _COSINE, _MOVING, _START, _END, _HALTED, _LINE) = (
+    BLOCK_ROWS + offset for offset in (0, 6, 9, 18, 19, 28, 31, 32, 35, 38, 39, 42, 45, 48,
+                                       49, 50, 51, 52, 53))
 
 
 @jit(parallel=True)
@@ -166,9 +169,9 @@ def _load(block: Array, lane: int, b: int, start: NDArray[np.int64],
           peak_square: Array) -> None:
     """Body ``b``'s numbers into lane ``lane`` of its group's block."""
     w = LANES
+    load_field(block, lane, inverse[b], command[b])
     for i in range(3):
         for j in range(3):
-            block[(3 * i + j) * w + lane] = inverse[b, i, j]
             block[(_MODEL + 3 * i + j) * w + lane] = model[b, i, j]
             block[(_MOUNTING + 3 * i + j) * w + lane] = mounting[b, i, j]
         block[(MOMENTUM + i) * w + lane] = momentum[b, i]
@@ -177,7 +180,6 @@ def _load(block: Array, lane: int, b: int, start: NDArray[np.int64],
         block[(_DIAGONAL + i) * w + lane] = diagonal[b, i]
         block[(_BIAS + i) * w + lane] = bias[b, i]
         block[(_TARGET + i) * w + lane] = target[b, i]
-        block[(_COMMAND + i) * w + lane] = command[b, i]
         block[(_PEAK + i) * w + lane] = peak[b, i]
         for slot in range(line.shape[0]):
             block[(_LINE + 3 * slot + i) * w + lane] = line[slot, b, i]
@@ -197,7 +199,7 @@ def _store(block: Array, lane: int, b: int, momentum: Array, derivatives: Array,
         momentum[b, i] = block[(MOMENTUM + i) * w + lane]
         derivatives[b, 0, i] = block[(_F + i) * w + lane]
         derivatives[b, 1, i] = block[(_F + 3 + i) * w + lane]
-        command[b, i] = block[(_COMMAND + i) * w + lane]
+        command[b, i] = block[(TORQUE + i) * w + lane]
         peak[b, i] = block[(_PEAK + i) * w + lane]
         for slot in range(line.shape[0]):
             line[slot, b, i] = block[(_LINE + 3 * slot + i) * w + lane]
@@ -211,7 +213,7 @@ def _control(block: Array, lanes: int, k: float, slot: int, seen: int) -> None:
     A lane moves from its first period to before its last, unless its fixed point failed
     (the caller keeps the cosines of the periods it was sampled in). The gyro's Rᵀω + bias +
     noise goes into the line at row ``slot``, and the law takes the sample at row ``seen``
-    (-1: none yet, the held τ stays). A moving lane becomes LIVE with τ held (rows 9–11),
+    (-1: none yet, the held τ stays). A moving lane becomes LIVE with τ held (TORQUE rows),
     another IDLE, its numbers kept. The lane loops read and write rows at fixed offsets, with
     selects and no branches: LLVM runs them as vectors.
     """
@@ -253,14 +255,14 @@ def _control(block: Array, lanes: int, k: float, slot: int, seen: int) -> None:
         cut = (top > 0.0) & (top < math.inf) & (size > top)
         factor = top / size if cut else 1.0
         new = moving & (seen >= 0)
-        c0 = (t0 * factor if cut else t0) if new else block[_COMMAND * w + lane]
-        c1 = (t1 * factor if cut else t1) if new else block[(_COMMAND + 1) * w + lane]
-        c2 = (t2 * factor if cut else t2) if new else block[(_COMMAND + 2) * w + lane]
+        c0 = (t0 * factor if cut else t0) if new else block[TORQUE * w + lane]
+        c1 = (t1 * factor if cut else t1) if new else block[(TORQUE + 1) * w + lane]
+        c2 = (t2 * factor if cut else t2) if new else block[(TORQUE + 2) * w + lane]
         square = _einsum_dot(c0, c1, c2, c0, c1, c2)
         larger = moving & (square > block[_PEAK_SQUARE * w + lane])
-        block[_COMMAND * w + lane] = block[9 * w + lane] = c0
-        block[(_COMMAND + 1) * w + lane] = block[10 * w + lane] = c1
-        block[(_COMMAND + 2) * w + lane] = block[11 * w + lane] = c2
+        block[TORQUE * w + lane] = c0
+        block[(TORQUE + 1) * w + lane] = c1
+        block[(TORQUE + 2) * w + lane] = c2
         block[_PEAK * w + lane] = c0 if larger else block[_PEAK * w + lane]
         block[(_PEAK + 1) * w + lane] = c1 if larger else block[(_PEAK + 1) * w + lane]
         block[(_PEAK + 2) * w + lane] = c2 if larger else block[(_PEAK + 2) * w + lane]
@@ -280,7 +282,7 @@ def _take(block: Array, lanes: int) -> None:
             block[(MOMENTUM + j) * w + lane] = block[(RESULT + j) * w + lane] if done else kept
         for j in range(6):
             kept = block[(_F + j) * w + lane]
-            block[(_F + j) * w + lane] = block[(RESULT + 9 + j) * w + lane] if done else kept
+            block[(_F + j) * w + lane] = block[(DERIVATIVES + j) * w + lane] if done else kept
         block[STATUS * w + lane] = LIVE if done else block[STATUS * w + lane]
 
 

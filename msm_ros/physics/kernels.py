@@ -26,9 +26,8 @@ from msm_ros.typing import Array, Vector3
 __all__ = ['euler_field', 'solve', 'predict', 'pack', 'state_vector', 'advance', 'book',
            'work_estimate', 'gyro', 'solve_batch', 'attitude_batch', 'gauss_weights', 'STATE_SIZE',
            'Torque', 'solve_lanes', 'load_field', 'load_lane', 'predict_lanes', 'store_lane',
-           'LANES',
-           'BLOCK_ROWS', 'MOMENTUM', 'GUESS', 'STATUS', 'RESULT', 'LIVE', 'DONE', 'FAILED',
-           'IDLE']
+           'LANES', 'BLOCK_ROWS', 'INVERSE', 'TORQUE', 'MOMENTUM', 'GUESS', 'STATUS', 'RESULT',
+           'DERIVATIVES', 'LIVE', 'DONE', 'FAILED', 'IDLE']
 
 #: A fixed-point correction that stops shrinking this close to the tolerance is round-off.
 _STALL = 16.0
@@ -251,7 +250,10 @@ LANES = 16
 #: (6); the fixed point's last change, θ and scale; the lane's status; then L(t + h), Y_1, Y_2,
 #: f(Y_1), f(Y_2) (15).
 BLOCK_ROWS = 40
-MOMENTUM, GUESS, _PREVIOUS, _RATE, _SCALE, STATUS, RESULT = 12, 15, 21, 22, 23, 24, 25
+INVERSE, TORQUE, MOMENTUM, GUESS, _PREVIOUS, _RATE, _SCALE, STATUS, RESULT = (
+    0, 9, 12, 15, 21, 22, 23, 24, 25)
+#: f(Y_1), f(Y_2) of the result rows: the last step's until the step writes its own.
+DERIVATIVES = RESULT + 9
 #: A lane's status: stepping, stepped, Newton's turn (its L untouched), no step.
 LIVE, DONE, FAILED, IDLE = 0.0, 1.0, -1.0, 2.0
 
@@ -261,23 +263,23 @@ def load_field(block: Array, lane: int, inverse: Array, torque: Torque) -> None:
     """Lane ``lane`` of a lane block gets σ⁻¹ (3, 3) and the held τ (rows 0–11)."""
     w = LANES
     for j in range(9):
-        block[j * w + lane] = inverse[j // 3, j % 3]
+        block[(INVERSE + j) * w + lane] = inverse[j // 3, j % 3]
     for j in range(3):
-        block[(9 + j) * w + lane] = torque[j]
+        block[(TORQUE + j) * w + lane] = torque[j]
 
 
 @jit(inline=True)
 def load_lane(block: Array, lane: int, y: Array, derivatives: Array) -> None:
     """Lane ``lane`` of a lane block gets L = ``y`` and the last step's f(Y_i), LIVE.
 
-    ``derivatives`` (2, 3) go into rows ``RESULT`` + 9 on, until the step writes them. σ⁻¹
+    ``derivatives`` (2, 3) go into rows :data:`DERIVATIVES`, until the step writes them. σ⁻¹
     and τ: :func:`load_field`; the first guess: :func:`predict_lanes`.
     """
     w = LANES
     for j in range(3):
         block[(MOMENTUM + j) * w + lane] = y[j]
-        block[(RESULT + 9 + j) * w + lane] = derivatives[0, j]
-        block[(RESULT + 12 + j) * w + lane] = derivatives[1, j]
+        block[(DERIVATIVES + j) * w + lane] = derivatives[0, j]
+        block[(DERIVATIVES + 3 + j) * w + lane] = derivatives[1, j]
     block[STATUS * w + lane] = LIVE
 
 
@@ -306,7 +308,7 @@ def store_lane(block: Array, lane: int, y: Array, derivatives: Array) -> None:
         y[j] = block[(RESULT + j) * w + lane]
     for i in range(2):
         for j in range(3):
-            derivatives[i, j] = block[(RESULT + 9 + 3 * i + j) * w + lane]
+            derivatives[i, j] = block[(DERIVATIVES + 3 * i + j) * w + lane]
 
 
 @jit(inline=True)
@@ -548,7 +550,7 @@ def _solve_group(low: int, tables: Array, extrapolation: Array, inverse: Array,
         b = low + lane
         load_field(block, lane, inverse[b], torque[b])
         load_lane(block, lane, y[b], previous[b])
-    predict_lanes(block, lanes, extrapolation, h, warm, RESULT + 9)
+    predict_lanes(block, lanes, extrapolation, h, warm, DERIVATIVES)
     solve_lanes(tables, h, tolerance, max_iterations, lanes, block)
     for lane in range(lanes):
         b = low + lane

@@ -261,7 +261,8 @@ def test_lanes_step_each_body_with_the_one_body_solvers_bits(max_iterations):
         done = kernels._solve_two(method.tables, inverse, torque, y, 0.1, z, method.tolerance,
                                   max_iterations, out, stages, f)
         expected.append((done, np.concatenate([out, stages.ravel(), f.ravel()])))
-    kernels.predict_lanes(block, bodies, method.extrapolation, 0.1, True, kernels.RESULT + 9)
+    kernels.predict_lanes(block, bodies, method.extrapolation, 0.1, True,
+                           kernels.DERIVATIVES)
     cold = [(kernels.GUESS + i) * width + lane for lane in range(0, bodies - 1, 3)
             for i in range(6)]
     block[cold] = 0.0  # every third lane starts from Z = 0
