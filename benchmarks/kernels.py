@@ -11,6 +11,7 @@ compared), the start-up (import and first steps, cold compile and warm cache) an
 wall time for a 0.1 s run. Figures only, nothing asserted (docs/performance.md).
 
     python benchmarks/kernels.py [--baseline cf33355] [--bodies 10000] [--no-sweep]
+                                 [--no-compile]
 """
 
 from __future__ import annotations
@@ -178,6 +179,8 @@ def main() -> None:
     parser.add_argument('--baseline', default='cf33355', help='commit of the pure-Python code')
     parser.add_argument('--bodies', type=int, default=10_000)
     parser.add_argument('--no-sweep', action='store_true', help='skip the msm_sweep figure')
+    parser.add_argument('--no-compile', action='store_true',
+                        help='skip the one-time figures: cold compile and ahead-of-time build')
     parser.add_argument('--child', help=argparse.SUPPRESS)
     parser.add_argument('rest', nargs='*', help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -196,16 +199,19 @@ def main() -> None:
                            ('batch', ('batch', str(args.bodies)))):
             result[name] = {'kernels': child(new, *what), 'baseline': child(old, *what)}
             print(name, result[name], file=sys.stderr, flush=True)
-        cache = root / 'numba_cache'
-        result['startup'] = {
-            'cold': child(new, 'startup', env={'NUMBA_CACHE_DIR': str(cache)}),
-            'warm': child(new, 'startup', env={'NUMBA_CACHE_DIR': str(cache)}),
-            'baseline': child(old, 'startup')}
+        if args.no_compile:  # the batch children above have warmed the package's cache
+            result['startup'] = {'warm': child(new, 'startup'),
+                                 'baseline': child(old, 'startup')}
+        else:
+            cache = {'NUMBA_CACHE_DIR': str(root / 'numba_cache')}
+            result['startup'] = {'cold': child(new, 'startup', env=cache),
+                                 'warm': child(new, 'startup', env=cache),
+                                 'baseline': child(old, 'startup')}
+            start = time.perf_counter()  # the ahead-of-time kernels, as make kernels builds them
+            subprocess.run([sys.executable, '-m', 'msm_ros.jit', '--force'], check=True,
+                           cwd=REPO, capture_output=True, timeout=1800)
+            result['aot_build_s'] = time.perf_counter() - start
         print('startup', result['startup'], file=sys.stderr, flush=True)
-        start = time.perf_counter()  # the ahead-of-time kernels, as make kernels builds them
-        subprocess.run([sys.executable, '-m', 'msm_ros.jit', '--force'], check=True, cwd=REPO,
-                       capture_output=True, timeout=1800)
-        result['aot_build_s'] = time.perf_counter() - start
         result['graph_wall_s'] = {'kernels': graph_wall_s(new), 'baseline': graph_wall_s(old),
                                   'jit_only': graph_wall_s(new, env={'MSM_AOT': '0'})}
         print('graph', result['graph_wall_s'], file=sys.stderr, flush=True)

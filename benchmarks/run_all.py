@@ -465,7 +465,7 @@ DEFAULT_S = 30.0
 # the compiled kernels (benchmarks/kernels.py) against the pure-Python code they replaced, run
 # in the same process layout in the same run; and the lockstep targets they were built for
 SUITE['kernels'] = ('kernels.py', (), 1)
-QUICK['kernels'] = ('--bodies', '2000', '--no-sweep')
+QUICK['kernels'] = ('--bodies', '2000', '--no-sweep', '--no-compile')
 
 
 def _why_sweep_csv(runs: list[dict]) -> str:
