@@ -27,13 +27,16 @@ from msm_ros.typing import Array
 from msm_ros.units import NS_PER_S
 
 __all__ = ['TimeSeries', 'Analysis', 'CommandGaps', 'time_series', 'analyze', 'match_stamps',
-           'utilisation', 'command_gaps', 'REALTIME_GAP_SAMPLES']
+           'utilisation', 'command_gaps', 'REALTIME_GAP_SAMPLES', 'HOLE_PERIODS']
 
 #: Relative gap window of the decay fit: below the top the linearization holds, above the
 #: bottom the gap is well clear of float64 round-off in |L|² and 2H·I_t.
 GAP_FIT_WINDOW = (1e-12, 1e-3)
 #: realtime runs: the fewest consecutive IMU samples without a command that make a gap.
 REALTIME_GAP_SAMPLES = 3
+#: A step between two recorded IMU samples longer than this many periods (the median step) is a
+#: hole: samples the recording lost (a logger that did not keep up), not a step of the body.
+HOLE_PERIODS = 1.5
 
 
 def match_stamps(a: NDArray[np.int64],
@@ -244,7 +247,8 @@ class CommandGaps:
 
     ``count`` gaps, ``samples`` IMU samples without a command of their stamp in them, ``total_s``
     and ``longest_s`` their sim-time lengths, s; ``intervals`` [start, end] of each, s since the
-    first IMU sample; ``min_samples`` the shortest run counted as a gap.
+    first IMU sample; ``min_samples`` the shortest run counted as a gap; ``holes`` the places
+    where IMU samples are missing from the recording (a gap ends at one).
     """
 
     count: int
@@ -253,6 +257,7 @@ class CommandGaps:
     longest_s: float
     intervals: list[list[float]]
     min_samples: int
+    holes: int
 
     def as_dict(self) -> dict[str, Any]:
         """The fields as a JSON-ready dict."""
@@ -265,23 +270,32 @@ def command_gaps(imu_stamp_ns: NDArray[np.int64], command_stamp_ns: NDArray[np.i
 
     IMU stamps (ns; re-sends of a sample counted once) and the stamps of the commands the simulator
     took (``wrench``, ns). Only stepped samples count (the last one is not stepped); a run of fewer
-    than ``min_samples`` (≥ 1) consecutive samples without a command is no gap.
+    than ``min_samples`` (≥ 1) consecutive samples without a command is no gap. Where the
+    recording lost IMU samples (a step longer than :data:`HOLE_PERIODS` periods, the median step)
+    nothing is known: a sample's step across the hole counts one period, and its gap ends there.
 
     Raises:
         ValueError: ``min_samples`` < 1.
     """
     if min_samples < 1:
         raise ValueError(f'min_samples must be >= 1, got {min_samples}')
-    stamps = np.unique(imu_stamp_ns)
+    stamps = np.unique(np.asarray(imu_stamp_ns, dtype=np.int64))
+    steps = np.diff(stamps)  # each stepped sample's, to the next sample recorded
+    period = np.int64(np.median(steps)) if steps.size else np.int64(0)
+    hole = steps > HOLE_PERIODS * period
     missing = ~np.isin(stamps[:-1], command_stamp_ns)  # per stepped sample
-    edges = np.diff(np.concatenate(([0], missing.view(np.int8), [0])))
-    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)  # run [s, e)
+    ends_run = missing & ~np.append(missing[1:] & ~hole[:-1], False)  # its run's last sample
+    starts = np.flatnonzero(missing & ~np.insert(missing[:-1] & ~hole[:-1], 0, False))
+    ends = np.flatnonzero(ends_run) + 1  # run [s, e)
     keep = ends - starts >= min_samples
     starts, ends = starts[keep], ends[keep]
-    since = (stamps - stamps[:1]) / NS_PER_S  # s since the first sample
-    lengths = (stamps[ends] - stamps[starts]) / NS_PER_S
+    spans = np.concatenate(([0], np.cumsum(np.where(hole, period, steps))))  # ns
+    lengths_ns = spans[ends] - spans[starts]
+    since_ns = stamps[starts] - stamps[:1]  # since the first sample
+    lengths = lengths_ns / NS_PER_S
     return CommandGaps(count=int(starts.size), samples=int(np.sum(ends - starts)),
                        total_s=float(np.sum(lengths)),
                        longest_s=float(np.max(lengths, initial=0.0)),
-                       intervals=np.column_stack((since[starts], since[ends])).tolist(),
-                       min_samples=min_samples)
+                       intervals=np.column_stack((since_ns / NS_PER_S,
+                                                  (since_ns + lengths_ns) / NS_PER_S)).tolist(),
+                       min_samples=min_samples, holes=int(np.count_nonzero(hole)))

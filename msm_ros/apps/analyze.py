@@ -470,7 +470,9 @@ def _report_run(summary: dict) -> list[str]:
                      f"without a wrench), total {gaps['total_s']:.4g} s, longest "
                      f"{gaps['longest_s']:.4g} s" + ''.join(
                          f"; {start:.4g}–{end:.4g} s" for start, end in gaps['intervals'][:3])
-                     + ('; …' if gaps['count'] > 3 else ''))
+                     + ('; …' if gaps['count'] > 3 else '')
+                     + (f"; the recording lost IMU samples in {gaps['holes']} place(s), a gap "
+                        'ends at each' if gaps['holes'] else ''))
     return lines
 
 

@@ -68,9 +68,22 @@ def test_command_gaps_are_stepped_samples_without_their_wrench():
     assert (realtime.count, realtime.samples, realtime.intervals) == (1, 3, [[0.3, 0.6]])
     assert command_gaps(stamps, stamps).as_dict() == {
         'count': 0, 'samples': 0, 'total_s': 0.0, 'longest_s': 0.0, 'intervals': [],
-        'min_samples': 1}
+        'min_samples': 1, 'holes': 0}
     with pytest.raises(ValueError, match='min_samples must be >= 1, got 0'):
         command_gaps(stamps, stamps, min_samples=0)
+
+
+def test_a_command_gap_ends_where_the_recording_lost_samples():
+    """Samples 30–39 lost by the logger (IMU and wrench): 28 and 29 without a wrench make a gap
+    of 0.2 s (the step across the hole counts one period), 40 without one starts another."""
+    stamps = np.delete(np.arange(50) * PERIOD_NS, range(30, 40))
+    answered = stamps[~np.isin(stamps, np.array([28, 29, 40]) * PERIOD_NS)]
+    gaps = command_gaps(stamps, answered)
+    assert (gaps.count, gaps.samples, gaps.holes) == (2, 3, 1)
+    assert gaps.intervals == [[2.8, 3.0], [4.0, 4.1]]
+    assert gaps.longest_s == pytest.approx(0.2, rel=1e-15)
+    assert command_gaps(stamps, answered, min_samples=3).count == 0  # split: no run of 3
+    assert command_gaps(stamps, stamps).holes == 1
 
 
 def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
@@ -90,6 +103,12 @@ def test_msm_analyze_reports_the_command_gaps_of_a_recording(tmp_path, capsys):
     assert analyze_main([*args, '--mode', 'realtime', '--output', str(tmp_path / 'rt')]) == 0
     gaps = json.loads((tmp_path / 'rt' / 'summary.json').read_text())['command_gaps']
     assert (gaps['count'], gaps['samples'], gaps['min_samples']) == (1, 7, 3)
+    lost = write_gap_bag(tmp_path / 'lost.mcap', stamps[:20] + stamps[30:],
+                         stamps[:19] + stamps[30:])
+    assert analyze_main([str(lost), *args[1:], '--output', str(tmp_path / 'lost')]) == 0
+    assert ('command gaps: 1 (1 samples stepped without a wrench), total 0.1 s, longest 0.1 s; '
+            '1.9–2 s; the recording lost IMU samples in 1 place(s), a gap ends at each'
+            ) in capsys.readouterr().out
 
 
 def simulated(**overrides) -> SimulatorCore:
@@ -246,15 +265,21 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
     assert recording.damage == []
     imu, wrench = recording.imu(), recording.wrench()
     gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
+    context = f'{gaps.as_dict()}\nsimulator: {report}\nlogger: {logger.text()}'
     # every missed reply is a sample stepped without a wrench in the bag, but one answered
     # after the timeout (stale) or dropped while the simulator's graph did not name the
     # restarted controller yet (blocked): the logger heard those (both seen in CI). The bag's
     # gap may be longer (the logger can match the restarted controller's wrench late, seen in
     # CI), and it holds the three replies waited for above, which no controller sent.
     unheard = report['missed_replies'] - report['stale_replies'] - report['blocked_commands']
-    assert gaps.samples >= max(unheard, 3) and gaps.count >= 1
-    kill_gap = max(gaps.intervals, key=lambda iv: iv[1] - iv[0])
-    assert kill_gap[0] <= first_missed < kill_gap[1] and gaps.longest_s >= 0.3 - 1e-9
+    assert gaps.samples >= max(unheard, 3) and gaps.count >= 1, context
+    kill_gap = next((iv for iv in gaps.intervals if iv[0] <= first_missed < iv[1]), None)
+    assert kill_gap is not None and kill_gap[1] - kill_gap[0] >= 0.3 - 1e-9, context
+    # any other gap is wrenches the logger counted lost: a logger starved for a moment drops
+    # what lockstep's pace sent meanwhile (seen in CI, and by SIGSTOP of the logger)
+    others = sum(round((end - begin) / 0.1) for begin, end in gaps.intervals
+                 if [begin, end] != kill_gap)
+    assert others <= logger.dropped('/wrench'), context
     # ... and exactly the missed replies were stepped with zero torque, one run of them from
     # the first: the free body keeps |L|² (round-off), the servo changes it by far more. The
     # watchdog's zero of a controller whose answer was dropped would be one more: imu_timeout

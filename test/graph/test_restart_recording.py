@@ -1,7 +1,8 @@
 # SPDX-FileCopyrightText: 2026 msm_ros developers
 # SPDX-License-Identifier: Apache-2.0
 """A controller killed and restarted again and again in a recorded lockstep run: every
-wrench the simulator stepped with is in the bag; the only samples without one are the
+wrench the simulator stepped with is in the bag (or counted dropped by the logger, which a
+machine too loaded for lockstep's pace can starve); the only samples without one are the
 replies it missed (each stepped with zero torque: |L|² kept to round-off).
 
 Each restarted controller is a new DDS participant that the logger and the simulator discover
@@ -101,14 +102,22 @@ def test_every_wrench_taken_across_restarts_is_in_the_bag(
     omega.update((ns, w) for ns, w in observer.samples if ns not in omega)
     samples = np.arange(min(omega), max(omega) + PERIOD_NS, PERIOD_NS)  # the run's grid
     unknown = [int(ns) for ns in samples if int(ns) not in omega]
-    assert unknown == [], f'{len(unknown)} samples neither recorded nor heard'
+    # a sample neither recorded nor heard: one a starved logger counted lost (so did the
+    # observer), never one it missed unseen
+    assert len(unknown) <= logger.dropped('/imu'), (
+        f'{len(unknown)} samples neither recorded nor heard:\n{logger.text()}')
+    known = np.array(sorted(omega))
     stepped = samples[:-1]  # the last one is published, never stepped
     without = np.setdiff1d(stepped, wrench.stamp_ns)
-    changes = relative_steps(samples, np.array([omega[int(ns)] for ns in samples]))
-    # far from aligned (L(0) near L(3)): a servo step changes |L|² by far more than 1e-13
-    taken = [ns for ns in without.tolist() if changes[ns] >= 1e-13]
-    assert taken == [], f'{len(taken)} wrenches the simulator took are not in the bag'
+    changes = relative_steps(known, np.array([omega[int(ns)] for ns in known]))
+    # far from aligned (L(0) near L(3)): a servo step changes |L|² by far more than 1e-13;
+    # a step not sampled may be one too
+    taken = [ns for ns in without.tolist() if changes.get(ns, 1.0) >= 1e-13]
+    assert len(taken) <= logger.dropped('/wrench'), (
+        f'{len(taken)} wrenches the simulator took are neither in the bag nor counted '
+        f'dropped:\n{logger.text()}')
     gaps = command_gaps(samples, wrench.stamp_ns)
     assert gaps.count >= RESTARTS  # the rest: replies missed (zero torque), around each kill
     print(f'\n{RESTARTS} controller restarts: {stepped.size} steps, {without.size} stepped '
-          f'without a reply (free) in {gaps.count} gaps, every other wrench in the bag')
+          f'without a reply (free) in {gaps.count} gaps, every other wrench in the bag '
+          f"(the logger counted {logger.dropped('/wrench')} dropped)")

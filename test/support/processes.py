@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import time
@@ -62,6 +63,12 @@ class Process:
             return self.text().count(text) >= count
         until(found, timeout, spin, f'{count}× {text!r} in {self.log}', self)
         return self.text()
+
+    def dropped(self, topic: str) -> int:
+        """The messages of ``topic`` a logger's end report counts lost before recording."""
+        found = re.search(rf'dropped \d+ before recording \([^)]*{re.escape(topic)} (\d+)',
+                          self.text())
+        return 0 if found is None else int(found.group(1))
 
     def summary(self) -> dict:
         """The simulator's end-of-run report (its ``summary:`` log line)."""
