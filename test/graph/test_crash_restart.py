@@ -266,15 +266,23 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
     imu, wrench = recording.imu(), recording.wrench()
     gaps = command_gaps(imu.stamp_ns, wrench.stamp_ns)
     context = f'{gaps.as_dict()}\nsimulator: {report}\nlogger: {logger.text()}'
-    # every missed reply is a sample stepped without a wrench in the bag, but one answered
-    # after the timeout (stale) or dropped while the simulator's graph did not name the
-    # restarted controller yet (blocked): the logger heard those (both seen in CI). The bag's
-    # gap may be longer (the logger can match the restarted controller's wrench late, seen in
-    # CI), and it holds the three replies waited for above, which no controller sent.
-    unheard = report['missed_replies'] - report['stale_replies'] - report['blocked_commands']
-    assert gaps.samples >= max(unheard, 3) and gaps.count >= 1, context
-    kill_gap = next((iv for iv in gaps.intervals if iv[0] <= first_missed < iv[1]), None)
-    assert kill_gap is not None and kill_gap[1] - kill_gap[0] >= 0.3 - 1e-9, context
+    first_ns = round(first_missed * 1e9) + int(imu.stamp_ns.min())
+    # the killed controller's last answer can reach the logger and not the simulator (killed
+    # between the two sends, or before repairing a lost packet; seen in CI): then the bag's gap
+    # starts one sample after the first missed reply
+    heard = int(np.isin(first_ns, wrench.stamp_ns))
+    # every other missed reply is a sample stepped without a wrench in the bag, but one
+    # answered after the timeout (stale) or dropped while the simulator's graph did not name
+    # the restarted controller yet (blocked): the logger heard those (both seen in CI). The
+    # bag's gap may be longer (the logger can match the restarted controller's wrench late,
+    # seen in CI), and it holds the three replies waited for above but the one heard.
+    unheard = (report['missed_replies'] - report['stale_replies'] - report['blocked_commands']
+               - heard)
+    assert gaps.samples >= max(unheard, 3 - heard) and gaps.count >= 1, context
+    start = (first_ns + heard * PERIOD_NS - int(imu.stamp_ns.min())) / 1e9  # as command_gaps
+    kill_gap = next((iv for iv in gaps.intervals if iv[0] <= start < iv[1]), None)
+    assert kill_gap is not None and kill_gap[1] - kill_gap[0] >= (3 - heard) * 0.1 - 1e-9, \
+        context
     # any other gap is wrenches the logger counted lost: a logger starved for a moment drops
     # what lockstep's pace sent meanwhile (seen in CI, and by SIGSTOP of the logger)
     others = sum(round((end - begin) / 0.1) for begin, end in gaps.intervals
@@ -285,7 +293,6 @@ def test_controller_killed_in_lockstep_is_a_counted_free_gap(tmp_path, start, ob
     # watchdog's zero of a controller whose answer was dropped would be one more: imu_timeout
     # 5 s makes it stale
     changes = relative_steps(imu.stamp_ns, imu.angular_velocity)
-    first_ns = round(first_missed * 1e9) + int(imu.stamp_ns.min())
     run = list(itertools.takewhile(lambda ns: changes.get(ns, 1.0) < 1e-13,
                                    itertools.count(first_ns, PERIOD_NS)))
     assert len(run) == report['missed_replies']
