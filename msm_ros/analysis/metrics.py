@@ -284,9 +284,9 @@ def command_gaps(imu_stamp_ns: NDArray[np.int64], command_stamp_ns: NDArray[np.i
     period = np.int64(np.median(steps)) if steps.size else np.int64(0)
     hole = steps > HOLE_PERIODS * period
     missing = ~np.isin(stamps[:-1], command_stamp_ns)  # per stepped sample
-    ends_run = missing & ~np.append(missing[1:] & ~hole[:-1], False)  # its run's last sample
-    starts = np.flatnonzero(missing & ~np.insert(missing[:-1] & ~hole[:-1], 0, False))
-    ends = np.flatnonzero(ends_run) + 1  # run [s, e)
+    joined = missing[:-1] & missing[1:] & ~hole[:-1]  # sample i + 1 goes on sample i's run
+    starts = np.flatnonzero(missing & ~np.insert(joined, 0, False))
+    ends = np.flatnonzero(missing & ~np.append(joined, False)) + 1  # run [s, e)
     keep = ends - starts >= min_samples
     starts, ends = starts[keep], ends[keep]
     spans = np.concatenate(([0], np.cumsum(np.where(hole, period, steps))))  # ns
