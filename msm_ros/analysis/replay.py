@@ -60,7 +60,8 @@ class ReplayComparison:
     of them differ in at least one bit; ``first_mismatch`` is the first of those in
     recording order: {stamp_ns, recorded, replayed}. For a magnetorquer run the
     ``dipole`` entry holds the same comparison of the dipole (A·m²): {matched, mismatches,
-    max_abs_difference, first_mismatch}; None without a recorded dipole.
+    max_abs_difference, first_mismatch}; None without a recorded dipole. ``samples``,
+    ``answers`` and ``field_samples`` (the imu/mag samples fed) count re-sends too.
     """
 
     samples: int

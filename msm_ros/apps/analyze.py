@@ -305,9 +305,8 @@ def _animate(folder: Path, series: TimeSeries, imu, law: MetriplecticLaw,
         animation_suffix,
         render_still,
     )
-    _, first = np.unique(imu.stamp_ns, return_index=True)  # the samples of the series
-    recording = Recording(series.time, imu.orientation[first], series.angular_momentum,
-                          series.torque, series.inertia, law.target)
+    recording = Recording(series.time, imu.orientation[_samples(imu.stamp_ns)],
+                          series.angular_momentum, series.torque, series.inertia, law.target)
     movie = animate(recording, folder / f'animation{animation_suffix()}',
                     frames=options.animation_frames or FRAMES, progress=_ProgressBar(
                         options.progress, threshold=30, unit=('rendering animation', 1, '')))
@@ -342,6 +341,11 @@ def _gap_samples(mode: str | None, params_file: Path) -> int:
     return REALTIME_GAP_SAMPLES if mode == 'realtime' else 1
 
 
+def _samples(stamp_ns: np.ndarray) -> np.ndarray:
+    """The index of each stamp's first message: a re-send (same stamp) is one sample."""
+    return np.unique(stamp_ns, return_index=True)[1]
+
+
 def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dict):
     """The allocator's commands and the magnetorquer's dipole and field of the bag.
 
@@ -354,12 +358,12 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
     if motors is not None:
         peak = None if limits is None else utilisation(motors, limits)
         summary['motors'] = {
-            'joints': list(motors.names), 'samples': int(motors.stamp_ns.size),
+            'joints': list(motors.names), 'samples': _samples(motors.stamp_ns).size,
             'peak_command': np.max(np.abs(motors.effort), axis=0, initial=0.0).tolist(),
             'actuator_limits': limits,
             'peak_utilisation': None if peak is None else float(np.max(peak, initial=0.0)),
             'saturated_samples': None if peak is None
-            else int(np.count_nonzero(peak >= 1.0 - 1e-9))}
+            else int(np.count_nonzero(peak[_samples(motors.stamp_ns)] >= 1.0 - 1e-9))}
     magnetorquer = _optional(lambda: (
         bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE, option='--dipole-topic'),
         bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic')))
@@ -367,7 +371,7 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
         dipole, field = magnetorquer
         norms = np.linalg.norm(field.vector, axis=1)
         summary['magnetorquer'] = {
-            'dipole_samples': int(dipole.stamp_ns.size),
+            'dipole_samples': _samples(dipole.stamp_ns).size,
             'peak_dipole_component': float(np.max(np.abs(dipole.vector), initial=0.0)),
             'field_norm_range_T': [float(norms.min()), float(norms.max())] if norms.size
             else None}
@@ -384,7 +388,7 @@ def wheel_figures(bag, options: argparse.Namespace, summary: dict):
         return None
     power = np.abs(states.velocity * states.effort)
     summary['wheels'] = {
-        'joints': list(states.names), 'samples': int(states.stamp_ns.size),
+        'joints': list(states.names), 'samples': _samples(states.stamp_ns).size,
         'peak_speed': np.max(np.abs(states.velocity), axis=0, initial=0.0).tolist(),
         'peak_torque': np.max(np.abs(states.effort), axis=0, initial=0.0).tolist(),
         'peak_power': np.max(power, axis=0, initial=0.0).tolist()}

@@ -15,6 +15,7 @@ import yaml
 
 from msm_ros.analysis.replay import recorded_parameters
 from msm_ros.apps.analyze import main
+from msm_ros.bag.cdr import MAGNETIC_FIELD_TYPE
 from msm_ros.bag.reader import read_bag
 from support.paths import executable
 
@@ -145,9 +146,15 @@ def test_replay_of_magnetorquer_run_reproduces_dipole_and_wrench(tmp_path):
     result = _replay(bag, tmp_path / 'a')
     assert result['matched'] == 101 and result['imu_without_wrench'] == 0
     assert result['mismatches'] == 0 and result['max_abs_difference'] == 0.0
-    assert result['field_samples'] == 101
+    # every recorded field sample is fed, a re-send too (the simulator re-sends the first
+    # sample, field and all, when the controller is late to answer it)
+    field = read_bag(bag, topics=['/imu/mag']).vectors('/imu/mag', MAGNETIC_FIELD_TYPE)
+    assert len(np.unique(field.stamp_ns)) == 101
+    assert result['field_samples'] == len(field.stamp_ns)
     dipole = result['dipole']
     assert dipole['matched'] == 101
+    summary = json.loads((tmp_path / 'a' / 'summary.json').read_text())
+    assert summary['magnetorquer']['dipole_samples'] == 101  # a re-sent dipole counted once
     assert dipole['mismatches'] == 0 and dipole['first_mismatch'] is None
     recorded = read_bag(bag, topics=['/magnetorquer/dipole']).vectors(
         '/magnetorquer/dipole', 'geometry_msgs/msg/Vector3Stamped')

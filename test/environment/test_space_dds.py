@@ -11,6 +11,7 @@ import math
 import subprocess
 from datetime import timedelta
 
+import numpy as np
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -20,6 +21,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import MagneticField
 
 from msm_ros.apps.analyze import main as analyze
+from msm_ros.bag.cdr import MAGNETIC_FIELD_TYPE
+from msm_ros.bag.reader import read_bag
 from msm_ros.environment.orbit import ISS_LIKE_TLE, TleOrbit
 from msm_ros.nodes.simulator import SimulatorNode
 from support.diagnostics import first_status
@@ -74,5 +77,7 @@ def test_tle_igrf_magnetorquer_run_replays_bit_for_bit(tmp_path):
     assert analyze([str(bag), '--output', str(tmp_path / 'a'), '--replay', '--no-plots',
                     '--no-csv']) == 0
     replay = json.loads((tmp_path / 'a' / 'summary.json').read_text())['replay']
-    assert replay['field_samples'] == 101 and replay['mismatches'] == 0
+    field = read_bag(bag, topics=['/imu/mag']).vectors('/imu/mag', MAGNETIC_FIELD_TYPE)
+    assert np.unique(field.stamp_ns).size == 101  # the samples, each fed (a re-send too)
+    assert replay['field_samples'] == field.stamp_ns.size and replay['mismatches'] == 0
     assert replay['dipole']['matched'] == 101 and replay['dipole']['mismatches'] == 0
