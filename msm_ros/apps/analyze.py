@@ -357,13 +357,14 @@ def _actuators(bag, options: argparse.Namespace, params_file: Path, summary: dic
                                                ['actuator_limits']).get('actuator_limits')
     if motors is not None:
         peak = None if limits is None else utilisation(motors, limits)
+        first = _samples(motors.stamp_ns)
         summary['motors'] = {
-            'joints': list(motors.names), 'samples': _samples(motors.stamp_ns).size,
+            'joints': list(motors.names), 'samples': first.size,
             'peak_command': np.max(np.abs(motors.effort), axis=0, initial=0.0).tolist(),
             'actuator_limits': limits,
             'peak_utilisation': None if peak is None else float(np.max(peak, initial=0.0)),
             'saturated_samples': None if peak is None
-            else int(np.count_nonzero(peak[_samples(motors.stamp_ns)] >= 1.0 - 1e-9))}
+            else int(np.count_nonzero(peak[first] >= 1.0 - 1e-9))}
     magnetorquer = _optional(lambda: (
         bag.vectors(options.dipole_topic, VECTOR3_STAMPED_TYPE, option='--dipole-topic'),
         bag.vectors(options.field_topic, MAGNETIC_FIELD_TYPE, option='--field-topic')))
